@@ -1,0 +1,3 @@
+from ccpp_tui.cli import main
+
+raise SystemExit(main())

@@ -1,0 +1,65 @@
+"""Command line: ``ccpp-tui [MAP]`` opens the app; subcommands run headless.
+
+Each headless command lives in its own module under ``ccpp_tui.commands``
+with ``add_arguments(parser)`` and ``run(args) -> int``; they are imported
+only when used, so ``ccpp-tui plan`` never loads Textual.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+from ccpp_tui import __version__
+from ccpp_tui.maps import MapError
+
+#: subcommand -> (module, one-line help)
+COMMANDS: dict[str, tuple[str, str]] = {
+    "plan": ("ccpp_tui.commands.plan", "plan coverage of a map and print the path and metrics"),
+}
+
+#: exit status for bad input (a bad map, a bad option value)
+EXIT_USAGE = 2
+
+
+def build_app_parser() -> argparse.ArgumentParser:
+    from ccpp_tui.commands import app
+
+    parser = argparse.ArgumentParser(
+        prog="ccpp-tui",
+        description=(
+            "Plan and watch complete-coverage runs of a grid robot.  "
+            "`ccpp-tui MAP` opens the editor and planner; headless commands: "
+            + ", ".join(COMMANDS)
+            + " (see `ccpp-tui COMMAND --help`)."
+        ),
+    )
+    parser.add_argument("--version", action="version", version=f"ccpp-tui {__version__}")
+    app.add_arguments(parser)
+    return parser
+
+
+def build_command_parser(name: str) -> tuple[argparse.ArgumentParser, object]:
+    module_name, help_text = COMMANDS[name]
+    module = importlib.import_module(module_name)
+    parser = argparse.ArgumentParser(prog=f"ccpp-tui {name}", description=help_text)
+    module.add_arguments(parser)  # type: ignore[attr-defined]
+    return parser, module
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = list(sys.argv[1:] if argv is None else argv)
+    try:
+        if args and args[0] in COMMANDS:
+            parser, module = build_command_parser(args[0])
+            return int(module.run(parser.parse_args(args[1:])))  # type: ignore[attr-defined]
+        from ccpp_tui.commands import app
+
+        return int(app.run(build_app_parser().parse_args(args)))
+    except MapError as error:
+        print(f"ccpp-tui: {error}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        return 130

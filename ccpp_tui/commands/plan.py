@@ -1,0 +1,60 @@
+"""``ccpp-tui plan MAP``: plan coverage headless and print the metrics or JSON."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from rich.console import Console
+from rich.table import Table
+
+from ccpp_tui.commands.common import (
+    add_map_arguments,
+    add_robot_arguments,
+    load_with_start,
+    robot_from,
+)
+from ccpp_tui.planner import Plan, plan_coverage
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    add_map_arguments(parser)
+    add_robot_arguments(parser)
+    parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+
+
+def run(args: argparse.Namespace) -> int:
+    grid, start = load_with_start(args)
+    robot = robot_from(args)
+    plan = plan_coverage(grid, start, args.order, robot)
+    if args.json:
+        json.dump(plan.to_json(), sys.stdout, separators=(",", ":"))
+        sys.stdout.write("\n")
+    else:
+        Console().print(summary_table(plan, args.map))
+    return 0
+
+
+def summary_table(plan: Plan, source: str) -> Table:
+    stats = plan.stats
+    table = Table(
+        title=f"{source}: {plan.width}x{plan.height}, start {plan.start}, order {plan.order}"
+    )
+    table.add_column("metric")
+    table.add_column("value", justify="right")
+    rows = [
+        ("moves", f"{stats.moves:,}"),
+        ("covered", f"{stats.covered:,}"),
+        ("reachable", f"{stats.reachable:,}"),
+        ("unreachable", f"{stats.unreachable:,}"),
+        ("coverage", f"{stats.coverage:.1%}"),
+        ("revisits", f"{stats.revisits:,}"),
+        ("turns", f"{stats.turns:,}"),
+        ("backtracks", f"{stats.backtracks:,}"),
+        ("planning time", f"{stats.seconds * 1000:.1f} ms"),
+        ("est. drive time", f"{stats.drive_seconds:,.0f} s ({stats.drive_seconds / 60:.1f} min)"),
+    ]
+    for name, value in rows:
+        table.add_row(name, value)
+    return table

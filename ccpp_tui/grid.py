@@ -1,0 +1,118 @@
+"""The map model: a known 2D grid of free and obstacle cells.
+
+Coordinates follow the figures of Gajjar et al.: ``x`` is the column from the
+left and ``y`` the row from the bottom, both from 0.  The boolean array
+``blocked`` is indexed ``blocked[y, x]``, so row 0 of the array is the bottom
+row of the map (the *last* line of a text map file).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+
+import numpy as np
+
+Cell = tuple[int, int]
+
+#: The largest width or height a map may have.  4096x4096 is 16.7 M cells,
+#: about the most the planner's flat arrays handle in a few hundred MB.
+MAX_SIDE = 4096
+
+
+@dataclass(eq=False)
+class Grid:
+    """A rectangular map: obstacle mask, optional explicit start, comments.
+
+    ``start`` is the start cell written in the file (``S``) or set by the
+    user; when it is ``None`` the planner starts on :meth:`default_start`.
+    ``comments`` are the map file's comment lines (without the leading
+    ``;``), kept so that an edit-and-save does not lose them.
+    """
+
+    blocked: np.ndarray
+    start: Cell | None = None
+    comments: list[str] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        self.blocked = np.asarray(self.blocked, dtype=bool)
+        if self.blocked.ndim != 2 or 0 in self.blocked.shape:
+            raise ValueError(
+                f"blocked must be a non-empty 2D array, got shape {self.blocked.shape}"
+            )
+
+    @classmethod
+    def blank(cls, width: int, height: int) -> Grid:
+        """An all-free map of the given size."""
+        return cls(np.zeros((height, width), dtype=bool))
+
+    @classmethod
+    def from_rows(cls, rows: list[str], start: Cell | None = None) -> Grid:
+        """Build a map from rows written top line first, ``#`` for an obstacle.
+
+        A convenience for tests and scripts: ``Grid.from_rows(["..#", "..."])``.
+        An ``S`` in the rows sets the start.
+        """
+        height = len(rows)
+        blocked = np.array([[ch == "#" for ch in row] for row in reversed(rows)], dtype=bool)
+        for line_index, row in enumerate(rows):
+            column = row.find("S")
+            if column >= 0:
+                start = (column, height - 1 - line_index)
+        return cls(blocked, start)
+
+    @property
+    def width(self) -> int:
+        return int(self.blocked.shape[1])
+
+    @property
+    def height(self) -> int:
+        return int(self.blocked.shape[0])
+
+    @property
+    def size(self) -> tuple[int, int]:
+        """``(width, height)``."""
+        return self.width, self.height
+
+    def in_bounds(self, x: int, y: int) -> bool:
+        return 0 <= x < self.width and 0 <= y < self.height
+
+    def is_free(self, x: int, y: int) -> bool:
+        """True for a free cell inside the map; outside the map counts as wall."""
+        return self.in_bounds(x, y) and not self.blocked[y, x]
+
+    @property
+    def free_count(self) -> int:
+        return int(self.blocked.size - np.count_nonzero(self.blocked))
+
+    def free_cells(self) -> Iterator[Cell]:
+        """Free cells in row-major order from the bottom-left."""
+        ys, xs = np.nonzero(~self.blocked)
+        for y, x in zip(ys.tolist(), xs.tolist(), strict=True):
+            yield (x, y)
+
+    def default_start(self) -> Cell | None:
+        """The lowest, then leftmost, free cell; ``None`` if there is none."""
+        return next(self.free_cells(), None)
+
+    @property
+    def effective_start(self) -> Cell | None:
+        """The explicit start if it is a free cell, else the default start."""
+        if self.start is not None and self.is_free(*self.start):
+            return self.start
+        return self.default_start()
+
+    def copy(self) -> Grid:
+        return Grid(self.blocked.copy(), self.start, list(self.comments))
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Grid):
+            return NotImplemented
+        return (
+            self.blocked.shape == other.blocked.shape
+            and bool(np.array_equal(self.blocked, other.blocked))
+            and self.start == other.start
+        )
+
+    def __repr__(self) -> str:
+        return f"Grid({self.width}x{self.height}, free={self.free_count}, start={self.start})"

@@ -1,0 +1,331 @@
+"""Map file formats: the project's text format and MovingAI ``.map`` files.
+
+Text format (``maps/room.txt``)::
+
+    ; a comment line
+    #########
+    #..S....#
+    #########
+
+``.`` free, ``#`` obstacle, ``S`` the start (a free cell).  Lines starting
+with ``;`` are comments; blank lines are ignored.  The last grid line is
+``y = 0``.
+
+MovingAI format (Sturtevant 2012): a header ``type octile`` / ``height H`` /
+``width W`` / ``map``, then ``H`` rows of ``W`` characters, top row first.
+``.``, ``G`` and ``S`` are passable; ``@``, ``O``, ``T`` and ``W`` are blocked.
+
+The format is told by the content (a first line ``type ...``), not by the
+file name.  Every problem raises :class:`MapError` naming the file, line and
+column, what was found and what was expected.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ccpp_tui.grid import MAX_SIDE, Cell, Grid
+
+TEXT_FREE = "."
+TEXT_OBSTACLE = "#"
+TEXT_START = "S"
+TEXT_EXPECTED = "'.', '#' or 'S'"
+
+MOVINGAI_PASSABLE = frozenset(".GS")
+MOVINGAI_BLOCKED = frozenset("@OTW")
+MOVINGAI_EXPECTED = "one of '.', 'G', 'S', '@', 'O', 'T', 'W'"
+
+
+@dataclass
+class MapError(Exception):
+    """A map that cannot be used, with where and why.
+
+    ``line`` and ``column`` are 1-based and ``None`` when the problem is not
+    at a place in the file (a missing file, say).
+    """
+
+    source: str
+    found: str
+    expected: str
+    line: int | None = None
+    column: int | None = None
+
+    def __post_init__(self) -> None:
+        super().__init__(str(self))
+
+    def __str__(self) -> str:
+        where = self.source
+        if self.line is not None:
+            where += f":{self.line}"
+            if self.column is not None:
+                where += f":{self.column}"
+        return f"{where}: found {self.found}, expected {self.expected}"
+
+
+def _show(ch: str) -> str:
+    return repr(ch) if ch.isprintable() else f"character U+{ord(ch):04X}"
+
+
+def load_map(path: str | os.PathLike[str]) -> Grid:
+    """Read a map file of either format."""
+    source = str(path)
+    p = Path(path)
+    if p.is_dir():
+        raise MapError(source, "a directory", "a map file")
+    try:
+        data = p.read_bytes()
+    except FileNotFoundError:
+        raise MapError(source, "no such file", "an existing map file") from None
+    except PermissionError:
+        raise MapError(source, "no permission to read it", "a readable map file") from None
+    except OSError as exc:
+        raise MapError(
+            source, f"a read error ({exc.strerror or exc})", "a readable map file"
+        ) from None
+    return parse_map_bytes(data, source)
+
+
+def parse_map_bytes(data: bytes, source: str = "<map>") -> Grid:
+    """Decode and parse map file contents; binary data is a :class:`MapError`."""
+    nul = data.find(b"\0")
+    if nul >= 0:
+        line, column = _line_column(data, nul)
+        raise MapError(source, "binary data (a NUL byte)", "a text map", line, column)
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line, column = _line_column(data, exc.start)
+        raise MapError(
+            source, f"binary data (byte 0x{data[exc.start]:02x})", "UTF-8 text", line, column
+        ) from None
+    return parse_map(text, source)
+
+
+def _line_column(data: bytes, offset: int) -> tuple[int, int]:
+    line_start = data.rfind(b"\n", 0, offset) + 1
+    return data.count(b"\n", 0, offset) + 1, offset - line_start + 1
+
+
+def parse_map(text: str, source: str = "<map>") -> Grid:
+    """Parse map text, choosing the format by its first non-blank line."""
+    text = text.removeprefix("\ufeff")
+    for line in text.splitlines():
+        if line.strip():
+            if line.split(maxsplit=1)[0].lower() == "type":
+                return parse_movingai(text, source)
+            break
+    return parse_text(text, source)
+
+
+def parse_text(text: str, source: str = "<map>") -> Grid:
+    """Parse the project's text format."""
+    rows: list[str] = []
+    row_lines: list[int] = []
+    comments: list[str] = []
+    start: tuple[int, int, int] | None = None  # (row index from the top, column, line)
+    for number, raw in enumerate(text.splitlines(), start=1):
+        line = raw.rstrip()
+        if not line:
+            continue
+        if line.startswith(";"):
+            comments.append(line[1:])
+            continue
+        if len(line) > MAX_SIDE:
+            raise MapError(
+                source,
+                f"a row of {len(line)} cells",
+                f"at most {MAX_SIDE} (the size limit)",
+                number,
+                MAX_SIDE + 1,
+            )
+        for column, ch in enumerate(line, start=1):
+            if ch == TEXT_START:
+                if start is not None:
+                    raise MapError(
+                        source,
+                        "a second 'S'",
+                        f"one start at most (first: line {start[2]}, column {start[1] + 1})",
+                        number,
+                        column,
+                    )
+                start = (len(rows), column - 1, number)
+            elif ch not in (TEXT_FREE, TEXT_OBSTACLE):
+                raise MapError(source, _show(ch), TEXT_EXPECTED, number, column)
+        if rows and len(line) != len(rows[0]):
+            raise MapError(
+                source,
+                f"a row of {len(line)} cells",
+                f"{len(rows[0])} cells, as on line {row_lines[0]}",
+                number,
+                min(len(line), len(rows[0])) + 1,
+            )
+        rows.append(line)
+        row_lines.append(number)
+        if len(rows) > MAX_SIDE:
+            raise MapError(
+                source,
+                f"more than {MAX_SIDE} rows",
+                f"at most {MAX_SIDE} (the size limit)",
+                number,
+                1,
+            )
+    if not rows:
+        raise MapError(source, "no grid rows", f"at least one row of {TEXT_EXPECTED}", 1, 1)
+    height = len(rows)
+    blocked = np.array(
+        [np.frombuffer(row.encode("ascii"), dtype=np.uint8) for row in reversed(rows)]
+    )
+    blocked = blocked == ord(TEXT_OBSTACLE)
+    if blocked.all():
+        raise MapError(source, "no free cell", "at least one '.' or 'S'", row_lines[0], 1)
+    start_cell: Cell | None = None if start is None else (start[1], height - 1 - start[0])
+    return Grid(blocked, start_cell, comments)
+
+
+def parse_movingai(text: str, source: str = "<map>") -> Grid:
+    """Parse a MovingAI benchmark ``.map`` file."""
+    lines = text.splitlines()
+    header: dict[str, tuple[int, int]] = {}  # key -> (value, line)
+    number = 0
+    for number, raw in enumerate(lines, start=1):
+        words = raw.split()
+        if not words:
+            continue
+        key = words[0].lower()
+        if key == "map" and len(words) == 1:
+            break
+        if key == "type":
+            if len(words) != 2:
+                raise MapError(source, repr(raw.strip()), "'type octile'", number, 1)
+            continue
+        if key not in ("height", "width"):
+            raise MapError(source, repr(raw.strip()), "'height N', 'width N' or 'map'", number, 1)
+        if len(words) != 2 or not words[1].isdigit():
+            raise MapError(source, repr(raw.strip()), f"'{key} N' with a whole number N", number, 1)
+        value = int(words[1])
+        if not 1 <= value <= MAX_SIDE:
+            raise MapError(
+                source,
+                f"{key} {value}",
+                f"a {key} from 1 to {MAX_SIDE} (the size limit)",
+                number,
+                len(raw) - len(raw.lstrip()) + len(key) + 2,
+            )
+        header[key] = (value, number)
+    else:
+        raise MapError(
+            source, "the end of the header", "a line 'map' before the rows", number + 1, 1
+        )
+    for key in ("height", "width"):
+        if key not in header:
+            raise MapError(source, f"no '{key}' line", f"'{key} N' in the header", number, 1)
+    height, height_line = header["height"]
+    width, width_line = header["width"]
+    body = lines[number:]
+    while body and not body[-1].strip():
+        body.pop()
+    if len(body) != height:
+        raise MapError(
+            source,
+            f"{len(body)} map rows",
+            f"{height}, as 'height' on line {height_line} says",
+            number + min(len(body), height) + 1,
+            1,
+        )
+    blocked = np.zeros((height, width), dtype=bool)
+    for index, row in enumerate(body):
+        line_number = number + 1 + index
+        if len(row) != width:
+            raise MapError(
+                source,
+                f"a row of {len(row)} cells",
+                f"{width}, as 'width' on line {width_line} says",
+                line_number,
+                min(len(row), width) + 1,
+            )
+        y = height - 1 - index
+        for column, ch in enumerate(row, start=1):
+            if ch in MOVINGAI_BLOCKED:
+                blocked[y, column - 1] = True
+            elif ch not in MOVINGAI_PASSABLE:
+                raise MapError(source, _show(ch), MOVINGAI_EXPECTED, line_number, column)
+    if blocked.all():
+        raise MapError(source, "no passable cell", "at least one '.', 'G' or 'S'", number + 1, 1)
+    return Grid(blocked)
+
+
+def format_text(grid: Grid) -> str:
+    """The text format of ``grid``; :func:`parse_text` reads it back equal."""
+    chars = np.where(grid.blocked, ord(TEXT_OBSTACLE), ord(TEXT_FREE)).astype(np.uint8)
+    if grid.start is not None and grid.is_free(*grid.start):
+        x, y = grid.start
+        chars[y, x] = ord(TEXT_START)
+    lines = [f";{comment}" for comment in grid.comments]
+    lines.extend(row.tobytes().decode("ascii") for row in chars[::-1])
+    return "\n".join(lines) + "\n"
+
+
+def format_movingai(grid: Grid) -> str:
+    """The MovingAI format of ``grid`` (comments and start are not kept)."""
+    chars = np.where(grid.blocked, ord("@"), ord(".")).astype(np.uint8)
+    rows = [row.tobytes().decode("ascii") for row in chars[::-1]]
+    return f"type octile\nheight {grid.height}\nwidth {grid.width}\nmap\n" + "\n".join(rows) + "\n"
+
+
+def save_map(grid: Grid, path: str | os.PathLike[str]) -> None:
+    """Write ``grid`` atomically: a temporary file in the same folder, then a rename.
+
+    A ``.map`` path gets the MovingAI format, anything else the text format.
+    If anything fails the old file is left exactly as it was.
+    """
+    target = Path(path)
+    text = format_movingai(grid) if target.suffix.lower() == ".map" else format_text(grid)
+    write_atomic(target, text.encode("ascii"))
+
+
+def write_atomic(target: Path, data: bytes) -> None:
+    """Replace ``target`` with ``data`` so that readers see the old or the new file, never half."""
+    folder = target.parent if str(target.parent) else Path(".")
+    fd, temp_name = tempfile.mkstemp(dir=folder, prefix=f".{target.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as handle:
+            handle.write(data)
+            handle.flush()
+            os.fsync(handle.fileno())
+        try:
+            os.chmod(temp_name, target.stat().st_mode & 0o7777)
+        except FileNotFoundError:
+            os.chmod(temp_name, 0o644)
+        os.replace(temp_name, target)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(temp_name)
+        raise
+
+
+def parse_cell(text: str) -> Cell:
+    """Parse ``"X,Y"`` (as given to ``--start``); raises ``ValueError``."""
+    parts = text.replace(" ", "").split(",")
+    if len(parts) != 2:
+        raise ValueError(f"expected X,Y, got {text!r}")
+    return int(parts[0]), int(parts[1])
+
+
+def check_start(grid: Grid, cell: Cell, source: str) -> Cell:
+    """Validate a start cell for ``grid``; raises :class:`MapError` if it is not free."""
+    x, y = cell
+    if not grid.in_bounds(x, y):
+        raise MapError(
+            source,
+            f"start ({x}, {y}) outside the map",
+            f"0 <= x < {grid.width} and 0 <= y < {grid.height}",
+        )
+    if grid.blocked[y, x]:
+        raise MapError(source, f"start ({x}, {y}) on an obstacle", "a free cell")
+    return cell

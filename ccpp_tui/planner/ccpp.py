@@ -1,0 +1,508 @@
+"""The C-cost complete coverage planner of Gajjar, Bhadani, Dutta and Rastogi.
+
+"Complete Coverage Path Planning Algorithm for Known 2D Environment"
+(IEEE RTEICT 2017).  The robot covers a known grid one footprint per cell:
+
+* **Initial cost** (section II, Figure 1): a free cell's C-cost is the number
+  of its 8 neighbours that are outside the map or obstacles.  A corner cell
+  with 3 open neighbours costs 5.
+* **Covering** (section III, equation 1, ``C = S - U``): covering a cell adds
+  1 to the C-cost of each of its 8 neighbours, so a cell's cost is always
+  8 minus the number of its free, uncovered neighbours.
+* **Next cell** (section IV): among the 4 orthogonal neighbours that are free
+  and uncovered, move to the one with the highest C-cost; ties go to the
+  first in the direction order (``NSEW`` by default, north is ``y + 1``).
+  The paper asks for a cost "less than 8"; read literally that would strand a
+  pocket cell whose neighbours are all covered, so every uncovered neighbour
+  is a candidate, and a cost-8 pocket (the highest cost) is taken first.
+* **Backtracking** (section V): at a dead end the robot follows a shortest
+  4-connected path through covered cells to the nearest uncovered cell.
+  With unit step costs and unknown goals A* reduces to a breadth-first
+  search; it runs level by level, and among the uncovered cells of the
+  nearest level the highest C-cost wins, then the first found in direction
+  order.  Each search costs O(cells it searched): its visited marks are
+  stamped with the episode number, so nothing is cleared between searches.
+
+The planner is one explicit state machine: :meth:`CoveragePlanner.step`
+advances one move (for the UI), :meth:`CoveragePlanner.run` runs to the end
+(for the CLI and the benchmarks), and both go through the same loop,
+:meth:`CoveragePlanner._advance`.  :meth:`CoveragePlanner.step_back` undoes
+one move in O(1): only the 8 neighbours of a first visit change cost.
+
+Internally the map is a flat list padded with a one-cell wall border, so a
+neighbour is ``index + offset`` with no bounds checks.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from enum import Enum
+from typing import Any
+
+import numpy as np
+
+from ccpp_tui.grid import Cell, Grid
+from ccpp_tui.planner.metrics import PlanStats, RobotModel, count_turns
+
+DEFAULT_ORDER = "NSEW"
+
+# Cell states in the flat ``_state`` bytearray.  FREE is 0 so that "free and
+# uncovered" is the cheapest test there is: ``not state[i]``.
+FREE = 0
+COVERED = 1
+BLOCKED = 2
+
+# Move codes in the flat ``_kinds`` bytearray.  A backtracking episode is a run
+# of BACK_REVISIT moves over covered cells ending in one BACK_ARRIVE move onto
+# the uncovered target, so the codes also say which moves were first visits.
+START = 0
+GREEDY = 1
+BACK_REVISIT = 2
+BACK_ARRIVE = 3
+
+
+class MoveKind(str, Enum):
+    """How the robot reached a cell of the path."""
+
+    START = "start"
+    GREEDY = "greedy"
+    BACKTRACK = "backtrack"
+
+
+_KIND_OF_CODE = (MoveKind.START, MoveKind.GREEDY, MoveKind.BACKTRACK, MoveKind.BACKTRACK)
+
+
+class PlannerState(str, Enum):
+    """Where the state machine is."""
+
+    COVERING = "covering"  # the next move is a greedy one (or a search)
+    BACKTRACKING = "backtracking"  # part-way along a backtrack path
+    DONE = "done"  # no uncovered free cell is reachable
+
+
+@dataclass(frozen=True, slots=True)
+class Move:
+    """One move: the robot arrived on ``cell`` as move number ``step``."""
+
+    step: int
+    cell: Cell
+    kind: MoveKind
+    revisit: bool
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A finished (or partial) coverage plan."""
+
+    width: int
+    height: int
+    start: Cell
+    order: str
+    path: list[Cell]
+    kinds: list[MoveKind]
+    unreachable: list[Cell]
+    stats: PlanStats
+    searched: int
+
+    def to_json(self) -> dict[str, Any]:
+        """The JSON object ``ccpp-tui plan --json`` prints."""
+        return {
+            "map": {"width": self.width, "height": self.height},
+            "start": list(self.start),
+            "order": self.order,
+            "path": [list(cell) for cell in self.path],
+            "kinds": [kind.value for kind in self.kinds],
+            "unreachable": [list(cell) for cell in self.unreachable],
+            "stats": self.stats.to_dict(),
+        }
+
+
+def check_order(order: str) -> str:
+    """Normalise a direction order; it must be a permutation of ``NSEW``."""
+    normal = order.upper()
+    if sorted(normal) != sorted(DEFAULT_ORDER):
+        raise ValueError(f"direction order must be a permutation of NSEW, got {order!r}")
+    return normal
+
+
+class CoveragePlanner:
+    """The paper's planner as a state machine over one map.
+
+    The start cell is covered on construction (move 0).  Then :meth:`step`
+    makes one move, :meth:`step_back` undoes one, :meth:`run` goes to the end.
+    """
+
+    def __init__(self, grid: Grid, start: Cell | None = None, order: str = DEFAULT_ORDER) -> None:
+        start = grid.effective_start if start is None else start
+        if start is None or not grid.is_free(*start):
+            raise ValueError(f"start {start} is not a free cell of the map")
+        self.grid = grid
+        self.start: Cell = start
+        self.order = check_order(order)
+        width, height = grid.size
+        self._pw = pw = width + 2
+        step_of = {"N": pw, "S": -pw, "E": 1, "W": -1}
+        self._order_offsets = tuple(step_of[d] for d in self.order)
+
+        padded = np.ones((height + 2, pw), dtype=bool)
+        padded[1:-1, 1:-1] = grid.blocked
+        # Section II: a free cell's cost counts its blocked 8-neighbours
+        # (outside the map included, thanks to the padding).
+        cost = np.zeros(padded.shape, dtype=np.int64)
+        inner = cost[1:-1, 1:-1]
+        for dy in (-1, 0, 1):
+            for dx in (-1, 0, 1):
+                if dx or dy:
+                    inner += padded[1 + dy : height + 1 + dy, 1 + dx : width + 1 + dx]
+        self._initial_cost: list[int] = cost.ravel().tolist()
+        self._initial_state = bytes(np.where(padded, BLOCKED, FREE).astype(np.uint8).ravel())
+        self._free_count = grid.free_count
+        self._seen: list[int] = []
+        self._parent: list[int] = []
+        self._stamp = 0
+        #: cells expanded by backtracking searches since construction
+        self.searched = 0
+        self._reachable: int | None = None
+        self._run_seconds = 0.0
+        self.reset()
+
+    # -- state -------------------------------------------------------------
+
+    def reset(self) -> None:
+        """Back to move 0: only the start covered."""
+        self._cost = list(self._initial_cost)
+        self._state = bytearray(self._initial_state)
+        self._queue: list[int] = []
+        self._done = False
+        self._covered = 0
+        start = self._index(self.start)
+        self._path: list[int] = [start]
+        self._kinds = bytearray([START])
+        self._cover(start)
+
+    @property
+    def state(self) -> PlannerState:
+        if self._done:
+            return PlannerState.DONE
+        return PlannerState.BACKTRACKING if self._queue else PlannerState.COVERING
+
+    @property
+    def done(self) -> bool:
+        return self._done
+
+    @property
+    def steps(self) -> int:
+        """Moves made so far (the start is move 0)."""
+        return len(self._path) - 1
+
+    @property
+    def position(self) -> Cell:
+        return self._cell(self._path[-1])
+
+    @property
+    def last_move(self) -> Move:
+        return self._move_at(len(self._path) - 1)
+
+    @property
+    def covered_count(self) -> int:
+        return self._covered
+
+    def move_at(self, step: int) -> Move:
+        """Move number ``step`` of the path so far."""
+        if not 0 <= step < len(self._path):
+            raise IndexError(step)
+        return self._move_at(step)
+
+    def cost(self, x: int, y: int) -> int | None:
+        """The C-cost of cell (x, y) now; ``None`` (infinite) for an obstacle."""
+        i = (y + 1) * self._pw + x + 1
+        return None if self._state[i] == BLOCKED else self._cost[i]
+
+    def is_covered(self, x: int, y: int) -> bool:
+        return self._state[(y + 1) * self._pw + x + 1] == COVERED
+
+    def row_costs(self, y: int, x0: int = 0, x1: int | None = None) -> list[int]:
+        """C-costs of row ``y``, columns ``x0`` to ``x1`` (exclusive); ignore obstacle entries."""
+        base = (y + 1) * self._pw + 1
+        return self._cost[base + x0 : base + (self.grid.width if x1 is None else x1)]
+
+    def row_covered(self, y: int, x0: int = 0, x1: int | None = None) -> bytes:
+        """Covered flags (1) of row ``y`` from ``x0`` to ``x1``; 0 free, 2 obstacle."""
+        base = (y + 1) * self._pw + 1
+        return bytes(self._state[base + x0 : base + (self.grid.width if x1 is None else x1)])
+
+    def cost_grid(self) -> np.ndarray:
+        """All C-costs as an (height, width) int array, ``-1`` for obstacles (infinite)."""
+        height, width = self.grid.height, self.grid.width
+        cost = np.array(self._cost, dtype=np.int64).reshape(height + 2, width + 2)[1:-1, 1:-1]
+        return np.where(self.grid.blocked, -1, cost)
+
+    def covered_grid(self) -> np.ndarray:
+        """The covered mask as an (height, width) bool array."""
+        height, width = self.grid.height, self.grid.width
+        state = np.frombuffer(bytes(self._state), dtype=np.uint8).reshape(height + 2, width + 2)
+        return state[1:-1, 1:-1] == COVERED
+
+    def path_cells(self) -> list[Cell]:
+        return [self._cell(i) for i in self._path]
+
+    def path_kinds(self) -> list[MoveKind]:
+        return [_KIND_OF_CODE[code] for code in self._kinds]
+
+    def reachable_count(self) -> int:
+        """Free cells reachable from the start (flood fill, cached)."""
+        if self._done:
+            return self._covered
+        if self._reachable is None:
+            state = self._initial_state
+            offsets = self._order_offsets
+            origin = self._index(self.start)
+            seen = {origin}
+            stack = [origin]
+            while stack:
+                cell = stack.pop()
+                for offset in offsets:
+                    n = cell + offset
+                    if n not in seen and state[n] != BLOCKED:
+                        seen.add(n)
+                        stack.append(n)
+            self._reachable = len(seen)
+        return self._reachable
+
+    # -- moving ------------------------------------------------------------
+
+    def step(self) -> Move | None:
+        """Make one move and return it, or ``None`` when coverage is done."""
+        if self._advance(1) == 0:
+            return None
+        return self._move_at(len(self._path) - 1)
+
+    def step_back(self) -> Move | None:
+        """Undo the last move and return it, or ``None`` at move 0.
+
+        Exact: afterwards every C-cost equals its value before that move.
+        """
+        if len(self._path) == 1:
+            return None
+        undone = self._move_at(len(self._path) - 1)
+        cell = self._path.pop()
+        code = self._kinds.pop()
+        if code in (BACK_REVISIT, BACK_ARRIVE):
+            # Still on the same backtrack path: put the cell back in front.
+            self._queue.append(cell)
+        else:
+            # Back before the path was chosen: it is chosen again when needed.
+            self._queue.clear()
+        if code != BACK_REVISIT:
+            self._uncover(cell)
+        self._done = False
+        return undone
+
+    def run(self, max_moves: int | None = None) -> Plan:
+        """Run to the end (or ``max_moves`` more moves) and return the plan."""
+        began = time.perf_counter()
+        self._advance(-1 if max_moves is None else max_moves)
+        self._run_seconds = time.perf_counter() - began
+        return self.plan()
+
+    def plan(self, seconds: float | None = None, robot: RobotModel | None = None) -> Plan:
+        """The path so far with its metrics."""
+        robot = robot or RobotModel()
+        path = self.path_cells()
+        xy = np.array(path, dtype=np.int64).reshape(-1, 2)
+        moves = len(path) - 1
+        turns = count_turns(xy)
+        reachable = self.reachable_count()
+        unreachable = self._unreachable_cells() if self._done else []
+        stats = PlanStats(
+            moves=moves,
+            covered=self._covered,
+            reachable=reachable,
+            unreachable=self._free_count - reachable,
+            coverage=self._covered / reachable,
+            revisits=moves - (self._covered - 1),
+            turns=turns,
+            backtracks=self._kinds.count(BACK_ARRIVE),
+            seconds=self._run_seconds if seconds is None else seconds,
+            drive_seconds=robot.drive_seconds(moves, turns),
+        )
+        return Plan(
+            width=self.grid.width,
+            height=self.grid.height,
+            start=self.start,
+            order=self.order,
+            path=path,
+            kinds=self.path_kinds(),
+            unreachable=unreachable,
+            stats=stats,
+            searched=self.searched,
+        )
+
+    # -- internals ---------------------------------------------------------
+
+    def _index(self, cell: Cell) -> int:
+        return (cell[1] + 1) * self._pw + cell[0] + 1
+
+    def _cell(self, index: int) -> Cell:
+        y, x = divmod(index, self._pw)
+        return (x - 1, y - 1)
+
+    def _move_at(self, step: int) -> Move:
+        code = self._kinds[step]
+        return Move(step, self._cell(self._path[step]), _KIND_OF_CODE[code], code == BACK_REVISIT)
+
+    def _unreachable_cells(self) -> list[Cell]:
+        height, width = self.grid.height, self.grid.width
+        state = np.frombuffer(bytes(self._state), dtype=np.uint8).reshape(height + 2, width + 2)
+        ys, xs = np.nonzero(state[1:-1, 1:-1] == FREE)
+        return list(zip(xs.tolist(), ys.tolist(), strict=True))
+
+    def _ring(self) -> tuple[int, ...]:
+        pw = self._pw
+        return (-pw - 1, -pw, -pw + 1, -1, 1, pw - 1, pw, pw + 1)
+
+    def _cover(self, index: int) -> None:
+        self._state[index] = COVERED
+        self._covered += 1
+        cost = self._cost
+        for offset in self._ring():
+            cost[index + offset] += 1
+
+    def _uncover(self, index: int) -> None:
+        self._state[index] = FREE
+        self._covered -= 1
+        cost = self._cost
+        for offset in self._ring():
+            cost[index + offset] -= 1
+
+    def _advance(self, limit: int) -> int:
+        """Make up to ``limit`` moves (all, if negative); return how many were made.
+
+        This is the planner's only move loop; it is written flat, with
+        locals and unrolled neighbour tests, because it runs once per cell.
+        """
+        if self._done:
+            return 0
+        state = self._state
+        cost = self._cost
+        path = self._path
+        kinds = self._kinds
+        queue = self._queue
+        o0, o1, o2, o3 = self._order_offsets
+        pw = self._pw
+        sw, s, se, w, e, nw, n, ne = -pw - 1, -pw, -pw + 1, -1, 1, pw - 1, pw, pw + 1
+        cur = path[-1]
+        made = 0
+        covered = 0
+        while made != limit:
+            if queue:
+                nxt = queue.pop()
+                code = BACK_REVISIT if queue else BACK_ARRIVE
+            else:
+                # Section IV: the uncovered orthogonal neighbour of highest
+                # C-cost; strict ">" keeps the first in direction order.
+                nxt = -1
+                best = -1
+                c = cur + o0
+                if not state[c]:
+                    nxt = c
+                    best = cost[c]
+                c = cur + o1
+                if not state[c] and cost[c] > best:
+                    nxt = c
+                    best = cost[c]
+                c = cur + o2
+                if not state[c] and cost[c] > best:
+                    nxt = c
+                    best = cost[c]
+                c = cur + o3
+                if not state[c] and cost[c] > best:
+                    nxt = c
+                if nxt < 0:
+                    if not self._search(cur):
+                        self._done = True
+                        break
+                    continue
+                code = GREEDY
+            path.append(nxt)
+            kinds.append(code)
+            if code != BACK_REVISIT:
+                # Equation 1: the new cell is covered, each neighbour's cost rises.
+                state[nxt] = COVERED
+                covered += 1
+                cost[nxt + sw] += 1
+                cost[nxt + s] += 1
+                cost[nxt + se] += 1
+                cost[nxt + w] += 1
+                cost[nxt + e] += 1
+                cost[nxt + nw] += 1
+                cost[nxt + n] += 1
+                cost[nxt + ne] += 1
+            cur = nxt
+            made += 1
+        self._covered += covered
+        return made
+
+    def _search(self, origin: int) -> bool:
+        """Section V: queue the shortest path to the nearest uncovered cell.
+
+        Returns False when no uncovered cell is reachable.  Costs O(cells
+        searched), which are added to :attr:`searched`.
+        """
+        if not self._seen:
+            self._seen = [0] * len(self._state)
+            self._parent = [0] * len(self._state)
+        seen = self._seen
+        parent = self._parent
+        state = self._state
+        cost = self._cost
+        offsets = self._order_offsets
+        self._stamp += 1
+        stamp = self._stamp
+        seen[origin] = stamp
+        frontier = [origin]
+        searched = 0
+        target = -1
+        while frontier and target < 0:
+            searched += len(frontier)
+            following: list[int] = []
+            best = -1
+            for cell in frontier:
+                for offset in offsets:
+                    c = cell + offset
+                    if seen[c] == stamp:
+                        continue
+                    seen[c] = stamp
+                    here = state[c]
+                    if here == COVERED:
+                        parent[c] = cell
+                        following.append(c)
+                    elif here == FREE:
+                        parent[c] = cell
+                        if cost[c] > best:
+                            best = cost[c]
+                            target = c
+            frontier = following
+        self.searched += searched
+        if target < 0:
+            return False
+        queue = self._queue
+        cell = target
+        while cell != origin:
+            queue.append(cell)
+            cell = parent[cell]
+        return True
+
+
+def plan_coverage(
+    grid: Grid,
+    start: Cell | None = None,
+    order: str = DEFAULT_ORDER,
+    robot: RobotModel | None = None,
+) -> Plan:
+    """Plan complete coverage of ``grid``; ``stats.seconds`` includes the cost set-up."""
+    began = time.perf_counter()
+    planner = CoveragePlanner(grid, start, order)
+    planner.run()
+    return planner.plan(seconds=time.perf_counter() - began, robot=robot)

@@ -1,0 +1,67 @@
+"""Metrics of a coverage path and the robot model that turns them into drive time.
+
+All metrics are computed from the path with numpy, so they cost O(moves)
+vectorised work once, not bookkeeping inside the planner's hot loop.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class RobotModel:
+    """How long the robot takes to drive and to turn.
+
+    The paper optimises for coverage time; its robot drives one footprint per
+    move and stops to turn.  The defaults describe a small differential-drive
+    cleaning robot: a 0.25 m footprint, 0.2 m/s, 1 s per 90 degree turn.
+    """
+
+    cell_size: float = 0.25
+    speed: float = 0.2
+    turn_seconds: float = 1.0
+
+    def drive_seconds(self, moves: int, turns: int) -> float:
+        return moves * self.cell_size / self.speed + turns * self.turn_seconds
+
+
+@dataclass(frozen=True)
+class PlanStats:
+    """The numbers ``ccpp-tui plan`` reports (the JSON ``stats`` object)."""
+
+    moves: int
+    covered: int
+    reachable: int
+    unreachable: int
+    coverage: float
+    revisits: int
+    turns: int
+    backtracks: int
+    seconds: float
+    drive_seconds: float
+
+    def to_dict(self) -> dict[str, int | float]:
+        return asdict(self)
+
+
+def count_turns(xy: np.ndarray) -> int:
+    """Heading changes along a path of ``(x, y)`` rows: 90 degrees is 1, 180 degrees is 2.
+
+    The first move sets the heading and is not a turn.
+    """
+    if len(xy) < 3:
+        return 0
+    step = np.diff(xy, axis=0)
+    # Headings clockwise: N=0, E=1, S=2, W=3, from the unit steps (dx, dy).
+    heading = np.where(
+        step[:, 1] == 1, 0, np.where(step[:, 0] == 1, 1, np.where(step[:, 1] == -1, 2, 3))
+    )
+    change = np.diff(heading) % 4
+    return int(
+        np.count_nonzero(change == 1)
+        + np.count_nonzero(change == 3)
+        + 2 * np.count_nonzero(change == 2)
+    )
