@@ -306,16 +306,18 @@ class CoveragePlanner:
         self._run_seconds = time.perf_counter() - began
         return self.plan()
 
-    def plan(self, seconds: float | None = None, robot: RobotModel | None = None) -> Plan:
-        """The path so far with its metrics."""
+    def path_xy(self) -> np.ndarray:
+        """The path so far as an (moves + 1, 2) int array of ``(x, y)``."""
+        y, x = np.divmod(np.array(self._path, dtype=np.int64), self._pw)
+        return np.stack((x - 1, y - 1), axis=1)
+
+    def stats(self, seconds: float | None = None, robot: RobotModel | None = None) -> PlanStats:
+        """Metrics of the path so far; O(moves) numpy work, no Python loop."""
         robot = robot or RobotModel()
-        path = self.path_cells()
-        xy = np.array(path, dtype=np.int64).reshape(-1, 2)
-        moves = len(path) - 1
-        turns = count_turns(xy)
+        moves = len(self._path) - 1
+        turns = count_turns(self.path_xy())
         reachable = self.reachable_count()
-        unreachable = self._unreachable_cells() if self._done else []
-        stats = PlanStats(
+        return PlanStats(
             moves=moves,
             covered=self._covered,
             reachable=reachable,
@@ -327,15 +329,19 @@ class CoveragePlanner:
             seconds=self._run_seconds if seconds is None else seconds,
             drive_seconds=robot.drive_seconds(moves, turns),
         )
+
+    def plan(self, seconds: float | None = None, robot: RobotModel | None = None) -> Plan:
+        """The path so far with its metrics."""
+        xy = self.path_xy()
         return Plan(
             width=self.grid.width,
             height=self.grid.height,
             start=self.start,
             order=self.order,
-            path=path,
+            path=list(zip(xy[:, 0].tolist(), xy[:, 1].tolist(), strict=True)),
             kinds=self.path_kinds(),
-            unreachable=unreachable,
-            stats=stats,
+            unreachable=self._unreachable_cells() if self._done else [],
+            stats=self.stats(seconds, robot),
             searched=self.searched,
         )
 
