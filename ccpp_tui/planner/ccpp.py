@@ -133,7 +133,19 @@ class CoveragePlanner:
     makes one move, :meth:`step_back` undoes one, :meth:`run` goes to the end.
     """
 
-    def __init__(self, grid: Grid, start: Cell | None = None, order: str = DEFAULT_ORDER) -> None:
+    def __init__(
+        self,
+        grid: Grid,
+        start: Cell | None = None,
+        order: str = DEFAULT_ORDER,
+        covered: np.ndarray | None = None,
+    ) -> None:
+        """Plan ``grid`` from ``start`` (default: the map's start).
+
+        ``covered`` is an optional (height, width) bool mask of cells already
+        covered, for replanning part-way through a run: they count in the
+        C-costs as covered, may be driven over, and are never targets.
+        """
         start = grid.effective_start if start is None else start
         if start is None or not grid.is_free(*start):
             raise ValueError(f"start {start} is not a free cell of the map")
@@ -147,16 +159,22 @@ class CoveragePlanner:
 
         padded = np.ones((height + 2, pw), dtype=bool)
         padded[1:-1, 1:-1] = grid.blocked
+        state = np.where(padded, BLOCKED, FREE).astype(np.uint8)
+        if covered is not None:
+            state[1:-1, 1:-1][np.asarray(covered, dtype=bool) & ~grid.blocked] = COVERED
         # Section II: a free cell's cost counts its blocked 8-neighbours
-        # (outside the map included, thanks to the padding).
+        # (outside the map included, thanks to the padding); equation 1 adds
+        # the covered ones.
+        counted = state != FREE
         cost = np.zeros(padded.shape, dtype=np.int64)
         inner = cost[1:-1, 1:-1]
         for dy in (-1, 0, 1):
             for dx in (-1, 0, 1):
                 if dx or dy:
-                    inner += padded[1 + dy : height + 1 + dy, 1 + dx : width + 1 + dx]
+                    inner += counted[1 + dy : height + 1 + dy, 1 + dx : width + 1 + dx]
         self._initial_cost: list[int] = cost.ravel().tolist()
-        self._initial_state = bytes(np.where(padded, BLOCKED, FREE).astype(np.uint8).ravel())
+        self._initial_state = bytes(state.ravel())
+        self._initial_covered = int(np.count_nonzero(state == COVERED))
         self._free_count = grid.free_count
         self._seen: list[int] = []
         self._parent: list[int] = []
@@ -170,16 +188,19 @@ class CoveragePlanner:
     # -- state -------------------------------------------------------------
 
     def reset(self) -> None:
-        """Back to move 0: only the start covered."""
+        """Back to move 0: only the start (and any pre-covered cells) covered."""
         self._cost = list(self._initial_cost)
         self._state = bytearray(self._initial_state)
         self._queue: list[int] = []
         self._done = False
-        self._covered = 0
+        self._covered = self._initial_covered
         start = self._index(self.start)
         self._path: list[int] = [start]
         self._kinds = bytearray([START])
-        self._cover(start)
+        if self._state[start] == FREE:
+            self._cover(start)
+        # Covered cells that the moves did not cover; revisits count against it.
+        self._base_covered = self._covered
 
     @property
     def state(self) -> PlannerState:
@@ -323,7 +344,7 @@ class CoveragePlanner:
             reachable=reachable,
             unreachable=self._free_count - reachable,
             coverage=self._covered / reachable,
-            revisits=moves - (self._covered - 1),
+            revisits=moves - (self._covered - self._base_covered),
             turns=turns,
             backtracks=self._kinds.count(BACK_ARRIVE),
             seconds=self._run_seconds if seconds is None else seconds,
