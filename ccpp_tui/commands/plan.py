@@ -39,7 +39,8 @@ def run(args: argparse.Namespace) -> int:
 def summary_table(plan: Plan, source: str) -> Table:
     stats = plan.stats
     table = Table(
-        title=f"{source}: {plan.width}x{plan.height}, start {plan.start}, order {plan.order}"
+        title=f"{source}  {plan.width}x{plan.height}",
+        caption=f"start {plan.start}, order {plan.order}",
     )
     table.add_column("metric")
     table.add_column("value", justify="right")

@@ -309,11 +309,11 @@ class CoveragePlanner:
         undone = self._move_at(len(self._path) - 1)
         cell = self._path.pop()
         code = self._kinds.pop()
-        if code in (BACK_REVISIT, BACK_ARRIVE):
-            # Still on the same backtrack path: put the cell back in front.
+        if code != GREEDY and self._kinds[-1] == BACK_REVISIT:
+            # Still inside the same backtrack path: put the cell back in front.
             self._queue.append(cell)
         else:
-            # Back before the path was chosen: it is chosen again when needed.
+            # Back to where the path was chosen: it is chosen again when needed.
             self._queue.clear()
         if code != BACK_REVISIT:
             self._uncover(cell)
