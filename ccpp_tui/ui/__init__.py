@@ -1,0 +1,1 @@
+"""The Textual app: the app and its modes, screens (dialogs) and widgets."""

@@ -1,0 +1,1 @@
+"""The app's widgets, one file each: the map view, its legend, and the panels."""

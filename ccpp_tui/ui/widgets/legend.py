@@ -1,0 +1,80 @@
+"""The legend: what the map view's colours and glyphs mean.
+
+Each entry is drawn by the map view itself (:meth:`MapView.swatch`), so the
+legend always matches the map, whatever the theme or the app's ``.tcss``::
+
+    legend = Legend(map_view, keys=EDIT_KEYS)   # or Legend(map_view) for all entries
+    legend.keys = PLAN_KEYS                     # switch the subset with the mode
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from rich.text import Text
+from textual.reactive import reactive
+from textual.widget import Widget
+
+from ccpp_tui.ui.widgets.map_view import SWATCHES, MapView
+
+#: the entries worth showing in each mode
+EDIT_KEYS = ("free", "obstacle", "start", "cursor", "preview")
+PLAN_KEYS = ("free", "obstacle", "start", "covered", "revisit", "backtrack", "robot", "cursor")
+MONITOR_KEYS = (
+    "free",
+    "obstacle",
+    "planned",
+    "reported",
+    "off-plan",
+    "discovered",
+    "robot",
+    "cursor",
+)
+ALL_KEYS = tuple(swatch.key for swatch in SWATCHES)
+
+
+class Legend(Widget):
+    """A column of sample cells with their meaning, for a :class:`MapView`."""
+
+    DEFAULT_CSS = """
+    Legend {
+        height: auto;
+        width: auto;
+        padding: 0 1;
+    }
+    """
+
+    keys: reactive[tuple[str, ...]] = reactive(ALL_KEYS, layout=True)
+
+    def __init__(
+        self,
+        map_view: MapView,
+        keys: Sequence[str] = ALL_KEYS,
+        *,
+        name: str | None = None,
+        id: str | None = None,
+        classes: str | None = None,
+    ) -> None:
+        super().__init__(name=name, id=id, classes=classes)
+        self.map_view = map_view
+        unknown = set(keys) - set(ALL_KEYS)
+        if unknown:
+            raise ValueError(f"unknown legend keys: {sorted(unknown)}")
+        self.set_reactive(Legend.keys, tuple(keys))
+
+    def render(self) -> Text:
+        text = Text(no_wrap=True, end="")
+        wanted = set(self.keys)
+        for swatch in SWATCHES:
+            if swatch.key in wanted:
+                sample, style = self.map_view.swatch(swatch)
+                if text:
+                    text.append("\n")
+                text.append(sample, style)
+                text.append(f" {swatch.label}")
+        return text
+
+    def notify_style_update(self) -> None:
+        # A theme change restyles the map view's samples too.
+        super().notify_style_update()
+        self.refresh(layout=True)

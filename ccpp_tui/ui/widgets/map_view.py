@@ -1,0 +1,748 @@
+"""The map view: a scrollable, zoomable grid drawn with Textual's Line API.
+
+It draws a :class:`~ccpp_tui.grid.Grid` and, optionally, a
+:class:`~ccpp_tui.planner.CoveragePlanner` (C-costs, covered cells, the robot
+and the trail of moves as arrows, as in the paper's Figure 5), a cursor, a
+preview of cells (shape tools), and Monitor overlays.  Screen rows map to map
+rows with y up: the top line of the map is ``y = height - 1``.
+
+Public API::
+
+    view = MapView(grid)                  # MapView() draws nothing until show_grid()
+    view.show_grid(grid)                  # a new, replaced or resized map: full redraw
+    view.refresh_cells(cells)             # after editing grid.blocked / grid.start in place
+    view.show_planner(planner)            # draw its costs, coverage, robot, trail; None stops
+    view.follow_move(move)                # after move = planner.step()
+    view.undo_move(move)                  # after move = planner.step_back()
+    view.sync_planner()                   # after planner.reset(), run(), or many steps at once
+    view.set_preview(cells)               # shape-tool preview; () clears
+    view.set_layer(Layer.REPORTED, cells) # replace a Monitor layer: REPORTED, OFF_PLAN,
+    view.add_to_layer(Layer.REPORTED, c)  #   DISCOVERED (or PREVIEW); cells or a bool mask
+    view.set_planned(path)                # a plan drawn as an overlay of arrows; None clears
+    view.set_robot(cell, heading="N")     # the robot's reported cell; set_robot(None) clears
+    view.zoom, view.zoom_in(), view.zoom_out()   # 0: 1 char, 1: 2 chars, 2 (COST_ZOOM): C-costs
+    view.cursor, view.move_cursor(dx, dy), view.cursor = (x, y)
+    view.cell_at(offset)                  # a content offset -> the cell under it, or None
+
+Every setter refreshes only the rows it changed.  Messages (all carry
+``map_view``; cells are ``(x, y)`` with y up):
+
+* :class:`MapView.CursorMoved` ``(cell)``: the cursor moved, by key or mouse;
+* :class:`MapView.CellClicked` ``(cell, button)``: a mouse button went down on a cell;
+* :class:`MapView.CellDragged` ``(cell, button)``: each further cell under the pointer
+  while the button is held, interpolated so a fast drag gives a continuous line;
+* :class:`MapView.DragEnded` ``(cell, button)``: the button went up (after every
+  ``CellClicked``, dragged or not), so one press-drag-release can be one undo step.
+
+The widget has no key bindings of its own (the modes bind keys differently);
+the app binds keys to :meth:`move_cursor`, :meth:`zoom_in` and friends.
+
+Colours come from the component classes below (``map-view--free`` and so on),
+so an app's ``.tcss`` and themes restyle it; :class:`~ccpp_tui.ui.widgets.legend.Legend`
+shows what they mean.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from enum import IntFlag
+from typing import ClassVar
+
+import numpy as np
+from rich.segment import Segment
+from rich.style import Style
+from textual import events
+from textual.cache import LRUCache
+from textual.geometry import Offset, Region, Size, Spacing
+from textual.message import Message
+from textual.reactive import reactive
+from textual.scroll_view import ScrollView
+from textual.strip import Strip
+
+from ccpp_tui.grid import Cell, Grid
+from ccpp_tui.planner import CoveragePlanner, Move
+from ccpp_tui.planner.trail import EAST, NONE, NORTH, SOUTH, WEST, Trail
+
+#: characters per cell at each zoom level
+ZOOM_WIDTHS = (1, 2, 3)
+#: the zoom level that shows each cell's C-cost
+COST_ZOOM = 2
+
+
+class Layer(IntFlag):
+    """Sets of cells drawn over the map (bits of one mask per cell)."""
+
+    PREVIEW = 1  # cells a shape tool would change
+    REPORTED = 2  # cells the robot reported covered
+    OFF_PLAN = 4  # reported cells that are not on the plan, or out of order
+    DISCOVERED = 8  # obstacles the robot found that the map did not have
+
+
+HEADINGS = {"N": NORTH, "S": SOUTH, "E": EAST, "W": WEST}
+
+# A cell's look is one small integer, so a row is a numpy array of codes and
+# equal codes share one cached (text, style).  Bit layout:
+_OBSTACLE = 1
+_START = 1 << 1
+_COVERED = 1 << 2
+_EXIT_SHIFT = 3  # 3 bits: trail direction out of the cell
+_REVISIT = 1 << 6
+_BACKTRACK = 1 << 7
+_PLANNED_SHIFT = 8  # 3 bits: planned direction, or _ON_PLAN for the plan's last cell
+_LAYER_SHIFT = 11  # 4 bits: Layer
+_ROBOT_SHIFT = 15  # 3 bits: 0 none, else 1 + heading
+_CURSOR = 1 << 18
+_COST_SHIFT = 19  # 4 bits: C-cost 0-8, _INFINITE, or _NO_COST
+_ON_PLAN = 5
+_INFINITE = 9
+_NO_COST = 15
+
+_ARROWS = {NORTH: "↑", SOUTH: "↓", EAST: "→", WEST: "←"}
+_DOUBLE_ARROWS = {NORTH: "⇑", SOUTH: "⇓", EAST: "⇒", WEST: "⇐"}
+# ► and ◄ rather than ▶ and ◀, which some terminals draw as wide emoji.
+_ROBOT_GLYPHS = {NONE: "●", NORTH: "▲", SOUTH: "▼", EAST: "►", WEST: "◄"}
+
+
+@dataclass(frozen=True)
+class Swatch:
+    """One legend entry: a sample cell as the map draws it, and what it means."""
+
+    key: str
+    label: str
+    code: int
+
+
+#: Everything the map can show, in legend order; the Legend shows a subset.
+SWATCHES = (
+    Swatch("free", "free", 0),
+    Swatch("obstacle", "obstacle", _OBSTACLE),
+    Swatch("start", "start", _START),
+    Swatch("covered", "covered (arrow: next move)", _COVERED | EAST << _EXIT_SHIFT),
+    Swatch("revisit", "revisited", _COVERED | _REVISIT | EAST << _EXIT_SHIFT),
+    Swatch("backtrack", "backtrack move", _COVERED | _BACKTRACK | NORTH << _EXIT_SHIFT),
+    Swatch("robot", "robot", _COVERED | (1 + EAST) << _ROBOT_SHIFT),
+    Swatch("cursor", "cursor", _CURSOR),
+    Swatch("preview", "shape preview", Layer.PREVIEW << _LAYER_SHIFT),
+    Swatch("planned", "planned path", EAST << _PLANNED_SHIFT),
+    Swatch("reported", "reported covered", Layer.REPORTED << _LAYER_SHIFT),
+    Swatch("off-plan", "off the plan", Layer.OFF_PLAN << _LAYER_SHIFT),
+    Swatch("discovered", "discovered obstacle", _OBSTACLE | Layer.DISCOVERED << _LAYER_SHIFT),
+)
+
+
+@dataclass
+class _CellMessage(Message):
+    """A message about one cell of a map view."""
+
+    map_view: MapView
+    cell: Cell
+
+    @property
+    def control(self) -> MapView:
+        return self.map_view
+
+
+class MapView(ScrollView, can_focus=True, inherit_bindings=False):
+    """A grid map with costs, trail, cursor and overlays; see the module docstring."""
+
+    COMPONENT_CLASSES: ClassVar[set[str]] = {
+        "map-view--free",
+        "map-view--obstacle",
+        "map-view--start",
+        "map-view--covered",
+        "map-view--robot",
+        "map-view--backtrack",
+        "map-view--revisit",
+        "map-view--cursor",
+        "map-view--preview",
+        "map-view--planned",
+        "map-view--reported",
+        "map-view--off-plan",
+        "map-view--discovered",
+    }
+
+    DEFAULT_CSS = """
+    MapView {
+        background: $surface;
+        scrollbar-size: 1 1;
+    }
+    MapView > .map-view--free { color: $text-muted; background: $surface; }
+    MapView > .map-view--obstacle { color: $surface; background: $foreground-darken-1; }
+    MapView > .map-view--start { color: $text; background: $primary; text-style: bold; }
+    MapView > .map-view--covered { color: $text; background: $success-muted; }
+    MapView > .map-view--robot { color: $text; background: $warning; text-style: bold; }
+    MapView > .map-view--backtrack { color: $error-lighten-1; text-style: bold; }
+    MapView > .map-view--revisit { color: $accent-lighten-1; text-style: bold; }
+    MapView > .map-view--cursor { text-style: reverse bold; }
+    MapView > .map-view--preview { color: $text; background: $accent-muted; }
+    MapView > .map-view--planned { color: $primary-lighten-2; }
+    MapView > .map-view--reported { color: $text; background: $success-darken-1; }
+    MapView > .map-view--off-plan { color: $text; background: $error-muted; }
+    MapView > .map-view--discovered { color: $text; background: $error; text-style: bold; }
+    """
+
+    zoom: reactive[int] = reactive(1)
+    cursor: reactive[Cell] = reactive((0, 0))
+
+    class CursorMoved(_CellMessage):
+        """The cursor is on a new cell."""
+
+    @dataclass
+    class CellClicked(_CellMessage):
+        """A mouse button went down on a cell (1 left, 2 middle, 3 right)."""
+
+        button: int
+
+    @dataclass
+    class CellDragged(_CellMessage):
+        """The pointer reached another cell while the button is held."""
+
+        button: int
+
+    @dataclass
+    class DragEnded(_CellMessage):
+        """The button went up; ``cell`` is the last cell of the press or drag."""
+
+        button: int
+
+    def __init__(
+        self,
+        grid: Grid | None = None,
+        *,
+        name: str | None = None,
+        id: str | None = None,
+        classes: str | None = None,
+        disabled: bool = False,
+    ) -> None:
+        super().__init__(name=name, id=id, classes=classes, disabled=disabled)
+        self._grid: Grid | None = None
+        self._planner: CoveragePlanner | None = None
+        self._trail: Trail | None = None
+        self._planned: Trail | None = None
+        self._robot: tuple[Cell, int] | None = None
+        self._layers = np.zeros((0, 0), dtype=np.uint8)
+        # Strips are keyed on what a row shows: its version (bumped by every
+        # change to a cell of it), the columns, the scroll and the epoch
+        # (bumped when the zoom or the styles change).
+        self._row_version: list[int] = []
+        self._epoch = 0
+        self._strips: LRUCache[tuple[int, ...], Strip] = LRUCache(1024)
+        self._looks: dict[int, tuple[str, Style]] = {}
+        self._styles: dict[tuple[str, ...], Style] = {}
+        self._drag: tuple[int, Cell] | None = None
+        if grid is not None:
+            self.show_grid(grid)
+
+    # -- what is drawn -----------------------------------------------------
+
+    @property
+    def grid(self) -> Grid | None:
+        return self._grid
+
+    @property
+    def planner(self) -> CoveragePlanner | None:
+        return self._planner
+
+    @property
+    def trail(self) -> Trail | None:
+        """The planner's trail as drawn (arrows, visits, backtrack marks)."""
+        return self._trail
+
+    @property
+    def cell_width(self) -> int:
+        """Characters per cell at the current zoom."""
+        return ZOOM_WIDTHS[self.zoom]
+
+    def show_grid(self, grid: Grid) -> None:
+        """Draw ``grid``; drops the planner, overlays and robot if its size changed."""
+        old = self._grid
+        self._grid = grid
+        if old is None or old.size != grid.size:
+            self._planner = self._trail = self._planned = None
+            self._robot = None
+            self._layers = np.zeros((grid.height, grid.width), dtype=np.uint8)
+            self._row_version = [0] * grid.height
+            x, y = self.cursor
+            self.set_reactive(MapView.cursor, (min(x, grid.width - 1), min(y, grid.height - 1)))
+        self._update_virtual_size()
+        self._refresh_all()
+
+    def refresh_cells(self, cells: Iterable[Cell]) -> None:
+        """Redraw the rows of ``cells`` (after the grid changed there)."""
+        self._touch_rows({y for _, y in cells})
+
+    def show_planner(self, planner: CoveragePlanner | None) -> None:
+        """Draw ``planner``'s C-costs, covered cells, robot and trail (``None`` stops)."""
+        if planner is not None:
+            grid = self._require_grid()
+            if planner.grid.size != grid.size:
+                raise ValueError(f"planner map is {planner.grid.size}, the view's is {grid.size}")
+        self._planner = planner
+        self.sync_planner()
+
+    def sync_planner(self) -> None:
+        """Redraw everything from the planner's state (after a reset, a run or a jump)."""
+        planner = self._planner
+        if planner is None:
+            self._trail = None
+        else:
+            grid = self._require_grid()
+            self._trail = Trail.from_path(
+                grid.width, grid.height, planner.path_xy(), planner.path_kinds()
+            )
+        self._refresh_all()
+
+    def follow_move(self, move: Move | None) -> None:
+        """Draw the move the planner just made (``planner.step()``'s result)."""
+        if move is None or self._planner is None or self._trail is None:
+            return
+        if len(self._trail) != move.step:
+            # Moves were made without telling the view: draw the planner as it is.
+            self.sync_planner()
+            return
+        changed = self._trail.push(move.cell, move.kind)
+        self._touch_rows(self._rows_around(move.cell, changed))
+
+    def undo_move(self, move: Move | None) -> None:
+        """Draw the planner after ``planner.step_back()`` returned ``move``."""
+        if move is None or self._planner is None or self._trail is None:
+            return
+        if len(self._trail) != move.step + 1:
+            self.sync_planner()
+            return
+        changed = self._trail.pop()
+        self._touch_rows(self._rows_around(move.cell, changed))
+
+    def set_preview(self, cells: Iterable[Cell] | np.ndarray) -> None:
+        """Show the cells a shape tool would change (empty to clear)."""
+        self.set_layer(Layer.PREVIEW, cells)
+
+    def set_layer(self, layer: Layer, cells: Iterable[Cell] | np.ndarray) -> None:
+        """Make ``layer`` exactly ``cells`` (cells, or a (height, width) bool mask)."""
+        mask = self._mask_of(cells)
+        old = (self._layers & layer) != 0
+        rows = np.flatnonzero((old != mask).any(axis=1))
+        self._layers &= ~np.uint8(layer)
+        self._layers[mask] |= np.uint8(layer)
+        self._touch_rows(rows.tolist())
+
+    def add_to_layer(self, layer: Layer, cells: Iterable[Cell]) -> None:
+        """Add ``cells`` to ``layer`` (cheap for a few cells at a time)."""
+        grid = self._require_grid()
+        rows = set()
+        for x, y in cells:
+            if grid.in_bounds(x, y):
+                self._layers[y, x] |= np.uint8(layer)
+                rows.add(y)
+        self._touch_rows(rows)
+
+    def layer_cells(self, layer: Layer) -> np.ndarray:
+        """The (height, width) bool mask of ``layer``."""
+        return (self._layers & layer) != 0
+
+    def set_planned(self, path: Sequence[Cell] | np.ndarray | None) -> None:
+        """Draw a planned path as an overlay of arrows (``None`` clears it)."""
+        grid = self._require_grid()
+        self._planned = None if path is None else Trail.from_path(grid.width, grid.height, path)
+        self._refresh_all()
+
+    def set_robot(self, cell: Cell | None, heading: str | None = None) -> None:
+        """Show the robot on ``cell`` facing ``heading`` (N, S, E, W or None).
+
+        This wins over the planner's position; ``set_robot(None)`` clears it.
+        """
+        rows = set()
+        if self._robot is not None:
+            rows.add(self._robot[0][1])
+        self._robot = None if cell is None else (cell, HEADINGS.get((heading or "").upper(), NONE))
+        if cell is not None:
+            rows.add(cell[1])
+        self._touch_rows(rows)
+
+    # -- cursor and zoom ---------------------------------------------------
+
+    def move_cursor(self, dx: int, dy: int) -> None:
+        """Move the cursor by (dx, dy) cells, y up; it stops at the map's edge."""
+        x, y = self.cursor
+        self.cursor = (x + dx, y + dy)
+
+    def zoom_in(self) -> None:
+        self.zoom += 1
+
+    def zoom_out(self) -> None:
+        self.zoom -= 1
+
+    def validate_cursor(self, cell: Cell) -> Cell:
+        grid = self._grid
+        if grid is None:
+            return (0, 0)
+        x, y = cell
+        return (max(0, min(grid.width - 1, x)), max(0, min(grid.height - 1, y)))
+
+    def watch_cursor(self, old: Cell, new: Cell) -> None:
+        self._touch_rows({old[1], new[1]})
+        self.scroll_to_cell(new)
+        self.post_message(self.CursorMoved(self, new))
+
+    def validate_zoom(self, zoom: int) -> int:
+        return max(0, min(len(ZOOM_WIDTHS) - 1, zoom))
+
+    def watch_zoom(self, old: int, new: int) -> None:
+        # Keep the cursor where it was on the screen, then make sure it is visible.
+        x, _ = self.cursor
+        screen_x = x * ZOOM_WIDTHS[old] - self.scroll_offset.x
+        self._looks.clear()
+        self._update_virtual_size()
+        self._refresh_all()
+        self.scroll_to(x=max(0, x * ZOOM_WIDTHS[new] - screen_x), animate=False)
+        self.scroll_to_cell(self.cursor)
+
+    def scroll_to_cell(self, cell: Cell) -> None:
+        """Scroll the least needed for ``cell`` to be on screen, with a margin."""
+        grid = self._grid
+        if grid is None or not self.is_mounted:
+            return
+        cw = self.cell_width
+        region = Region(cell[0] * cw, grid.height - 1 - cell[1], cw, 1)
+        margin = Spacing(1, cw, 1, cw)
+        self.scroll_to_region(region, spacing=margin, animate=False, immediate=True)
+
+    def cell_at(self, offset: Offset, clamp: bool = False) -> Cell | None:
+        """The cell under a content offset (as ``event.get_content_offset(view)``).
+
+        Off the map that is ``None``, or with ``clamp`` the nearest cell.
+        """
+        grid = self._grid
+        if grid is None:
+            return None
+        x = (offset.x + self.scroll_offset.x) // self.cell_width
+        y = grid.height - 1 - (offset.y + self.scroll_offset.y)
+        if clamp:
+            return self.validate_cursor((x, y))
+        return (x, y) if grid.in_bounds(x, y) else None
+
+    # -- mouse -------------------------------------------------------------
+
+    def on_mouse_down(self, event: events.MouseDown) -> None:
+        offset = event.get_content_offset(self)
+        cell = None if offset is None else self.cell_at(offset)
+        if cell is None:
+            return
+        event.stop()
+        self.focus()
+        self.capture_mouse()
+        self._drag = (event.button, cell)
+        self.cursor = cell
+        self.post_message(self.CellClicked(self, cell, event.button))
+
+    def on_mouse_move(self, event: events.MouseMove) -> None:
+        if self._drag is None:
+            return
+        button, last = self._drag
+        target = self.cell_at(event.get_content_offset_capture(self), clamp=True)
+        if target is None or target == last:
+            return
+        for cell in _line(last, target)[1:]:
+            self.post_message(self.CellDragged(self, cell, button))
+        self._drag = (button, target)
+        self.cursor = target
+
+    def on_mouse_up(self, event: events.MouseUp) -> None:
+        self._end_drag()
+
+    def on_mouse_release(self, event: events.MouseRelease) -> None:
+        # Losing the capture (another widget took it, the app lost focus) ends the drag too.
+        self._end_drag()
+
+    def _end_drag(self) -> None:
+        if self._drag is None:
+            return
+        button, cell = self._drag
+        self._drag = None
+        self.release_mouse()
+        self.post_message(self.DragEnded(self, cell, button))
+
+    # -- drawing -----------------------------------------------------------
+
+    def notify_style_update(self) -> None:
+        super().notify_style_update()
+        self._looks.clear()
+        self._styles.clear()
+        self._epoch += 1
+        self._strips.clear()
+
+    def render_line(self, y: int) -> Strip:
+        grid = self._grid
+        scroll_x, scroll_y = self.scroll_offset
+        width = self.size.width
+        map_y = -1 if grid is None else grid.height - 1 - (y + scroll_y)
+        if grid is None or map_y < 0:
+            return Strip.blank(width, self.visual_style.rich_style)
+        cw = ZOOM_WIDTHS[self.zoom]
+        x0 = min(grid.width, scroll_x // cw)
+        x1 = min(grid.width, -(-(scroll_x + width) // cw))
+        key = (map_y, x0, x1, scroll_x, width, self._epoch, self._row_version[map_y])
+        strip = self._strips.get(key)
+        if strip is None:
+            strip = self._build_strip(map_y, x0, x1)
+            crop = scroll_x - x0 * cw
+            if crop or strip.cell_length > width:
+                strip = strip.crop(crop, crop + width)
+            if strip.cell_length < width:
+                strip = strip.extend_cell_length(width, self.visual_style.rich_style)
+            self._strips[key] = strip
+        return strip
+
+    def row_text(self, y: int, x0: int = 0, x1: int | None = None) -> str:
+        """The text map row ``y`` shows from column ``x0`` to ``x1`` (for tests and tools)."""
+        grid = self._require_grid()
+        return self._build_strip(y, x0, grid.width if x1 is None else x1).text
+
+    def cell_look(self, cell: Cell) -> tuple[str, Style]:
+        """The text and style the view draws for ``cell`` now."""
+        x, y = cell
+        code = int(self._row_codes(y, x, x + 1)[0])
+        return self._look(code)
+
+    def swatch(self, swatch: Swatch) -> tuple[str, Style]:
+        """How the map draws a legend entry, two characters wide."""
+        return self._make_look(swatch.code, 2)
+
+    def _build_strip(self, y: int, x0: int, x1: int) -> Strip:
+        """Row ``y``, cells ``x0`` to ``x1``, with runs of one style merged."""
+        if x1 <= x0:
+            return Strip([], 0)
+        looks = self._looks
+        look = self._look
+        segments: list[Segment] = []
+        texts: list[str] = []
+        run_style: Style | None = None
+        for code in self._row_codes(y, x0, x1).tolist():
+            text, style = looks.get(code) or look(code)
+            if style is not run_style:
+                if texts:
+                    segments.append(Segment("".join(texts), run_style))
+                texts = []
+                run_style = style
+            texts.append(text)
+        segments.append(Segment("".join(texts), run_style))
+        return Strip(segments, (x1 - x0) * ZOOM_WIDTHS[self.zoom])
+
+    def _row_codes(self, y: int, x0: int, x1: int) -> np.ndarray:
+        """The look codes of row ``y`` from ``x0`` to ``x1``, vectorised."""
+        grid = self._require_grid()
+        blocked = grid.blocked[y, x0:x1]
+        codes = blocked.astype(np.uint32)
+        start = grid.start
+        if start is not None and start[1] == y and x0 <= start[0] < x1:
+            codes[start[0] - x0] |= _START
+        planner = self._planner
+        trail = self._trail
+        if planner is not None:
+            covered = np.frombuffer(planner.row_covered(y, x0, x1), dtype=np.uint8) == 1
+            codes |= covered.astype(np.uint32) << 2
+        if trail is not None:
+            codes |= trail.exits[y, x0:x1].astype(np.uint32) << _EXIT_SHIFT
+            codes |= (trail.visits[y, x0:x1] > 1).astype(np.uint32) << 6
+            codes |= trail.backtrack[y, x0:x1].astype(np.uint32) << 7
+        planned = self._planned
+        if planned is not None:
+            exits = planned.exits[y, x0:x1].astype(np.uint32)
+            on_plan = (exits == 0) & (planned.visits[y, x0:x1] > 0)
+            codes |= np.where(on_plan, _ON_PLAN, exits) << _PLANNED_SHIFT
+        codes |= self._layers[y, x0:x1].astype(np.uint32) << _LAYER_SHIFT
+        if self.zoom == COST_ZOOM:
+            if planner is None:
+                costs = np.where(blocked, _INFINITE, _NO_COST).astype(np.uint32)
+            else:
+                costs = np.array(planner.row_costs(y, x0, x1), dtype=np.uint32)
+                costs[blocked] = _INFINITE
+            codes |= costs << _COST_SHIFT
+        robot = self._robot_and_heading()
+        if robot is not None:
+            (rx, ry), heading = robot
+            if ry == y and x0 <= rx < x1:
+                codes[rx - x0] |= (1 + heading) << _ROBOT_SHIFT
+        cx, cy = self.cursor
+        if cy == y and x0 <= cx < x1:
+            codes[cx - x0] |= _CURSOR
+        return codes
+
+    def _robot_and_heading(self) -> tuple[Cell, int] | None:
+        if self._robot is not None:
+            return self._robot
+        trail = self._trail
+        if trail is None or trail.position is None:
+            return None
+        return trail.position, trail.heading
+
+    def _look(self, code: int) -> tuple[str, Style]:
+        look = self._make_look(code, ZOOM_WIDTHS[self.zoom])
+        self._looks[code] = look
+        return look
+
+    def _make_look(self, code: int, width: int) -> tuple[str, Style]:
+        """The text (``width`` characters) and style of a look code."""
+        obstacle = code & _OBSTACLE
+        layers = (code >> _LAYER_SHIFT) & 0xF
+        exit_dir = (code >> _EXIT_SHIFT) & 7
+        planned = (code >> _PLANNED_SHIFT) & 7
+        robot = (code >> _ROBOT_SHIFT) & 7
+        cost = (code >> _COST_SHIFT) & 0xF
+        names = ["map-view--obstacle" if obstacle else "map-view--free"]
+        if layers & Layer.DISCOVERED:
+            names.append("map-view--discovered")
+        if code & _COVERED:
+            names.append("map-view--covered")
+        if layers & Layer.REPORTED:
+            names.append("map-view--reported")
+        if layers & Layer.OFF_PLAN:
+            names.append("map-view--off-plan")
+        if code & _START:
+            names.append("map-view--start")
+        # The marker: the robot, else the trail's arrow, else the plan's arrow.
+        marker = ""
+        if robot:
+            marker = _ROBOT_GLYPHS[robot - 1]
+        elif exit_dir:
+            marker = (_DOUBLE_ARROWS if code & _REVISIT else _ARROWS)[exit_dir]
+        elif planned:
+            marker = _ARROWS.get(planned, "∘")
+            names.append("map-view--planned")
+        elif layers & Layer.DISCOVERED:
+            marker = "×"
+        if code & _REVISIT:
+            names.append("map-view--revisit")
+        if code & _BACKTRACK and exit_dir:
+            names.append("map-view--backtrack")
+        if layers & Layer.PREVIEW:
+            names.append("map-view--preview")
+        if robot:
+            names.append("map-view--robot")
+        if code & _CURSOR:
+            names.append("map-view--cursor")
+        start = "S" if code & _START else ""
+        if width < 3:
+            text = (marker or start or (" " if obstacle else "·")).ljust(width)
+        else:
+            # Cost zoom: start mark, C-cost, marker ("S5→", " ∞ ", " 3↑").
+            if cost == _INFINITE:
+                middle = "∞"
+            elif cost == _NO_COST:
+                middle = "·"
+            else:
+                middle = str(cost)
+            text = ((start or " ") + middle + (marker or " ")).ljust(width)
+        return text, self._layered_style(tuple(names))
+
+    def _layered_style(self, names: tuple[str, ...]) -> Style:
+        """Layer component styles: each sets only the attributes its CSS sets.
+
+        ``get_component_rich_style(*names)`` does not merge several classes,
+        so each class is resolved alone (which blends its colours against the
+        widget's background) and added on top of the ones before.
+        """
+        style = self._styles.get(names)
+        if style is None:
+            style = self.get_component_rich_style(names[0])
+            for name in names[1:]:
+                full = self.get_component_rich_style(name)
+                partial = self.get_component_rich_style(name, partial=True)
+                style += Style(
+                    color=full.color if partial.color is not None else None,
+                    bgcolor=full.bgcolor if partial.bgcolor is not None else None,
+                    bold=partial.bold,
+                    dim=partial.dim,
+                    italic=partial.italic,
+                    underline=partial.underline,
+                    reverse=partial.reverse,
+                    strike=partial.strike,
+                )
+            self._styles[names] = style
+        return style
+
+    # -- refreshing --------------------------------------------------------
+
+    def _require_grid(self) -> Grid:
+        if self._grid is None:
+            raise RuntimeError("MapView has no grid yet: call show_grid(grid) first")
+        return self._grid
+
+    def _update_virtual_size(self) -> None:
+        grid = self._grid
+        if grid is not None:
+            self.virtual_size = Size(grid.width * ZOOM_WIDTHS[self.zoom], grid.height)
+
+    def _refresh_all(self) -> None:
+        self._epoch += 1
+        self._strips.clear()
+        self.refresh()
+
+    def _rows_around(self, cell: Cell, changed: Iterable[Cell]) -> set[int]:
+        """Rows whose look a move onto ``cell`` changed: its 3x3 costs and ``changed``."""
+        height = self._require_grid().height
+        y = cell[1]
+        rows = {row for row in (y - 1, y, y + 1) if 0 <= row < height}
+        rows.update(row for _, row in changed)
+        return rows
+
+    def _touch_rows(self, rows: Iterable[int]) -> None:
+        """Mark map rows changed and repaint the visible ones (one region per run)."""
+        grid = self._grid
+        if grid is None:
+            return
+        versions = self._row_version
+        top = grid.height - 1 - self.scroll_offset.y
+        height = self.size.height
+        lines = []
+        for row in rows:
+            if 0 <= row < grid.height:
+                versions[row] += 1
+                line = top - row
+                if 0 <= line < height:
+                    lines.append(line)
+        if not lines or not self.is_mounted:
+            return
+        lines.sort()
+        width = self.size.width
+        first = previous = lines[0]
+        for line in lines[1:]:
+            if line != previous + 1:
+                self.refresh(Region(0, first, width, previous - first + 1))
+                first = line
+            previous = line
+        self.refresh(Region(0, first, width, previous - first + 1))
+
+    def _mask_of(self, cells: Iterable[Cell] | np.ndarray) -> np.ndarray:
+        grid = self._require_grid()
+        if isinstance(cells, np.ndarray) and cells.dtype == bool:
+            if cells.shape != (grid.height, grid.width):
+                raise ValueError(f"mask shape {cells.shape} is not the map's")
+            return cells
+        mask = np.zeros((grid.height, grid.width), dtype=bool)
+        for x, y in cells:
+            if grid.in_bounds(x, y):
+                mask[y, x] = True
+        return mask
+
+
+def _line(source: Cell, target: Cell) -> list[Cell]:
+    """The cells of a straight line from ``source`` to ``target`` (Bresenham), both ends in."""
+    x, y = source
+    tx, ty = target
+    dx, dy = abs(tx - x), -abs(ty - y)
+    sx = 1 if tx > x else -1
+    sy = 1 if ty > y else -1
+    error = dx + dy
+    cells = [(x, y)]
+    while (x, y) != (tx, ty):
+        double = 2 * error
+        if double >= dy:
+            error += dy
+            x += sx
+        if double <= dx:
+            error += dx
+            y += sy
+        cells.append((x, y))
+    return cells
