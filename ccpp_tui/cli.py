@@ -18,6 +18,10 @@ from ccpp_tui.maps import MapError
 #: subcommand -> (module, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
     "plan": ("ccpp_tui.commands.plan", "plan coverage of a map and print the path and metrics"),
+    "firmware": (
+        "ccpp_tui.commands.firmware",
+        "write the Arduino follower sketch folder with the map's path in path.h",
+    ),
 }
 
 #: exit status for bad input (a bad map, a bad option value)

@@ -15,6 +15,7 @@ from ccpp_tui.commands.common import (
     load_with_start,
     robot_from,
 )
+from ccpp_tui.commands.firmware import add_export_arguments, write_exports
 from ccpp_tui.planner import Plan, plan_coverage
 
 
@@ -22,12 +23,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_map_arguments(parser)
     add_robot_arguments(parser)
     parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    add_export_arguments(parser)
 
 
 def run(args: argparse.Namespace) -> int:
     grid, start = load_with_start(args)
     robot = robot_from(args)
     plan = plan_coverage(grid, start, args.order, robot)
+    write_exports(args, plan, grid, robot)
     if args.json:
         json.dump(plan.to_json(), sys.stdout, separators=(",", ":"))
         sys.stdout.write("\n")

@@ -1,0 +1,263 @@
+/*
+ * ccpp_follower: drive a complete-coverage path planned by ccpp-tui, one grid cell at a time,
+ * and report every cell over USB serial so `ccpp-tui MAP --port ...` colours the coverage live.
+ *
+ * The path comes from path.h, written by `ccpp-tui firmware MAP OUTDIR` (or `ccpp-tui plan MAP
+ * --arduino-header path.h`).  Board: Arduino Mega 2560.  Serial: 115200 baud, lines end in \r\n.
+ *
+ * Robot to host:  READY          at boot (also after every reset: opening the port resets the board)
+ *                 POS,x,y        on the start cell, then after each cell driven (y up from the bottom)
+ *                 OBS,x,y        the bumper fired on the way into cell (x, y); the robot stops there
+ *                 DONE           the path is finished
+ *                 anything else  free text (PAUSED, RESUMED, STOPPED, ...)
+ * Host to robot:  PAUSE, RESUME, STOP (one per line, any case).  They take effect when the current
+ *                 cell is done, so a POS line always tells where the robot really is.  STOP is final;
+ *                 reset the board to start the path again.
+ *
+ * To drive a real robot, fill in the three MOTOR HOOKS below: setupMotors(), turnTo() and
+ * driveOneCell().  As shipped they only wait, so the sketch runs on a bare board or in simavr.
+ */
+
+#include <avr/pgmspace.h>
+#include <avr/sleep.h>
+
+#include "path.h"
+
+/* ---- Settings: edit here, or pass -D at build time (make CCPP_FLAGS='-DCCPP_DRIVE_MS=0') ---- */
+
+#ifndef CCPP_BAUD
+#define CCPP_BAUD 115200UL
+#endif
+/* How long the default hooks take for one cell and for a 90 degree turn.  path.h sets them from
+   the planner's robot model (cell size / speed, turn time); these are fallbacks. */
+#ifndef CCPP_DRIVE_MS
+#define CCPP_DRIVE_MS 1250UL
+#endif
+#ifndef CCPP_TURN_MS
+#define CCPP_TURN_MS 1000UL
+#endif
+/* Time between READY and the first move: put the robot down, let the host connect. */
+#ifndef CCPP_START_DELAY_MS
+#define CCPP_START_DELAY_MS 3000UL
+#endif
+/* Bump sensor: a switch from this pin to GND, read with the internal pull-up, so LOW means
+   pressed.  -1: no bump sensor. */
+#ifndef CCPP_BUMP_PIN
+#define CCPP_BUMP_PIN -1
+#endif
+/* The way the robot faces on the start cell: 0 north (+y), 1 east (+x), 2 south, 3 west. */
+#ifndef CCPP_START_HEADING
+#define CCPP_START_HEADING 0
+#endif
+/* Defined: after DONE, OBS or STOP, halt the CPU (sleep with interrupts off) instead of idling.
+   simavr ends the emulation when the CPU halts, which is how the tests run it. */
+/* #define CCPP_HALT_WHEN_FINISHED */
+/* Testing without hardware only: defined as N, the bump sensor reads "pressed" while the robot
+   drives to path step N, as if an obstacle stood there.  Never set this on a robot. */
+/* #define CCPP_SIMULATED_BUMP_STEP 10 */
+
+/* ---- Headings and the path in flash ---- */
+
+enum Heading : uint8_t { NORTH = 0, EAST = 1, SOUTH = 2, WEST = 3 };
+
+static const char HEADING_NAMES[] = "NESW";
+
+struct Cell {
+  uint16_t x;
+  uint16_t y;
+};
+
+/* Path step `step` (0 is the start).  The path may exceed 64 KiB of flash, so it is read
+   through far addresses. */
+static Cell pathCell(uint32_t step) {
+  uint_farptr_t address = ccppChunkAddress(step / CCPP_CHUNK_STEPS) +
+                          (step % CCPP_CHUNK_STEPS) * 2 * CCPP_COORD_BYTES;
+  Cell cell;
+#if CCPP_COORD_BYTES == 1
+  cell.x = pgm_read_byte_far(address);
+  cell.y = pgm_read_byte_far(address + 1);
+#else
+  cell.x = pgm_read_word_far(address);
+  cell.y = pgm_read_word_far(address + 2);
+#endif
+  return cell;
+}
+
+/* The heading that takes `from` to its 4-neighbour `to` (the planner only makes such moves). */
+static Heading headingBetween(Cell from, Cell to) {
+  if (to.y > from.y) return NORTH;
+  if (to.y < from.y) return SOUTH;
+  return to.x > from.x ? EAST : WEST;
+}
+
+/* ---- Run state ---- */
+
+enum RunState : uint8_t { RUNNING, PAUSED, FINISHED };
+
+static RunState runState = RUNNING;
+static bool stopRequested = false;
+static uint32_t nextStep = 1;
+static Cell position;
+static Heading heading = (Heading)CCPP_START_HEADING;
+
+/* True while the bump sensor is pressed. */
+bool bumpPressed() {
+#ifdef CCPP_SIMULATED_BUMP_STEP
+  if (nextStep == CCPP_SIMULATED_BUMP_STEP) return true;
+#endif
+#if CCPP_BUMP_PIN >= 0
+  return digitalRead(CCPP_BUMP_PIN) == LOW;
+#else
+  return false;
+#endif
+}
+
+static void serviceSerial();
+
+/* Wait `ms` milliseconds while reading host commands; false as soon as the bumper fires. */
+bool waitWatchingBumper(unsigned long ms) {
+  unsigned long began = millis();
+  do {
+    serviceSerial();
+    if (bumpPressed()) return false;
+  } while (millis() - began < ms);
+  return true;
+}
+
+/* ==== MOTOR HOOKS: put the robot's motor code here ========================================= */
+
+/* Called once at boot: set the motor driver pins up. */
+void setupMotors() {
+}
+
+/* Turn on the spot from `heading` (the current one) to `target`.  quarterTurns is 1 for 90
+   degrees clockwise, 3 for 90 degrees anticlockwise, 2 for a half turn. */
+void turnTo(Heading target) {
+  uint8_t quarterTurns = (uint8_t)(target - heading + 4) % 4;
+  unsigned long ms = (quarterTurns == 2 ? 2 : 1) * CCPP_TURN_MS;
+  waitWatchingBumper(ms);  // a real robot: spin the wheels in opposite directions for `ms`
+}
+
+/* Drive forward one cell.  Return false if the bumper fired on the way (then back up to the cell
+   you came from): the sketch reports the cell ahead as an obstacle and stops. */
+bool driveOneCell() {
+  return waitWatchingBumper(CCPP_DRIVE_MS);  // a real robot: drive both wheels, count encoder ticks
+}
+
+/* ==== end of the motor hooks ================================================================ */
+
+static void printCellMessage(const __FlashStringHelper *keyword, Cell cell) {
+  Serial.print(keyword);
+  Serial.print(cell.x);
+  Serial.print(',');
+  Serial.println(cell.y);
+}
+
+static void finish(const __FlashStringHelper *message) {
+  Serial.println(message);
+  runState = FINISHED;
+#ifdef CCPP_HALT_WHEN_FINISHED
+  Serial.flush();
+  cli();
+  sleep_enable();
+  sleep_cpu();
+#endif
+}
+
+/* ---- Host commands ---- */
+
+static char commandLine[12];
+static uint8_t commandLength = 0;
+static bool commandTooLong = false;
+
+static void runCommand() {
+  commandLine[commandLength] = '\0';
+  char *text = commandLine;
+  while (*text == ' ') text++;
+  for (char *end = text + strlen(text); end > text && end[-1] == ' ';) *--end = '\0';
+  if (*text == '\0') return;
+  if (commandTooLong) {
+    Serial.println(F("unknown command"));
+  } else if (strcasecmp_P(text, PSTR("PAUSE")) == 0) {
+    if (runState == RUNNING) {
+      runState = PAUSED;
+      Serial.println(F("PAUSED"));
+    }
+  } else if (strcasecmp_P(text, PSTR("RESUME")) == 0) {
+    if (runState == PAUSED) {
+      runState = RUNNING;
+      Serial.println(F("RESUMED"));
+    }
+  } else if (strcasecmp_P(text, PSTR("STOP")) == 0) {
+    stopRequested = true;
+  } else {
+    Serial.print(F("unknown command: "));
+    Serial.println(text);
+  }
+}
+
+static void serviceSerial() {
+  while (Serial.available() > 0) {
+    char c = (char)Serial.read();
+    if (c == '\n' || c == '\r') {
+      runCommand();
+      commandLength = 0;
+      commandTooLong = false;
+    } else if (commandLength < sizeof commandLine - 1) {
+      commandLine[commandLength++] = c;
+    } else {
+      commandTooLong = true;
+    }
+  }
+}
+
+/* ---- Arduino entry points ---- */
+
+void setup() {
+  Serial.begin(CCPP_BAUD);
+#if CCPP_BUMP_PIN >= 0
+  pinMode(CCPP_BUMP_PIN, INPUT_PULLUP);
+#endif
+  setupMotors();
+  Serial.println(F("READY"));
+  Serial.print(F("ccpp_follower: "));
+  Serial.print(CCPP_STEPS);
+  Serial.print(F(" steps on a "));
+  Serial.print(CCPP_MAP_WIDTH);
+  Serial.print('x');
+  Serial.print(CCPP_MAP_HEIGHT);
+  Serial.print(F(" map, facing "));
+  Serial.println(HEADING_NAMES[heading]);
+  position = pathCell(0);
+  printCellMessage(F("POS,"), position);
+  unsigned long began = millis();
+  while (millis() - began < CCPP_START_DELAY_MS && !stopRequested) serviceSerial();
+}
+
+void loop() {
+  serviceSerial();
+  if (runState == FINISHED) return;
+  if (stopRequested) {
+    finish(F("STOPPED"));
+    return;
+  }
+  if (runState == PAUSED) return;
+  if (nextStep >= CCPP_STEPS) {
+    finish(F("DONE"));
+    return;
+  }
+  Cell target = pathCell(nextStep);
+  Heading wanted = headingBetween(position, target);
+  if (wanted != heading) {
+    turnTo(wanted);
+    heading = wanted;
+  }
+  if (bumpPressed() || !driveOneCell()) {
+    printCellMessage(F("OBS,"), target);
+    finish(F("STOPPED"));
+    return;
+  }
+  position = target;
+  nextStep++;
+  printCellMessage(F("POS,"), position);
+}

@@ -1,0 +1,110 @@
+"""Building the follower sketch with arduino-mk for an Arduino Mega 2560, once per session.
+
+The tests that need the AVR tool chain or simavr skip, saying what is missing,
+when Debian's ``gcc-avr avr-libc arduino-core-avr arduino-mk simavr`` are not
+installed (``.ci/run`` installs them).
+"""
+
+from __future__ import annotations
+
+import re
+import shutil
+import subprocess
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+
+from ccpp_tui.commands.firmware import write_sketch_folder
+from ccpp_tui.maps import load_map
+from ccpp_tui.planner import Plan, RobotModel, plan_coverage
+
+REPO = Path(__file__).resolve().parents[2]
+MAPS = REPO / "maps"
+ARDUINO_DIR = Path("/usr/share/arduino")
+APT_PACKAGES = "gcc-avr avr-libc arduino-core-avr arduino-mk simavr"
+
+#: Build-time settings that make an emulated run take seconds: the default
+#: motor hooks wait 2 ms a cell and 1 ms a turn, the sketch starts at once
+#: and halts the CPU when it finishes, which ends simavr.
+EMULATOR_FLAGS = (
+    "-DCCPP_DRIVE_MS=2",
+    "-DCCPP_TURN_MS=1",
+    "-DCCPP_START_DELAY_MS=0",
+    "-DCCPP_HALT_WHEN_FINISHED",
+)
+
+
+def missing_tools(*, emulator: bool) -> list[str]:
+    missing = [tool for tool in ("make", "avr-gcc", "avr-size") if shutil.which(tool) is None]
+    if not (ARDUINO_DIR / "Arduino.mk").is_file():
+        missing.append(str(ARDUINO_DIR / "Arduino.mk") + " (arduino-mk)")
+    if not (ARDUINO_DIR / "hardware" / "arduino" / "avr" / "cores").is_dir():
+        missing.append("the Arduino AVR core (arduino-core-avr)")
+    if emulator and shutil.which("simavr") is None:
+        missing.append("simavr")
+    return missing
+
+
+def require_tools(*, emulator: bool) -> None:
+    missing = missing_tools(emulator=emulator)
+    if missing:
+        pytest.skip(
+            f"needs {', '.join(missing)}: apt-get install {APT_PACKAGES} (as .ci/run does)"
+        )
+
+
+@dataclass(frozen=True)
+class Firmware:
+    """A built sketch: its plan, ELF image, flash use and how long the build took."""
+
+    plan: Plan
+    elf: Path
+    flash_bytes: int
+    build_seconds: float
+
+
+@pytest.fixture(scope="session")
+def build_firmware(
+    tmp_path_factory: pytest.TempPathFactory,
+) -> Callable[..., Firmware]:
+    """``build_firmware(map_name, *flags)``: export, build with arduino-mk, cache per session."""
+    built: dict[tuple[str, tuple[str, ...]], Firmware] = {}
+
+    def build(map_name: str, *flags: str) -> Firmware:
+        key = (map_name, flags)
+        if key not in built:
+            require_tools(emulator=False)
+            built[key] = _build(tmp_path_factory.mktemp("firmware"), map_name, flags)
+        return built[key]
+
+    return build
+
+
+def plan_for(map_name: str) -> Plan:
+    path = Path(map_name)
+    return plan_coverage(load_map(path if path.is_absolute() else MAPS / map_name))
+
+
+def _build(root: Path, map_name: str, flags: tuple[str, ...]) -> Firmware:
+    plan = plan_for(map_name)
+    folder, _ = write_sketch_folder(plan, root, map_name, RobotModel())
+    objdir = root / "build"
+    began = time.perf_counter()
+    result = subprocess.run(
+        ["make", "-C", str(folder), f"OBJDIR={objdir}", "CCPP_FLAGS=" + " ".join(flags)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    seconds = time.perf_counter() - began
+    if result.returncode != 0:
+        pytest.fail(f"arduino-mk build failed:\n{result.stdout[-3000:]}\n{result.stderr[-3000:]}")
+    (elf,) = objdir.glob("*.elf")
+    size = subprocess.run(
+        ["avr-size", "--format=berkeley", str(elf)], capture_output=True, text=True, check=True
+    ).stdout
+    text, data = (int(n) for n in re.split(r"\s+", size.splitlines()[1].strip())[:2])
+    return Firmware(plan, elf, text + data, seconds)
