@@ -51,9 +51,7 @@ def missing_tools(*, emulator: bool) -> list[str]:
 def require_tools(*, emulator: bool) -> None:
     missing = missing_tools(emulator=emulator)
     if missing:
-        pytest.skip(
-            f"needs {', '.join(missing)}: apt-get install {APT_PACKAGES} (as .ci/run does)"
-        )
+        pytest.skip(f"needs {', '.join(missing)}: apt-get install {APT_PACKAGES} (as .ci/run does)")
 
 
 @dataclass(frozen=True)

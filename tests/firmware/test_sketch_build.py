@@ -12,9 +12,7 @@ from .conftest import EMULATOR_FLAGS, Firmware
 
 
 @pytest.mark.parametrize("map_name", ["paper-fig11.txt", "room.txt"])
-def test_sketch_builds_for_the_mega(
-    build_firmware: Callable[..., Firmware], map_name: str
-) -> None:
+def test_sketch_builds_for_the_mega(build_firmware: Callable[..., Firmware], map_name: str) -> None:
     firmware = build_firmware(map_name, *EMULATOR_FLAGS)
     assert firmware.elf.stat().st_size > 0
     sketch_bytes = firmware.flash_bytes - path_flash_bytes(firmware.plan)
