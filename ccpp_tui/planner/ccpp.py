@@ -181,6 +181,8 @@ class CoveragePlanner:
         self._stamp = 0
         #: cells expanded by backtracking searches since construction
         self.searched = 0
+        #: seconds spent in those searches
+        self.search_seconds = 0.0
         self._reachable: int | None = None
         self._run_seconds = 0.0
         self.reset()
@@ -477,6 +479,7 @@ class CoveragePlanner:
         Returns False when no uncovered cell is reachable.  Costs O(cells
         searched), which are added to :attr:`searched`.
         """
+        began = time.perf_counter()
         if not self._seen:
             self._seen = [0] * len(self._state)
             self._parent = [0] * len(self._state)
@@ -512,6 +515,7 @@ class CoveragePlanner:
                             target = c
             frontier = following
         self.searched += searched
+        self.search_seconds += time.perf_counter() - began
         if target < 0:
             return False
         queue = self._queue

@@ -1,0 +1,231 @@
+"""``ccpp-tui bench``: planning times in the shape of the paper's Table II, and beyond."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from pathlib import Path
+
+from rich import box
+from rich.console import Console
+from rich.table import Table
+
+from ccpp_tui.bench import (
+    DEFAULT_SEED,
+    BenchReport,
+    folder_maps,
+    ns_per_searched_cell,
+    run_bench,
+    save_suite,
+    standard_suite,
+)
+from ccpp_tui.maps import MapError
+
+#: runs per measurement, by default and with --quick
+DEFAULT_RUNS = 5
+QUICK_RUNS = 3
+
+
+def positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected at least 1, got {value}")
+    return value
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.description = (
+        "Time the planner on the paper's Table II sizes (5x5 to 100x100, against its "
+        "MATLAB times), on generated maps up to 1000x1000, or on every map in a folder. "
+        "Also compares it with a straightforward per-cell loop, times stepping against "
+        "the batch run, and shows that backtracking search work grows linearly."
+    )
+    source = parser.add_mutually_exclusive_group()
+    source.add_argument(
+        "--maps",
+        type=Path,
+        metavar="DIR",
+        help="benchmark every .txt and .map file in DIR instead of the generated suite",
+    )
+    source.add_argument(
+        "--save",
+        type=Path,
+        metavar="DIR",
+        help="also write the benchmark maps as text files into DIR (created if needed)",
+    )
+    parser.add_argument(
+        "--runs",
+        type=positive_int,
+        metavar="N",
+        help=f"timed runs per map; the median is reported (default {DEFAULT_RUNS}, "
+        f"{QUICK_RUNS} with --quick)",
+    )
+    parser.add_argument(
+        "--quick",
+        action="store_true",
+        help="a short run: maps up to 300x300 only",
+    )
+    parser.add_argument(
+        "--seed",
+        type=int,
+        default=DEFAULT_SEED,
+        help="seed of the generated maps (default %(default)s)",
+    )
+    parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+
+
+def run(args: argparse.Namespace) -> int:
+    runs = args.runs or (QUICK_RUNS if args.quick else DEFAULT_RUNS)
+    errors = Console(stderr=True)
+    skipped: list[str] = []
+    if args.maps is not None:
+        maps, failures = folder_maps(args.maps)
+        for failure in failures:
+            errors.print(f"ccpp-tui: skipping {failure}", markup=False, highlight=False)
+            skipped.append(str(failure))
+        if not maps:
+            raise MapError(str(args.maps), "no readable .txt or .map file", "a folder of maps")
+    else:
+        maps = standard_suite(args.seed, args.quick)
+        if args.save is not None:
+            try:
+                written = save_suite(maps, args.save)
+            except OSError as error:
+                raise MapError(
+                    str(args.save), f"a write error ({error.strerror or error})", "a writable folder"
+                ) from None
+            errors.print(f"saved {len(written)} maps in {args.save}", highlight=False)
+    with errors.status("benchmarking") as status:
+        report = run_bench(
+            maps,
+            runs,
+            args.seed,
+            args.quick,
+            extras=args.maps is None,
+            progress=lambda text: status.update(text),
+        )
+    report.skipped = skipped
+    if args.json:
+        json.dump(report.to_dict(), sys.stdout, separators=(",", ":"))
+        sys.stdout.write("\n")
+    else:
+        show(report, wide_console())
+    return 0
+
+
+def wide_console() -> Console:
+    """A console for the tables: the terminal's width, or 120 columns into a file or pipe."""
+    console = Console()
+    if not console.is_terminal and "COLUMNS" not in os.environ:
+        console = Console(width=120)
+    return console
+
+
+def _ms(seconds: float) -> str:
+    return f"{seconds * 1000:,.1f}" if seconds < 0.1 else f"{seconds * 1000:,.0f}"
+
+
+def _table(title: str, columns: tuple[str, ...], caption: str | None = None) -> Table:
+    table = Table(title=title, caption=caption, box=box.SIMPLE_HEAD, collapse_padding=True)
+    for column in columns:
+        if column == "map":
+            table.add_column(column, no_wrap=True)
+        else:
+            table.add_column(column, justify="right")
+    return table
+
+
+def show(report: BenchReport, console: Console) -> None:
+    """Print the report as Rich tables."""
+    console.print(maps_table(report))
+    console.print(search_table(report))
+    if report.reference:
+        table = _table(
+            "Against a straightforward per-cell Python loop, same run",
+            ("map", "moves", "same path", "fast ms", "loop ms", "faster"),
+        )
+        for row in report.reference:
+            table.add_row(
+                row.name,
+                f"{row.moves:,}",
+                "yes" if row.same_path else "[red]NO[/]",
+                _ms(row.fast.median),
+                _ms(row.reference.median),
+                f"{row.ratio:.1f}x",
+            )
+        console.print(table)
+    if report.stepping:
+        table = _table(
+            "Stepping one move at a time (as the UI does) against run()",
+            ("map", "moves", "run() µs/move", "step() µs/move", "ratio", "step_back() µs"),
+        )
+        for row in report.stepping:
+            table.add_row(
+                row.name,
+                f"{row.moves:,}",
+                f"{row.batch_us_per_move:.2f}",
+                f"{row.step_us_per_move:.2f}",
+                f"{row.ratio:.2f}x",
+                f"{row.step_back_us:.2f}",
+            )
+        console.print(table)
+
+
+def maps_table(report: BenchReport) -> Table:
+    """The shape of the paper's Table II, with its MATLAB times where it has them."""
+    table = _table(
+        f"Planning time end to end, median of {report.runs} runs; paper = MATLAB on an "
+        "Intel i5-5200 (other hardware: the speed-up is indicative)",
+        (
+            "map",
+            "size",
+            "obstacles",
+            "reachable",
+            "moves",
+            "median ms",
+            "min-max ms",
+            "µs/cell",
+            "peak MB",
+            "paper s",
+            "speed-up",
+        ),
+        caption="µs/cell = median over covered cells; peak = process peak RSS over the runs",
+    )
+    for row in report.maps:
+        table.add_row(
+            row.name,
+            f"{row.width}x{row.height}",
+            f"{row.obstacles:,}",
+            f"{row.reachable:,}",
+            f"{row.moves:,}",
+            _ms(row.seconds.median),
+            f"{_ms(row.seconds.min)}-{_ms(row.seconds.max)}",
+            f"{row.us_per_cell:.2f}",
+            f"{row.peak_rss_bytes / 1e6:,.0f}",
+            "" if row.paper_seconds is None else f"{row.paper_seconds:.3f}",
+            "" if row.speedup is None else f"{row.speedup:,.0f}x",
+        )
+    return table
+
+
+def search_table(report: BenchReport) -> Table:
+    """Backtracking work per map; the scaling rows show it stays linear as maps grow."""
+    table = _table(
+        "Backtracking: breadth-first search work (cells expanded) and its time",
+        ("map", "size", "backtracks", "cells searched", "search ms", "ns/cell searched"),
+    )
+    for row in report.maps + report.scaling:
+        table.add_row(
+            row.name,
+            f"{row.width}x{row.height}",
+            f"{row.backtracks:,}",
+            f"{row.searched:,}",
+            _ms(row.search_seconds),
+            f"{ns_per_searched_cell(row):.0f}" if row.searched else "",
+        )
+    return table
