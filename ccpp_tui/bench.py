@@ -114,7 +114,9 @@ def small_obstacles(width: int, height: int, fraction: float, seed: int) -> Grid
     for dx in (0, 1):
         for dy in (0, 1):
             pick = (dx < ws) & (dy < hs)
-            blocked[np.minimum(ys[pick] + dy, height - 1), np.minimum(xs[pick] + dx, width - 1)] = True
+            blocked[np.minimum(ys[pick] + dy, height - 1), np.minimum(xs[pick] + dx, width - 1)] = (
+                True
+            )
     blocked[:2, :2] = False
     return Grid(blocked, start=(0, 0))
 
@@ -186,7 +188,7 @@ def scaling_suite(seed: int = DEFAULT_SEED, quick: bool = False) -> list[BenchMa
 
 
 def folder_maps(folder: Path) -> tuple[list[BenchMap], list[MapError]]:
-    """Every ``.txt`` and ``.map`` file in ``folder``, by name; files that fail to load are returned as errors."""
+    """Every ``.txt`` and ``.map`` file in ``folder``, by name, and the load errors of the rest."""
     if not folder.is_dir():
         raise MapError(str(folder), "no such folder", "a folder of map files")
     maps, errors = [], []
@@ -230,7 +232,7 @@ class Timing:
         return cls(statistics.median(seconds), min(seconds), max(seconds), len(seconds))
 
 
-def timed(function: Callable[[], Any]) -> tuple[float, Any]:
+def timed(function: Callable[..., Any], *args: Any) -> tuple[float, Any]:
     """Seconds one call of ``function`` takes, and its result.
 
     The garbage collector runs before, not during, the call, so that one
@@ -238,7 +240,7 @@ def timed(function: Callable[[], Any]) -> tuple[float, Any]:
     """
     gc.collect()
     began = time.perf_counter()
-    result = function()
+    result = function(*args)
     return time.perf_counter() - began, result
 
 
@@ -317,7 +319,7 @@ def measure_map(bench_map: BenchMap, runs: int) -> MapResult:
     seconds = []
     search_seconds = []
     for _ in range(runs):
-        elapsed, planner = timed(lambda: _plan(grid))
+        elapsed, planner = timed(_plan, grid)
         seconds.append(elapsed)
         search_seconds.append(planner.search_seconds)
     stats = planner.stats()
@@ -361,9 +363,9 @@ def measure_reference(bench_map: BenchMap, runs: int) -> ReferenceResult:
     grid = bench_map.grid
     fast, reference = [], []
     for _ in range(runs):
-        elapsed, planner = timed(lambda: _plan(grid))
+        elapsed, planner = timed(_plan, grid)
         fast.append(elapsed)
-        elapsed, oracle = timed(lambda: reference_plan(grid))
+        elapsed, oracle = timed(reference_plan, grid)
         reference.append(elapsed)
     plan = planner.plan()
     return ReferenceResult(
@@ -425,10 +427,10 @@ def measure_stepping(bench_map: BenchMap, runs: int) -> SteppingResult:
         elapsed, _ = timed(planner.run)
         batch.append(elapsed)
         planner = CoveragePlanner(grid)
-        elapsed, _ = timed(lambda: _step_to_end(planner))
+        elapsed, _ = timed(_step_to_end, planner)
         stepping.append(elapsed)
         moves = planner.steps
-        elapsed, _ = timed(lambda: _step_back_to_start(planner))
+        elapsed, _ = timed(_step_back_to_start, planner)
         stepping_back.append(elapsed)
     return SteppingResult(
         bench_map.name, moves, Timing.of(batch), Timing.of(stepping), Timing.of(stepping_back)

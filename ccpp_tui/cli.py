@@ -22,7 +22,10 @@ COMMANDS: dict[str, tuple[str, str]] = {
         "ccpp_tui.commands.firmware",
         "write the Arduino follower sketch folder with the map's path in path.h",
     ),
-    "bench": ("ccpp_tui.commands.bench", "time the planner on the paper's Table II and larger maps"),
+    "bench": (
+        "ccpp_tui.commands.bench",
+        "time the planner on the paper's Table II and larger maps",
+    ),
 }
 
 #: exit status for bad input (a bad map, a bad option value)

@@ -97,7 +97,9 @@ def run(args: argparse.Namespace) -> int:
                 written = save_suite(maps, args.save)
             except OSError as error:
                 raise MapError(
-                    str(args.save), f"a write error ({error.strerror or error})", "a writable folder"
+                    str(args.save),
+                    f"a write error ({error.strerror or error})",
+                    "a writable folder",
                 ) from None
             errors.print(f"saved {len(written)} maps in {args.save}", highlight=False)
     with errors.status("benchmarking") as status:
@@ -179,7 +181,8 @@ def show(report: BenchReport, console: Console) -> None:
 def maps_table(report: BenchReport) -> Table:
     """The shape of the paper's Table II, with its MATLAB times where it has them."""
     table = _table(
-        f"Planning time end to end, median of {report.runs} runs; paper = MATLAB on an "
+        f"Planning time end to end, median of {report.runs} run{'s' if report.runs > 1 else ''}; "
+        "paper = MATLAB on an "
         "Intel i5-5200 (other hardware: the speed-up is indicative)",
         (
             "map",

@@ -42,7 +42,9 @@ class ReferencePlan:
     kinds: list[MoveKind]
 
 
-def reference_plan(grid: Grid, start: Cell | None = None, order: str = DEFAULT_ORDER) -> ReferencePlan:
+def reference_plan(
+    grid: Grid, start: Cell | None = None, order: str = DEFAULT_ORDER
+) -> ReferencePlan:
     """Plan complete coverage of ``grid`` cell by cell; see the module docstring."""
     width, height = grid.size
     blocked = grid.blocked.tolist()
