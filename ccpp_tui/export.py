@@ -244,7 +244,7 @@ def format_arduino_header(
     """The path as a C header for ``ccpp_follower.ino``.
 
     Defines ``CCPP_MAP_WIDTH``, ``CCPP_MAP_HEIGHT``, ``CCPP_STEPS``,
-    ``CCPP_COORD_BYTES``, ``CCPP_CHUNK_STEPS``, the ``PROGMEM`` arrays
+    ``CCPP_COORD_BYTES``, ``CCPP_CHUNK_STEPS``, the flash (``PROGMEM``) arrays
     ``ccppPath0``, ``ccppPath1``, ... of ``{x, y}`` pairs (``uint8_t`` or
     ``uint16_t``) and ``ccppChunkAddress(chunk)``, the far flash address of a
     chunk (paths longer than 64 KiB of flash need ``pgm_read_*_far``), and
@@ -299,8 +299,15 @@ def format_arduino_header(
         "#endif",
         "",
     ]
+    lines += [
+        "/* The path lives in a .text section, after the sketch's code, instead of PROGMEM's",
+        "   .progmem: a long path there would push the Arduino core's own PROGMEM tables",
+        "   (pin maps) out of the low 64 KiB that pgm_read_byte reaches. */",
+        '#define CCPP_PATH_FLASH __attribute__((section(".text.ccpp_path")))',
+        "",
+    ]
     for index, chunk in enumerate(chunks):
-        lines.append(f"const ccpp_coord_t ccppPath{index}[][2] PROGMEM = {{")
+        lines.append(f"const ccpp_coord_t ccppPath{index}[][2] CCPP_PATH_FLASH = {{")
         for start in range(0, len(chunk), CELLS_PER_LINE):
             cells = chunk[start : start + CELLS_PER_LINE]
             lines.append("    " + ", ".join(f"{{{x}, {y}}}" for x, y in cells) + ",")

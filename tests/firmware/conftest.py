@@ -20,6 +20,7 @@ import pytest
 from ccpp_tui.commands.firmware import write_sketch_folder
 from ccpp_tui.maps import load_map
 from ccpp_tui.planner import Plan, RobotModel, plan_coverage
+from ccpp_tui.robot.simavr import SimavrDecoder
 
 REPO = Path(__file__).resolve().parents[2]
 MAPS = REPO / "maps"
@@ -106,3 +107,32 @@ def _build(root: Path, map_name: str, flags: tuple[str, ...]) -> Firmware:
     ).stdout
     text, data = (int(n) for n in re.split(r"\s+", size.splitlines()[1].strip())[:2])
     return Firmware(plan, elf, text + data, seconds)
+
+
+@dataclass(frozen=True)
+class EmulatedRun:
+    """What the firmware printed on the emulated Mega 2560, decoded, and how long it took."""
+
+    lines: list[str]
+    seconds: float
+
+
+def run_in_simavr(elf: Path, timeout: float = 120) -> EmulatedRun:
+    """Run ``elf`` in simavr until the sketch halts, decoding its UART (stderr) and stdout."""
+    require_tools(emulator=True)
+
+    began = time.perf_counter()
+    result = subprocess.run(
+        ["simavr", "-m", "atmega2560", "-f", "16000000", str(elf)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        timeout=timeout,
+    )
+    seconds = time.perf_counter() - began
+    decoder = SimavrDecoder()
+    lines = [
+        line
+        for raw in result.stdout.split(b"\n")
+        for line in decoder(raw.rstrip(b"\r").decode("utf-8", errors="replace"))
+    ]
+    return EmulatedRun(lines, seconds)

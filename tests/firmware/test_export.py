@@ -132,7 +132,7 @@ def header_arrays(header: str) -> tuple[str, list[tuple[int, int]]]:
     """The element type and every {x, y} pair of the generated arrays, in order."""
     types = set(re.findall(r"typedef (\w+) ccpp_coord_t;", header))
     assert len(types) == 1
-    bodies = re.findall(r"ccppPath\d+\[\]\[2\] PROGMEM = \{(.*?)\};", header, re.S)
+    bodies = re.findall(r"ccppPath\d+\[\]\[2\] CCPP_PATH_FLASH = \{(.*?)\};", header, re.S)
     pairs = [(int(x), int(y)) for body in bodies for x, y in re.findall(r"\{(\d+), (\d+)\}", body)]
     return types.pop(), pairs
 

@@ -49,6 +49,11 @@
 #ifndef CCPP_START_HEADING
 #define CCPP_START_HEADING 0
 #endif
+/* Start part-way along the path, at this step (put the robot on that cell, facing
+   CCPP_START_HEADING), to finish a run that was cut short. */
+#ifndef CCPP_FIRST_STEP
+#define CCPP_FIRST_STEP 0
+#endif
 /* Defined: after DONE, OBS or STOP, halt the CPU (sleep with interrupts off) instead of idling.
    simavr ends the emulation when the CPU halts, which is how the tests run it. */
 /* #define CCPP_HALT_WHEN_FINISHED */
@@ -96,7 +101,7 @@ enum RunState : uint8_t { RUNNING, PAUSED, FINISHED };
 
 static RunState runState = RUNNING;
 static bool stopRequested = false;
-static uint32_t nextStep = 1;
+static uint32_t nextStep = CCPP_FIRST_STEP + 1;
 static Cell position;
 static Heading heading = (Heading)CCPP_START_HEADING;
 
@@ -228,7 +233,7 @@ void setup() {
   Serial.print(CCPP_MAP_HEIGHT);
   Serial.print(F(" map, facing "));
   Serial.println(HEADING_NAMES[heading]);
-  position = pathCell(0);
+  position = pathCell(CCPP_FIRST_STEP);
   printCellMessage(F("POS,"), position);
   unsigned long began = millis();
   while (millis() - began < CCPP_START_DELAY_MS && !stopRequested) serviceSerial();
