@@ -21,7 +21,8 @@ Public API::
     view.set_planned(path)                # a plan drawn as an overlay of arrows; None clears
     view.set_robot(cell, heading="N")     # the robot's reported cell; set_robot(None) clears
     view.zoom, view.zoom_in(), view.zoom_out()   # 0: 1 char, 1: 2 chars, 2 (COST_ZOOM): C-costs
-    view.cursor, view.move_cursor(dx, dy), view.cursor = (x, y)
+    view.cursor, view.move_cursor(dx, dy), view.cursor = (x, y)   # scrolls it into view
+    view.scroll_to_cell(cell, jump=True)  # follow the robot: centre it when it leaves the view
     view.cell_at(offset)                  # a content offset -> the cell under it, or None
 
 Every setter refreshes only the rows it changed.  Messages (all carry
@@ -173,7 +174,7 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
     MapView > .map-view--covered { color: $text; background: $success-muted; }
     MapView > .map-view--robot { color: $text; background: $warning; text-style: bold; }
     MapView > .map-view--backtrack { color: $error-lighten-1; text-style: bold; }
-    MapView > .map-view--revisit { color: $accent-lighten-1; text-style: bold; }
+    MapView > .map-view--revisit { background: $primary-muted; text-style: bold; }
     MapView > .map-view--cursor { text-style: reverse bold; }
     MapView > .map-view--preview { color: $text; background: $accent-muted; }
     MapView > .map-view--planned { color: $primary-lighten-2; }
@@ -231,6 +232,8 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
         self._looks: dict[int, tuple[str, Style]] = {}
         self._styles: dict[tuple[str, ...], Style] = {}
         self._drag: tuple[int, Cell] | None = None
+        self._pending_rows: set[int] = set()
+        self._flush_scheduled = False
         if grid is not None:
             self.show_grid(grid)
 
@@ -255,7 +258,11 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
         return ZOOM_WIDTHS[self.zoom]
 
     def show_grid(self, grid: Grid) -> None:
-        """Draw ``grid``; drops the planner, overlays and robot if its size changed."""
+        """Draw ``grid``; drops the planner, overlays and robot if its size changed.
+
+        The first map puts the cursor on its start cell; a resize keeps the
+        cursor where it was, or moves it onto the map's edge.
+        """
         old = self._grid
         self._grid = grid
         if old is None or old.size != grid.size:
@@ -263,10 +270,11 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
             self._robot = None
             self._layers = np.zeros((grid.height, grid.width), dtype=np.uint8)
             self._row_version = [0] * grid.height
-            x, y = self.cursor
-            self.set_reactive(MapView.cursor, (min(x, grid.width - 1), min(y, grid.height - 1)))
+            cursor = (grid.effective_start or (0, 0)) if old is None else self.cursor
+            self.set_reactive(MapView.cursor, self.validate_cursor(cursor))
         self._update_virtual_size()
         self._refresh_all()
+        self.scroll_to_cell(self.cursor)
 
     def refresh_cells(self, cells: Iterable[Cell]) -> None:
         """Redraw the rows of ``cells`` (after the grid changed there)."""
@@ -373,6 +381,16 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
     def zoom_out(self) -> None:
         self.zoom -= 1
 
+    def on_mount(self) -> None:
+        # Once the view has a size: the cursor is always on screen.
+        self.call_after_refresh(self._scroll_to_cursor)
+
+    def on_resize(self, event: events.Resize) -> None:
+        self._scroll_to_cursor()
+
+    def _scroll_to_cursor(self) -> None:
+        self.scroll_to_cell(self.cursor)
+
     def validate_cursor(self, cell: Cell) -> Cell:
         grid = self._grid
         if grid is None:
@@ -398,14 +416,24 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
         self.scroll_to(x=max(0, x * ZOOM_WIDTHS[new] - screen_x), animate=False)
         self.scroll_to_cell(self.cursor)
 
-    def scroll_to_cell(self, cell: Cell) -> None:
-        """Scroll the least needed for ``cell`` to be on screen, with a margin."""
+    def scroll_to_cell(self, cell: Cell, *, jump: bool = False) -> None:
+        """Scroll so that ``cell`` is on screen with a margin around it.
+
+        By default this scrolls the least needed (as the cursor keys expect).
+        With ``jump``, a cell off screen is centred instead, so a view that
+        follows a moving robot scrolls (and redraws in full) only now and then.
+        """
         grid = self._grid
         if grid is None or not self.is_mounted:
             return
         cw = self.cell_width
         region = Region(cell[0] * cw, grid.height - 1 - cell[1], cw, 1)
         margin = Spacing(1, cw, 1, cw)
+        if jump:
+            visible = Region(*self.scroll_offset, *self.scrollable_content_region.size)
+            if not visible.shrink(margin).contains_region(region):
+                self.scroll_to_region(region, center=True, animate=False, immediate=True)
+            return
         self.scroll_to_region(region, spacing=margin, animate=False, immediate=True)
 
     def cell_at(self, offset: Offset, clamp: bool = False) -> Cell | None:
@@ -677,6 +705,7 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
     def _refresh_all(self) -> None:
         self._epoch += 1
         self._strips.clear()
+        self._pending_rows.clear()
         self.refresh()
 
     def _rows_around(self, cell: Cell, changed: Iterable[Cell]) -> set[int]:
@@ -688,24 +717,38 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
         return rows
 
     def _touch_rows(self, rows: Iterable[int]) -> None:
-        """Mark map rows changed and repaint the visible ones (one region per run)."""
+        """Mark map rows changed; their visible lines are repainted before the next frame.
+
+        The repaint is batched: at 500 steps a second a frame holds several
+        moves, and asking Textual once for the union of their rows is much
+        cheaper than once per move.
+        """
         grid = self._grid
         if grid is None:
             return
         versions = self._row_version
-        top = grid.height - 1 - self.scroll_offset.y
-        height = self.size.height
-        lines = []
+        pending = self._pending_rows
+        height = grid.height
         for row in rows:
-            if 0 <= row < grid.height:
+            if 0 <= row < height:
                 versions[row] += 1
-                line = top - row
-                if 0 <= line < height:
-                    lines.append(line)
-        if not lines or not self.is_mounted:
+                pending.add(row)
+        if pending and not self._flush_scheduled and self.is_mounted:
+            self._flush_scheduled = True
+            self.call_next(self._repaint_pending_rows)
+
+    def _repaint_pending_rows(self) -> None:
+        """Refresh the visible lines of the changed rows, one region per run of lines."""
+        self._flush_scheduled = False
+        grid = self._grid
+        rows, self._pending_rows = self._pending_rows, set()
+        if grid is None or not rows:
             return
-        lines.sort()
-        width = self.size.width
+        width, height = self.size
+        top = grid.height - 1 - self.scroll_offset.y
+        lines = sorted(line for line in (top - row for row in rows) if 0 <= line < height)
+        if not lines:
+            return
         first = previous = lines[0]
         for line in lines[1:]:
             if line != previous + 1:
