@@ -26,6 +26,9 @@ COMMANDS: dict[str, tuple[str, str]] = {
         "ccpp_tui.commands.bench",
         "time the planner on the paper's Table II and larger maps",
     ),
+    "monitor": ("ccpp_tui.commands.monitor", "watch a robot's coverage over serial, headless"),
+    "simulate": ("ccpp_tui.commands.simulate", "act as a robot on a pseudo-terminal"),
+    "ports": ("ccpp_tui.commands.ports", "list the serial ports"),
 }
 
 #: exit status for bad input (a bad map, a bad option value)

@@ -1,0 +1,261 @@
+"""What the monitor knows about a run: the cells the robot reported, against the plan.
+
+:class:`CoverageState` takes the lines a :class:`~ccpp_tui.robot.link.RobotLink`
+delivers and keeps the reported cells, the plan and how far along it the
+robot is, the off-plan cells, the obstacles the robot discovered, and the
+counters the monitor shows.  It is plain Python + numpy, shared by the app's
+Monitor mode, the headless monitor and the tests; it is not thread-safe, so
+one thread applies lines to it.
+
+**Following the plan.**  The robot should report the planned cells in order.
+A report is matched against the next :data:`MATCH_WINDOW` cells of the path,
+so dropped lines (a noisy link) skip ahead without losing the robot; a
+report of a cell that is not on the plan, or not within that window (out of
+order), marks the cell *off-plan*.  Off-plan cells still count as covered.
+
+**Discovered obstacles** (the paper's future work).  On ``OBS,x,y`` the cell
+becomes an obstacle and the rest of the run is replanned with the same
+planner, from the robot's cell over the cells not yet reported:
+``CoveragePlanner(map_with_obstacles, start=robot, covered=reported)``.  The
+new path replaces the plan's remainder; planned cells that the obstacle cuts
+off are no longer planned (:attr:`CoverageState.cut_off` counts them), so
+coverage is of the cells still reachable.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ccpp_tui.grid import Cell, Grid
+from ccpp_tui.planner import DEFAULT_ORDER, CoveragePlanner, Plan
+from ccpp_tui.robot.link import FeedLine
+from ccpp_tui.robot.protocol import Done, Malformed, Obstacle, Position, Ready, Text
+
+#: How many cells ahead of the last match a report may be and still be on plan.
+MATCH_WINDOW = 64
+#: The window, in seconds, over which the line rate is measured.
+RATE_WINDOW = 2.0
+
+_HEADINGS = {(0, 1): "N", (1, 0): "E", (0, -1): "S", (-1, 0): "W"}
+
+
+@dataclass
+class CoverageChange:
+    """What one :meth:`CoverageState.apply` changed, so a view redraws only that."""
+
+    cells: set[Cell] = field(default_factory=set)
+    replanned: Plan | None = None
+    done: bool = False
+    ready: bool = False
+
+
+class CoverageState:
+    """The monitor's state of one run over ``grid`` following ``plan``."""
+
+    def __init__(self, grid: Grid, plan: Plan, order: str = DEFAULT_ORDER) -> None:
+        self.grid = grid
+        self.order = order
+        self.plan = plan
+        #: the path being followed: the plan's, then each replan's remainder
+        self.path: list[Cell] = list(plan.path)
+        #: the latest replanned remainder, from the robot's cell
+        self.remaining: Plan | None = None
+        shape = grid.blocked.shape
+        self.reported = np.zeros(shape, dtype=bool)
+        self.off_plan = np.zeros(shape, dtype=bool)
+        self.planned = np.zeros(shape, dtype=bool)
+        self.discovered = np.zeros(shape, dtype=bool)
+        #: discovered obstacles, in the order the robot reported them
+        self.obstacles: list[Cell] = []
+        self._mark_planned(self.path)
+        self.planned_count = int(np.count_nonzero(self.planned))
+        self.reached = 0  # planned cells reported
+        self.covered = 0  # distinct cells reported
+        self.off_plan_count = 0
+        self.cut_off = 0
+        self.robot: Cell | None = None
+        self.heading: str | None = None
+        self._cursor = -1  # index in path of the last matched report
+        self.lines = 0
+        self.malformed = 0
+        self.positions = 0
+        self.texts = 0
+        self.readies = 0
+        self.replans = 0
+        self.done = False
+        self.first_t: float | None = None
+        self.last_t: float | None = None
+        self._rate: deque[tuple[float, int]] = deque()
+
+    # -- applying lines --------------------------------------------------------
+
+    def apply(self, lines: Iterable[FeedLine]) -> CoverageChange:
+        """Apply a batch of lines; return what changed."""
+        change = CoverageChange()
+        for item in lines:
+            if not item.from_robot:
+                continue
+            self.lines += 1
+            if self.first_t is None:
+                self.first_t = item.t
+            self.last_t = item.t
+            event = item.event
+            if isinstance(event, Position):
+                self._position(event.cell, change)
+            elif isinstance(event, Malformed):
+                self.malformed += 1
+            elif isinstance(event, Text):
+                self.texts += 1
+            elif isinstance(event, Obstacle):
+                self._obstacle(event.cell, change)
+            elif isinstance(event, Ready):
+                self.readies += 1
+                # A READY mid-run is a reboot: the robot starts its path over.
+                self._cursor = -1
+                self.done = False
+                change.ready = True
+            elif isinstance(event, Done):
+                self.done = True
+                change.done = True
+        if self.last_t is not None:
+            self._rate.append((self.last_t, self.lines))
+            while self._rate[0][0] < self.last_t - RATE_WINDOW:
+                self._rate.popleft()
+        return change
+
+    def _position(self, cell: Cell, change: CoverageChange) -> None:
+        self.positions += 1
+        x, y = cell
+        previous = self.robot
+        if previous is not None:
+            change.cells.add(previous)
+            heading = _HEADINGS.get((x - previous[0], y - previous[1]))
+            if heading is not None:
+                self.heading = heading
+        self.robot = cell
+        change.cells.add(cell)
+        if not self.reported[y, x]:
+            self.reported[y, x] = True
+            self.covered += 1
+            if self.planned[y, x]:
+                self.reached += 1
+        if not self._follow(cell) and not self.off_plan[y, x]:
+            self.off_plan[y, x] = True
+            self.off_plan_count += 1
+
+    def _follow(self, cell: Cell) -> bool:
+        """Move the plan cursor to ``cell`` if it is next on the path (within the window)."""
+        path = self.path
+        cursor = self._cursor
+        if cursor >= 0 and path[cursor] == cell:
+            return True  # reported twice
+        for index in range(cursor + 1, min(len(path), cursor + 1 + MATCH_WINDOW)):
+            if path[index] == cell:
+                self._cursor = index
+                return True
+        return False
+
+    def _obstacle(self, cell: Cell, change: CoverageChange) -> None:
+        x, y = cell
+        if self.grid.blocked[y, x] or self.discovered[y, x]:
+            return  # already known: nothing to replan
+        self.discovered[y, x] = True
+        self.obstacles.append(cell)
+        change.cells.add(cell)
+        plan = self.replan()
+        if plan is not None:
+            change.replanned = plan
+            change.cells.update(plan.path)
+
+    # -- replanning --------------------------------------------------------------
+
+    def map_with_obstacles(self) -> Grid:
+        """The map with the discovered obstacles added (a copy)."""
+        grid = self.grid.copy()
+        grid.blocked |= self.discovered
+        return grid
+
+    def replan(self) -> Plan | None:
+        """Plan the rest of the run from the robot's cell; ``None`` if it cannot start.
+
+        The robot's cell is the last reported one, or the plan's start if
+        none was; a robot that reports an obstacle on its own cell cannot be
+        replanned for until it moves.
+        """
+        grid = self.map_with_obstacles()
+        start = self.robot if self.robot is not None else self.plan.start
+        if not grid.is_free(*start):
+            return None
+        planner = CoveragePlanner(grid, start, self.order, covered=self.reported & ~grid.blocked)
+        plan = planner.run()
+        still_planned = self.planned & self.reported & ~grid.blocked
+        self.planned.fill(False)
+        self.planned |= still_planned
+        self._mark_planned(plan.path)
+        count = int(np.count_nonzero(self.planned))
+        self.cut_off += self.planned_count - count
+        self.planned_count = count
+        self.reached = int(np.count_nonzero(self.planned & self.reported))
+        self.path = list(plan.path)
+        self._cursor = 0
+        self.remaining = plan
+        self.replans += 1
+        return plan
+
+    def discard_obstacles(self) -> list[Cell]:
+        """Forget the discovered obstacles (the map keeps none); return them.
+
+        The current path is kept: it is what the robot was told to follow.
+        """
+        dropped = self.obstacles
+        self.obstacles = []
+        self.discovered.fill(False)
+        return dropped
+
+    def _mark_planned(self, path: Iterable[Cell]) -> None:
+        cells = np.array(list(path), dtype=np.int64).reshape(-1, 2)
+        self.planned[cells[:, 1], cells[:, 0]] = True
+
+    # -- numbers -----------------------------------------------------------------
+
+    @property
+    def coverage(self) -> float:
+        """Planned cells reached over planned cells."""
+        return self.reached / self.planned_count if self.planned_count else 1.0
+
+    def elapsed(self, now: float) -> float:
+        """Seconds since the first line, at link time ``now``."""
+        return 0.0 if self.first_t is None else now - self.first_t
+
+    def since_last(self, now: float) -> float | None:
+        """Seconds since the last line, or ``None`` before the first."""
+        return None if self.last_t is None else now - self.last_t
+
+    def line_rate(self, now: float) -> float:
+        """Lines a second over the last :data:`RATE_WINDOW` seconds up to ``now``."""
+        rate = self._rate
+        if not rate or now - rate[-1][0] > RATE_WINDOW:
+            return 0.0
+        t0, n0 = rate[0]
+        if len(rate) == 1 or now - t0 <= 0:
+            return 0.0
+        return (self.lines - n0) / max(now - t0, 1.0 / 30)
+
+    def summary(self) -> dict[str, Any]:
+        """The headless monitor's JSON summary."""
+        return {
+            "lines": self.lines,
+            "malformed": self.malformed,
+            "positions": self.positions,
+            "covered": self.covered,
+            "planned": self.planned_count,
+            "coverage": round(self.coverage, 6),
+            "off_plan": self.off_plan_count,
+            "obstacles": [list(cell) for cell in self.obstacles],
+            "done": self.done,
+        }

@@ -1,0 +1,179 @@
+"""The robot's line protocol: bytes in, whole lines out, lines parsed into events.
+
+Robot to host, one ASCII line per message, ending in ``\\n`` or ``\\r\\n``:
+
+* ``READY``: the firmware has booted (it also follows every reset).
+* ``POS,<x>,<y>``: the robot is now on cell (x, y), y up from the bottom.
+* ``OBS,<x>,<y>``: the robot found an obstacle that is not on the map.
+* ``DONE``: the robot has finished its path.
+* Any other line is free text, shown in the log.
+
+Case and the spaces around a line and around its fields are ignored.  A line
+that starts with one of the four keywords but does not fit it (``POS,3``,
+``POS,a,b``, ``DONE,7``, a cell outside the map) is *malformed*: counted and
+logged, never fatal.  Host to robot: :data:`COMMANDS`.
+
+:class:`LineBuffer` does the byte framing itself rather than relying on
+``Serial.readline()``, which with a timeout hands back partial lines
+(pyserial #248): a chunk boundary may fall anywhere, even inside a UTF-8
+sequence, and never changes the lines that come out.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ccpp_tui.grid import Cell
+
+#: Host-to-robot commands, sent as ``COMMAND\n``.
+COMMANDS = ("PAUSE", "RESUME", "STOP")
+
+#: Longest line kept, in bytes; a protocol line is about 15.  Longer lines
+#: (a robot printing binary junk with no newline) are cut here, so the
+#: buffer's memory stays bounded whatever arrives.
+MAX_LINE_BYTES = 4096
+
+
+@dataclass(frozen=True, slots=True)
+class Ready:
+    pass
+
+
+@dataclass(frozen=True, slots=True)
+class Position:
+    cell: Cell
+
+
+@dataclass(frozen=True, slots=True)
+class Obstacle:
+    cell: Cell
+
+
+@dataclass(frozen=True, slots=True)
+class Done:
+    pass
+
+
+@dataclass(frozen=True, slots=True)
+class Text:
+    """A line that is not a protocol message: the robot's own chatter."""
+
+
+@dataclass(frozen=True, slots=True)
+class Malformed:
+    """A protocol keyword whose fields do not fit; ``reason`` says how."""
+
+    reason: str
+
+
+Event = Ready | Position | Obstacle | Done | Text | Malformed
+
+_READY = Ready()
+_DONE = Done()
+_TEXT = Text()
+_CELL_MESSAGES = {"POS": Position, "OBS": Obstacle}
+_BARE_MESSAGES = {"READY": _READY, "DONE": _DONE}
+
+
+def parse_line(line: str, size: tuple[int, int] | None = None) -> Event:
+    """Parse one line (without its ending) into an event.
+
+    ``size`` is the map's ``(width, height)``; with it, a cell outside the
+    map makes the message malformed.  Never raises.
+    """
+    fields = line.split(",")
+    keyword = fields[0].strip().upper()
+    bare = _BARE_MESSAGES.get(keyword)
+    if bare is not None:
+        if len(fields) == 1:
+            return bare
+        return Malformed(f"{keyword} takes no fields")
+    kind = _CELL_MESSAGES.get(keyword)
+    if kind is None:
+        return _TEXT
+    if len(fields) != 3:
+        return Malformed(f"{keyword} needs 2 fields, x and y, got {len(fields) - 1}")
+    try:
+        x = _whole_number(fields[1])
+        y = _whole_number(fields[2])
+    except ValueError:
+        return Malformed(f"{keyword} fields must be whole numbers")
+    if size is not None and not (0 <= x < size[0] and 0 <= y < size[1]):
+        return Malformed(f"({x}, {y}) is outside the {size[0]}x{size[1]} map")
+    return kind((x, y))
+
+
+def _whole_number(field: str) -> int:
+    text = field.strip()
+    # int() alone would accept "1_0", "+1", and non-ASCII digits such as "٣".
+    digits = text[1:] if text.startswith("-") else text
+    if not digits.isascii() or not digits.isdigit():
+        raise ValueError(field)
+    return int(text)
+
+
+def command_bytes(command: str) -> bytes:
+    """The bytes that send ``command`` (one of :data:`COMMANDS`) to the robot."""
+    normal = command.strip().upper()
+    if normal not in COMMANDS:
+        raise ValueError(f"unknown robot command {command!r}; expected one of {COMMANDS}")
+    return normal.encode("ascii") + b"\n"
+
+
+class LineBuffer:
+    """Split a byte stream, delivered in chunks of any size, into lines.
+
+    ``feed`` returns the whole lines completed by a chunk as ``(text, cut)``
+    pairs: ``text`` has its ``\\n`` and any ``\\r`` before it removed and is
+    decoded as UTF-8 with undecodable bytes replaced; ``cut`` is True when
+    the line was longer than ``max_bytes`` and only its first ``max_bytes``
+    were kept (the rest, up to the next ``\\n``, is discarded).  Memory
+    stays under ``max_bytes`` plus one chunk.  The result never depends on
+    how the stream was chunked.
+    """
+
+    def __init__(self, max_bytes: int = MAX_LINE_BYTES) -> None:
+        if max_bytes < 1:
+            raise ValueError("max_bytes must be at least 1")
+        self.max_bytes = max_bytes
+        self._pending = bytearray()
+        # True while discarding the tail of a line that was already cut.
+        self._cutting = False
+        #: lines cut so far
+        self.cut_count = 0
+
+    @property
+    def pending(self) -> int:
+        """Bytes held that are not yet a whole line."""
+        return len(self._pending)
+
+    def feed(self, data: bytes) -> list[tuple[str, bool]]:
+        lines: list[tuple[str, bool]] = []
+        start = 0
+        end = len(data)
+        while start < end:
+            newline = data.find(b"\n", start)
+            stop = end if newline < 0 else newline
+            if self._cutting:
+                if newline >= 0:
+                    self._cutting = False
+            else:
+                room = self.max_bytes - len(self._pending)
+                if stop - start > room:
+                    self._pending += data[start : start + room]
+                    lines.append((self._take(), True))
+                    self.cut_count += 1
+                    self._cutting = newline < 0
+                else:
+                    self._pending += data[start:stop]
+                    if newline >= 0:
+                        lines.append((self._take(), False))
+            if newline < 0:
+                break
+            start = newline + 1
+        return lines
+
+    def _take(self) -> str:
+        raw = bytes(self._pending)
+        self._pending.clear()
+        return raw.rstrip(b"\r").decode("utf-8", errors="replace")

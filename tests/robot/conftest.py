@@ -1,0 +1,78 @@
+"""Helpers for the robot-link tests: collect what a link delivers, wait for conditions."""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import pytest
+
+from ccpp_tui.grid import Grid
+from ccpp_tui.maps import load_map
+from ccpp_tui.planner import Plan, plan_coverage
+from ccpp_tui.robot.coverage import CoverageState
+from ccpp_tui.robot.link import FeedLine, LinkState, LinkStatus, RobotLink, SourceSpec
+
+MAPS = Path(__file__).resolve().parents[2] / "maps"
+
+
+class Watcher:
+    """A link's consumer, as the headless monitor is: applies batches to a CoverageState."""
+
+    def __init__(self, grid: Grid, plan: Plan) -> None:
+        self.state = CoverageState(grid, plan)
+        self.lines: list[FeedLine] = []
+        self.statuses: list[LinkStatus] = []
+        self.batches = 0
+        self._lock = threading.Lock()
+
+    def on_lines(self, batch: list[FeedLine]) -> None:
+        with self._lock:
+            self.lines += batch
+            self.batches += 1
+            self.state.apply(batch)
+
+    def on_status(self, status: LinkStatus) -> None:
+        with self._lock:
+            self.statuses.append(status)
+
+    def link(self, spec: SourceSpec, **options: object) -> RobotLink:
+        return RobotLink(
+            spec,
+            self.state.grid.size,
+            self.on_lines,
+            self.on_status,
+            **options,  # type: ignore[arg-type]
+        )
+
+    def states(self) -> list[LinkState]:
+        with self._lock:
+            return [s.state for s in self.statuses]
+
+    def wait_for(self, condition: Callable[[], bool], timeout: float = 10.0) -> None:
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            with self._lock:
+                if condition():
+                    return
+            time.sleep(0.01)
+        raise AssertionError(f"timed out; statuses {self.statuses[-3:]}")
+
+
+@pytest.fixture
+def fig11() -> tuple[Grid, Plan]:
+    grid = load_map(MAPS / "paper-fig11.txt")
+    return grid, plan_coverage(grid)
+
+
+@pytest.fixture
+def room() -> tuple[Grid, Plan]:
+    grid = load_map(MAPS / "room.txt")
+    return grid, plan_coverage(grid)
+
+
+def plan_lines(plan: Plan) -> list[str]:
+    """What a perfect robot sends for ``plan``."""
+    return ["READY", *(f"POS,{x},{y}" for x, y in plan.path), "DONE"]

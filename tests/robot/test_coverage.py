@@ -1,0 +1,177 @@
+"""The monitor's coverage state: following the plan, off-plan cells, discovered obstacles."""
+
+from __future__ import annotations
+
+from collections import deque
+
+import numpy as np
+
+from ccpp_tui.grid import Cell, Grid
+from ccpp_tui.planner import Plan, plan_coverage
+from ccpp_tui.robot.coverage import CoverageState
+from ccpp_tui.robot.link import Diagnostic, FeedLine, Sent
+from ccpp_tui.robot.protocol import parse_line
+from ccpp_tui.robot.simulator import SimulatedRobot
+
+from .conftest import plan_lines
+
+
+def feed(state: CoverageState, lines: list[str]) -> None:
+    size = state.grid.size
+    state.apply(FeedLine(i * 0.01, line, parse_line(line, size)) for i, line in enumerate(lines))
+
+
+def planned_cells(plan: Plan) -> set[Cell]:
+    return set(plan.path)
+
+
+def reported_cells(state: CoverageState) -> set[Cell]:
+    ys, xs = np.nonzero(state.reported)
+    return set(zip(xs.tolist(), ys.tolist(), strict=True))
+
+
+def test_a_perfect_run_covers_the_plan(room: tuple[Grid, Plan]) -> None:
+    grid, plan = room
+    state = CoverageState(grid, plan)
+    feed(state, plan_lines(plan))
+    assert state.done
+    assert reported_cells(state) == planned_cells(plan)
+    assert state.reached == state.planned_count == len(planned_cells(plan))
+    assert state.coverage == 1.0
+    assert state.off_plan_count == 0
+    assert state.malformed == 0
+    assert state.summary() == {
+        "lines": len(plan.path) + 2,
+        "malformed": 0,
+        "positions": len(plan.path),
+        "covered": len(planned_cells(plan)),
+        "planned": len(planned_cells(plan)),
+        "coverage": 1.0,
+        "off_plan": 0,
+        "obstacles": [],
+        "done": True,
+    }
+
+
+def test_dropped_reports_skip_ahead_without_going_off_plan(room: tuple[Grid, Plan]) -> None:
+    grid, plan = room
+    state = CoverageState(grid, plan)
+    lines = plan_lines(plan)
+    kept = [line for i, line in enumerate(lines) if i % 3 or not line.startswith("POS")]
+    feed(state, kept)
+    assert state.off_plan_count == 0
+    assert 0.5 < state.coverage < 1.0
+
+
+def test_off_plan_and_out_of_order_cells_are_marked(room: tuple[Grid, Plan]) -> None:
+    grid, plan = room
+    state = CoverageState(grid, plan)
+    far = plan.path[300]  # on the plan, but far too early
+    feed(state, ["READY", *(f"POS,{x},{y}" for x, y in plan.path[:2]), "POS,0,0"])
+    feed(state, [f"POS,{far[0]},{far[1]}", *(f"POS,{x},{y}" for x, y in plan.path[2:5])])
+    assert state.off_plan[0, 0]  # a wall
+    assert state.off_plan[far[1], far[0]]
+    assert state.off_plan_count == 2
+    assert not state.off_plan[plan.path[4][1], plan.path[4][0]]  # back on the plan
+    assert state.robot == plan.path[4]
+
+
+def test_heading_follows_the_moves(fig11: tuple[Grid, Plan]) -> None:
+    grid, plan = fig11
+    state = CoverageState(grid, plan)
+    headings = []
+    for line in ["POS,0,0", "POS,0,1", "POS,1,1", "POS,1,0", "POS,0,0"]:
+        feed(state, [line])
+        headings.append(state.heading)
+    assert headings == [None, "N", "E", "S", "W"]
+
+
+def test_malformed_and_text_lines_are_counted_and_change_nothing(
+    fig11: tuple[Grid, Plan],
+) -> None:
+    grid, plan = fig11
+    state = CoverageState(grid, plan)
+    feed(state, ["POS,3", "POS,a,b", "POS,9,9", "hello", "OBS,-1,0"])
+    assert (state.malformed, state.texts, state.lines, state.covered) == (4, 1, 5, 0)
+    assert state.obstacles == []
+
+
+def test_host_lines_are_not_robot_lines(fig11: tuple[Grid, Plan]) -> None:
+    grid, plan = fig11
+    state = CoverageState(grid, plan)
+    state.apply([FeedLine(0, "PAUSE", Sent()), FeedLine(0, "stderr", Diagnostic())])
+    assert state.lines == 0
+
+
+def reachable(grid: Grid, start: Cell) -> set[Cell]:
+    seen = {start}
+    todo = deque([start])
+    while todo:
+        x, y = todo.popleft()
+        for n in ((x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)):
+            if n not in seen and grid.is_free(*n):
+                seen.add(n)
+                todo.append(n)
+    return seen
+
+
+def test_obstacle_replans_around_it_over_every_cell_still_reachable(
+    room: tuple[Grid, Plan],
+) -> None:
+    grid, plan = room
+    state = CoverageState(grid, plan)
+    half = len(plan.path) // 2
+    feed(state, ["READY", *(f"POS,{x},{y}" for x, y in plan.path[:half])])
+    ahead = plan.path[half]
+    before = reported_cells(state)
+    feed(state, [f"OBS,{ahead[0]},{ahead[1]}"])
+    assert state.obstacles == [ahead]
+    assert state.discovered[ahead[1], ahead[0]]
+    remaining = state.remaining
+    assert remaining is not None
+    assert remaining.path[0] == plan.path[half - 1]  # from the robot's cell
+    assert ahead not in remaining.path
+    still = reachable(state.map_with_obstacles(), remaining.path[0])
+    assert set(remaining.path) | before >= still
+    assert set(remaining.path) <= still
+    # Driving the new remainder finishes the job.
+    feed(state, [*(f"POS,{x},{y}" for x, y in remaining.path[1:]), "DONE"])
+    assert state.coverage == 1.0
+    assert state.off_plan_count == 0
+    assert state.planned_count == len(still)
+
+
+def test_an_obstacle_that_cuts_off_cells_drops_them_from_the_plan() -> None:
+    grid = Grid.from_rows(["...", ".#.", "S.."])
+    # A ring round the middle: blocking both neighbours of the start cuts it off.
+    state = CoverageState(grid, plan_coverage(grid))
+    feed(state, ["POS,0,0", "OBS,1,0", "OBS,0,1"])
+    assert state.obstacles == [(1, 0), (0, 1)]
+    assert state.planned_count == 1  # only the robot's own cell is left
+    assert state.cut_off == 7  # of 8 planned: 2 became obstacles, 5 are cut off
+    assert state.coverage == 1.0
+
+
+def test_known_obstacles_are_ignored_and_discarding_forgets_found_ones(
+    fig11: tuple[Grid, Plan],
+) -> None:
+    grid, plan = fig11
+    state = CoverageState(grid, plan)
+    feed(state, ["POS,0,0", "OBS,2,2", "OBS,4,4", "OBS,4,4"])
+    assert state.obstacles == [(4, 4)] and state.replans == 1
+    assert state.discard_obstacles() == [(4, 4)]
+    assert state.obstacles == [] and not state.discovered.any()
+    assert not state.map_with_obstacles().blocked[4, 4]
+
+
+def test_the_host_replans_as_the_simulated_robot_does(room: tuple[Grid, Plan]) -> None:
+    grid, plan = room
+    hidden = frozenset({plan.path[100], plan.path[400]})
+    robot = SimulatedRobot(grid, plan.start, hidden=hidden)
+    state = CoverageState(grid, plan)
+    feed(state, [m.line for m in robot.messages()])
+    assert state.done
+    assert set(state.obstacles) == hidden
+    assert state.off_plan_count == 0
+    assert state.coverage == 1.0
+    assert reported_cells(state) == reachable(state.map_with_obstacles(), plan.start)

@@ -1,0 +1,265 @@
+"""The robot link through real byte sources: loop://, socket://, a command, a replay."""
+
+from __future__ import annotations
+
+import errno
+import json
+import os
+import socket
+import sys
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import serial
+
+from ccpp_tui.grid import Grid
+from ccpp_tui.planner import Plan
+from ccpp_tui.robot.link import (
+    Diagnostic,
+    ExecSpec,
+    LinkState,
+    ReplaySpec,
+    SerialSource,
+    SerialSpec,
+    open_error_message,
+)
+from ccpp_tui.robot.protocol import Malformed, Position, Text
+from ccpp_tui.robot.recording import Recorder
+
+from .conftest import MAPS, Watcher, plan_lines
+
+
+class LoopSpec:
+    """A pyserial ``loop://`` port that the test writes the robot's side into."""
+
+    description = "loop://"
+    reconnects = False
+
+    def __init__(self) -> None:
+        self.port = serial.serial_for_url("loop://", timeout=0.1)
+
+    def open(self) -> SerialSource:
+        return SerialSource(self.port, resets_on_open=False)
+
+
+def test_loop_port_run_covers_the_plan(room: tuple[Grid, Plan]) -> None:
+    grid, plan = room
+    watcher = Watcher(grid, plan)
+    spec = LoopSpec()
+    link = watcher.link(spec)
+    thread = link.start()
+    watcher.wait_for(lambda: link.state is LinkState.CONNECTED)
+    data = "".join(line + "\r\n" for line in plan_lines(plan)).encode()
+    for i in range(0, len(data), 37):  # odd chunks, so lines straddle reads
+        spec.port.write(data[i : i + 37])
+    watcher.wait_for(lambda: watcher.state.done)
+    link.stop()
+    thread.join(2)
+    assert not thread.is_alive()
+    assert watcher.state.coverage == 1.0
+    assert watcher.state.lines == len(plan.path) + 2
+    assert watcher.batches <= watcher.state.lines
+
+
+def test_loop_port_counts_garbage_and_echoes_commands(fig11: tuple[Grid, Plan]) -> None:
+    grid, plan = fig11
+    watcher = Watcher(grid, plan)
+    spec = LoopSpec()
+    link = watcher.link(spec)
+    thread = link.start()
+    watcher.wait_for(lambda: link.state is LinkState.CONNECTED)
+    spec.port.write(b"READY\nPOS,3\nPOS,a,b\n\xff\xfe\nPOS,9,9\nx" + b"y" * 10_000 + b"\n")
+    assert link.send("pause")
+    watcher.wait_for(
+        lambda: any(item.line == "PAUSE" and item.from_robot for item in watcher.lines)
+    )
+    link.stop()
+    thread.join(2)
+    events = [item.event for item in watcher.lines if item.from_robot]
+    assert sum(isinstance(e, Malformed) for e in events) == 4  # 3 bad messages + the long line
+    assert watcher.state.malformed == 4
+    assert isinstance(events[3], Text)  # undecodable bytes are text, shown with U+FFFD
+    assert [item.line for item in watcher.lines if not item.from_robot] == ["PAUSE"]
+    assert link.cut == 1
+
+
+def test_socket_url(fig11: tuple[Grid, Plan]) -> None:
+    grid, plan = fig11
+    server = socket.create_server(("127.0.0.1", 0))
+    address = server.getsockname()
+
+    connected = threading.Event()
+
+    def robot() -> None:
+        connection, _ = server.accept()
+        # pyserial's socket:// empties its input once connected: send after that.
+        connected.wait(5)
+        with connection:
+            connection.sendall("".join(f"{line}\n" for line in plan_lines(plan)).encode())
+            connection.recv(100)  # until the monitor hangs up
+
+    threading.Thread(target=robot, daemon=True).start()
+    watcher = Watcher(grid, plan)
+    link = watcher.link(SerialSpec(f"socket://{address[0]}:{address[1]}"))
+    thread = link.start()
+    watcher.wait_for(lambda: link.state is LinkState.CONNECTED)
+    connected.set()
+    watcher.wait_for(lambda: watcher.state.done)
+    link.stop()
+    thread.join(2)
+    server.close()
+    assert watcher.state.coverage == 1.0
+
+
+def test_exec_reads_a_command_and_its_stderr(fig11: tuple[Grid, Plan]) -> None:
+    grid, plan = fig11
+    watcher = Watcher(grid, plan)
+    command = (
+        f"echo booting >&2; {sys.executable} -m ccpp_tui simulate {MAPS / 'paper-fig11.txt'}"
+        " --stdout --rate 0 --boot 0"
+    )
+    link = watcher.link(ExecSpec(command))
+    final = link.run()
+    assert final.state is LinkState.ENDED
+    assert "exited with status 0" in final.message
+    assert watcher.state.done and watcher.state.coverage == 1.0
+    notes = [item.line for item in watcher.lines if isinstance(item.event, Diagnostic)]
+    assert notes[0] == "booting"
+    assert notes[-1].startswith("simulate: done: sent 25 lines")
+
+
+def test_exec_decoder_hook_unwraps_each_line(fig11: tuple[Grid, Plan]) -> None:
+    grid, plan = fig11
+    watcher = Watcher(grid, plan)
+
+    def unwrap(line: str) -> list[str]:
+        # A stand-in log format: "uart: A|B" carries two lines; others carry none.
+        return line.removeprefix("uart: ").split("|") if line.startswith("uart: ") else []
+
+    link = watcher.link(
+        ExecSpec("printf 'sim v1\\nuart: READY|POS,0,0\\nuart: POS,0,1\\nuart: DONE'"),
+        decoder=unwrap,
+    )
+    link.run()
+    assert [item.line for item in watcher.lines] == ["READY", "POS,0,0", "POS,0,1", "DONE"]
+    assert watcher.state.done and watcher.state.covered == 2
+
+
+def test_exec_that_cannot_start_ends_the_link(fig11: tuple[Grid, Plan]) -> None:
+    watcher = Watcher(*fig11)
+    final = watcher.link(ExecSpec("exit 3")).run()
+    assert final.state is LinkState.ENDED and "status 3" in final.message
+
+
+def test_record_then_replay_gives_identical_coverage(
+    tmp_path: Path, room: tuple[Grid, Plan]
+) -> None:
+    grid, plan = room
+    path = tmp_path / "run.jsonl"
+    command = (
+        f"{sys.executable} -m ccpp_tui simulate {MAPS / 'room.txt'} --stdout --rate 0 --boot 0"
+        " --drop 0.1 --garble 0.1 --seed 7 --obstacle 20,10"
+    )
+    live = Watcher(grid, plan)
+    live.link(ExecSpec(command), recorder=Recorder(path, "test")).run()
+    assert path.exists() and not path.with_name("run.jsonl.partial").exists()
+    records = path.read_text().splitlines()
+    assert json.loads(records[0])["format"] == "ccpp-tui recording"
+    assert len(records) == live.state.lines + 1
+
+    replayed = Watcher(grid, plan)
+    final = replayed.link(ReplaySpec(str(path), speed=1000)).run()
+    assert final.state is LinkState.ENDED
+    for name in ("reported", "off_plan", "planned", "discovered"):
+        assert np.array_equal(getattr(live.state, name), getattr(replayed.state, name)), name
+    assert replayed.state.summary() == live.state.summary()
+    assert live.state.obstacles == [(20, 10)]
+
+
+def test_replay_honours_pause_resume_and_stop(tmp_path: Path, fig11: tuple[Grid, Plan]) -> None:
+    grid, plan = fig11
+    path = tmp_path / "slow.jsonl"
+    path.write_text(
+        "".join(
+            json.dumps({"t": i * 0.05, "line": line}) + "\n"
+            for i, line in enumerate(plan_lines(plan))
+        )
+    )
+    watcher = Watcher(grid, plan)
+    link = watcher.link(ReplaySpec(str(path)))
+    thread = link.start()
+    watcher.wait_for(lambda: watcher.state.positions >= 2)
+    link.send("PAUSE")
+    watcher.wait_for(lambda: any(not item.from_robot for item in watcher.lines))
+    held = watcher.state.positions
+    time.sleep(0.3)
+    assert watcher.state.positions <= held + 1  # at most one in flight when it paused
+    link.send("STOP")
+    thread.join(2)
+    assert not watcher.state.done
+    assert link.state is LinkState.ENDED
+
+
+@pytest.mark.parametrize(
+    ("text", "complaint"),
+    [
+        ('{"t": 0, "line": "READY"}\nnot json\n', ":2: not a JSON object"),
+        ('{"t": 1, "line": "A"}\n{"t": 0.5, "line": "B"}\n', ":2: time 0.5 goes back"),
+        ('{"t": "soon", "line": "A"}\n', ':1: expected {"t": seconds'),
+        ('{"format": "ccpp-tui recording", "version": 9}\n', "version 9"),
+    ],
+)
+def test_bad_recordings_are_refused_with_the_line(
+    tmp_path: Path, fig11: tuple[Grid, Plan], text: str, complaint: str
+) -> None:
+    path = tmp_path / "bad.jsonl"
+    path.write_text(text)
+    final = Watcher(*fig11).link(ReplaySpec(str(path))).run()
+    assert final.state is LinkState.FAILED
+    assert complaint in final.message
+
+
+def test_a_missing_device_is_retried_then_given_up(fig11: tuple[Grid, Plan]) -> None:
+    watcher = Watcher(*fig11)
+    final = watcher.link(SerialSpec("/dev/ttyNOPE9"), retry_for=0.5).run()
+    assert final.state is LinkState.FAILED
+    assert "no device at /dev/ttyNOPE9" in final.message
+    assert "is the robot plugged in?" in final.message
+    assert LinkState.RETRYING in watcher.states()
+
+
+def test_a_busy_port_says_so(fig11: tuple[Grid, Plan]) -> None:
+    master, slave = os.openpty()
+    name = os.ttyname(slave)
+    holder = serial.serial_for_url(name, exclusive=True)
+    try:
+        final = Watcher(*fig11).link(SerialSpec(name), retry_for=0.2).run()
+    finally:
+        holder.close()
+        os.close(master)
+        os.close(slave)
+    assert final.state is LinkState.FAILED
+    assert "is busy: another program has it open" in final.message
+
+
+def test_a_bad_url_fails_at_once(fig11: tuple[Grid, Plan]) -> None:
+    final = Watcher(*fig11).link(SerialSpec("warp://x")).run()
+    assert final.state is LinkState.FAILED and "warp://x" in final.message
+
+
+def test_permission_denied_tells_how_to_fix_it() -> None:
+    error = serial.SerialException(errno.EACCES, "could not open port /dev/ttyACM0: denied")
+    problem = open_error_message("/dev/ttyACM0", error)
+    assert problem.permanent
+    assert "dialout" in problem.message and "sudo usermod -aG dialout $USER" in problem.message
+
+
+def test_position_events_carry_the_cell(fig11: tuple[Grid, Plan]) -> None:
+    grid, plan = fig11
+    watcher = Watcher(grid, plan)
+    watcher.link(ExecSpec("printf 'POS,1,2\\nPOS,7,7\\n'")).run()
+    assert [item.event for item in watcher.lines][:1] == [Position((1, 2))]
+    assert isinstance(watcher.lines[1].event, Malformed)

@@ -1,0 +1,261 @@
+"""End to end through real pseudo-terminals: the simulator, the headless monitor, a fake Arduino."""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import subprocess
+import sys
+import threading
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ccpp_tui.cli import main
+from ccpp_tui.grid import Grid
+from ccpp_tui.planner import Plan
+from ccpp_tui.robot.link import LinkState, SerialSpec
+from ccpp_tui.robot.simulator import EOL, PtyPort
+
+from .conftest import MAPS, Watcher, plan_lines
+
+
+class Simulator:
+    """``ccpp-tui simulate`` in a subprocess, with its port."""
+
+    def __init__(self, *options: str, map_name: str = "room.txt") -> None:
+        self.process = subprocess.Popen(
+            [sys.executable, "-m", "ccpp_tui", "simulate", str(MAPS / map_name), *options],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        assert self.process.stdout is not None
+        first = self.process.stdout.readline()
+        assert first.startswith("port: /dev/"), first
+        self.port = first.split(": ", 1)[1].strip()
+
+    def finish(self) -> str:
+        """Wait for the simulator to exit; its stderr."""
+        _, err = self.process.communicate(timeout=20)
+        return err
+
+    def kill(self) -> None:
+        if self.process.poll() is None:
+            self.process.kill()
+            self.process.communicate()
+
+
+@pytest.fixture
+def simulator() -> Iterator[list[Simulator]]:
+    started: list[Simulator] = []
+    yield started
+    for sim in started:
+        sim.kill()
+
+
+def monitor_json(capsys: pytest.CaptureFixture[str], *args: str) -> tuple[int, dict[str, object]]:
+    status = main(["monitor", *args, "--no-ui", "--until-done", "--json"])
+    out = capsys.readouterr().out.strip().splitlines()
+    return status, json.loads(out[-1])
+
+
+def test_simulated_run_over_a_pty_covers_the_plan(
+    simulator: list[Simulator], capsys: pytest.CaptureFixture[str], room: tuple[Grid, Plan]
+) -> None:
+    _, plan = room
+    sim = Simulator("--rate", "0", "--boot", "0")
+    simulator.append(sim)
+    status, summary = monitor_json(capsys, str(MAPS / "room.txt"), "--port", sim.port)
+    assert status == 0
+    planned = len(set(plan.path))
+    assert summary == {
+        "lines": len(plan.path) + 2,
+        "malformed": 0,
+        "positions": len(plan.path),
+        "covered": planned,
+        "planned": planned,
+        "coverage": 1.0,
+        "off_plan": 0,
+        "obstacles": [],
+        "done": True,
+    }
+    assert "done: sent" in sim.finish()  # it leaves once the monitor closed the port
+
+
+def test_garbled_and_dropped_lines_are_counted(
+    simulator: list[Simulator], capsys: pytest.CaptureFixture[str]
+) -> None:
+    sim = Simulator(
+        "--rate", "0", "--boot", "0", "--garble", "0.1", "--drop", "0.05", "--seed", "3"
+    )
+    simulator.append(sim)
+    status, summary = monitor_json(capsys, str(MAPS / "room.txt"), "--port", sim.port)
+    report = sim.finish()
+    counts = re.search(r"sent (\d+) lines \((\d+) dropped, (\d+) garbled", report)
+    assert counts is not None, report
+    sent, dropped, garbled = map(int, counts.groups())
+    assert status == 0
+    assert garbled > 10 and dropped > 5
+    assert summary["malformed"] == garbled
+    assert summary["lines"] == sent
+    assert summary["off_plan"] == 0
+    assert 0.8 < summary["coverage"] < 1.0  # type: ignore[operator]
+
+
+def test_hidden_obstacle_is_reported_and_the_replan_finishes_coverage(
+    simulator: list[Simulator], capsys: pytest.CaptureFixture[str]
+) -> None:
+    sim = Simulator("--rate", "0", "--boot", "0", "--obstacle", "20,10", "--obstacle", "5,2")
+    simulator.append(sim)
+    status, summary = monitor_json(capsys, str(MAPS / "room.txt"), "--port", sim.port)
+    assert status == 0
+    assert sorted(map(tuple, summary["obstacles"])) == [(5, 2), (20, 10)]  # type: ignore[arg-type]
+    assert summary["coverage"] == 1.0 and summary["off_plan"] == 0
+    assert summary["covered"] == summary["planned"] == 608 - 2
+
+
+def test_pause_and_stop_reach_the_simulator(
+    simulator: list[Simulator], room: tuple[Grid, Plan]
+) -> None:
+    sim = Simulator("--rate", "200", "--boot", "0")
+    simulator.append(sim)
+    watcher = Watcher(*room)
+    link = watcher.link(SerialSpec(sim.port))
+    thread = link.start()
+    watcher.wait_for(lambda: watcher.state.positions >= 5)
+    assert link.send("PAUSE")  # sent once READY came
+    watcher.wait_for(lambda: any(item.line == "PAUSE" for item in watcher.lines))
+    held = watcher.state.positions
+    time.sleep(0.3)
+    assert watcher.state.positions <= held + 2
+    link.send("STOP")
+    watcher.wait_for(lambda: any(item.line == "STOPPED" for item in watcher.lines))
+    link.stop()
+    thread.join(2)
+    assert not watcher.state.done
+    assert "stopped: sent" in sim.finish()
+
+
+class FakeArduino:
+    """A pty behind a fixed path (a udev-style symlink), which can be unplugged and replugged."""
+
+    def __init__(self, folder: Path) -> None:
+        self.path = folder / "ttyROBOT"
+        self.port: PtyPort | None = None
+
+    def plug(self) -> None:
+        self.port = PtyPort()
+        os.symlink(self.port.name, self.path)
+
+    def unplug(self) -> None:
+        assert self.port is not None
+        self.path.unlink()
+        self.port.close()
+        self.port = None
+
+    def send(self, lines: list[str]) -> None:
+        assert self.port is not None and self.port.wait_connected(10)
+        assert self.port.write(b"".join(line.encode() + EOL for line in lines))
+
+
+def test_unplugging_keeps_state_and_a_reconnect_continues(
+    tmp_path: Path, room: tuple[Grid, Plan]
+) -> None:
+    grid, plan = room
+    lines = plan_lines(plan)
+    half = len(lines) // 2
+    arduino = FakeArduino(tmp_path)
+    arduino.plug()
+    watcher = Watcher(grid, plan)
+    link = watcher.link(SerialSpec(str(arduino.path)))
+    thread = link.start()
+    try:
+        arduino.send(lines[:half])
+        watcher.wait_for(lambda: watcher.state.lines == half)
+        before = watcher.state.reported.copy()
+        arduino.unplug()
+        watcher.wait_for(lambda: link.state is LinkState.RETRYING)
+        lost = next(s for s in watcher.statuses if s.state is LinkState.RETRYING)
+        assert lost.message.startswith("disconnected") and lost.message.endswith("retrying")
+        assert np.array_equal(watcher.state.reported, before)  # nothing lost
+        arduino.plug()
+        arduino.send(lines[half:])
+        watcher.wait_for(lambda: watcher.state.done)
+    finally:
+        link.stop()
+        thread.join(2)
+    assert not thread.is_alive()
+    assert watcher.state.coverage == 1.0
+    assert watcher.state.off_plan_count == 0
+    assert watcher.states().count(LinkState.CONNECTED) == 2
+
+
+def test_manual_disconnect_and_reconnect(tmp_path: Path, fig11: tuple[Grid, Plan]) -> None:
+    grid, plan = fig11
+    arduino = FakeArduino(tmp_path)
+    arduino.plug()
+    watcher = Watcher(grid, plan)
+    link = watcher.link(SerialSpec(str(arduino.path)))
+    thread = link.start()
+    try:
+        arduino.send(["READY", "POS,0,0"])
+        watcher.wait_for(lambda: watcher.state.positions == 1)
+        link.disconnect()
+        watcher.wait_for(lambda: link.state is LinkState.DISCONNECTED)
+        assert arduino.port is not None and arduino.port.wait_closed(5)
+        link.reconnect()
+        arduino.send(["POS,0,1"])
+        watcher.wait_for(lambda: watcher.state.positions == 2)
+    finally:
+        link.stop()
+        thread.join(2)
+    assert watcher.state.covered == 2
+
+
+def test_stop_is_prompt_on_a_silent_port(tmp_path: Path, fig11: tuple[Grid, Plan]) -> None:
+    arduino = FakeArduino(tmp_path)
+    arduino.plug()
+    watcher = Watcher(*fig11)
+    link = watcher.link(SerialSpec(str(arduino.path)))
+    thread = link.start()
+    watcher.wait_for(lambda: link.state is LinkState.CONNECTED)
+    link.stop()
+    thread.join(1.0)
+    assert not thread.is_alive()
+    assert watcher.states()[-1] is LinkState.STOPPED
+
+
+def test_headless_monitor_exits_1_when_the_link_is_lost_for_good(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    arduino = FakeArduino(tmp_path)
+    arduino.plug()
+    args = [
+        "monitor",
+        str(MAPS / "paper-fig11.txt"),
+        "--port",
+        str(arduino.path),
+        "--no-ui",
+        "--until-done",
+        "--json",
+        "--retry-for",
+        "0.5",
+    ]
+    runner = threading.Thread(target=lambda: results.append(main(args)))
+    results: list[int] = []
+    runner.start()
+    arduino.send(["READY", "POS,0,0", "POS,0,1"])
+    assert arduino.port is not None
+    time.sleep(0.3)
+    arduino.unplug()
+    runner.join(10)
+    assert results == [1]
+    captured = capsys.readouterr()
+    summary = json.loads(captured.out.strip().splitlines()[-1])
+    assert summary["positions"] == 2 and summary["done"] is False
+    assert "gave up after 0.5 s" in captured.err
