@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable
 
 from ccpp_tui.grid import Cell, Grid
 from ccpp_tui.maps import MapError, check_start, load_map, parse_cell
@@ -87,3 +88,29 @@ def load_with_start(args: argparse.Namespace) -> tuple[Grid, Cell]:
     start = grid.effective_start
     assert start is not None  # load_map refuses maps with no free cell
     return grid, start
+
+
+def bounded_number(
+    kind: Callable[[str], float],
+    low: float | None = None,
+    high: float | None = None,
+    *,
+    above: bool = False,
+) -> Callable[[str], float]:
+    """An argparse ``type=``: a number of ``kind`` from ``low`` (or above it) to ``high``."""
+
+    def convert(text: str) -> float:
+        try:
+            value = kind(text)
+        except ValueError:
+            what = "a whole number" if kind is int else "a number"
+            raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}") from None
+        if low is not None and (value <= low if above else value < low):
+            raise argparse.ArgumentTypeError(
+                f"expected a number {'above' if above else 'of at least'} {low:g}, got {text!r}"
+            )
+        if high is not None and value > high:
+            raise argparse.ArgumentTypeError(f"expected at most {high:g}, got {text!r}")
+        return value
+
+    return convert

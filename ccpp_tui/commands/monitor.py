@@ -13,11 +13,10 @@ import queue
 import shlex
 import sys
 import time
-from collections.abc import Callable
 from pathlib import Path
 from typing import TextIO
 
-from ccpp_tui.commands.common import add_map_arguments, load_with_start
+from ccpp_tui.commands.common import add_map_arguments, bounded_number, load_with_start
 from ccpp_tui.maps import MapError
 from ccpp_tui.planner import plan_coverage
 from ccpp_tui.robot.coverage import CoverageChange, CoverageState
@@ -46,19 +45,6 @@ EXIT_LOST = 1
 PROGRESS_INTERVAL = 1.0
 
 
-def _positive(kind: Callable[[str], float]) -> Callable[[str], float]:
-    def convert(text: str) -> float:
-        try:
-            value = kind(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-        if not value > 0:
-            raise argparse.ArgumentTypeError(f"expected a number above 0, got {text!r}")
-        return value
-
-    return convert
-
-
 def add_link_arguments(parser: argparse.ArgumentParser) -> None:
     """The options that say where the robot's feed comes from."""
     group = parser.add_argument_group("robot link")
@@ -78,14 +64,14 @@ def add_link_arguments(parser: argparse.ArgumentParser) -> None:
     source.add_argument("--replay", metavar="FILE", help="play back a recording made with --record")
     group.add_argument(
         "--baud",
-        type=_positive(int),
+        type=bounded_number(int, 1),
         default=DEFAULT_BAUD,
         help="baud rate for --port (default %(default)s)",
     )
     group.add_argument(
         "--speed",
         dest="replay_speed",
-        type=_positive(float),
+        type=bounded_number(float, 0, above=True),
         default=1.0,
         metavar="X",
         help="replay X times as fast as recorded (default %(default)s)",
@@ -155,7 +141,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--retry-for",
-        type=_positive(float),
+        type=bounded_number(float, 0, above=True),
         default=30.0,
         metavar="S",
         help="give up after S seconds without the device (default %(default)s)",

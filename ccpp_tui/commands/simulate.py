@@ -5,50 +5,39 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ccpp_tui.commands.common import add_map_arguments, cell_argument, load_with_start
+from ccpp_tui.commands.common import (
+    add_map_arguments,
+    bounded_number,
+    cell_argument,
+    load_with_start,
+)
 from ccpp_tui.maps import MapError
 from ccpp_tui.robot.simulator import LineNoise, PtyPort, SimulatedRobot, StreamPort, drive
 
-
-def _probability(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a probability, got {text!r}") from None
-    if not 0.0 <= value <= 1.0:
-        raise argparse.ArgumentTypeError(f"expected a probability from 0 to 1, got {text!r}")
-    return value
-
-
-def _rate(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected steps a second, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"expected 0 or more steps a second, got {text!r}")
-    return value
+#: argparse types
+_PROBABILITY = bounded_number(float, 0, 1)
+_AT_LEAST_0 = bounded_number(float, 0)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_map_arguments(parser)
     parser.add_argument(
         "--rate",
-        type=_rate,
+        type=_AT_LEAST_0,
         default=20.0,
         metavar="STEPS_PER_S",
         help="lines a second (default %(default)s; 0 sends as fast as the port takes them)",
     )
     parser.add_argument(
         "--drop",
-        type=_probability,
+        type=_PROBABILITY,
         default=0.0,
         metavar="P",
         help="drop POS lines with probability P",
     )
     parser.add_argument(
         "--garble",
-        type=_probability,
+        type=_PROBABILITY,
         default=0.0,
         metavar="P",
         help="garble POS lines (always into malformed ones) with probability P",
@@ -66,7 +55,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--boot",
-        type=_rate,
+        type=_AT_LEAST_0,
         default=0.1,
         metavar="S",
         help="seconds from the port opening to READY, like a board's reset (default %(default)s)",

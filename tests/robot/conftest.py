@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
@@ -50,6 +51,18 @@ class Watcher:
     def states(self) -> list[LinkState]:
         with self._lock:
             return [s.state for s in self.statuses]
+
+    @contextmanager
+    def running(self, spec: SourceSpec, **options: object) -> Iterator[RobotLink]:
+        """A link for ``spec`` reading on its own thread, stopped (promptly) at the end."""
+        link = self.link(spec, **options)
+        thread = link.start()
+        try:
+            yield link
+        finally:
+            link.stop()
+            thread.join(2)
+        assert not thread.is_alive(), "the link did not stop within 2 s"
 
     def wait_for(self, condition: Callable[[], bool], timeout: float = 10.0) -> None:
         deadline = time.monotonic() + timeout

@@ -49,16 +49,12 @@ def test_loop_port_run_covers_the_plan(room: tuple[Grid, Plan]) -> None:
     grid, plan = room
     watcher = Watcher(grid, plan)
     spec = LoopSpec()
-    link = watcher.link(spec)
-    thread = link.start()
-    watcher.wait_for(lambda: link.state is LinkState.CONNECTED)
-    data = "".join(line + "\r\n" for line in plan_lines(plan)).encode()
-    for i in range(0, len(data), 37):  # odd chunks, so lines straddle reads
-        spec.port.write(data[i : i + 37])
-    watcher.wait_for(lambda: watcher.state.done)
-    link.stop()
-    thread.join(2)
-    assert not thread.is_alive()
+    with watcher.running(spec) as link:
+        watcher.wait_for(lambda: link.state is LinkState.CONNECTED)
+        data = "".join(line + "\r\n" for line in plan_lines(plan)).encode()
+        for i in range(0, len(data), 37):  # odd chunks, so lines straddle reads
+            spec.port.write(data[i : i + 37])
+        watcher.wait_for(lambda: watcher.state.done)
     assert watcher.state.coverage == 1.0
     assert watcher.state.lines == len(plan.path) + 2
     assert watcher.batches <= watcher.state.lines
@@ -68,16 +64,13 @@ def test_loop_port_counts_garbage_and_echoes_commands(fig11: tuple[Grid, Plan]) 
     grid, plan = fig11
     watcher = Watcher(grid, plan)
     spec = LoopSpec()
-    link = watcher.link(spec)
-    thread = link.start()
-    watcher.wait_for(lambda: link.state is LinkState.CONNECTED)
-    spec.port.write(b"READY\nPOS,3\nPOS,a,b\n\xff\xfe\nPOS,9,9\nx" + b"y" * 10_000 + b"\n")
-    assert link.send("pause")
-    watcher.wait_for(
-        lambda: any(item.line == "PAUSE" and item.from_robot for item in watcher.lines)
-    )
-    link.stop()
-    thread.join(2)
+    with watcher.running(spec) as link:
+        watcher.wait_for(lambda: link.state is LinkState.CONNECTED)
+        spec.port.write(b"READY\nPOS,3\nPOS,a,b\n\xff\xfe\nPOS,9,9\nx" + b"y" * 10_000 + b"\n")
+        assert link.send("pause")
+        watcher.wait_for(
+            lambda: any(item.line == "PAUSE" and item.from_robot for item in watcher.lines)
+        )
     events = [item.event for item in watcher.lines if item.from_robot]
     assert sum(isinstance(e, Malformed) for e in events) == 4  # 3 bad messages + the long line
     assert watcher.state.malformed == 4
@@ -103,13 +96,10 @@ def test_socket_url(fig11: tuple[Grid, Plan]) -> None:
 
     threading.Thread(target=robot, daemon=True).start()
     watcher = Watcher(grid, plan)
-    link = watcher.link(SerialSpec(f"socket://{address[0]}:{address[1]}"))
-    thread = link.start()
-    watcher.wait_for(lambda: link.state is LinkState.CONNECTED)
-    connected.set()
-    watcher.wait_for(lambda: watcher.state.done)
-    link.stop()
-    thread.join(2)
+    with watcher.running(SerialSpec(f"socket://{address[0]}:{address[1]}")) as link:
+        watcher.wait_for(lambda: link.state is LinkState.CONNECTED)
+        connected.set()
+        watcher.wait_for(lambda: watcher.state.done)
     server.close()
     assert watcher.state.coverage == 1.0
 
@@ -189,16 +179,15 @@ def test_replay_honours_pause_resume_and_stop(tmp_path: Path, fig11: tuple[Grid,
         )
     )
     watcher = Watcher(grid, plan)
-    link = watcher.link(ReplaySpec(str(path)))
-    thread = link.start()
-    watcher.wait_for(lambda: watcher.state.positions >= 2)
-    link.send("PAUSE")
-    watcher.wait_for(lambda: any(not item.from_robot for item in watcher.lines))
-    held = watcher.state.positions
-    time.sleep(0.3)
-    assert watcher.state.positions <= held + 1  # at most one in flight when it paused
-    link.send("STOP")
-    thread.join(2)
+    with watcher.running(ReplaySpec(str(path))) as link:
+        watcher.wait_for(lambda: watcher.state.positions >= 2)
+        link.send("PAUSE")
+        watcher.wait_for(lambda: any(not item.from_robot for item in watcher.lines))
+        held = watcher.state.positions
+        time.sleep(0.3)
+        assert watcher.state.positions <= held + 1  # at most one in flight when it paused
+        link.send("STOP")
+        watcher.wait_for(lambda: link.state is LinkState.ENDED)
     assert not watcher.state.done
     assert link.state is LinkState.ENDED
 

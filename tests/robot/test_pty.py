@@ -125,18 +125,15 @@ def test_pause_and_stop_reach_the_simulator(
     sim = Simulator("--rate", "200", "--boot", "0")
     simulator.append(sim)
     watcher = Watcher(*room)
-    link = watcher.link(SerialSpec(sim.port))
-    thread = link.start()
-    watcher.wait_for(lambda: watcher.state.positions >= 5)
-    assert link.send("PAUSE")  # sent once READY came
-    watcher.wait_for(lambda: any(item.line == "PAUSE" for item in watcher.lines))
-    held = watcher.state.positions
-    time.sleep(0.3)
-    assert watcher.state.positions <= held + 2
-    link.send("STOP")
-    watcher.wait_for(lambda: any(item.line == "STOPPED" for item in watcher.lines))
-    link.stop()
-    thread.join(2)
+    with watcher.running(SerialSpec(sim.port)) as link:
+        watcher.wait_for(lambda: watcher.state.positions >= 5)
+        assert link.send("PAUSE")  # sent once READY came
+        watcher.wait_for(lambda: any(item.line == "PAUSE" for item in watcher.lines))
+        held = watcher.state.positions
+        time.sleep(0.3)
+        assert watcher.state.positions <= held + 2
+        link.send("STOP")
+        watcher.wait_for(lambda: any(item.line == "STOPPED" for item in watcher.lines))
     assert not watcher.state.done
     assert "stopped: sent" in sim.finish()
 
@@ -163,18 +160,23 @@ class FakeArduino:
         assert self.port.write(b"".join(line.encode() + EOL for line in lines))
 
 
+@pytest.fixture
+def arduino(tmp_path: Path) -> Iterator[FakeArduino]:
+    fake = FakeArduino(tmp_path)
+    fake.plug()
+    yield fake
+    if fake.port is not None:
+        fake.unplug()
+
+
 def test_unplugging_keeps_state_and_a_reconnect_continues(
-    tmp_path: Path, room: tuple[Grid, Plan]
+    arduino: FakeArduino, room: tuple[Grid, Plan]
 ) -> None:
     grid, plan = room
     lines = plan_lines(plan)
     half = len(lines) // 2
-    arduino = FakeArduino(tmp_path)
-    arduino.plug()
     watcher = Watcher(grid, plan)
-    link = watcher.link(SerialSpec(str(arduino.path)))
-    thread = link.start()
-    try:
+    with watcher.running(SerialSpec(str(arduino.path))) as link:
         arduino.send(lines[:half])
         watcher.wait_for(lambda: watcher.state.lines == half)
         before = watcher.state.reported.copy()
@@ -186,23 +188,15 @@ def test_unplugging_keeps_state_and_a_reconnect_continues(
         arduino.plug()
         arduino.send(lines[half:])
         watcher.wait_for(lambda: watcher.state.done)
-    finally:
-        link.stop()
-        thread.join(2)
-    assert not thread.is_alive()
     assert watcher.state.coverage == 1.0
     assert watcher.state.off_plan_count == 0
     assert watcher.states().count(LinkState.CONNECTED) == 2
 
 
-def test_manual_disconnect_and_reconnect(tmp_path: Path, fig11: tuple[Grid, Plan]) -> None:
+def test_manual_disconnect_and_reconnect(arduino: FakeArduino, fig11: tuple[Grid, Plan]) -> None:
     grid, plan = fig11
-    arduino = FakeArduino(tmp_path)
-    arduino.plug()
     watcher = Watcher(grid, plan)
-    link = watcher.link(SerialSpec(str(arduino.path)))
-    thread = link.start()
-    try:
+    with watcher.running(SerialSpec(str(arduino.path))) as link:
         arduino.send(["READY", "POS,0,0"])
         watcher.wait_for(lambda: watcher.state.positions == 1)
         link.disconnect()
@@ -211,15 +205,10 @@ def test_manual_disconnect_and_reconnect(tmp_path: Path, fig11: tuple[Grid, Plan
         link.reconnect()
         arduino.send(["POS,0,1"])
         watcher.wait_for(lambda: watcher.state.positions == 2)
-    finally:
-        link.stop()
-        thread.join(2)
     assert watcher.state.covered == 2
 
 
-def test_stop_is_prompt_on_a_silent_port(tmp_path: Path, fig11: tuple[Grid, Plan]) -> None:
-    arduino = FakeArduino(tmp_path)
-    arduino.plug()
+def test_stop_is_prompt_on_a_silent_port(arduino: FakeArduino, fig11: tuple[Grid, Plan]) -> None:
     watcher = Watcher(*fig11)
     link = watcher.link(SerialSpec(str(arduino.path)))
     thread = link.start()
@@ -231,10 +220,8 @@ def test_stop_is_prompt_on_a_silent_port(tmp_path: Path, fig11: tuple[Grid, Plan
 
 
 def test_headless_monitor_exits_1_when_the_link_is_lost_for_good(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    arduino: FakeArduino, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    arduino = FakeArduino(tmp_path)
-    arduino.plug()
     args = [
         "monitor",
         str(MAPS / "paper-fig11.txt"),
