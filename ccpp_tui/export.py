@@ -198,7 +198,7 @@ def _cell_in(width: int, height: int, line: int, fields: Sequence[str], source: 
 #: stk500v2 bootloader (``upload.maximum_size`` of the Mega 2560 board).
 MEGA2560_SKETCH_FLASH = 256 * 1024 - 8 * 1024
 #: Kept free for the follower sketch, the Arduino core and the user's motor
-#: code.  The bare sketch takes about 5 KiB.
+#: code.  The bare sketch takes about 3.5 KB.
 SKETCH_RESERVE = 16 * 1024
 #: The most flash the path may take.
 PATH_FLASH_LIMIT = MEGA2560_SKETCH_FLASH - SKETCH_RESERVE
@@ -210,7 +210,16 @@ CELLS_PER_LINE = 12
 
 
 class PathTooLarge(ValueError):
-    """A path that does not fit the board's flash next to the sketch."""
+    """A path that does not fit the board's flash next to the sketch.
+
+    ``found`` says what the path needs and ``expected`` what fits, so the
+    command line can report it as any other bad input.
+    """
+
+    def __init__(self, found: str, expected: str) -> None:
+        super().__init__(f"{found}, but {expected}")
+        self.found = found
+        self.expected = expected
 
 
 def coordinate_bytes(width: int, height: int) -> int:
@@ -230,11 +239,12 @@ def check_path_fits(plan: Plan) -> None:
         return
     per_step = 2 * coordinate_bytes(plan.width, plan.height)
     raise PathTooLarge(
-        f"the path of {len(plan.path):,} steps needs {size:,} bytes of flash "
-        f"({per_step} bytes a step); the Arduino Mega 2560 has {MEGA2560_SKETCH_FLASH:,} "
-        f"bytes for sketches (256 KiB less the bootloader) and the follower keeps "
-        f"{SKETCH_RESERVE:,} of them, so a path may use at most {PATH_FLASH_LIMIT:,} bytes "
-        f"({PATH_FLASH_LIMIT // per_step:,} steps); split the map or use a coarser cell"
+        f"a path of {len(plan.path):,} steps needing {size:,} bytes of flash"
+        f" ({per_step} bytes a step)",
+        f"at most {PATH_FLASH_LIMIT:,} bytes ({PATH_FLASH_LIMIT // per_step:,} steps) fit:"
+        f" the Arduino Mega 2560 has {MEGA2560_SKETCH_FLASH:,} bytes for sketches"
+        f" (256 KiB less its bootloader) and the follower keeps {SKETCH_RESERVE:,} of them;"
+        " split the map or use a coarser cell",
     )
 
 

@@ -31,9 +31,10 @@ HEADER_NAME = "path.h"
 #: ``CCPP_FLAGS`` carries build-time settings: ``make CCPP_FLAGS=-DCCPP_DRIVE_MS=0``.
 MAKEFILE = """\
 # Build with arduino-mk (Debian: apt-get install arduino-mk arduino-core-avr gcc-avr avr-libc):
-#   make                  build for an Arduino Mega 2560
+#   make                  build for an Arduino Mega 2560 (build-mega-atmega2560/ccpp_follower.elf)
 #   make upload           flash it (MONITOR_PORT=/dev/ttyACM0 by default)
 #   make CCPP_FLAGS='-DCCPP_DRIVE_MS=0 -DCCPP_TURN_MS=0'   settings at build time
+TARGET = ccpp_follower
 BOARD_TAG = mega
 BOARD_SUB = atmega2560
 ARDUINO_DIR ?= /usr/share/arduino
@@ -76,7 +77,7 @@ def _reported(target: str | Path) -> Iterator[None]:
     try:
         yield
     except PathTooLarge as error:
-        raise MapError(str(target), "a path too large for the board", str(error)) from None
+        raise MapError(str(target), error.found, error.expected) from None
     except OSError as error:
         found = error.strerror or str(error)
         raise MapError(str(target), found, "a file that can be written") from None
