@@ -165,6 +165,8 @@ async def test_cursor_moves_stop_at_the_edge_and_stay_in_view() -> None:
             await pilot.pause()
             columns, rows = visible_cells(view)
             assert view.cursor[0] in columns and view.cursor[1] in rows
+            # Scrolled by whole cells: the left column is never a cut cell.
+            assert view.scroll_offset.x % view.cell_width == 0
         view.move_cursor(1000, -1000)
         assert view.cursor == (119, 0)
         await pilot.pause()

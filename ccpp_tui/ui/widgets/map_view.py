@@ -403,6 +403,16 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
         self.scroll_to_cell(new)
         self.post_message(self.CursorMoved(self, new))
 
+    def validate_scroll_x(self, value: float) -> float:
+        # Whole cells only, so that the left column is never a cut cell (a
+        # cost "5→" cropped to "→" would read as something else).
+        cw = self.cell_width
+        snapped = round(value / cw) * cw
+        return super().validate_scroll_x(snapped)
+
+    def validate_scroll_target_x(self, value: float) -> float:
+        return self.validate_scroll_x(value)
+
     def validate_zoom(self, zoom: int) -> int:
         return max(0, min(len(ZOOM_WIDTHS) - 1, zoom))
 
