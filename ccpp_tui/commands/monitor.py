@@ -80,6 +80,12 @@ def add_link_arguments(parser: argparse.ArgumentParser) -> None:
         "--record", metavar="FILE", help="save every received line to FILE (JSON Lines)"
     )
     group.add_argument(
+        "--feed-stderr",
+        action="store_true",
+        help="with --exec, read the command's standard error as feed too, not just log it "
+        "(implied by --decode simavr: simavr prints the UART there)",
+    )
+    group.add_argument(
         "--decode",
         choices=["auto", "plain", *LINE_DECODERS],
         default="auto",
@@ -93,20 +99,30 @@ def link_spec_from(args: argparse.Namespace) -> SourceSpec | None:
     if args.port is not None:
         return SerialSpec(args.port, args.baud)
     if args.exec_command is not None:
-        return ExecSpec(args.exec_command)
+        return ExecSpec(
+            args.exec_command, stderr_is_feed=args.feed_stderr or decoder_name(args) == "simavr"
+        )
     if args.replay is not None:
         return ReplaySpec(args.replay, args.replay_speed)
     return None
 
 
+def decoder_name(args: argparse.Namespace) -> str:
+    """``--decode``, with ``auto`` settled: simavr for a command that runs simavr."""
+    if args.decode != "auto":
+        return str(args.decode)
+    if args.exec_command is not None:
+        try:
+            words = shlex.split(args.exec_command) or [""]
+        except ValueError:  # unbalanced quotes: the shell will say so
+            words = [""]
+        if Path(words[0]).name == "simavr":
+            return "simavr"
+    return "plain"
+
+
 def decoder_from(args: argparse.Namespace) -> LineDecoder | None:
-    name = args.decode
-    if name == "auto":
-        name = "plain"
-        if args.exec_command is not None:
-            words = shlex.split(args.exec_command, posix=True) or [""]
-            if Path(words[0]).name == "simavr":
-                name = "simavr"
+    name = decoder_name(args)
     try:
         return load_decoder(name)
     except ValueError as error:

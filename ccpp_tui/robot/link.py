@@ -19,8 +19,10 @@ Sources (each spec's ``open()`` gives a fresh connection):
 * :class:`ExecSpec`: a shell command whose standard output is the robot's
   feed (an emulator, ``socat``, ``ssh robot cat /dev/ttyUSB0``).  Commands
   sent to the robot go to its standard input; its standard error is shown in
-  the log as :class:`Diagnostic` lines, never parsed.  When it exits, the
-  feed has ended.
+  the log as :class:`Diagnostic` lines, never parsed, unless
+  ``stderr_is_feed`` makes both streams the feed (simavr prints the UART on
+  standard error); the two are then interleaved a whole line at a time, never
+  mid-line.  When it exits, the feed has ended.
 * :class:`ReplaySpec`: a recording (see :mod:`ccpp_tui.robot.recording`),
   played back at its own pace times ``speed``.  ``PAUSE``, ``RESUME`` and
   ``STOP`` pause, resume and end the playback, as they would the robot.
@@ -31,9 +33,11 @@ of ``\\r`` and ``\\n``), is unwrapped by a :data:`LineDecoder` given to
 :class:`RobotLink` as ``decoder=``: it gets each raw line (split on ``\\n``,
 ``\\r`` stripped, UTF-8 decoded) and returns the protocol lines it holds,
 none, one or several.  Decoders are registered by name in
-:data:`LINE_DECODERS` as ``"module:function"`` so that ``--decode NAME``
-loads one only when asked; ``simavr`` is expected at
-``ccpp_tui.robot.simavr:decode_line``.  Recordings store the decoded lines.
+:data:`LINE_DECODERS` as ``"module:factory"``, a callable that makes a fresh
+decoder for one feed (a decoder may hold state between lines), so that
+``--decode NAME`` loads one only when asked; ``simavr`` is
+:class:`ccpp_tui.robot.simavr.SimavrDecoder`.  Recordings store the decoded
+lines.
 """
 
 from __future__ import annotations
@@ -80,9 +84,9 @@ DEFAULT_BAUD = 115200
 
 LineDecoder = Callable[[str], Iterable[str]]
 
-#: ``--decode`` names: ``"module:function"`` of a :data:`LineDecoder`.
+#: ``--decode`` names: ``"module:factory"`` of a :data:`LineDecoder`.
 LINE_DECODERS: dict[str, str] = {
-    "simavr": "ccpp_tui.robot.simavr:decode_line",
+    "simavr": "ccpp_tui.robot.simavr:SimavrDecoder",
 }
 
 
@@ -266,8 +270,9 @@ class SerialSpec:
 class _ExecSource:
     resets_on_open = False
 
-    def __init__(self, command: str) -> None:
+    def __init__(self, command: str, stderr_is_feed: bool) -> None:
         self._command = command
+        self._stderr_is_feed = stderr_is_feed
         try:
             self._process = subprocess.Popen(
                 ["/bin/sh", "-c", command],
@@ -281,30 +286,52 @@ class _ExecSource:
         except OSError as error:
             raise LinkError(f"cannot run {command!r}: {error.strerror}", permanent=True) from None
         assert self._process.stdout is not None and self._process.stderr is not None
-        self._out = self._process.stdout.fileno()
+        self._out: int | None = self._process.stdout.fileno()
         self._err: int | None = self._process.stderr.fileno()
+        self._err_deadline = 0.0
         self._err_lines = LineBuffer()
+        # With both streams as the feed, each is framed on its own and whole
+        # lines are passed on, so one stream never splits the other's line.
+        self._out_lines = LineBuffer() if stderr_is_feed else None
         self._notes: list[str] = []
 
     def read(self, wait: float) -> bytes:
-        fds = [self._out] if self._err is None else [self._out, self._err]
+        if self._out is None and (self._err is None or time.monotonic() > self._err_deadline):
+            raise self._ended()
+        fds = [fd for fd in (self._out, self._err) if fd is not None]
         ready, _, _ = select.select(fds, [], [], wait)
-        if self._err is not None and self._err in ready:
-            chunk = os.read(self._err, 65536)
-            if chunk:
-                self._notes.extend(text for text, _cut in self._err_lines.feed(chunk))
+        feed = b""
+        for fd in ready:
+            chunk = os.read(fd, 65536)
+            if fd == self._err:
+                if not chunk:
+                    self._err = None
+                    chunk = b"\n" if self._err_lines.pending else b""  # its last line
+                framed = self._err_lines.feed(chunk)
+                if self._stderr_is_feed:
+                    feed += _whole_lines(framed)
+                else:
+                    self._notes.extend(text for text, _cut in framed)
             else:
-                self._err = None
-        if self._out not in ready:
-            return b""
-        data = os.read(self._out, 65536)
-        if data:
-            return data
+                if not chunk:
+                    self._out = None
+                    # The process is going: give its standard error a moment to drain.
+                    self._err_deadline = time.monotonic() + 1.0
+                    if self._out_lines is None or not self._out_lines.pending:
+                        continue
+                    chunk = b"\n"  # its last line
+                if self._out_lines is None:
+                    feed += chunk
+                else:
+                    feed += _whole_lines(self._out_lines.feed(chunk))
+        return feed
+
+    def _ended(self) -> SourceEnded:
         try:
             status = self._process.wait(timeout=2)
         except subprocess.TimeoutExpired:
-            raise SourceEnded("the command closed its output") from None
-        raise SourceEnded(f"the command exited with status {status}")
+            return SourceEnded("the command closed its output")
+        return SourceEnded(f"the command exited with status {status}")
 
     def write(self, data: bytes) -> None:
         stdin = self._process.stdin
@@ -338,11 +365,16 @@ class _ExecSource:
                     stream.close()
 
 
+def _whole_lines(framed: list[tuple[str, bool]]) -> bytes:
+    return b"".join(text.encode("utf-8") + b"\n" for text, _cut in framed)
+
+
 @dataclass(frozen=True)
 class ExecSpec:
-    """A shell command whose standard output is the robot's feed."""
+    """A shell command whose standard output (and optionally error) is the robot's feed."""
 
     command: str
+    stderr_is_feed: bool = False
     reconnects: bool = False
 
     @property
@@ -350,7 +382,7 @@ class ExecSpec:
         return f"command {self.command!r}"
 
     def open(self) -> ByteSource:
-        return _ExecSource(self.command)
+        return _ExecSource(self.command, self.stderr_is_feed)
 
 
 # -- replay -----------------------------------------------------------------------
@@ -448,18 +480,21 @@ def list_ports() -> list[PortInfo]:
 
 
 def load_decoder(name: str) -> LineDecoder | None:
-    """The decoder registered as ``name``; ``"plain"`` is none.  Raises ``ValueError``."""
+    """A fresh decoder of the kind registered as ``name``; ``"plain"`` is none.
+
+    Raises ``ValueError`` for an unknown or missing one.
+    """
     if name == "plain":
         return None
     target = LINE_DECODERS.get(name)
     if target is None:
         raise ValueError(f"unknown decoder {name!r}; expected plain or {', '.join(LINE_DECODERS)}")
-    module_name, _, function = target.partition(":")
+    module_name, _, factory_name = target.partition(":")
     try:
-        module = importlib.import_module(module_name)
-    except ImportError:
-        raise ValueError(f"the {name} decoder ({module_name}) is not installed") from None
-    decoder: LineDecoder = getattr(module, function)
+        factory = getattr(importlib.import_module(module_name), factory_name)
+    except (ImportError, AttributeError):
+        raise ValueError(f"the {name} decoder ({target}) is not installed") from None
+    decoder: LineDecoder = factory()
     return decoder
 
 

@@ -252,3 +252,34 @@ def test_position_events_carry_the_cell(fig11: tuple[Grid, Plan]) -> None:
     watcher.link(ExecSpec("printf 'POS,1,2\\nPOS,7,7\\n'")).run()
     assert [item.event for item in watcher.lines][:1] == [Position((1, 2))]
     assert isinstance(watcher.lines[1].event, Malformed)
+
+
+def test_exec_with_stderr_as_feed_interleaves_whole_lines(fig11: tuple[Grid, Plan]) -> None:
+    grid, plan = fig11
+    watcher = Watcher(grid, plan)
+    command = "printf 'REA' >&2; sleep 0.05; printf 'POS,0,0\\n'; printf 'DY\\nDONE' >&2"
+    final = watcher.link(ExecSpec(command, stderr_is_feed=True)).run()
+    assert final.state is LinkState.ENDED
+    assert sorted(item.line for item in watcher.lines) == ["DONE", "POS,0,0", "READY"]
+    assert watcher.state.done and watcher.state.readies == 1
+
+
+def test_decoders_are_made_fresh_per_feed_and_picked_for_simavr() -> None:
+    from ccpp_tui.cli import build_command_parser
+    from ccpp_tui.commands.monitor import decoder_name, link_spec_from
+    from ccpp_tui.robot.link import load_decoder
+    from ccpp_tui.robot.simavr import SimavrDecoder
+
+    first, second = load_decoder("simavr"), load_decoder("simavr")
+    assert isinstance(first, SimavrDecoder) and first is not second
+    assert load_decoder("plain") is None
+    with pytest.raises(ValueError, match="unknown decoder"):
+        load_decoder("morse")
+    parser, _ = build_command_parser("monitor")
+    args = parser.parse_args(["m.txt", "--exec", "/usr/bin/simavr -m atmega2560 f.elf"])
+    assert decoder_name(args) == "simavr"
+    spec = link_spec_from(args)
+    assert isinstance(spec, ExecSpec) and spec.stderr_is_feed
+    args = parser.parse_args(["m.txt", "--exec", "ssh robot cat /dev/ttyUSB0"])
+    assert decoder_name(args) == "plain"
+    assert not link_spec_from(args).stderr_is_feed  # type: ignore[union-attr]
