@@ -29,8 +29,14 @@ advances one move (for the UI), :meth:`CoveragePlanner.run` runs to the end
 :meth:`CoveragePlanner._advance`.  :meth:`CoveragePlanner.step_back` undoes
 one move in O(1): only the 8 neighbours of a first visit change cost.
 
-Internally the map is a flat list padded with a one-cell wall border, so a
-neighbour is ``index + offset`` with no bounds checks.
+Internally the map is one flat list of small ints, padded with a one-cell
+wall border so that a neighbour is ``index + offset`` with no bounds checks.
+Each entry packs a cell's C-cost (bits 0-3, at most 8) with its state
+(bits 4-7), so the hot loops read one list item per neighbour; all values
+stay below 256, which CPython keeps as shared small ints, so updating a cost
+allocates nothing.  A backtracking search marks the cells it reaches in the
+same entries (with the direction it came from, which replaces a parent
+table) and clears the marks before it returns.
 """
 
 from __future__ import annotations
@@ -47,11 +53,24 @@ from ccpp_tui.planner.metrics import PlanStats, RobotModel, count_turns
 
 DEFAULT_ORDER = "NSEW"
 
-# Cell states in the flat ``_state`` bytearray.  FREE is 0 so that "free and
-# uncovered" is the cheapest test there is: ``not state[i]``.
+# Cell states, as :meth:`CoveragePlanner.row_covered` reports them.
 FREE = 0
 COVERED = 1
 BLOCKED = 2
+
+# A flat ``_cells`` entry is ``cost + 16 * state``: free cells are below 16,
+# covered ones from 16 to 31, blocked ones from 32 to 47.  Covering a cell
+# adds _COVER_TAG; its neighbours' costs rise by adding 1.
+_COST_MASK = 15
+_COVER_TAG = 16
+_FREE_LIMIT = 16  # entries below this are free and uncovered
+_OPEN_LIMIT = 32  # entries below this are passable (free or covered) and unmarked
+# A search adds _SEARCH_MARKS[d] (d the index of the direction it arrived by)
+# to a passable entry, or _ORIGIN_MARK to the origin: 64 and more is "reached",
+# ``(entry >> 5) - 2`` gives d back, and ``entry & 31`` undoes the mark.
+_SEARCH_MARKS = (64, 96, 128, 160)
+_ORIGIN_MARK = 192
+_UNMARK = 31
 
 # Move codes in the flat ``_kinds`` bytearray.  A backtracking episode is a run
 # of BACK_REVISIT moves over covered cells ending in one BACK_ARRIVE move onto
@@ -71,6 +90,9 @@ class MoveKind(str, Enum):
 
 
 _KIND_OF_CODE = (MoveKind.START, MoveKind.GREEDY, MoveKind.BACKTRACK, MoveKind.BACKTRACK)
+
+# bytes.translate table: a flat cell entry (no search marks) -> its state.
+_STATE_OF_ENTRY = bytes(min(entry >> 4, 255) for entry in range(256))
 
 
 class PlannerState(str, Enum):
@@ -166,19 +188,16 @@ class CoveragePlanner:
         # (outside the map included, thanks to the padding); equation 1 adds
         # the covered ones.
         counted = state != FREE
-        cost = np.zeros(padded.shape, dtype=np.int64)
+        cost = np.zeros(padded.shape, dtype=np.intp)
         inner = cost[1:-1, 1:-1]
         for dy in (-1, 0, 1):
             for dx in (-1, 0, 1):
                 if dx or dy:
                     inner += counted[1 + dy : height + 1 + dy, 1 + dx : width + 1 + dx]
-        self._initial_cost: list[int] = cost.ravel().tolist()
-        self._initial_state = bytes(state.ravel())
+        cost += _COVER_TAG * state
+        self._initial_cells: list[int] = cost.ravel().tolist()
         self._initial_covered = int(np.count_nonzero(state == COVERED))
         self._free_count = grid.free_count
-        self._seen: list[int] = []
-        self._parent: list[int] = []
-        self._stamp = 0
         #: cells expanded by backtracking searches since construction
         self.searched = 0
         #: seconds spent in those searches
@@ -191,15 +210,14 @@ class CoveragePlanner:
 
     def reset(self) -> None:
         """Back to move 0: only the start (and any pre-covered cells) covered."""
-        self._cost = list(self._initial_cost)
-        self._state = bytearray(self._initial_state)
+        self._cells = list(self._initial_cells)
         self._queue: list[int] = []
         self._done = False
         self._covered = self._initial_covered
         start = self._index(self.start)
         self._path: list[int] = [start]
         self._kinds = bytearray([START])
-        if self._state[start] == FREE:
+        if self._cells[start] < _FREE_LIMIT:
             self._cover(start)
         # Covered cells that the moves did not cover; revisits count against it.
         self._base_covered = self._covered
@@ -239,58 +257,59 @@ class CoveragePlanner:
 
     def cost(self, x: int, y: int) -> int | None:
         """The C-cost of cell (x, y) now; ``None`` (infinite) for an obstacle."""
-        i = (y + 1) * self._pw + x + 1
-        return None if self._state[i] == BLOCKED else self._cost[i]
+        entry = self._cells[(y + 1) * self._pw + x + 1]
+        return None if entry >> 4 == BLOCKED else entry & _COST_MASK
 
     def is_covered(self, x: int, y: int) -> bool:
-        return self._state[(y + 1) * self._pw + x + 1] == COVERED
+        return self._cells[(y + 1) * self._pw + x + 1] >> 4 == COVERED
 
     def row_costs(self, y: int, x0: int = 0, x1: int | None = None) -> list[int]:
         """C-costs of row ``y``, columns ``x0`` to ``x1`` (exclusive); ignore obstacle entries."""
         base = (y + 1) * self._pw + 1
-        return self._cost[base + x0 : base + (self.grid.width if x1 is None else x1)]
+        row = self._cells[base + x0 : base + (self.grid.width if x1 is None else x1)]
+        return [entry & _COST_MASK for entry in row]
 
     def row_covered(self, y: int, x0: int = 0, x1: int | None = None) -> bytes:
         """Covered flags (1) of row ``y`` from ``x0`` to ``x1``; 0 free, 2 obstacle."""
         base = (y + 1) * self._pw + 1
-        return bytes(self._state[base + x0 : base + (self.grid.width if x1 is None else x1)])
+        row = self._cells[base + x0 : base + (self.grid.width if x1 is None else x1)]
+        return bytes(row).translate(_STATE_OF_ENTRY)
 
     def cost_grid(self) -> np.ndarray:
         """All C-costs as an (height, width) int array, ``-1`` for obstacles (infinite)."""
-        height, width = self.grid.height, self.grid.width
-        cost = np.array(self._cost, dtype=np.int64).reshape(height + 2, width + 2)[1:-1, 1:-1]
-        return np.where(self.grid.blocked, -1, cost)
+        cost = self._entries() & _COST_MASK
+        return np.where(self.grid.blocked, -1, cost.astype(np.int64))
 
     def covered_grid(self) -> np.ndarray:
         """The covered mask as an (height, width) bool array."""
-        height, width = self.grid.height, self.grid.width
-        state = np.frombuffer(bytes(self._state), dtype=np.uint8).reshape(height + 2, width + 2)
-        return state[1:-1, 1:-1] == COVERED
+        return self._entries() >> 4 == COVERED
 
     def path_cells(self) -> list[Cell]:
         return [self._cell(i) for i in self._path]
 
     def path_kinds(self) -> list[MoveKind]:
-        return [_KIND_OF_CODE[code] for code in self._kinds]
+        return list(map(_KIND_OF_CODE.__getitem__, self._kinds))
 
     def reachable_count(self) -> int:
         """Free cells reachable from the start (flood fill, cached)."""
         if self._done:
             return self._covered
         if self._reachable is None:
-            state = self._initial_state
-            offsets = self._order_offsets
+            # Passable at move 0 and not yet seen: 1; the fill zeroes what it reaches.
+            open_ = bytearray(entry < _OPEN_LIMIT for entry in self._initial_cells)
             origin = self._index(self.start)
-            seen = {origin}
+            open_[origin] = 0
             stack = [origin]
+            reached = 1
+            o0, o1, o2, o3 = self._order_offsets
             while stack:
                 cell = stack.pop()
-                for offset in offsets:
-                    n = cell + offset
-                    if n not in seen and state[n] != BLOCKED:
-                        seen.add(n)
+                for n in (cell + o0, cell + o1, cell + o2, cell + o3):
+                    if open_[n]:
+                        open_[n] = 0
+                        reached += 1
                         stack.append(n)
-            self._reachable = len(seen)
+            self._reachable = reached
         return self._reachable
 
     # -- moving ------------------------------------------------------------
@@ -331,27 +350,16 @@ class CoveragePlanner:
 
     def path_xy(self) -> np.ndarray:
         """The path so far as an (moves + 1, 2) int array of ``(x, y)``."""
-        y, x = np.divmod(np.array(self._path, dtype=np.int64), self._pw)
-        return np.stack((x - 1, y - 1), axis=1)
+        indices = np.fromiter(self._path, dtype=np.intp, count=len(self._path))
+        y, x = np.divmod(indices, self._pw)
+        xy = np.empty((len(indices), 2), dtype=np.intp)
+        np.subtract(x, 1, out=xy[:, 0])
+        np.subtract(y, 1, out=xy[:, 1])
+        return xy
 
     def stats(self, seconds: float | None = None, robot: RobotModel | None = None) -> PlanStats:
         """Metrics of the path so far; O(moves) numpy work, no Python loop."""
-        robot = robot or RobotModel()
-        moves = len(self._path) - 1
-        turns = count_turns(self.path_xy())
-        reachable = self.reachable_count()
-        return PlanStats(
-            moves=moves,
-            covered=self._covered,
-            reachable=reachable,
-            unreachable=self._free_count - reachable,
-            coverage=self._covered / reachable,
-            revisits=moves - (self._covered - self._base_covered),
-            turns=turns,
-            backtracks=self._kinds.count(BACK_ARRIVE),
-            seconds=self._run_seconds if seconds is None else seconds,
-            drive_seconds=robot.drive_seconds(moves, turns),
-        )
+        return self._stats(self.path_xy(), seconds, robot)
 
     def plan(self, seconds: float | None = None, robot: RobotModel | None = None) -> Plan:
         """The path so far with its metrics."""
@@ -364,7 +372,7 @@ class CoveragePlanner:
             path=list(zip(xy[:, 0].tolist(), xy[:, 1].tolist(), strict=True)),
             kinds=self.path_kinds(),
             unreachable=self._unreachable_cells() if self._done else [],
-            stats=self.stats(seconds, robot),
+            stats=self._stats(xy, seconds, robot),
             searched=self.searched,
         )
 
@@ -381,10 +389,34 @@ class CoveragePlanner:
         code = self._kinds[step]
         return Move(step, self._cell(self._path[step]), _KIND_OF_CODE[code], code == BACK_REVISIT)
 
-    def _unreachable_cells(self) -> list[Cell]:
+    def _stats(self, xy: np.ndarray, seconds: float | None, robot: RobotModel | None) -> PlanStats:
+        robot = robot or RobotModel()
+        moves = len(self._path) - 1
+        turns = count_turns(xy)
+        reachable = self.reachable_count()
+        return PlanStats(
+            moves=moves,
+            covered=self._covered,
+            reachable=reachable,
+            unreachable=self._free_count - reachable,
+            coverage=self._covered / reachable,
+            revisits=moves - (self._covered - self._base_covered),
+            turns=turns,
+            backtracks=self._kinds.count(BACK_ARRIVE),
+            seconds=self._run_seconds if seconds is None else seconds,
+            drive_seconds=robot.drive_seconds(moves, turns),
+        )
+
+    def _entries(self) -> np.ndarray:
+        """The inner (height, width) block of the flat cell entries, as an array."""
         height, width = self.grid.height, self.grid.width
-        state = np.frombuffer(bytes(self._state), dtype=np.uint8).reshape(height + 2, width + 2)
-        ys, xs = np.nonzero(state[1:-1, 1:-1] == FREE)
+        entries = np.array(self._cells, dtype=np.intp)
+        return entries.reshape(height + 2, width + 2)[1:-1, 1:-1]
+
+    def _unreachable_cells(self) -> list[Cell]:
+        if self._covered == self._free_count:
+            return []
+        ys, xs = np.nonzero(self._entries() < _FREE_LIMIT)
         return list(zip(xs.tolist(), ys.tolist(), strict=True))
 
     def _ring(self) -> tuple[int, ...]:
@@ -392,18 +424,18 @@ class CoveragePlanner:
         return (-pw - 1, -pw, -pw + 1, -1, 1, pw - 1, pw, pw + 1)
 
     def _cover(self, index: int) -> None:
-        self._state[index] = COVERED
+        cells = self._cells
+        cells[index] += _COVER_TAG
         self._covered += 1
-        cost = self._cost
         for offset in self._ring():
-            cost[index + offset] += 1
+            cells[index + offset] += 1
 
     def _uncover(self, index: int) -> None:
-        self._state[index] = FREE
+        cells = self._cells
+        cells[index] -= _COVER_TAG
         self._covered -= 1
-        cost = self._cost
         for offset in self._ring():
-            cost[index + offset] -= 1
+            cells[index + offset] -= 1
 
     def _advance(self, limit: int) -> int:
         """Make up to ``limit`` moves (all, if negative); return how many were made.
@@ -413,8 +445,7 @@ class CoveragePlanner:
         """
         if self._done:
             return 0
-        state = self._state
-        cost = self._cost
+        cells = self._cells
         path = self._path
         kinds = self._kinds
         queue = self._queue
@@ -430,26 +461,32 @@ class CoveragePlanner:
                 code = BACK_REVISIT if queue else BACK_ARRIVE
             else:
                 # Section IV: the uncovered orthogonal neighbour of highest
-                # C-cost; strict ">" keeps the first in direction order.
+                # C-cost (an entry below 16 is free and is its cost); strict
+                # ">" keeps the first in direction order.
                 nxt = -1
                 best = -1
                 c = cur + o0
-                if not state[c]:
+                v = cells[c]
+                if v < 16:
                     nxt = c
-                    best = cost[c]
+                    best = v
                 c = cur + o1
-                if not state[c] and cost[c] > best:
+                v = cells[c]
+                if v < 16 and v > best:
                     nxt = c
-                    best = cost[c]
+                    best = v
                 c = cur + o2
-                if not state[c] and cost[c] > best:
+                v = cells[c]
+                if v < 16 and v > best:
                     nxt = c
-                    best = cost[c]
+                    best = v
                 c = cur + o3
-                if not state[c] and cost[c] > best:
+                v = cells[c]
+                if v < 16 and v > best:
                     nxt = c
                 if nxt < 0:
-                    if not self._search(cur):
+                    # A dead end; nothing left to cover needs no search.
+                    if self._covered + covered == self._free_count or not self._search(cur):
                         self._done = True
                         break
                     continue
@@ -458,16 +495,16 @@ class CoveragePlanner:
             kinds.append(code)
             if code != BACK_REVISIT:
                 # Equation 1: the new cell is covered, each neighbour's cost rises.
-                state[nxt] = COVERED
+                cells[nxt] += 16
                 covered += 1
-                cost[nxt + sw] += 1
-                cost[nxt + s] += 1
-                cost[nxt + se] += 1
-                cost[nxt + w] += 1
-                cost[nxt + e] += 1
-                cost[nxt + nw] += 1
-                cost[nxt + n] += 1
-                cost[nxt + ne] += 1
+                cells[nxt + sw] += 1
+                cells[nxt + s] += 1
+                cells[nxt + se] += 1
+                cells[nxt + w] += 1
+                cells[nxt + e] += 1
+                cells[nxt + nw] += 1
+                cells[nxt + n] += 1
+                cells[nxt + ne] += 1
             cur = nxt
             made += 1
         self._covered += covered
@@ -476,54 +513,92 @@ class CoveragePlanner:
     def _search(self, origin: int) -> bool:
         """Section V: queue the shortest path to the nearest uncovered cell.
 
-        Returns False when no uncovered cell is reachable.  Costs O(cells
-        searched), which are added to :attr:`searched`.
+        Breadth-first through covered cells, one level at a time; the level
+        on which uncovered cells turn up is finished, and its highest-cost
+        one, first found on a tie, is the target.  Returns False when no
+        uncovered cell is reachable.  Costs O(cells searched), which are
+        added to :attr:`searched`: each reached entry is marked once and
+        unmarked once.
         """
         began = time.perf_counter()
-        if not self._seen:
-            self._seen = [0] * len(self._state)
-            self._parent = [0] * len(self._state)
-        seen = self._seen
-        parent = self._parent
-        state = self._state
-        cost = self._cost
-        offsets = self._order_offsets
-        self._stamp += 1
-        stamp = self._stamp
-        seen[origin] = stamp
+        cells = self._cells
+        o0, o1, o2, o3 = self._order_offsets
+        m0, m1, m2, m3 = _SEARCH_MARKS
+        cells[origin] += _ORIGIN_MARK
         frontier = [origin]
+        marked = [frontier]
+        reached_free: list[int] = []
         searched = 0
         target = -1
-        while frontier and target < 0:
+        best = -1
+        while frontier:
             searched += len(frontier)
             following: list[int] = []
-            best = -1
+            marked.append(following)
+            push = following.append
             for cell in frontier:
-                for offset in offsets:
-                    c = cell + offset
-                    if seen[c] == stamp:
-                        continue
-                    seen[c] = stamp
-                    here = state[c]
-                    if here == COVERED:
-                        parent[c] = cell
-                        following.append(c)
-                    elif here == FREE:
-                        parent[c] = cell
-                        if cost[c] > best:
-                            best = cost[c]
+                c = cell + o0
+                v = cells[c]
+                if v < 32:
+                    cells[c] = v + m0
+                    if v >= 16:
+                        push(c)
+                    else:
+                        reached_free.append(c)
+                        if v > best:
+                            best = v
                             target = c
+                c = cell + o1
+                v = cells[c]
+                if v < 32:
+                    cells[c] = v + m1
+                    if v >= 16:
+                        push(c)
+                    else:
+                        reached_free.append(c)
+                        if v > best:
+                            best = v
+                            target = c
+                c = cell + o2
+                v = cells[c]
+                if v < 32:
+                    cells[c] = v + m2
+                    if v >= 16:
+                        push(c)
+                    else:
+                        reached_free.append(c)
+                        if v > best:
+                            best = v
+                            target = c
+                c = cell + o3
+                v = cells[c]
+                if v < 32:
+                    cells[c] = v + m3
+                    if v >= 16:
+                        push(c)
+                    else:
+                        reached_free.append(c)
+                        if v > best:
+                            best = v
+                            target = c
+            if target >= 0:
+                break
             frontier = following
+        if target >= 0:
+            # Walk the marks back from the target; the queue is popped from the end.
+            queue = self._queue
+            offsets = self._order_offsets
+            cell = target
+            while cell != origin:
+                queue.append(cell)
+                cell -= offsets[(cells[cell] >> 5) - 2]
+        marked.append(reached_free)
+        for level in marked:
+            for c in level:
+                cells[c] &= _UNMARK
         self.searched += searched
         self.search_seconds += time.perf_counter() - began
-        if target < 0:
-            return False
-        queue = self._queue
-        cell = target
-        while cell != origin:
-            queue.append(cell)
-            cell = parent[cell]
-        return True
+        return target >= 0
 
 
 def plan_coverage(
