@@ -25,7 +25,7 @@ from ccpp_tui.robot.simavr import SimavrDecoder
 REPO = Path(__file__).resolve().parents[2]
 MAPS = REPO / "maps"
 ARDUINO_DIR = Path("/usr/share/arduino")
-APT_PACKAGES = "gcc-avr avr-libc arduino-core-avr arduino-mk simavr"
+APT_PACKAGES = "gcc-avr avr-libc arduino-core-avr arduino-mk simavr libsimavr-dev gcc"
 
 #: Build-time settings that make an emulated run take seconds: the default
 #: motor hooks wait 2 ms a cell and 1 ms a turn, the sketch starts at once
@@ -136,3 +136,25 @@ def run_in_simavr(elf: Path, timeout: float = 120) -> EmulatedRun:
         for line in decoder(raw.rstrip(b"\r").decode("utf-8", errors="replace"))
     ]
     return EmulatedRun(lines, seconds)
+
+
+HARNESS_SOURCE = Path(__file__).with_name("uart_harness.c")
+SIMAVR_HEADERS = Path("/usr/include/simavr")
+
+
+@pytest.fixture(scope="session")
+def uart_harness(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """``uart_harness.c`` compiled against libsimavr: the emulator with its UART on stdin/stdout."""
+    require_tools(emulator=True)
+    if shutil.which("gcc") is None or not (SIMAVR_HEADERS / "sim_avr.h").is_file():
+        pytest.skip("needs gcc and libsimavr-dev: apt-get install gcc libc6-dev libsimavr-dev")
+    binary = tmp_path_factory.mktemp("harness") / "uart_harness"
+    command = ["gcc", "-O2", "-Wall", "-o", str(binary), str(HARNESS_SOURCE)]
+    result = subprocess.run(
+        [*command, f"-I{SIMAVR_HEADERS}", "-lsimavr"],
+        capture_output=True,
+        text=True,
+    )
+    if result.returncode != 0:
+        pytest.fail(f"building the UART harness failed:\n{result.stderr}")
+    return binary

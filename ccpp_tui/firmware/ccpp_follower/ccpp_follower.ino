@@ -100,6 +100,8 @@ static Heading headingBetween(Cell from, Cell to) {
 enum RunState : uint8_t { RUNNING, PAUSED, FINISHED };
 
 static RunState runState = RUNNING;
+/* Host commands, acted on at the next cell boundary. */
+static bool pauseRequested = false;
 static bool stopRequested = false;
 static uint32_t nextStep = CCPP_FIRST_STEP + 1;
 static Cell position;
@@ -184,11 +186,9 @@ static void runCommand() {
   if (commandTooLong) {
     Serial.println(F("unknown command"));
   } else if (strcasecmp_P(text, PSTR("PAUSE")) == 0) {
-    if (runState == RUNNING) {
-      runState = PAUSED;
-      Serial.println(F("PAUSED"));
-    }
+    pauseRequested = true;
   } else if (strcasecmp_P(text, PSTR("RESUME")) == 0) {
+    pauseRequested = false;
     if (runState == PAUSED) {
       runState = RUNNING;
       Serial.println(F("RESUMED"));
@@ -245,6 +245,10 @@ void loop() {
   if (stopRequested) {
     finish(F("STOPPED"));
     return;
+  }
+  if (pauseRequested && runState == RUNNING) {
+    runState = PAUSED;
+    Serial.println(F("PAUSED"));
   }
   if (runState == PAUSED) return;
   if (nextStep >= CCPP_STEPS) {
