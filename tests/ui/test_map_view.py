@@ -338,7 +338,16 @@ async def test_monitor_overlays() -> None:
         assert view.cell_look((3, 2))[1].bgcolor == off_plan.bgcolor
         assert view.cell_look((2, 1))[0] == "× "
         assert view.cell_look((1, 0))[0] == "▲ "
+        # A discovered obstacle on the old plan shows as one; a reported cell's
+        # arrow leaves the plan's colour for the covered look's.
+        view.set_planned([(0, 0), (1, 0), (2, 0), (2, 1)])
+        assert view.cell_look((2, 1))[0] == "× "
+        assert view.cell_look((0, 0))[1].color != planned.color
+        assert view.cell_look((2, 0))[1].color == planned.color
+        view.zoom = COST_ZOOM  # no planner: no costs, the marker in the middle
+        assert [view.cell_look(c)[0] for c in [(1, 0), (2, 0), (3, 0)]] == [" ▲ ", " ↑ ", " · "]
         view.set_robot(None)
         view.set_planned(None)
+        view.zoom = 1
         assert view.cell_look((1, 0))[0] == "· "
         assert view.layer_cells(Layer.REPORTED).sum() == 2

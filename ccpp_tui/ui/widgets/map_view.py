@@ -579,11 +579,11 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
         trail = self._trail
         if planner is not None:
             covered = np.frombuffer(planner.row_covered(y, x0, x1), dtype=np.uint8) == 1
-            codes |= covered.astype(np.uint32) << 2
+            codes |= covered.astype(np.uint32) * _COVERED
         if trail is not None:
             codes |= trail.exits[y, x0:x1].astype(np.uint32) << _EXIT_SHIFT
-            codes |= (trail.visits[y, x0:x1] > 1).astype(np.uint32) << 6
-            codes |= trail.backtrack[y, x0:x1].astype(np.uint32) << 7
+            codes |= (trail.visits[y, x0:x1] > 1).astype(np.uint32) * _REVISIT
+            codes |= trail.backtrack[y, x0:x1].astype(np.uint32) * _BACKTRACK
         planned = self._planned
         if planned is not None:
             exits = planned.exits[y, x0:x1].astype(np.uint32)
@@ -639,17 +639,21 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
             names.append("map-view--off-plan")
         if code & _START:
             names.append("map-view--start")
-        # The marker: the robot, else the trail's arrow, else the plan's arrow.
+        # The marker: the robot, else the trail's arrow, else a discovered
+        # obstacle (the old plan may run through it), else the plan's arrow.
         marker = ""
         if robot:
             marker = _ROBOT_GLYPHS[robot - 1]
         elif exit_dir:
             marker = (_DOUBLE_ARROWS if code & _REVISIT else _ARROWS)[exit_dir]
-        elif planned:
-            marker = _ARROWS.get(planned, "∘")
-            names.append("map-view--planned")
         elif layers & Layer.DISCOVERED:
             marker = "×"
+        elif planned:
+            marker = _ARROWS.get(planned, "∘")
+            if not layers & Layer.REPORTED:
+                # Still to do: in the plan's colour; once reported, the arrow
+                # takes the covered look's text colour, readable on it.
+                names.append("map-view--planned")
         if code & _REVISIT:
             names.append("map-view--revisit")
         if code & _BACKTRACK and exit_dir:
@@ -664,13 +668,12 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
         if width < 3:
             text = (marker or start or (" " if obstacle else "·")).ljust(width)
         else:
-            # Cost zoom: start mark, C-cost, marker ("S5→", " ∞ ", " 3↑").
-            if cost == _INFINITE:
-                middle = "∞"
-            elif cost == _NO_COST:
-                middle = "·"
+            # Cost zoom: start mark, C-cost, marker ("S5→", " ∞ ", " 3↑");
+            # with no planner to give costs, the marker takes the middle.
+            if cost == _NO_COST:
+                middle, marker = marker or "·", ""
             else:
-                middle = str(cost)
+                middle = "∞" if cost == _INFINITE else str(cost)
             text = ((start or " ") + middle + (marker or " ")).ljust(width)
         return text, self._layered_style(tuple(names))
 
