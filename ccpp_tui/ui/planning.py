@@ -1,0 +1,154 @@
+"""Plan mode's stepping state: the core planner, stepped and played back (no Textual here).
+
+The app never plans by itself: a :class:`PlanSession` owns one
+:class:`~ccpp_tui.planner.CoveragePlanner`, the same object ``ccpp-tui plan``
+runs.  It runs it once to the end to learn the plan's length and where its
+backtracks begin (for "step k of n" and the jump to the next backtrack), then
+resets it to move 0 and steps it for the user.  The stepping methods return
+the moves made or undone, so the map view redraws only the cells they touched.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+from ccpp_tui.grid import Cell, Grid
+from ccpp_tui.planner import CoveragePlanner, Move, MoveKind, Plan, PlanStats, RobotModel
+
+#: play speeds in steps a second, from the slowest; ``+`` and ``-`` move along it
+SPEEDS = (1, 2, 5, 10, 20, 50, 100, 200, 500, 1000, 2000)
+
+#: the speed playback starts at
+DEFAULT_SPEED = 20
+
+#: the most steps one playback tick may owe, in seconds of play: a stalled
+#: screen catches up by at most this much instead of leaping ahead
+MAX_CATCH_UP = 0.25
+
+
+def faster(speed: int) -> int:
+    return next((s for s in SPEEDS if s > speed), SPEEDS[-1])
+
+
+def slower(speed: int) -> int:
+    return next((s for s in reversed(SPEEDS) if s < speed), SPEEDS[0])
+
+
+@dataclass(frozen=True)
+class PlanKey:
+    """What a plan was made from; a different key means the plan is stale."""
+
+    revision: int
+    start: Cell
+    order: str
+
+
+class PlanSession:
+    """One planner over a snapshot of the map, stepped forward and back by the user."""
+
+    def __init__(
+        self, grid: Grid, start: Cell, order: str, revision: int, robot: RobotModel | None = None
+    ) -> None:
+        self.grid = grid
+        self.key = PlanKey(revision, start, order)
+        self.robot = robot or RobotModel()
+        self.planner = CoveragePlanner(grid, start, order)
+        began = time.perf_counter()
+        self.planner.run()
+        self.seconds = time.perf_counter() - began
+        self.total = self.planner.steps
+        #: the whole plan, as ``ccpp-tui plan`` makes it (for export and the monitor)
+        self.plan: Plan = self.planner.plan(self.seconds, self.robot)
+        self.final_stats = self.plan.stats
+        kinds = self.planner.path_kinds()
+        #: move numbers at which a backtracking episode begins, in order
+        self.backtrack_starts = [
+            k
+            for k in range(1, len(kinds))
+            if kinds[k] is MoveKind.BACKTRACK and kinds[k - 1] is not MoveKind.BACKTRACK
+        ]
+        self.planner.reset()
+
+    @property
+    def step(self) -> int:
+        return self.planner.steps
+
+    @property
+    def at_end(self) -> bool:
+        return self.planner.steps >= self.total
+
+    @property
+    def last_move(self) -> Move:
+        return self.planner.last_move
+
+    def stats(self) -> PlanStats:
+        """Metrics of the path so far (O(moves) numpy work: call it a few times a second)."""
+        if self.at_end:
+            return self.final_stats
+        return self.planner.stats(self.seconds, self.robot)
+
+    def forward(self, count: int = 1) -> list[Move]:
+        """Make up to ``count`` moves and return them (fewer at the end)."""
+        step = self.planner.step
+        moves = []
+        for _ in range(count):
+            move = step()
+            if move is None:
+                break
+            moves.append(move)
+        return moves
+
+    def back(self, count: int = 1) -> list[Move]:
+        """Undo up to ``count`` moves exactly and return them, latest first."""
+        step_back = self.planner.step_back
+        moves = []
+        for _ in range(count):
+            move = step_back()
+            if move is None:
+                break
+            moves.append(move)
+        return moves
+
+    def to_end(self) -> None:
+        """Run to the last move (the caller redraws everything)."""
+        self.planner.run()
+
+    def home(self) -> None:
+        """Back to move 0 (the caller redraws everything)."""
+        self.planner.reset()
+
+    def next_backtrack(self) -> int | None:
+        """The move number where the next backtrack after the current move begins."""
+        step = self.planner.steps
+        return next((k for k in self.backtrack_starts if k > step), None)
+
+
+class Playback:
+    """Turns wall-clock time into a number of steps owed, at ``speed`` steps a second.
+
+    Timer ticks arrive late and unevenly; the steps owed follow the clock, so
+    playing at 500 steps a second makes 500 steps a second whatever the tick
+    rate, several per tick.
+    """
+
+    def __init__(self, speed: int = DEFAULT_SPEED) -> None:
+        self.speed = speed
+        self._owed = 0.0
+        self._last: float | None = None
+
+    def start(self, now: float) -> None:
+        self._owed = 0.0
+        self._last = now
+
+    def due(self, now: float) -> int:
+        """Whole steps owed since the last call; the fraction is carried over."""
+        if self._last is None:
+            self.start(now)
+            return 0
+        elapsed = min(now - self._last, MAX_CATCH_UP)
+        self._last = now
+        self._owed += elapsed * self.speed
+        steps = int(self._owed)
+        self._owed -= steps
+        return steps

@@ -1,0 +1,59 @@
+"""Ask for the planner's direction order and start cell."""
+
+from __future__ import annotations
+
+from itertools import permutations
+
+from textual.app import ComposeResult
+from textual.containers import Horizontal
+from textual.widgets import Input, Label, Select
+
+from ccpp_tui.grid import Cell, Grid
+from ccpp_tui.maps import parse_cell
+from ccpp_tui.planner import DEFAULT_ORDER
+from ccpp_tui.ui.screens.form import FormDialog
+
+#: every direction order the planner takes, the paper's NSEW first
+ORDERS = tuple("".join(p) for p in permutations(DEFAULT_ORDER))
+
+
+class PlanSettingsDialog(FormDialog[tuple[str, Cell]]):
+    """The tie-break order (a permutation of NSEW) and the start; answers ``(order, start)``."""
+
+    ok_label = "Plan"
+
+    def __init__(self, grid: Grid, order: str, start: Cell) -> None:
+        super().__init__("Planner settings")
+        self.grid = grid
+        self.order = order
+        self.start = start
+
+    def compose_fields(self) -> ComposeResult:
+        with Horizontal(classes="dialog-row"):
+            yield Label("Direction order ")
+            yield Select(
+                [(order, order) for order in ORDERS],
+                value=self.order,
+                allow_blank=False,
+                id="order",
+            )
+        yield Label("ties between equal C-costs go to the first direction", classes="dialog-note")
+        with Horizontal(classes="dialog-row"):
+            yield Label("Start cell x,y ")
+            yield Input(f"{self.start[0]},{self.start[1]}", id="start", placeholder="x,y")
+        yield Label("y counts up from the bottom row", classes="dialog-note")
+
+    def answer(self) -> tuple[str, Cell]:
+        order = str(self.query_one("#order", Select).value)
+        text = self.query_one("#start", Input).value
+        try:
+            x, y = parse_cell(text)
+        except ValueError:
+            raise ValueError(f"start: expected x,y (two whole numbers), got {text!r}") from None
+        if not self.grid.in_bounds(x, y):
+            raise ValueError(
+                f"start ({x}, {y}) is outside the {self.grid.width}x{self.grid.height} map"
+            )
+        if self.grid.blocked[y, x]:
+            raise ValueError(f"start ({x}, {y}) is an obstacle; pick a free cell")
+        return order, (x, y)

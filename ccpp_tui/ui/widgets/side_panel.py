@@ -1,0 +1,124 @@
+"""The side panels: what the editor is doing (Edit mode) and the plan's numbers (Plan mode)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from rich.table import Table
+from rich.text import Text
+from textual.widgets import Static
+
+from ccpp_tui.editing import Tool
+from ccpp_tui.grid import Cell
+from ccpp_tui.planner import Move, MoveKind, PlanStats
+
+
+def _table() -> Table:
+    table = Table.grid(padding=(0, 1))
+    table.add_column(style="bold", no_wrap=True)
+    table.add_column(no_wrap=True)
+    return table
+
+
+@dataclass(frozen=True)
+class EditState:
+    """What the Edit panel shows."""
+
+    tool: Tool
+    erase: bool
+    corner: Cell | None
+    width: int
+    height: int
+    obstacles: int
+    start: Cell | None
+    undo: str | None
+    redo: str | None
+
+
+class EditPanel(Static):
+    """The tool in hand, the map's counts, and what undo and redo would do."""
+
+    def show(self, state: EditState) -> None:
+        table = _table()
+        table.add_row("Tool", state.tool.value)
+        table.add_row("Paints", "free (eraser)" if state.erase else "obstacle")
+        if state.tool.is_shape:
+            corner = (
+                "space or drag to pick"
+                if state.corner is None
+                else f"({state.corner[0]}, {state.corner[1]}), space to finish"
+            )
+            table.add_row("Corner", corner)
+        table.add_row("", "")
+        table.add_row("Size", f"{state.width} x {state.height}")
+        cells = state.width * state.height
+        table.add_row("Obstacles", f"{state.obstacles:,} ({state.obstacles / cells:.0%})")
+        table.add_row("Free", f"{cells - state.obstacles:,}")
+        start = (
+            "lowest free cell" if state.start is None else f"({state.start[0]}, {state.start[1]})"
+        )
+        table.add_row("Start", start)
+        table.add_row("", "")
+        table.add_row("Undo", state.undo or Text("nothing", style="dim"))
+        table.add_row("Redo", state.redo or Text("nothing", style="dim"))
+        self.update(table)
+
+
+@dataclass(frozen=True)
+class PlanState:
+    """What the Plan panel shows."""
+
+    step: int
+    total: int
+    stats: PlanStats
+    move: Move
+    cost: int | None
+    order: str
+    start: Cell
+    speed: int
+    playing: bool
+
+
+def _duration(seconds: float) -> str:
+    minutes, secs = divmod(round(seconds), 60)
+    hours, minutes = divmod(minutes, 60)
+    if hours:
+        return f"{hours} h {minutes:02d} min"
+    return f"{minutes} min {secs:02d} s" if minutes else f"{secs} s"
+
+
+class PlanPanel(Static):
+    """Step k of n and the metrics of the path so far, as ``ccpp-tui plan`` reports them."""
+
+    def show(self, state: PlanState) -> None:
+        stats = state.stats
+        table = _table()
+        table.add_row("Step", f"{state.step:,} of {state.total:,}")
+        play = Text("playing", style="bold") if state.playing else Text("paused")
+        table.add_row("Play", play + Text(f"  {state.speed} steps/s"))
+        table.add_row("", "")
+        table.add_row(
+            "Coverage", f"{stats.coverage:.1%}  ({stats.covered:,} of {stats.reachable:,})"
+        )
+        table.add_row("Moves", f"{stats.moves:,}")
+        table.add_row("Revisits", f"{stats.revisits:,}")
+        table.add_row("Turns", f"{stats.turns:,}")
+        table.add_row("Backtracks", f"{stats.backtracks:,}")
+        table.add_row("Drive time", _duration(stats.drive_seconds))
+        table.add_row("", "")
+        move = state.move
+        kind = move.kind.value
+        if move.kind is MoveKind.BACKTRACK:
+            kind += " (revisit)" if move.revisit else " (arrives)"
+        table.add_row("Move", kind)
+        table.add_row("Robot at", f"({move.cell[0]}, {move.cell[1]})")
+        table.add_row("C-cost", "∞" if state.cost is None else str(state.cost))
+        table.add_row("", "")
+        table.add_row("Order", state.order)
+        table.add_row("Start", f"({state.start[0]}, {state.start[1]})")
+        if stats.unreachable:
+            table.add_row("Unreachable", f"{stats.unreachable:,} free cells")
+        self.update(table)
+
+    def show_planning(self, text: str) -> None:
+        self.update(Text(text, style="italic"))

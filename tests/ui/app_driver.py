@@ -1,0 +1,73 @@
+"""Helpers for the app's Pilot tests: open the app on a map, read what it shows."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from rich.console import Console
+from textual.pilot import Pilot
+from textual.widgets import Static
+
+from ccpp_tui.editing import MapDocument
+from ccpp_tui.grid import Grid
+from ccpp_tui.ui.app import CcppApp, MapScreen
+from ccpp_tui.ui.widgets.map_view import MapView
+from ccpp_tui.ui.widgets.status import StatusBar
+
+MAPS = Path(__file__).resolve().parents[2] / "maps"
+
+#: the terminal size of every app test
+SIZE = (120, 40)
+
+
+def app_on(source: Grid | Path | str, path: Path | None = None) -> CcppApp:
+    """The app on a map file, or on a grid (saved to ``path`` if given)."""
+    if isinstance(source, Grid):
+        return CcppApp(MapDocument(source, path))
+    return CcppApp(MapDocument.open(source))
+
+
+def screen_of(pilot: Pilot) -> MapScreen:
+    app = pilot.app
+    assert isinstance(app, CcppApp)
+    return app.map_screen
+
+
+def view_of(pilot: Pilot) -> MapView:
+    return screen_of(pilot).query_one("#map", MapView)
+
+
+def status_text(pilot: Pilot) -> str:
+    bar = screen_of(pilot).query_one("#status", StatusBar)
+    return str(bar.query_one("#status-message").render())
+
+
+async def enter_plan_mode(pilot: Pilot) -> None:
+    """F3, then wait for the planning thread and its message."""
+    await pilot.press("f3")
+    await settle(pilot)
+    assert screen_of(pilot).session is not None
+
+
+def shown_costs(view: MapView, grid: Grid) -> dict[tuple[int, int], str]:
+    """The C-cost the view shows for every cell (cost zoom: 3 characters, the middle one)."""
+    shown = {}
+    for y in range(grid.height):
+        text = view.row_text(y)
+        for x in range(grid.width):
+            shown[(x, y)] = text[3 * x + 1]
+    return shown
+
+
+def panel_text(panel: Static) -> str:
+    """The plain text a panel shows."""
+    console = Console(width=80, record=True, file=open("/dev/null", "w"))  # noqa: SIM115
+    console.print(panel.content)
+    return console.export_text()
+
+
+async def settle(pilot: Pilot) -> None:
+    """Let dialogs' callbacks run, then wait for the planning thread and its message."""
+    await pilot.pause()
+    await pilot.app.workers.wait_for_complete()
+    await pilot.pause()
