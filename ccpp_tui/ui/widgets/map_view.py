@@ -249,11 +249,6 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
         return self._planner
 
     @property
-    def trail(self) -> Trail | None:
-        """The planner's trail as drawn (arrows, visits, backtrack marks)."""
-        return self._trail
-
-    @property
     def cell_width(self) -> int:
         """Characters per cell at the current zoom."""
         return ZOOM_WIDTHS[self.zoom]
