@@ -27,14 +27,21 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="NSEW",
         help="the planner's tie-break direction order (default %(default)s)",
     )
+    # --port, --exec or --replay open Monitor mode already reading the robot.
+    from ccpp_tui.commands.monitor import add_link_arguments
+
+    add_link_arguments(parser)
 
 
 def run(args: argparse.Namespace) -> int:
     # The map is read before Textual starts, so a bad file is one line on stderr
     # (MapError, printed by cli.main with exit status 2), never a broken screen.
     document = MapDocument.open(args.map)
+    from ccpp_tui.commands.monitor import monitor_panel
     from ccpp_tui.ui.app import CcppApp
 
-    app = CcppApp(document, order=args.order)
+    panel = monitor_panel(args)
+    mode = "monitor" if panel.spec is not None else "edit"
+    app = CcppApp(document, order=args.order, monitor=panel, mode=mode)
     app.run()
     return app.return_code or 0

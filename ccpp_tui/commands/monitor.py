@@ -14,7 +14,7 @@ import shlex
 import sys
 import time
 from pathlib import Path
-from typing import TextIO
+from typing import TYPE_CHECKING, TextIO
 
 from ccpp_tui.commands.common import add_map_arguments, bounded_number, load_with_start
 from ccpp_tui.maps import MapError
@@ -38,6 +38,9 @@ from ccpp_tui.robot.link import (
 )
 from ccpp_tui.robot.protocol import Malformed
 from ccpp_tui.robot.recording import Recorder, RecordingError
+
+if TYPE_CHECKING:
+    from ccpp_tui.ui.monitor import MonitorPanel
 
 #: exit status when the link is lost for good before DONE (with --until-done)
 EXIT_LOST = 1
@@ -138,6 +141,18 @@ def recorder_from(args: argparse.Namespace, spec: SourceSpec) -> Recorder | None
         raise MapError("--record", str(error), "a file that can be written") from None
 
 
+def monitor_panel(args: argparse.Namespace) -> MonitorPanel:
+    """The app's Monitor panel, reading from the link the options name (if any)."""
+    from ccpp_tui.ui.monitor import MonitorPanel
+
+    spec = link_spec_from(args)
+    return MonitorPanel(
+        spec,
+        decoder=decoder_from(args),
+        recorder=None if spec is None else recorder_from(args, spec),
+    )
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_map_arguments(parser)
     add_link_arguments(parser)
@@ -216,6 +231,8 @@ def run(args: argparse.Namespace) -> int:
         interrupted = True
         link.stop()
     thread.join()
+    if recorder is not None:
+        recorder.close()
     while not inbox.empty():
         item = inbox.get()
         if isinstance(item, list):

@@ -15,11 +15,16 @@ order), marks the cell *off-plan*.  Off-plan cells still count as covered.
 
 **Discovered obstacles** (the paper's future work).  On ``OBS,x,y`` the cell
 becomes an obstacle and the rest of the run is replanned with the same
-planner, from the robot's cell over the cells not yet reported:
-``CoveragePlanner(map_with_obstacles, start=robot, covered=reported)``.  The
-new path replaces the plan's remainder; planned cells that the obstacle cuts
-off are no longer planned (:attr:`CoverageState.cut_off` counts them), so
-coverage is of the cells still reachable.
+planner, from the robot's cell over the cells it has not been over:
+``CoveragePlanner(map_with_obstacles, start=robot, covered=passed)``.  The
+robot reports the obstacle ahead of it on its path, so its cell is the one
+before the obstacle there, even if that cell's ``POS`` was lost; and the
+cells it has been over are the reported ones plus the planned ones it must
+have driven over to reach a later reported cell.  With that, the host's new
+path is the one the robot itself works out, however many lines were
+dropped.  The new path replaces the plan's remainder; planned cells that the
+obstacle cuts off are no longer planned (:attr:`CoverageState.cut_off`
+counts them), so coverage is of the cells still reachable.
 """
 
 from __future__ import annotations
@@ -58,7 +63,8 @@ class CoverageState:
     """The monitor's state of one run over ``grid`` following ``plan``."""
 
     def __init__(self, grid: Grid, plan: Plan, order: str = DEFAULT_ORDER) -> None:
-        self.grid = grid
+        #: the known map (a copy: keeping discovered obstacles changes it)
+        self.grid = grid.copy()
         self.order = order
         self.plan = plan
         #: the path being followed: the plan's, then each replan's remainder
@@ -70,6 +76,8 @@ class CoverageState:
         self.off_plan = np.zeros(shape, dtype=bool)
         self.planned = np.zeros(shape, dtype=bool)
         self.discovered = np.zeros(shape, dtype=bool)
+        # reported cells, plus planned ones skipped over (their POS was lost)
+        self.passed = np.zeros(shape, dtype=bool)
         #: discovered obstacles, in the order the robot reported them
         self.obstacles: list[Cell] = []
         self._mark_planned(self.path)
@@ -150,15 +158,29 @@ class CoverageState:
 
     def _follow(self, cell: Cell) -> bool:
         """Move the plan cursor to ``cell`` if it is next on the path (within the window)."""
-        path = self.path
         cursor = self._cursor
-        if cursor >= 0 and path[cursor] == cell:
+        if cursor >= 0 and self.path[cursor] == cell:
             return True  # reported twice
-        for index in range(cursor + 1, min(len(path), cursor + 1 + MATCH_WINDOW)):
+        self.passed[cell[1], cell[0]] = True
+        index = self._ahead(cell)
+        if index is None:
+            return False
+        self._advance(index)
+        return True
+
+    def _ahead(self, cell: Cell) -> int | None:
+        """Where ``cell`` is next on the path, within the window; ``None`` if it is not."""
+        path = self.path
+        for index in range(self._cursor + 1, min(len(path), self._cursor + 1 + MATCH_WINDOW)):
             if path[index] == cell:
-                self._cursor = index
-                return True
-        return False
+                return index
+        return None
+
+    def _advance(self, index: int) -> None:
+        """Move the cursor to ``index``; the cells skipped were driven over unreported."""
+        for x, y in self.path[self._cursor + 1 : index + 1]:
+            self.passed[y, x] = True
+        self._cursor = index
 
     def _obstacle(self, cell: Cell, change: CoverageChange) -> None:
         x, y = cell
@@ -167,6 +189,16 @@ class CoverageState:
         self.discovered[y, x] = True
         self.obstacles.append(cell)
         change.cells.add(cell)
+        index = self._ahead(cell)
+        if index is not None and index > 0:
+            # The robot stands on the cell before the obstacle, reported or not.
+            self._advance(index - 1)
+            here = self.path[index - 1]
+            if here != self.robot:
+                if self.robot is not None:
+                    change.cells.add(self.robot)
+                self.robot = here
+                change.cells.add(here)
         plan = self.replan()
         if plan is not None:
             change.replanned = plan
@@ -191,15 +223,15 @@ class CoverageState:
         start = self.robot if self.robot is not None else self.plan.start
         if not grid.is_free(*start):
             return None
-        planner = CoveragePlanner(grid, start, self.order, covered=self.reported & ~grid.blocked)
+        passed = (self.reported | self.passed) & ~grid.blocked
+        planner = CoveragePlanner(grid, start, self.order, covered=passed)
         plan = planner.run()
-        still_planned = self.planned & self.reported & ~grid.blocked
-        self.planned.fill(False)
-        self.planned |= still_planned
+        before = self.planned.copy()
+        self.planned &= passed
         self._mark_planned(plan.path)
-        count = int(np.count_nonzero(self.planned))
-        self.cut_off += self.planned_count - count
-        self.planned_count = count
+        # Cells that were to be covered and now cannot be (obstacles aside).
+        self.cut_off += int(np.count_nonzero(before & ~self.planned & ~grid.blocked))
+        self.planned_count = int(np.count_nonzero(self.planned))
         self.reached = int(np.count_nonzero(self.planned & self.reported))
         self.path = list(plan.path)
         self._cursor = 0
@@ -216,6 +248,11 @@ class CoverageState:
         self.obstacles = []
         self.discovered.fill(False)
         return dropped
+
+    def keep_obstacles(self) -> list[Cell]:
+        """Make the discovered obstacles part of the known map; return them."""
+        self.grid.blocked |= self.discovered
+        return self.discard_obstacles()
 
     def _mark_planned(self, path: Iterable[Cell]) -> None:
         cells = np.array(list(path), dtype=np.int64).reshape(-1, 2)

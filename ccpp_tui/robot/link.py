@@ -511,7 +511,8 @@ class RobotLink:
     ``size`` is the map's ``(width, height)``, so a position outside it is
     malformed.  ``retry_for`` is how long to keep retrying a lost or missing
     device before giving up (``None``: for ever).  Lines the robot sent are
-    written to ``recorder``, which the link closes when ``run()`` returns.
+    written to ``recorder``; its owner closes it once ``run()`` has returned,
+    so one recording can span several links (a new connection in the app).
     """
 
     def __init__(
@@ -603,8 +604,6 @@ class RobotLink:
             return self._run()
         finally:
             self._flush()
-            if self._recorder is not None:
-                self._recorder.close()
 
     def _run(self) -> LinkStatus:
         held = False

@@ -144,11 +144,15 @@ def test_obstacle_replans_around_it_over_every_cell_still_reachable(
 def test_an_obstacle_that_cuts_off_cells_drops_them_from_the_plan() -> None:
     grid = Grid.from_rows(["...", ".#.", "S.."])
     # A ring round the middle: blocking both neighbours of the start cuts it off.
-    state = CoverageState(grid, plan_coverage(grid))
-    feed(state, ["POS,0,0", "OBS,1,0", "OBS,0,1"])
-    assert state.obstacles == [(1, 0), (0, 1)]
+    plan = plan_coverage(grid)
+    assert plan.path[1] == (0, 1)  # north first
+    state = CoverageState(grid, plan)
+    feed(state, ["POS,0,0", "OBS,0,1"])
+    assert state.remaining is not None and state.remaining.path[1] == (1, 0)
+    feed(state, ["OBS,1,0"])
+    assert state.obstacles == [(0, 1), (1, 0)]
     assert state.planned_count == 1  # only the robot's own cell is left
-    assert state.cut_off == 7  # of 8 planned: 2 became obstacles, 5 are cut off
+    assert state.cut_off == 5  # of 8 planned: 2 became obstacles, 5 are cut off
     assert state.coverage == 1.0
 
 
@@ -175,3 +179,34 @@ def test_the_host_replans_as_the_simulated_robot_does(room: tuple[Grid, Plan]) -
     assert state.off_plan_count == 0
     assert state.coverage == 1.0
     assert reported_cells(state) == reachable(state.map_with_obstacles(), plan.start)
+
+
+def test_kept_obstacles_join_the_map(fig11: tuple[Grid, Plan]) -> None:
+    grid, plan = fig11
+    state = CoverageState(grid, plan)
+    feed(state, ["POS,0,0", "OBS,4,4"])
+    assert state.keep_obstacles() == [(4, 4)]
+    assert state.grid.blocked[4, 4] and not grid.blocked[4, 4]  # the caller's map is untouched
+    assert state.obstacles == [] and state.map_with_obstacles().blocked[4, 4]
+    feed(state, ["OBS,4,4"])
+    assert state.obstacles == [] and state.replans == 1  # known now: no second replan
+
+
+def test_replanning_after_lost_lines_agrees_with_the_robot(room: tuple[Grid, Plan]) -> None:
+    """With POS lines dropped, the host still works out the path the robot takes."""
+    grid, plan = room
+    hidden = frozenset({plan.path[150], plan.path[420]})
+    robot = SimulatedRobot(grid, plan.start, hidden=hidden)
+    state = CoverageState(grid, plan)
+    lines = [m.line for m in robot.messages()]
+    # Lose every third POS, and always the one just before each OBS.
+    kept = [
+        line
+        for i, line in enumerate(lines)
+        if not line.startswith("POS") or (i % 3 and not lines[i + 1].startswith("OBS"))
+    ]
+    feed(state, kept)
+    assert state.done and set(state.obstacles) == hidden
+    assert state.off_plan_count == 0
+    assert state.planned_count == len(reachable(state.map_with_obstacles(), plan.start))
+    assert 0.6 < state.coverage < 0.7  # a third of the reports lost, nothing else

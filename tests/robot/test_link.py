@@ -154,7 +154,10 @@ def test_record_then_replay_gives_identical_coverage(
         " --drop 0.1 --garble 0.1 --seed 7 --obstacle 20,10"
     )
     live = Watcher(grid, plan)
-    live.link(ExecSpec(command), recorder=Recorder(path, "test")).run()
+    recorder = Recorder(path, "test")
+    live.link(ExecSpec(command), recorder=recorder).run()
+    assert path.with_name("run.jsonl.partial").exists() and not path.exists()
+    recorder.close()
     assert path.exists() and not path.with_name("run.jsonl.partial").exists()
     records = path.read_text().splitlines()
     assert json.loads(records[0])["format"] == "ccpp-tui recording"

@@ -45,7 +45,6 @@ shows what they mean.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from enum import IntFlag
@@ -249,6 +248,11 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
         return self._planner
 
     @property
+    def trail(self) -> Trail | None:
+        """The planner's trail as drawn (arrows, visits, backtrack marks)."""
+        return self._trail
+
+    @property
     def cell_width(self) -> int:
         """Characters per cell at the current zoom."""
         return ZOOM_WIDTHS[self.zoom]
@@ -382,7 +386,6 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
         self.call_after_refresh(self._scroll_to_cursor)
 
     def on_resize(self, event: events.Resize) -> None:
-        self._update_virtual_size()
         self._scroll_to_cursor()
 
     def _scroll_to_cursor(self) -> None:
@@ -402,16 +405,10 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
 
     def validate_scroll_x(self, value: float) -> float:
         # Whole cells only, so that the left column is never a cut cell (a
-        # cost "5→" cropped to "→" would read as something else).  Rounding
-        # away from the old offset keeps a one-character scroll (the wheel)
-        # moving by one cell instead of snapping back.
+        # cost "5→" cropped to "→" would read as something else).
         cw = self.cell_width
-        cells = value / cw
-        if value > self.scroll_x:
-            cells = math.ceil(cells)
-        elif value < self.scroll_x:
-            cells = math.floor(cells)
-        return super().validate_scroll_x(round(cells) * cw)
+        snapped = round(value / cw) * cw
+        return super().validate_scroll_x(snapped)
 
     def validate_scroll_target_x(self, value: float) -> float:
         return self.validate_scroll_x(value)
@@ -715,16 +712,8 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
 
     def _update_virtual_size(self) -> None:
         grid = self._grid
-        if grid is None:
-            return
-        cw = ZOOM_WIDTHS[self.zoom]
-        width = grid.width * cw
-        window = self.scrollable_content_region.width
-        if width > window:
-            # A blank margin on the right, so that scrolled fully right the
-            # offset is still a whole number of cells.
-            width += (window - width) % cw
-        self.virtual_size = Size(width, grid.height)
+        if grid is not None:
+            self.virtual_size = Size(grid.width * ZOOM_WIDTHS[self.zoom], grid.height)
 
     def _refresh_all(self) -> None:
         self._epoch += 1

@@ -1,0 +1,631 @@
+"""Monitor mode: watch a robot cover the map live, over serial, a command or a replay.
+
+:class:`MonitorPanel` is the panel the app shows in Monitor mode::
+
+    MonitorPanel (Vertical)
+      Horizontal #monitor-top
+        MapView #monitor-map      the map, the planned path, reported, off-plan,
+                                  discovered cells, and the robot with its heading
+        Vertical #monitor-side    the link's state, progress numbers, the legend
+      Log #monitor-log            the last lines received (and sent)
+
+It reads through one :class:`~ccpp_tui.robot.link.RobotLink` run in a Textual
+thread worker.  The link's callbacks run on that thread and only queue
+batches and post a message (``post_message`` is thread-safe); at most one
+message is outstanding, and its handler takes everything queued, so a flood
+never piles up messages and the screen gets at most the link's 30 updates a
+second.  The coverage state lives in the panel, not the link: a lost device,
+a reconnect, or a new connection from the dialog all keep it.
+
+The map and plan come from the app's :class:`~ccpp_tui.ui.app.MapScreen`
+(``document.grid`` and ``current_plan()``) unless given.  Messages for the
+app: :class:`MonitorPanel.Updated` after each batch is drawn and
+:class:`MonitorPanel.LinkChanged` when the link's state changes.
+"""
+
+from __future__ import annotations
+
+import threading
+from pathlib import Path
+from typing import ClassVar
+
+from rich.text import Text
+from textual import on, work
+from textual.app import ComposeResult
+from textual.binding import Binding, BindingType
+from textual.containers import Horizontal, Vertical
+from textual.message import Message
+from textual.screen import ModalScreen
+from textual.widgets import Button, Input, Label, Log, OptionList, Static
+from textual.widgets.option_list import Option
+
+from ccpp_tui.grid import Grid
+from ccpp_tui.planner import Plan, RobotModel
+from ccpp_tui.robot.coverage import CoverageChange, CoverageState
+from ccpp_tui.robot.link import (
+    DEFAULT_BAUD,
+    Diagnostic,
+    FeedLine,
+    LineDecoder,
+    LinkState,
+    LinkStatus,
+    RobotLink,
+    Sent,
+    SerialSpec,
+    SourceSpec,
+    list_ports,
+)
+from ccpp_tui.robot.protocol import Malformed
+from ccpp_tui.robot.recording import Recorder
+from ccpp_tui.ui.widgets.legend import MONITOR_KEYS, Legend
+from ccpp_tui.ui.widgets.map_view import Layer, MapView
+
+#: lines the log keeps
+LOG_LINES = 1000
+#: seconds between refreshes of the progress numbers (elapsed, rate, last line)
+STATS_INTERVAL = 0.25
+
+NOT_CONNECTED = "not connected: press c to connect"
+
+
+def _clock(seconds: float) -> str:
+    minutes, secs = divmod(int(seconds), 60)
+    hours, minutes = divmod(minutes, 60)
+    return f"{hours}:{minutes:02}:{secs:02}" if hours else f"{minutes}:{secs:02}"
+
+
+def log_line(item: FeedLine) -> str:
+    """How a line shows in the log: ``>`` sent, ``!`` about the feed, ``x`` malformed."""
+    event = item.event
+    if isinstance(event, Sent):
+        mark = ">"
+    elif isinstance(event, Diagnostic):
+        mark = "!"
+    elif isinstance(event, Malformed):
+        return f"{item.t:9.2f} x {item.line}    <- malformed: {event.reason}"
+    else:
+        mark = " "
+    return f"{item.t:9.2f} {mark} {item.line}"
+
+
+class ConnectDialog(ModalScreen[SerialSpec | None]):
+    """Pick a serial port, or type a device path or pyserial URL, and a baud rate."""
+
+    DEFAULT_CSS = """
+    ConnectDialog {
+        align: center middle;
+    }
+    ConnectDialog > Vertical {
+        width: 76;
+        height: auto;
+        padding: 1 2;
+        border: thick $primary;
+        background: $surface;
+    }
+    ConnectDialog #connect-title {
+        text-style: bold;
+        margin-bottom: 1;
+    }
+    ConnectDialog #ports {
+        height: auto;
+        max-height: 10;
+    }
+    ConnectDialog Label.field {
+        margin-top: 1;
+    }
+    ConnectDialog #connect-error {
+        color: $error;
+        height: auto;
+    }
+    ConnectDialog Horizontal {
+        height: auto;
+        align-horizontal: right;
+        margin-top: 1;
+    }
+    ConnectDialog Button {
+        margin-left: 1;
+    }
+    """
+
+    BINDINGS: ClassVar[list[BindingType]] = [
+        Binding("escape", "cancel", "Cancel"),
+        Binding("f5", "rescan", "Rescan ports"),
+    ]
+
+    def __init__(self, url: str = "", baudrate: int = DEFAULT_BAUD) -> None:
+        super().__init__()
+        self._url = url
+        self._baudrate = baudrate
+
+    def compose(self) -> ComposeResult:
+        with Vertical():
+            yield Label("Connect to the robot", id="connect-title")
+            yield Label("Serial ports (F5 rescans):")
+            yield OptionList(id="ports")
+            yield Label("Device or URL:", classes="field")
+            yield Input(
+                self._url,
+                placeholder="/dev/ttyACM0, loop://, socket://HOST:PORT, rfc2217://HOST:PORT",
+                id="url",
+            )
+            yield Label("Baud rate:", classes="field")
+            yield Input(str(self._baudrate), type="integer", id="baud")
+            yield Static("", id="connect-error")
+            with Horizontal():
+                yield Button("Connect", variant="primary", id="connect")
+                yield Button("Cancel", id="cancel")
+
+    def on_mount(self) -> None:
+        self.action_rescan()
+        self.query_one("#url", Input).focus()
+
+    def action_rescan(self) -> None:
+        ports = self.query_one("#ports", OptionList)
+        ports.clear_options()
+        found = list_ports()
+        if not found:
+            ports.add_option(Option("no serial ports found: type a path or URL", disabled=True))
+        for port in found:
+            label = f"{port.device}  {port.description}".rstrip()
+            ports.add_option(Option(label, id=port.device))
+
+    @on(OptionList.OptionHighlighted, "#ports")
+    @on(OptionList.OptionSelected, "#ports")
+    def _pick(self, event: OptionList.OptionHighlighted | OptionList.OptionSelected) -> None:
+        if event.option.id is not None:
+            self.query_one("#url", Input).value = event.option.id
+        if isinstance(event, OptionList.OptionSelected):
+            self.query_one("#baud", Input).focus()
+
+    @on(Input.Submitted)
+    @on(Button.Pressed, "#connect")
+    def _submit(self) -> None:
+        url = self.query_one("#url", Input).value.strip()
+        baud = self.query_one("#baud", Input).value.strip()
+        error = self.query_one("#connect-error", Static)
+        if not url:
+            error.update("Enter a device path or a URL (or pick a port above)")
+            return
+        if not baud.isdigit() or int(baud) <= 0:
+            error.update("The baud rate is a whole number above 0, such as 115200")
+            return
+        self.dismiss(SerialSpec(url, int(baud)))
+
+    @on(Button.Pressed, "#cancel")
+    def action_cancel(self) -> None:
+        self.dismiss(None)
+
+
+class MonitorPanel(Vertical, can_focus=True):
+    """Monitor mode: a robot's live coverage of the map; see the module docstring."""
+
+    DEFAULT_CSS = """
+    MonitorPanel {
+        height: 1fr;
+        width: 1fr;
+    }
+    MonitorPanel #monitor-top {
+        height: 1fr;
+    }
+    MonitorPanel #monitor-map {
+        width: 1fr;
+        height: 1fr;
+        border: round $primary 50%;
+    }
+    MonitorPanel:focus-within #monitor-map {
+        border: round $primary;
+    }
+    MonitorPanel #monitor-side {
+        width: 42;
+        padding: 0 1;
+    }
+    MonitorPanel #monitor-link {
+        height: auto;
+        text-style: bold;
+    }
+    MonitorPanel #monitor-link.-connected {
+        color: $success;
+    }
+    MonitorPanel #monitor-link.-trouble {
+        color: $warning;
+    }
+    MonitorPanel #monitor-link.-failed {
+        color: $error;
+    }
+    MonitorPanel #monitor-stats {
+        height: auto;
+        margin: 1 0;
+    }
+    MonitorPanel #monitor-log {
+        height: 9;
+        border-top: hkey $foreground 20%;
+    }
+    """
+
+    BINDINGS: ClassVar[list[BindingType]] = [
+        Binding("c", "connect", "Connect", tooltip="Pick a port or type a URL, and connect"),
+        Binding("r", "reconnect", "Reconnect", tooltip="Drop the link and open it again now"),
+        Binding("d", "disconnect", "Disconnect", tooltip="Close the link; the coverage stays"),
+        Binding("p", "command('PAUSE')", "Pause", tooltip="Send PAUSE to the robot"),
+        Binding("g", "command('RESUME')", "Resume", tooltip="Send RESUME to the robot"),
+        Binding("S", "command('STOP')", "Stop", tooltip="Send STOP to the robot (shift+s)"),
+        Binding("e", "export", "Export rest", tooltip="Write the replanned rest of the path (CSV)"),
+        Binding("k", "keep_obstacles", "Keep obstacles", tooltip="Add found obstacles to the map"),
+        Binding("x", "discard_obstacles", "Drop obstacles", tooltip="Forget the found obstacles"),
+        Binding("f", "follow", "Follow", tooltip="Keep the robot in view, or stop following"),
+        Binding("n", "new_run", "New run", tooltip="Forget this run's coverage; plan the map anew"),
+        Binding("z", "zoom(1)", "Zoom", tooltip="Next zoom level"),
+        Binding("Z", "zoom(-1)", "Zoom out", show=False),
+        Binding("up", "cursor(0, 1)", "Cursor up", show=False),
+        Binding("down", "cursor(0, -1)", "Cursor down", show=False),
+        Binding("left", "cursor(-1, 0)", "Cursor left", show=False),
+        Binding("right", "cursor(1, 0)", "Cursor right", show=False),
+    ]
+
+    class Updated(Message):
+        """A batch of lines was applied and drawn."""
+
+        def __init__(self, panel: MonitorPanel, change: CoverageChange) -> None:
+            super().__init__()
+            self.panel = panel
+            self.change = change
+
+    class LinkChanged(Message):
+        """The link's state changed (connected, retrying, ended, ...)."""
+
+        def __init__(self, panel: MonitorPanel, status: LinkStatus) -> None:
+            super().__init__()
+            self.panel = panel
+            self.status = status
+
+    class _LinesArrived(Message):
+        """Batches are waiting in the inbox (posted from the link's thread)."""
+
+    class _StatusArrived(Message):
+        def __init__(self, status: LinkStatus) -> None:
+            super().__init__()
+            self.status = status
+
+    def __init__(
+        self,
+        spec: SourceSpec | None = None,
+        *,
+        grid: Grid | None = None,
+        plan: Plan | None = None,
+        order: str | None = None,
+        decoder: LineDecoder | None = None,
+        recorder: Recorder | None = None,
+        id: str | None = "monitor-panel",
+    ) -> None:
+        super().__init__(id=id)
+        self.spec = spec
+        self._grid = grid
+        self._plan = plan
+        self._order = order
+        self._decoder = decoder
+        self._recorder = recorder
+        self.state: CoverageState | None = None
+        self.link: RobotLink | None = None
+        self.status: LinkStatus | None = None
+        self.follow = True
+        self._inbox: list[list[FeedLine]] = []
+        self._inbox_lock = threading.Lock()
+        self._posted = False
+
+    # -- layout ------------------------------------------------------------
+
+    def compose(self) -> ComposeResult:
+        view = MapView(id="monitor-map")
+        with Horizontal(id="monitor-top"):
+            yield view
+            with Vertical(id="monitor-side"):
+                yield Static(NOT_CONNECTED, id="monitor-link")
+                yield Static("", id="monitor-stats")
+                yield Legend(view, MONITOR_KEYS, id="monitor-legend")
+        yield Log(max_lines=LOG_LINES, id="monitor-log")
+
+    @property
+    def view(self) -> MapView:
+        return self.query_one("#monitor-map", MapView)
+
+    def on_mount(self) -> None:
+        self.set_interval(STATS_INTERVAL, self._show_stats)
+        if self.spec is not None:
+            self.connect(self.spec)
+
+    def on_show(self) -> None:
+        # Planned when first shown, not at start-up: Edit mode may change the map first.
+        if self.state is None:
+            self.new_run()
+
+    async def on_unmount(self) -> None:
+        await self._stop_link()
+        if self._recorder is not None:
+            self._recorder.close()
+
+    # -- the run -----------------------------------------------------------
+
+    def new_run(self) -> bool:
+        """Start over: the map and plan as they are now, nothing reported yet.
+
+        False (and a message) if the map has nothing to plan.
+        """
+        try:
+            grid, plan, order = self._map_and_plan()
+        except ValueError as error:
+            self.query_one("#monitor-link", Static).update(f"cannot monitor: {error}")
+            return False
+        self.state = CoverageState(grid, plan, order)
+        view = self.view
+        view.show_grid(self.state.grid)
+        view.set_planned(plan.path)
+        view.set_robot(None)
+        view.cursor = plan.start
+        self._show_stats()
+        self.refresh_bindings()
+        return True
+
+    def _map_and_plan(self) -> tuple[Grid, Plan, str]:
+        screen = self.screen
+        order = self._order or getattr(screen, "order", None)
+        document = getattr(screen, "document", None)
+        if self._grid is not None and self._plan is not None:
+            return self._grid, self._plan, order or self._plan.order
+        if document is None:
+            raise ValueError("MonitorPanel needs grid= and plan= outside the app's map screen")
+        plan = screen.current_plan()  # type: ignore[attr-defined]
+        return document.grid.copy(), plan, order or plan.order
+
+    def connect(self, spec: SourceSpec) -> None:
+        """Read from ``spec`` from now on (after closing any link); the coverage stays."""
+        self.spec = spec
+        if self.state is None and not self.new_run():
+            return
+        self._start_link(spec)
+
+    @work(exclusive=True, group="monitor-connect")
+    async def _start_link(self, spec: SourceSpec) -> None:
+        await self._stop_link()
+        assert self.state is not None
+        link = RobotLink(
+            spec,
+            self.state.grid.size,
+            self._deliver,
+            self._status_from_thread,
+            decoder=self._decoder,
+            recorder=self._recorder,
+        )
+        self.link = link
+        self.run_worker(link.run, thread=True, group="robot-link", name=spec.description)
+        self.refresh_bindings()
+
+    async def _stop_link(self) -> None:
+        link, self.link = self.link, None
+        if link is None:
+            return
+        link.stop()
+        await self.workers.wait_for_complete([w for w in self.workers if w.group == "robot-link"])
+
+    # Called on the link's thread: queue and post, never touch a widget.
+    def _deliver(self, batch: list[FeedLine]) -> None:
+        with self._inbox_lock:
+            self._inbox.append(batch)
+            if self._posted:
+                return
+            self._posted = True
+        self.post_message(self._LinesArrived())
+
+    def _status_from_thread(self, status: LinkStatus) -> None:
+        self.post_message(self._StatusArrived(status))
+
+    @on(_LinesArrived)
+    def _take_lines(self) -> None:
+        with self._inbox_lock:
+            batches, self._inbox = self._inbox, []
+            self._posted = False
+        state = self.state
+        if state is None or not batches:
+            return
+        lines = [item for batch in batches for item in batch]
+        change = state.apply(lines)
+        self._draw(change)
+        self.query_one("#monitor-log", Log).write_lines(
+            log_line(item) for item in lines[-LOG_LINES:]
+        )
+        if change.replanned is not None:
+            plan = change.replanned
+            self.notify(
+                f"Obstacle at {state.obstacles[-1]}: replanned {len(plan.path) - 1:,} moves "
+                f"from {plan.start}; e exports them, k keeps the obstacle in the map",
+                title="Replanned",
+            )
+            self.refresh_bindings()
+        if change.done:
+            self.notify(f"DONE: {state.coverage:.1%} of the planned cells reached", title="Robot")
+        self.post_message(self.Updated(self, change))
+
+    def _draw(self, change: CoverageChange) -> None:
+        state = self.state
+        assert state is not None
+        view = self.view
+        cells = change.cells
+        if cells:
+            view.add_to_layer(Layer.REPORTED, (c for c in cells if state.reported[c[1], c[0]]))
+            view.add_to_layer(Layer.OFF_PLAN, (c for c in cells if state.off_plan[c[1], c[0]]))
+            view.add_to_layer(Layer.DISCOVERED, (c for c in cells if state.discovered[c[1], c[0]]))
+        if change.replanned is not None:
+            view.set_planned(change.replanned.path)
+        if state.robot is not None:
+            view.set_robot(state.robot, state.heading)
+            if self.follow:
+                view.scroll_to_cell(state.robot, jump=True)
+
+    @on(_StatusArrived)
+    def _take_status(self, message: _StatusArrived) -> None:
+        status = message.status
+        self.status = status
+        label = self.query_one("#monitor-link", Static)
+        label.update(status.message)
+        label.set_class(status.state is LinkState.CONNECTED, "-connected")
+        label.set_class(status.state in (LinkState.RETRYING, LinkState.DISCONNECTED), "-trouble")
+        label.set_class(status.state is LinkState.FAILED, "-failed")
+        if status.state in (LinkState.FAILED, LinkState.ENDED):
+            self.notify(
+                status.message,
+                severity="error" if status.state is LinkState.FAILED else "information",
+            )
+        self.refresh_bindings()
+        self.post_message(self.LinkChanged(self, status))
+
+    def _show_stats(self) -> None:
+        state = self.state
+        if state is None:
+            return
+        link = self.link
+        now = link.now() if link is not None else state.last_t or 0.0
+        since = state.since_last(now)
+        robot = "-" if state.robot is None else f"{state.robot} heading {state.heading or '-'}"
+        text = Text()
+        rows = [
+            ("robot", robot),
+            (
+                "reached",
+                f"{state.reached:,} / {state.planned_count:,} planned ({state.coverage:.1%})",
+            ),
+            ("covered", f"{state.covered:,} cells, {state.off_plan_count:,} off plan"),
+            ("elapsed", _clock(state.elapsed(now))),
+            ("lines", f"{state.lines:,} ({state.line_rate(now):,.0f}/s)"),
+            ("malformed", f"{state.malformed:,}"),
+            ("last line", "-" if since is None else f"{since:.1f} s ago"),
+            ("obstacles", f"{len(state.obstacles)} found, {state.replans} replans"),
+        ]
+        if state.remaining is not None:
+            rows.append(("rest", f"{len(state.remaining.path) - 1:,} moves (e exports)"))
+        if state.cut_off:
+            rows.append(("cut off", f"{state.cut_off:,} planned cells"))
+        if state.done:
+            rows.append(("", "DONE"))
+        for name, value in rows:
+            text.append(f"{name:<10}", style="dim")
+            text.append(f"{value}\n")
+        self.query_one("#monitor-stats", Static).update(text)
+
+    # -- actions -----------------------------------------------------------
+
+    def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
+        state = self.state
+        linked = self.link is not None
+        if action in ("reconnect", "disconnect", "command"):
+            return linked or None
+        if action == "export":
+            return (state is not None and state.remaining is not None) or None
+        if action in ("keep_obstacles", "discard_obstacles"):
+            return (state is not None and bool(state.obstacles)) or None
+        return True
+
+    def action_connect(self) -> None:
+        url = self.spec.url if isinstance(self.spec, SerialSpec) else ""
+        baud = self.spec.baudrate if isinstance(self.spec, SerialSpec) else DEFAULT_BAUD
+
+        def chosen(spec: SerialSpec | None) -> None:
+            if spec is not None:
+                self.connect(spec)
+
+        self.app.push_screen(ConnectDialog(url, baud), chosen)
+
+    def action_reconnect(self) -> None:
+        if self.link is not None:
+            if self.link.state.final and self.spec is not None:
+                self.connect(self.spec)
+            else:
+                self.link.reconnect()
+
+    def action_disconnect(self) -> None:
+        if self.link is not None:
+            self.link.disconnect()
+
+    def action_command(self, command: str) -> None:
+        if self.link is None or not self.link.send(command):
+            self.notify(f"{command} not sent: the robot is not connected", severity="warning")
+
+    def action_follow(self) -> None:
+        self.follow = not self.follow
+        if self.follow and self.state is not None and self.state.robot is not None:
+            self.view.scroll_to_cell(self.state.robot, jump=True)
+        self.notify("Following the robot" if self.follow else "Not following the robot")
+
+    def action_cursor(self, dx: int, dy: int) -> None:
+        self.view.move_cursor(dx, dy)
+
+    def action_zoom(self, direction: int) -> None:
+        if direction > 0:
+            self.view.zoom_in()
+        else:
+            self.view.zoom_out()
+
+    def action_new_run(self) -> None:
+        if self.new_run():
+            self.query_one("#monitor-log", Log).clear()
+            self.notify("New run: the map planned anew, nothing reported yet")
+
+    def action_keep_obstacles(self) -> None:
+        state = self.state
+        if state is None or not state.obstacles:
+            return
+        cells = state.keep_obstacles()
+        document = getattr(self.screen, "document", None)
+        if document is not None:
+            xs, ys = zip(*cells, strict=True)
+            document.fill_cells(list(xs), list(ys), True, "keep discovered obstacles")
+            workspace = getattr(self.screen, "view", None)
+            if isinstance(workspace, MapView):
+                workspace.refresh_cells(cells)
+        view = self.view
+        view.set_layer(Layer.DISCOVERED, state.discovered)
+        view.refresh_cells(cells)
+        self.notify(
+            f"{len(cells)} obstacles added to the map (undo in Edit mode; save with ctrl+s)"
+        )
+        self.refresh_bindings()
+
+    def action_discard_obstacles(self) -> None:
+        state = self.state
+        if state is None or not state.obstacles:
+            return
+        cells = state.discard_obstacles()
+        self.view.set_layer(Layer.DISCOVERED, state.discovered)
+        self.notify(f"{len(cells)} discovered obstacles thrown away; the map is unchanged")
+        self.refresh_bindings()
+
+    def action_export(self) -> None:
+        state = self.state
+        if state is None or state.remaining is None:
+            return
+        from ccpp_tui.export import write_plan_csv
+        from ccpp_tui.ui.screens.save_as import PathDialog
+
+        plan = state.remaining
+        grid = state.map_with_obstacles()
+        document = getattr(self.screen, "document", None)
+        base = getattr(document, "path", None)
+        suggestion = Path(base).with_suffix(".rest.csv") if base else Path("rest.csv")
+
+        def chosen(path: Path | None) -> None:
+            if path is None:
+                return
+            try:
+                write_plan_csv(plan, grid, path, RobotModel().cell_size)
+            except OSError as error:
+                self.notify(f"Not exported: {error.strerror or error} ({path})", severity="error")
+                return
+            self.notify(f"Exported the remaining {len(plan.path) - 1:,} moves to {path}")
+
+        self.app.push_screen(
+            PathDialog(
+                "Export the rest of the path as CSV",
+                suggestion,
+                note="from the robot's cell, around the discovered obstacles",
+                placeholder="rest.csv",
+            ),
+            chosen,
+        )

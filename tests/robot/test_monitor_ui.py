@@ -1,0 +1,224 @@
+"""Monitor mode in the app: the connect dialog, a live run, disconnects, obstacles, export."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from textual.app import App, ComposeResult
+from textual.widgets import Input, Log, OptionList, Static
+
+from ccpp_tui.editing import MapDocument
+from ccpp_tui.export import read_plan_csv
+from ccpp_tui.grid import Grid
+from ccpp_tui.planner import Plan
+from ccpp_tui.robot.link import ExecSpec, LinkState, SerialSpec
+from ccpp_tui.ui.app import CcppApp
+from ccpp_tui.ui.monitor import ConnectDialog, MonitorPanel
+from ccpp_tui.ui.widgets.map_view import Layer
+
+from .conftest import MAPS, plan_lines
+from .test_pty import FakeArduino
+
+SIZE = (150, 45)
+
+
+class Host(App[None]):
+    """The panel alone, with its map and plan given."""
+
+    def __init__(self, panel: MonitorPanel) -> None:
+        super().__init__()
+        self.panel = panel
+
+    def compose(self) -> ComposeResult:
+        yield self.panel
+
+
+def simulator(map_name: str = "room.txt", *options: str) -> ExecSpec:
+    return ExecSpec(
+        f"{sys.executable} -m ccpp_tui simulate {MAPS / map_name} --stdout --boot 0 "
+        + " ".join(options)
+    )
+
+
+async def wait_until(pilot, condition, seconds: float = 15.0) -> None:  # type: ignore[no-untyped-def]
+    for _ in range(int(seconds / 0.05)):
+        if condition():
+            return
+        await pilot.pause(0.05)
+    raise AssertionError("timed out")
+
+
+async def test_connect_dialog_lists_ports_checks_input_and_connects(
+    fig11: tuple[Grid, Plan],
+) -> None:
+    grid, plan = fig11
+    panel = MonitorPanel(grid=grid, plan=plan)
+    app = Host(panel)
+    async with app.run_test(size=SIZE) as pilot:
+        assert "not connected" in str(app.query_one("#monitor-link", Static).render())
+        panel.focus()
+        await pilot.press("c")
+        await pilot.pause()
+        dialog = app.screen
+        assert isinstance(dialog, ConnectDialog)
+        ports = dialog.query_one("#ports", OptionList)
+        assert ports.option_count >= 1  # the ports, or a line saying there are none
+        url = dialog.query_one("#url", Input)
+        assert app.focused is url
+        await pilot.press("enter")
+        error = dialog.query_one("#connect-error", Static)
+        assert "Enter a device path or a URL" in str(error.render())
+        url.value = "loop://"
+        dialog.query_one("#baud", Input).value = "0"
+        await pilot.press("enter")
+        assert "baud rate" in str(error.render())
+        assert app.screen is dialog
+        dialog.query_one("#baud", Input).value = "9600"
+        await pilot.press("enter")
+        await pilot.pause()
+        assert app.screen is not dialog
+        await wait_until(
+            pilot,
+            lambda: (
+                panel.link is not None
+                and panel.status is not None
+                and panel.status.state is LinkState.CONNECTED
+            ),
+        )
+        assert panel.spec == SerialSpec("loop://", 9600)
+        assert "connected to loop:// at 9600 baud" in str(
+            app.query_one("#monitor-link", Static).render()
+        )
+        # loop:// hands back what is sent: PAUSE comes back as the robot's text.
+        await pilot.press("p")
+        await wait_until(pilot, lambda: panel.state is not None and panel.state.texts == 1)
+        log = app.query_one("#monitor-log", Log)
+        assert any("> PAUSE" in line for line in log.lines)
+        assert any(line.endswith("  PAUSE") for line in log.lines)
+
+
+async def test_cancelling_the_dialog_changes_nothing(fig11: tuple[Grid, Plan]) -> None:
+    grid, plan = fig11
+    panel = MonitorPanel(grid=grid, plan=plan)
+    async with Host(panel).run_test(size=SIZE) as pilot:
+        panel.focus()
+        await pilot.press("c")
+        await pilot.press("escape")
+        await pilot.pause()
+        assert panel.link is None and panel.spec is None
+
+
+async def test_live_run_in_the_app_with_an_obstacle_keep_and_export(tmp_path: Path) -> None:
+    document = MapDocument.open(MAPS / "room.txt")
+    panel = MonitorPanel(simulator("room.txt", "--rate 0 --obstacle 20,10"))
+    app = CcppApp(document, monitor=panel, mode="monitor")
+    async with app.run_test(size=SIZE) as pilot:
+        await wait_until(pilot, lambda: panel.state is not None and panel.state.done)
+        await pilot.pause(0.2)
+        assert app.map_screen.mode == "monitor"
+        state = panel.state
+        assert state is not None
+        assert state.obstacles == [(20, 10)] and state.coverage == 1.0
+        view = panel.view
+        assert np.array_equal(view.layer_cells(Layer.REPORTED), state.reported)
+        assert np.array_equal(view.layer_cells(Layer.DISCOVERED), state.discovered)
+        assert not view.layer_cells(Layer.OFF_PLAN).any()
+        assert state.remaining is not None
+
+        # Export the replanned rest of the path, as the robot's CSV.
+        target = tmp_path / "rest.csv"
+        await pilot.press("e")
+        await pilot.pause()
+        app.screen.query_one("#path", Input).value = str(target)
+        await pilot.press("enter")
+        await pilot.pause()
+        exported = read_plan_csv(target)
+        assert [tuple(cell) for cell in exported.path] == state.remaining.path  # type: ignore[attr-defined]
+
+        # Keep the obstacle: it joins the map being edited, as one undo step.
+        assert not document.grid.blocked[10, 20]
+        await pilot.press("k")
+        await pilot.pause()
+        assert document.grid.blocked[10, 20] and document.dirty
+        assert state.obstacles == [] and not view.layer_cells(Layer.DISCOVERED).any()
+
+
+async def test_discarding_obstacles_leaves_the_map_alone() -> None:
+    document = MapDocument.open(MAPS / "room.txt")
+    panel = MonitorPanel(simulator("room.txt", "--rate 0 --obstacle 20,10"))
+    app = CcppApp(document, monitor=panel, mode="monitor")
+    async with app.run_test(size=SIZE) as pilot:
+        await wait_until(pilot, lambda: panel.state is not None and panel.state.done)
+        await pilot.press("x")
+        await pilot.pause()
+        assert panel.state is not None and panel.state.obstacles == []
+        assert not panel.view.layer_cells(Layer.DISCOVERED).any()
+        assert not document.grid.blocked[10, 20] and not document.dirty
+
+
+async def test_unplugged_robot_shows_disconnected_keeps_state_and_continues(
+    tmp_path: Path, room: tuple[Grid, Plan]
+) -> None:
+    grid, plan = room
+    lines = plan_lines(plan)
+    half = len(lines) // 2
+    arduino = FakeArduino(tmp_path)
+    arduino.plug()
+    panel = MonitorPanel(SerialSpec(str(arduino.path)), grid=grid, plan=plan)
+    async with Host(panel).run_test(size=SIZE) as pilot:
+        arduino.send(lines[:half])
+        await wait_until(pilot, lambda: panel.state is not None and panel.state.lines == half)
+        reported = panel.view.layer_cells(Layer.REPORTED).copy()
+        arduino.unplug()
+        await wait_until(
+            pilot, lambda: panel.status is not None and panel.status.state is LinkState.RETRYING
+        )
+        label = str(panel.query_one("#monitor-link", Static).render())
+        assert label.startswith("disconnected") and "retrying" in label
+        assert np.array_equal(panel.view.layer_cells(Layer.REPORTED), reported)
+        arduino.plug()
+        arduino.send(lines[half:])
+        await wait_until(pilot, lambda: panel.state is not None and panel.state.done)
+        assert panel.state.coverage == 1.0  # type: ignore[union-attr]
+        # By hand: disconnect, then reconnect.
+        panel.focus()
+        await pilot.press("d")
+        await wait_until(
+            pilot,
+            lambda: panel.status is not None and panel.status.state is LinkState.DISCONNECTED,
+        )
+        await pilot.press("r")
+        await wait_until(
+            pilot, lambda: panel.status is not None and panel.status.state is LinkState.CONNECTED
+        )
+    arduino.unplug()
+
+
+async def test_starting_on_a_port_opens_monitor_mode_and_stays(fig11: tuple[Grid, Plan]) -> None:
+    from ccpp_tui.cli import build_app_parser
+    from ccpp_tui.commands.monitor import monitor_panel
+
+    args = build_app_parser().parse_args([str(MAPS / "paper-fig11.txt"), "--port", "loop://"])
+    panel = monitor_panel(args)
+    app = CcppApp(MapDocument.open(args.map), monitor=panel, mode="monitor")
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.pause(0.5)
+        assert app.map_screen.mode == "monitor"
+        assert app.focused is panel
+        await wait_until(
+            pilot, lambda: panel.status is not None and panel.status.state is LinkState.CONNECTED
+        )
+
+
+@pytest.mark.parametrize("keys", [["p"], ["S"]])
+async def test_commands_need_a_link(fig11: tuple[Grid, Plan], keys: list[str]) -> None:
+    grid, plan = fig11
+    panel = MonitorPanel(grid=grid, plan=plan)
+    async with Host(panel).run_test(size=SIZE) as pilot:
+        panel.focus()
+        await pilot.press(*keys)
+        await pilot.pause()
+        assert panel.check_action("command", ("PAUSE",)) is None  # shown, but disabled
