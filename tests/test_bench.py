@@ -23,7 +23,7 @@ from ccpp_tui.bench import (
 from ccpp_tui.cli import main
 from ccpp_tui.grid import Cell, Grid
 from ccpp_tui.maps import load_map
-from ccpp_tui.planner import CoveragePlanner, MoveKind, plan_coverage
+from ccpp_tui.planner import CoveragePlanner, MoveKind, ccpp, plan_coverage
 from ccpp_tui.planner.reference import reference_plan
 from tests.conftest import MAPS
 from tests.strategies import ORDERS, grids_with_start
@@ -194,3 +194,34 @@ def test_bench_bad_folders_are_one_line_errors(
     assert "no such folder" in capsys.readouterr().err
     assert main(["bench", "--maps", str(tmp_path)]) == 2
     assert "no readable .txt or .map file" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("wide_level", [1, 2, 5])
+def test_numpy_search_levels_give_the_same_path(
+    wide_level: int, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # Backtracking searches go on in numpy once a level is wide; forcing that
+    # from the first levels on must not change a single move.
+    monkeypatch.setattr(ccpp, "_WIDE_LEVEL", wide_level)
+    for grid in (
+        load_map(MAPS / "room.txt"),
+        load_map(MAPS / "arbitrary.txt"),
+        small_obstacles(70, 50, 0.08, seed=6),
+        sparse_rectangles(90, 90, 0.03, seed=7),
+    ):
+        for order in ("NSEW", "ESWN"):
+            assert_same_as_reference(grid, order=order)
+
+
+@settings(max_examples=150, deadline=None)
+@given(grids_with_start(max_side=12))
+def test_numpy_search_levels_match_the_reference_on_random_maps(
+    case: tuple[Grid, Cell, str],
+) -> None:
+    grid, start, order = case
+    wide_level = ccpp._WIDE_LEVEL
+    ccpp._WIDE_LEVEL = 1
+    try:
+        assert_same_as_reference(grid, start, order)
+    finally:
+        ccpp._WIDE_LEVEL = wide_level

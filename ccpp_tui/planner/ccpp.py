@@ -41,9 +41,13 @@ table) and clears the marks before it returns.
 
 from __future__ import annotations
 
+import gc
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from enum import Enum
+from itertools import chain
 from typing import Any
 
 import numpy as np
@@ -71,6 +75,11 @@ _OPEN_LIMIT = 32  # entries below this are passable (free or covered) and unmark
 _SEARCH_MARKS = (64, 96, 128, 160)
 _ORIGIN_MARK = 192
 _UNMARK = 31
+# A search level this wide goes on in numpy (below it, Python is quicker),
+# which marks reached cells in the state mirror by adding _WIDE_REACHED.
+_WIDE_LEVEL = 256
+_WIDE_REACHED = 4
+_NO_CLAIM = np.iinfo(np.intp).max
 
 # Move codes in the flat ``_kinds`` bytearray.  A backtracking episode is a run
 # of BACK_REVISIT moves over covered cells ending in one BACK_ARRIVE move onto
@@ -90,6 +99,7 @@ class MoveKind(str, Enum):
 
 
 _KIND_OF_CODE = (MoveKind.START, MoveKind.GREEDY, MoveKind.BACKTRACK, MoveKind.BACKTRACK)
+_KIND_ARRAY = np.array(_KIND_OF_CODE, dtype=object)
 
 # bytes.translate table: a flat cell entry (no search marks) -> its state.
 _STATE_OF_ENTRY = bytes(min(entry >> 4, 255) for entry in range(256))
@@ -138,6 +148,19 @@ class Plan:
             "unreachable": [list(cell) for cell in self.unreachable],
             "stats": self.stats.to_dict(),
         }
+
+
+@contextmanager
+def _collector_paused() -> Iterator[None]:
+    """No cyclic garbage collection inside the block (if it was on, it is on again after)."""
+    if not gc.isenabled():
+        yield
+        return
+    gc.disable()
+    try:
+        yield
+    finally:
+        gc.enable()
 
 
 def check_order(order: str) -> str:
@@ -196,6 +219,11 @@ class CoveragePlanner:
                     inner += counted[1 + dy : height + 1 + dy, 1 + dx : width + 1 + dx]
         cost += _COVER_TAG * state
         self._initial_cells: list[int] = cost.ravel().tolist()
+        self._initial_state = state.tobytes()
+        self._offsets_array = np.array(self._order_offsets, dtype=np.intp)
+        # Arrival directions and first-claim scratch of the numpy search levels.
+        self._arrived: np.ndarray | None = None
+        self._claim: np.ndarray | None = None
         self._initial_covered = int(np.count_nonzero(state == COVERED))
         self._free_count = grid.free_count
         #: cells expanded by backtracking searches since construction
@@ -211,6 +239,9 @@ class CoveragePlanner:
     def reset(self) -> None:
         """Back to move 0: only the start (and any pre-covered cells) covered."""
         self._cells = list(self._initial_cells)
+        # The states alone, mirrored in bytes that numpy can read in place.
+        self._state = bytearray(self._initial_state)
+        self._state_array = np.frombuffer(self._state, dtype=np.uint8)
         self._queue: list[int] = []
         self._done = False
         self._covered = self._initial_covered
@@ -285,10 +316,11 @@ class CoveragePlanner:
         return self._entries() >> 4 == COVERED
 
     def path_cells(self) -> list[Cell]:
-        return [self._cell(i) for i in self._path]
+        return self._cells_along(self.path_xy())
 
     def path_kinds(self) -> list[MoveKind]:
-        return list(map(_KIND_OF_CODE.__getitem__, self._kinds))
+        codes = np.frombuffer(bytes(self._kinds), dtype=np.uint8)
+        return _KIND_ARRAY[codes].tolist()
 
     def reachable_count(self) -> int:
         """Free cells reachable from the start (flood fill, cached)."""
@@ -369,7 +401,7 @@ class CoveragePlanner:
             height=self.grid.height,
             start=self.start,
             order=self.order,
-            path=list(zip(xy[:, 0].tolist(), xy[:, 1].tolist(), strict=True)),
+            path=self._cells_along(xy),
             kinds=self.path_kinds(),
             unreachable=self._unreachable_cells() if self._done else [],
             stats=self._stats(xy, seconds, robot),
@@ -407,6 +439,18 @@ class CoveragePlanner:
             drive_seconds=robot.drive_seconds(moves, turns),
         )
 
+    def _cells_along(self, xy: np.ndarray) -> list[Cell]:
+        """``xy`` as a list of ``(x, y)`` tuples, built in C loops.
+
+        The coordinates come from one shared int object per value (an object
+        array), not two fresh ints per cell, and the collector is paused: a
+        million tuples of ints cannot form a cycle, yet would trigger
+        hundreds of collections that rescan them.
+        """
+        numbers = np.arange(max(self.grid.size)).astype(object)
+        with _collector_paused():
+            return list(zip(numbers[xy[:, 0]].tolist(), numbers[xy[:, 1]].tolist(), strict=True))
+
     def _entries(self) -> np.ndarray:
         """The inner (height, width) block of the flat cell entries, as an array."""
         height, width = self.grid.height, self.grid.width
@@ -426,6 +470,7 @@ class CoveragePlanner:
     def _cover(self, index: int) -> None:
         cells = self._cells
         cells[index] += _COVER_TAG
+        self._state[index] = COVERED
         self._covered += 1
         for offset in self._ring():
             cells[index + offset] += 1
@@ -433,6 +478,7 @@ class CoveragePlanner:
     def _uncover(self, index: int) -> None:
         cells = self._cells
         cells[index] -= _COVER_TAG
+        self._state[index] = FREE
         self._covered -= 1
         for offset in self._ring():
             cells[index + offset] -= 1
@@ -446,19 +492,29 @@ class CoveragePlanner:
         if self._done:
             return 0
         cells = self._cells
+        state = self._state
         path = self._path
+        add_to_path = path.append
         kinds = self._kinds
+        add_kind = kinds.append
         queue = self._queue
         o0, o1, o2, o3 = self._order_offsets
-        pw = self._pw
-        sw, s, se, w, e, nw, n, ne = -pw - 1, -pw, -pw + 1, -1, 1, pw - 1, pw, pw + 1
+        sw, s, se, w, e, nw, n, ne = self._ring()
         cur = path[-1]
         made = 0
-        covered = 0
+        revisits = 0
         while made != limit:
             if queue:
                 nxt = queue.pop()
-                code = BACK_REVISIT if queue else BACK_ARRIVE
+                if queue:
+                    # Over covered ground: only the position changes.
+                    add_to_path(nxt)
+                    add_kind(BACK_REVISIT)
+                    revisits += 1
+                    cur = nxt
+                    made += 1
+                    continue
+                add_kind(BACK_ARRIVE)
             else:
                 # Section IV: the uncovered orthogonal neighbour of highest
                 # C-cost (an entry below 16 is free and is its cost); strict
@@ -486,28 +542,27 @@ class CoveragePlanner:
                     nxt = c
                 if nxt < 0:
                     # A dead end; nothing left to cover needs no search.
-                    if self._covered + covered == self._free_count or not self._search(cur):
+                    covered = self._covered + made - revisits
+                    if covered == self._free_count or not self._search(cur):
                         self._done = True
                         break
                     continue
-                code = GREEDY
-            path.append(nxt)
-            kinds.append(code)
-            if code != BACK_REVISIT:
-                # Equation 1: the new cell is covered, each neighbour's cost rises.
-                cells[nxt] += 16
-                covered += 1
-                cells[nxt + sw] += 1
-                cells[nxt + s] += 1
-                cells[nxt + se] += 1
-                cells[nxt + w] += 1
-                cells[nxt + e] += 1
-                cells[nxt + nw] += 1
-                cells[nxt + n] += 1
-                cells[nxt + ne] += 1
+                add_kind(GREEDY)
+            add_to_path(nxt)
+            # Equation 1: the new cell is covered, each neighbour's cost rises.
+            cells[nxt] += 16
+            state[nxt] = COVERED
+            cells[nxt + sw] += 1
+            cells[nxt + s] += 1
+            cells[nxt + se] += 1
+            cells[nxt + w] += 1
+            cells[nxt + e] += 1
+            cells[nxt + nw] += 1
+            cells[nxt + n] += 1
+            cells[nxt + ne] += 1
             cur = nxt
             made += 1
-        self._covered += covered
+        self._covered += made - revisits
         return made
 
     def _search(self, origin: int) -> bool:
@@ -518,7 +573,9 @@ class CoveragePlanner:
         one, first found on a tie, is the target.  Returns False when no
         uncovered cell is reachable.  Costs O(cells searched), which are
         added to :attr:`searched`: each reached entry is marked once and
-        unmarked once.
+        unmarked once.  Most searches are a few short levels, cheapest in
+        Python; once a level is wide (a long way back over covered ground)
+        the rest runs level by level in numpy, see :meth:`_search_wide`.
         """
         began = time.perf_counter()
         cells = self._cells
@@ -531,7 +588,13 @@ class CoveragePlanner:
         searched = 0
         target = -1
         best = -1
+        wide = False
         while frontier:
+            if len(frontier) >= _WIDE_LEVEL:
+                wide = True
+                target, wide_searched = self._search_wide(frontier, marked)
+                searched += wide_searched
+                break
             searched += len(frontier)
             following: list[int] = []
             marked.append(following)
@@ -588,10 +651,14 @@ class CoveragePlanner:
             # Walk the marks back from the target; the queue is popped from the end.
             queue = self._queue
             offsets = self._order_offsets
+            arrived = self._arrived
             cell = target
             while cell != origin:
                 queue.append(cell)
-                cell -= offsets[(cells[cell] >> 5) - 2]
+                v = cells[cell]
+                # Cells the numpy levels reached carry no mark in ``cells``.
+                direction = (v >> 5) - 2 if v >= 64 or not wide else int(arrived[cell])  # type: ignore[index]
+                cell -= offsets[direction]
         marked.append(reached_free)
         for level in marked:
             for c in level:
@@ -599,6 +666,53 @@ class CoveragePlanner:
         self.searched += searched
         self.search_seconds += time.perf_counter() - began
         return target >= 0
+
+    def _search_wide(self, frontier: list[int], marked: list[list[int]]) -> tuple[int, int]:
+        """The rest of :meth:`_search`, a few numpy array operations per level.
+
+        The same breadth-first order: a level's neighbours are taken cell by
+        cell in direction order, and the first to reach a cell is its parent
+        (``np.minimum.at`` keeps the first position per cell).  Reached cells
+        get _WIDE_REACHED added in the ``_state`` mirror, taken off again at
+        the end; their arrival direction is kept in ``_arrived``.  Returns
+        the target (-1 for none) and the cells searched.
+        """
+        size = len(self._cells)
+        if self._arrived is None:
+            self._arrived = np.zeros(size, dtype=np.uint8)
+            self._claim = np.full(size, _NO_CLAIM, dtype=np.intp)
+        arrived = self._arrived
+        claim = self._claim
+        state = self._state_array
+        offsets = self._offsets_array
+        reached = [np.fromiter(chain.from_iterable(marked), dtype=np.intp)]
+        state[reached[0]] += _WIDE_REACHED
+        level_cells = np.array(frontier, dtype=np.intp)
+        searched = 0
+        target = -1
+        while level_cells.size:
+            searched += level_cells.size
+            around = (level_cells[:, None] + offsets).ravel()
+            around_state = state[around]
+            fresh = np.flatnonzero(around_state <= COVERED)
+            found = around[fresh]
+            np.minimum.at(claim, found, fresh)
+            first = claim[found] == fresh
+            claim[found] = _NO_CLAIM
+            fresh = fresh[first]
+            found = found[first]
+            state[found] += _WIDE_REACHED
+            reached.append(found)
+            arrived[found] = fresh & 3
+            found_state = around_state[fresh]
+            uncovered = found[found_state == FREE].tolist()
+            if uncovered:
+                # An uncovered entry is its C-cost; max() keeps the first of the highest.
+                target = max(uncovered, key=self._cells.__getitem__)
+                break
+            level_cells = found[found_state == COVERED]
+        state[np.concatenate(reached)] -= _WIDE_REACHED
+        return target, searched
 
 
 def plan_coverage(
