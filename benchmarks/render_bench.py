@@ -74,6 +74,10 @@ def median_ms(samples: list[float]) -> str:
     return f"{statistics.median(samples) * 1000:7.2f} ms"
 
 
+def p95_ms(samples: list[float]) -> str:
+    return f"{statistics.quantiles(samples, n=20)[-1] * 1000:6.2f} ms"
+
+
 def redraw_seconds(view: MapView) -> float:
     began = time.perf_counter()
     for y in range(view.size.height):
@@ -107,7 +111,8 @@ async def bench_full_redraw(grid: Grid, redraws: int) -> None:
                     warm.append(redraw_seconds(view))
                 print(
                     f"  {label:17} zoom {zoom} ({width} char/cell): "
-                    f"cold {median_ms(cold)}  warm {median_ms(warm)}  (median of {redraws})"
+                    f"cold {median_ms(cold)} (p95 {p95_ms(cold)})  warm {median_ms(warm)}"
+                    f"  (median of {redraws})"
                 )
             # Textual's own render_lines on top (line cache, crop) for comparison.
             view.zoom = 0

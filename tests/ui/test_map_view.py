@@ -170,6 +170,12 @@ async def test_cursor_moves_stop_at_the_edge_and_stay_in_view() -> None:
         view.move_cursor(1000, -1000)
         assert view.cursor == (119, 0)
         await pilot.pause()
+        # Fully right, and after a one-character scroll (the wheel): whole cells.
+        assert view.scroll_offset.x == view.max_scroll_x
+        assert view.scroll_offset.x % view.cell_width == 0
+        view.scroll_left(animate=False)
+        await pilot.pause()
+        assert view.scroll_offset.x == view.max_scroll_x - view.cell_width
         moved = [m.cell for m in messages if isinstance(m, MapView.CursorMoved)]
         assert moved[-1] == (119, 0) and (40, 30) in moved
 

@@ -45,6 +45,7 @@ shows what they mean.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from enum import IntFlag
@@ -386,6 +387,7 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
         self.call_after_refresh(self._scroll_to_cursor)
 
     def on_resize(self, event: events.Resize) -> None:
+        self._update_virtual_size()
         self._scroll_to_cursor()
 
     def _scroll_to_cursor(self) -> None:
@@ -405,10 +407,16 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
 
     def validate_scroll_x(self, value: float) -> float:
         # Whole cells only, so that the left column is never a cut cell (a
-        # cost "5→" cropped to "→" would read as something else).
+        # cost "5→" cropped to "→" would read as something else).  Rounding
+        # away from the old offset keeps a one-character scroll (the wheel)
+        # moving by one cell instead of snapping back.
         cw = self.cell_width
-        snapped = round(value / cw) * cw
-        return super().validate_scroll_x(snapped)
+        cells = value / cw
+        if value > self.scroll_x:
+            cells = math.ceil(cells)
+        elif value < self.scroll_x:
+            cells = math.floor(cells)
+        return super().validate_scroll_x(round(cells) * cw)
 
     def validate_scroll_target_x(self, value: float) -> float:
         return self.validate_scroll_x(value)
@@ -712,8 +720,16 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
 
     def _update_virtual_size(self) -> None:
         grid = self._grid
-        if grid is not None:
-            self.virtual_size = Size(grid.width * ZOOM_WIDTHS[self.zoom], grid.height)
+        if grid is None:
+            return
+        cw = ZOOM_WIDTHS[self.zoom]
+        width = grid.width * cw
+        window = self.scrollable_content_region.width
+        if width > window:
+            # A blank margin on the right, so that scrolled fully right the
+            # offset is still a whole number of cells.
+            width += (window - width) % cw
+        self.virtual_size = Size(width, grid.height)
 
     def _refresh_all(self) -> None:
         self._epoch += 1
