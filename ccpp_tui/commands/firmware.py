@@ -18,7 +18,7 @@ from ccpp_tui.commands.common import (
     load_with_start,
     robot_from,
 )
-from ccpp_tui.export import PathTooLarge, write_arduino_header, write_plan_csv
+from ccpp_tui.export import PathTooLarge, check_path_fits, write_arduino_header, write_plan_csv
 from ccpp_tui.grid import Grid
 from ccpp_tui.maps import MapError, write_atomic
 from ccpp_tui.planner import Plan, RobotModel, plan_coverage
@@ -72,15 +72,26 @@ def write_exports(args: argparse.Namespace, plan: Plan, grid: Grid, robot: Robot
 
 
 @contextmanager
-def _reported(target: str | Path) -> Iterator[None]:
+def _reported(target: str | Path, expected: str = "a file that can be written") -> Iterator[None]:
     """Turn a failed export into a :class:`MapError` naming the file (exit status 2)."""
     try:
         yield
     except PathTooLarge as error:
         raise MapError(str(target), error.found, error.expected) from None
     except OSError as error:
-        found = error.strerror or str(error)
-        raise MapError(str(target), found, "a file that can be written") from None
+        raise MapError(str(target), _what_failed(error), expected) from None
+
+
+def _what_failed(error: OSError) -> str:
+    if isinstance(error, IsADirectoryError):
+        return "a directory"
+    if isinstance(error, NotADirectoryError):
+        return "a file where a folder should be"
+    if isinstance(error, FileNotFoundError):
+        return "no such folder"
+    if isinstance(error, PermissionError):
+        return "no permission to write there"
+    return (error.strerror or str(error)).lower()
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -119,7 +130,10 @@ def write_sketch_folder(
     kept unless ``replace``; ``path.h`` is always rewritten.
     """
     folder = Path(outdir) / SKETCH_NAME
-    with _reported(folder):
+    header = folder / HEADER_NAME
+    with _reported(header):
+        check_path_fits(plan)  # before writing anything, so no half sketch is left
+    with _reported(folder, "a folder that can be made"):
         folder.mkdir(parents=True, exist_ok=True)
     report = []
     for name, data in ((f"{SKETCH_NAME}.ino", shipped_sketch()), ("Makefile", MAKEFILE.encode())):
@@ -130,7 +144,6 @@ def write_sketch_folder(
                 continue
             write_atomic(target, data)
         report.append(f"wrote    {target}")
-    header = folder / HEADER_NAME
     with _reported(header):
         write_arduino_header(plan, header, source, robot)
     report.append(f"wrote    {header} ({len(plan.path):,} steps)")

@@ -263,6 +263,26 @@ def test_plan_command_refuses_a_path_over_the_flash_limit(
     assert not target.exists()
 
 
+def test_firmware_command_writes_nothing_for_a_path_too_big(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    big = tmp_path / "big.txt"
+    big.write_text("\n".join(["." * 300] * 200) + "\n")
+    assert main(["firmware", str(big), str(tmp_path / "out")]) == 2
+    assert "Mega 2560" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()
+
+
+def test_firmware_command_reports_a_bad_outdir(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    assert main(["firmware", str(MAPS / "room.txt"), str(blocker)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "a folder that can be made" in err
+
+
 def test_firmware_command_writes_the_sketch_folder_and_keeps_edits(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
