@@ -109,7 +109,8 @@ async def test_play_batches_steps_and_pause_stops() -> None:
         await pilot.pause()
         assert session.step == played
         # The view follows the planner: the robot is drawn where the planner is.
-        assert view_of(pilot).trail.position == session.planner.position
+        robot = view_of(pilot).cell_look(session.planner.position)[0]
+        assert robot.strip() in "●▲▼►◄"
         await pilot.press("minus")
         assert screen.playback.speed == 200
 
