@@ -219,8 +219,8 @@ async def test_palette_offers_only_what_the_mode_allows() -> None:
         screen = screen_of(pilot)
         edit = {b.description for b in allowed_bindings(screen)}
         assert {"Draw", "Rect", "Start", "Plan", "Save"} <= edit
-        assert not {"Step", "Play/pause", "Undo", "Export CSV"} & edit  # nothing to undo yet
+        assert not {"Step", "Play", "Undo", "Export"} & edit  # nothing to undo yet
         await enter_plan_mode(pilot)
         plan = {b.description for b in allowed_bindings(screen)}
-        assert {"Step", "Back", "Play/pause", "Export CSV", "Edit", "Start"} <= plan
+        assert {"Step", "Back", "Play", "Export", "Edit", "Start here"} <= plan
         assert not {"Draw", "Rect", "Undo"} & plan
