@@ -72,7 +72,6 @@ from ccpp_tui.ui.screens.plan_settings import PlanSettingsDialog
 from ccpp_tui.ui.screens.resize import SizeDialog
 from ccpp_tui.ui.screens.save_as import PathDialog
 from ccpp_tui.ui.widgets.legend import EDIT_KEYS as EDIT_LEGEND
-from ccpp_tui.ui.widgets.legend import MONITOR_KEYS as MONITOR_LEGEND
 from ccpp_tui.ui.widgets.legend import PLAN_KEYS as PLAN_LEGEND
 from ccpp_tui.ui.widgets.legend import Legend
 from ccpp_tui.ui.widgets.map_view import COST_ZOOM, MapView
@@ -92,9 +91,14 @@ MOVES_DRAWN_SINGLY = 2000
 CURSOR_JUMP = 10
 
 GLOBAL_KEYS: list[BindingType] = [
-    Binding("f2", "mode('edit')", "Edit", tooltip="Edit mode: draw obstacles, set the start"),
-    Binding("f3", "mode('plan')", "Plan", tooltip="Plan mode: step through the planner"),
-    Binding("f4", "mode('monitor')", "Monitor", tooltip="Monitor mode: watch a robot"),
+    # The mode tabs show these keys, so the Footer leaves room for the mode's own keys.
+    Binding(
+        "f2", "mode('edit')", "Edit", show=False, tooltip="Edit mode: draw obstacles, set the start"
+    ),
+    Binding(
+        "f3", "mode('plan')", "Plan", show=False, tooltip="Plan mode: step through the planner"
+    ),
+    Binding("f4", "mode('monitor')", "Monitor", show=False, tooltip="Monitor mode: watch a robot"),
     Binding("ctrl+s", "save", "Save", tooltip="Save the map to its file"),
     Binding("f12", "save_as", "Save as", show=False, tooltip="Save the map to a new file"),
     Binding("z", "zoom(1)", "Zoom", tooltip="Next zoom level (the widest shows C-costs)"),
@@ -112,13 +116,13 @@ CURSOR_KEYS: list[BindingType] = [
     Binding("shift+down,J", f"cursor(0, -{CURSOR_JUMP})", "Cursor down 10", show=False),
     Binding("shift+left,H", f"cursor(-{CURSOR_JUMP}, 0)", "Cursor left 10", show=False),
     Binding("shift+right,L", f"cursor({CURSOR_JUMP}, 0)", "Cursor right 10", show=False),
-    Binding("s", "set_start", "Start", tooltip="Make the cursor's cell the start"),
 ]
 
 EDIT_KEYS: list[BindingType] = [
     # Left and right move the cursor only in Edit mode; in Plan mode they step.
     Binding("left", "edit_cursor(-1, 0)", "Cursor left", show=False),
     Binding("right", "edit_cursor(1, 0)", "Cursor right", show=False),
+    Binding("s", "set_start", "Start", tooltip="Make the cursor's cell the start"),
     Binding("space", "apply_tool", "Draw", tooltip="Toggle the cell, or pick a shape's corner"),
     Binding("b", "tool('brush')", "Brush", tooltip="Freehand brush (click toggles, drag paints)"),
     Binding("r", "tool('rectangle')", "Rect", tooltip="Filled rectangle between two corners"),
@@ -137,14 +141,15 @@ EDIT_KEYS: list[BindingType] = [
 PLAN_KEYS: list[BindingType] = [
     Binding("right,n", "step(1)", "Step", tooltip="One move forward"),
     Binding("left,b", "step(-1)", "Back", tooltip="Take back one move, exactly"),
-    Binding("space", "play", "Play/pause", tooltip="Play or pause the planner"),
+    Binding("space", "play", "Play", tooltip="Play or pause the planner"),
     Binding("plus,equals_sign", "speed(1)", "Faster", tooltip="Play more steps a second"),
-    Binding("minus", "speed(-1)", "Slower", tooltip="Play fewer steps a second"),
+    Binding("minus", "speed(-1)", "Slower", show=False, tooltip="Play fewer steps a second"),
     Binding("home", "home", "Reset", tooltip="Back to move 0"),
     Binding("end", "end", "End", tooltip="Jump to the last move"),
     Binding("t", "next_backtrack", "Backtrack", tooltip="Jump to the next backtrack"),
     Binding("d", "plan_settings", "Order", tooltip="Direction order and start cell"),
-    Binding("ctrl+e", "export", "Export CSV", tooltip="Write the plan as the robot's CSV"),
+    Binding("s", "plan_start", "Start here", show=False, tooltip="Plan from the cursor's cell"),
+    Binding("ctrl+e", "export", "Export", tooltip="Write the plan as the robot's CSV"),
     Binding("escape", "mode('edit')", "Edit", show=False),
 ]
 
@@ -152,6 +157,7 @@ PLAN_KEYS: list[BindingType] = [
 EDIT_ACTIONS = frozenset(
     {
         "edit_cursor",
+        "set_start",
         "apply_tool",
         "tool",
         "toggle_eraser",
@@ -164,9 +170,9 @@ EDIT_ACTIONS = frozenset(
     }
 )
 PLAN_ACTIONS = frozenset(
-    {"step", "play", "speed", "home", "end", "next_backtrack", "plan_settings"}
+    {"step", "play", "speed", "home", "end", "next_backtrack", "plan_settings", "plan_start"}
 )
-MAP_ACTIONS = frozenset({"cursor", "set_start", "zoom"})
+MAP_ACTIONS = frozenset({"cursor", "zoom"})
 
 MOUSE_HELP: list[HelpRow] = [
     ("Mouse (Edit)", "click", "toggle a cell (brush), or pick a shape's first corner"),
@@ -220,9 +226,9 @@ class MapScreen(Screen[None]):
     def compose(self) -> ComposeResult:
         yield Header()
         tabs = Tabs(
-            Tab("Edit", id="edit"),
-            Tab("Plan", id="plan"),
-            Tab("Monitor", id="monitor"),
+            Tab("Edit [dim]F2[/]", id="edit"),
+            Tab("Plan [dim]F3[/]", id="plan"),
+            Tab("Monitor [dim]F4[/]", id="monitor"),
             id="mode-tabs",
         )
         tabs.can_focus = False
@@ -235,11 +241,13 @@ class MapScreen(Screen[None]):
                     with ContentSwitcher(id="side-panels", initial="edit-panel"):
                         yield EditPanel(id="edit-panel")
                         yield PlanPanel(id="plan-panel")
-                    yield Legend(view, EDIT_LEGEND, id="legend")
+                    # One legend per mode, shown in turn: each is measured once.
+                    yield Legend(view, EDIT_LEGEND, id="legend-edit")
+                    yield Legend(view, PLAN_LEGEND, id="legend-plan", classes="-hidden")
             with Container(id="monitor"):
                 yield self._monitor or Static(NOT_CONNECTED, id="monitor-placeholder")
         yield StatusBar(id="status")
-        yield Footer()
+        yield Footer(compact=True)
 
     def on_mount(self) -> None:
         self._play_timer = self.set_interval(1 / PLAY_FPS, self._play_tick, pause=True)
@@ -318,10 +326,10 @@ class MapScreen(Screen[None]):
         self.mode = mode
         self.query_one("#mode-tabs", Tabs).active = mode
         switcher = self.query_one("#modes", ContentSwitcher)
-        legend = self.query_one("#legend", Legend)
+        self.query_one("#legend-edit").set_class(mode != "edit", "-hidden")
+        self.query_one("#legend-plan").set_class(mode != "plan", "-hidden")
         if mode == "monitor":
             switcher.current = "monitor"
-            legend.keys = MONITOR_LEGEND
             focus = self.query_one("#monitor").query("*").first() if self._monitor else None
             if focus is not None and focus.focusable:
                 focus.focus()
@@ -331,11 +339,9 @@ class MapScreen(Screen[None]):
             self.view.focus()
         if mode == "edit":
             self.view.show_planner(None)
-            legend.keys = EDIT_LEGEND
             self._show_edit_panel()
             self.status("Edit mode")
         elif mode == "plan":
-            legend.keys = PLAN_LEGEND
             self.query_one("#side-panels", ContentSwitcher).current = "plan-panel"
             self._ensure_plan()
         self._update_header()
@@ -501,6 +507,9 @@ class MapScreen(Screen[None]):
         self.status(f"Start set to ({cursor[0]}, {cursor[1]})")
         if self.mode == "plan":
             self._ensure_plan()
+
+    def action_plan_start(self) -> None:
+        self.action_set_start()
 
     def action_undo(self) -> None:
         edit = self.document.undo()
@@ -709,10 +718,7 @@ class MapScreen(Screen[None]):
         if self.mode == "plan":
             self._show_session()
             session = self.session
-            self.status(
-                f"Planned {session.total:,} moves in {session.seconds * 1000:.0f} ms; "
-                "→ steps, space plays"
-            )
+            self.status(f"Planned {session.total:,} moves: → steps, space plays, ? lists keys")
         self._refresh_keys()
 
     @on(PlanFailed)
@@ -748,7 +754,7 @@ class MapScreen(Screen[None]):
             for move in moves:
                 view.undo_move(move)
         if moves and self.session is not None:
-            view.scroll_to_cell(self.session.planner.position)
+            view.scroll_to_cell(self.session.planner.position, jump=True)
         self._request_panel()
 
     def action_step(self, direction: int) -> None:
