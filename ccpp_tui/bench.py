@@ -318,10 +318,14 @@ def measure_map(bench_map: BenchMap, runs: int) -> MapResult:
     reset_peak_memory()
     seconds = []
     search_seconds = []
+    planner = None
     for _ in range(runs):
+        # Free the previous run first, so that the peak is one run's.
+        planner = None
         elapsed, planner = timed(_plan, grid)
         seconds.append(elapsed)
         search_seconds.append(planner.search_seconds)
+    assert planner is not None  # runs >= 1
     stats = planner.stats()
     return MapResult(
         name=bench_map.name,
@@ -362,11 +366,14 @@ def measure_reference(bench_map: BenchMap, runs: int) -> ReferenceResult:
     """Time both planners, alternating runs so that machine noise hits both alike."""
     grid = bench_map.grid
     fast, reference = [], []
+    planner = oracle = None
     for _ in range(runs):
+        planner = oracle = None  # free the previous run's before this one
         elapsed, planner = timed(_plan, grid)
         fast.append(elapsed)
         elapsed, oracle = timed(reference_plan, grid)
         reference.append(elapsed)
+    assert planner is not None and oracle is not None  # runs >= 1
     plan = planner.plan()
     return ReferenceResult(
         name=bench_map.name,
