@@ -185,6 +185,8 @@ class CoveragePlanner:
         self._pw = pw = width + 2
         step_of = {"N": pw, "S": -pw, "E": 1, "W": -1}
         self._order_offsets = tuple(step_of[d] for d in self.order)
+        #: the 8 neighbours: SW, S, SE, W, E, NW, N, NE
+        self._ring = (-pw - 1, -pw, -pw + 1, -1, 1, pw - 1, pw, pw + 1)
 
         padded = np.ones((height + 2, pw), dtype=bool)
         padded[1:-1, 1:-1] = grid.blocked
@@ -244,7 +246,7 @@ class CoveragePlanner:
             self._kinds.append,
             self._queue,
             *self._order_offsets,
-            self._ring(),
+            self._ring,
         )
 
     @property
@@ -455,16 +457,12 @@ class CoveragePlanner:
         ys, xs = np.nonzero(self._entries() < _FREE_LIMIT)
         return list(zip(xs.tolist(), ys.tolist(), strict=True))
 
-    def _ring(self) -> tuple[int, ...]:
-        pw = self._pw
-        return (-pw - 1, -pw, -pw + 1, -1, 1, pw - 1, pw, pw + 1)
-
     def _cover(self, index: int) -> None:
         cells = self._cells
         cells[index] += _COVER_TAG
         self._state[index] = COVERED
         self._covered += 1
-        for offset in self._ring():
+        for offset in self._ring:
             cells[index + offset] += 1
 
     def _uncover(self, index: int) -> None:
@@ -472,7 +470,7 @@ class CoveragePlanner:
         cells[index] -= _COVER_TAG
         self._state[index] = FREE
         self._covered -= 1
-        for offset in self._ring():
+        for offset in self._ring:
             cells[index + offset] -= 1
 
     def _advance(self, limit: int) -> int:
