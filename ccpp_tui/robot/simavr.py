@@ -55,6 +55,9 @@ EMULATOR_LINES = (
     re.compile(r"Starting [a-z0-9]+ - flashend [0-9a-f]+ ramend [0-9a-f]+ e2end [0-9a-f]+"),
     re.compile(r"signal caught, simavr terminating"),
 )
+#: What simavr prints when the firmware crashes (or with -g): it then waits for a
+#: debugger and never exits by itself, so the line gets an explanation.
+GDB_WAITING = re.compile(r"avr_gdb_init listening on port (\d+)")
 
 #: Bytes simavr shows as "." (DEL and bytes from 0x80 up pass through as they are).
 _SHOWN_AS_DOT = re.compile(r"[\x00-\x1f]")
@@ -123,6 +126,11 @@ class SimavrDecoder:
             return out  # the colour reset after the last UART chunk, alone at the end
         if any(pattern.fullmatch(text) for pattern in EMULATOR_LINES):
             out.append(EMULATOR_PREFIX + text)
+        elif waiting := GDB_WAITING.fullmatch(text):
+            out.append(
+                f"{EMULATOR_PREFIX}{text}: the firmware crashed (or -g was given), and simavr"
+                f" waits for avr-gdb on port {waiting.group(1)} instead of exiting"
+            )
         else:
             out.append(UNDECODED_PREFIX + _spelled(line))
         return out

@@ -85,6 +85,11 @@ def test_simavr_banner_lines_are_free_text() -> None:
     ]
 
 
+def test_a_crash_is_explained() -> None:
+    (line,) = SimavrDecoder()("avr_gdb_init listening on port 1234")
+    assert line.startswith(EMULATOR_PREFIX) and "crashed" in line and "1234" in line
+
+
 def test_unknown_decorations_are_not_uart_lines() -> None:
     decoder = SimavrDecoder()
     for raw in [
