@@ -34,6 +34,7 @@ MAKEFILE = """\
 #   make                  build for an Arduino Mega 2560 (build-mega-atmega2560/ccpp_follower.elf)
 #   make upload           flash it (MONITOR_PORT=/dev/ttyACM0 by default)
 #   make CCPP_FLAGS='-DCCPP_DRIVE_MS=0 -DCCPP_TURN_MS=0'   settings at build time
+#                         (make clean first: make does not rebuild when only the flags change)
 TARGET = ccpp_follower
 BOARD_TAG = mega
 BOARD_SUB = atmega2560

@@ -7,9 +7,12 @@ installed (``.ci/run`` installs them).
 
 from __future__ import annotations
 
+import json
 import re
+import shlex
 import shutil
 import subprocess
+import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -20,7 +23,7 @@ import pytest
 from ccpp_tui.commands.firmware import write_sketch_folder
 from ccpp_tui.maps import load_map
 from ccpp_tui.planner import Plan, RobotModel, plan_coverage
-from ccpp_tui.robot.simavr import SimavrDecoder
+from ccpp_tui.robot.recording import read_recording
 
 REPO = Path(__file__).resolve().parents[2]
 MAPS = REPO / "maps"
@@ -110,32 +113,42 @@ def _build(root: Path, map_name: str, flags: tuple[str, ...]) -> Firmware:
 
 
 @dataclass(frozen=True)
-class EmulatedRun:
-    """What the firmware printed on the emulated Mega 2560, decoded, and how long it took."""
+class MonitoredRun:
+    """An emulated run watched by ``ccpp-tui monitor --no-ui``: its summary and every line."""
 
+    status: int
+    summary: dict[str, object]
     lines: list[str]
     seconds: float
 
 
-def run_in_simavr(elf: Path, timeout: float = 120) -> EmulatedRun:
-    """Run ``elf`` in simavr until the sketch halts, decoding its UART (stderr) and stdout."""
+def monitor_in_simavr(map_name: str, elf: Path, record: Path, timeout: float = 120) -> MonitoredRun:
+    """Run ``elf`` in simavr through ``ccpp-tui monitor MAP --exec ... --until-done --json``."""
     require_tools(emulator=True)
-
-    began = time.perf_counter()
-    result = subprocess.run(
-        ["simavr", "-m", "atmega2560", "-f", "16000000", str(elf)],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        timeout=timeout,
-    )
-    seconds = time.perf_counter() - began
-    decoder = SimavrDecoder()
-    lines = [
-        line
-        for raw in result.stdout.split(b"\n")
-        for line in decoder(raw.rstrip(b"\r").decode("utf-8", errors="replace"))
+    path = Path(map_name)
+    command = [
+        sys.executable,
+        "-m",
+        "ccpp_tui",
+        "monitor",
+        str(path if path.is_absolute() else MAPS / map_name),
+        "--exec",
+        f"simavr -m atmega2560 -f 16000000 {shlex.quote(str(elf))}",
+        "--no-ui",
+        "--until-done",
+        "--json",
+        "--record",
+        str(record),
     ]
-    return EmulatedRun(lines, seconds)
+    began = time.perf_counter()
+    result = subprocess.run(command, capture_output=True, text=True, timeout=timeout)
+    seconds = time.perf_counter() - began
+    try:
+        summary = json.loads(result.stdout.strip().splitlines()[-1])
+    except (IndexError, json.JSONDecodeError):
+        pytest.fail(f"no JSON summary from the monitor:\n{result.stdout}\n{result.stderr}")
+    lines = [entry.line for entry in read_recording(record)]
+    return MonitoredRun(result.returncode, summary, lines, seconds)
 
 
 HARNESS_SOURCE = Path(__file__).with_name("uart_harness.c")

@@ -7,6 +7,7 @@ import re
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from ccpp_tui.robot.protocol import Done, Obstacle, Position, Ready, Text, parse_line
 from ccpp_tui.robot.simavr import (
     CHUNK_BYTES,
     EMULATOR_PREFIX,
@@ -108,6 +109,7 @@ def test_unknown_decorations_are_not_uart_lines() -> None:
         out = decoder(raw)
         assert len(out) == 1 and out[0].startswith(UNDECODED_PREFIX), raw
         assert "\x1b" not in out[0]
+        assert isinstance(parse_line(out[0], (5000, 5000)), Text)
 
 
 def test_a_long_line_is_joined_from_its_chunks() -> None:
@@ -146,11 +148,14 @@ def test_an_endless_line_is_dropped_and_decoding_recovers() -> None:
     assert decoder(RESET + GREEN + "POS,0,0..") == ["POS,0,0"]
 
 
-PROTOCOL_KEYWORD = re.compile(r"\s*(pos|obs|ready|done)\s*(,|$)", re.I)
-
-
 def could_be_protocol(line: str) -> bool:
-    return PROTOCOL_KEYWORD.match(line) is not None
+    """Whether the protocol parser takes ``line`` for a message (valid or malformed)."""
+    return not isinstance(parse_line(line), Text)
+
+
+def is_message(line: str) -> bool:
+    """Whether the protocol parser takes ``line`` for a valid READY, POS, OBS or DONE."""
+    return isinstance(parse_line(line), Ready | Position | Obstacle | Done)
 
 
 printable_ascii = st.binary().map(lambda b: bytes(c % 95 + 32 for c in b))
@@ -200,40 +205,48 @@ def test_decoding_junk_never_crashes_or_invents_a_message(lines: list[str]) -> N
         for line in out:
             if line.startswith((EMULATOR_PREFIX, UNDECODED_PREFIX)):
                 assert "\x1b" not in line
+                assert not could_be_protocol(line)
             elif could_be_protocol(line):
                 assert strict.fullmatch(raw) is not None, raw
 
 
-def mutations() -> st.SearchStrategy[tuple[int, str, str]]:
-    return st.tuples(
+def mutations() -> st.SearchStrategy[list[tuple[int, str, str]]]:
+    edit = st.tuples(
         st.integers(0, 1000),
         st.sampled_from(["insert", "delete", "replace"]),
-        st.sampled_from(list("\x1b[]0123m.;xP \t\x00")),
+        st.sampled_from(list("\x1b[]0123m.;xP, \t\x00\r")),
     )
+    return st.lists(edit, min_size=1, max_size=3)
 
 
-@settings(max_examples=500, deadline=None)
-@given(x=st.integers(0, 999), y=st.integers(0, 999), mutation=mutations())
-def test_damaged_decoration_never_yields_a_position(
-    x: int, y: int, mutation: tuple[int, str, str]
+def damaged(line: str, edits: list[tuple[int, str, str]]) -> str:
+    for where, how, ch in edits:
+        spot = where % (len(line) + 1)
+        if how == "insert":
+            line = line[:spot] + ch + line[spot:]
+        elif how == "delete":
+            line = line[:spot] + line[spot + 1 :]
+        else:
+            line = line[:spot] + ch + line[spot + 1 :]
+    return line
+
+
+#: What simavr prints for one UART line shorter than its buffer, and nothing else.
+SIMAVR_LINE = re.compile(r"(?:\x1b\[0m)?\x1b\[32m([^\x00-\x1f]*)\.")
+
+
+@settings(max_examples=1000, deadline=None)
+@given(x=st.integers(0, 999), y=st.integers(0, 999), edits=mutations())
+def test_a_damaged_line_is_a_message_only_if_simavr_could_have_printed_it(
+    x: int, y: int, edits: list[tuple[int, str, str]]
 ) -> None:
-    good = f"{RESET}{GREEN}POS,{x},{y}.."
-    message = f"POS,{x},{y}"
-    # Damage only the decoration: the escape codes before the message, or its line end.
-    head = len(RESET) + len(GREEN)
-    spots = [*range(head), len(good) - 2, len(good) - 1, len(good)]
-    where, how, ch = mutation
-    spot = spots[where % len(spots)]
-    if how == "insert":
-        raw = good[:spot] + ch + good[spot:]
-    elif how == "delete" and spot < len(good):
-        raw = good[:spot] + good[spot + 1 :]
+    raw = damaged(f"{RESET}{GREEN}POS,{x},{y}..", edits)
+    out = SimavrDecoder()(raw)
+    rendering = SIMAVR_LINE.fullmatch(raw)
+    if rendering is not None:
+        # A line simavr prints for some UART line: exactly that line comes out.
+        assert out == [rendering.group(1).removesuffix(".")]
     else:
-        raw = good[:spot] + ch + good[spot + 1 :]
-    decoder = SimavrDecoder()
-    out = decoder(raw)
-    still_valid = re.fullmatch(rf"(\x1b\[0m)?\x1b\[32m{message}\.\.?", raw) is not None
-    if still_valid:
-        assert out == [message]
-    else:
-        assert message not in out, raw
+        # Anything else is free text, never a message, not even a malformed one.
+        assert len(out) == 1
+        assert not could_be_protocol(out[0]), raw
