@@ -24,6 +24,8 @@ Public API::
     view.cursor, view.move_cursor(dx, dy), view.cursor = (x, y)   # scrolls it into view
     view.scroll_to_cell(cell, jump=True)  # follow the robot: centre it when it leaves the view
     view.cell_at(offset)                  # a content offset -> the cell under it, or None
+    view.grid, view.planner, view.trail   # what is drawn (Trail: arrows, visits, backtracks)
+    view.layer_cells(layer), view.cell_look(cell)   # a layer's mask; a cell's (text, style)
 
 Every setter refreshes only the rows it changed.  Messages (all carry
 ``map_view``; cells are ``(x, y)`` with y up):
