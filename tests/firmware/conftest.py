@@ -125,6 +125,12 @@ class MonitoredRun:
 def monitor_in_simavr(map_name: str, elf: Path, record: Path, timeout: float = 120) -> MonitoredRun:
     """Run ``elf`` in simavr through ``ccpp-tui monitor MAP --exec ... --until-done --json``."""
     require_tools(emulator=True)
+    simavr = f"simavr -m atmega2560 -f 16000000 {shlex.quote(str(elf))}"
+    return monitor_exec(map_name, simavr, record, timeout)
+
+
+def monitor_exec(map_name: str, feed: str, record: Path, timeout: float = 120) -> MonitoredRun:
+    """``ccpp-tui monitor MAP --exec FEED --no-ui --until-done --json --record RECORD``."""
     path = Path(map_name)
     command = [
         sys.executable,
@@ -133,7 +139,7 @@ def monitor_in_simavr(map_name: str, elf: Path, record: Path, timeout: float = 1
         "monitor",
         str(path if path.is_absolute() else MAPS / map_name),
         "--exec",
-        f"simavr -m atmega2560 -f 16000000 {shlex.quote(str(elf))}",
+        feed,
         "--no-ui",
         "--until-done",
         "--json",

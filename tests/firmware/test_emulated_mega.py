@@ -7,15 +7,15 @@ through the simavr decoder and the same protocol and coverage code as a serial
 port.  The motor hooks are the shipped ones (they only wait), shortened at
 build time to 2 ms a cell and 1 ms a turn.
 
-The bump test sets CCPP_SIMULATED_BUMP_STEP, which makes the sensor read
-"pressed" at one step: simavr's command-line runner cannot drive a pin, so the
-sensor reading is simulated, while everything after it (the OBS report for the
-cell ahead, the stop) is the real firmware.
+The bump test closes a real bump switch: the libsimavr harness
+(``uart_harness.c``) pulls the sketch's bump pin to ground part-way through the
+run, and the firmware reads it with ``digitalRead`` as on the robot.
 """
 
 from __future__ import annotations
 
 import re
+import shlex
 import subprocess
 from collections.abc import Callable
 from pathlib import Path
@@ -25,7 +25,16 @@ import pytest
 from ccpp_tui.grid import Grid
 from ccpp_tui.maps import save_map
 
-from .conftest import EMULATOR_FLAGS, Firmware, monitor_in_simavr
+from .conftest import EMULATOR_FLAGS, Firmware, monitor_exec, monitor_in_simavr
+
+#: A bump switch on pin 2, and 20 ms a cell so the switch closes part-way along the path.
+BUMP_TEST_FLAGS = (
+    "-DCCPP_DRIVE_MS=20",
+    "-DCCPP_TURN_MS=1",
+    "-DCCPP_START_DELAY_MS=0",
+    "-DCCPP_HALT_WHEN_FINISHED",
+    "-DCCPP_BUMP_PIN=2",
+)
 
 
 def positions(lines: list[str]) -> list[tuple[int, int]]:
@@ -70,16 +79,22 @@ def test_emulated_run_covers_the_plan(
     assert any(line.startswith("simavr: Loaded") for line in run.lines)
 
 
-def test_a_bump_reports_the_cell_ahead_and_stops(
-    build_firmware: Callable[..., Firmware], tmp_path: Path
+def test_a_pressed_bump_switch_reports_the_cell_ahead_and_stops(
+    build_firmware: Callable[..., Firmware], uart_harness: Path, tmp_path: Path
 ) -> None:
-    firmware = build_firmware("paper-fig11.txt", *EMULATOR_FLAGS, "-DCCPP_SIMULATED_BUMP_STEP=10")
-    run = monitor_in_simavr("paper-fig11.txt", firmware.elf, tmp_path / "bump.jsonl")
+    # The bump switch on digital pin 2 (port E, bit 4) closes 300 ms into the run, in
+    # emulated time; simavr's command line cannot do that, the libsimavr harness can.
+    firmware = build_firmware("room.txt", *BUMP_TEST_FLAGS)
+    feed = f"{shlex.quote(str(uart_harness))} {shlex.quote(str(firmware.elf))} --press E4 300"
+    run = monitor_exec("room.txt", feed, tmp_path / "bump.jsonl")
     path = firmware.plan.path
-    assert positions(run.lines) == path[:10]
-    x, y = path[10]
+    reported = positions(run.lines)
+    assert 0 < len(reported) < len(path)
+    assert reported == path[: len(reported)]
+    # The obstacle is the cell the robot was driving into when the switch closed.
+    x, y = path[len(reported)]
     assert protocol_lines(run.lines)[-1] == f"OBS,{x},{y}"
-    assert run.lines[-1 - run.lines[::-1].index("STOPPED")] == "STOPPED"
+    assert run.lines[-1] == "STOPPED"
     assert run.summary["obstacles"] == [[x, y]]
     assert run.summary["done"] is False
     assert run.summary["malformed"] == 0

@@ -57,9 +57,6 @@
 /* Defined: after DONE, OBS or STOP, halt the CPU (sleep with interrupts off) instead of idling.
    simavr ends the emulation when the CPU halts, which is how the tests run it. */
 /* #define CCPP_HALT_WHEN_FINISHED */
-/* Testing without hardware only: defined as N, the bump sensor reads "pressed" while the robot
-   drives to path step N, as if an obstacle stood there.  Never set this on a robot. */
-/* #define CCPP_SIMULATED_BUMP_STEP 10 */
 
 /* ---- Headings and the path in flash ---- */
 
@@ -109,9 +106,6 @@ static Heading heading = (Heading)CCPP_START_HEADING;
 
 /* True while the bump sensor is pressed. */
 bool bumpPressed() {
-#ifdef CCPP_SIMULATED_BUMP_STEP
-  if (nextStep == CCPP_SIMULATED_BUMP_STEP) return true;
-#endif
 #if CCPP_BUMP_PIN >= 0
   return digitalRead(CCPP_BUMP_PIN) == LOW;
 #else
