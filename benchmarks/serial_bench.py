@@ -33,7 +33,6 @@ import asyncio
 import statistics
 import threading
 import time
-from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from ccpp_tui.grid import Grid
@@ -146,6 +145,8 @@ def run_headless(lines: list[str], grid: Grid, rate: float) -> Run:
 
 
 def run_ui(lines: list[str], grid: Grid, rate: float) -> Run:
+    """The same feed through the app's Monitor panel; lag is to the batch being drawn."""
+    from textual import on
     from textual.app import App, ComposeResult
 
     from ccpp_tui.ui.monitor import MonitorPanel
@@ -154,30 +155,29 @@ def run_ui(lines: list[str], grid: Grid, rate: float) -> Run:
     robot = Robot(port, lines, rate)
     plan = plan_coverage(grid, (0, 0))
     result = Run()
+    seen = [0]
 
     class Bench(App[None]):
         def compose(self) -> ComposeResult:
             yield MonitorPanel(SerialSpec(port.name), grid=grid, plan=plan)
 
-    def drawn(panel: MonitorPanel) -> Callable[[], None]:
-        def after_batch() -> None:
+        @on(MonitorPanel.Updated)
+        def drawn(self, message: MonitorPanel.Updated) -> None:
+            state = message.panel.state
             now = time.monotonic()
-            state = panel.state
-            if state is None or not state.positions:
+            if state is None or state.positions == seen[0]:
                 return
             result.first = result.first if result.first is not None else now
             result.last = now
             result.batches += 1
             result.lines = state.positions
-            result.lags.append(now - robot.written_at[state.positions - 1])
+            result.lags.append(now - robot.written_at[seen[0]])
+            seen[0] = state.positions
 
-        return after_batch
-
-    async def main() -> None:
+    async def drive() -> None:
         app = Bench()
         async with app.run_test(size=(160, 50)) as pilot:
             panel = app.query_one(MonitorPanel)
-            panel.after_update = drawn(panel)
             robot.start()
             deadline = time.monotonic() + 120
             while time.monotonic() < deadline:
@@ -185,7 +185,7 @@ def run_ui(lines: list[str], grid: Grid, rate: float) -> Run:
                 if panel.state is not None and panel.state.positions >= len(lines):
                     break
 
-    asyncio.run(main())
+    asyncio.run(drive())
     port.close()
     return result
 

@@ -220,7 +220,7 @@ class MonitorPanel(Vertical, can_focus=True):
         padding: 0 1;
     }
     MonitorPanel #monitor-link {
-        height: auto;
+        height: 2;
         text-style: bold;
     }
     MonitorPanel #monitor-link.-connected {
@@ -233,8 +233,8 @@ class MonitorPanel(Vertical, can_focus=True):
         color: $error;
     }
     MonitorPanel #monitor-stats {
-        height: auto;
-        margin: 1 0;
+        height: 11;
+        margin: 1 0 0 0;
     }
     MonitorPanel #monitor-log {
         height: 9;
@@ -465,7 +465,7 @@ class MonitorPanel(Vertical, can_focus=True):
         status = message.status
         self.status = status
         label = self.query_one("#monitor-link", Static)
-        label.update(status.message)
+        label.update(status.message, layout=False)  # a fixed height: no relayout
         label.set_class(status.state is LinkState.CONNECTED, "-connected")
         label.set_class(status.state in (LinkState.RETRYING, LinkState.DISCONNECTED), "-trouble")
         label.set_class(status.state is LinkState.FAILED, "-failed")
@@ -508,7 +508,8 @@ class MonitorPanel(Vertical, can_focus=True):
         for name, value in rows:
             text.append(f"{name:<10}", style="dim")
             text.append(f"{value}\n")
-        self.query_one("#monitor-stats", Static).update(text)
+        # A fixed height, so refreshing the numbers never relayouts the screen.
+        self.query_one("#monitor-stats", Static).update(text, layout=False)
 
     # -- actions -----------------------------------------------------------
 
