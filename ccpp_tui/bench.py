@@ -24,7 +24,10 @@ back to ``ru_maxrss``, the peak since the process started.
 
 from __future__ import annotations
 
+import contextlib
 import gc
+import os
+import platform
 import resource
 import statistics
 import sys
@@ -468,12 +471,14 @@ class BenchReport:
     stepping: list[SteppingResult] = field(default_factory=list)
     scaling: list[MapResult] = field(default_factory=list)
     skipped: list[str] = field(default_factory=list)
+    machine: dict[str, Any] = field(default_factory=lambda: machine_info())
 
     def to_dict(self) -> dict[str, Any]:
         return {
             "runs": self.runs,
             "seed": self.seed,
             "quick": self.quick,
+            "machine": self.machine,
             "memory": "process peak RSS over each map's runs (VmHWM, reset per map)",
             "maps": [row.to_dict() for row in self.maps],
             "reference": [row.to_dict() for row in self.reference],
@@ -491,6 +496,27 @@ class BenchReport:
             ],
             "skipped": self.skipped,
         }
+
+
+def machine_info() -> dict[str, Any]:
+    """What the numbers were measured on, including how busy the machine was."""
+    cpu = platform.processor()
+    with contextlib.suppress(OSError):
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    try:
+        load = round(os.getloadavg()[0], 2)
+    except OSError:
+        load = None
+    return {
+        "cpu": cpu or "unknown",
+        "cores": os.cpu_count(),
+        "load_average": load,
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+    }
 
 
 def ns_per_searched_cell(row: MapResult) -> float:

@@ -139,6 +139,7 @@ def run_json(capsys: pytest.CaptureFixture[str], *args: str) -> dict:
 def test_bench_quick_json_shape(capsys: pytest.CaptureFixture[str]) -> None:
     report = run_json(capsys, "--quick", "--runs", "1")
     assert report["runs"] == 1 and report["quick"] is True and report["seed"] == 2017
+    assert report["machine"]["cores"] >= 1 and report["machine"]["numpy"]
     names = [row["name"] for row in report["maps"]]
     assert names == [
         "table2-5x5",

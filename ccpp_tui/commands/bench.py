@@ -144,6 +144,12 @@ def _table(title: str, columns: tuple[str, ...], caption: str | None = None) -> 
 
 def show(report: BenchReport, console: Console) -> None:
     """Print the report as Rich tables."""
+    machine = report.machine
+    console.print(
+        f"{machine['cpu']}, {machine['cores']} cores, load average {machine['load_average']} "
+        f"at the start; Python {machine['python']}, numpy {machine['numpy']}",
+        highlight=False,
+    )
     console.print(maps_table(report))
     console.print(search_table(report))
     if report.reference:
