@@ -556,7 +556,11 @@ def run_bench(
     for bench_map in stepped:
         progress(f"stepping through {bench_map.name}")
         report.stepping.append(measure_stepping(bench_map, runs))
+    measured = {row.name: row for row in report.maps}
     for bench_map in scaling_suite(seed, quick):
+        if bench_map.name in measured:  # the same recipe, seed and size: measured already
+            report.scaling.append(measured[bench_map.name])
+            continue
         progress(f"search scaling on {bench_map.name}")
         report.scaling.append(measure_map(bench_map, runs))
     return report
