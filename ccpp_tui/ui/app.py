@@ -92,19 +92,15 @@ CURSOR_JUMP = 10
 
 GLOBAL_KEYS: list[BindingType] = [
     # The mode tabs show these keys, so the Footer leaves room for the mode's own keys.
-    Binding(
-        "f2", "mode('edit')", "Edit", show=False, tooltip="Edit mode: draw obstacles, set the start"
-    ),
-    Binding(
-        "f3", "mode('plan')", "Plan", show=False, tooltip="Plan mode: step through the planner"
-    ),
-    Binding("f4", "mode('monitor')", "Monitor", show=False, tooltip="Monitor mode: watch a robot"),
-    Binding("ctrl+s", "save", "Save", tooltip="Save the map to its file"),
-    Binding("f12", "save_as", "Save as", show=False, tooltip="Save the map to a new file"),
+    Binding("f2", "mode('edit')", "Edit", show=False, tooltip="Draw obstacles, set the start"),
+    Binding("f3", "mode('plan')", "Plan", show=False, tooltip="Step through the planner"),
+    Binding("f4", "mode('monitor')", "Monitor", show=False, tooltip="Watch a robot cover the map"),
+    Binding("ctrl+s", "save", "Save", tooltip="Write the map to its file"),
+    Binding("f12", "save_as", "Save as", show=False, tooltip="Write the map to a new file"),
     Binding("z", "zoom(1)", "Zoom", tooltip="Next zoom level (the widest shows C-costs)"),
     Binding("Z", "zoom(-1)", "Zoom out", show=False),
     Binding("question_mark,f1", "help", "Help", tooltip="List every key"),
-    Binding("ctrl+q", "app.quit", "Quit", tooltip="Quit (asks first if the map is unsaved)"),
+    Binding("ctrl+q", "app.quit", "Quit", tooltip="Leave (asks first if the map is unsaved)"),
 ]
 
 CURSOR_KEYS: list[BindingType] = [
@@ -413,7 +409,10 @@ class MapScreen(Screen[None]):
                 if not binding.description:
                     continue
                 shown = self.app.get_key_display(binding)
-                entry = merged.setdefault(binding.action, ([], binding.description))
+                text = binding.description
+                if binding.tooltip:
+                    text = f"{text}: {binding.tooltip[0].lower()}{binding.tooltip[1:]}"
+                entry = merged.setdefault(binding.action, ([], text))
                 if shown not in entry[0]:
                     entry[0].append(shown)
             return [(section, " ".join(k), text) for k, text in merged.values()]

@@ -44,9 +44,9 @@ class EditPanel(Static):
         table.add_row("Paints", "free (eraser)" if state.erase else "obstacle")
         if state.tool.is_shape:
             corner = (
-                "space or drag to pick"
+                "space or drag"
                 if state.corner is None
-                else f"({state.corner[0]}, {state.corner[1]}), space to finish"
+                else f"({state.corner[0]}, {state.corner[1]}); space ends"
             )
             table.add_row("Corner", corner)
         table.add_row("", "")
