@@ -54,6 +54,9 @@
 #ifndef CCPP_FIRST_STEP
 #define CCPP_FIRST_STEP 0
 #endif
+#if CCPP_FIRST_STEP >= CCPP_STEPS
+#error "CCPP_FIRST_STEP must be a step of the path: below CCPP_STEPS in path.h"
+#endif
 /* Defined: after DONE, OBS or STOP, halt the CPU (sleep with interrupts off) instead of idling.
    simavr ends the emulation when the CPU halts, which is how the tests run it. */
 /* #define CCPP_HALT_WHEN_FINISHED */
