@@ -4,7 +4,7 @@ Gajjar et al. load the planned path onto an Arduino Mega as a CSV file that
 describes the environment boundary, the known obstacles and the path.
 :func:`format_plan_csv` writes that file and :func:`read_plan_csv` reads it
 back with Python's :mod:`csv` module.  :func:`format_arduino_header` writes
-the same path as a ``PROGMEM`` array for ``ccpp_follower.ino``, refusing a
+the same path as arrays in flash for ``ccpp_follower.ino``, refusing a
 path that would not leave room for the sketch in the Mega 2560's flash.
 
 Both formats are documented in the README ("Exporting the path").

@@ -58,7 +58,7 @@ def add_export_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--arduino-header",
         metavar="FILE",
-        help="also write the path as a C header (PROGMEM array) for the follower sketch",
+        help="also write the path as a C header (arrays in flash) for the follower sketch",
     )
 
 
