@@ -24,6 +24,7 @@ import pytest
 
 from ccpp_tui.grid import Grid
 from ccpp_tui.maps import save_map
+from ccpp_tui.robot.simavr import EMULATOR_PREFIX, UNDECODED_PREFIX
 
 from .conftest import EMULATOR_FLAGS, Firmware, monitor_exec, monitor_in_simavr
 
@@ -75,8 +76,10 @@ def test_emulated_run_covers_the_plan(
         "obstacles": [],
         "done": True,
     }
-    # simavr's own banner came through as free text, not as robot messages.
-    assert any(line.startswith("simavr: Loaded") for line in run.lines)
+    # simavr's own banner came through as free text, not as robot messages, and the
+    # decoder understood every line simavr printed.
+    assert any(line.startswith(EMULATOR_PREFIX + "Loaded") for line in run.lines)
+    assert not any(line.startswith(UNDECODED_PREFIX) for line in run.lines)
 
 
 def test_a_pressed_bump_switch_reports_the_cell_ahead_and_stops(
