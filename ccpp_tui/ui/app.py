@@ -387,6 +387,10 @@ class MapScreen(Screen[None]):
             self._show_preview(self.corner, event.cell)
 
     def _show_cursor(self) -> None:
+        if self.mode == "monitor":
+            # The Monitor panel shows its own map and cursor.
+            self.status_bar.show_cursor("")
+            return
         x, y = self.view.cursor
         grid = self.document.grid
         if not grid.in_bounds(x, y):
@@ -424,6 +428,8 @@ class MapScreen(Screen[None]):
                     *rows("Edit and Plan", CURSOR_KEYS),
                     *rows("Edit mode", EDIT_KEYS),
                     *rows("Plan mode", PLAN_KEYS),
+                    # A mounted Monitor panel brings its own keys.
+                    *rows("Monitor mode", list(getattr(type(self._monitor), "BINDINGS", []))),
                     ("Everywhere", self.app.get_key_display(Binding("ctrl+p", "")), "commands"),
                 ],
                 MOUSE_HELP,

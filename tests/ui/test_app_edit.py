@@ -159,3 +159,22 @@ async def test_resize_dialog_keeps_cells_and_refuses_bad_sizes() -> None:
         assert grid.blocked[1, 0] and grid.blocked[0, 3] and grid.start == (0, 0)
         assert view_of(pilot).virtual_size.width == 6 * view_of(pilot).cell_width
         assert "6×3" in pilot.app.sub_title
+
+
+async def test_help_lists_every_key_of_every_mode() -> None:
+    from textual.binding import Binding
+
+    from ccpp_tui.ui.app import EDIT_KEYS, GLOBAL_KEYS, PLAN_KEYS
+    from ccpp_tui.ui.screens.help import HelpScreen
+
+    app = app_on(Grid.blank(5, 5))
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.press("question_mark")
+        help_screen = pilot.app.screen
+        assert isinstance(help_screen, HelpScreen)
+        listed = {text.split(":")[0] for _, _, text in help_screen.rows}
+        for binding in Binding.make_bindings([*GLOBAL_KEYS, *EDIT_KEYS, *PLAN_KEYS]):
+            if binding.description:
+                assert binding.description in listed
+        await pilot.press("escape")
+        assert pilot.app.screen is screen_of(pilot)

@@ -224,3 +224,23 @@ async def test_palette_offers_only_what_the_mode_allows() -> None:
         plan = {b.description for b in allowed_bindings(screen)}
         assert {"Step", "Back", "Play", "Export", "Edit", "Start here"} <= plan
         assert not {"Draw", "Rect", "Undo"} & plan
+
+
+async def test_tabs_and_keys_switch_modes_and_monitor_has_its_place() -> None:
+    async with app_on(MAPS / "paper-fig11.txt").run_test(size=SIZE) as pilot:
+        screen = screen_of(pilot)
+        await pilot.click("#mode-tabs #plan")
+        await settle(pilot)
+        assert screen.mode == "plan" and screen.session is not None
+        assert "Plan mode" in pilot.app.sub_title
+        await pilot.press("f4")
+        assert screen.mode == "monitor"
+        placeholder = screen.query_one("#monitor-placeholder")
+        assert placeholder.display and "not connected" in str(placeholder.render())
+        await pilot.press("f2")
+        assert screen.mode == "edit" and view_of(pilot).planner is None
+        await pilot.press("p")
+        await settle(pilot)
+        assert screen.mode == "plan"
+        await pilot.press("escape")
+        assert screen.mode == "edit"
