@@ -37,7 +37,7 @@ from ccpp_tui.robot.link import (
     load_decoder,
 )
 from ccpp_tui.robot.protocol import Malformed
-from ccpp_tui.robot.recording import Recorder, RecordingError
+from ccpp_tui.robot.recording import Recorder, RecordingError, read_recording
 
 if TYPE_CHECKING:
     from ccpp_tui.ui.monitor import MonitorPanel
@@ -106,6 +106,11 @@ def link_spec_from(args: argparse.Namespace) -> SourceSpec | None:
             args.exec_command, stderr_is_feed=args.feed_stderr or decoder_name(args) == "simavr"
         )
     if args.replay is not None:
+        # Read it now, so a bad recording is a one-line error before anything starts.
+        try:
+            read_recording(args.replay)
+        except RecordingError as error:
+            raise MapError("--replay", str(error), "a recording made with --record") from None
         return ReplaySpec(args.replay, args.replay_speed)
     return None
 
@@ -222,6 +227,8 @@ def run(args: argparse.Namespace) -> int:
                     link.stop()
             elif isinstance(item, LinkStatus):
                 print(f"[{item.state.value}] {item.message}", file=out, flush=True)
+                if item.state is LinkState.FAILED and out is not sys.stderr:
+                    print(f"ccpp-tui: {item.message}", file=sys.stderr, flush=True)
                 if item.state.final:
                     final = item
             if time.monotonic() >= next_progress:

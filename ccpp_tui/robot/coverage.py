@@ -98,6 +98,7 @@ class CoverageState:
         self.done = False
         self.first_t: float | None = None
         self.last_t: float | None = None
+        self.done_t: float | None = None
         self._rate: deque[tuple[float, int]] = deque()
 
     # -- applying lines --------------------------------------------------------
@@ -129,6 +130,7 @@ class CoverageState:
                 change.ready = True
             elif isinstance(event, Done):
                 self.done = True
+                self.done_t = item.t
                 change.done = True
         if self.last_t is not None:
             self._rate.append((self.last_t, self.lines))
@@ -266,8 +268,11 @@ class CoverageState:
         return self.reached / self.planned_count if self.planned_count else 1.0
 
     def elapsed(self, now: float) -> float:
-        """Seconds since the first line, at link time ``now``."""
-        return 0.0 if self.first_t is None else now - self.first_t
+        """Seconds from the first line to ``now`` (link time), or to DONE once it came."""
+        if self.first_t is None:
+            return 0.0
+        end = self.done_t if self.done and self.done_t is not None else now
+        return end - self.first_t
 
     def since_last(self, now: float) -> float | None:
         """Seconds since the last line, or ``None`` before the first."""

@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections import deque
 
 import numpy as np
+import pytest
 
 from ccpp_tui.grid import Cell, Grid
 from ccpp_tui.planner import Plan, plan_coverage
@@ -210,3 +211,11 @@ def test_replanning_after_lost_lines_agrees_with_the_robot(room: tuple[Grid, Pla
     assert state.off_plan_count == 0
     assert state.planned_count == len(reachable(state.map_with_obstacles(), plan.start))
     assert 0.6 < state.coverage < 0.7  # a third of the reports lost, nothing else
+
+
+def test_elapsed_stops_at_done(fig11: tuple[Grid, Plan]) -> None:
+    grid, plan = fig11
+    state = CoverageState(grid, plan)
+    feed(state, plan_lines(plan))  # one line every 0.01 s
+    assert state.elapsed(100.0) == pytest.approx((len(plan.path) + 1) * 0.01)
+    assert state.since_last(100.0) == pytest.approx(100.0 - (len(plan.path) + 1) * 0.01)

@@ -246,3 +246,47 @@ def test_headless_monitor_exits_1_when_the_link_is_lost_for_good(
     summary = json.loads(captured.out.strip().splitlines()[-1])
     assert summary["positions"] == 2 and summary["done"] is False
     assert "gave up after 0.5 s" in captured.err
+
+
+def test_record_over_a_pty_then_replay_gives_the_same_summary(
+    simulator: list[Simulator], capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    sim = Simulator(
+        *("--rate", "0", "--garble", "0.05", "--drop", "0.05", "--seed", "9"),
+        *("--obstacle", "20,10"),
+    )
+    simulator.append(sim)
+    recording = tmp_path / "run.jsonl"
+    room = str(MAPS / "room.txt")
+    status, live = monitor_json(capsys, room, "--port", sim.port, "--record", str(recording))
+    assert status == 0 and recording.exists()
+    status, replayed = monitor_json(capsys, room, "--replay", str(recording), "--speed", "1000")
+    assert status == 0
+    assert replayed == live
+    assert live["obstacles"] == [[20, 10]] and live["malformed"] > 0
+
+
+def test_ports_lists_devices(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["ports", "--json"]) == 0
+    ports = json.loads(capsys.readouterr().out)
+    assert all(set(port) == {"device", "description", "hwid"} for port in ports)
+    assert main(["ports"]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("no serial ports found") or all(p["device"] in out for p in ports)
+
+
+def test_bad_options_are_one_line_errors(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    room = str(MAPS / "room.txt")
+    assert main(["monitor", room, "--no-ui"]) == 2
+    assert "--port URL, --exec COMMAND or --replay FILE" in capsys.readouterr().err
+    assert main(["simulate", room, "--obstacle", "0,0"]) == 2  # a wall
+    assert "not a free cell" in capsys.readouterr().err
+    folder = tmp_path / "missing" / "run.jsonl"
+    assert main(["monitor", room, "--no-ui", "--port", "loop://", "--record", str(folder)]) == 2
+    assert "cannot write recording" in capsys.readouterr().err
+    assert main(["monitor", room, "--no-ui", "--replay", str(tmp_path / "none.jsonl")]) == 2
+    assert "cannot read recording" in capsys.readouterr().err
+    assert main(["monitor", room, "--no-ui", "--port", "warp://x"]) == 1
+    assert "ccpp-tui: warp://x: invalid URL" in capsys.readouterr().err
