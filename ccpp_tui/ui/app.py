@@ -51,6 +51,7 @@ from textual.screen import Screen
 from textual.timer import Timer
 from textual.widget import Widget
 from textual.widgets import ContentSwitcher, Footer, Header, Static, Tab, Tabs
+from textual.worker import get_current_worker
 
 from ccpp_tui.editing import (
     CellsEdit,
@@ -65,7 +66,14 @@ from ccpp_tui.grid import Cell
 from ccpp_tui.planner import DEFAULT_ORDER, Plan, plan_coverage
 from ccpp_tui.ui.commands import ScreenActionsProvider
 from ccpp_tui.ui.messages import PlanFailed, PlanReady
-from ccpp_tui.ui.planning import PlanKey, PlanSession, Playback, faster, slower
+from ccpp_tui.ui.planning import (
+    PlanCancelled,
+    PlanKey,
+    PlanSession,
+    Playback,
+    faster,
+    slower,
+)
 from ccpp_tui.ui.screens.confirm import UnsavedChangesDialog
 from ccpp_tui.ui.screens.help import HelpRow, HelpScreen
 from ccpp_tui.ui.screens.plan_settings import PlanSettingsDialog
@@ -707,8 +715,13 @@ class MapScreen(Screen[None]):
     def _plan_in_thread(self, key: PlanKey) -> None:
         # A snapshot of the map: the planner must not see later edits.
         grid = self.document.grid.copy()
+        worker = get_current_worker()
         try:
-            session = PlanSession(grid, key.start, key.order, key.revision)
+            session = PlanSession(
+                grid, key.start, key.order, key.revision, cancelled=lambda: worker.is_cancelled
+            )
+        except PlanCancelled:
+            return
         except (ValueError, MemoryError) as error:
             self.post_message(PlanFailed(key, str(error)))
             return

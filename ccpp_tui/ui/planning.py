@@ -11,6 +11,7 @@ the moves made or undone, so the map view redraws only the cells they touched.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from ccpp_tui.grid import Cell, Grid
@@ -21,6 +22,9 @@ SPEEDS = (1, 2, 5, 10, 20, 50, 100, 200, 500, 1000, 2000)
 
 #: the speed playback starts at
 DEFAULT_SPEED = 20
+
+#: planner moves between two looks at whether planning was cancelled
+CANCEL_CHECK_MOVES = 20_000
 
 #: the most steps one playback tick may owe, in seconds of play: a stalled
 #: screen catches up by at most this much instead of leaping ahead
@@ -33,6 +37,10 @@ def faster(speed: int) -> int:
 
 def slower(speed: int) -> int:
     return next((s for s in reversed(SPEEDS) if s < speed), SPEEDS[0])
+
+
+class PlanCancelled(Exception):
+    """Planning stopped because nobody wants the plan any more (the app is quitting)."""
 
 
 @dataclass(frozen=True)
@@ -48,14 +56,28 @@ class PlanSession:
     """One planner over a snapshot of the map, stepped forward and back by the user."""
 
     def __init__(
-        self, grid: Grid, start: Cell, order: str, revision: int, robot: RobotModel | None = None
+        self,
+        grid: Grid,
+        start: Cell,
+        order: str,
+        revision: int,
+        robot: RobotModel | None = None,
+        cancelled: Callable[[], bool] | None = None,
     ) -> None:
+        """Plan ``grid`` to the end; ``cancelled()`` is asked now and then, and True stops it."""
         self.grid = grid
         self.key = PlanKey(revision, start, order)
         self.robot = robot or RobotModel()
-        self.planner = CoveragePlanner(grid, start, order)
+        self.planner = planner = CoveragePlanner(grid, start, order)
         began = time.perf_counter()
-        self.planner.run()
+        # Stepped in slices rather than run(), so that quitting while a huge map
+        # is being planned in the background stops it within milliseconds.
+        while not planner.done:
+            if cancelled is not None and cancelled():
+                raise PlanCancelled
+            for _ in range(CANCEL_CHECK_MOVES):
+                if planner.step() is None:
+                    break
         self.seconds = time.perf_counter() - began
         self.total = self.planner.steps
         #: the whole plan, as ``ccpp-tui plan`` makes it (for export and the monitor)

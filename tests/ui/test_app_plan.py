@@ -244,3 +244,30 @@ async def test_tabs_and_keys_switch_modes_and_monitor_has_its_place() -> None:
         assert screen.mode == "plan"
         await pilot.press("escape")
         assert screen.mode == "edit"
+
+
+def test_session_plans_like_the_cli_and_can_be_cancelled() -> None:
+    import pytest
+
+    from ccpp_tui.ui.planning import PlanCancelled, PlanSession
+
+    grid = load_map(MAPS / "room.txt")
+    session = PlanSession(grid, grid.effective_start, "NSEW", revision=0)
+    assert session.plan.path == plan_coverage(grid).path
+    assert session.step == 0 and session.total == len(session.plan.path) - 1
+    assert session.backtrack_starts and all(
+        session.plan.kinds[k].value == "backtrack" for k in session.backtrack_starts
+    )
+    with pytest.raises(PlanCancelled):
+        PlanSession(grid, grid.effective_start, "NSEW", revision=0, cancelled=lambda: True)
+
+
+def test_playback_owes_steps_by_the_clock_and_caps_a_stall() -> None:
+    from ccpp_tui.ui.planning import MAX_CATCH_UP, SPEEDS, Playback, faster, slower
+
+    playback = Playback(500)
+    playback.start(10.0)
+    owed = [playback.due(10.0 + t / 30) for t in range(1, 31)]
+    assert 499 <= sum(owed) <= 500 and set(owed) <= {16, 17}  # several steps per 30 Hz tick
+    assert playback.due(20.0) == int(MAX_CATCH_UP * 500)  # a long stall does not leap ahead
+    assert slower(SPEEDS[0]) == 1 and faster(SPEEDS[-1]) == SPEEDS[-1] >= 500
