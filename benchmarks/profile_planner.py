@@ -2,8 +2,8 @@
 
 The phases are timed in CPU time (``time.process_time``), which a shared,
 busy machine disturbs less than wall-clock time: construction (C-cost
-initialisation), the walk (``_advance``; backtracking searches reported
-apart), and building the :class:`~ccpp_tui.planner.Plan`.  Each phase is
+initialisation), the walk (the moves, with the backtracking searches
+reported apart), and building the :class:`~ccpp_tui.planner.Plan`.  Each phase is
 the minimum over ``--runs`` runs.  Then one run under cProfile, sorted by
 own time (the profiler slows the per-move Python loops most, so read its
 listing for shares, not for speed).  Usage::
@@ -47,18 +47,19 @@ def phases(grid: Grid) -> dict[str, float]:
         began = time.process_time()
         planner = CoveragePlanner(grid)
         built = time.process_time()
-        planner.run()
-        walked = time.process_time()
-        planner.plan()
-        finished = time.process_time()
+        planner.run()  # the walk, its searches, and the finished plan
+        ran = time.process_time()
+        planner.plan()  # the plan again, to tell its share
+        planned = time.process_time()
     finally:
         ccpp.time.perf_counter = time.perf_counter  # type: ignore[misc]
+    plan = planned - ran
     return {
         "init": built - began,
-        "walk": walked - built - planner.search_seconds,
+        "walk": ran - built - planner.search_seconds - plan,
         "search": planner.search_seconds,
-        "plan": finished - walked,
-        "total": finished - began,
+        "plan": plan,
+        "total": ran - began,
         "moves": planner.steps,
         "searched": planner.searched,
     }
