@@ -13,7 +13,9 @@ paper are generated here, reproducibly from a seed:
   which trap the greedy walk again and again and so force many backtracks.
 
 Timings are medians of repeated end-to-end runs (C-cost initialisation, the
-walk, and the finished :class:`~ccpp_tui.planner.Plan` with its metrics).
+walk, and the finished :class:`~ccpp_tui.planner.Plan` with its metrics;
+the plan's ``path`` and ``kinds`` lists are built when first read, which is
+timed apart as ``path_lists_seconds``).
 Peak memory is the process's peak resident set size over a map's runs:
 Linux's ``VmHWM``, reset before each map through ``/proc/self/clear_refs``,
 so each row has its own peak at no cost to the timings (tracemalloc slowed
@@ -287,6 +289,8 @@ class MapResult:
     searched: int
     seconds: Timing
     search_seconds: float
+    #: reading ``plan.path`` and ``plan.kinds`` the first time (Python lists, built then)
+    path_lists_seconds: float
     peak_rss_bytes: int
     paper_seconds: float | None
 
@@ -330,6 +334,9 @@ def measure_map(bench_map: BenchMap, runs: int) -> MapResult:
         search_seconds.append(planner.search_seconds)
     assert planner is not None  # runs >= 1
     stats = planner.stats()
+    peak = peak_memory_bytes()
+    plan = planner.plan()
+    path_lists_seconds, _ = timed(lambda: (plan.path, plan.kinds))
     return MapResult(
         name=bench_map.name,
         source=bench_map.source,
@@ -342,7 +349,8 @@ def measure_map(bench_map: BenchMap, runs: int) -> MapResult:
         searched=planner.searched,
         seconds=Timing.of(seconds),
         search_seconds=statistics.median(search_seconds),
-        peak_rss_bytes=peak_memory_bytes(),
+        path_lists_seconds=path_lists_seconds,
+        peak_rss_bytes=peak,
         paper_seconds=bench_map.paper_seconds,
     )
 

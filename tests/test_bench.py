@@ -5,7 +5,9 @@ Correctness only; timings are never asserted here (the machine is shared).
 
 from __future__ import annotations
 
+import dataclasses
 import json
+import pickle
 from pathlib import Path
 
 import numpy as np
@@ -154,6 +156,7 @@ def test_bench_quick_json_shape(capsys: pytest.CaptureFixture[str]) -> None:
         timing = row["seconds"]
         assert 0 < timing["min"] <= timing["median"] <= timing["max"]
         assert row["us_per_cell"] > 0 and row["peak_rss_bytes"] > 0
+        assert row["path_lists_seconds"] > 0
         assert row["searched"] >= row["backtracks"]
     paper = [row for row in report["maps"] if row["paper_seconds"] is not None]
     assert len(paper) == 4
@@ -226,3 +229,19 @@ def test_numpy_search_levels_match_the_reference_on_random_maps(
         assert_same_as_reference(grid, start, order)
     finally:
         ccpp._WIDE_LEVEL = wide_level
+
+
+def test_plan_lists_built_on_first_read_behave_as_plain_fields() -> None:
+    grid = small_obstacles(30, 20, 0.1, seed=8)
+    planner = CoveragePlanner(grid)
+    plan = planner.run()
+    assert plan.path == planner.path_cells() == reference_plan(grid).path
+    assert plan.kinds == planner.path_kinds()
+    assert all(type(cell) is tuple and type(cell[0]) is int for cell in plan.path)
+    assert plan.path is plan.path  # built once, then kept
+    assert plan == planner.plan() and plan.to_json() == planner.plan().to_json()
+    shorter = dataclasses.replace(plan, path=plan.path[:3], kinds=plan.kinds[:3])
+    assert shorter.path == plan.path[:3] and shorter.kinds == plan.kinds[:3]
+    assert shorter != plan and pickle.loads(pickle.dumps(plan)) == plan
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        plan.path = []  # type: ignore[misc]

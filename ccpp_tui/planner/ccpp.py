@@ -42,8 +42,10 @@ table) and clears the marks before it returns.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from enum import Enum
+from functools import partial
 from itertools import chain
 from typing import Any
 
@@ -120,16 +122,53 @@ class Move:
     revisit: bool
 
 
+class _Deferred:
+    """A field value to build when it is first read: ``Plan(path=_Deferred(build))``."""
+
+    __slots__ = ("build",)
+
+    def __init__(self, build: Callable[[], Any]) -> None:
+        self.build = build
+
+
+class _BuiltOnFirstRead:
+    """A dataclass field that may be given a :class:`_Deferred`, built once on first read.
+
+    Any other value is stored and read as usual, so ``Plan(path=[...])`` and
+    ``dataclasses.replace(plan, path=[...])`` work as for a plain field.
+    """
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self._key = f"_{name}_value"
+
+    def __get__(self, instance: object, owner: type | None = None) -> Any:
+        if instance is None:
+            raise AttributeError(self._key)  # no class-level default: the field stays required
+        value = instance.__dict__[self._key]
+        if isinstance(value, _Deferred):
+            value = instance.__dict__[self._key] = value.build()
+        return value
+
+    def __set__(self, instance: object, value: Any) -> None:
+        instance.__dict__[self._key] = value
+
+
 @dataclass(frozen=True)
 class Plan:
-    """A finished (or partial) coverage plan."""
+    """A finished (or partial) coverage plan.
+
+    :meth:`CoveragePlanner.plan` hands over ``path`` and ``kinds`` as numpy
+    arrays that become Python lists when first read: for a million moves
+    the lists cost about as much as a tenth of the planning, which callers
+    that only want the metrics, or go straight to a file, need not pay.
+    """
 
     width: int
     height: int
     start: Cell
     order: str
-    path: list[Cell]
-    kinds: list[MoveKind]
+    path: list[Cell] = _BuiltOnFirstRead()  # type: ignore[assignment]
+    kinds: list[MoveKind] = _BuiltOnFirstRead()  # type: ignore[assignment]
     unreachable: list[Cell]
     stats: PlanStats
     searched: int
@@ -312,11 +351,10 @@ class CoveragePlanner:
         return self._entries() >> 4 == COVERED
 
     def path_cells(self) -> list[Cell]:
-        return self._cells_along(self.path_xy())
+        return _cells_along(self.path_xy(), max(self.grid.size))
 
     def path_kinds(self) -> list[MoveKind]:
-        codes = np.frombuffer(bytes(self._kinds), dtype=np.uint8)
-        return _KIND_ARRAY[codes].tolist()
+        return _kinds_of(bytes(self._kinds))
 
     def reachable_count(self) -> int:
         """Free cells reachable from the start (flood fill, cached)."""
@@ -397,8 +435,8 @@ class CoveragePlanner:
             height=self.grid.height,
             start=self.start,
             order=self.order,
-            path=self._cells_along(xy),
-            kinds=self.path_kinds(),
+            path=_Deferred(partial(_cells_along, xy, max(self.grid.size))),
+            kinds=_Deferred(partial(_kinds_of, bytes(self._kinds))),
             unreachable=self._unreachable_cells() if self._done else [],
             stats=self._stats(xy, seconds, robot),
             searched=self.searched,
@@ -434,16 +472,6 @@ class CoveragePlanner:
             seconds=self._run_seconds if seconds is None else seconds,
             drive_seconds=robot.drive_seconds(moves, turns),
         )
-
-    def _cells_along(self, xy: np.ndarray) -> list[Cell]:
-        """``xy`` as a list of ``(x, y)`` tuples, built in C loops.
-
-        The coordinates come from one shared int object per value (an object
-        array), not two fresh ints per cell: a third faster, and 64 MB less
-        for a million moves.
-        """
-        numbers = np.arange(max(self.grid.size)).astype(object)
-        return list(zip(numbers[xy[:, 0]].tolist(), numbers[xy[:, 1]].tolist(), strict=True))
 
     def _entries(self) -> np.ndarray:
         """The inner (height, width) block of the flat cell entries, as an array."""
@@ -697,6 +725,21 @@ class CoveragePlanner:
             level_cells = found[found_state == COVERED]
         state[np.concatenate(reached)] -= _WIDE_REACHED
         return target, searched
+
+
+def _cells_along(xy: np.ndarray, side: int) -> list[Cell]:
+    """``xy`` as a list of ``(x, y)`` tuples, built in C loops.
+
+    The coordinates come from one shared int object per value (an object
+    array of ``0 .. side - 1``), not two fresh ints per cell: a third faster,
+    and 64 MB less for a million moves.
+    """
+    numbers = np.arange(side).astype(object)
+    return list(zip(numbers[xy[:, 0]].tolist(), numbers[xy[:, 1]].tolist(), strict=True))
+
+
+def _kinds_of(codes: bytes) -> list[MoveKind]:
+    return _KIND_ARRAY[np.frombuffer(codes, dtype=np.uint8)].tolist()
 
 
 def plan_coverage(
