@@ -178,3 +178,17 @@ async def test_help_lists_every_key_of_every_mode() -> None:
                 assert binding.description in listed
         await pilot.press("escape")
         assert pilot.app.screen is screen_of(pilot)
+
+
+async def test_command_palette_runs_an_allowed_command() -> None:
+    from ccpp_tui.ui.screens.resize import SizeDialog
+
+    app = app_on(Grid.blank(5, 5))
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.press("ctrl+p")
+        await pilot.pause()
+        await pilot.press(*"resize")
+        await pilot.pause(0.3)
+        await pilot.press("enter")
+        await pilot.pause(0.2)
+        assert isinstance(pilot.app.screen, SizeDialog)
