@@ -61,7 +61,11 @@ class Run:
         print(f"  updates (batches)    {self.batches:,}: {batch_rate:.1f} a second")
         if self.lags:
             lags = sorted(self.lags)
-            p95 = lags[int(0.95 * (len(lags) - 1))]
+            p95 = (
+                statistics.quantiles(lags, n=20, method="inclusive")[-1]
+                if len(lags) > 1
+                else lags[0]
+            )
             print(
                 f"  lag write->applied   median {statistics.median(lags) * 1000:.1f} ms, "
                 f"p95 {p95 * 1000:.1f} ms, max {lags[-1] * 1000:.1f} ms"

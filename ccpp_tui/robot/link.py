@@ -225,13 +225,13 @@ class SerialSource:
             waiting = port.in_waiting
             return port.read(waiting) if waiting else b""
         except (serial.SerialException, OSError) as error:
-            raise LinkError(f"disconnected ({error})") from None
+            raise LinkError(f"the device went away ({error})") from None
 
     def write(self, data: bytes) -> None:
         try:
             self._port.write(data)
         except (serial.SerialException, OSError) as error:
-            raise LinkError(f"disconnected ({error})") from None
+            raise LinkError(f"the device went away ({error})") from None
 
     def diagnostics(self) -> list[str]:
         return []
@@ -271,7 +271,6 @@ class _ExecSource:
     resets_on_open = False
 
     def __init__(self, command: str, stderr_is_feed: bool) -> None:
-        self._command = command
         self._stderr_is_feed = stderr_is_feed
         try:
             self._process = subprocess.Popen(
@@ -607,6 +606,7 @@ class RobotLink:
 
     def _run(self) -> LinkStatus:
         held = False
+        lost = False  # the connection was lost (rather than never made)
         attempt = 0
         failing_since: float | None = None
         while not self._stop.is_set():
@@ -633,12 +633,17 @@ class RobotLink:
                     )
                 delay = min(RETRY_MAX, RETRY_FIRST * 2**attempt)
                 attempt += 1
+                retrying = f"retrying in {delay:.1f} s"
                 self._status(
-                    LinkState.RETRYING, f"{error.message}; retrying in {delay:.1f} s", delay
+                    LinkState.RETRYING,
+                    f"disconnected, {retrying}: {error.message}"
+                    if lost
+                    else f"{error.message}; {retrying}",
+                    delay,
                 )
                 self._wait(delay)
                 continue
-            attempt, failing_since = 0, None
+            attempt, failing_since, lost = 0, None, False
             self._status(LinkState.CONNECTED, f"connected to {self.spec.description}")
             try:
                 self._pump(source)
@@ -646,8 +651,10 @@ class RobotLink:
                 self._flush()
                 if not self.spec.reconnects:
                     return self._status(LinkState.ENDED, error.message)
-                failing_since = time.monotonic()
-                self._status(LinkState.RETRYING, f"{error.message}, retrying", RETRY_FIRST)
+                failing_since, lost = time.monotonic(), True
+                self._status(
+                    LinkState.RETRYING, f"disconnected, retrying: {error.message}", RETRY_FIRST
+                )
                 self._wait(RETRY_FIRST)
                 attempt = 1
             except SourceEnded as error:

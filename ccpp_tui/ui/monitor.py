@@ -220,7 +220,7 @@ class MonitorPanel(Vertical, can_focus=True):
         padding: 0 1;
     }
     MonitorPanel #monitor-link {
-        height: 2;
+        height: 4;
         text-style: bold;
     }
     MonitorPanel #monitor-link.-connected {
@@ -234,7 +234,6 @@ class MonitorPanel(Vertical, can_focus=True):
     }
     MonitorPanel #monitor-stats {
         height: 11;
-        margin: 1 0 0 0;
     }
     MonitorPanel #monitor-log {
         height: 9;

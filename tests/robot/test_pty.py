@@ -183,7 +183,7 @@ def test_unplugging_keeps_state_and_a_reconnect_continues(
         arduino.unplug()
         watcher.wait_for(lambda: link.state is LinkState.RETRYING)
         lost = next(s for s in watcher.statuses if s.state is LinkState.RETRYING)
-        assert lost.message.startswith("disconnected") and lost.message.endswith("retrying")
+        assert lost.message.startswith("disconnected, retrying: the device went away")
         assert np.array_equal(watcher.state.reported, before)  # nothing lost
         arduino.plug()
         arduino.send(lines[half:])
