@@ -426,11 +426,15 @@ class MapDocument:
         """Write the map atomically to ``path`` (default: its own file) and mark it saved.
 
         On any error (``OSError``) the old file is untouched and the document
-        stays unsaved; the caller reports the error.
+        stays unsaved; the caller reports the error.  A map without a free cell
+        is refused (:class:`EditRefused`): no map file may be all obstacles.
         """
         target = self.path if path is None else Path(path)
         if target is None:
             raise ValueError("the map has no file yet; give a path")
+        if self.grid.blocked.all():
+            # The file formats refuse such a map, so it could never be opened again.
+            raise EditRefused("the map has no free cell; a map needs at least one")
         save_map(self.grid, target)
         self.path = target
         self._saved_revision = self.revision

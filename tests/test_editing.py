@@ -308,3 +308,12 @@ def test_undo_all_then_redo_all_replays_every_state(script: list[tuple]) -> None
     for state in states[1:]:
         doc.redo()
         assert doc.grid == state
+
+
+def test_a_map_without_a_free_cell_is_not_saved(tmp_path: Path) -> None:
+    target = tmp_path / "full.txt"
+    doc = MapDocument.blank(2, 2, target)
+    doc.fill_shape(Tool.RECTANGLE, (0, 0), (1, 1))
+    with pytest.raises(EditRefused, match="no free cell"):
+        doc.save()
+    assert not target.exists() and doc.dirty

@@ -658,6 +658,9 @@ class MapScreen(Screen[None]):
     def _save_to(self, path: Path) -> bool:
         try:
             saved = self.document.save(path)
+        except EditRefused as refused:
+            self.refuse(f"Not saved: {refused}")
+            return False
         except OSError as error:
             reason = error.strerror or str(error)
             self.refuse(f"Not saved: {reason} ({path}); the old file is unchanged")

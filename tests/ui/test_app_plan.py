@@ -271,3 +271,18 @@ def test_playback_owes_steps_by_the_clock_and_caps_a_stall() -> None:
     assert 499 <= sum(owed) <= 500 and set(owed) <= {16, 17}  # several steps per 30 Hz tick
     assert playback.due(20.0) == int(MAX_CATCH_UP * 500)  # a long stall does not leap ahead
     assert slower(SPEEDS[0]) == 1 and faster(SPEEDS[-1]) == SPEEDS[-1] >= 500
+
+
+async def test_plan_mode_and_saving_are_refused_on_a_map_without_a_free_cell(tmp_path) -> None:
+    target = tmp_path / "full.txt"
+    async with app_on(Grid.blank(3, 3), target).run_test(size=SIZE) as pilot:
+        screen = screen_of(pilot)
+        view_of(pilot).cursor = (0, 0)
+        await pilot.press("r", "space", "l", "l", "k", "k", "space")
+        assert screen.document.grid.blocked.all()
+        await pilot.press("f3")
+        assert screen.mode == "edit"
+        assert "no free cell" in status_text(pilot)
+        await pilot.press("ctrl+s")
+        assert "Not saved: the map has no free cell" in status_text(pilot)
+        assert not target.exists()
