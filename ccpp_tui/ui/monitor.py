@@ -220,7 +220,7 @@ class MonitorPanel(Vertical, can_focus=True):
         padding: 0 1;
     }
     MonitorPanel #monitor-link {
-        height: 4;
+        height: 3;
         text-style: bold;
     }
     MonitorPanel #monitor-link.-connected {
@@ -233,7 +233,7 @@ class MonitorPanel(Vertical, can_focus=True):
         color: $error;
     }
     MonitorPanel #monitor-stats {
-        height: 11;
+        height: 10;
     }
     MonitorPanel #monitor-log {
         height: 9;
@@ -489,7 +489,8 @@ class MonitorPanel(Vertical, can_focus=True):
             ("robot", robot),
             (
                 "reached",
-                f"{state.reached:,} / {state.planned_count:,} planned ({state.coverage:.1%})",
+                f"{state.reached:,} / {state.planned_count:,} planned ({state.coverage:.1%})"
+                + ("  DONE" if state.done else ""),
             ),
             ("covered", f"{state.covered:,} cells, {state.off_plan_count:,} off plan"),
             ("elapsed", _clock(state.elapsed(now))),
@@ -502,8 +503,6 @@ class MonitorPanel(Vertical, can_focus=True):
             rows.append(("rest", f"{len(state.remaining.path) - 1:,} moves (e exports)"))
         if state.cut_off:
             rows.append(("cut off", f"{state.cut_off:,} planned cells"))
-        if state.done:
-            rows.append(("", "DONE"))
         for name, value in rows:
             text.append(f"{name:<10}", style="dim")
             text.append(f"{value}\n")

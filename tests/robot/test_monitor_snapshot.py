@@ -1,0 +1,40 @@
+"""An SVG snapshot of Monitor mode part-way through a run (regenerate with --snapshot-update)."""
+
+from __future__ import annotations
+
+from textual.pilot import Pilot
+
+from ccpp_tui.editing import MapDocument
+from ccpp_tui.robot.link import FeedLine
+from ccpp_tui.robot.protocol import parse_line
+from ccpp_tui.robot.simulator import SimulatedRobot
+from ccpp_tui.ui.app import CcppApp
+from ccpp_tui.ui.monitor import MonitorPanel
+
+from .conftest import MAPS
+
+#: the size the app's own snapshots use
+TERMINAL = (120, 36)
+
+
+def test_monitor_mode_after_an_obstacle_on_the_room(snap_compare) -> None:  # type: ignore[no-untyped-def]
+    document = MapDocument.open(MAPS / "room.txt")
+    panel = MonitorPanel()
+    app = CcppApp(document, monitor=panel, mode="monitor")
+
+    async def half_a_run(pilot: Pilot) -> None:
+        await pilot.pause()
+        assert panel.state is not None
+        robot = SimulatedRobot(
+            panel.state.grid, panel.state.plan.start, hidden=frozenset({(20, 10)})
+        )
+        lines = [message.line for message in robot.messages()][:400]
+        lines[50] = "POS,3"  # a garbled line
+        lines[51] = "battery 7.4 V"  # the robot's own chatter
+        size = panel.state.grid.size
+        # Fixed times, and no link: the numbers shown are the same every run.
+        batch = [FeedLine(i * 0.05, line, parse_line(line, size)) for i, line in enumerate(lines)]
+        panel._deliver(batch)
+        await pilot.pause(0.3)
+
+    assert snap_compare(app, terminal_size=TERMINAL, run_before=half_a_run)
