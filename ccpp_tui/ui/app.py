@@ -507,6 +507,8 @@ class MapScreen(Screen[None]):
         xs, ys = clip_cells(*shape_cells(self.tool, a, b), grid.width, grid.height)
         mask = np.zeros(grid.blocked.shape, dtype=bool)
         mask[ys, xs] = True
+        # Only the cells the shape would change: obstacles under it stay visible.
+        mask &= grid.blocked if self.erase else ~grid.blocked
         self.view.set_preview(mask)
 
     def action_set_start(self) -> None:

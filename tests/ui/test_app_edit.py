@@ -117,6 +117,11 @@ async def test_rectangle_by_mouse_drag_and_eraser() -> None:
         box = {(x, y) for x in range(1, 7) for y in range(1, 5)}
         assert blocked_cells(doc.grid) == box
         await pilot.press("x")  # the eraser: shapes paint free cells
+        view.cursor = (6, 4)
+        await pilot.press("space", "l", "l")
+        # The preview shows only what would change: the one obstacle under the eraser.
+        assert blocked_cells(Grid(view.layer_cells(1))) == {(6, 4)}
+        await pilot.press("escape")
         view.cursor = (2, 2)
         await pilot.press("space", "l", "space")
         assert blocked_cells(doc.grid) == box - {(2, 2), (3, 2)}
