@@ -47,7 +47,7 @@ from dataclasses import dataclass
 from enum import Enum
 from functools import partial
 from itertools import chain
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -112,14 +112,21 @@ class PlannerState(str, Enum):
     DONE = "done"  # no uncovered free cell is reachable
 
 
-@dataclass(frozen=True, slots=True)
-class Move:
-    """One move: the robot arrived on ``cell`` as move number ``step``."""
+class Move(NamedTuple):
+    """One move: the robot arrived on ``cell`` as move number ``step``.
+
+    A named tuple rather than a frozen dataclass: :meth:`CoveragePlanner.step`
+    makes one per move, and a tuple is built in a third of the time.
+    """
 
     step: int
     cell: Cell
     kind: MoveKind
     revisit: bool
+
+
+# Builds a Move without the keyword handling of Move.__new__.
+_new_tuple = tuple.__new__
 
 
 class _Deferred:
@@ -453,7 +460,8 @@ class CoveragePlanner:
 
     def _move_at(self, step: int) -> Move:
         code = self._kinds[step]
-        return Move(step, self._cell(self._path[step]), _KIND_OF_CODE[code], code == BACK_REVISIT)
+        y, x = divmod(self._path[step], self._pw)
+        return _new_tuple(Move, (step, (x - 1, y - 1), _KIND_OF_CODE[code], code == BACK_REVISIT))
 
     def _stats(self, xy: np.ndarray, seconds: float | None, robot: RobotModel | None) -> PlanStats:
         robot = robot or RobotModel()
