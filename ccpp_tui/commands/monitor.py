@@ -151,8 +151,15 @@ def monitor_panel(args: argparse.Namespace) -> MonitorPanel:
     from ccpp_tui.ui.monitor import MonitorPanel
 
     spec = link_spec_from(args)
+    grid = plan = None
+    if getattr(args, "start", None) is not None:
+        # `monitor MAP --start X,Y` (without --no-ui): watch the plan from that start.
+        grid, start = load_with_start(args)
+        plan = plan_coverage(grid, start, args.order)
     return MonitorPanel(
         spec,
+        grid=grid,
+        plan=plan,
         decoder=decoder_from(args),
         recorder=None if spec is None else recorder_from(args, spec),
     )

@@ -222,3 +222,17 @@ async def test_commands_need_a_link(fig11: tuple[Grid, Plan], keys: list[str]) -
         await pilot.press(*keys)
         await pilot.pause()
         assert panel.check_action("command", ("PAUSE",)) is None  # shown, but disabled
+
+
+async def test_monitor_command_with_a_start_watches_that_plan() -> None:
+    from ccpp_tui.cli import build_command_parser
+    from ccpp_tui.commands.monitor import monitor_panel
+
+    parser, _ = build_command_parser("monitor")
+    args = parser.parse_args([str(MAPS / "room.txt"), "--port", "loop://", "--start", "5,3"])
+    panel = monitor_panel(args)
+    app = CcppApp(MapDocument.open(args.map), monitor=panel, mode="monitor")
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.pause()
+        assert panel.state is not None and panel.state.plan.start == (5, 3)
+        assert panel.state.plan.path[0] == (5, 3)
