@@ -28,7 +28,10 @@ or later, from the app (a connect dialog, say)::
 
 The panel is any widget; it gets the map from ``app.map_screen.document.grid``
 and the current plan from ``app.map_screen.current_plan()``, and it binds its
-own keys (they show in the Footer while it has focus).
+own keys (they show in the Footer while it has focus).  A panel that edits the
+document (keeping discovered obstacles) calls
+``app.map_screen.document_changed(edit)``, so the map, the header's unsaved
+marker and the Edit panel follow.
 
 Every key is a :class:`~textual.binding.Binding` with a description, listed
 per mode in ``GLOBAL_KEYS``, ``EDIT_KEYS`` and ``PLAN_KEYS``: the Footer, the
@@ -607,6 +610,10 @@ class MapScreen(Screen[None]):
             self._after_edit(edit)
         elif self.corner is not None and self._mouse_shape:
             self._finish_shape(event.cell)
+
+    def document_changed(self, edit: CellsEdit | GridEdit | None) -> None:
+        """Call after changing :attr:`document` from outside (the Monitor panel does)."""
+        self._after_edit(edit)
 
     def _after_edit(self, edit: CellsEdit | GridEdit | None) -> None:
         """Redraw what an edit changed and everything that shows the map's state."""

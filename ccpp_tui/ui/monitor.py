@@ -575,10 +575,14 @@ class MonitorPanel(Vertical, can_focus=True):
         document = getattr(self.screen, "document", None)
         if document is not None:
             xs, ys = zip(*cells, strict=True)
-            document.fill_cells(list(xs), list(ys), True, "keep discovered obstacles")
-            workspace = getattr(self.screen, "view", None)
-            if isinstance(workspace, MapView):
-                workspace.refresh_cells(cells)
+            edit = document.fill_cells(list(xs), list(ys), True, "keep discovered obstacles")
+            changed = getattr(self.screen, "document_changed", None)
+            if changed is not None:
+                changed(edit)  # redraws the workspace map, the header's marker, the panel
+            else:
+                workspace = getattr(self.screen, "view", None)
+                if isinstance(workspace, MapView):
+                    workspace.refresh_cells(cells)
         view = self.view
         view.set_layer(Layer.DISCOVERED, state.discovered)
         view.refresh_cells(cells)
