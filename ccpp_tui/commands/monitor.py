@@ -151,6 +151,8 @@ def monitor_panel(args: argparse.Namespace) -> MonitorPanel:
     from ccpp_tui.ui.monitor import MonitorPanel
 
     spec = link_spec_from(args)
+    if spec is None and args.record is not None:
+        raise MapError("--record", "no robot link", "--port URL, --exec COMMAND or --replay FILE")
     grid = plan = None
     if getattr(args, "start", None) is not None:
         # `monitor MAP --start X,Y` (without --no-ui): watch the plan from that start.

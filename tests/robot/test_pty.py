@@ -288,5 +288,7 @@ def test_bad_options_are_one_line_errors(
     assert "cannot write recording" in capsys.readouterr().err
     assert main(["monitor", room, "--no-ui", "--replay", str(tmp_path / "none.jsonl")]) == 2
     assert "cannot read recording" in capsys.readouterr().err
+    assert main([room, "--record", str(tmp_path / "r.jsonl")]) == 2
+    assert "--record: found no robot link" in capsys.readouterr().err
     assert main(["monitor", room, "--no-ui", "--port", "warp://x"]) == 1
     assert "ccpp-tui: warp://x: invalid URL" in capsys.readouterr().err
