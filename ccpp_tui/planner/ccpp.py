@@ -605,9 +605,9 @@ class CoveragePlanner:
         frontier = [origin]
         marked = [frontier]
         reached_free: list[int] = []
+        found_free = reached_free.append
         searched = 0
         target = -1
-        best = -1
         wide = False
         while frontier:
             if len(frontier) >= _WIDE_LEVEL:
@@ -619,52 +619,33 @@ class CoveragePlanner:
             following: list[int] = []
             marked.append(following)
             push = following.append
+            # Unrolled by direction: a loop over the four takes twice as long
+            # per searched cell.  Below 32 is passable and unmarked; covered
+            # cells (16 to 31) make the next level, free ones are targets.
             for cell in frontier:
                 c = cell + o0
                 v = cells[c]
                 if v < 32:
                     cells[c] = v + m0
-                    if v >= 16:
-                        push(c)
-                    else:
-                        reached_free.append(c)
-                        if v > best:
-                            best = v
-                            target = c
+                    push(c) if v >= 16 else found_free(c)
                 c = cell + o1
                 v = cells[c]
                 if v < 32:
                     cells[c] = v + m1
-                    if v >= 16:
-                        push(c)
-                    else:
-                        reached_free.append(c)
-                        if v > best:
-                            best = v
-                            target = c
+                    push(c) if v >= 16 else found_free(c)
                 c = cell + o2
                 v = cells[c]
                 if v < 32:
                     cells[c] = v + m2
-                    if v >= 16:
-                        push(c)
-                    else:
-                        reached_free.append(c)
-                        if v > best:
-                            best = v
-                            target = c
+                    push(c) if v >= 16 else found_free(c)
                 c = cell + o3
                 v = cells[c]
                 if v < 32:
                     cells[c] = v + m3
-                    if v >= 16:
-                        push(c)
-                    else:
-                        reached_free.append(c)
-                        if v > best:
-                            best = v
-                            target = c
-            if target >= 0:
+                    push(c) if v >= 16 else found_free(c)
+            if reached_free:
+                # The highest C-cost (an entry's low bits) wins; max() keeps the first.
+                target = max(reached_free, key=lambda c: cells[c] & _COST_MASK)
                 break
             frontier = following
         if target >= 0:
