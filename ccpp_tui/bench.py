@@ -195,7 +195,8 @@ def scaling_suite(seed: int = DEFAULT_SEED, quick: bool = False) -> list[BenchMa
 def folder_maps(folder: Path) -> tuple[list[BenchMap], list[MapError]]:
     """Every ``.txt`` and ``.map`` file in ``folder``, by name, and the load errors of the rest."""
     if not folder.is_dir():
-        raise MapError(str(folder), "no such folder", "a folder of map files")
+        found = "a file" if folder.exists() else "no such folder"
+        raise MapError(str(folder), found, "a folder of map files")
     maps, errors = [], []
     for path in sorted(folder.iterdir()):
         if path.suffix.lower() not in MAP_SUFFIXES or not path.is_file():

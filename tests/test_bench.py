@@ -198,6 +198,11 @@ def test_bench_bad_folders_are_one_line_errors(
     assert "no such folder" in capsys.readouterr().err
     assert main(["bench", "--maps", str(tmp_path)]) == 2
     assert "no readable .txt or .map file" in capsys.readouterr().err
+    (tmp_path / "a.txt").write_text("..\n")
+    assert main(["bench", "--maps", str(tmp_path / "a.txt")]) == 2
+    assert "found a file, expected a folder" in capsys.readouterr().err
+    assert main(["bench", "--quick", "--save", str(tmp_path / "a.txt")]) == 2
+    assert "expected a writable folder" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("wide_level", [1, 2, 5])
