@@ -321,8 +321,13 @@ def _plan(grid: Grid) -> CoveragePlanner:
 
 
 def measure_map(bench_map: BenchMap, runs: int) -> MapResult:
-    """Plan ``bench_map`` end to end ``runs`` times; the peak memory is over those runs."""
+    """Plan ``bench_map`` end to end ``runs`` times; the peak memory is over those runs.
+
+    One untimed run goes first, so that first-use costs (numpy's first
+    calls, the allocator growing its pools) stay out of the timings.
+    """
     grid = bench_map.grid
+    _plan(grid)
     reset_peak_memory()
     seconds = []
     search_seconds = []
@@ -377,6 +382,8 @@ class ReferenceResult:
 def measure_reference(bench_map: BenchMap, runs: int) -> ReferenceResult:
     """Time both planners, alternating runs so that machine noise hits both alike."""
     grid = bench_map.grid
+    _plan(grid)
+    reference_plan(grid)
     fast, reference = [], []
     planner = oracle = None
     for _ in range(runs):
@@ -440,6 +447,7 @@ def measure_stepping(bench_map: BenchMap, runs: int) -> SteppingResult:
     figures compare moving only.
     """
     grid = bench_map.grid
+    _step_to_end(CoveragePlanner(grid))
     batch, stepping, stepping_back = [], [], []
     for _ in range(runs):
         planner = CoveragePlanner(grid)
