@@ -76,7 +76,7 @@ _ORIGIN_MARK = 192
 _UNMARK = 31
 # A search level this wide goes on in numpy (below it, Python is quicker),
 # which marks reached cells in the state mirror by adding _WIDE_REACHED.
-_WIDE_LEVEL = 256
+_WIDE_LEVEL = 160
 _WIDE_REACHED = 4
 _NO_CLAIM = np.iinfo(np.intp).max
 
@@ -702,16 +702,16 @@ class CoveragePlanner:
             claim[found] = _NO_CLAIM
             fresh = fresh[first]
             found = found[first]
-            state[found] += _WIDE_REACHED
+            found_state = around_state[fresh]  # FREE (0) or COVERED (1)
+            state[found] = found_state + _WIDE_REACHED
             reached.append(found)
             arrived[found] = fresh & 3
-            found_state = around_state[fresh]
-            uncovered = found[found_state == FREE].tolist()
-            if uncovered:
+            level_cells = found[found_state.view(bool)]
+            if level_cells.size != found.size:
                 # An uncovered entry is its C-cost; max() keeps the first of the highest.
+                uncovered = found[found_state == FREE].tolist()
                 target = max(uncovered, key=self._cells.__getitem__)
                 break
-            level_cells = found[found_state == COVERED]
         state[np.concatenate(reached)] -= _WIDE_REACHED
         return target, searched
 
