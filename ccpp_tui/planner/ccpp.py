@@ -20,8 +20,8 @@
   With unit step costs and unknown goals A* reduces to a breadth-first
   search; it runs level by level, and among the uncovered cells of the
   nearest level the highest C-cost wins, then the first found in direction
-  order.  Each search costs O(cells it searched): its visited marks are
-  stamped with the episode number, so nothing is cleared between searches.
+  order.  Each search costs O(cells it searched): it marks each cell it
+  reaches once and clears the mark once.
 
 The planner is one explicit state machine: :meth:`CoveragePlanner.step`
 advances one move (for the UI), :meth:`CoveragePlanner.run` runs to the end
@@ -36,7 +36,9 @@ Each entry packs a cell's C-cost (bits 0-3, at most 8) with its state
 stay below 256, which CPython keeps as shared small ints, so updating a cost
 allocates nothing.  A backtracking search marks the cells it reaches in the
 same entries (with the direction it came from, which replaces a parent
-table) and clears the marks before it returns.
+table) and clears the marks before it returns.  The states are mirrored in
+a bytearray that numpy reads in place, so that a search whose levels grow
+wide can go on with array operations, in the same order.
 """
 
 from __future__ import annotations
