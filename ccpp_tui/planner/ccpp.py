@@ -68,8 +68,7 @@ BLOCKED = 2
 # adds _COVER_TAG; its neighbours' costs rise by adding 1.
 _COST_MASK = 15
 _COVER_TAG = 16
-_FREE_LIMIT = 16  # entries below this are free and uncovered
-_OPEN_LIMIT = 32  # entries below this are passable (free or covered) and unmarked
+_FREE_LIMIT = 16  # entries below this are free and uncovered; below 32, passable
 # A search adds _SEARCH_MARKS[d] (d the index of the direction it arrived by)
 # to a passable entry, or _ORIGIN_MARK to the origin: 64 and more is "reached",
 # ``(entry >> 5) - 2`` gives d back, and ``entry & 31`` undoes the mark.
@@ -371,7 +370,7 @@ class CoveragePlanner:
             return self._covered
         if self._reachable is None:
             # Passable at move 0 and not yet seen: 1; the fill zeroes what it reaches.
-            open_ = bytearray(entry < _OPEN_LIMIT for entry in self._initial_cells)
+            open_ = bytearray(np.frombuffer(self._initial_state, dtype=np.uint8) != BLOCKED)
             origin = self._index(self.start)
             open_[origin] = 0
             stack = [origin]
