@@ -105,6 +105,10 @@ def test_pocket_is_reached_by_the_shortest_backtrack() -> None:
     assert plan.stats.backtracks == 2
     assert plan.stats.revisits == 2
     assert plan.stats.coverage == 1.0
+    # The two episodes are back to back; each still has its own start.
+    planner = CoveragePlanner(grid)
+    planner.run()
+    assert planner.backtrack_starts() == [4, 6]
 
 
 def test_backtrack_episode_is_shortest_and_ends_on_uncovered() -> None:
@@ -176,6 +180,16 @@ def test_step_back_mid_backtrack_resumes_the_same_path() -> None:
     planner.step_back()
     planner.step_back()  # before the episode began
     assert planner.run().path == full
+
+
+def test_advance_in_slices_equals_run(figure11: Grid) -> None:
+    sliced = CoveragePlanner(figure11)
+    made = []
+    while count := sliced.advance(5):
+        made.append(count)
+    assert made == [5, 5, 5, 5, 2]
+    assert sliced.done and sliced.advance(5) == 0
+    assert sliced.plan().path == plan_coverage(figure11).path
 
 
 def test_step_and_run_agree(figure11: Grid) -> None:

@@ -415,12 +415,33 @@ class CoveragePlanner:
         self._done = False
         return undone
 
+    def advance(self, moves: int) -> int:
+        """Make up to ``moves`` moves at batch speed; return how many were made.
+
+        For callers that plan in slices (to stay cancellable) and need no
+        :class:`Move` per step.
+        """
+        return self._advance(moves) if moves > 0 else 0
+
     def run(self, max_moves: int | None = None) -> Plan:
         """Run to the end (or ``max_moves`` more moves) and return the plan."""
         began = time.perf_counter()
         self._advance(-1 if max_moves is None else max_moves)
         self._run_seconds = time.perf_counter() - began
         return self.plan()
+
+    def backtrack_starts(self) -> list[int]:
+        """Move numbers at which the backtracking episodes so far begin.
+
+        Every episode opens with a revisit (a dead end has no uncovered
+        orthogonal neighbour), so an episode begins at each revisit that does
+        not follow another revisit; back-to-back episodes are told apart.
+        """
+        codes = np.frombuffer(bytes(self._kinds), dtype=np.uint8)
+        revisit = codes == BACK_REVISIT
+        begins = revisit.copy()
+        begins[1:] &= ~revisit[:-1]
+        return np.flatnonzero(begins).tolist()
 
     def path_xy(self) -> np.ndarray:
         """The path so far as an (moves + 1, 2) int array of ``(x, y)``."""

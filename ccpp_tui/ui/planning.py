@@ -15,7 +15,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from ccpp_tui.grid import Cell, Grid
-from ccpp_tui.planner import CoveragePlanner, Move, MoveKind, Plan, PlanStats, RobotModel
+from ccpp_tui.planner import CoveragePlanner, Move, Plan, PlanStats, RobotModel
 
 #: play speeds in steps a second, from the slowest; ``+`` and ``-`` move along it
 SPEEDS = (1, 2, 5, 10, 20, 50, 100, 200, 500, 1000, 2000)
@@ -70,26 +70,18 @@ class PlanSession:
         self.robot = robot or RobotModel()
         self.planner = planner = CoveragePlanner(grid, start, order)
         began = time.perf_counter()
-        # Stepped in slices rather than run(), so that quitting while a huge map
-        # is being planned in the background stops it within milliseconds.
-        while not planner.done:
+        # Advanced in slices rather than run(), so that quitting while a huge
+        # map is being planned in the background stops it within milliseconds.
+        while planner.advance(CANCEL_CHECK_MOVES):
             if cancelled is not None and cancelled():
                 raise PlanCancelled
-            for _ in range(CANCEL_CHECK_MOVES):
-                if planner.step() is None:
-                    break
         self.seconds = time.perf_counter() - began
         self.total = self.planner.steps
         #: the whole plan, as ``ccpp-tui plan`` makes it (for export and the monitor)
         self.plan: Plan = self.planner.plan(self.seconds, self.robot)
         self.final_stats = self.plan.stats
-        kinds = self.planner.path_kinds()
         #: move numbers at which a backtracking episode begins, in order
-        self.backtrack_starts = [
-            k
-            for k in range(1, len(kinds))
-            if kinds[k] is MoveKind.BACKTRACK and kinds[k - 1] is not MoveKind.BACKTRACK
-        ]
+        self.backtrack_starts = self.planner.backtrack_starts()
         self.planner.reset()
 
     @property
