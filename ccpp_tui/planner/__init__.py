@@ -8,6 +8,7 @@ from ccpp_tui.planner.ccpp import (
     Plan,
     PlannerState,
     check_order,
+    initial_costs,
     plan_coverage,
 )
 from ccpp_tui.planner.metrics import PlanStats, RobotModel, count_turns
@@ -23,5 +24,6 @@ __all__ = [
     "RobotModel",
     "check_order",
     "count_turns",
+    "initial_costs",
     "plan_coverage",
 ]

@@ -194,6 +194,29 @@ class Plan:
         }
 
 
+def _count_neighbours(padded: np.ndarray) -> np.ndarray:
+    """For each inner cell of a padded bool mask, how many of its 8 neighbours are set."""
+    height, width = padded.shape[0] - 2, padded.shape[1] - 2
+    counts = np.zeros((height, width), dtype=np.intp)
+    for dy in (-1, 0, 1):
+        for dx in (-1, 0, 1):
+            if dx or dy:
+                counts += padded[1 + dy : height + 1 + dy, 1 + dx : width + 1 + dx]
+    return counts
+
+
+def initial_costs(blocked: np.ndarray) -> np.ndarray:
+    """Section II's C-cost of every cell of a map before anything is covered.
+
+    The number of each cell's 8 neighbours that are obstacles or outside the
+    map, as an (height, width) int array; the planner starts from the same.
+    """
+    height, width = blocked.shape
+    padded = np.ones((height + 2, width + 2), dtype=bool)
+    padded[1:-1, 1:-1] = blocked
+    return _count_neighbours(padded)
+
+
 def check_order(order: str) -> str:
     """Normalise a direction order; it must be a permutation of ``NSEW``."""
     normal = order.upper()
@@ -243,13 +266,8 @@ class CoveragePlanner:
         # Section II: a free cell's cost counts its blocked 8-neighbours
         # (outside the map included, thanks to the padding); equation 1 adds
         # the covered ones.
-        counted = state != FREE
         cost = np.zeros(padded.shape, dtype=np.intp)
-        inner = cost[1:-1, 1:-1]
-        for dy in (-1, 0, 1):
-            for dx in (-1, 0, 1):
-                if dx or dy:
-                    inner += counted[1 + dy : height + 1 + dy, 1 + dx : width + 1 + dx]
+        cost[1:-1, 1:-1] = _count_neighbours(state != FREE)
         cost += _COVER_TAG * state
         self._initial_cells: list[int] = cost.ravel().tolist()
         self._initial_state = state.tobytes()

@@ -240,7 +240,7 @@ class MapScreen(Screen[None]):
         )
         tabs.can_focus = False
         yield tabs
-        view = MapView(self.document.grid, id="map")
+        view = MapView(self.document.grid, id="map", map_costs=True)
         with ContentSwitcher(id="modes", initial="workspace"):
             with Horizontal(id="workspace"):
                 yield view

@@ -197,3 +197,28 @@ async def test_command_palette_runs_an_allowed_command() -> None:
         await pilot.press("enter")
         await pilot.pause(0.2)
         assert isinstance(pilot.app.screen, SizeDialog)
+
+
+async def test_cost_zoom_in_edit_mode_shows_initial_costs_that_follow_edits() -> None:
+    app = app_on(Grid.blank(6, 5))
+    async with app.run_test(size=SIZE) as pilot:
+        view = view_of(pilot)
+        await pilot.press("z")  # normal -> cost zoom
+        assert view.cell_width == 3
+
+        def cost_shown(cell: tuple[int, int]) -> str:
+            return "".join(ch for ch in view.cell_look(cell)[0] if ch.isdigit() or ch == "∞")
+
+        assert cost_shown((0, 0)) == "5"  # Figure 1: a corner cell
+        assert cost_shown((2, 2)) == "0"
+        view.cursor = (2, 3)
+        await pilot.press("space")
+        await pilot.pause()
+        assert cost_shown((2, 3)) == "∞"
+        # The rows above and below the new obstacle are redrawn with new
+        # costs: one more for each neighbour (the top row is also by the wall).
+        for neighbour in [(1, 2), (2, 2), (3, 2), (1, 3), (3, 3)]:
+            assert cost_shown(neighbour) == "1", neighbour
+        for neighbour in [(1, 4), (2, 4), (3, 4)]:
+            assert cost_shown(neighbour) == "4", neighbour
+        assert cost_shown((5, 3)) == "3"

@@ -65,7 +65,7 @@ from textual.scroll_view import ScrollView
 from textual.strip import Strip
 
 from ccpp_tui.grid import Cell, Grid
-from ccpp_tui.planner import CoveragePlanner, Move
+from ccpp_tui.planner import CoveragePlanner, Move, initial_costs
 from ccpp_tui.planner.trail import EAST, NONE, NORTH, SOUTH, WEST, Trail
 
 #: characters per cell at each zoom level
@@ -218,9 +218,15 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
         id: str | None = None,
         classes: str | None = None,
         disabled: bool = False,
+        map_costs: bool = False,
     ) -> None:
+        """``map_costs``: with no planner shown, the cost zoom shows each cell's
+        initial C-cost (section II), following edits; otherwise it shows none."""
         super().__init__(name=name, id=id, classes=classes, disabled=disabled)
         self._grid: Grid | None = None
+        self._map_costs = map_costs
+        # The map's initial C-costs, computed when first drawn after a change.
+        self._initial_costs: np.ndarray | None = None
         self._planner: CoveragePlanner | None = None
         self._trail: Trail | None = None
         self._planned: Trail | None = None
@@ -268,6 +274,7 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
         """
         old = self._grid
         self._grid = grid
+        self._initial_costs = None
         if old is None or old.size != grid.size:
             self._planner = self._trail = self._planned = None
             self._robot = None
@@ -281,7 +288,12 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
 
     def refresh_cells(self, cells: Iterable[Cell]) -> None:
         """Redraw the rows of ``cells`` (after the grid changed there)."""
-        self._touch_rows({y for _, y in cells})
+        rows = {y for _, y in cells}
+        if self._map_costs and self._planner is None:
+            # A cell's change moves the initial costs of the rows beside it too.
+            self._initial_costs = None
+            rows |= {y + 1 for y in rows} | {y - 1 for y in rows}
+        self._touch_rows(rows)
 
     def show_planner(self, planner: CoveragePlanner | None) -> None:
         """Draw ``planner``'s C-costs, covered cells, robot and trail (``None`` stops)."""
@@ -290,6 +302,7 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
             if planner.grid.size != grid.size:
                 raise ValueError(f"planner map is {planner.grid.size}, the view's is {grid.size}")
         self._planner = planner
+        self._initial_costs = None
         self.sync_planner()
 
     def sync_planner(self) -> None:
@@ -601,7 +614,12 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
             codes |= np.where(on_plan, _ON_PLAN, exits) << _PLANNED_SHIFT
         codes |= self._layers[y, x0:x1].astype(np.uint32) << _LAYER_SHIFT
         if self.zoom == COST_ZOOM:
-            if planner is None:
+            if planner is None and self._map_costs:
+                if self._initial_costs is None:
+                    self._initial_costs = initial_costs(grid.blocked)
+                costs = self._initial_costs[y, x0:x1].astype(np.uint32)
+                costs[blocked] = _INFINITE
+            elif planner is None:
                 costs = np.where(blocked, _INFINITE, _NO_COST).astype(np.uint32)
             else:
                 costs = np.array(planner.row_costs(y, x0, x1), dtype=np.uint32)
