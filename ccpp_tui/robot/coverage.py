@@ -93,6 +93,7 @@ class CoverageState:
         self.malformed = 0
         self.positions = 0
         self.texts = 0
+        self.readies = 0
         self.replans = 0
         self.done = False
         self.first_t: float | None = None
@@ -122,6 +123,7 @@ class CoverageState:
             elif isinstance(event, Obstacle):
                 self._obstacle(event.cell, change)
             elif isinstance(event, Ready):
+                self.readies += 1
                 # A READY mid-run is a reboot: the robot starts its path over.
                 self._cursor = -1
                 self.done = False
