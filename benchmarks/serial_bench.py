@@ -38,8 +38,10 @@ from dataclasses import dataclass, field
 from ccpp_tui.grid import Grid
 from ccpp_tui.planner import plan_coverage
 from ccpp_tui.robot.coverage import CoverageState
-from ccpp_tui.robot.link import FeedLine, LinkState, LinkStatus, RobotLink, SerialSpec
+from ccpp_tui.robot.link import LinkState, LinkStatus, RobotLink
+from ccpp_tui.robot.protocol import FeedLine
 from ccpp_tui.robot.simulator import EOL, PtyPort
+from ccpp_tui.robot.sources import SerialSpec
 
 
 @dataclass

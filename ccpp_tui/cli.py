@@ -13,7 +13,7 @@ import sys
 from collections.abc import Sequence
 
 from ccpp_tui import __version__
-from ccpp_tui.maps import MapError
+from ccpp_tui.errors import InputError
 
 #: subcommand -> (module, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
@@ -38,14 +38,15 @@ EXIT_USAGE = 2
 def build_app_parser() -> argparse.ArgumentParser:
     from ccpp_tui.commands import app
 
+    width = max(len(name) for name in COMMANDS)
+    listing = "\n".join(f"  {name:<{width}}  {text}" for name, (_, text) in COMMANDS.items())
     parser = argparse.ArgumentParser(
         prog="ccpp-tui",
-        description=(
-            "Plan and watch complete-coverage runs of a grid robot.  "
-            "`ccpp-tui MAP` opens the editor and planner; headless commands: "
-            + ", ".join(COMMANDS)
-            + " (see `ccpp-tui COMMAND --help`)."
-        ),
+        usage="%(prog)s [-h] [--version] [MAP] [options]\n       %(prog)s COMMAND [options]",
+        description="Plan and watch complete-coverage runs of a grid robot.\n"
+        "`ccpp-tui MAP` opens the editor, planner and monitor on MAP.\n\n"
+        f"commands:\n{listing}\n\n`ccpp-tui COMMAND --help` lists each command's options.",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--version", action="version", version=f"ccpp-tui {__version__}")
     app.add_arguments(parser)
@@ -69,7 +70,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         from ccpp_tui.commands import app
 
         return int(app.run(build_app_parser().parse_args(args)))
-    except MapError as error:
+    except InputError as error:
         print(f"ccpp-tui: {error}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:

@@ -22,14 +22,13 @@ column, what was found and what was expected.
 
 from __future__ import annotations
 
-import contextlib
 import os
-import tempfile
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from ccpp_tui.errors import InputError
+from ccpp_tui.files import write_atomic
 from ccpp_tui.grid import MAX_SIDE, Cell, Grid
 
 TEXT_FREE = "."
@@ -42,30 +41,8 @@ MOVINGAI_BLOCKED = frozenset("@OTW")
 MOVINGAI_EXPECTED = "one of '.', 'G', 'S', '@', 'O', 'T', 'W'"
 
 
-@dataclass
-class MapError(Exception):
-    """A map that cannot be used, with where and why.
-
-    ``line`` and ``column`` are 1-based and ``None`` when the problem is not
-    at a place in the file (a missing file, say).
-    """
-
-    source: str
-    found: str
-    expected: str
-    line: int | None = None
-    column: int | None = None
-
-    def __post_init__(self) -> None:
-        super().__init__(str(self))
-
-    def __str__(self) -> str:
-        where = self.source
-        if self.line is not None:
-            where += f":{self.line}"
-            if self.column is not None:
-                where += f":{self.column}"
-        return f"{where}: found {self.found}, expected {self.expected}"
+class MapError(InputError):
+    """A map that cannot be used, with where and why (an :class:`InputError` about a map)."""
 
 
 def _show(ch: str) -> str:
@@ -287,26 +264,6 @@ def save_map(grid: Grid, path: str | os.PathLike[str]) -> None:
     target = Path(path)
     text = format_movingai(grid) if target.suffix.lower() == ".map" else format_text(grid)
     write_atomic(target, text.encode("ascii"))
-
-
-def write_atomic(target: Path, data: bytes) -> None:
-    """Replace ``target`` with ``data`` so that readers see the old or the new file, never half."""
-    folder = target.parent if str(target.parent) else Path(".")
-    fd, temp_name = tempfile.mkstemp(dir=folder, prefix=f".{target.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as handle:
-            handle.write(data)
-            handle.flush()
-            os.fsync(handle.fileno())
-        try:
-            os.chmod(temp_name, target.stat().st_mode & 0o7777)
-        except FileNotFoundError:
-            os.chmod(temp_name, 0o644)
-        os.replace(temp_name, target)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(temp_name)
-        raise
 
 
 def parse_cell(text: str) -> Cell:

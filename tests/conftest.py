@@ -1,14 +1,29 @@
-"""Shared test fixtures."""
+"""Shared fixtures, and the hypothesis profiles (``HYPOTHESIS_PROFILE=dev`` for a quick run)."""
 
 from __future__ import annotations
 
 import os
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+from hypothesis import HealthCheck, settings
 
-REPO = Path(__file__).resolve().parent.parent
-MAPS = REPO / "maps"
+from ccpp_tui.grid import Grid
+from ccpp_tui.maps import load_map
+from ccpp_tui.planner import Plan, plan_coverage
+from tests.helpers import MAPS_DIR, REPO
+from tests.robot.helpers import FakeArduino
+
+# "ci" (the default) tries enough examples to find rare maps; "dev" is a quick look.
+# No deadline: the machines are shared, so one slow example is not a failure.
+settings.register_profile(
+    "ci", max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow]
+)
+settings.register_profile(
+    "dev", max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow]
+)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 
 def movingai_dir() -> Path | None:
@@ -19,9 +34,36 @@ def movingai_dir() -> Path | None:
 
 
 @pytest.fixture
+def maps_dir() -> Path:
+    """The bundled maps folder, ``maps/``."""
+    return MAPS_DIR
+
+
+@pytest.fixture
 def movingai() -> Path:
     """The MovingAI maps folder; skips the test when it is not present."""
     folder = movingai_dir()
     if folder is None:
         pytest.skip("MovingAI maps not found: set CCPP_MOVINGAI_DIR or keep ../shared by the repo")
     return folder
+
+
+@pytest.fixture
+def fig11() -> tuple[Grid, Plan]:
+    grid = load_map(MAPS_DIR / "paper-fig11.txt")
+    return grid, plan_coverage(grid)
+
+
+@pytest.fixture
+def room() -> tuple[Grid, Plan]:
+    grid = load_map(MAPS_DIR / "room.txt")
+    return grid, plan_coverage(grid)
+
+
+@pytest.fixture
+def arduino(tmp_path: Path) -> Iterator[FakeArduino]:
+    fake = FakeArduino(tmp_path)
+    fake.plug()
+    yield fake
+    if fake.port is not None:
+        fake.unplug()

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import argparse
 
-from ccpp_tui.commands.common import order_argument
-from ccpp_tui.editing import DEFAULT_SIZE, MapDocument
+from ccpp_tui.commands.launch import run_app
+from ccpp_tui.commands.options import add_link_arguments, cell_argument, order_argument
+from ccpp_tui.editing import DEFAULT_SIZE
 from ccpp_tui.planner import DEFAULT_ORDER
 
 
@@ -21,6 +22,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         ),
     )
     parser.add_argument(
+        "--start",
+        type=cell_argument,
+        metavar="X,Y",
+        help="start cell (y up) for the planner and the monitor; overrides the map's S",
+    )
+    parser.add_argument(
         "--order",
         type=order_argument,
         default=DEFAULT_ORDER,
@@ -28,20 +35,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="the planner's tie-break direction order (default %(default)s)",
     )
     # --port, --exec or --replay open Monitor mode already reading the robot.
-    from ccpp_tui.commands.monitor import add_link_arguments
-
     add_link_arguments(parser)
 
 
 def run(args: argparse.Namespace) -> int:
-    # The map is read before Textual starts, so a bad file is one line on stderr
-    # (MapError, printed by cli.main with exit status 2), never a broken screen.
-    document = MapDocument.open(args.map)
-    from ccpp_tui.commands.monitor import monitor_panel
-    from ccpp_tui.ui.app import CcppApp
-
-    panel = monitor_panel(args)
-    mode = "monitor" if panel.spec is not None else "edit"
-    app = CcppApp(document, order=args.order, monitor=panel, mode=mode)
-    app.run()
-    return app.return_code or 0
+    return run_app(args)

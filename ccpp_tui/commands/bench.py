@@ -21,7 +21,7 @@ from ccpp_tui.bench import (
     save_suite,
     standard_suite,
 )
-from ccpp_tui.maps import MapError
+from ccpp_tui.errors import InputError
 
 #: runs per measurement, by default and with --quick
 DEFAULT_RUNS = 5
@@ -89,14 +89,14 @@ def run(args: argparse.Namespace) -> int:
             errors.print(f"ccpp-tui: skipping {failure}", markup=False, highlight=False)
             skipped.append(str(failure))
         if not maps:
-            raise MapError(str(args.maps), "no readable .txt or .map file", "a folder of maps")
+            raise InputError(str(args.maps), "no readable .txt or .map file", "a folder of maps")
     else:
         maps = standard_suite(args.seed, args.quick)
         if args.save is not None:
             try:
                 written = save_suite(maps, args.save)
             except OSError as error:
-                raise MapError(
+                raise InputError(
                     str(args.save),
                     f"a write error ({error.strerror or error})",
                     "a writable folder",

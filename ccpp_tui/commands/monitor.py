@@ -1,8 +1,6 @@
 """``ccpp-tui monitor MAP --port URL --no-ui``: watch a robot's coverage headless.
 
-Also home of the robot-link options (``--port``, ``--baud``, ``--exec``,
-``--decode``, ``--replay``, ``--speed``, ``--record``) that the app launcher
-shares, so both read a robot the same way.
+Without ``--no-ui`` it opens the app in Monitor mode, as ``ccpp-tui MAP --port URL`` does.
 """
 
 from __future__ import annotations
@@ -10,37 +8,23 @@ from __future__ import annotations
 import argparse
 import json
 import queue
-import shlex
 import sys
 import time
-from pathlib import Path
-from typing import TYPE_CHECKING, TextIO
+from typing import TextIO
 
-from ccpp_tui.commands.common import add_map_arguments, bounded_number, load_with_start
-from ccpp_tui.maps import MapError
+from ccpp_tui.commands.launch import run_app
+from ccpp_tui.commands.options import (
+    add_link_arguments,
+    add_map_arguments,
+    bounded_number,
+    link_options_from,
+    load_with_start,
+)
+from ccpp_tui.errors import InputError
 from ccpp_tui.planner import plan_coverage
 from ccpp_tui.robot.coverage import CoverageChange, CoverageState
-from ccpp_tui.robot.link import (
-    DEFAULT_BAUD,
-    LINE_DECODERS,
-    Diagnostic,
-    ExecSpec,
-    FeedLine,
-    LineDecoder,
-    LinkState,
-    LinkStatus,
-    ReplaySpec,
-    RobotLink,
-    Sent,
-    SerialSpec,
-    SourceSpec,
-    load_decoder,
-)
-from ccpp_tui.robot.protocol import Malformed
-from ccpp_tui.robot.recording import Recorder, RecordingError, read_recording
-
-if TYPE_CHECKING:
-    from ccpp_tui.ui.monitor import MonitorPanel
+from ccpp_tui.robot.link import LinkState, LinkStatus, RobotLink
+from ccpp_tui.robot.protocol import FeedLine, Malformed, log_line
 
 #: exit status when the link is lost for good before DONE (with --until-done)
 EXIT_LOST = 1
@@ -48,128 +32,9 @@ EXIT_LOST = 1
 PROGRESS_INTERVAL = 1.0
 
 
-def add_link_arguments(parser: argparse.ArgumentParser) -> None:
-    """The options that say where the robot's feed comes from."""
-    group = parser.add_argument_group("robot link")
-    source = group.add_mutually_exclusive_group()
-    source.add_argument(
-        "--port",
-        metavar="URL",
-        help="serial device (/dev/ttyACM0) or pyserial URL: loop://, socket://HOST:PORT, "
-        "rfc2217://HOST:PORT",
-    )
-    source.add_argument(
-        "--exec",
-        dest="exec_command",
-        metavar="COMMAND",
-        help="run COMMAND (a shell command) and read the robot's lines from its output",
-    )
-    source.add_argument("--replay", metavar="FILE", help="play back a recording made with --record")
-    group.add_argument(
-        "--baud",
-        type=bounded_number(int, 1),
-        default=DEFAULT_BAUD,
-        help="baud rate for --port (default %(default)s)",
-    )
-    group.add_argument(
-        "--speed",
-        dest="replay_speed",
-        type=bounded_number(float, 0, above=True),
-        default=1.0,
-        metavar="X",
-        help="replay X times as fast as recorded (default %(default)s)",
-    )
-    group.add_argument(
-        "--record", metavar="FILE", help="save every received line to FILE (JSON Lines)"
-    )
-    group.add_argument(
-        "--feed-stderr",
-        action="store_true",
-        help="with --exec, read the command's standard error as feed too, not just log it "
-        "(implied by --decode simavr: simavr prints the UART there)",
-    )
-    group.add_argument(
-        "--decode",
-        choices=["auto", "plain", *LINE_DECODERS],
-        default="auto",
-        help="how each line of the feed is unwrapped; auto picks simavr for an --exec "
-        "command that runs simavr, else plain",
-    )
-
-
-def link_spec_from(args: argparse.Namespace) -> SourceSpec | None:
-    """The source the link options name, or ``None`` if none was given."""
-    if args.port is not None:
-        return SerialSpec(args.port, args.baud)
-    if args.exec_command is not None:
-        return ExecSpec(
-            args.exec_command, stderr_is_feed=args.feed_stderr or decoder_name(args) == "simavr"
-        )
-    if args.replay is not None:
-        # Read it now, so a bad recording is a one-line error before anything starts.
-        try:
-            read_recording(args.replay)
-        except RecordingError as error:
-            raise MapError("--replay", str(error), "a recording made with --record") from None
-        return ReplaySpec(args.replay, args.replay_speed)
-    return None
-
-
-def decoder_name(args: argparse.Namespace) -> str:
-    """``--decode``, with ``auto`` settled: simavr for a command that runs simavr."""
-    if args.decode != "auto":
-        return str(args.decode)
-    if args.exec_command is not None:
-        try:
-            words = shlex.split(args.exec_command) or [""]
-        except ValueError:  # unbalanced quotes: the shell will say so
-            words = [""]
-        if Path(words[0]).name == "simavr":
-            return "simavr"
-    return "plain"
-
-
-def decoder_from(args: argparse.Namespace) -> LineDecoder | None:
-    name = decoder_name(args)
-    try:
-        return load_decoder(name)
-    except ValueError as error:
-        raise MapError("--decode", str(error), "an installed decoder") from None
-
-
-def recorder_from(args: argparse.Namespace, spec: SourceSpec) -> Recorder | None:
-    if args.record is None:
-        return None
-    try:
-        return Recorder(args.record, spec.description)
-    except RecordingError as error:
-        raise MapError("--record", str(error), "a file that can be written") from None
-
-
-def monitor_panel(args: argparse.Namespace) -> MonitorPanel:
-    """The app's Monitor panel, reading from the link the options name (if any)."""
-    from ccpp_tui.ui.monitor import MonitorPanel
-
-    spec = link_spec_from(args)
-    if spec is None and args.record is not None:
-        raise MapError("--record", "no robot link", "--port URL, --exec COMMAND or --replay FILE")
-    grid = plan = None
-    if getattr(args, "start", None) is not None:
-        # `monitor MAP --start X,Y` (without --no-ui): watch the plan from that start.
-        grid, start = load_with_start(args)
-        plan = plan_coverage(grid, start, args.order)
-    return MonitorPanel(
-        spec,
-        grid=grid,
-        plan=plan,
-        decoder=decoder_from(args),
-        recorder=None if spec is None else recorder_from(args, spec),
-    )
-
-
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_map_arguments(parser)
-    add_link_arguments(parser)
+    add_link_arguments(parser, speed_alias=True)
     parser.add_argument(
         "--no-ui",
         action="store_true",
@@ -195,27 +60,24 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     if not args.no_ui:
-        from ccpp_tui.commands import app
-
-        return int(app.run(args))
-    spec = link_spec_from(args)
-    if spec is None:
-        raise MapError(
+        return run_app(args)
+    link_options = link_options_from(args)
+    if link_options is None:
+        raise InputError(
             "ccpp-tui monitor", "no robot link", "--port URL, --exec COMMAND or --replay FILE"
         )
     grid, start = load_with_start(args)
     plan = plan_coverage(grid, start, args.order)
     state = CoverageState(grid, plan, args.order)
-    decoder = decoder_from(args)
-    recorder = recorder_from(args, spec)
+    recorder = link_options.recorder
     out = sys.stderr if args.json else sys.stdout
     inbox: queue.SimpleQueue[list[FeedLine] | LinkStatus] = queue.SimpleQueue()
     link = RobotLink(
-        spec,
+        link_options.spec,
         grid.size,
         inbox.put,
         inbox.put,
-        decoder=decoder,
+        decoder=link_options.decoder,
         recorder=recorder,
         retry_for=args.retry_for,
     )
@@ -271,7 +133,7 @@ def _report(
     for item in lines:
         event = item.event
         if echo:
-            print(f"{item.t:9.3f} {log_prefix(item)}{item.line}", file=out)
+            print(log_line(item), file=out)
         elif isinstance(event, Malformed):
             print(f"malformed line {item.line!r}: {event.reason}", file=out)
     if change.replanned is not None:
@@ -284,15 +146,6 @@ def _report(
     if change.done:
         print("DONE", file=out)
     out.flush()
-
-
-def log_prefix(item: FeedLine) -> str:
-    """How the log marks a line: ``>`` sent to the robot, ``!`` not from the robot."""
-    if isinstance(item.event, Sent):
-        return "> "
-    if isinstance(item.event, Diagnostic):
-        return "! "
-    return "  "
 
 
 def progress_line(state: CoverageState, now: float, link_state: LinkState) -> str:

@@ -9,13 +9,14 @@ import sys
 from rich.console import Console
 from rich.table import Table
 
-from ccpp_tui.commands.common import (
+from ccpp_tui.commands.options import (
+    add_export_arguments,
     add_map_arguments,
     add_robot_arguments,
     load_with_start,
     robot_from,
+    write_exports,
 )
-from ccpp_tui.commands.firmware import add_export_arguments, write_exports
 from ccpp_tui.planner import Plan, plan_coverage
 
 

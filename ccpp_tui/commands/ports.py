@@ -6,7 +6,7 @@ import argparse
 import json
 import sys
 
-from ccpp_tui.robot.link import list_ports
+from ccpp_tui.robot.sources import list_ports
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -5,13 +5,13 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ccpp_tui.commands.common import (
+from ccpp_tui.commands.options import (
     add_map_arguments,
     bounded_number,
     cell_argument,
     load_with_start,
 )
-from ccpp_tui.maps import MapError
+from ccpp_tui.errors import InputError
 from ccpp_tui.robot.simulator import LineNoise, PtyPort, SimulatedRobot, StreamPort, drive
 
 #: argparse types
@@ -70,11 +70,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     grid, start = load_with_start(args)
     if args.drop + args.garble > 1.0:
-        raise MapError("--drop/--garble", f"{args.drop} + {args.garble}", "a sum of at most 1")
+        raise InputError("--drop/--garble", f"{args.drop} + {args.garble}", "a sum of at most 1")
     try:
         robot = SimulatedRobot(grid, start, args.order, frozenset(args.obstacle))
     except ValueError as error:
-        raise MapError(
+        raise InputError(
             "--obstacle", str(error), "a free cell of the map other than the start"
         ) from None
     noise = LineNoise(args.drop, args.garble, args.seed)

@@ -44,17 +44,25 @@ wide can go on with array operations, in the same order.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
-from dataclasses import dataclass
-from enum import Enum
-from functools import partial
 from itertools import chain
-from typing import Any, NamedTuple
 
 import numpy as np
 
 from ccpp_tui.grid import Cell, Grid
 from ccpp_tui.planner.metrics import PlanStats, RobotModel, count_turns
+from ccpp_tui.planner.plan import (
+    _KIND_OF_CODE,
+    BACK_ARRIVE,
+    BACK_REVISIT,
+    GREEDY,
+    START,
+    Move,
+    MoveKind,
+    Plan,
+    PlannerState,
+    cells_along,
+    kinds_of,
+)
 
 DEFAULT_ORDER = "NSEW"
 
@@ -81,117 +89,11 @@ _WIDE_LEVEL = 160
 _WIDE_REACHED = 4
 _NO_CLAIM = np.iinfo(np.intp).max
 
-# Move codes in the flat ``_kinds`` bytearray.  A backtracking episode is a run
-# of BACK_REVISIT moves over covered cells ending in one BACK_ARRIVE move onto
-# the uncovered target, so the codes also say which moves were first visits.
-START = 0
-GREEDY = 1
-BACK_REVISIT = 2
-BACK_ARRIVE = 3
-
-
-class MoveKind(str, Enum):
-    """How the robot reached a cell of the path."""
-
-    START = "start"
-    GREEDY = "greedy"
-    BACKTRACK = "backtrack"
-
-
-_KIND_OF_CODE = (MoveKind.START, MoveKind.GREEDY, MoveKind.BACKTRACK, MoveKind.BACKTRACK)
-_KIND_ARRAY = np.array(_KIND_OF_CODE, dtype=object)
-
 # bytes.translate table: a flat cell entry (no search marks) -> its state.
 _STATE_OF_ENTRY = bytes(min(entry >> 4, 255) for entry in range(256))
 
-
-class PlannerState(str, Enum):
-    """Where the state machine is."""
-
-    COVERING = "covering"  # the next move is a greedy one (or a search)
-    BACKTRACKING = "backtracking"  # part-way along a backtrack path
-    DONE = "done"  # no uncovered free cell is reachable
-
-
-class Move(NamedTuple):
-    """One move: the robot arrived on ``cell`` as move number ``step``.
-
-    A named tuple rather than a frozen dataclass: :meth:`CoveragePlanner.step`
-    makes one per move, and a tuple is built in a third of the time.
-    """
-
-    step: int
-    cell: Cell
-    kind: MoveKind
-    revisit: bool
-
-
 # Builds a Move without the keyword handling of Move.__new__.
 _new_tuple = tuple.__new__
-
-
-class _Deferred:
-    """A field value to build when it is first read: ``Plan(path=_Deferred(build))``."""
-
-    __slots__ = ("build",)
-
-    def __init__(self, build: Callable[[], Any]) -> None:
-        self.build = build
-
-
-class _BuiltOnFirstRead:
-    """A dataclass field that may be given a :class:`_Deferred`, built once on first read.
-
-    Any other value is stored and read as usual, so ``Plan(path=[...])`` and
-    ``dataclasses.replace(plan, path=[...])`` work as for a plain field.
-    """
-
-    def __set_name__(self, owner: type, name: str) -> None:
-        self._key = f"_{name}_value"
-
-    def __get__(self, instance: object, owner: type | None = None) -> Any:
-        if instance is None:
-            raise AttributeError(self._key)  # no class-level default: the field stays required
-        value = instance.__dict__[self._key]
-        if isinstance(value, _Deferred):
-            value = instance.__dict__[self._key] = value.build()
-        return value
-
-    def __set__(self, instance: object, value: Any) -> None:
-        instance.__dict__[self._key] = value
-
-
-@dataclass(frozen=True)
-class Plan:
-    """A finished (or partial) coverage plan.
-
-    :meth:`CoveragePlanner.plan` hands over ``path`` and ``kinds`` as numpy
-    arrays that become Python lists when first read: for a million moves
-    the lists cost about as much as a tenth of the planning, which callers
-    that only want the metrics, or go straight to a file, need not pay.
-    """
-
-    width: int
-    height: int
-    start: Cell
-    order: str
-    path: list[Cell] = _BuiltOnFirstRead()  # type: ignore[assignment]
-    kinds: list[MoveKind] = _BuiltOnFirstRead()  # type: ignore[assignment]
-    unreachable: list[Cell]
-    stats: PlanStats
-    searched: int
-
-    def to_json(self) -> dict[str, Any]:
-        """The JSON object ``ccpp-tui plan --json`` prints."""
-        return {
-            "map": {"width": self.width, "height": self.height},
-            "start": list(self.start),
-            "order": self.order,
-            "path": [list(cell) for cell in self.path],
-            "kinds": [kind.value for kind in self.kinds],
-            "unreachable": [list(cell) for cell in self.unreachable],
-            "stats": self.stats.to_dict(),
-        }
 
 
 def _count_neighbours(padded: np.ndarray) -> np.ndarray:
@@ -377,10 +279,10 @@ class CoveragePlanner:
         return self._entries() >> 4 == COVERED
 
     def path_cells(self) -> list[Cell]:
-        return _cells_along(self.path_xy(), max(self.grid.size))
+        return cells_along(self.path_xy(), max(self.grid.size))
 
     def path_kinds(self) -> list[MoveKind]:
-        return _kinds_of(bytes(self._kinds))
+        return kinds_of(bytes(self._kinds))
 
     def reachable_count(self) -> int:
         """Free cells reachable from the start (flood fill, cached)."""
@@ -482,8 +384,8 @@ class CoveragePlanner:
             height=self.grid.height,
             start=self.start,
             order=self.order,
-            path=_Deferred(partial(_cells_along, xy, max(self.grid.size))),
-            kinds=_Deferred(partial(_kinds_of, bytes(self._kinds))),
+            xy=xy,
+            codes=bytes(self._kinds),
             unreachable=self._unreachable_cells() if self._done else [],
             stats=self._stats(xy, seconds, robot),
             searched=self.searched,
@@ -754,21 +656,6 @@ class CoveragePlanner:
                 break
         state[np.concatenate(reached)] -= _WIDE_REACHED
         return target, searched
-
-
-def _cells_along(xy: np.ndarray, side: int) -> list[Cell]:
-    """``xy`` as a list of ``(x, y)`` tuples, built in C loops.
-
-    The coordinates come from one shared int object per value (an object
-    array of ``0 .. side - 1``), not two fresh ints per cell: a third faster,
-    and 64 MB less for a million moves.
-    """
-    numbers = np.arange(side).astype(object)
-    return list(zip(numbers[xy[:, 0]].tolist(), numbers[xy[:, 1]].tolist(), strict=True))
-
-
-def _kinds_of(codes: bytes) -> list[MoveKind]:
-    return _KIND_ARRAY[np.frombuffer(codes, dtype=np.uint8)].tolist()
 
 
 def plan_coverage(

@@ -25,7 +25,8 @@ from collections import deque
 from dataclasses import dataclass
 
 from ccpp_tui.grid import Cell, Grid
-from ccpp_tui.planner.ccpp import DEFAULT_ORDER, MoveKind, check_order
+from ccpp_tui.planner.ccpp import DEFAULT_ORDER, check_order
+from ccpp_tui.planner.plan import MoveKind
 
 #: (dx, dy) of each direction letter; north is y + 1.
 DIRECTION_STEPS = {"N": (0, 1), "S": (0, -1), "E": (1, 0), "W": (-1, 0)}

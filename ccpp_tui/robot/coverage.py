@@ -38,8 +38,7 @@ import numpy as np
 
 from ccpp_tui.grid import Cell, Grid
 from ccpp_tui.planner import DEFAULT_ORDER, CoveragePlanner, Plan
-from ccpp_tui.robot.link import FeedLine
-from ccpp_tui.robot.protocol import Done, Malformed, Obstacle, Position, Ready, Text
+from ccpp_tui.robot.protocol import Done, FeedLine, Malformed, Obstacle, Position, Ready, Text
 
 #: How many cells ahead of the last match a report may be and still be on plan.
 MATCH_WINDOW = 64

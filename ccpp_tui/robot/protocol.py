@@ -68,6 +68,30 @@ class Malformed:
 
 Event = Ready | Position | Obstacle | Done | Text | Malformed
 
+
+@dataclass(frozen=True, slots=True)
+class Sent:
+    """A command the host sent to the robot (``FeedLine.line`` is the command)."""
+
+
+@dataclass(frozen=True, slots=True)
+class Diagnostic:
+    """A line about the feed rather than from the robot, e.g. a command's stderr."""
+
+
+@dataclass(frozen=True, slots=True)
+class FeedLine:
+    """One line of the log: ``t`` seconds since the link started."""
+
+    t: float
+    line: str
+    event: Event | Sent | Diagnostic
+
+    @property
+    def from_robot(self) -> bool:
+        return not isinstance(self.event, Sent | Diagnostic)
+
+
 _READY = Ready()
 _DONE = Done()
 _TEXT = Text()
@@ -177,3 +201,15 @@ class LineBuffer:
         raw = bytes(self._pending)
         self._pending.clear()
         return raw.rstrip(b"\r").decode("utf-8", errors="replace")
+
+
+def log_line(item: FeedLine) -> str:
+    """How a log shows a line: ``>`` sent, ``!`` about the feed, ``x`` malformed, then the line.
+
+    The app's Monitor log and ``monitor --echo`` both print lines this way.
+    """
+    event = item.event
+    if isinstance(event, Malformed):
+        return f"{item.t:9.2f} x {item.line}    <- malformed: {event.reason}"
+    mark = ">" if isinstance(event, Sent) else "!" if isinstance(event, Diagnostic) else " "
+    return f"{item.t:9.2f} {mark} {item.line}"

@@ -17,16 +17,13 @@ owns the core ``CoveragePlanner``; the session remembers the document revision,
 start and order it was made for, so any edit makes it stale and entering Plan
 mode again plans anew (in a thread, so a big map never freezes the screen).
 
-Monitor mode.  ``#monitor`` holds a "not connected" panel until a Monitor
-panel is mounted there, either at start-up::
+Monitor mode.  ``#monitor`` holds the screen's
+:class:`~ccpp_tui.ui.monitor.MonitorPanel` (``map_screen.monitor_panel``),
+reading from the robot link the app was started with, if any::
 
-    CcppApp(document, monitor=MonitorPanel(...), mode="monitor")
+    CcppApp(document, link=LinkOptions(SerialSpec("/dev/ttyACM0")), mode="monitor")
 
-or later, from the app (a connect dialog, say)::
-
-    app.map_screen.mount_monitor(MonitorPanel(...))   # replaces what #monitor shows
-
-The panel is any widget; it gets the map from ``app.map_screen.document.grid``
+The panel gets the map from ``app.map_screen.document.grid``
 and the current plan from ``app.map_screen.current_plan()``, and it binds its
 own keys (they show in the Footer while it has focus).  A panel that edits the
 document (keeping discovered obstacles) calls
@@ -52,8 +49,7 @@ from textual.binding import Binding, BindingType
 from textual.containers import Container, Horizontal, Vertical
 from textual.screen import Screen
 from textual.timer import Timer
-from textual.widget import Widget
-from textual.widgets import ContentSwitcher, Footer, Header, Static, Tab, Tabs
+from textual.widgets import ContentSwitcher, Footer, Header, Tab, Tabs
 from textual.worker import get_current_worker
 
 from ccpp_tui.editing import (
@@ -67,8 +63,10 @@ from ccpp_tui.editing import (
 )
 from ccpp_tui.grid import Cell
 from ccpp_tui.planner import DEFAULT_ORDER, Plan, plan_coverage
+from ccpp_tui.robot.link import LinkOptions
 from ccpp_tui.ui.commands import ScreenActionsProvider
 from ccpp_tui.ui.messages import PlanFailed, PlanReady
+from ccpp_tui.ui.monitor import MonitorPanel
 from ccpp_tui.ui.planning import (
     PlanCancelled,
     PlanKey,
@@ -189,13 +187,6 @@ MOUSE_HELP: list[HelpRow] = [
     ("Mouse", "click", "move the cursor; click a tab to switch modes"),
 ]
 
-NOT_CONNECTED = (
-    "Monitor: not connected.\n\n"
-    "Start the app with a robot's port to watch it cover the map live:\n"
-    "    ccpp-tui MAP --port /dev/ttyACM0\n\n"
-    "F2 goes back to editing, F3 to the planner."
-)
-
 
 class MapScreen(Screen[None]):
     """The editor, the planner and the monitor over one map; see the module docstring."""
@@ -208,7 +199,7 @@ class MapScreen(Screen[None]):
         *,
         order: str = DEFAULT_ORDER,
         mode: Mode = "edit",
-        monitor: Widget | None = None,
+        link: LinkOptions | None = None,
     ) -> None:
         super().__init__()
         self.document = document
@@ -226,7 +217,11 @@ class MapScreen(Screen[None]):
         self._play_timer: Timer | None = None
         self._panel_shown_at = 0.0
         self._panel_due = False
-        self._monitor = monitor
+        self.monitor_panel = (
+            MonitorPanel()
+            if link is None
+            else MonitorPanel(link.spec, decoder=link.decoder, recorder=link.recorder)
+        )
 
     # -- layout ------------------------------------------------------------
 
@@ -252,7 +247,7 @@ class MapScreen(Screen[None]):
                     yield Legend(view, EDIT_LEGEND, id="legend-edit")
                     yield Legend(view, PLAN_LEGEND, id="legend-plan", classes="-hidden")
             with Container(id="monitor"):
-                yield self._monitor or Static(NOT_CONNECTED, id="monitor-placeholder")
+                yield self.monitor_panel
         yield StatusBar(id="status")
         yield Footer(compact=True)
 
@@ -286,13 +281,6 @@ class MapScreen(Screen[None]):
     def refuse(self, text: str) -> None:
         self.status(text, error=True)
         self.app.bell()
-
-    def mount_monitor(self, panel: Widget) -> None:
-        """Show ``panel`` in Monitor mode, in place of what ``#monitor`` showed."""
-        container = self.query_one("#monitor", Container)
-        container.remove_children()
-        container.mount(panel)
-        self._monitor = panel
 
     # -- actions allowed per mode ---------------------------------------------
 
@@ -337,9 +325,7 @@ class MapScreen(Screen[None]):
         self.query_one("#legend-plan").set_class(mode != "plan", "-hidden")
         if mode == "monitor":
             switcher.current = "monitor"
-            focus = self.query_one("#monitor").query("*").first() if self._monitor else None
-            if focus is not None and focus.focusable:
-                focus.focus()
+            self.monitor_panel.focus()
             self.status("Monitor mode")
         else:
             switcher.current = "workspace"
@@ -440,7 +426,7 @@ class MapScreen(Screen[None]):
                     *rows("Edit mode", EDIT_KEYS),
                     *rows("Plan mode", PLAN_KEYS),
                     # A mounted Monitor panel brings its own keys.
-                    *rows("Monitor mode", list(getattr(type(self._monitor), "BINDINGS", []))),
+                    *rows("Monitor mode", list(MonitorPanel.BINDINGS)),
                     ("Everywhere", self.app.get_key_display(Binding("ctrl+p", "")), "commands"),
                 ],
                 MOUSE_HELP,
@@ -976,10 +962,10 @@ class CcppApp(App[int]):
         *,
         order: str = DEFAULT_ORDER,
         mode: Mode = "edit",
-        monitor: Widget | None = None,
+        link: LinkOptions | None = None,
     ) -> None:
         super().__init__()
-        self.map_screen = MapScreen(document, order=order, mode=mode, monitor=monitor)
+        self.map_screen = MapScreen(document, order=order, mode=mode, link=link)
 
     def get_default_screen(self) -> Screen:
         return self.map_screen

@@ -42,21 +42,10 @@ from textual.widgets.option_list import Option
 from ccpp_tui.grid import Grid
 from ccpp_tui.planner import Plan, RobotModel
 from ccpp_tui.robot.coverage import CoverageChange, CoverageState
-from ccpp_tui.robot.link import (
-    DEFAULT_BAUD,
-    Diagnostic,
-    FeedLine,
-    LineDecoder,
-    LinkState,
-    LinkStatus,
-    RobotLink,
-    Sent,
-    SerialSpec,
-    SourceSpec,
-    list_ports,
-)
-from ccpp_tui.robot.protocol import Malformed
+from ccpp_tui.robot.link import LineDecoder, LinkState, LinkStatus, RobotLink
+from ccpp_tui.robot.protocol import FeedLine, log_line
 from ccpp_tui.robot.recording import Recorder
+from ccpp_tui.robot.sources import DEFAULT_BAUD, SerialSpec, SourceSpec, list_ports
 from ccpp_tui.ui.widgets.legend import MONITOR_KEYS, Legend
 from ccpp_tui.ui.widgets.map_view import Layer, MapView
 
@@ -72,20 +61,6 @@ def _clock(seconds: float) -> str:
     minutes, secs = divmod(int(seconds), 60)
     hours, minutes = divmod(minutes, 60)
     return f"{hours}:{minutes:02}:{secs:02}" if hours else f"{minutes}:{secs:02}"
-
-
-def log_line(item: FeedLine) -> str:
-    """How a line shows in the log: ``>`` sent, ``!`` about the feed, ``x`` malformed."""
-    event = item.event
-    if isinstance(event, Sent):
-        mark = ">"
-    elif isinstance(event, Diagnostic):
-        mark = "!"
-    elif isinstance(event, Malformed):
-        return f"{item.t:9.2f} x {item.line}    <- malformed: {event.reason}"
-    else:
-        mark = " "
-    return f"{item.t:9.2f} {mark} {item.line}"
 
 
 class ConnectDialog(ModalScreen[SerialSpec | None]):

@@ -1,71 +1,21 @@
-"""Building the follower sketch with arduino-mk for an Arduino Mega 2560, once per session.
-
-The tests that need the AVR tool chain or simavr skip, saying what is missing,
-when Debian's ``gcc-avr avr-libc arduino-core-avr arduino-mk simavr`` are not
-installed (``.ci/run`` installs them).
-"""
+"""Fixtures for the firmware tests: the sketch built once per session, the UART harness."""
 
 from __future__ import annotations
 
-import json
-import re
-import shlex
 import shutil
 import subprocess
-import sys
-import time
 from collections.abc import Callable
-from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
 
-from ccpp_tui.commands.firmware import write_sketch_folder
-from ccpp_tui.maps import load_map
-from ccpp_tui.planner import Plan, RobotModel, plan_coverage
-from ccpp_tui.robot.recording import read_recording
-
-REPO = Path(__file__).resolve().parents[2]
-MAPS = REPO / "maps"
-ARDUINO_DIR = Path("/usr/share/arduino")
-APT_PACKAGES = "gcc-avr avr-libc arduino-core-avr arduino-mk simavr libsimavr-dev gcc"
-
-#: Build-time settings that make an emulated run take seconds: the default
-#: motor hooks wait 2 ms a cell and 1 ms a turn, the sketch starts at once
-#: and halts the CPU when it finishes, which ends simavr.
-EMULATOR_FLAGS = (
-    "-DCCPP_DRIVE_MS=2",
-    "-DCCPP_TURN_MS=1",
-    "-DCCPP_START_DELAY_MS=0",
-    "-DCCPP_HALT_WHEN_FINISHED",
+from tests.firmware.helpers import (
+    HARNESS_SOURCE,
+    SIMAVR_HEADERS,
+    Firmware,
+    build_sketch,
+    require_tools,
 )
-
-
-def missing_tools(*, emulator: bool) -> list[str]:
-    missing = [tool for tool in ("make", "avr-gcc", "avr-size") if shutil.which(tool) is None]
-    if not (ARDUINO_DIR / "Arduino.mk").is_file():
-        missing.append(str(ARDUINO_DIR / "Arduino.mk") + " (arduino-mk)")
-    if not (ARDUINO_DIR / "hardware" / "arduino" / "avr" / "cores").is_dir():
-        missing.append("the Arduino AVR core (arduino-core-avr)")
-    if emulator and shutil.which("simavr") is None:
-        missing.append("simavr")
-    return missing
-
-
-def require_tools(*, emulator: bool) -> None:
-    missing = missing_tools(emulator=emulator)
-    if missing:
-        pytest.skip(f"needs {', '.join(missing)}: apt-get install {APT_PACKAGES} (as .ci/run does)")
-
-
-@dataclass(frozen=True)
-class Firmware:
-    """A built sketch: its plan, ELF image, flash use and how long the build took."""
-
-    plan: Plan
-    elf: Path
-    flash_bytes: int
-    build_seconds: float
 
 
 @pytest.fixture(scope="session")
@@ -79,86 +29,10 @@ def build_firmware(
         key = (map_name, flags)
         if key not in built:
             require_tools(emulator=False)
-            built[key] = _build(tmp_path_factory.mktemp("firmware"), map_name, flags)
+            built[key] = build_sketch(tmp_path_factory.mktemp("firmware"), map_name, flags)
         return built[key]
 
     return build
-
-
-def plan_for(map_name: str) -> Plan:
-    path = Path(map_name)
-    return plan_coverage(load_map(path if path.is_absolute() else MAPS / map_name))
-
-
-def _build(root: Path, map_name: str, flags: tuple[str, ...]) -> Firmware:
-    plan = plan_for(map_name)
-    folder, _ = write_sketch_folder(plan, root, map_name, RobotModel())
-    objdir = root / "build"
-    began = time.perf_counter()
-    result = subprocess.run(
-        ["make", "-C", str(folder), f"OBJDIR={objdir}", "CCPP_FLAGS=" + " ".join(flags)],
-        capture_output=True,
-        text=True,
-        timeout=600,
-    )
-    seconds = time.perf_counter() - began
-    if result.returncode != 0:
-        pytest.fail(f"arduino-mk build failed:\n{result.stdout[-3000:]}\n{result.stderr[-3000:]}")
-    (elf,) = objdir.glob("*.elf")
-    size = subprocess.run(
-        ["avr-size", "--format=berkeley", str(elf)], capture_output=True, text=True, check=True
-    ).stdout
-    text, data = (int(n) for n in re.split(r"\s+", size.splitlines()[1].strip())[:2])
-    return Firmware(plan, elf, text + data, seconds)
-
-
-@dataclass(frozen=True)
-class MonitoredRun:
-    """An emulated run watched by ``ccpp-tui monitor --no-ui``: its summary and every line."""
-
-    status: int
-    summary: dict[str, object]
-    lines: list[str]
-    seconds: float
-
-
-def monitor_in_simavr(map_name: str, elf: Path, record: Path, timeout: float = 120) -> MonitoredRun:
-    """Run ``elf`` in simavr through ``ccpp-tui monitor MAP --exec ... --until-done --json``."""
-    require_tools(emulator=True)
-    simavr = f"simavr -m atmega2560 -f 16000000 {shlex.quote(str(elf))}"
-    return monitor_exec(map_name, simavr, record, timeout)
-
-
-def monitor_exec(map_name: str, feed: str, record: Path, timeout: float = 120) -> MonitoredRun:
-    """``ccpp-tui monitor MAP --exec FEED --no-ui --until-done --json --record RECORD``."""
-    path = Path(map_name)
-    command = [
-        sys.executable,
-        "-m",
-        "ccpp_tui",
-        "monitor",
-        str(path if path.is_absolute() else MAPS / map_name),
-        "--exec",
-        feed,
-        "--no-ui",
-        "--until-done",
-        "--json",
-        "--record",
-        str(record),
-    ]
-    began = time.perf_counter()
-    result = subprocess.run(command, capture_output=True, text=True, timeout=timeout)
-    seconds = time.perf_counter() - began
-    try:
-        summary = json.loads(result.stdout.strip().splitlines()[-1])
-    except (IndexError, json.JSONDecodeError):
-        pytest.fail(f"no JSON summary from the monitor:\n{result.stdout}\n{result.stderr}")
-    lines = [entry.line for entry in read_recording(record)]
-    return MonitoredRun(result.returncode, summary, lines, seconds)
-
-
-HARNESS_SOURCE = Path(__file__).with_name("uart_harness.c")
-SIMAVR_HEADERS = Path("/usr/include/simavr")
 
 
 @pytest.fixture(scope="session")

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 
-from .conftest import Firmware
+from tests.firmware.helpers import Firmware
 
 #: 20 ms a cell, so the room's 645 steps take seconds and the commands arrive mid-path.
 COMMAND_TEST_FLAGS = (

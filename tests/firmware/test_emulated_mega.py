@@ -25,8 +25,7 @@ import pytest
 from ccpp_tui.grid import Grid
 from ccpp_tui.maps import save_map
 from ccpp_tui.robot.simavr import EMULATOR_PREFIX, UNDECODED_PREFIX
-
-from .conftest import EMULATOR_FLAGS, Firmware, monitor_exec, monitor_in_simavr
+from tests.firmware.helpers import EMULATOR_FLAGS, Firmware, monitor_exec, monitor_in_simavr
 
 #: A bump switch on pin 2, and 20 ms a cell so the switch closes part-way along the path.
 BUMP_TEST_FLAGS = (

@@ -7,7 +7,7 @@ import sys
 import zipfile
 from pathlib import Path
 
-from ccpp_tui.commands.firmware import shipped_sketch
+from ccpp_tui.export import shipped_sketch
 
 REPO = Path(__file__).resolve().parents[2]
 SKETCH = "ccpp_tui/firmware/ccpp_follower/ccpp_follower.ino"
@@ -26,5 +26,5 @@ def test_the_sketch_is_in_the_wheel(tmp_path: Path) -> None:
         names = set(archive.namelist())
         assert SKETCH in names
         assert "ccpp_tui/robot/simavr.py" in names
-        assert "ccpp_tui/export.py" in names
+        assert "ccpp_tui/export/arduino.py" in names
         assert archive.read(SKETCH) == shipped_sketch()

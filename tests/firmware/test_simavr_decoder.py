@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import re
 
-from hypothesis import given, settings
+from hypothesis import given
 from hypothesis import strategies as st
 
 from ccpp_tui.robot.protocol import Done, Obstacle, Position, Ready, Text, parse_line
@@ -169,7 +169,6 @@ uart_line = st.one_of(
 )
 
 
-@settings(max_examples=300, deadline=None)
 @given(lines=st.lists(uart_line, max_size=12))
 def test_any_ascii_uart_lines_round_trip(lines: list[bytes]) -> None:
     # Lines of n bytes with (n + 2) % 256 == 0 end on a full chunk, which the
@@ -179,7 +178,6 @@ def test_any_ascii_uart_lines_round_trip(lines: list[bytes]) -> None:
     assert decode_stream(render_like_simavr(uart)) == [shown(line) for line in lines]
 
 
-@settings(max_examples=300, deadline=None)
 @given(uart=st.binary(max_size=2000))
 def test_no_byte_stream_makes_a_protocol_line_it_did_not_send(uart: bytes) -> None:
     sent = {shown(line) for line in re.split(rb"\r?\n", uart)}
@@ -194,7 +192,6 @@ decorated = st.text(
 )
 
 
-@settings(max_examples=500, deadline=None)
 @given(lines=st.lists(decorated, max_size=8))
 def test_decoding_junk_never_crashes_or_invents_a_message(lines: list[str]) -> None:
     decoder = SimavrDecoder()
@@ -235,7 +232,6 @@ def damaged(line: str, edits: list[tuple[int, str, str]]) -> str:
 SIMAVR_LINE = re.compile(r"(?:\x1b\[0m)?\x1b\[32m([^\x00-\x1f]*)\.")
 
 
-@settings(max_examples=1000, deadline=None)
 @given(x=st.integers(0, 999), y=st.integers(0, 999), edits=mutations())
 def test_a_damaged_line_is_a_message_only_if_simavr_could_have_printed_it(
     x: int, y: int, edits: list[tuple[int, str, str]]

@@ -7,8 +7,7 @@ from collections.abc import Callable
 import pytest
 
 from ccpp_tui.export import MEGA2560_SKETCH_FLASH, SKETCH_RESERVE, path_flash_bytes
-
-from .conftest import EMULATOR_FLAGS, Firmware
+from tests.firmware.helpers import EMULATOR_FLAGS, Firmware
 
 
 @pytest.mark.parametrize("map_name", ["paper-fig11.txt", "room.txt"])

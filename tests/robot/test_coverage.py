@@ -10,11 +10,9 @@ import pytest
 from ccpp_tui.grid import Cell, Grid
 from ccpp_tui.planner import Plan, plan_coverage
 from ccpp_tui.robot.coverage import CoverageState
-from ccpp_tui.robot.link import Diagnostic, FeedLine, Sent
-from ccpp_tui.robot.protocol import parse_line
+from ccpp_tui.robot.protocol import Diagnostic, FeedLine, Sent, parse_line
 from ccpp_tui.robot.simulator import SimulatedRobot
-
-from .conftest import plan_lines
+from tests.robot.helpers import plan_lines
 
 
 def feed(state: CoverageState, lines: list[str]) -> None:

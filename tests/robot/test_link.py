@@ -17,19 +17,18 @@ import serial
 
 from ccpp_tui.grid import Grid
 from ccpp_tui.planner import Plan
-from ccpp_tui.robot.link import (
-    Diagnostic,
+from ccpp_tui.robot.link import LinkState
+from ccpp_tui.robot.protocol import Diagnostic, Malformed, Position, Text
+from ccpp_tui.robot.recording import Recorder
+from ccpp_tui.robot.sources import (
     ExecSpec,
-    LinkState,
     ReplaySpec,
     SerialSource,
     SerialSpec,
     open_error_message,
 )
-from ccpp_tui.robot.protocol import Malformed, Position, Text
-from ccpp_tui.robot.recording import Recorder
-
-from .conftest import MAPS, Watcher, plan_lines
+from tests.helpers import MAPS_DIR
+from tests.robot.helpers import Watcher, plan_lines
 
 
 class LoopSpec:
@@ -108,7 +107,7 @@ def test_exec_reads_a_command_and_its_stderr(fig11: tuple[Grid, Plan]) -> None:
     grid, plan = fig11
     watcher = Watcher(grid, plan)
     command = (
-        f"echo booting >&2; {sys.executable} -m ccpp_tui simulate {MAPS / 'paper-fig11.txt'}"
+        f"echo booting >&2; {sys.executable} -m ccpp_tui simulate {MAPS_DIR / 'paper-fig11.txt'}"
         " --stdout --rate 0 --boot 0"
     )
     link = watcher.link(ExecSpec(command))
@@ -150,7 +149,7 @@ def test_record_then_replay_gives_identical_coverage(
     grid, plan = room
     path = tmp_path / "run.jsonl"
     command = (
-        f"{sys.executable} -m ccpp_tui simulate {MAPS / 'room.txt'} --stdout --rate 0 --boot 0"
+        f"{sys.executable} -m ccpp_tui simulate {MAPS_DIR / 'room.txt'} --stdout --rate 0 --boot 0"
         " --drop 0.1 --garble 0.1 --seed 7 --obstacle 20,10"
     )
     live = Watcher(grid, plan)
@@ -269,7 +268,7 @@ def test_exec_with_stderr_as_feed_interleaves_whole_lines(fig11: tuple[Grid, Pla
 
 def test_decoders_are_made_fresh_per_feed_and_picked_for_simavr() -> None:
     from ccpp_tui.cli import build_command_parser
-    from ccpp_tui.commands.monitor import decoder_name, link_spec_from
+    from ccpp_tui.commands.options import decoder_name, link_spec_from
     from ccpp_tui.robot.link import load_decoder
     from ccpp_tui.robot.simavr import SimavrDecoder
 

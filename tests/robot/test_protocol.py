@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import pytest
-from hypothesis import given, settings
+from hypothesis import given
 from hypothesis import strategies as st
 
 from ccpp_tui.robot.protocol import (
@@ -143,7 +143,6 @@ def _whole_lines(data: bytes) -> list[tuple[str, bool]]:
     return framed
 
 
-@settings(max_examples=400, deadline=None)
 @given(_STREAMS, st.lists(st.integers(0, 10_000), max_size=30))
 def test_any_chunking_gives_exactly_the_events_of_the_whole_lines(
     data: bytes, cuts: list[int]

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import os
 import re
 import subprocess
 import sys
@@ -18,10 +17,10 @@ import pytest
 from ccpp_tui.cli import main
 from ccpp_tui.grid import Grid
 from ccpp_tui.planner import Plan
-from ccpp_tui.robot.link import LinkState, SerialSpec
-from ccpp_tui.robot.simulator import EOL, PtyPort
-
-from .conftest import MAPS, Watcher, plan_lines
+from ccpp_tui.robot.link import LinkState
+from ccpp_tui.robot.sources import SerialSpec
+from tests.helpers import MAPS_DIR
+from tests.robot.helpers import FakeArduino, Watcher, plan_lines
 
 
 class Simulator:
@@ -29,7 +28,7 @@ class Simulator:
 
     def __init__(self, *options: str, map_name: str = "room.txt") -> None:
         self.process = subprocess.Popen(
-            [sys.executable, "-m", "ccpp_tui", "simulate", str(MAPS / map_name), *options],
+            [sys.executable, "-m", "ccpp_tui", "simulate", str(MAPS_DIR / map_name), *options],
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
             text=True,
@@ -70,7 +69,7 @@ def test_simulated_run_over_a_pty_covers_the_plan(
     _, plan = room
     sim = Simulator("--rate", "0", "--boot", "0")
     simulator.append(sim)
-    status, summary = monitor_json(capsys, str(MAPS / "room.txt"), "--port", sim.port)
+    status, summary = monitor_json(capsys, str(MAPS_DIR / "room.txt"), "--port", sim.port)
     assert status == 0
     planned = len(set(plan.path))
     assert summary == {
@@ -94,7 +93,7 @@ def test_garbled_and_dropped_lines_are_counted(
         "--rate", "0", "--boot", "0", "--garble", "0.1", "--drop", "0.05", "--seed", "3"
     )
     simulator.append(sim)
-    status, summary = monitor_json(capsys, str(MAPS / "room.txt"), "--port", sim.port)
+    status, summary = monitor_json(capsys, str(MAPS_DIR / "room.txt"), "--port", sim.port)
     report = sim.finish()
     counts = re.search(r"sent (\d+) lines \((\d+) dropped, (\d+) garbled", report)
     assert counts is not None, report
@@ -112,7 +111,7 @@ def test_hidden_obstacle_is_reported_and_the_replan_finishes_coverage(
 ) -> None:
     sim = Simulator("--rate", "0", "--boot", "0", "--obstacle", "20,10", "--obstacle", "5,2")
     simulator.append(sim)
-    status, summary = monitor_json(capsys, str(MAPS / "room.txt"), "--port", sim.port)
+    status, summary = monitor_json(capsys, str(MAPS_DIR / "room.txt"), "--port", sim.port)
     assert status == 0
     assert sorted(map(tuple, summary["obstacles"])) == [(5, 2), (20, 10)]  # type: ignore[arg-type]
     assert summary["coverage"] == 1.0 and summary["off_plan"] == 0
@@ -136,37 +135,6 @@ def test_pause_and_stop_reach_the_simulator(
         watcher.wait_for(lambda: any(item.line == "STOPPED" for item in watcher.lines))
     assert not watcher.state.done
     assert "stopped: sent" in sim.finish()
-
-
-class FakeArduino:
-    """A pty behind a fixed path (a udev-style symlink), which can be unplugged and replugged."""
-
-    def __init__(self, folder: Path) -> None:
-        self.path = folder / "ttyROBOT"
-        self.port: PtyPort | None = None
-
-    def plug(self) -> None:
-        self.port = PtyPort()
-        os.symlink(self.port.name, self.path)
-
-    def unplug(self) -> None:
-        assert self.port is not None
-        self.path.unlink()
-        self.port.close()
-        self.port = None
-
-    def send(self, lines: list[str]) -> None:
-        assert self.port is not None and self.port.wait_connected(10)
-        assert self.port.write(b"".join(line.encode() + EOL for line in lines))
-
-
-@pytest.fixture
-def arduino(tmp_path: Path) -> Iterator[FakeArduino]:
-    fake = FakeArduino(tmp_path)
-    fake.plug()
-    yield fake
-    if fake.port is not None:
-        fake.unplug()
 
 
 def test_unplugging_keeps_state_and_a_reconnect_continues(
@@ -224,7 +192,7 @@ def test_headless_monitor_exits_1_when_the_link_is_lost_for_good(
 ) -> None:
     args = [
         "monitor",
-        str(MAPS / "paper-fig11.txt"),
+        str(MAPS_DIR / "paper-fig11.txt"),
         "--port",
         str(arduino.path),
         "--no-ui",
@@ -257,12 +225,17 @@ def test_record_over_a_pty_then_replay_gives_the_same_summary(
     )
     simulator.append(sim)
     recording = tmp_path / "run.jsonl"
-    room = str(MAPS / "room.txt")
+    room = str(MAPS_DIR / "room.txt")
     status, live = monitor_json(capsys, room, "--port", sim.port, "--record", str(recording))
     assert status == 0 and recording.exists()
-    status, replayed = monitor_json(capsys, room, "--replay", str(recording), "--speed", "1000")
+    status, replayed = monitor_json(
+        capsys, room, "--replay", str(recording), "--replay-speed", "1000"
+    )
     assert status == 0
     assert replayed == live
+    # --speed is the replay speed's old name on monitor: it still works, with a warning.
+    status, old_name = monitor_json(capsys, room, "--replay", str(recording), "--speed", "1000")
+    assert status == 0 and old_name == live
     assert live["obstacles"] == [[20, 10]] and live["malformed"] > 0
 
 
@@ -278,7 +251,7 @@ def test_ports_lists_devices(capsys: pytest.CaptureFixture[str]) -> None:
 def test_bad_options_are_one_line_errors(
     capsys: pytest.CaptureFixture[str], tmp_path: Path
 ) -> None:
-    room = str(MAPS / "room.txt")
+    room = str(MAPS_DIR / "room.txt")
     assert main(["monitor", room, "--no-ui"]) == 2
     assert "--port URL, --exec COMMAND or --replay FILE" in capsys.readouterr().err
     assert main(["simulate", room, "--obstacle", "0,0"]) == 2  # a wall

@@ -14,8 +14,6 @@ from ccpp_tui.ui.app import CcppApp, MapScreen
 from ccpp_tui.ui.widgets.map_view import MapView
 from ccpp_tui.ui.widgets.status import StatusBar
 
-MAPS = Path(__file__).resolve().parents[2] / "maps"
-
 #: the terminal size of every app test
 SIZE = (120, 40)
 

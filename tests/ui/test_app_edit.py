@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import numpy as np
-from app_driver import SIZE, app_on, screen_of, status_text, view_of
 
 from ccpp_tui.editing import ellipse_cells
 from ccpp_tui.grid import Grid
+from tests.ui.app_driver import SIZE, app_on, screen_of, status_text, view_of
 
 
 def blocked_cells(grid: Grid) -> set[tuple[int, int]]:

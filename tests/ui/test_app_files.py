@@ -6,18 +6,19 @@ import os
 from pathlib import Path
 
 import pytest
-from app_driver import MAPS, SIZE, app_on, screen_of, status_text, view_of
 
 from ccpp_tui.cli import main
 from ccpp_tui.editing import DEFAULT_SIZE, MapDocument
 from ccpp_tui.grid import Grid
 from ccpp_tui.maps import load_map
 from ccpp_tui.ui.screens.confirm import UnsavedChangesDialog
+from tests.helpers import MAPS_DIR
+from tests.ui.app_driver import SIZE, app_on, screen_of, status_text, view_of
 
 
 async def test_save_and_reload_round_trip(tmp_path: Path) -> None:
     target = tmp_path / "room.txt"
-    target.write_bytes((MAPS / "room.txt").read_bytes())
+    target.write_bytes((MAPS_DIR / "room.txt").read_bytes())
     app = app_on(target)
     async with app.run_test(size=SIZE) as pilot:
         view = view_of(pilot)
@@ -32,7 +33,7 @@ async def test_save_and_reload_round_trip(tmp_path: Path) -> None:
         edited = screen_of(pilot).document.grid.copy()
     reloaded = load_map(target)
     assert reloaded == edited and reloaded.start == (30, 3)
-    assert reloaded.comments == load_map(MAPS / "room.txt").comments
+    assert reloaded.comments == load_map(MAPS_DIR / "room.txt").comments
     async with app_on(target).run_test(size=SIZE) as pilot:
         assert screen_of(pilot).document.grid == edited
         assert view_of(pilot).cursor == (30, 3)

@@ -4,8 +4,15 @@ from __future__ import annotations
 
 import asyncio
 
-from app_driver import (
-    MAPS,
+from ccpp_tui.export import read_plan_csv
+from ccpp_tui.grid import Grid
+from ccpp_tui.maps import load_map
+from ccpp_tui.planner import CoveragePlanner, plan_coverage
+from ccpp_tui.ui.commands import allowed_bindings
+from ccpp_tui.ui.widgets.map_view import COST_ZOOM
+from ccpp_tui.ui.widgets.side_panel import PlanPanel
+from tests.helpers import MAPS_DIR
+from tests.ui.app_driver import (
     SIZE,
     app_on,
     enter_plan_mode,
@@ -16,14 +23,6 @@ from app_driver import (
     status_text,
     view_of,
 )
-
-from ccpp_tui.export import read_plan_csv
-from ccpp_tui.grid import Grid
-from ccpp_tui.maps import load_map
-from ccpp_tui.planner import CoveragePlanner, plan_coverage
-from ccpp_tui.ui.commands import allowed_bindings
-from ccpp_tui.ui.widgets.map_view import COST_ZOOM
-from ccpp_tui.ui.widgets.side_panel import PlanPanel
 
 
 def planner_costs(planner: CoveragePlanner, grid: Grid) -> dict[tuple[int, int], str]:
@@ -44,8 +43,8 @@ def fresh_at(grid: Grid, step: int) -> CoveragePlanner:
 
 
 async def test_stepping_forward_and_back_shows_the_planners_exact_costs() -> None:
-    grid = load_map(MAPS / "paper-fig11.txt")
-    async with app_on(MAPS / "paper-fig11.txt").run_test(size=SIZE) as pilot:
+    grid = load_map(MAPS_DIR / "paper-fig11.txt")
+    async with app_on(MAPS_DIR / "paper-fig11.txt").run_test(size=SIZE) as pilot:
         await enter_plan_mode(pilot)
         view = view_of(pilot)
         view.zoom = COST_ZOOM
@@ -70,8 +69,8 @@ async def test_stepping_forward_and_back_shows_the_planners_exact_costs() -> Non
 
 
 async def test_side_panel_reports_the_planners_metrics() -> None:
-    grid = load_map(MAPS / "paper-fig11.txt")
-    async with app_on(MAPS / "paper-fig11.txt").run_test(size=SIZE) as pilot:
+    grid = load_map(MAPS_DIR / "paper-fig11.txt")
+    async with app_on(MAPS_DIR / "paper-fig11.txt").run_test(size=SIZE) as pilot:
         await enter_plan_mode(pilot)
         await pilot.press("end")
         await asyncio.sleep(0.15)  # the panel refreshes at most ten times a second
@@ -90,7 +89,7 @@ async def test_side_panel_reports_the_planners_metrics() -> None:
 
 
 async def test_play_batches_steps_and_pause_stops() -> None:
-    async with app_on(MAPS / "room.txt").run_test(size=SIZE) as pilot:
+    async with app_on(MAPS_DIR / "room.txt").run_test(size=SIZE) as pilot:
         await enter_plan_mode(pilot)
         screen = screen_of(pilot)
         session = screen.session
@@ -116,7 +115,7 @@ async def test_play_batches_steps_and_pause_stops() -> None:
 
 
 async def test_play_runs_to_the_end_and_stops() -> None:
-    async with app_on(MAPS / "paper-fig11.txt").run_test(size=SIZE) as pilot:
+    async with app_on(MAPS_DIR / "paper-fig11.txt").run_test(size=SIZE) as pilot:
         await enter_plan_mode(pilot)
         screen = screen_of(pilot)
         for _ in range(5):
@@ -129,10 +128,10 @@ async def test_play_runs_to_the_end_and_stops() -> None:
 
 
 async def test_next_backtrack_jumps_to_the_first_backtracking_move() -> None:
-    grid = load_map(MAPS / "paper-fig11.txt")
+    grid = load_map(MAPS_DIR / "paper-fig11.txt")
     plan = plan_coverage(grid)
     first = next(k for k, kind in enumerate(plan.kinds) if kind.value == "backtrack")
-    async with app_on(MAPS / "paper-fig11.txt").run_test(size=SIZE) as pilot:
+    async with app_on(MAPS_DIR / "paper-fig11.txt").run_test(size=SIZE) as pilot:
         await enter_plan_mode(pilot)
         await pilot.press("t")
         session = screen_of(pilot).session
@@ -164,8 +163,8 @@ async def test_an_edit_makes_the_plan_stale_and_plan_mode_plans_again() -> None:
 
 
 async def test_order_and_start_from_the_settings_dialog() -> None:
-    grid = load_map(MAPS / "paper-fig11.txt")
-    async with app_on(MAPS / "paper-fig11.txt").run_test(size=SIZE) as pilot:
+    grid = load_map(MAPS_DIR / "paper-fig11.txt")
+    async with app_on(MAPS_DIR / "paper-fig11.txt").run_test(size=SIZE) as pilot:
         await enter_plan_mode(pilot)
         screen = screen_of(pilot)
         await pilot.press("d")
@@ -187,7 +186,7 @@ async def test_order_and_start_from_the_settings_dialog() -> None:
 
 
 async def test_start_key_in_plan_mode_replans_from_the_cursor() -> None:
-    async with app_on(MAPS / "paper-fig11.txt").run_test(size=SIZE) as pilot:
+    async with app_on(MAPS_DIR / "paper-fig11.txt").run_test(size=SIZE) as pilot:
         await enter_plan_mode(pilot)
         screen = screen_of(pilot)
         view_of(pilot).cursor = (2, 3)
@@ -201,8 +200,8 @@ async def test_start_key_in_plan_mode_replans_from_the_cursor() -> None:
 
 
 async def test_export_writes_the_plan_csv(tmp_path) -> None:
-    grid = load_map(MAPS / "paper-fig11.txt")
-    async with app_on(MAPS / "paper-fig11.txt").run_test(size=SIZE) as pilot:
+    grid = load_map(MAPS_DIR / "paper-fig11.txt")
+    async with app_on(MAPS_DIR / "paper-fig11.txt").run_test(size=SIZE) as pilot:
         await enter_plan_mode(pilot)
         await pilot.press("ctrl+e")
         target = tmp_path / "fig11.csv"
@@ -215,7 +214,7 @@ async def test_export_writes_the_plan_csv(tmp_path) -> None:
 
 
 async def test_palette_offers_only_what_the_mode_allows() -> None:
-    async with app_on(MAPS / "paper-fig11.txt").run_test(size=SIZE) as pilot:
+    async with app_on(MAPS_DIR / "paper-fig11.txt").run_test(size=SIZE) as pilot:
         screen = screen_of(pilot)
         edit = {b.description for b in allowed_bindings(screen)}
         assert {"Draw", "Rect", "Start", "Plan", "Save"} <= edit
@@ -227,7 +226,7 @@ async def test_palette_offers_only_what_the_mode_allows() -> None:
 
 
 async def test_tabs_and_keys_switch_modes_and_monitor_has_its_place() -> None:
-    async with app_on(MAPS / "paper-fig11.txt").run_test(size=SIZE) as pilot:
+    async with app_on(MAPS_DIR / "paper-fig11.txt").run_test(size=SIZE) as pilot:
         screen = screen_of(pilot)
         await pilot.click("#mode-tabs #plan")
         await settle(pilot)
@@ -235,8 +234,8 @@ async def test_tabs_and_keys_switch_modes_and_monitor_has_its_place() -> None:
         assert "Plan mode" in pilot.app.sub_title
         await pilot.press("f4")
         assert screen.mode == "monitor"
-        placeholder = screen.query_one("#monitor-placeholder")
-        assert placeholder.display and "not connected" in str(placeholder.render())
+        link_line = screen.monitor_panel.query_one("#monitor-link")
+        assert screen.monitor_panel.display and "not connected" in str(link_line.render())
         await pilot.press("f2")
         assert screen.mode == "edit" and view_of(pilot).planner is None
         await pilot.press("p")
@@ -251,7 +250,7 @@ def test_session_plans_like_the_cli_and_can_be_cancelled() -> None:
 
     from ccpp_tui.ui.planning import PlanCancelled, PlanSession
 
-    grid = load_map(MAPS / "room.txt")
+    grid = load_map(MAPS_DIR / "room.txt")
     session = PlanSession(grid, grid.effective_start, "NSEW", revision=0)
     assert session.plan.path == plan_coverage(grid).path
     assert session.step == 0 and session.total == len(session.plan.path) - 1

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from itertools import pairwise
-from pathlib import Path
 
 from textual import on
 from textual.app import App, ComposeResult
@@ -14,8 +13,7 @@ from ccpp_tui.maps import load_map
 from ccpp_tui.planner import CoveragePlanner
 from ccpp_tui.ui.widgets.legend import PLAN_KEYS, Legend
 from ccpp_tui.ui.widgets.map_view import COST_ZOOM, ZOOM_WIDTHS, Layer, MapView
-
-MAPS = Path(__file__).resolve().parents[2] / "maps"
+from tests.helpers import MAPS_DIR
 
 
 class MapApp(App[None]):
@@ -45,7 +43,7 @@ def screen_lines(view: MapView) -> list[str]:
 
 
 def fig11() -> Grid:
-    return load_map(MAPS / "paper-fig11.txt")
+    return load_map(MAPS_DIR / "paper-fig11.txt")
 
 
 async def test_y_up_orientation_and_compact_glyphs() -> None:
@@ -295,7 +293,7 @@ class CountingApp(MapApp):
 
 
 async def test_a_step_repaints_only_the_rows_it_changed() -> None:
-    grid = load_map(MAPS / "table2-100x100.txt")
+    grid = load_map(MAPS_DIR / "table2-100x100.txt")
     async with CountingApp(grid).run_test(size=(60, 40)) as pilot:
         view = pilot.app.query_one(CountingMapView)
         planner = CoveragePlanner(grid)

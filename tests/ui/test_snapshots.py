@@ -2,17 +2,18 @@
 
 from __future__ import annotations
 
-from app_driver import MAPS, app_on, settle, view_of
 from textual.pilot import Pilot
 
 from ccpp_tui.ui.widgets.map_view import COST_ZOOM
+from tests.helpers import MAPS_DIR
+from tests.ui.app_driver import app_on, settle, view_of
 
 #: one fixed size for every snapshot
 TERMINAL = (120, 36)
 
 
 def test_edit_mode_on_the_room(snap_compare) -> None:
-    assert snap_compare(app_on(MAPS / "room.txt"), terminal_size=TERMINAL)
+    assert snap_compare(app_on(MAPS_DIR / "room.txt"), terminal_size=TERMINAL)
 
 
 def test_plan_mode_part_way_through_figure_11_at_the_cost_zoom(snap_compare) -> None:
@@ -24,5 +25,5 @@ def test_plan_mode_part_way_through_figure_11_at_the_cost_zoom(snap_compare) -> 
         await pilot.pause(0.2)  # the side panel's next refresh
 
     assert snap_compare(
-        app_on(MAPS / "paper-fig11.txt"), terminal_size=TERMINAL, run_before=nine_moves
+        app_on(MAPS_DIR / "paper-fig11.txt"), terminal_size=TERMINAL, run_before=nine_moves
     )

@@ -66,7 +66,7 @@ from textual.strip import Strip
 
 from ccpp_tui.grid import Cell, Grid
 from ccpp_tui.planner import CoveragePlanner, Move, initial_costs
-from ccpp_tui.planner.trail import EAST, NONE, NORTH, SOUTH, WEST, Trail
+from ccpp_tui.ui.widgets.trail import EAST, NONE, NORTH, SOUTH, WEST, Trail
 
 #: characters per cell at each zoom level
 ZOOM_WIDTHS = (1, 2, 3)

@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import numpy as np
-from hypothesis import given, settings
+from hypothesis import given
 
 from ccpp_tui.planner import CoveragePlanner, MoveKind
-from ccpp_tui.planner.trail import EAST, NONE, NORTH, SOUTH, WEST, Trail, direction
+from ccpp_tui.ui.widgets.trail import EAST, NONE, NORTH, SOUTH, WEST, Trail, direction
 from tests.strategies import grids_with_start
 
 
@@ -44,7 +44,6 @@ def test_a_revisited_cell_shows_its_latest_exit_and_pop_restores_the_first() -> 
     assert trail.position == (1, 0)
 
 
-@settings(max_examples=60, deadline=None)
 @given(grids_with_start(max_side=8))
 def test_pushes_and_pops_match_the_trail_built_from_the_path(case) -> None:
     grid, start, order = case

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections import deque
 
-from hypothesis import given, settings
+from hypothesis import given
 
 from ccpp_tui.grid import Cell, Grid
 from ccpp_tui.planner import CoveragePlanner, MoveKind
@@ -53,7 +53,6 @@ def distance_to_uncovered(grid: Grid, covered: set[Cell], origin: Cell) -> int |
     return None
 
 
-@settings(max_examples=150, deadline=None)
 @given(grids_with_start())
 def test_plan_is_a_complete_connected_walk(case: tuple[Grid, Cell, str]) -> None:
     grid, start, order = case
@@ -72,7 +71,6 @@ def test_plan_is_a_complete_connected_walk(case: tuple[Grid, Cell, str]) -> None
     assert plan.stats.moves <= len(reachable) ** 2
 
 
-@settings(max_examples=100, deadline=None)
 @given(grids_with_start(max_side=7))
 def test_every_step_follows_the_paper(case: tuple[Grid, Cell, str]) -> None:
     grid, start, order = case
@@ -114,7 +112,6 @@ def test_every_step_follows_the_paper(case: tuple[Grid, Cell, str]) -> None:
         covered.add(move.cell)
 
 
-@settings(max_examples=100, deadline=None)
 @given(grids_with_start(max_side=8))
 def test_step_back_restores_every_earlier_state(case: tuple[Grid, Cell, str]) -> None:
     grid, start, order = case

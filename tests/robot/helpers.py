@@ -2,21 +2,20 @@
 
 from __future__ import annotations
 
+import os
 import threading
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-import pytest
-
 from ccpp_tui.grid import Grid
-from ccpp_tui.maps import load_map
-from ccpp_tui.planner import Plan, plan_coverage
+from ccpp_tui.planner import Plan
 from ccpp_tui.robot.coverage import CoverageState
-from ccpp_tui.robot.link import FeedLine, LinkState, LinkStatus, RobotLink, SourceSpec
-
-MAPS = Path(__file__).resolve().parents[2] / "maps"
+from ccpp_tui.robot.link import LinkState, LinkStatus, RobotLink
+from ccpp_tui.robot.protocol import FeedLine
+from ccpp_tui.robot.simulator import EOL, PtyPort
+from ccpp_tui.robot.sources import SourceSpec
 
 
 class Watcher:
@@ -74,18 +73,28 @@ class Watcher:
         raise AssertionError(f"timed out; statuses {self.statuses[-3:]}")
 
 
-@pytest.fixture
-def fig11() -> tuple[Grid, Plan]:
-    grid = load_map(MAPS / "paper-fig11.txt")
-    return grid, plan_coverage(grid)
-
-
-@pytest.fixture
-def room() -> tuple[Grid, Plan]:
-    grid = load_map(MAPS / "room.txt")
-    return grid, plan_coverage(grid)
-
-
 def plan_lines(plan: Plan) -> list[str]:
     """What a perfect robot sends for ``plan``."""
     return ["READY", *(f"POS,{x},{y}" for x, y in plan.path), "DONE"]
+
+
+class FakeArduino:
+    """A pty behind a fixed path (a udev-style symlink), which can be unplugged and replugged."""
+
+    def __init__(self, folder: Path) -> None:
+        self.path = folder / "ttyROBOT"
+        self.port: PtyPort | None = None
+
+    def plug(self) -> None:
+        self.port = PtyPort()
+        os.symlink(self.port.name, self.path)
+
+    def unplug(self) -> None:
+        assert self.port is not None
+        self.path.unlink()
+        self.port.close()
+        self.port = None
+
+    def send(self, lines: list[str]) -> None:
+        assert self.port is not None and self.port.wait_connected(10)
+        assert self.port.write(b"".join(line.encode() + EOL for line in lines))

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import given
 from hypothesis import strategies as st
 
 from ccpp_tui.grid import MAX_SIDE, Grid
@@ -147,7 +147,6 @@ def test_save_is_atomic(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None
     assert sorted(p.name for p in tmp_path.iterdir()) == ["m.txt"]  # no temp file left
 
 
-@settings(max_examples=200, deadline=None)
 @given(grids(max_side=12), st.booleans())
 def test_round_trip_both_formats(grid: Grid, with_start: bool) -> None:
     if with_start:
@@ -157,7 +156,6 @@ def test_round_trip_both_formats(grid: Grid, with_start: bool) -> None:
     assert np.array_equal(again.blocked, grid.blocked)
 
 
-@settings(max_examples=300, deadline=None)
 @given(st.binary(max_size=200))
 def test_arbitrary_bytes_give_a_map_or_a_map_error(data: bytes) -> None:
     try:
@@ -168,7 +166,6 @@ def test_arbitrary_bytes_give_a_map_or_a_map_error(data: bytes) -> None:
         assert grid.free_count > 0
 
 
-@settings(max_examples=300, deadline=None)
 @given(st.text(alphabet=".#S;@GTOW \n\r\tx", max_size=120) | st.text(max_size=80))
 def test_arbitrary_text_gives_a_map_or_a_map_error(text: str) -> None:
     try:

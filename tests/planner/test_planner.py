@@ -8,7 +8,7 @@ import pytest
 from ccpp_tui.grid import Grid
 from ccpp_tui.maps import load_map
 from ccpp_tui.planner import CoveragePlanner, MoveKind, PlannerState, plan_coverage
-from tests.conftest import MAPS
+from tests.helpers import MAPS_DIR
 
 FIGURE_11_PREFIX = [
     (0, 0), (0, 1), (0, 2), (0, 3), (0, 4), (1, 4), (1, 3), (1, 2),
@@ -18,7 +18,7 @@ FIGURE_11_PREFIX = [
 
 @pytest.fixture
 def figure11() -> Grid:
-    return load_map(MAPS / "paper-fig11.txt")
+    return load_map(MAPS_DIR / "paper-fig11.txt")
 
 
 def test_figure1_corner_start_costs_five() -> None:
@@ -226,9 +226,9 @@ def test_bad_start_and_order_are_refused(figure11: Grid) -> None:
         CoveragePlanner(figure11, order="NNEW")
 
 
-@pytest.mark.parametrize("name", sorted(p.name for p in MAPS.iterdir() if p.suffix == ".txt"))
+@pytest.mark.parametrize("name", sorted(p.name for p in MAPS_DIR.iterdir() if p.suffix == ".txt"))
 def test_bundled_maps_plan_completely(name: str) -> None:
-    grid = load_map(MAPS / name)
+    grid = load_map(MAPS_DIR / name)
     plan = plan_coverage(grid)
     assert plan.stats.covered == plan.stats.reachable
     assert plan.stats.covered + plan.stats.unreachable == grid.free_count

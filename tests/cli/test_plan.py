@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.conftest import MAPS, REPO
+from tests.helpers import MAPS_DIR, REPO
 
 STATS_KEYS = {
     "moves", "covered", "reachable", "unreachable", "coverage", "revisits",
@@ -28,7 +28,7 @@ def ccpp(*args: str) -> subprocess.CompletedProcess[str]:
 
 
 def test_plan_json_is_one_object_with_the_contract() -> None:
-    result = ccpp("plan", str(MAPS / "paper-fig11.txt"), "--json")
+    result = ccpp("plan", str(MAPS_DIR / "paper-fig11.txt"), "--json")
     assert result.returncode == 0, result.stderr
     data = json.loads(result.stdout)
     assert set(data) == {"map", "start", "order", "path", "kinds", "unreachable", "stats"}
@@ -43,7 +43,7 @@ def test_plan_json_is_one_object_with_the_contract() -> None:
 
 
 def test_plan_start_and_order_options() -> None:
-    fig11 = str(MAPS / "paper-fig11.txt")
+    fig11 = str(MAPS_DIR / "paper-fig11.txt")
     result = ccpp("plan", fig11, "--json", "--start", "4,4", "--order", "wens")
     data = json.loads(result.stdout)
     assert data["start"] == [4, 4] and data["order"] == "WENS"
@@ -52,7 +52,7 @@ def test_plan_start_and_order_options() -> None:
 
 
 def test_plan_summary_table() -> None:
-    result = ccpp("plan", str(MAPS / "room.txt"))
+    result = ccpp("plan", str(MAPS_DIR / "room.txt"))
     assert result.returncode == 0
     for word in ("moves", "coverage", "100.0%", "backtracks", "drive time"):
         assert word in result.stdout
@@ -66,7 +66,7 @@ def test_plan_summary_table() -> None:
     ],
 )
 def test_bad_start_is_one_line_and_exit_2(args: list[str], message: str) -> None:
-    result = ccpp("plan", str(MAPS / "paper-fig11.txt"), *args)
+    result = ccpp("plan", str(MAPS_DIR / "paper-fig11.txt"), *args)
     assert result.returncode == 2
     assert message in result.stderr
     assert result.stderr.count("\n") == 1
@@ -94,8 +94,8 @@ def test_bad_map_files_are_one_line_and_exit_2(tmp_path: Path) -> None:
 
 
 def test_bad_option_values_exit_2() -> None:
-    result = ccpp("plan", str(MAPS / "paper-fig11.txt"), "--order", "NNSE")
+    result = ccpp("plan", str(MAPS_DIR / "paper-fig11.txt"), "--order", "NNSE")
     assert result.returncode == 2
     assert "permutation of NSEW" in result.stderr
-    result = ccpp("plan", str(MAPS / "paper-fig11.txt"), "--speed", "0")
+    result = ccpp("plan", str(MAPS_DIR / "paper-fig11.txt"), "--speed", "0")
     assert result.returncode == 2

@@ -9,26 +9,23 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import given
 from hypothesis import strategies as st
 
 from ccpp_tui.cli import main
-from ccpp_tui.export import (
+from ccpp_tui.errors import InputError
+from ccpp_tui.export.arduino import (
     CHUNK_STEPS,
     MEGA2560_SKETCH_FLASH,
     PATH_FLASH_LIMIT,
     PathTooLarge,
     format_arduino_header,
-    format_plan_csv,
-    parse_plan_csv,
-    read_plan_csv,
-    write_plan_csv,
 )
+from ccpp_tui.export.plan_csv import format_plan_csv, parse_plan_csv, read_plan_csv, write_plan_csv
 from ccpp_tui.grid import Grid
-from ccpp_tui.maps import MapError, load_map
-from ccpp_tui.planner import MoveKind, RobotModel, plan_coverage
-
-MAPS = Path(__file__).resolve().parents[2] / "maps"
+from ccpp_tui.maps import load_map
+from ccpp_tui.planner import MoveKind, RobotModel, path_arrays, plan_coverage
+from tests.helpers import MAPS_DIR
 
 
 def blocked_cells(grid: Grid) -> set[tuple[int, int]]:
@@ -38,7 +35,7 @@ def blocked_cells(grid: Grid) -> set[tuple[int, int]]:
 
 @pytest.mark.parametrize("name", ["paper-fig11.txt", "room.txt", "arbitrary.txt"])
 def test_csv_round_trip_gives_the_same_plan(tmp_path: Path, name: str) -> None:
-    grid = load_map(MAPS / name)
+    grid = load_map(MAPS_DIR / name)
     plan = plan_coverage(grid)
     target = tmp_path / "plan.csv"
     write_plan_csv(plan, grid, target, cell_size=0.3)
@@ -53,7 +50,7 @@ def test_csv_round_trip_gives_the_same_plan(tmp_path: Path, name: str) -> None:
 
 
 def test_csv_module_reads_the_three_sections(tmp_path: Path) -> None:
-    grid = load_map(MAPS / "paper-fig11.txt")
+    grid = load_map(MAPS_DIR / "paper-fig11.txt")
     plan = plan_coverage(grid)
     target = tmp_path / "fig11.csv"
     write_plan_csv(plan, grid, target)
@@ -86,7 +83,6 @@ def small_grids(draw: st.DrawFn) -> Grid:
     return Grid(blocked, start=(start_index % width, start_index // width))
 
 
-@settings(max_examples=60, deadline=None)
 @given(grid=small_grids(), cell_size=st.floats(0.01, 10.0, allow_nan=False))
 def test_csv_round_trip_property(grid: Grid, cell_size: float) -> None:
     plan = plan_coverage(grid)
@@ -116,7 +112,7 @@ GOOD_PATH = "step,x,y,kind\r\n0,0,0,start\r\n1,1,0,greedy\r\n"
     ],
 )
 def test_bad_csv_names_the_line(text: str, line: int | None, says: str) -> None:
-    with pytest.raises(MapError) as caught:
+    with pytest.raises(InputError) as caught:
         parse_plan_csv(text.splitlines(keepends=True), "plan.csv")
     assert caught.value.line == line
     assert says in str(caught.value)
@@ -124,7 +120,7 @@ def test_bad_csv_names_the_line(text: str, line: int | None, says: str) -> None:
 
 
 def test_reading_a_missing_csv_is_a_map_error(tmp_path: Path) -> None:
-    with pytest.raises(MapError, match="expected a plan CSV file"):
+    with pytest.raises(InputError, match="expected a plan CSV file"):
         read_plan_csv(tmp_path / "nope.csv")
 
 
@@ -144,7 +140,7 @@ def define(header: str, name: str) -> str:
 
 
 def test_header_for_a_small_map_uses_bytes() -> None:
-    grid = load_map(MAPS / "paper-fig11.txt")
+    grid = load_map(MAPS_DIR / "paper-fig11.txt")
     robot = RobotModel(cell_size=0.3, speed=0.15, turn_seconds=2.0)
     plan = plan_coverage(grid, robot=robot)
     header = format_arduino_header(plan, "maps/paper-fig11.txt", robot)
@@ -207,17 +203,19 @@ def test_a_path_too_big_for_the_mega_names_the_limit() -> None:
 
 def test_the_limit_is_exact() -> None:
     plan = plan_coverage(Grid.blank(4, 4))
-    fits = dataclasses.replace(
-        plan,
-        path=[(i % 2, 0) for i in range(PATH_FLASH_LIMIT // 2)],
-        kinds=[MoveKind.START] + [MoveKind.GREEDY] * (PATH_FLASH_LIMIT // 2 - 1),
-    )
+    steps = PATH_FLASH_LIMIT // 2
+    path = [(i % 2, 0) for i in range(steps)]
+    kinds = [MoveKind.START] + [MoveKind.GREEDY] * (steps - 1)
+    fits = dataclasses.replace(plan, **_packed(path, kinds))
     assert "CCPP_STEPS" in format_arduino_header(fits, "limit")
-    over = dataclasses.replace(
-        fits, path=[*fits.path, (0, 0)], kinds=[*fits.kinds, MoveKind.GREEDY]
-    )
+    over = dataclasses.replace(plan, **_packed([*path, (0, 0)], [*kinds, MoveKind.GREEDY]))
     with pytest.raises(PathTooLarge):
         format_arduino_header(over, "limit")
+
+
+def _packed(path: list[tuple[int, int]], kinds: list[MoveKind]) -> dict[str, object]:
+    xy, codes = path_arrays(path, kinds)
+    return {"xy": xy, "codes": codes}
 
 
 def test_plan_command_writes_both_files(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -226,7 +224,7 @@ def test_plan_command_writes_both_files(tmp_path: Path, capsys: pytest.CaptureFi
     status = main(
         [
             "plan",
-            str(MAPS / "room.txt"),
+            str(MAPS_DIR / "room.txt"),
             "--json",
             "--csv",
             str(csv_file),
@@ -236,7 +234,7 @@ def test_plan_command_writes_both_files(tmp_path: Path, capsys: pytest.CaptureFi
     )
     assert status == 0
     assert '"path"' in capsys.readouterr().out
-    plan = plan_coverage(load_map(MAPS / "room.txt"))
+    plan = plan_coverage(load_map(MAPS_DIR / "room.txt"))
     assert read_plan_csv(csv_file).path == plan.path
     assert header_arrays(header_file.read_text())[1] == plan.path
 
@@ -245,7 +243,7 @@ def test_plan_command_reports_an_unwritable_file(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     target = tmp_path / "missing-folder" / "plan.csv"
-    assert main(["plan", str(MAPS / "room.txt"), "--csv", str(target)]) == 2
+    assert main(["plan", str(MAPS_DIR / "room.txt"), "--csv", str(target)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1
     assert str(target) in err
@@ -278,7 +276,7 @@ def test_firmware_command_reports_a_bad_outdir(
 ) -> None:
     blocker = tmp_path / "file"
     blocker.write_text("not a folder")
-    assert main(["firmware", str(MAPS / "room.txt"), str(blocker)]) == 2
+    assert main(["firmware", str(MAPS_DIR / "room.txt"), str(blocker)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "a folder that can be made" in err
 
@@ -286,7 +284,7 @@ def test_firmware_command_reports_a_bad_outdir(
 def test_firmware_command_writes_the_sketch_folder_and_keeps_edits(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    assert main(["firmware", str(MAPS / "paper-fig11.txt"), str(tmp_path)]) == 0
+    assert main(["firmware", str(MAPS_DIR / "paper-fig11.txt"), str(tmp_path)]) == 0
     folder = tmp_path / "ccpp_follower"
     sketch = folder / "ccpp_follower.ino"
     assert {p.name for p in folder.iterdir()} == {"ccpp_follower.ino", "path.h", "Makefile"}
@@ -295,10 +293,10 @@ def test_firmware_command_writes_the_sketch_folder_and_keeps_edits(
 
     edited = sketch.read_text().replace("void setupMotors() {", "void setupMotors() { /* mine */")
     sketch.write_text(edited)
-    assert main(["firmware", str(MAPS / "room.txt"), str(tmp_path)]) == 0
+    assert main(["firmware", str(MAPS_DIR / "room.txt"), str(tmp_path)]) == 0
     assert sketch.read_text() == edited
     assert "kept" in capsys.readouterr().out
     assert "room.txt" in (folder / "path.h").read_text()
 
-    assert main(["firmware", str(MAPS / "room.txt"), str(tmp_path), "--replace-sketch"]) == 0
+    assert main(["firmware", str(MAPS_DIR / "room.txt"), str(tmp_path), "--replace-sketch"]) == 0
     assert "/* mine */" not in sketch.read_text()

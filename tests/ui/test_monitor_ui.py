@@ -14,13 +14,13 @@ from ccpp_tui.editing import MapDocument
 from ccpp_tui.export import read_plan_csv
 from ccpp_tui.grid import Grid
 from ccpp_tui.planner import Plan
-from ccpp_tui.robot.link import ExecSpec, LinkState, SerialSpec
+from ccpp_tui.robot.link import LinkOptions, LinkState
+from ccpp_tui.robot.sources import ExecSpec, SerialSpec
 from ccpp_tui.ui.app import CcppApp
 from ccpp_tui.ui.monitor import ConnectDialog, MonitorPanel
 from ccpp_tui.ui.widgets.map_view import Layer
-
-from .conftest import MAPS, plan_lines
-from .test_pty import FakeArduino
+from tests.helpers import MAPS_DIR
+from tests.robot.helpers import FakeArduino, plan_lines
 
 SIZE = (150, 45)
 
@@ -38,7 +38,7 @@ class Host(App[None]):
 
 def simulator(map_name: str = "room.txt", *options: str) -> ExecSpec:
     return ExecSpec(
-        f"{sys.executable} -m ccpp_tui simulate {MAPS / map_name} --stdout --boot 0 "
+        f"{sys.executable} -m ccpp_tui simulate {MAPS_DIR / map_name} --stdout --boot 0 "
         + " ".join(options)
     )
 
@@ -112,9 +112,13 @@ async def test_cancelling_the_dialog_changes_nothing(fig11: tuple[Grid, Plan]) -
 
 
 async def test_live_run_in_the_app_with_an_obstacle_keep_and_export(tmp_path: Path) -> None:
-    document = MapDocument.open(MAPS / "room.txt")
-    panel = MonitorPanel(simulator("room.txt", "--rate 0 --obstacle 20,10"))
-    app = CcppApp(document, monitor=panel, mode="monitor")
+    document = MapDocument.open(MAPS_DIR / "room.txt")
+    app = CcppApp(
+        document,
+        link=LinkOptions(simulator("room.txt", "--rate 0 --obstacle 20,10")),
+        mode="monitor",
+    )
+    panel = app.map_screen.monitor_panel
     async with app.run_test(size=SIZE) as pilot:
         await wait_until(pilot, lambda: panel.state is not None and panel.state.done)
         await pilot.pause(0.2)
@@ -147,9 +151,13 @@ async def test_live_run_in_the_app_with_an_obstacle_keep_and_export(tmp_path: Pa
 
 
 async def test_discarding_obstacles_leaves_the_map_alone() -> None:
-    document = MapDocument.open(MAPS / "room.txt")
-    panel = MonitorPanel(simulator("room.txt", "--rate 0 --obstacle 20,10"))
-    app = CcppApp(document, monitor=panel, mode="monitor")
+    document = MapDocument.open(MAPS_DIR / "room.txt")
+    app = CcppApp(
+        document,
+        link=LinkOptions(simulator("room.txt", "--rate 0 --obstacle 20,10")),
+        mode="monitor",
+    )
+    panel = app.map_screen.monitor_panel
     async with app.run_test(size=SIZE) as pilot:
         await wait_until(pilot, lambda: panel.state is not None and panel.state.done)
         await pilot.press("x")
@@ -199,11 +207,11 @@ async def test_unplugged_robot_shows_disconnected_keeps_state_and_continues(
 
 async def test_starting_on_a_port_opens_monitor_mode_and_stays(fig11: tuple[Grid, Plan]) -> None:
     from ccpp_tui.cli import build_app_parser
-    from ccpp_tui.commands.monitor import monitor_panel
+    from ccpp_tui.commands.launch import app_from
 
-    args = build_app_parser().parse_args([str(MAPS / "paper-fig11.txt"), "--port", "loop://"])
-    panel = monitor_panel(args)
-    app = CcppApp(MapDocument.open(args.map), monitor=panel, mode="monitor")
+    args = build_app_parser().parse_args([str(MAPS_DIR / "paper-fig11.txt"), "--port", "loop://"])
+    app = app_from(args)
+    panel = app.map_screen.monitor_panel
     async with app.run_test(size=SIZE) as pilot:
         await pilot.pause(0.5)
         assert app.map_screen.mode == "monitor"
@@ -226,12 +234,12 @@ async def test_commands_need_a_link(fig11: tuple[Grid, Plan], keys: list[str]) -
 
 async def test_monitor_command_with_a_start_watches_that_plan() -> None:
     from ccpp_tui.cli import build_command_parser
-    from ccpp_tui.commands.monitor import monitor_panel
+    from ccpp_tui.commands.launch import app_from
 
     parser, _ = build_command_parser("monitor")
-    args = parser.parse_args([str(MAPS / "room.txt"), "--port", "loop://", "--start", "5,3"])
-    panel = monitor_panel(args)
-    app = CcppApp(MapDocument.open(args.map), monitor=panel, mode="monitor")
+    args = parser.parse_args([str(MAPS_DIR / "room.txt"), "--port", "loop://", "--start", "5,3"])
+    app = app_from(args)
+    panel = app.map_screen.monitor_panel
     async with app.run_test(size=SIZE) as pilot:
         await pilot.pause()
         assert panel.state is not None and panel.state.plan.start == (5, 3)

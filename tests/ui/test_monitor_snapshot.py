@@ -5,22 +5,19 @@ from __future__ import annotations
 from textual.pilot import Pilot
 
 from ccpp_tui.editing import MapDocument
-from ccpp_tui.robot.link import FeedLine
-from ccpp_tui.robot.protocol import parse_line
+from ccpp_tui.robot.protocol import FeedLine, parse_line
 from ccpp_tui.robot.simulator import SimulatedRobot
 from ccpp_tui.ui.app import CcppApp
-from ccpp_tui.ui.monitor import MonitorPanel
-
-from .conftest import MAPS
+from tests.helpers import MAPS_DIR
 
 #: the size the app's own snapshots use
 TERMINAL = (120, 36)
 
 
 def test_monitor_mode_after_an_obstacle_on_the_room(snap_compare) -> None:  # type: ignore[no-untyped-def]
-    document = MapDocument.open(MAPS / "room.txt")
-    panel = MonitorPanel()
-    app = CcppApp(document, monitor=panel, mode="monitor")
+    document = MapDocument.open(MAPS_DIR / "room.txt")
+    app = CcppApp(document, mode="monitor")
+    panel = app.map_screen.monitor_panel
 
     async def half_a_run(pilot: Pilot) -> None:
         await pilot.pause()

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import given
 from hypothesis import strategies as st
 
 from ccpp_tui.editing import (
@@ -280,7 +280,6 @@ edits = st.lists(
 )
 
 
-@settings(max_examples=60, deadline=None)
 @given(edits)
 def test_undo_all_then_redo_all_replays_every_state(script: list[tuple]) -> None:
     doc = MapDocument(Grid.from_rows(["..#.....", "........", ".S..##..", "........"]))

@@ -1,0 +1,39 @@
+"""Opening the app from the command line: ``ccpp-tui MAP`` and ``monitor MAP`` without ``--no-ui``.
+
+Shared by both commands so that neither imports the other.
+"""
+
+from __future__ import annotations
+
+import argparse
+from typing import TYPE_CHECKING
+
+from ccpp_tui.commands.options import link_options_from
+from ccpp_tui.editing import MapDocument
+from ccpp_tui.maps import check_start
+
+if TYPE_CHECKING:
+    from ccpp_tui.ui.app import CcppApp
+
+
+def run_app(args: argparse.Namespace) -> int:
+    """Open the app on ``args.map`` (Monitor mode when a robot link is named); its exit status."""
+    app = app_from(args)
+    app.run()
+    return app.return_code or 0
+
+
+def app_from(args: argparse.Namespace) -> CcppApp:
+    """The app as the options describe it, not yet running."""
+    # The map is read before Textual starts, so a bad file is one line on stderr
+    # (an InputError, printed by cli.main with exit status 2), never a broken screen.
+    document = MapDocument.open(args.map)
+    if args.start is not None:
+        # The start the planner and the monitor use, as --start means for every command.
+        document.grid.start = check_start(document.grid, args.start, args.map or "--start")
+    link = link_options_from(args)
+    from ccpp_tui.ui.app import CcppApp
+
+    return CcppApp(
+        document, order=args.order, link=link, mode="edit" if link is None else "monitor"
+    )

@@ -1,0 +1,314 @@
+"""The options several commands share, and turning their values into core objects.
+
+* the map: ``MAP``, ``--start``, ``--order`` (:func:`add_map_arguments`, :func:`load_with_start`);
+* the robot model: ``--cell-size``, ``--speed``, ``--turn-time`` (:func:`robot_from`);
+* the robot link: ``--port``, ``--exec``, ``--replay``, ``--record``, ...
+  (:func:`link_options_from`);
+* the exports: ``--csv``, ``--arduino-header`` (:func:`write_exports`).
+
+A bad value raises :class:`~ccpp_tui.errors.InputError` (one line, exit status 2).
+"""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+from ccpp_tui.errors import InputError
+from ccpp_tui.export import write_arduino_header, write_plan_csv
+from ccpp_tui.files import writing
+from ccpp_tui.grid import Cell, Grid
+from ccpp_tui.maps import check_start, load_map, parse_cell
+from ccpp_tui.planner import DEFAULT_ORDER, Plan, RobotModel, check_order
+from ccpp_tui.robot.link import LINE_DECODERS, LineDecoder, LinkOptions, load_decoder
+from ccpp_tui.robot.recording import Recorder, RecordingError, read_recording
+from ccpp_tui.robot.sources import DEFAULT_BAUD, ExecSpec, ReplaySpec, SerialSpec, SourceSpec
+
+# -- the map -------------------------------------------------------------------
+
+
+def cell_argument(text: str) -> Cell:
+    try:
+        return parse_cell(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected X,Y (two whole numbers), got {text!r}"
+        ) from None
+
+
+def order_argument(text: str) -> str:
+    try:
+        return check_order(text)
+    except ValueError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
+
+
+def add_map_arguments(parser: argparse.ArgumentParser) -> None:
+    """MAP, --start and --order, as every planning command takes them."""
+    parser.add_argument("map", help="map file (text format or MovingAI .map)")
+    parser.add_argument(
+        "--start",
+        type=cell_argument,
+        metavar="X,Y",
+        help="start cell (y up); overrides the map's S",
+    )
+    parser.add_argument(
+        "--order",
+        type=order_argument,
+        default=DEFAULT_ORDER,
+        metavar="NSEW",
+        help="tie-break direction order, a permutation of NSEW (default %(default)s)",
+    )
+
+
+# -- the robot model -----------------------------------------------------------
+
+
+def add_robot_arguments(parser: argparse.ArgumentParser) -> None:
+    defaults = RobotModel()
+    parser.add_argument(
+        "--cell-size",
+        type=float,
+        default=defaults.cell_size,
+        metavar="M",
+        help="cell (robot footprint) size in metres (default %(default)s)",
+    )
+    parser.add_argument(
+        "--speed",
+        type=float,
+        default=defaults.speed,
+        metavar="M/S",
+        help="driving speed in m/s (default %(default)s)",
+    )
+    parser.add_argument(
+        "--turn-time",
+        type=float,
+        default=defaults.turn_seconds,
+        metavar="S",
+        help="seconds per 90 degree turn (default %(default)s)",
+    )
+
+
+def robot_from(args: argparse.Namespace) -> RobotModel:
+    for name in ("cell_size", "speed"):
+        if getattr(args, name) <= 0:
+            raise InputError(
+                f"--{name.replace('_', '-')}", str(getattr(args, name)), "a positive number"
+            )
+    if args.turn_time < 0:
+        raise InputError("--turn-time", str(args.turn_time), "zero or more seconds")
+    return RobotModel(args.cell_size, args.speed, args.turn_time)
+
+
+def load_with_start(args: argparse.Namespace) -> tuple[Grid, Cell]:
+    """Load ``args.map`` and settle the start cell; raises :class:`MapError`."""
+    grid = load_map(args.map)
+    if args.start is not None:
+        return grid, check_start(grid, args.start, args.map)
+    start = grid.effective_start
+    assert start is not None  # load_map refuses maps with no free cell
+    return grid, start
+
+
+# -- numbers -------------------------------------------------------------------
+
+
+def bounded_number(
+    kind: Callable[[str], float],
+    low: float | None = None,
+    high: float | None = None,
+    *,
+    above: bool = False,
+) -> Callable[[str], float]:
+    """An argparse ``type=``: a number of ``kind`` from ``low`` (or above it) to ``high``."""
+
+    def convert(text: str) -> float:
+        try:
+            value = kind(text)
+        except ValueError:
+            what = "a whole number" if kind is int else "a number"
+            raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}") from None
+        if low is not None and (value <= low if above else value < low):
+            raise argparse.ArgumentTypeError(
+                f"expected a number {'above' if above else 'of at least'} {low:g}, got {text!r}"
+            )
+        if high is not None and value > high:
+            raise argparse.ArgumentTypeError(f"expected at most {high:g}, got {text!r}")
+        return value
+
+    return convert
+
+
+# -- the robot link ------------------------------------------------------------
+
+
+def add_link_arguments(parser: argparse.ArgumentParser, *, speed_alias: bool = False) -> None:
+    """The options that say where the robot's feed comes from.
+
+    ``speed_alias`` keeps ``--speed`` as a deprecated name of ``--replay-speed``
+    (``monitor`` took it so before ``--speed`` meant the robot's speed).
+    """
+    group = parser.add_argument_group("robot link")
+    source = group.add_mutually_exclusive_group()
+    source.add_argument(
+        "--port",
+        metavar="URL",
+        help="serial device (/dev/ttyACM0) or pyserial URL: loop://, socket://HOST:PORT, "
+        "rfc2217://HOST:PORT",
+    )
+    source.add_argument(
+        "--exec",
+        dest="exec_command",
+        metavar="COMMAND",
+        help="run COMMAND (a shell command) and read the robot's lines from its output",
+    )
+    source.add_argument("--replay", metavar="FILE", help="play back a recording made with --record")
+    group.add_argument(
+        "--baud",
+        type=bounded_number(int, 1),
+        default=DEFAULT_BAUD,
+        help="baud rate for --port (default %(default)s)",
+    )
+    replay_speed = bounded_number(float, 0, above=True)
+    group.add_argument(
+        "--replay-speed",
+        dest="replay_speed",
+        type=replay_speed,
+        default=1.0,
+        metavar="X",
+        help="replay X times as fast as recorded (default %(default)s)",
+    )
+    if speed_alias:
+        group.add_argument(
+            "--speed",
+            dest="replay_speed",
+            type=replay_speed,
+            action=_DeprecatedAlias,
+            metavar="X",
+            help="deprecated name of --replay-speed",
+        )
+    group.add_argument(
+        "--record", metavar="FILE", help="save every received line to FILE (JSON Lines)"
+    )
+    group.add_argument(
+        "--feed-stderr",
+        action="store_true",
+        help="with --exec, read the command's standard error as feed too, not just log it "
+        "(implied by --decode simavr: simavr prints the UART there)",
+    )
+    group.add_argument(
+        "--decode",
+        choices=["auto", "plain", *LINE_DECODERS],
+        default="auto",
+        help="how each line of the feed is unwrapped; auto picks simavr for an --exec "
+        "command that runs simavr, else plain",
+    )
+
+
+class _DeprecatedAlias(argparse.Action):
+    """Store the value as the new option does, and say once on stderr to use the new name."""
+
+    def __call__(
+        self,
+        parser: argparse.ArgumentParser,
+        namespace: argparse.Namespace,
+        values: object,
+        option_string: str | None = None,
+    ) -> None:
+        print(
+            f"ccpp-tui: {option_string} is deprecated here, use --replay-speed"
+            " (--speed will be the robot's speed in m/s, as for plan)",
+            file=sys.stderr,
+        )
+        setattr(namespace, self.dest, values)
+
+
+def link_options_from(args: argparse.Namespace) -> LinkOptions | None:
+    """The robot link the options name (source, decoder, recorder), or ``None`` for none."""
+    spec = link_spec_from(args)
+    if spec is None:
+        if args.record is not None:
+            raise InputError(
+                "--record", "no robot link", "--port URL, --exec COMMAND or --replay FILE"
+            )
+        return None
+    return LinkOptions(spec, decoder_from(args), recorder_from(args, spec))
+
+
+def link_spec_from(args: argparse.Namespace) -> SourceSpec | None:
+    """The source the link options name, or ``None`` if none was given."""
+    if args.port is not None:
+        return SerialSpec(args.port, args.baud)
+    if args.exec_command is not None:
+        return ExecSpec(
+            args.exec_command, stderr_is_feed=args.feed_stderr or decoder_name(args) == "simavr"
+        )
+    if args.replay is not None:
+        # Read it now, so a bad recording is a one-line error before anything starts.
+        try:
+            read_recording(args.replay)
+        except RecordingError as error:
+            raise InputError("--replay", str(error), "a recording made with --record") from None
+        return ReplaySpec(args.replay, args.replay_speed)
+    return None
+
+
+def decoder_name(args: argparse.Namespace) -> str:
+    """``--decode``, with ``auto`` settled: simavr for a command that runs simavr."""
+    if args.decode != "auto":
+        return str(args.decode)
+    if args.exec_command is not None:
+        try:
+            words = shlex.split(args.exec_command) or [""]
+        except ValueError:  # unbalanced quotes: the shell will say so
+            words = [""]
+        if Path(words[0]).name == "simavr":
+            return "simavr"
+    return "plain"
+
+
+def decoder_from(args: argparse.Namespace) -> LineDecoder | None:
+    name = decoder_name(args)
+    try:
+        return load_decoder(name)
+    except ValueError as error:
+        raise InputError("--decode", str(error), "an installed decoder") from None
+
+
+def recorder_from(args: argparse.Namespace, spec: SourceSpec) -> Recorder | None:
+    if args.record is None:
+        return None
+    try:
+        return Recorder(args.record, spec.description)
+    except RecordingError as error:
+        raise InputError("--record", str(error), "a file that can be written") from None
+
+
+# -- exports -------------------------------------------------------------------
+
+
+def add_export_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--csv`` and ``--arduino-header``, as ``ccpp-tui plan`` takes them."""
+    parser.add_argument(
+        "--csv",
+        metavar="FILE",
+        help="also write the paper's CSV: boundary, obstacle cells, path (step,x,y,kind)",
+    )
+    parser.add_argument(
+        "--arduino-header",
+        metavar="FILE",
+        help="also write the path as a C header (arrays in flash) for the follower sketch",
+    )
+
+
+def write_exports(args: argparse.Namespace, plan: Plan, grid: Grid, robot: RobotModel) -> None:
+    """Write the files asked for with ``--csv`` and ``--arduino-header``."""
+    if args.csv:
+        with writing(args.csv):
+            write_plan_csv(plan, grid, args.csv, robot.cell_size)
+    if args.arduino_header:
+        with writing(args.arduino_header):
+            write_arduino_header(plan, args.arduino_header, args.map, robot)

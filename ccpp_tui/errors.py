@@ -1,0 +1,37 @@
+"""The one input error: what the user gave that cannot be used, where, and what was expected.
+
+Every bad input (a map file, an option value, a recording, a file that cannot
+be written) raises :class:`InputError` or a kind of it, such as
+:class:`~ccpp_tui.maps.MapError`; ``cli.main`` prints it as one line and
+exits with status 2, never with a traceback.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass
+class InputError(Exception):
+    """Input that cannot be used: its ``source`` (a file, an option), what was found and expected.
+
+    ``line`` and ``column`` are 1-based and ``None`` when the problem is not
+    at a place in a file (a missing file, an option value).
+    """
+
+    source: str
+    found: str
+    expected: str
+    line: int | None = None
+    column: int | None = None
+
+    def __post_init__(self) -> None:
+        super().__init__(str(self))
+
+    def __str__(self) -> str:
+        where = self.source
+        if self.line is not None:
+            where += f":{self.line}"
+            if self.column is not None:
+                where += f":{self.column}"
+        return f"{where}: found {self.found}, expected {self.expected}"

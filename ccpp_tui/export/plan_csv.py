@@ -1,0 +1,190 @@
+"""The paper's CSV file: the environment boundary, the known obstacles and the path.
+
+Gajjar et al. load the planned path onto an Arduino Mega as a CSV file that
+describes the environment boundary, the known obstacles and the path.
+:func:`format_plan_csv` writes that file and :func:`read_plan_csv` reads it
+back with Python's :mod:`csv` module; a bad file is an :class:`InputError`
+naming the line.  The format is documented in ``docs/exporting.md``.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import os
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ccpp_tui.errors import InputError
+from ccpp_tui.files import write_atomic
+from ccpp_tui.grid import Cell, Grid
+from ccpp_tui.planner import MoveKind, Plan
+
+#: The header rows of the three sections, in file order.  Sections are
+#: separated by one empty row, which :mod:`csv` reads as ``[]``.
+BOUNDARY_HEADER = ("width", "height", "cell_size")
+OBSTACLE_HEADER = ("obstacle_x", "obstacle_y")
+PATH_HEADER = ("step", "x", "y", "kind")
+
+
+@dataclass(frozen=True)
+class ExportedPlan:
+    """What a plan CSV file holds: the boundary, the obstacle cells and the path."""
+
+    width: int
+    height: int
+    cell_size: float
+    obstacles: list[Cell]
+    path: list[Cell]
+    kinds: list[MoveKind]
+
+    def grid(self) -> Grid:
+        """The map the plan was made on, with the path's first cell as its start."""
+        blocked = np.zeros((self.height, self.width), dtype=bool)
+        for x, y in self.obstacles:
+            blocked[y, x] = True
+        return Grid(blocked, start=self.path[0])
+
+
+def format_plan_csv(plan: Plan, grid: Grid, cell_size: float = 0.25) -> str:
+    """The plan as the paper's CSV: boundary, obstacles (bottom row first), path."""
+    if grid.size != (plan.width, plan.height):
+        raise ValueError(
+            f"plan is for a {plan.width}x{plan.height} map, the grid is {grid.width}x{grid.height}"
+        )
+    out = io.StringIO()
+    writer = csv.writer(out)
+    writer.writerow(BOUNDARY_HEADER)
+    writer.writerow((plan.width, plan.height, repr(float(cell_size))))
+    writer.writerow(())
+    writer.writerow(OBSTACLE_HEADER)
+    ys, xs = np.nonzero(grid.blocked)
+    writer.writerows(zip(xs.tolist(), ys.tolist(), strict=True))
+    writer.writerow(())
+    writer.writerow(PATH_HEADER)
+    writer.writerows(
+        (step, x, y, kind.value)
+        for step, ((x, y), kind) in enumerate(zip(plan.path, plan.kinds, strict=True))
+    )
+    return out.getvalue()
+
+
+def write_plan_csv(
+    plan: Plan, grid: Grid, path: str | os.PathLike[str], cell_size: float = 0.25
+) -> None:
+    """Write :func:`format_plan_csv` to ``path`` atomically."""
+    write_atomic(Path(path), format_plan_csv(plan, grid, cell_size).encode("ascii"))
+
+
+def read_plan_csv(path: str | os.PathLike[str]) -> ExportedPlan:
+    """Read a file written by :func:`write_plan_csv`; raises :class:`InputError` on bad content."""
+    source = str(path)
+    try:
+        with open(path, newline="", encoding="ascii") as handle:
+            return parse_plan_csv(handle, source)
+    except (OSError, UnicodeDecodeError) as error:
+        raise InputError(source, _describe(error), "a plan CSV file") from None
+
+
+def parse_plan_csv(lines: Iterator[str] | Sequence[str], source: str = "<csv>") -> ExportedPlan:
+    """Parse the text of a plan CSV, given as lines (an open file works)."""
+    rows = _numbered_rows(lines, source)
+    width, height, cell_size = _boundary(rows, source)
+    obstacles = [
+        _cell_in(width, height, number, row, source)
+        for number, row in _section(rows, OBSTACLE_HEADER, source)
+    ]
+    path: list[Cell] = []
+    kinds: list[MoveKind] = []
+    for number, row in _section(rows, PATH_HEADER, source, last=True):
+        if len(row) != len(PATH_HEADER):
+            raise InputError(source, f"{len(row)} fields", "step,x,y,kind", number)
+        if _whole(row[0], number, source) != len(path):
+            raise InputError(source, f"step {row[0]}", f"step {len(path)}", number)
+        try:
+            kind = MoveKind(row[3])
+        except ValueError:
+            raise InputError(
+                source, repr(row[3]), "kind start, greedy or backtrack", number, 4
+            ) from None
+        path.append(_cell_in(width, height, number, row[1:3], source))
+        kinds.append(kind)
+    if not path:
+        raise InputError(source, "no path rows", "at least the start cell")
+    return ExportedPlan(width, height, cell_size, obstacles, path, kinds)
+
+
+def _describe(error: Exception) -> str:
+    if isinstance(error, UnicodeDecodeError):
+        return "non-ASCII bytes"
+    return getattr(error, "strerror", None) or str(error)
+
+
+def _numbered_rows(
+    lines: Iterator[str] | Sequence[str], source: str
+) -> Iterator[tuple[int, list[str]]]:
+    reader = csv.reader(lines, strict=True)
+    try:
+        for row in reader:
+            yield reader.line_num, row
+    except csv.Error as error:
+        raise InputError(source, str(error), "well-formed CSV", reader.line_num) from None
+
+
+def _boundary(rows: Iterator[tuple[int, list[str]]], source: str) -> tuple[int, int, float]:
+    section = list(_section(rows, BOUNDARY_HEADER, source))
+    if len(section) != 1 or len(section[0][1]) != len(BOUNDARY_HEADER):
+        line = section[0][0] if section else None
+        raise InputError(source, "a bad boundary section", "one row width,height,cell_size", line)
+    number, (width_text, height_text, size_text) = section[0]
+    width = _whole(width_text, number, source)
+    height = _whole(height_text, number, source)
+    try:
+        cell_size = float(size_text)
+    except ValueError:
+        cell_size = -1.0
+    if width < 1 or height < 1 or not cell_size > 0:
+        raise InputError(
+            source, f"{width_text},{height_text},{size_text}", "a positive size", number
+        )
+    return width, height, cell_size
+
+
+def _section(
+    rows: Iterator[tuple[int, list[str]]],
+    header: tuple[str, ...],
+    source: str,
+    last: bool = False,
+) -> Iterator[tuple[int, list[str]]]:
+    """The rows of one section: its header row, then rows up to an empty row (or the end)."""
+    for number, row in rows:
+        if tuple(row) != header:
+            raise InputError(source, repr(",".join(row)), f"the header {','.join(header)}", number)
+        break
+    else:
+        raise InputError(source, "the end of the file", f"the header {','.join(header)}")
+    for number, row in rows:
+        if not row:
+            if last:
+                raise InputError(source, "an empty row", "nothing after the path", number)
+            return
+        yield number, row
+
+
+def _whole(text: str, line: int, source: str) -> int:
+    try:
+        return int(text)
+    except ValueError:
+        raise InputError(source, repr(text), "a whole number", line) from None
+
+
+def _cell_in(width: int, height: int, line: int, fields: Sequence[str], source: str) -> Cell:
+    if len(fields) != 2:
+        raise InputError(source, f"{len(fields)} fields", "x,y", line)
+    x, y = (_whole(text, line, source) for text in fields)
+    if not (0 <= x < width and 0 <= y < height):
+        raise InputError(source, f"cell ({x}, {y})", f"a cell of the {width}x{height} map", line)
+    return x, y

@@ -1,0 +1,154 @@
+"""What a planner hands over: the :class:`Plan`, its :class:`Move` s and their :class:`MoveKind`.
+
+Every planner returns the same :class:`Plan`, so every export, the firmware,
+the monitor and the app work with each.  A plan keeps its path packed (an
+``(moves + 1, 2)`` int array and a byte of move code per position); the
+lists of tuples that most callers read, :attr:`Plan.path` and
+:attr:`Plan.kinds`, are built on first read and kept, since for a million
+moves they cost about a tenth of the planning, which callers that only want
+the metrics, or go straight to a file, need not pay.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import Enum
+from functools import cached_property
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from ccpp_tui.grid import Cell
+from ccpp_tui.planner.metrics import PlanStats
+
+# Move codes (:attr:`Plan.codes`).  A backtracking episode is a run of
+# BACK_REVISIT moves over covered cells ending in one BACK_ARRIVE move onto the
+# uncovered target, so the codes also say which moves were first visits.
+START = 0
+GREEDY = 1
+BACK_REVISIT = 2
+BACK_ARRIVE = 3
+
+
+class MoveKind(str, Enum):
+    """How the robot reached a cell of the path."""
+
+    START = "start"
+    GREEDY = "greedy"
+    BACKTRACK = "backtrack"
+
+
+#: The kind of each move code.
+_KIND_OF_CODE = (MoveKind.START, MoveKind.GREEDY, MoveKind.BACKTRACK, MoveKind.BACKTRACK)
+_KIND_ARRAY = np.array(_KIND_OF_CODE, dtype=object)
+
+
+class PlannerState(str, Enum):
+    """Where a planner's state machine is."""
+
+    COVERING = "covering"  # the next move is a greedy one (or a search)
+    BACKTRACKING = "backtracking"  # part-way along a backtrack path
+    DONE = "done"  # no uncovered free cell is reachable
+
+
+class Move(NamedTuple):
+    """One move: the robot arrived on ``cell`` as move number ``step``.
+
+    A named tuple rather than a frozen dataclass: a planner's ``step()``
+    makes one per move, and a tuple is built in a third of the time.
+    """
+
+    step: int
+    cell: Cell
+    kind: MoveKind
+    revisit: bool
+
+
+@dataclass(frozen=True, eq=False)
+class Plan:
+    """A finished (or partial) coverage plan.
+
+    ``xy`` is the path as an ``(moves + 1, 2)`` int array of ``(x, y)``, the
+    start first; ``codes`` holds one move code per position (``START``,
+    ``GREEDY``, ``BACK_REVISIT``, ``BACK_ARRIVE``).  ``searched`` counts the
+    cells the planner's backtracking searches expanded.
+    """
+
+    width: int
+    height: int
+    start: Cell
+    order: str
+    xy: np.ndarray
+    codes: bytes
+    unreachable: list[Cell]
+    stats: PlanStats
+    searched: int = 0
+
+    @cached_property
+    def path(self) -> list[Cell]:
+        """The path as ``(x, y)`` tuples, built on first read."""
+        return cells_along(self.xy, max(self.width, self.height))
+
+    @cached_property
+    def kinds(self) -> list[MoveKind]:
+        """How the robot reached each cell of :attr:`path`, built on first read."""
+        return kinds_of(self.codes)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Plan):
+            return NotImplemented
+        return (
+            (self.width, self.height, self.start, self.order, self.codes)
+            == (other.width, other.height, other.start, other.order, other.codes)
+            and np.array_equal(self.xy, other.xy)
+            and (self.unreachable, self.stats, self.searched)
+            == (other.unreachable, other.stats, other.searched)
+        )
+
+    __hash__ = None  # type: ignore[assignment]  # mutable contents: not hashable
+
+    def to_json(self) -> dict[str, Any]:
+        """The JSON object ``ccpp-tui plan --json`` prints."""
+        return {
+            "map": {"width": self.width, "height": self.height},
+            "start": list(self.start),
+            "order": self.order,
+            "path": self.xy.tolist(),
+            "kinds": [kind.value for kind in self.kinds],
+            "unreachable": [list(cell) for cell in self.unreachable],
+            "stats": self.stats.to_dict(),
+        }
+
+
+def path_arrays(path: list[Cell], kinds: list[MoveKind]) -> tuple[np.ndarray, bytes]:
+    """``(xy, codes)`` for a :class:`Plan` from a path and its kinds.
+
+    For planners and tests that build the path as a list; a backtracking move
+    onto a cell not visited before is coded ``BACK_ARRIVE``.
+    """
+    xy = np.asarray(path, dtype=np.intp).reshape(-1, 2)
+    code_of = {MoveKind.START: START, MoveKind.GREEDY: GREEDY, MoveKind.BACKTRACK: BACK_REVISIT}
+    codes = bytearray(code_of[kind] for kind in kinds)
+    seen: set[Cell] = set()
+    for index, cell in enumerate(path):
+        if codes[index] == BACK_REVISIT and cell not in seen:
+            codes[index] = BACK_ARRIVE
+        seen.add(cell)
+    return xy, bytes(codes)
+
+
+def cells_along(xy: np.ndarray, side: int) -> list[Cell]:
+    """``xy`` as a list of ``(x, y)`` tuples, built in C loops.
+
+    The coordinates come from one shared int object per value (an object
+    array of ``0 .. side - 1``), not two fresh ints per cell: a third faster,
+    and 64 MB less for a million moves.
+    """
+    numbers = np.arange(side).astype(object)
+    return list(zip(numbers[xy[:, 0]].tolist(), numbers[xy[:, 1]].tolist(), strict=True))
+
+
+def kinds_of(codes: bytes) -> list[MoveKind]:
+    """The :class:`MoveKind` of each move code."""
+    kinds: list[MoveKind] = _KIND_ARRAY[np.frombuffer(codes, dtype=np.uint8)].tolist()
+    return kinds

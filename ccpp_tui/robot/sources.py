@@ -1,0 +1,390 @@
+"""The byte sources a :class:`~ccpp_tui.robot.link.RobotLink` reads a robot through.
+
+Each spec's ``open()`` gives a fresh connection, a :class:`ByteSource`:
+
+* :class:`SerialSpec`: a device path or a pyserial URL (``loop://``,
+  ``socket://host:port``, ``rfc2217://host:port``), opened with
+  ``serial_for_url(url, baudrate, timeout=0.1, exclusive=True)``.  A lost
+  device is retried with back-off; coverage state lives with the caller, so
+  nothing is lost while it is away.
+* :class:`ExecSpec`: a shell command whose standard output is the robot's
+  feed (an emulator, ``socat``, ``ssh robot cat /dev/ttyUSB0``).  Commands
+  sent to the robot go to its standard input; its standard error is shown in
+  the log as diagnostic lines, never parsed, unless ``stderr_is_feed`` makes
+  both streams the feed (simavr prints the UART on standard error); the two
+  are then interleaved a whole line at a time, never mid-line.  When it
+  exits, the feed has ended.
+* :class:`ReplaySpec`: a recording (see :mod:`ccpp_tui.robot.recording`),
+  played back at its own pace times ``speed``.  ``PAUSE``, ``RESUME`` and
+  ``STOP`` pause, resume and end the playback, as they would the robot.
+
+:func:`list_ports` lists the serial ports the system knows.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import errno
+import os
+import select
+import signal
+import subprocess
+import time
+from dataclasses import dataclass
+from typing import Protocol
+
+import serial
+
+from ccpp_tui.robot.protocol import LineBuffer
+from ccpp_tui.robot.recording import Record, RecordingError, read_recording
+
+#: The serial read timeout, and so the longest a stop or a request waits.
+READ_TIMEOUT = 0.1
+DEFAULT_BAUD = 115200
+
+
+class LinkError(Exception):
+    """The link cannot be opened or went away; ``permanent`` means retrying will not help."""
+
+    def __init__(self, message: str, permanent: bool = False) -> None:
+        super().__init__(message)
+        self.message = message
+        self.permanent = permanent
+
+
+class SourceEnded(Exception):
+    """The feed has ended for good: a replay ran out or a command exited."""
+
+
+class ByteSource(Protocol):
+    """One open connection to the robot."""
+
+    #: True if opening it reboots the robot (DTR), so commands wait for READY.
+    resets_on_open: bool
+
+    def read(self, wait: float) -> bytes:
+        """Bytes that have arrived, waiting up to ``wait`` s for some; ``b""`` if none.
+
+        Raises :class:`LinkError` when the connection is lost and
+        :class:`SourceEnded` when the feed is over.
+        """
+
+    def write(self, data: bytes) -> None: ...
+
+    def diagnostics(self) -> list[str]:
+        """Lines about the feed gathered since the last call (not robot lines)."""
+
+    def close(self) -> None: ...
+
+
+class SourceSpec(Protocol):
+    """How to open a source; ``reconnects`` says whether a lost one is retried."""
+
+    @property
+    def description(self) -> str: ...
+
+    @property
+    def reconnects(self) -> bool: ...
+
+    def open(self) -> ByteSource: ...
+
+
+# -- serial ----------------------------------------------------------------------
+
+
+def open_error_message(port: str, error: Exception) -> LinkError:
+    """A clear message, and whether to retry, for a port that would not open."""
+    code = getattr(error, "errno", None)
+    if isinstance(error, ValueError):
+        return LinkError(f"{port}: {error}", permanent=True)
+    if code == errno.EACCES:
+        return LinkError(
+            f"permission denied for {port}: add your user to the dialout group "
+            "(sudo usermod -aG dialout $USER), then log out and in again",
+            permanent=True,
+        )
+    if code in (errno.EBUSY, errno.EAGAIN):
+        return LinkError(
+            f"{port} is busy: another program has it open "
+            "(an Arduino IDE serial monitor, screen, minicom, another ccpp-tui?)"
+        )
+    if code in (errno.ENOENT, errno.ENODEV, errno.ENXIO):
+        return LinkError(
+            f"no device at {port}: is the robot plugged in? (ccpp-tui ports lists ports)"
+        )
+    return LinkError(f"cannot open {port}: {error}")
+
+
+class SerialSource:
+    """An open pyserial port (any URL kind) as a byte source."""
+
+    def __init__(self, port: serial.SerialBase, resets_on_open: bool) -> None:
+        self._port = port
+        self.resets_on_open = resets_on_open
+
+    def read(self, wait: float) -> bytes:
+        port = self._port
+        try:
+            waiting = port.in_waiting
+            if waiting:
+                return port.read(waiting)
+            if wait >= READ_TIMEOUT:
+                data = port.read(1)  # blocks up to the port's timeout
+                waiting = port.in_waiting if data else 0
+                return data + port.read(waiting) if waiting else data
+            # Shorter than the port's timeout: a batch is due soon.
+            time.sleep(wait)
+            waiting = port.in_waiting
+            return port.read(waiting) if waiting else b""
+        except (serial.SerialException, OSError) as error:
+            raise LinkError(f"the device went away ({error})") from None
+
+    def write(self, data: bytes) -> None:
+        try:
+            self._port.write(data)
+        except (serial.SerialException, OSError) as error:
+            raise LinkError(f"the device went away ({error})") from None
+
+    def diagnostics(self) -> list[str]:
+        return []
+
+    def close(self) -> None:
+        with contextlib.suppress(serial.SerialException, OSError):
+            self._port.close()
+
+
+@dataclass(frozen=True)
+class SerialSpec:
+    """A serial device path or pyserial URL at a baud rate."""
+
+    url: str
+    baudrate: int = DEFAULT_BAUD
+    reconnects: bool = True
+
+    @property
+    def description(self) -> str:
+        return f"{self.url} at {self.baudrate} baud"
+
+    def open(self) -> ByteSource:
+        try:
+            port = serial.serial_for_url(
+                self.url, baudrate=self.baudrate, timeout=READ_TIMEOUT, exclusive=True
+            )
+        except (serial.SerialException, OSError, ValueError) as error:
+            raise open_error_message(self.url, error) from None
+        # Only a real device has a DTR line wired to the board's reset.
+        return SerialSource(port, resets_on_open="://" not in self.url)
+
+
+# -- a command's output ----------------------------------------------------------------
+
+
+class _ExecSource:
+    resets_on_open = False
+
+    def __init__(self, command: str, stderr_is_feed: bool) -> None:
+        self._stderr_is_feed = stderr_is_feed
+        try:
+            self._process = subprocess.Popen(
+                ["/bin/sh", "-c", command],
+                stdin=subprocess.PIPE,
+                stdout=subprocess.PIPE,
+                stderr=subprocess.PIPE,
+                bufsize=0,
+                # Its own process group, so close() ends the whole pipeline.
+                start_new_session=True,
+            )
+        except OSError as error:
+            raise LinkError(f"cannot run {command!r}: {error.strerror}", permanent=True) from None
+        assert self._process.stdout is not None and self._process.stderr is not None
+        self._out: int | None = self._process.stdout.fileno()
+        self._err: int | None = self._process.stderr.fileno()
+        self._err_deadline = 0.0
+        self._err_lines = LineBuffer()
+        # With both streams as the feed, each is framed on its own and whole
+        # lines are passed on, so one stream never splits the other's line.
+        self._out_lines = LineBuffer() if stderr_is_feed else None
+        self._notes: list[str] = []
+
+    def read(self, wait: float) -> bytes:
+        if self._out is None and (self._err is None or time.monotonic() > self._err_deadline):
+            raise self._ended()
+        fds = [fd for fd in (self._out, self._err) if fd is not None]
+        ready, _, _ = select.select(fds, [], [], wait)
+        feed = b""
+        for fd in ready:
+            chunk = os.read(fd, 65536)
+            if fd == self._err:
+                if not chunk:
+                    self._err = None
+                    chunk = b"\n" if self._err_lines.pending else b""  # its last line
+                framed = self._err_lines.feed(chunk)
+                if self._stderr_is_feed:
+                    feed += _whole_lines(framed)
+                else:
+                    self._notes.extend(text for text, _cut in framed)
+            else:
+                if not chunk:
+                    self._out = None
+                    # The process is going: give its standard error a moment to drain.
+                    self._err_deadline = time.monotonic() + 1.0
+                    if self._out_lines is None or not self._out_lines.pending:
+                        continue
+                    chunk = b"\n"  # its last line
+                if self._out_lines is None:
+                    feed += chunk
+                else:
+                    feed += _whole_lines(self._out_lines.feed(chunk))
+        return feed
+
+    def _ended(self) -> SourceEnded:
+        try:
+            status = self._process.wait(timeout=2)
+        except subprocess.TimeoutExpired:
+            return SourceEnded("the command closed its output")
+        return SourceEnded(f"the command exited with status {status}")
+
+    def write(self, data: bytes) -> None:
+        stdin = self._process.stdin
+        if stdin is None:
+            return
+        try:
+            stdin.write(data)
+        except (BrokenPipeError, ValueError):
+            # A command that does not read its input (a plain emulator) is fine.
+            self._notes.append(f"the command does not take input; {data.strip()!r} not sent")
+            self._process.stdin = None
+
+    def diagnostics(self) -> list[str]:
+        notes, self._notes = self._notes, []
+        return notes
+
+    def close(self) -> None:
+        process = self._process
+        if process.poll() is None:
+            with contextlib.suppress(ProcessLookupError, PermissionError):
+                os.killpg(process.pid, signal.SIGTERM)
+            try:
+                process.wait(timeout=1)
+            except subprocess.TimeoutExpired:
+                with contextlib.suppress(ProcessLookupError, PermissionError):
+                    os.killpg(process.pid, signal.SIGKILL)
+                process.wait()
+        for stream in (process.stdin, process.stdout, process.stderr):
+            if stream is not None:
+                with contextlib.suppress(OSError):
+                    stream.close()
+
+
+def _whole_lines(framed: list[tuple[str, bool]]) -> bytes:
+    return b"".join(text.encode("utf-8") + b"\n" for text, _cut in framed)
+
+
+@dataclass(frozen=True)
+class ExecSpec:
+    """A shell command whose standard output (and optionally error) is the robot's feed."""
+
+    command: str
+    stderr_is_feed: bool = False
+    reconnects: bool = False
+
+    @property
+    def description(self) -> str:
+        return f"command {self.command!r}"
+
+    def open(self) -> ByteSource:
+        return _ExecSource(self.command, self.stderr_is_feed)
+
+
+# -- replay -----------------------------------------------------------------------
+
+
+class _ReplaySource:
+    resets_on_open = False
+    #: most records handed over per read, so a fast replay stays stoppable
+    CHUNK = 2000
+
+    def __init__(self, records: list[Record], speed: float) -> None:
+        self._records = records
+        self._speed = speed
+        self._next = 0
+        first = records[0].t if records else 0.0
+        self._origin = time.monotonic() - first / speed
+        self._paused_at: float | None = None
+
+    def _clock(self) -> float:
+        """Where playback is, in recording seconds."""
+        now = self._paused_at if self._paused_at is not None else time.monotonic()
+        return (now - self._origin) * self._speed
+
+    def read(self, wait: float) -> bytes:
+        records = self._records
+        if self._next >= len(records):
+            raise SourceEnded("the replay is finished")
+        ahead = (records[self._next].t - self._clock()) / self._speed
+        if self._paused_at is not None or ahead > 0:
+            time.sleep(wait if self._paused_at is not None else min(wait, ahead))
+        clock = self._clock()
+        first = self._next
+        last = min(len(records), first + self.CHUNK)
+        end = first
+        while end < last and records[end].t <= clock:
+            end += 1
+        self._next = end
+        return "".join(record.line + "\n" for record in records[first:end]).encode()
+
+    def write(self, data: bytes) -> None:
+        for command in data.decode("ascii", errors="replace").split():
+            if command == "PAUSE" and self._paused_at is None:
+                self._paused_at = time.monotonic()
+            elif command == "RESUME" and self._paused_at is not None:
+                self._origin += time.monotonic() - self._paused_at
+                self._paused_at = None
+            elif command == "STOP":
+                self._next = len(self._records)
+
+    def diagnostics(self) -> list[str]:
+        return []
+
+    def close(self) -> None:
+        pass
+
+
+@dataclass(frozen=True)
+class ReplaySpec:
+    """A recording played back ``speed`` times as fast as it was recorded."""
+
+    path: str
+    speed: float = 1.0
+    reconnects: bool = False
+
+    @property
+    def description(self) -> str:
+        return f"replay of {self.path} at {self.speed:g}x"
+
+    def open(self) -> ByteSource:
+        if not self.speed > 0:
+            raise LinkError(f"replay speed must be above 0, got {self.speed}", permanent=True)
+        try:
+            records = read_recording(self.path)
+        except RecordingError as error:
+            raise LinkError(str(error), permanent=True) from None
+        return _ReplaySource(records, self.speed)
+
+
+@dataclass(frozen=True, slots=True)
+class PortInfo:
+    device: str
+    description: str
+    hwid: str
+
+
+def list_ports() -> list[PortInfo]:
+    """The serial ports the system knows, by device name (``serial.tools.list_ports``)."""
+    from serial.tools import list_ports as tools
+
+    found = [
+        PortInfo(p.device, p.description if p.description != "n/a" else "", p.hwid or "")
+        for p in tools.comports()
+    ]
+    return sorted(found, key=lambda p: p.device)
