@@ -11,6 +11,7 @@ import argparse
 import importlib
 import sys
 from collections.abc import Sequence
+from typing import Protocol, cast
 
 from ccpp_tui import __version__
 from ccpp_tui.errors import InputError
@@ -53,11 +54,19 @@ def build_app_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def build_command_parser(name: str) -> tuple[argparse.ArgumentParser, object]:
+class Command(Protocol):
+    """What each module under ``ccpp_tui.commands`` provides."""
+
+    def add_arguments(self, parser: argparse.ArgumentParser) -> None: ...
+
+    def run(self, args: argparse.Namespace) -> int: ...
+
+
+def build_command_parser(name: str) -> tuple[argparse.ArgumentParser, Command]:
     module_name, help_text = COMMANDS[name]
-    module = importlib.import_module(module_name)
+    module = cast(Command, importlib.import_module(module_name))
     parser = argparse.ArgumentParser(prog=f"ccpp-tui {name}", description=help_text)
-    module.add_arguments(parser)  # type: ignore[attr-defined]
+    module.add_arguments(parser)
     return parser, module
 
 
@@ -66,7 +75,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         if args and args[0] in COMMANDS:
             parser, module = build_command_parser(args[0])
-            return int(module.run(parser.parse_args(args[1:])))  # type: ignore[attr-defined]
+            return int(module.run(parser.parse_args(args[1:])))
         from ccpp_tui.commands import app
 
         return int(app.run(build_app_parser().parse_args(args)))

@@ -172,14 +172,14 @@ def show(report: BenchReport, console: Console) -> None:
             "Stepping one move at a time (as the UI does) against run()",
             ("map", "moves", "run() µs/move", "step() µs/move", "ratio", "step_back() µs"),
         )
-        for row in report.stepping:
+        for stepping in report.stepping:
             table.add_row(
-                row.name,
-                f"{row.moves:,}",
-                f"{row.batch_us_per_move:.2f}",
-                f"{row.step_us_per_move:.2f}",
-                f"{row.ratio:.2f}x",
-                f"{row.step_back_us:.2f}",
+                stepping.name,
+                f"{stepping.moves:,}",
+                f"{stepping.batch_us_per_move:.2f}",
+                f"{stepping.step_us_per_move:.2f}",
+                f"{stepping.ratio:.2f}x",
+                f"{stepping.step_back_us:.2f}",
             )
         console.print(table)
 

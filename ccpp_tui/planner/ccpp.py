@@ -44,6 +44,7 @@ wide can go on with array operations, in the same order.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from itertools import chain
 
 import numpy as np
@@ -88,6 +89,22 @@ _UNMARK = 31
 _WIDE_LEVEL = 160
 _WIDE_REACHED = 4
 _NO_CLAIM = np.iinfo(np.intp).max
+
+# What the move loop reads in one go (see reset()): cells, states, path,
+# path.append, kinds.append, backtrack queue, the four direction offsets, the ring.
+_LoopState = tuple[
+    list[int],
+    bytearray,
+    list[int],
+    Callable[[int], None],
+    Callable[[int], None],
+    list[int],
+    int,
+    int,
+    int,
+    int,
+    tuple[int, ...],
+]
 
 # bytes.translate table: a flat cell entry (no search marks) -> its state.
 _STATE_OF_ENTRY = bytes(min(entry >> 4, 255) for entry in range(256))
@@ -205,14 +222,18 @@ class CoveragePlanner:
             self._cover(start)
         # Covered cells that the moves did not cover; revisits count against it.
         self._base_covered = self._covered
-        self._loop_state = (
+        o0, o1, o2, o3 = self._order_offsets
+        self._loop_state: _LoopState = (
             self._cells,
             self._state,
             self._path,
             self._path.append,
             self._kinds.append,
             self._queue,
-            *self._order_offsets,
+            o0,
+            o1,
+            o2,
+            o3,
             self._ring,
         )
 
@@ -276,7 +297,8 @@ class CoveragePlanner:
 
     def covered_grid(self) -> np.ndarray:
         """The covered mask as an (height, width) bool array."""
-        return self._entries() >> 4 == COVERED
+        covered: np.ndarray = self._entries() >> 4 == COVERED
+        return covered
 
     def path_cells(self) -> list[Cell]:
         return cells_along(self.path_xy(), max(self.grid.size))
@@ -361,7 +383,8 @@ class CoveragePlanner:
         revisit = codes == BACK_REVISIT
         begins = revisit.copy()
         begins[1:] &= ~revisit[:-1]
-        return np.flatnonzero(begins).tolist()
+        starts: list[int] = np.flatnonzero(begins).tolist()
+        return starts
 
     def path_xy(self) -> np.ndarray:
         """The path so far as an (moves + 1, 2) int array of ``(x, y)``."""
@@ -456,6 +479,10 @@ class CoveragePlanner:
 
         This is the planner's only move loop; it is written flat, with
         locals and unrolled neighbour tests, because it runs once per cell.
+        It writes 16 and 32 where it means _FREE_LIMIT / _COVER_TAG and the
+        passable limit, as does :meth:`_search`: a literal is a constant load,
+        a module name a dictionary lookup, and these tests run several times
+        per cell.
         """
         if self._done:
             return 0
@@ -626,6 +653,7 @@ class CoveragePlanner:
             self._claim = np.full(size, _NO_CLAIM, dtype=np.intp)
         arrived = self._arrived
         claim = self._claim
+        assert claim is not None  # made together with _arrived
         state = self._state_array
         offsets = self._offsets_array
         reached = [np.fromiter(chain.from_iterable(marked), dtype=np.intp)]

@@ -95,8 +95,8 @@ class FeedLine:
 _READY = Ready()
 _DONE = Done()
 _TEXT = Text()
-_CELL_MESSAGES = {"POS": Position, "OBS": Obstacle}
-_BARE_MESSAGES = {"READY": _READY, "DONE": _DONE}
+_CELL_MESSAGES: dict[str, type[Position] | type[Obstacle]] = {"POS": Position, "OBS": Obstacle}
+_BARE_MESSAGES: dict[str, Event] = {"READY": _READY, "DONE": _DONE}
 
 
 def parse_line(line: str, size: tuple[int, int] | None = None) -> Event:

@@ -126,8 +126,10 @@ class SerialSource:
         port = self._port
         try:
             waiting = port.in_waiting
+            data: bytes
             if waiting:
-                return port.read(waiting)
+                data = port.read(waiting)
+                return data
             if wait >= READ_TIMEOUT:
                 data = port.read(1)  # blocks up to the port's timeout
                 waiting = port.in_waiting if data else 0

@@ -62,7 +62,7 @@ from ccpp_tui.editing import (
     shape_cells,
 )
 from ccpp_tui.grid import Cell
-from ccpp_tui.planner import DEFAULT_ORDER, Plan, plan_coverage
+from ccpp_tui.planner import DEFAULT_ORDER, Move, Plan, plan_coverage
 from ccpp_tui.robot.link import LinkOptions
 from ccpp_tui.ui.commands import ScreenActionsProvider
 from ccpp_tui.ui.messages import PlanFailed, PlanReady
@@ -350,7 +350,7 @@ class MapScreen(Screen[None]):
             # would flip the modes back and forth for ever.
             return
         if mode in MODES and mode != self.mode:
-            self.action_mode(mode)  # type: ignore[arg-type]
+            self.action_mode(mode)
             if self.mode != mode:  # refused: show the mode we are in
                 event.tabs.active = self.mode
 
@@ -759,7 +759,7 @@ class MapScreen(Screen[None]):
             return self.session.plan
         return plan_coverage(self.document.grid.copy(), key.start, key.order)
 
-    def _draw_moves(self, moves: list, forward: bool) -> None:
+    def _draw_moves(self, moves: list[Move], forward: bool) -> None:
         view = self.view
         if len(moves) > MOVES_DRAWN_SINGLY:
             view.sync_planner()
@@ -967,7 +967,7 @@ class CcppApp(App[int]):
         super().__init__()
         self.map_screen = MapScreen(document, order=order, mode=mode, link=link)
 
-    def get_default_screen(self) -> Screen:
+    def get_default_screen(self) -> Screen[None]:
         return self.map_screen
 
     async def action_quit(self) -> None:

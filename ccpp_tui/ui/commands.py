@@ -17,7 +17,7 @@ from textual.command import DiscoveryHit, Hit, Hits, Provider
 from textual.screen import Screen
 
 
-def allowed_bindings(screen: Screen) -> Iterator[Binding]:
+def allowed_bindings(screen: Screen[object]) -> Iterator[Binding]:
     """The screen's own described bindings that ``check_action`` allows now, one per action."""
     seen: set[str] = set()
     for binding in Binding.make_bindings(type(screen).BINDINGS):

@@ -363,7 +363,8 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
 
     def layer_cells(self, layer: Layer) -> np.ndarray:
         """The (height, width) bool mask of ``layer``."""
-        return (self._layers & layer) != 0
+        mask: np.ndarray = (self._layers & layer) != 0
+        return mask
 
     def set_planned(self, path: Sequence[Cell] | np.ndarray | None) -> None:
         """Draw a planned path as an overlay of arrows (``None`` clears it)."""

@@ -23,7 +23,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from ccpp_tui.grid import Cell
-from ccpp_tui.planner.ccpp import MoveKind
+from ccpp_tui.planner import MoveKind
 
 NONE = 0
 NORTH = 1
