@@ -149,6 +149,16 @@ def test_the_readme_is_a_front_page_of_at_most_8_kb() -> None:
     assert size <= README_LIMIT, f"README.md is {size:,} bytes; move detail into docs/"
 
 
+def test_the_readme_shows_the_test_command_ci_runs() -> None:
+    """.ci/run runs the README's test command verbatim: the two must not drift apart."""
+    ci_lines = (ROOT / ".ci" / "run").read_text(encoding="utf-8").splitlines()
+    commands = [line for line in ci_lines if line.startswith("pip install '.[test]'")]
+    assert commands == ["pip install '.[test]' && pytest"]
+    readme_lines = README.read_text(encoding="utf-8").splitlines()
+    shown = [line.split("  #")[0].strip() for line in readme_lines]  # without the comment
+    assert commands[0] in shown
+
+
 def test_the_readme_links_into_every_page_of_the_manual() -> None:
     linked = {
         (README.parent / link.target.partition("#")[0]).resolve() for link in links_in(README)
