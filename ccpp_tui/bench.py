@@ -20,7 +20,7 @@ Peak memory is the process's peak resident set size over a map's runs:
 Linux's ``VmHWM``, reset before each map through ``/proc/self/clear_refs``,
 so each row has its own peak at no cost to the timings (tracemalloc slowed
 planning thirty-fold, since it traces every int the walk allocates).  It
-includes the interpreter, numpy and Rich, about 50 MB; elsewhere it falls
+includes the interpreter, numpy and Rich, about 43 MB; elsewhere it falls
 back to ``ru_maxrss``, the peak since the process started.
 """
 

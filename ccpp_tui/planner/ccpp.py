@@ -31,12 +31,13 @@ one move in O(1): only the 8 neighbours of a first visit change cost.
 
 Internally the map is one flat list of small ints, padded with a one-cell
 wall border so that a neighbour is ``index + offset`` with no bounds checks.
-Each entry packs a cell's C-cost (bits 0-3, at most 8) with its state
-(bits 4-7), so the hot loops read one list item per neighbour; all values
-stay below 256, which CPython keeps as shared small ints, so updating a cost
-allocates nothing.  A backtracking search marks the cells it reaches in the
-same entries (with the direction it came from, which replaces a parent
-table) and clears the marks before it returns.  The states are mirrored in
+Each entry is ``cost + 16 * state``: the C-cost in bits 0-3 (at most 8) and
+the state (free, covered, blocked) in bits 4-5, so the hot loops read one
+list item per neighbour; all values stay below 256, which CPython keeps as
+shared small ints, so updating a cost allocates nothing.  A backtracking
+search marks the cells it reaches in bits 5-7 of the same entries (64 to 160
+for the direction it came from, which replaces a parent table, 192 for the
+origin) and clears the marks before it returns.  The states are mirrored in
 a bytearray that numpy reads in place, so that a search whose levels grow
 wide can go on with array operations, in the same order.
 """
