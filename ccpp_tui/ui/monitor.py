@@ -17,16 +17,21 @@ never piles up messages and the screen gets at most the link's 30 updates a
 second.  The coverage state lives in the panel, not the link: a lost device,
 a reconnect, or a new connection from the dialog all keep it.
 
-The map and plan come from the app's :class:`~ccpp_tui.ui.app.MapScreen`
-(``document.grid`` and ``current_plan()``) unless given.  Messages for the
-app: :class:`MonitorPanel.Updated` after each batch is drawn and
+Data goes down, requests come up.  The panel never looks at its screen: the
+map and plan are handed to it, either when it is made (``grid=``, ``plan=``)
+or by :meth:`MonitorPanel.start_run` (the map screen does so when the panel
+posts :class:`MonitorPanel.RunWanted`: shown with no run yet, or ``n``).
+Requests for the screen: :class:`MonitorPanel.KeepObstacles` (add them to the
+edited map), :class:`MonitorPanel.ExportRest` (write the replanned rest) and
+:class:`MonitorPanel.Notice` (a message for the status line).  News:
+:class:`MonitorPanel.Updated` after each batch is drawn and
 :class:`MonitorPanel.LinkChanged` when the link's state changes.
 """
 
 from __future__ import annotations
 
+import contextlib
 import threading
-from pathlib import Path
 from typing import ClassVar
 
 from rich.text import Text
@@ -35,17 +40,17 @@ from textual.app import ComposeResult
 from textual.binding import Binding, BindingType
 from textual.containers import Horizontal, Vertical
 from textual.message import Message
-from textual.screen import ModalScreen
-from textual.widgets import Button, Input, Label, Log, OptionList, Static
-from textual.widgets.option_list import Option
+from textual.widgets import Log, Static
+from textual.worker import Worker, WorkerCancelled, WorkerFailed
 
-from ccpp_tui.grid import Grid
-from ccpp_tui.planner import Plan, RobotModel
+from ccpp_tui.grid import Cell, Grid
+from ccpp_tui.planner import Plan
 from ccpp_tui.robot.coverage import CoverageChange, CoverageState
 from ccpp_tui.robot.link import LineDecoder, LinkState, LinkStatus, RobotLink
 from ccpp_tui.robot.protocol import FeedLine, log_line
 from ccpp_tui.robot.recording import Recorder
-from ccpp_tui.robot.sources import DEFAULT_BAUD, SerialSpec, SourceSpec, list_ports
+from ccpp_tui.robot.sources import DEFAULT_BAUD, SerialSpec, SourceSpec
+from ccpp_tui.ui.screens.connect import ConnectDialog
 from ccpp_tui.ui.widgets.legend import MONITOR_KEYS, Legend
 from ccpp_tui.ui.widgets.map_view import Layer, MapView
 
@@ -61,114 +66,6 @@ def _clock(seconds: float) -> str:
     minutes, secs = divmod(int(seconds), 60)
     hours, minutes = divmod(minutes, 60)
     return f"{hours}:{minutes:02}:{secs:02}" if hours else f"{minutes}:{secs:02}"
-
-
-class ConnectDialog(ModalScreen[SerialSpec | None]):
-    """Pick a serial port, or type a device path or pyserial URL, and a baud rate."""
-
-    DEFAULT_CSS = """
-    ConnectDialog {
-        align: center middle;
-    }
-    ConnectDialog > Vertical {
-        width: 76;
-        height: auto;
-        padding: 1 2;
-        border: thick $primary;
-        background: $surface;
-    }
-    ConnectDialog #connect-title {
-        text-style: bold;
-        margin-bottom: 1;
-    }
-    ConnectDialog #ports {
-        height: auto;
-        max-height: 10;
-    }
-    ConnectDialog Label.field {
-        margin-top: 1;
-    }
-    ConnectDialog #connect-error {
-        color: $error;
-        height: auto;
-    }
-    ConnectDialog Horizontal {
-        height: auto;
-        align-horizontal: right;
-        margin-top: 1;
-    }
-    ConnectDialog Button {
-        margin-left: 1;
-    }
-    """
-
-    BINDINGS: ClassVar[list[BindingType]] = [
-        Binding("escape", "cancel", "Cancel"),
-        Binding("f5", "rescan", "Rescan ports"),
-    ]
-
-    def __init__(self, url: str = "", baudrate: int = DEFAULT_BAUD) -> None:
-        super().__init__()
-        self._url = url
-        self._baudrate = baudrate
-
-    def compose(self) -> ComposeResult:
-        with Vertical():
-            yield Label("Connect to the robot", id="connect-title")
-            yield Label("Serial ports (F5 rescans):")
-            yield OptionList(id="ports")
-            yield Label("Device or URL:", classes="field")
-            yield Input(
-                self._url,
-                placeholder="/dev/ttyACM0, loop://, socket://HOST:PORT, rfc2217://HOST:PORT",
-                id="url",
-            )
-            yield Label("Baud rate:", classes="field")
-            yield Input(str(self._baudrate), type="integer", id="baud")
-            yield Static("", id="connect-error")
-            with Horizontal():
-                yield Button("Connect", variant="primary", id="connect")
-                yield Button("Cancel", id="cancel")
-
-    def on_mount(self) -> None:
-        self.action_rescan()
-        self.query_one("#url", Input).focus()
-
-    def action_rescan(self) -> None:
-        ports = self.query_one("#ports", OptionList)
-        ports.clear_options()
-        found = list_ports()
-        if not found:
-            ports.add_option(Option("no serial ports found: type a path or URL", disabled=True))
-        for port in found:
-            label = f"{port.device}  {port.description}".rstrip()
-            ports.add_option(Option(label, id=port.device))
-
-    @on(OptionList.OptionHighlighted, "#ports")
-    @on(OptionList.OptionSelected, "#ports")
-    def _pick(self, event: OptionList.OptionHighlighted | OptionList.OptionSelected) -> None:
-        if event.option.id is not None:
-            self.query_one("#url", Input).value = event.option.id
-        if isinstance(event, OptionList.OptionSelected):
-            self.query_one("#baud", Input).focus()
-
-    @on(Input.Submitted)
-    @on(Button.Pressed, "#connect")
-    def _submit(self) -> None:
-        url = self.query_one("#url", Input).value.strip()
-        baud = self.query_one("#baud", Input).value.strip()
-        error = self.query_one("#connect-error", Static)
-        if not url:
-            error.update("Enter a device path or a URL (or pick a port above)")
-            return
-        if not baud.isdigit() or int(baud) <= 0:
-            error.update("The baud rate is a whole number above 0, such as 115200")
-            return
-        self.dismiss(SerialSpec(url, int(baud)))
-
-    @on(Button.Pressed, "#cancel")
-    def action_cancel(self) -> None:
-        self.dismiss(None)
 
 
 class MonitorPanel(Vertical, can_focus=True):
@@ -252,6 +149,32 @@ class MonitorPanel(Vertical, can_focus=True):
             self.panel = panel
             self.status = status
 
+    class RunWanted(Message):
+        """The panel needs a map and plan: answer with :meth:`MonitorPanel.start_run`."""
+
+    class KeepObstacles(Message):
+        """The user kept the discovered obstacles: add ``cells`` to the edited map."""
+
+        def __init__(self, cells: list[Cell]) -> None:
+            super().__init__()
+            self.cells = cells
+
+    class ExportRest(Message):
+        """The user asked to export the replanned rest of the path, over ``grid``."""
+
+        def __init__(self, plan: Plan, grid: Grid) -> None:
+            super().__init__()
+            self.plan = plan
+            self.grid = grid
+
+    class Notice(Message):
+        """Something to tell the user on the status line (``error``: it went wrong)."""
+
+        def __init__(self, text: str, error: bool = False) -> None:
+            super().__init__()
+            self.text = text
+            self.error = error
+
     class _LinesArrived(Message):
         """Batches are waiting in the inbox (posted from the link's thread)."""
 
@@ -273,15 +196,17 @@ class MonitorPanel(Vertical, can_focus=True):
     ) -> None:
         super().__init__(id=id)
         self.spec = spec
-        self._grid = grid
-        self._plan = plan
-        self._order = order
+        #: the run given when made (a panel outside the app), started when mounted
+        self._given = None if grid is None or plan is None else (grid, plan, order or plan.order)
         self._decoder = decoder
         self._recorder = recorder
         self.state: CoverageState | None = None
         self.link: RobotLink | None = None
         self.status: LinkStatus | None = None
         self.follow = True
+        self._link_worker: Worker[LinkStatus] | None = None
+        #: a connection asked for before there was a run: opened when it starts
+        self._pending: SourceSpec | None = None
         self._inbox: list[list[FeedLine]] = []
         self._inbox_lock = threading.Lock()
         self._posted = False
@@ -304,13 +229,15 @@ class MonitorPanel(Vertical, can_focus=True):
 
     def on_mount(self) -> None:
         self.set_interval(STATS_INTERVAL, self._show_stats)
+        if self._given is not None:
+            self.start_run(*self._given)
         if self.spec is not None:
             self.connect(self.spec)
 
     def on_show(self) -> None:
-        # Planned when first shown, not at start-up: Edit mode may change the map first.
+        # Asked for when first shown, not at start-up: Edit mode may change the map first.
         if self.state is None:
-            self.new_run()
+            self.post_message(self.RunWanted())
 
     async def on_unmount(self) -> None:
         await self._stop_link()
@@ -319,41 +246,37 @@ class MonitorPanel(Vertical, can_focus=True):
 
     # -- the run -----------------------------------------------------------
 
-    def new_run(self) -> bool:
-        """Start over: the map and plan as they are now, nothing reported yet.
+    def start_run(self, grid: Grid, plan: Plan, order: str) -> None:
+        """Start over on ``grid`` following ``plan``: nothing reported yet.
 
-        False (and a message) if the map has nothing to plan.
+        The panel keeps ``grid`` (a snapshot: the caller must not change it).
+        A connection asked for before there was a run opens now.
         """
-        try:
-            grid, plan, order = self._map_and_plan()
-        except ValueError as error:
-            self.query_one("#monitor-link", Static).update(f"cannot monitor: {error}")
-            return False
         self.state = CoverageState(grid, plan, order)
         view = self.view
         view.show_grid(self.state.grid)
         view.set_planned(plan.path)
         view.set_robot(None)
         view.cursor = plan.start
+        self.query_one("#monitor-log", Log).clear()
         self._show_stats()
         self.refresh_bindings()
-        return True
+        pending, self._pending = self._pending, None
+        if pending is not None:
+            self._start_link(pending)
 
-    def _map_and_plan(self) -> tuple[Grid, Plan, str]:
-        screen = self.screen
-        order = self._order or getattr(screen, "order", None)
-        document = getattr(screen, "document", None)
-        if self._grid is not None and self._plan is not None:
-            return self._grid, self._plan, order or self._plan.order
-        if document is None:
-            raise ValueError("MonitorPanel needs grid= and plan= outside the app's map screen")
-        plan = screen.current_plan()  # type: ignore[attr-defined]
-        return document.grid.copy(), plan, order or plan.order
+    def cannot_run(self, reason: str) -> None:
+        """Say why there is no run (the map has nothing to plan, say)."""
+        self.query_one("#monitor-link", Static).update(f"cannot monitor: {reason}")
 
     def connect(self, spec: SourceSpec) -> None:
-        """Read from ``spec`` from now on (after closing any link); the coverage stays."""
+        """Read from ``spec`` from now on (after closing any link); the coverage stays.
+
+        With no run yet, the link opens when :meth:`start_run` is called.
+        """
         self.spec = spec
-        if self.state is None and not self.new_run():
+        if self.state is None:
+            self._pending = spec
             return
         self._start_link(spec)
 
@@ -370,15 +293,24 @@ class MonitorPanel(Vertical, can_focus=True):
             recorder=self._recorder,
         )
         self.link = link
-        self.run_worker(link.run, thread=True, group="robot-link", name=spec.description)
+        self._link_worker = self.run_worker(
+            link.run, thread=True, group="robot-link", name=spec.description
+        )
         self.refresh_bindings()
 
     async def _stop_link(self) -> None:
+        """Stop the link and wait for its thread, whether it is running or ended by itself."""
         link, self.link = self.link, None
-        if link is None:
+        worker, self._link_worker = self._link_worker, None
+        if link is not None:
+            link.stop()
+        if worker is None or worker.is_finished:
+            # A source that ended by itself (a replay's end, an exited command)
+            # has no thread left to wait for.
             return
-        link.stop()
-        await self.workers.wait_for_complete([w for w in self.workers if w.group == "robot-link"])
+        # Over either way; a failure was reported through the link's status.
+        with contextlib.suppress(WorkerCancelled, WorkerFailed):
+            await worker.wait()
 
     # Called on the link's thread: queue and post, never touch a widget.
     def _deliver(self, batch: list[FeedLine]) -> None:
@@ -408,14 +340,13 @@ class MonitorPanel(Vertical, can_focus=True):
         )
         if change.replanned is not None:
             plan = change.replanned
-            self.notify(
+            self.say(
                 f"Obstacle at {state.obstacles[-1]}: replanned {len(plan.path) - 1:,} moves "
-                f"from {plan.start}; e exports them, k keeps the obstacle in the map",
-                title="Replanned",
+                f"from {plan.start}; e exports them, k keeps the obstacle in the map"
             )
             self.refresh_bindings()
         if change.done:
-            self.notify(f"DONE: {state.coverage:.1%} of the planned cells reached", title="Robot")
+            self.say(f"DONE: {state.coverage:.1%} of the planned cells reached")
         self.post_message(self.Updated(self, change))
 
     def _draw(self, change: CoverageChange) -> None:
@@ -444,10 +375,7 @@ class MonitorPanel(Vertical, can_focus=True):
         label.set_class(status.state in (LinkState.RETRYING, LinkState.DISCONNECTED), "-trouble")
         label.set_class(status.state is LinkState.FAILED, "-failed")
         if status.state in (LinkState.FAILED, LinkState.ENDED):
-            self.notify(
-                status.message,
-                severity="error" if status.state is LinkState.FAILED else "information",
-            )
+            self.say(status.message, error=status.state is LinkState.FAILED)
         self.refresh_bindings()
         self.post_message(self.LinkChanged(self, status))
 
@@ -518,15 +446,19 @@ class MonitorPanel(Vertical, can_focus=True):
         if self.link is not None:
             self.link.disconnect()
 
+    def say(self, text: str, error: bool = False) -> None:
+        """Ask the screen to show ``text`` on its status line."""
+        self.post_message(self.Notice(text, error))
+
     def action_command(self, command: str) -> None:
         if self.link is None or not self.link.send(command):
-            self.notify(f"{command} not sent: the robot is not connected", severity="warning")
+            self.say(f"{command} not sent: the robot is not connected", error=True)
 
     def action_follow(self) -> None:
         self.follow = not self.follow
         if self.follow and self.state is not None and self.state.robot is not None:
             self.view.scroll_to_cell(self.state.robot, jump=True)
-        self.notify("Following the robot" if self.follow else "Not following the robot")
+        self.say("Following the robot" if self.follow else "Not following the robot")
 
     def action_cursor(self, dx: int, dy: int) -> None:
         self.view.move_cursor(dx, dy)
@@ -538,33 +470,22 @@ class MonitorPanel(Vertical, can_focus=True):
             self.view.zoom_out()
 
     def action_new_run(self) -> None:
-        if self.new_run():
-            self.query_one("#monitor-log", Log).clear()
-            self.notify("New run: the map planned anew, nothing reported yet")
+        if self._given is not None:
+            self.start_run(*self._given)
+        else:
+            self.post_message(self.RunWanted())
+        self.say("New run: the map planned anew, nothing reported yet")
 
     def action_keep_obstacles(self) -> None:
         state = self.state
         if state is None or not state.obstacles:
             return
         cells = state.keep_obstacles()
-        document = getattr(self.screen, "document", None)
-        if document is not None:
-            xs, ys = zip(*cells, strict=True)
-            edit = document.fill_cells(list(xs), list(ys), True, "keep discovered obstacles")
-            changed = getattr(self.screen, "document_changed", None)
-            if changed is not None:
-                changed(edit)  # redraws the workspace map, the header's marker, the panel
-            else:
-                workspace = getattr(self.screen, "view", None)
-                if isinstance(workspace, MapView):
-                    workspace.refresh_cells(cells)
         view = self.view
         view.set_layer(Layer.DISCOVERED, state.discovered)
         view.refresh_cells(cells)
-        self.notify(
-            f"{len(cells)} obstacles added to the map (undo in Edit mode; save with ctrl+s)"
-        )
         self.refresh_bindings()
+        self.post_message(self.KeepObstacles(cells))
 
     def action_discard_obstacles(self) -> None:
         state = self.state
@@ -572,38 +493,10 @@ class MonitorPanel(Vertical, can_focus=True):
             return
         cells = state.discard_obstacles()
         self.view.set_layer(Layer.DISCOVERED, state.discovered)
-        self.notify(f"{len(cells)} discovered obstacles thrown away; the map is unchanged")
+        self.say(f"{len(cells)} discovered obstacles thrown away; the map is unchanged")
         self.refresh_bindings()
 
     def action_export(self) -> None:
         state = self.state
-        if state is None or state.remaining is None:
-            return
-        from ccpp_tui.export import write_plan_csv
-        from ccpp_tui.ui.screens.save_as import PathDialog
-
-        plan = state.remaining
-        grid = state.map_with_obstacles()
-        document = getattr(self.screen, "document", None)
-        base = getattr(document, "path", None)
-        suggestion = Path(base).with_suffix(".rest.csv") if base else Path("rest.csv")
-
-        def chosen(path: Path | None) -> None:
-            if path is None:
-                return
-            try:
-                write_plan_csv(plan, grid, path, RobotModel().cell_size)
-            except OSError as error:
-                self.notify(f"Not exported: {error.strerror or error} ({path})", severity="error")
-                return
-            self.notify(f"Exported the remaining {len(plan.path) - 1:,} moves to {path}")
-
-        self.app.push_screen(
-            PathDialog(
-                "Export the rest of the path as CSV",
-                suggestion,
-                note="from the robot's cell, around the discovered obstacles",
-                placeholder="rest.csv",
-            ),
-            chosen,
-        )
+        if state is not None and state.remaining is not None:
+            self.post_message(self.ExportRest(state.remaining, state.map_with_obstacles()))

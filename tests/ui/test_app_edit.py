@@ -169,7 +169,7 @@ async def test_resize_dialog_keeps_cells_and_refuses_bad_sizes() -> None:
 async def test_help_lists_every_key_of_every_mode() -> None:
     from textual.binding import Binding
 
-    from ccpp_tui.ui.app import EDIT_KEYS, GLOBAL_KEYS, PLAN_KEYS
+    from ccpp_tui.ui.keys import EDIT_KEYS, GLOBAL_KEYS, PLAN_KEYS
     from ccpp_tui.ui.screens.help import HelpScreen
 
     app = app_on(Grid.blank(5, 5))

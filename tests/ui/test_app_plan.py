@@ -8,7 +8,7 @@ from ccpp_tui.export import read_plan_csv
 from ccpp_tui.grid import Grid
 from ccpp_tui.maps import load_map
 from ccpp_tui.planner import CoveragePlanner, plan_coverage
-from ccpp_tui.ui.commands import allowed_bindings
+from ccpp_tui.ui.palette import allowed_bindings
 from ccpp_tui.ui.widgets.map_view import COST_ZOOM
 from ccpp_tui.ui.widgets.side_panel import PlanPanel
 from tests.helpers import MAPS_DIR
@@ -221,7 +221,7 @@ async def test_palette_offers_only_what_the_mode_allows() -> None:
         assert not {"Step", "Play", "Undo", "Export"} & edit  # nothing to undo yet
         await enter_plan_mode(pilot)
         plan = {b.description for b in allowed_bindings(screen)}
-        assert {"Step", "Back", "Play", "Export", "Edit", "Start here"} <= plan
+        assert {"Step", "Back", "Play", "Export", "Edit", "Start"} <= plan
         assert not {"Draw", "Rect", "Undo"} & plan
 
 

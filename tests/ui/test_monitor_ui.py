@@ -17,7 +17,8 @@ from ccpp_tui.planner import Plan
 from ccpp_tui.robot.link import LinkOptions, LinkState
 from ccpp_tui.robot.sources import ExecSpec, SerialSpec
 from ccpp_tui.ui.app import CcppApp
-from ccpp_tui.ui.monitor import ConnectDialog, MonitorPanel
+from ccpp_tui.ui.monitor import MonitorPanel
+from ccpp_tui.ui.screens.connect import ConnectDialog
 from ccpp_tui.ui.widgets.map_view import Layer
 from tests.helpers import MAPS_DIR
 from tests.robot.helpers import FakeArduino, plan_lines
@@ -69,7 +70,7 @@ async def test_connect_dialog_lists_ports_checks_input_and_connects(
         url = dialog.query_one("#url", Input)
         assert app.focused is url
         await pilot.press("enter")
-        error = dialog.query_one("#connect-error", Static)
+        error = dialog.query_one(".dialog-error", Static)
         assert "Enter a device path or a URL" in str(error.render())
         url.value = "loop://"
         dialog.query_one("#baud", Input).value = "0"

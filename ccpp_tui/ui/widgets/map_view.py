@@ -50,7 +50,6 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from enum import IntFlag
 from typing import ClassVar
 
 import numpy as np
@@ -66,73 +65,34 @@ from textual.strip import Strip
 
 from ccpp_tui.grid import Cell, Grid
 from ccpp_tui.planner import CoveragePlanner, Move, initial_costs
-from ccpp_tui.ui.widgets.trail import EAST, NONE, NORTH, SOUTH, WEST, Trail
+from ccpp_tui.ui.widgets.map_look import (
+    BACKTRACK,
+    COST_SHIFT,
+    COVERED,
+    CURSOR,
+    EXIT_SHIFT,
+    HEADINGS,
+    INFINITE,
+    LAYER_SHIFT,
+    NO_COST,
+    ON_PLAN,
+    PLANNED_SHIFT,
+    REVISIT,
+    ROBOT_SHIFT,
+    START,
+    SWATCHES,
+    Layer,
+    Swatch,
+    look_of,
+)
+from ccpp_tui.ui.widgets.trail import NONE, Trail
+
+__all__ = ["COST_ZOOM", "SWATCHES", "ZOOM_WIDTHS", "Layer", "MapView", "Swatch"]
 
 #: characters per cell at each zoom level
 ZOOM_WIDTHS = (1, 2, 3)
 #: the zoom level that shows each cell's C-cost
 COST_ZOOM = 2
-
-
-class Layer(IntFlag):
-    """Sets of cells drawn over the map (bits of one mask per cell)."""
-
-    PREVIEW = 1  # cells a shape tool would change
-    REPORTED = 2  # cells the robot reported covered
-    OFF_PLAN = 4  # reported cells that are not on the plan, or out of order
-    DISCOVERED = 8  # obstacles the robot found that the map did not have
-
-
-HEADINGS = {"N": NORTH, "S": SOUTH, "E": EAST, "W": WEST}
-
-# A cell's look is one small integer, so a row is a numpy array of codes and
-# equal codes share one cached (text, style).  Bit layout:
-_OBSTACLE = 1
-_START = 1 << 1
-_COVERED = 1 << 2
-_EXIT_SHIFT = 3  # 3 bits: trail direction out of the cell
-_REVISIT = 1 << 6
-_BACKTRACK = 1 << 7
-_PLANNED_SHIFT = 8  # 3 bits: planned direction, or _ON_PLAN for the plan's last cell
-_LAYER_SHIFT = 11  # 4 bits: Layer
-_ROBOT_SHIFT = 15  # 3 bits: 0 none, else 1 + heading
-_CURSOR = 1 << 18
-_COST_SHIFT = 19  # 4 bits: C-cost 0-8, _INFINITE, or _NO_COST
-_ON_PLAN = 5
-_INFINITE = 9
-_NO_COST = 15
-
-_ARROWS = {NORTH: "↑", SOUTH: "↓", EAST: "→", WEST: "←"}
-_DOUBLE_ARROWS = {NORTH: "⇑", SOUTH: "⇓", EAST: "⇒", WEST: "⇐"}
-# ► and ◄ rather than ▶ and ◀, which some terminals draw as wide emoji.
-_ROBOT_GLYPHS = {NONE: "●", NORTH: "▲", SOUTH: "▼", EAST: "►", WEST: "◄"}
-
-
-@dataclass(frozen=True)
-class Swatch:
-    """One legend entry: a sample cell as the map draws it, and what it means."""
-
-    key: str
-    label: str
-    code: int
-
-
-#: Everything the map can show, in legend order; the Legend shows a subset.
-SWATCHES = (
-    Swatch("free", "free", 0),
-    Swatch("obstacle", "obstacle", _OBSTACLE),
-    Swatch("start", "start", _START),
-    Swatch("covered", "covered (arrow: next move)", _COVERED | EAST << _EXIT_SHIFT),
-    Swatch("revisit", "revisited", _COVERED | _REVISIT | EAST << _EXIT_SHIFT),
-    Swatch("backtrack", "backtrack move", _COVERED | _BACKTRACK | NORTH << _EXIT_SHIFT),
-    Swatch("robot", "robot", _COVERED | (1 + EAST) << _ROBOT_SHIFT),
-    Swatch("cursor", "cursor", _CURSOR),
-    Swatch("preview", "shape preview", Layer.PREVIEW << _LAYER_SHIFT),
-    Swatch("planned", "planned path", EAST << _PLANNED_SHIFT),
-    Swatch("reported", "reported covered", Layer.REPORTED << _LAYER_SHIFT),
-    Swatch("off-plan", "off the plan", Layer.OFF_PLAN << _LAYER_SHIFT),
-    Swatch("discovered", "discovered obstacle", _OBSTACLE | Layer.DISCOVERED << _LAYER_SHIFT),
-)
 
 
 @dataclass
@@ -598,42 +558,42 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
         codes = blocked.astype(np.uint32)
         start = grid.start
         if start is not None and start[1] == y and x0 <= start[0] < x1:
-            codes[start[0] - x0] |= _START
+            codes[start[0] - x0] |= START
         planner = self._planner
         trail = self._trail
         if planner is not None:
             covered = np.frombuffer(planner.row_covered(y, x0, x1), dtype=np.uint8) == 1
-            codes |= covered.astype(np.uint32) * _COVERED
+            codes |= covered.astype(np.uint32) * COVERED
         if trail is not None:
-            codes |= trail.exits[y, x0:x1].astype(np.uint32) << _EXIT_SHIFT
-            codes |= (trail.visits[y, x0:x1] > 1).astype(np.uint32) * _REVISIT
-            codes |= trail.backtrack[y, x0:x1].astype(np.uint32) * _BACKTRACK
+            codes |= trail.exits[y, x0:x1].astype(np.uint32) << EXIT_SHIFT
+            codes |= (trail.visits[y, x0:x1] > 1).astype(np.uint32) * REVISIT
+            codes |= trail.backtrack[y, x0:x1].astype(np.uint32) * BACKTRACK
         planned = self._planned
         if planned is not None:
             exits = planned.exits[y, x0:x1].astype(np.uint32)
             on_plan = (exits == 0) & (planned.visits[y, x0:x1] > 0)
-            codes |= np.where(on_plan, _ON_PLAN, exits) << _PLANNED_SHIFT
-        codes |= self._layers[y, x0:x1].astype(np.uint32) << _LAYER_SHIFT
+            codes |= np.where(on_plan, ON_PLAN, exits) << PLANNED_SHIFT
+        codes |= self._layers[y, x0:x1].astype(np.uint32) << LAYER_SHIFT
         if self.zoom == COST_ZOOM:
             if planner is None and self._map_costs:
                 if self._initial_costs is None:
                     self._initial_costs = initial_costs(grid.blocked)
                 costs = self._initial_costs[y, x0:x1].astype(np.uint32)
-                costs[blocked] = _INFINITE
+                costs[blocked] = INFINITE
             elif planner is None:
-                costs = np.where(blocked, _INFINITE, _NO_COST).astype(np.uint32)
+                costs = np.where(blocked, INFINITE, NO_COST).astype(np.uint32)
             else:
                 costs = np.array(planner.row_costs(y, x0, x1), dtype=np.uint32)
-                costs[blocked] = _INFINITE
-            codes |= costs << _COST_SHIFT
+                costs[blocked] = INFINITE
+            codes |= costs << COST_SHIFT
         robot = self._robot_and_heading()
         if robot is not None:
             (rx, ry), heading = robot
             if ry == y and x0 <= rx < x1:
-                codes[rx - x0] |= (1 + heading) << _ROBOT_SHIFT
+                codes[rx - x0] |= (1 + heading) << ROBOT_SHIFT
         cx, cy = self.cursor
         if cy == y and x0 <= cx < x1:
-            codes[cx - x0] |= _CURSOR
+            codes[cx - x0] |= CURSOR
         return codes
 
     def _robot_and_heading(self) -> tuple[Cell, int] | None:
@@ -651,60 +611,8 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
 
     def _make_look(self, code: int, width: int) -> tuple[str, Style]:
         """The text (``width`` characters) and style of a look code."""
-        obstacle = code & _OBSTACLE
-        layers = (code >> _LAYER_SHIFT) & 0xF
-        exit_dir = (code >> _EXIT_SHIFT) & 7
-        planned = (code >> _PLANNED_SHIFT) & 7
-        robot = (code >> _ROBOT_SHIFT) & 7
-        cost = (code >> _COST_SHIFT) & 0xF
-        names = ["map-view--obstacle" if obstacle else "map-view--free"]
-        if layers & Layer.DISCOVERED:
-            names.append("map-view--discovered")
-        if code & _COVERED:
-            names.append("map-view--covered")
-        if layers & Layer.REPORTED:
-            names.append("map-view--reported")
-        if layers & Layer.OFF_PLAN:
-            names.append("map-view--off-plan")
-        if code & _START:
-            names.append("map-view--start")
-        # The marker: the robot, else the trail's arrow, else a discovered
-        # obstacle (the old plan may run through it), else the plan's arrow.
-        marker = ""
-        if robot:
-            marker = _ROBOT_GLYPHS[robot - 1]
-        elif exit_dir:
-            marker = (_DOUBLE_ARROWS if code & _REVISIT else _ARROWS)[exit_dir]
-        elif layers & Layer.DISCOVERED:
-            marker = "×"
-        elif planned:
-            marker = _ARROWS.get(planned, "∘")
-            if not layers & Layer.REPORTED:
-                # Still to do: in the plan's colour; once reported, the arrow
-                # takes the covered look's text colour, readable on it.
-                names.append("map-view--planned")
-        if code & _REVISIT:
-            names.append("map-view--revisit")
-        if code & _BACKTRACK and exit_dir:
-            names.append("map-view--backtrack")
-        if layers & Layer.PREVIEW:
-            names.append("map-view--preview")
-        if robot:
-            names.append("map-view--robot")
-        if code & _CURSOR:
-            names.append("map-view--cursor")
-        start = "S" if code & _START else ""
-        if width < 3:
-            text = (marker or start or (" " if obstacle else "·")).ljust(width)
-        else:
-            # Cost zoom: start mark, C-cost, marker ("S5→", " ∞ ", " 3↑");
-            # with no planner to give costs, the marker takes the middle.
-            if cost == _NO_COST:
-                middle, marker = marker or "·", ""
-            else:
-                middle = "∞" if cost == _INFINITE else str(cost)
-            text = ((start or " ") + middle + (marker or " ")).ljust(width)
-        return text, self._layered_style(tuple(names))
+        text, names = look_of(code, width)
+        return text, self._layered_style(names)
 
     def _layered_style(self, names: tuple[str, ...]) -> Style:
         """Layer component styles: each sets only the attributes its CSS sets.

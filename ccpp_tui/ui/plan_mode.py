@@ -1,0 +1,317 @@
+"""Plan mode: step, play and jump through the paper's planner over the map as it is now.
+
+A :class:`~ccpp_tui.ui.planning.PlanSession` owns the core ``CoveragePlanner``;
+it remembers the document revision, start and order it was made for, so any
+edit makes it stale and entering Plan mode again plans anew, in a thread, so a
+big map never freezes the screen.  The keys are ``PLAN_KEYS`` in ``ui/keys.py``.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+
+from textual import on, work
+from textual.timer import Timer
+from textual.worker import get_current_worker
+
+from ccpp_tui.editing import EditRefused, MapDocument
+from ccpp_tui.grid import Cell
+from ccpp_tui.planner import Move, Plan, plan_coverage
+from ccpp_tui.ui.messages import PlanFailed, PlanReady
+from ccpp_tui.ui.mode_screen import ModeScreen
+from ccpp_tui.ui.planning import PlanCancelled, PlanKey, PlanSession, Playback, faster, slower
+from ccpp_tui.ui.screens.plan_settings import PlanSettingsDialog
+from ccpp_tui.ui.widgets.side_panel import PlanPanel, PlanState
+
+#: playback ticks a second; each tick makes as many planner steps as the speed owes
+PLAY_FPS = 30
+#: the Plan panel's metrics are recomputed at most this often (seconds)
+PANEL_INTERVAL = 0.1
+#: moves drawn one by one; a bigger batch redraws the trail from the planner at once
+MOVES_DRAWN_SINGLY = 2000
+
+
+class PlanMode(ModeScreen):
+    """Plan mode's actions, playback and planning thread, mixed into the map screen."""
+
+    def __init__(self, document: MapDocument, **kwargs: str) -> None:
+        super().__init__(document, **kwargs)
+        self.session: PlanSession | None = None
+        self._planning: PlanKey | None = None
+        self.playback = Playback()
+        self.playing = False
+        self._play_timer: Timer | None = None
+        self._panel_shown_at = 0.0
+        self._panel_due = False
+
+    def start_plan_timers(self) -> None:
+        """Start the playback and panel timers (call once, when mounted)."""
+        self._play_timer = self.set_interval(1 / PLAY_FPS, self._play_tick, pause=True)
+        self.set_interval(PANEL_INTERVAL, self._flush_panel)
+
+    def plan_action_state(self, action: str) -> bool | None:
+        """Whether a Plan mode action can run now (None: shown, but disabled)."""
+        if action == "export":
+            return self.session is not None or None
+        return True
+
+    def cursor_details(self, x: int, y: int) -> list[str]:
+        if self.mode != "plan" or self.session is None:
+            return []
+        planner = self.session.planner
+        cost = planner.cost(x, y)
+        details = [f"C-cost {'∞' if cost is None else cost}"]
+        if planner.is_covered(x, y):
+            details.append("covered")
+        return details
+
+    # -- planning ----------------------------------------------------------
+
+    def plan_key(self) -> PlanKey | None:
+        start = self.document.grid.effective_start
+        if start is None:
+            return None
+        return PlanKey(self.document.revision, start, self.order)
+
+    def ensure_plan(self) -> None:
+        key = self.plan_key()
+        if key is None:
+            self.refuse("The map has no free cell to start from")
+            return
+        if self.session is not None and self.session.key == key:
+            self._show_session()
+            return
+        self.pause()
+        self.session = None
+        self.view.show_planner(None)
+        self._planning = key
+        panel = self.query_one("#plan-panel", PlanPanel)
+        panel.show_planning(f"Planning {self.document.grid.width}x{self.document.grid.height}…")
+        self.status("Planning…")
+        self._plan_in_thread(key)
+
+    @work(thread=True, exclusive=True, group="plan")
+    def _plan_in_thread(self, key: PlanKey) -> None:
+        # A snapshot of the map: the planner must not see later edits.
+        grid = self.document.grid.copy()
+        worker = get_current_worker()
+        try:
+            session = PlanSession(
+                grid, key.start, key.order, key.revision, cancelled=lambda: worker.is_cancelled
+            )
+        except PlanCancelled:
+            return
+        except (ValueError, MemoryError) as error:
+            self.post_message(PlanFailed(key, str(error)))
+            return
+        self.post_message(PlanReady(session))
+
+    @on(PlanReady)
+    def _plan_ready(self, message: PlanReady) -> None:
+        if message.session.key != self._planning:
+            return  # an older request, overtaken by an edit
+        self._planning = None
+        self.session = message.session
+        if self.mode == "plan":
+            self._show_session()
+            session = self.session
+            self.status(f"Planned {session.total:,} moves: → steps, space plays, ? lists keys")
+        self.refresh_bindings()
+
+    @on(PlanFailed)
+    def _plan_failed(self, message: PlanFailed) -> None:
+        if message.key == self._planning:
+            self._planning = None
+            self.refuse(f"Cannot plan: {message.reason}")
+
+    def _show_session(self) -> None:
+        session = self.session
+        assert session is not None
+        self.view.show_planner(session.planner)
+        self.show_plan_panel()
+        self.show_cursor()
+
+    def current_plan(self) -> Plan:
+        """The complete plan for the map, start and order as they are now."""
+        key = self.plan_key()
+        if key is None:
+            raise ValueError("the map has no free cell")
+        if self.session is not None and self.session.key == key:
+            return self.session.plan
+        return plan_coverage(self.document.grid.copy(), key.start, key.order)
+
+    # -- stepping and playing ------------------------------------------------
+
+    def _draw_moves(self, moves: Sequence[Move], forward: bool) -> None:
+        view = self.view
+        if len(moves) > MOVES_DRAWN_SINGLY:
+            view.sync_planner()
+        elif forward:
+            for move in moves:
+                view.follow_move(move)
+        else:
+            for move in moves:
+                view.undo_move(move)
+        if moves and self.session is not None:
+            view.scroll_to_cell(self.session.planner.position, jump=True)
+        self._request_panel()
+
+    def action_step(self, direction: int) -> None:
+        """One move forward (``direction`` 1) or back (-1), exactly."""
+        session = self.session
+        if session is None:
+            return
+        self.pause()
+        forward = direction > 0
+        moves = session.forward(1) if forward else session.back(1)
+        if not moves:
+            self.status("At the last move: coverage is complete" if forward else "At move 0")
+        self._draw_moves(moves, forward=forward)
+
+    def action_home(self) -> None:
+        if self.session is None:
+            return
+        self.pause()
+        self.session.home()
+        self.view.sync_planner()
+        self._request_panel()
+        self.status("Back at move 0")
+
+    def action_end(self) -> None:
+        if self.session is None:
+            return
+        self.pause()
+        self.session.to_end()
+        self.view.sync_planner()
+        self.view.scroll_to_cell(self.session.planner.position)
+        self._request_panel()
+        self.status(f"At the last move, {self.session.total:,}")
+
+    def action_next_backtrack(self) -> None:
+        session = self.session
+        if session is None:
+            return
+        self.pause()
+        target = session.next_backtrack()
+        if target is None:
+            self.status("No backtrack after this move")
+            return
+        moves = session.forward(target - session.step)
+        self._draw_moves(moves, forward=True)
+        self.status(f"Backtrack begins at move {target:,}")
+
+    def action_play(self) -> None:
+        session = self.session
+        if session is None:
+            return
+        if self.playing:
+            self.pause()
+            self.status("Paused")
+            return
+        if session.at_end:
+            session.home()
+            self.view.sync_planner()
+        self.playing = True
+        self.playback.start(time.monotonic())
+        assert self._play_timer is not None
+        self._play_timer.resume()
+        self.status(f"Playing at {self.playback.speed} steps/s; space pauses")
+        self._request_panel()
+
+    def pause(self) -> None:
+        """Stop playing (nothing happens if not playing)."""
+        if self.playing:
+            self.playing = False
+            if self._play_timer is not None:
+                self._play_timer.pause()
+            self._request_panel()
+
+    def _play_tick(self) -> None:
+        session = self.session
+        if not self.playing or session is None:
+            return
+        due = self.playback.due(time.monotonic())
+        if due:
+            self._draw_moves(session.forward(due), forward=True)
+        if session.at_end:
+            self.pause()
+            self.status(f"Done: {session.total:,} moves")
+
+    def action_speed(self, direction: int) -> None:
+        speed = self.playback.speed
+        self.playback.speed = faster(speed) if direction > 0 else slower(speed)
+        self.playback.start(time.monotonic())
+        self.status(f"Speed: {self.playback.speed} steps/s")
+        self._request_panel()
+
+    # -- settings and export -------------------------------------------------
+
+    def action_plan_settings(self) -> None:
+        key = self.plan_key()
+        if key is None:
+            return
+
+        def chosen(answer: tuple[str, Cell] | None) -> None:
+            if answer is None:
+                return
+            order, start = answer
+            self.order = order
+            if start != key.start:
+                try:
+                    edit = self.document.set_start(start)
+                except EditRefused as refused:
+                    self.refuse(str(refused))
+                    return
+                self.document_changed(edit)  # plans anew, in Plan mode
+            else:
+                self.ensure_plan()
+
+        self.app.push_screen(PlanSettingsDialog(self.document.grid, self.order, key.start), chosen)
+
+    def action_export(self) -> None:
+        session = self.session
+        if session is not None:
+            self.export_plan(
+                session.plan,
+                session.grid,
+                title="Export the plan as CSV",
+                name=".csv",
+                note="boundary, obstacles and the path, for the robot",
+            )
+
+    # -- the Plan panel ------------------------------------------------------
+
+    def _request_panel(self) -> None:
+        """Show the Plan panel now, or on the next panel tick if it was shown very recently."""
+        if time.monotonic() - self._panel_shown_at >= PANEL_INTERVAL:
+            self.show_plan_panel()
+        else:
+            self._panel_due = True
+
+    def _flush_panel(self) -> None:
+        if self._panel_due:
+            self.show_plan_panel()
+
+    def show_plan_panel(self) -> None:
+        self._panel_due = False
+        session = self.session
+        if session is None or self.mode != "plan":
+            return
+        self._panel_shown_at = time.monotonic()
+        planner = session.planner
+        move = planner.last_move
+        self.query_one("#plan-panel", PlanPanel).show(
+            PlanState(
+                step=session.step,
+                total=session.total,
+                stats=session.stats(),
+                move=move,
+                cost=planner.cost(*move.cell),
+                order=session.key.order,
+                start=session.key.start,
+                speed=self.playback.speed,
+                playing=self.playing,
+            )
+        )
+        self.show_cursor()
