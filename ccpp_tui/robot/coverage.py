@@ -38,7 +38,19 @@ import numpy as np
 
 from ccpp_tui.grid import Cell, Grid
 from ccpp_tui.planner import DEFAULT_ORDER, CoveragePlanner, Plan
-from ccpp_tui.robot.protocol import Done, FeedLine, Malformed, Obstacle, Position, Ready, Text
+from ccpp_tui.robot.protocol import (
+    Control,
+    Corrupt,
+    Done,
+    Drove,
+    FeedLine,
+    Malformed,
+    Obstacle,
+    Position,
+    Ready,
+    Rerouted,
+    Text,
+)
 
 #: How many cells ahead of the last match a report may be and still be on plan.
 MATCH_WINDOW = 64
@@ -56,6 +68,15 @@ class CoverageChange:
     replanned: Plan | None = None
     done: bool = False
     ready: bool = False
+
+
+def replan_rest(grid: Grid, start: Cell, order: str, covered: np.ndarray) -> Plan:
+    """The rest of a run from ``start``: the planner over ``grid``, ``covered`` cells already done.
+
+    The monitor's replan after an ``OBS`` and the version-2 feeder's both
+    call this, so the route the host sends is the one the monitor shows.
+    """
+    return CoveragePlanner(grid, start, order, covered=covered).run()
 
 
 class CoverageState:
@@ -90,6 +111,9 @@ class CoverageState:
         self._cursor = -1  # index in path of the last matched report
         self.lines = 0
         self.malformed = 0
+        #: version 2: lines that failed their check, and checked lines that change no coverage
+        self.corrupt = 0
+        self.controls = 0
         self.positions = 0
         self.texts = 0
         self.readies = 0
@@ -106,6 +130,13 @@ class CoverageState:
         """Apply a batch of lines; return what changed."""
         change = CoverageChange()
         for item in lines:
+            if isinstance(item.event, Drove):
+                for cell in item.event.cells:
+                    self._visit(cell, change)
+                continue
+            if isinstance(item.event, Rerouted):
+                self._rerouted(item.event, change)
+                continue
             if not item.from_robot:
                 continue
             self.lines += 1
@@ -117,6 +148,10 @@ class CoverageState:
                 self._position(event.cell, change)
             elif isinstance(event, Malformed):
                 self.malformed += 1
+            elif isinstance(event, Corrupt):
+                self.corrupt += 1
+            elif isinstance(event, Control):
+                self.controls += 1
             elif isinstance(event, Text):
                 self.texts += 1
             elif isinstance(event, Obstacle):
@@ -139,6 +174,10 @@ class CoverageState:
 
     def _position(self, cell: Cell, change: CoverageChange) -> None:
         self.positions += 1
+        self._visit(cell, change)
+
+    def _visit(self, cell: Cell, change: CoverageChange) -> None:
+        """The robot is on ``cell``: reported by its POS, or proved by a version-2 step count."""
         x, y = cell
         previous = self.robot
         if previous is not None:
@@ -205,6 +244,26 @@ class CoverageState:
             change.replanned = plan
             change.cells.update(plan.path)
 
+    def _rerouted(self, event: Rerouted, change: CoverageChange) -> None:
+        """A version-2 link's new route: take the host's replan rather than planning again."""
+        if event.obstacle is not None:
+            x, y = event.obstacle
+            if not (self.grid.blocked[y, x] or self.discovered[y, x]):
+                self.discovered[y, x] = True
+                self.obstacles.append(event.obstacle)
+                change.cells.add(event.obstacle)
+        if event.plan is None:
+            return  # resumed along the same path
+        start = event.plan.start
+        if start != self.robot:
+            if self.robot is not None:
+                change.cells.add(self.robot)
+            self.robot = start
+            change.cells.add(start)
+        self._follow_plan(event.plan)
+        change.replanned = event.plan
+        change.cells.update(event.plan.path)
+
     # -- replanning --------------------------------------------------------------
 
     def map_with_obstacles(self) -> Grid:
@@ -225,8 +284,14 @@ class CoverageState:
         if not grid.is_free(*start):
             return None
         passed = (self.reported | self.passed) & ~grid.blocked
-        planner = CoveragePlanner(grid, start, self.order, covered=passed)
-        plan = planner.run()
+        plan = replan_rest(grid, start, self.order, passed)
+        self._follow_plan(plan)
+        return plan
+
+    def _follow_plan(self, plan: Plan) -> None:
+        """Make ``plan`` (from the robot's cell) the rest of the path to follow."""
+        grid = self.map_with_obstacles()
+        passed = (self.reported | self.passed) & ~grid.blocked
         before = self.planned.copy()
         self.planned &= passed
         self._mark_planned(plan.path)
@@ -238,7 +303,6 @@ class CoverageState:
         self._cursor = 0
         self.remaining = plan
         self.replans += 1
-        return plan
 
     def discard_obstacles(self) -> list[Cell]:
         """Forget the discovered obstacles (the map keeps none); return them.
@@ -292,6 +356,7 @@ class CoverageState:
         return {
             "lines": self.lines,
             "malformed": self.malformed,
+            "corrupt": self.corrupt,
             "positions": self.positions,
             "covered": self.covered,
             "planned": self.planned_count,

@@ -22,8 +22,12 @@ sequence, and never changes the lines that come out.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from ccpp_tui.grid import Cell
+
+if TYPE_CHECKING:
+    from ccpp_tui.planner import Plan
 
 #: Host-to-robot commands, sent as ``COMMAND\n``.
 COMMANDS = ("PAUSE", "RESUME", "STOP")
@@ -66,7 +70,39 @@ class Malformed:
     reason: str
 
 
-Event = Ready | Position | Obstacle | Done | Text | Malformed
+@dataclass(frozen=True, slots=True)
+class Corrupt:
+    """A line that failed the version-2 check (:mod:`ccpp_tui.robot.stream`): it changes nothing."""
+
+    reason: str
+
+
+@dataclass(frozen=True, slots=True)
+class Control:
+    """A checked version-2 line that changes no coverage (``ACK``, ``WAIT``, ``HERE``, ...)."""
+
+    kind: str
+
+
+@dataclass(frozen=True, slots=True)
+class Drove:
+    """The host's finding: the robot's step count proves it drove over these cells unreported."""
+
+    cells: tuple[Cell, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class Rerouted:
+    """The host's finding: a new route from ``step`` on, replanned (``plan``) or resumed (``None``)."""
+
+    route: int
+    step: int
+    reason: str
+    obstacle: Cell | None
+    plan: Plan | None
+
+
+Event = Ready | Position | Obstacle | Done | Text | Malformed | Corrupt | Control | Drove | Rerouted
 
 
 @dataclass(frozen=True, slots=True)
@@ -89,7 +125,7 @@ class FeedLine:
 
     @property
     def from_robot(self) -> bool:
-        return not isinstance(self.event, Sent | Diagnostic)
+        return not isinstance(self.event, Sent | Diagnostic | Drove | Rerouted)
 
 
 _READY = Ready()
