@@ -24,7 +24,8 @@ from ccpp_tui.errors import InputError
 from ccpp_tui.planner import plan_coverage
 from ccpp_tui.robot.coverage import CoverageChange, CoverageState
 from ccpp_tui.robot.link import LinkState, LinkStatus, RobotLink
-from ccpp_tui.robot.protocol import FeedLine, Malformed, log_line
+from ccpp_tui.robot.protocol import FeedLine, Malformed, Rerouted, log_line
+from ccpp_tui.robot.stream import VERSION, StreamFeeder, StreamStatus
 
 #: exit status when the link is lost for good before DONE (with --until-done)
 EXIT_LOST = 1
@@ -69,6 +70,8 @@ def run(args: argparse.Namespace) -> int:
     grid, start = load_with_start(args)
     plan = plan_coverage(grid, start, args.order)
     state = CoverageState(grid, plan, args.order)
+    # Version 2 robots are fed the path from the link's thread; version 1 ones only read.
+    feeder = StreamFeeder(grid, plan, args.order)
     recorder = link_options.recorder
     out = sys.stderr if args.json else sys.stdout
     inbox: queue.SimpleQueue[list[FeedLine] | LinkStatus] = queue.SimpleQueue()
@@ -80,6 +83,7 @@ def run(args: argparse.Namespace) -> int:
         decoder=link_options.decoder,
         recorder=recorder,
         retry_for=args.retry_for,
+        session=feeder,
     )
     thread = link.start()
     final: LinkStatus | None = None
@@ -103,7 +107,11 @@ def run(args: argparse.Namespace) -> int:
                 if item.state.final:
                     final = item
             if time.monotonic() >= next_progress:
-                print(progress_line(state, link.now(), link.state), file=out, flush=True)
+                print(
+                    progress_line(state, link.now(), link.state, feeder.status),
+                    file=out,
+                    flush=True,
+                )
                 next_progress = time.monotonic() + PROGRESS_INTERVAL
     except KeyboardInterrupt:
         interrupted = True
@@ -115,9 +123,12 @@ def run(args: argparse.Namespace) -> int:
         item = inbox.get()
         if isinstance(item, list):
             _report(state, item, state.apply(item), args.echo, out)
-    print(progress_line(state, link.now(), link.state), file=out, flush=True)
+    print(progress_line(state, link.now(), link.state, feeder.status), file=out, flush=True)
     if args.json:
-        json.dump(state.summary(), sys.stdout, separators=(",", ":"))
+        summary = state.summary()
+        if feeder.status.version == VERSION:
+            summary.update(feeder.status.summary())
+        json.dump(summary, sys.stdout, separators=(",", ":"))
         sys.stdout.write("\n")
         sys.stdout.flush()
     if interrupted:
@@ -130,13 +141,17 @@ def run(args: argparse.Namespace) -> int:
 def _report(
     state: CoverageState, lines: list[FeedLine], change: CoverageChange, echo: bool, out: TextIO
 ) -> None:
+    rerouted = False
     for item in lines:
         event = item.event
         if echo:
             print(log_line(item), file=out)
         elif isinstance(event, Malformed):
             print(f"malformed line {item.line!r}: {event.reason}", file=out)
-    if change.replanned is not None:
+        elif isinstance(event, Rerouted):
+            print(item.line, file=out)
+        rerouted = rerouted or isinstance(event, Rerouted)
+    if change.replanned is not None and not rerouted:
         plan = change.replanned
         print(
             f"obstacle at {state.obstacles[-1]}: replanned {len(plan.path) - 1} moves from "
@@ -148,12 +163,28 @@ def _report(
     out.flush()
 
 
-def progress_line(state: CoverageState, now: float, link_state: LinkState) -> str:
+def progress_line(
+    state: CoverageState, now: float, link_state: LinkState, stream: StreamStatus | None = None
+) -> str:
     since = state.since_last(now)
     quiet = "-" if since is None else f"{since:.1f}s"
-    return (
+    line = (
         f"{state.elapsed(now):7.1f}s  {link_state.value:<12} "
         f"reached {state.reached}/{state.planned_count} ({state.coverage:.1%})  "
         f"lines {state.lines} ({state.line_rate(now):.0f}/s)  malformed {state.malformed}  "
         f"off-plan {state.off_plan_count}  obstacles {len(state.obstacles)}  last {quiet}"
+    )
+    if stream is None or stream.version != VERSION:
+        return line
+    return f"{line}\n{' ' * 10}{stream_line(stream)}"
+
+
+def stream_line(stream: StreamStatus) -> str:
+    """Version 2's window and acknowledgement state, and its fault counts, in one line."""
+    waiting = ", ".join(stream.in_flight) or "nothing"
+    return (
+        f"v2 {stream.phase.value}: route {stream.route}, step {stream.robot_step}, "
+        f"robot holds to {stream.acked_end} of {stream.route_end}, awaiting {waiting}  "
+        f"corrupt {stream.corrupt}  lost {stream.lost}  resent {stream.resent}  "
+        f"replans {stream.replans}"
     )

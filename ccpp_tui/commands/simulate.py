@@ -1,4 +1,8 @@
-"""``ccpp-tui simulate MAP``: a simulated robot on a pseudo-terminal, for the monitor to watch."""
+"""``ccpp-tui simulate MAP``: a simulated robot on a pseudo-terminal, for the monitor to watch.
+
+With ``--stream`` it is a version-2 robot (:mod:`ccpp_tui.robot.stream_robot`)
+that holds no path and drives what the monitor streams to it.
+"""
 
 from __future__ import annotations
 
@@ -13,6 +17,7 @@ from ccpp_tui.commands.options import (
 )
 from ccpp_tui.errors import InputError
 from ccpp_tui.robot.simulator import LineNoise, PtyPort, SimulatedRobot, StreamPort, drive
+from ccpp_tui.robot.stream_robot import BitNoise, StreamRobot, drive_stream
 
 #: argparse types
 _PROBABILITY = bounded_number(float, 0, 1)
@@ -33,7 +38,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         type=_PROBABILITY,
         default=0.0,
         metavar="P",
-        help="drop POS lines with probability P",
+        help="drop POS lines with probability P (with --stream: any line, both ways)",
     )
     parser.add_argument(
         "--garble",
@@ -60,6 +65,27 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="S",
         help="seconds from the port opening to READY, like a board's reset (default %(default)s)",
     )
+    stream = parser.add_argument_group("version 2 (--stream)")
+    stream.add_argument(
+        "--stream",
+        action="store_true",
+        help="act as a version-2 robot: checked lines, the path streamed by the monitor",
+    )
+    stream.add_argument(
+        "--corrupt",
+        type=_PROBABILITY,
+        default=0.0,
+        metavar="P",
+        help="flip bits in a fraction P of the lines, both ways (with --stream; --drop then "
+        "drops lines both ways too)",
+    )
+    stream.add_argument(
+        "--reset-at",
+        type=bounded_number(int, 1),
+        default=None,
+        metavar="STEP",
+        help="reboot after driving STEP moves, keeping the cell as the sketch does",
+    )
     parser.add_argument(
         "--stdout",
         action="store_true",
@@ -68,6 +94,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.stream:
+        return _run_stream(args)
+    for flag, value in (("--corrupt", args.corrupt), ("--reset-at", args.reset_at)):
+        if value:
+            raise InputError(flag, str(value), "--stream with it (a version-2 robot)")
     grid, start = load_with_start(args)
     if args.drop + args.garble > 1.0:
         raise InputError("--drop/--garble", f"{args.drop} + {args.garble}", "a sum of at most 1")
@@ -79,28 +110,68 @@ def run(args: argparse.Namespace) -> int:
         ) from None
     noise = LineNoise(args.drop, args.garble, args.seed)
 
-    def say(text: str) -> None:
-        print(f"simulate: {text}", file=sys.stderr, flush=True)
-
-    port: PtyPort | StreamPort
-    if args.stdout:
-        port = StreamPort()
-    else:
-        port = PtyPort()
-        print(f"port: {port.name}", flush=True)
-        say(f"connect with: ccpp-tui {args.map} --port {port.name}")
+    port = _open_port(args)
     try:
-        ending = drive(robot, noise, port, args.rate, args.boot, say)
-        say(
+        ending = drive(robot, noise, port, args.rate, args.boot, _say)
+        _say(
             f"{ending}: sent {noise.sent} lines ({noise.dropped} dropped, {noise.garbled} garbled)"
             + (f", obstacles found {robot.found}" if robot.found else "")
         )
-        if isinstance(port, PtyPort):
-            # Closing the pty now would throw away lines the monitor has not read yet.
-            say("waiting for the monitor to close the port (Ctrl-C quits)")
-            while not port.wait_closed(3600):
-                pass
+        _linger(port)
     finally:
         if isinstance(port, PtyPort):
             port.close()
     return 0
+
+
+def _run_stream(args: argparse.Namespace) -> int:
+    if args.garble:
+        raise InputError("--garble", str(args.garble), "--corrupt P with --stream")
+    if args.drop + args.corrupt > 1.0:
+        raise InputError("--drop/--corrupt", f"{args.drop} + {args.corrupt}", "a sum of at most 1")
+    grid, start = load_with_start(args)
+    if start in args.obstacle:
+        raise InputError("--obstacle", str(start), "a free cell of the map other than the start")
+    try:
+        robot = StreamRobot(grid, frozenset(args.obstacle), reset_at=args.reset_at)
+    except ValueError as error:
+        raise InputError("--obstacle", str(error), "a free cell of the map") from None
+    seed = args.seed
+    outward = BitNoise(args.drop, args.corrupt, seed)
+    inward = BitNoise(args.drop, args.corrupt, None if seed is None else seed + 1)
+    port = _open_port(args)
+    try:
+        ending = drive_stream(robot, port, args.rate, outward, inward, args.boot, _say)
+        _say(
+            f"{ending} at step {robot.step}: sent {outward.passed + outward.dropped} lines "
+            f"({outward.dropped} dropped, {outward.corrupted} corrupted); heard "
+            f"{inward.passed} ({inward.dropped} dropped, {inward.corrupted} corrupted)"
+            + (f"; obstacles found {robot.found}" if robot.found else "")
+            + (f"; reset {robot.resets} time(s)" if robot.resets else "")
+        )
+        _linger(port)
+    finally:
+        if isinstance(port, PtyPort):
+            port.close()
+    return 0
+
+
+def _say(text: str) -> None:
+    print(f"simulate: {text}", file=sys.stderr, flush=True)
+
+
+def _open_port(args: argparse.Namespace) -> PtyPort | StreamPort:
+    if args.stdout:
+        return StreamPort()
+    port = PtyPort()
+    print(f"port: {port.name}", flush=True)
+    _say(f"connect with: ccpp-tui {args.map} --port {port.name}")
+    return port
+
+
+def _linger(port: PtyPort | StreamPort) -> None:
+    if isinstance(port, PtyPort):
+        # Closing the pty now would throw away lines the monitor has not read yet.
+        _say("waiting for the monitor to close the port (Ctrl-C quits)")
+        while not port.wait_closed(3600):
+            pass

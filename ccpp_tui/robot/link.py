@@ -20,6 +20,16 @@ decoder for one feed (a decoder may hold state between lines), so that
 ``--decode NAME`` loads one only when asked; ``simavr`` is
 :class:`ccpp_tui.robot.simavr.SimavrDecoder`.  Recordings store the decoded
 lines.
+
+**Sessions.**  A link given a :class:`LinkSession` (``session=``) hands it
+every line instead of parsing it, logs what the session makes of it, writes
+the lines the session queues (after each line, and from its
+:meth:`LinkSession.poll` between reads), and passes ``PAUSE``, ``RESUME``
+and ``STOP`` through it.  Version 2's
+:class:`~ccpp_tui.robot.stream.StreamFeeder` is one: it answers the robot
+and streams the path from the link's own thread, so a replan never waits
+on the UI, and it parses version-1 lines as the link would until a checked
+line arrives.
 """
 
 from __future__ import annotations
@@ -31,9 +41,11 @@ from collections import deque
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from enum import Enum
+from typing import Protocol
 
 from ccpp_tui.robot.protocol import (
     MAX_LINE_BYTES,
+    Control,
     Diagnostic,
     Event,
     FeedLine,
@@ -71,6 +83,30 @@ class LinkOptions:
     spec: SourceSpec
     decoder: LineDecoder | None = None
     recorder: Recorder | None = None
+
+
+class LinkSession(Protocol):
+    """A conversation the link carries on with the robot for the host, on the link's thread."""
+
+    def receive(self, line: str, t: float) -> list[tuple[str, Event]]:
+        """A line from the robot, at link time ``t``: the lines to log for it and their events."""
+        ...
+
+    def poll(self, t: float) -> None:
+        """Called between reads: queue what is due (a line sent again)."""
+        ...
+
+    def connected(self, t: float) -> None:
+        """The source (re)opened."""
+        ...
+
+    def command(self, name: str, t: float) -> bool:
+        """Queue ``name`` (``PAUSE``, ...) its own way; False: send it plain."""
+        ...
+
+    def outgoing(self) -> list[str]:
+        """The lines queued to send, without line ends; taking them empties the queue."""
+        ...
 
 
 class LinkState(str, Enum):
@@ -142,6 +178,7 @@ class RobotLink:
         retry_for: float | None = None,
         flush_hz: float = FLUSH_HZ,
         max_line: int = MAX_LINE_BYTES,
+        session: LinkSession | None = None,
     ) -> None:
         self.spec = spec
         self.size = size
@@ -149,6 +186,7 @@ class RobotLink:
         self._on_status = on_status
         self._decoder = decoder
         self._recorder = recorder
+        self.session = session
         self.retry_for = retry_for
         self._flush_interval = 1.0 / flush_hz
         self._max_line = max_line
@@ -286,6 +324,10 @@ class RobotLink:
         opened = time.monotonic()
         booted = not source.resets_on_open
         self._commands.clear()
+        session = self.session
+        if session is not None:
+            session.connected(opened - self._t0)
+            self._write_session(source, opened)
         try:
             while not self._stop.is_set() and self._request is None:
                 now = time.monotonic()
@@ -296,6 +338,9 @@ class RobotLink:
                 now = time.monotonic()
                 if data:
                     booted = self._take(lines.feed(data), now) or booted
+                if session is not None:
+                    session.poll(now - self._t0)
+                    self._write_session(source, now)
                 for note in source.diagnostics():
                     self._pending.append(FeedLine(now - self._t0, note, Diagnostic()))
                 if self._pending and now >= self._next_flush:
@@ -315,20 +360,36 @@ class RobotLink:
         decoder = self._decoder
         pending = self._pending
         ready = False
+        session = self.session
         for text, cut in framed:
             for line in decoder(text) if decoder is not None else (text,):
+                self.lines += 1
                 if cut:
                     event: Event = Malformed(f"line longer than {self._max_line} bytes, cut")
+                elif session is not None:
+                    for logged, found in session.receive(line, t):
+                        pending.append(FeedLine(t, logged, found))
+                        ready = ready or isinstance(found, Ready) or found == Control("READY")
+                    continue
                 else:
                     event = parse_line(line, size)
                     ready = ready or isinstance(event, Ready)
                 pending.append(FeedLine(t, line, event))
-                self.lines += 1
         return ready
+
+    def _write_session(self, source: ByteSource, now: float) -> None:
+        """Send what the session has queued, and log it."""
+        assert self.session is not None
+        for line in self.session.outgoing():
+            source.write(line.encode("ascii") + b"\n")
+            self._pending.append(FeedLine(now - self._t0, line, Sent()))
 
     def _send_queued(self, source: ByteSource, now: float) -> None:
         while self._commands:
             command = self._commands.popleft()
+            if self.session is not None and self.session.command(command, now - self._t0):
+                self._write_session(source, now)
+                continue
             source.write(command_bytes(command))
             self._pending.append(FeedLine(now - self._t0, command, Sent()))
 

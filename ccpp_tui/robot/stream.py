@@ -72,7 +72,7 @@ HEADINGS = "NESW"
 STEP_OF = {"N": (0, 1), "E": (1, 0), "S": (0, -1), "W": (-1, 0)}
 _HEADING_OF = {step: letter for letter, step in STEP_OF.items()}
 
-_CHECK = Calculator(Crc8.CCITT, optimized=True)
+_CHECK = Calculator(Crc8.CCITT.value, optimized=True)
 #: Upper case only: a case flip in a hex letter is a flipped bit, and must not pass.
 _HEX = frozenset("0123456789ABCDEF")
 #: The bytes a body may hold: printable ASCII but the framing's own ``$`` and ``*``.
@@ -580,9 +580,13 @@ class StreamFeeder:
             self._robot_cell = cells[-1]
             self._heading = self._moves[last - 1]
         self.robot_step = step
+        # The moves it drove were in hand, whatever acknowledgement was lost.
+        self._acked_end = max(self._acked_end, step)
         return [(f"drove {len(cells)} cells", Drove(cells))] if cells else []
 
-    def _replan(self, start: Cell, reason: str, obstacle: Cell | None, t: float) -> tuple[str, Event]:
+    def _replan(
+        self, start: Cell, reason: str, obstacle: Cell | None, t: float
+    ) -> tuple[str, Event]:
         began = time.perf_counter()
         self._visited[start[1], start[0]] = True
         plan = replan_rest(self._known, start, self._order, self._visited)
