@@ -93,7 +93,7 @@ class Drove:
 
 @dataclass(frozen=True, slots=True)
 class Rerouted:
-    """The host's finding: a new route from ``step`` on, replanned (``plan``) or resumed (``None``)."""
+    """The host's finding: a new route from ``step``, replanned (``plan``) or resumed (``None``)."""
 
     route: int
     step: int

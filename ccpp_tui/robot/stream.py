@@ -201,7 +201,7 @@ class Phase(str, Enum):
 
 @dataclass(frozen=True, slots=True)
 class StreamStatus:
-    """What the monitor shows of the stream: one immutable snapshot, safe to read from any thread."""
+    """What the monitor shows of the stream: an immutable snapshot, safe to read from any thread."""
 
     version: int
     phase: Phase

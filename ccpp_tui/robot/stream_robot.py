@@ -188,7 +188,7 @@ class StreamRobot:
     # -- driving -----------------------------------------------------------------
 
     def tick(self, t: float) -> None:
-        """One cell's worth of time: drive a move if there is one, else say why not (each second)."""
+        """A cell's worth of time: drive a move if there is one, else say why not (each second)."""
         if self.stopped or self.finished:
             return
         if self._pause_asked and not self.paused:
@@ -311,9 +311,9 @@ def drive_stream(
             due = max(due + interval, now - 1.0)
         for line in robot.outgoing():
             arrived = noise_out.carry(line)
-            if arrived is not None and not port.write(arrived.encode("latin-1") + EOL):
-                if isinstance(port, StreamPort):
-                    return "lost"
+            sent = arrived is None or port.write(arrived.encode("latin-1") + EOL)
+            if not sent and isinstance(port, StreamPort):
+                return "lost"
         time.sleep(min(0.002, max(0.0, due - time.monotonic())))
     for line in robot.outgoing():
         port.write(line.encode("ascii") + EOL)
