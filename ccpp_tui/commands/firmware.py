@@ -1,4 +1,8 @@
-"""``ccpp-tui firmware MAP OUTDIR``: write the follower sketch folder with the map's path."""
+"""``ccpp-tui firmware MAP OUTDIR``: write the follower sketch folder with the map's path.
+
+With ``--stream`` it writes the version-2 sketch instead, which holds no path:
+the monitor streams it (docs/closed-loop.md).
+"""
 
 from __future__ import annotations
 
@@ -10,7 +14,13 @@ from ccpp_tui.commands.options import (
     load_with_start,
     robot_from,
 )
-from ccpp_tui.export import HEADER_NAME, SKETCH_NAME, write_sketch_folder
+from ccpp_tui.export import (
+    HEADER_NAME,
+    SKETCH_NAME,
+    STREAM_SKETCH_NAME,
+    write_sketch_folder,
+    write_stream_sketch_folder,
+)
 from ccpp_tui.planner import plan_coverage
 
 
@@ -27,13 +37,26 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help=f"overwrite an edited {SKETCH_NAME}.ino and Makefile (by default they are kept"
         f" and only {HEADER_NAME} is rewritten)",
     )
+    parser.add_argument(
+        "--stream",
+        action="store_true",
+        help=f"write OUTDIR/{STREAM_SKETCH_NAME}/ instead: the protocol-2 sketch that holds no"
+        " path and drives what `monitor` streams to it, replanned around new obstacles",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
     grid, start = load_with_start(args)
     robot = robot_from(args)
-    plan = plan_coverage(grid, start, args.order, robot)
-    folder, report = write_sketch_folder(plan, args.outdir, args.map, robot, args.replace_sketch)
+    if args.stream:
+        folder, report = write_stream_sketch_folder(
+            grid.size, args.outdir, args.map, robot, args.replace_sketch
+        )
+    else:
+        plan = plan_coverage(grid, start, args.order, robot)
+        folder, report = write_sketch_folder(
+            plan, args.outdir, args.map, robot, args.replace_sketch
+        )
     for line in report:
         print(line)
     print(

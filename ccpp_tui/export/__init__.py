@@ -9,6 +9,7 @@ from ccpp_tui.export.arduino import (
     PATH_FLASH_LIMIT,
     SKETCH_NAME,
     SKETCH_RESERVE,
+    STREAM_SKETCH_NAME,
     PathTooLarge,
     check_path_fits,
     format_arduino_header,
@@ -16,6 +17,7 @@ from ccpp_tui.export.arduino import (
     shipped_sketch,
     write_arduino_header,
     write_sketch_folder,
+    write_stream_sketch_folder,
 )
 from ccpp_tui.export.plan_csv import (
     ExportedPlan,
@@ -31,6 +33,7 @@ __all__ = [
     "PATH_FLASH_LIMIT",
     "SKETCH_NAME",
     "SKETCH_RESERVE",
+    "STREAM_SKETCH_NAME",
     "ExportedPlan",
     "PathTooLarge",
     "check_path_fits",
@@ -43,4 +46,5 @@ __all__ = [
     "write_arduino_header",
     "write_plan_csv",
     "write_sketch_folder",
+    "write_stream_sketch_folder",
 ]

@@ -24,16 +24,21 @@ from ccpp_tui.planner import Plan, RobotModel
 SKETCH_NAME = "ccpp_follower"
 #: The generated header's name, as ``ccpp_follower.ino`` includes it.
 HEADER_NAME = "path.h"
+#: The version-2 sketch, which holds no path (``firmware --stream``), and its settings header.
+STREAM_SKETCH_NAME = "ccpp_stream"
+ROBOT_HEADER_NAME = "robot.h"
+#: The streaming sketch sends cells as 16-bit numbers.
+STREAM_MAX_SIDE = 65536
 
 #: arduino-mk build for an Arduino Mega 2560 with Debian's Arduino core.
 #: ``CCPP_FLAGS`` carries build-time settings: ``make CCPP_FLAGS=-DCCPP_DRIVE_MS=0``.
-MAKEFILE = """\
+MAKEFILE_TEMPLATE = """\
 # Build with arduino-mk (Debian: apt-get install arduino-mk arduino-core-avr gcc-avr avr-libc):
-#   make                  build for an Arduino Mega 2560 (build-mega-atmega2560/ccpp_follower.elf)
+#   make                  build for an Arduino Mega 2560 (build-mega-atmega2560/{target}.elf)
 #   make upload           flash it (MONITOR_PORT=/dev/ttyACM0 by default)
 #   make CCPP_FLAGS='-DCCPP_DRIVE_MS=0 -DCCPP_TURN_MS=0'   settings at build time
 #                         (make clean first: make does not rebuild when only the flags change)
-TARGET = ccpp_follower
+TARGET = {target}
 BOARD_TAG = mega
 BOARD_SUB = atmega2560
 ARDUINO_DIR ?= /usr/share/arduino
@@ -44,6 +49,7 @@ CXXFLAGS += -DDECIMAL_DIG=9 $(CCPP_FLAGS)
 CFLAGS += $(CCPP_FLAGS)
 include $(ARDUINO_DIR)/Arduino.mk
 """
+MAKEFILE = MAKEFILE_TEMPLATE.format(target=SKETCH_NAME)
 
 
 #: Flash of the ATmega2560 that a sketch may use: 256 KiB less the 8 KiB
@@ -204,11 +210,78 @@ def _c_comment_text(text: str) -> str:
     return safe.replace("*/", "*\\/")
 
 
-def shipped_sketch() -> bytes:
-    """The follower sketch as the package ships it."""
-    return (
-        resources.files("ccpp_tui") / "firmware" / SKETCH_NAME / f"{SKETCH_NAME}.ino"
-    ).read_bytes()
+def shipped_sketch(name: str = SKETCH_NAME) -> bytes:
+    """A sketch as the package ships it: the follower, or ``ccpp_stream``."""
+    return (resources.files("ccpp_tui") / "firmware" / name / f"{name}.ino").read_bytes()
+
+
+def _write_sketch_files(folder: Path, name: str, replace: bool) -> list[str]:
+    """Write the sketch ``name`` and its Makefile into ``folder``, keeping edited copies."""
+    with writing(folder, "a folder that can be made"):
+        folder.mkdir(parents=True, exist_ok=True)
+    report = []
+    makefile = MAKEFILE_TEMPLATE.format(target=name).encode()
+    for file_name, data in ((f"{name}.ino", shipped_sketch(name)), ("Makefile", makefile)):
+        target = folder / file_name
+        with writing(target):
+            if target.exists() and target.read_bytes() != data and not replace:
+                report.append(f"kept     {target} (edited; --replace-sketch overwrites it)")
+                continue
+            write_atomic(target, data)
+        report.append(f"wrote    {target}")
+    return report
+
+
+def format_robot_header(size: tuple[int, int], source: str, robot: RobotModel) -> str:
+    """``robot.h`` for the streaming sketch: the default hooks' timings from the robot model."""
+    width, height = size
+    return "\n".join(
+        [
+            "/*",
+            " * Settings for ccpp_stream.ino, written by `ccpp-tui firmware --stream`.",
+            f" * Map: {_c_comment_text(source)}, {width}x{height} cells of"
+            f" {robot.cell_size:g} m; the path is streamed by the host, not kept here.",
+            f" * Robot model: {robot.speed:g} m/s, {robot.turn_seconds:g} s per 90 degree turn.",
+            " */",
+            "#ifndef CCPP_ROBOT_H",
+            "#define CCPP_ROBOT_H",
+            "#ifndef CCPP_DRIVE_MS",
+            f"#define CCPP_DRIVE_MS {round(1000 * robot.cell_size / robot.speed)}UL",
+            "#endif",
+            "#ifndef CCPP_TURN_MS",
+            f"#define CCPP_TURN_MS {round(1000 * robot.turn_seconds)}UL",
+            "#endif",
+            "#endif",
+            "",
+        ]
+    )
+
+
+def write_stream_sketch_folder(
+    size: tuple[int, int],
+    outdir: str | Path,
+    source: str,
+    robot: RobotModel,
+    replace: bool = False,
+) -> tuple[Path, list[str]]:
+    """Write ``OUTDIR/ccpp_stream/``, the version-2 sketch, for a map of ``size`` cells.
+
+    As with :func:`write_sketch_folder`, an edited sketch or Makefile is kept
+    unless ``replace``; ``robot.h`` is always rewritten.
+    """
+    folder = Path(outdir) / STREAM_SKETCH_NAME
+    header = folder / ROBOT_HEADER_NAME
+    if max(size) > STREAM_MAX_SIDE:
+        raise InputError(
+            source,
+            f"a {size[0]}x{size[1]} map",
+            f"sides of at most {STREAM_MAX_SIDE} cells (the link's 16-bit cells)",
+        )
+    report = _write_sketch_files(folder, STREAM_SKETCH_NAME, replace)
+    with writing(header):
+        write_atomic(header, format_robot_header(size, source, robot).encode())
+    report.append(f"wrote    {header}")
+    return folder, report
 
 
 def write_sketch_folder(
@@ -227,17 +300,7 @@ def write_sketch_folder(
     folder = Path(outdir) / SKETCH_NAME
     header = folder / HEADER_NAME
     check_path_fits(plan, str(header))  # before writing anything, so no half sketch is left
-    with writing(folder, "a folder that can be made"):
-        folder.mkdir(parents=True, exist_ok=True)
-    report = []
-    for name, data in ((f"{SKETCH_NAME}.ino", shipped_sketch()), ("Makefile", MAKEFILE.encode())):
-        target = folder / name
-        with writing(target):
-            if target.exists() and target.read_bytes() != data and not replace:
-                report.append(f"kept     {target} (edited; --replace-sketch overwrites it)")
-                continue
-            write_atomic(target, data)
-        report.append(f"wrote    {target}")
+    report = _write_sketch_files(folder, SKETCH_NAME, replace)
     with writing(header):
         write_arduino_header(plan, header, source, robot)
     report.append(f"wrote    {header} ({len(plan.path):,} steps)")

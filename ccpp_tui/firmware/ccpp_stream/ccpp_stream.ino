@@ -42,6 +42,14 @@
 
 #include <avr/sleep.h>
 
+/* robot.h, written beside this sketch by `ccpp-tui firmware --stream`, sets the hooks' timings
+   from the robot model; without it the defaults below apply. */
+#if defined(__has_include)
+#if __has_include("robot.h")
+#include "robot.h"
+#endif
+#endif
+
 /* ---- Settings: edit here, or pass -D at build time (make CCPP_FLAGS='-DCCPP_DRIVE_MS=0') ---- */
 
 #ifndef CCPP_BAUD
