@@ -261,6 +261,7 @@ class CoverageState:
             self.robot = start
             change.cells.add(start)
         self._follow_plan(event.plan)
+        self._visit(start, change)  # it stands there: after a hand move, a cell not reported
         change.replanned = event.plan
         change.cells.update(event.plan.path)
 

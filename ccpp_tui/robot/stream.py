@@ -447,9 +447,11 @@ class StreamFeeder:
             # remembers of the route it drove last.
             self._tell_position(t)
             return []
-        if self.phase is Phase.FEEDING and self._route_cell(step) == cell:
-            # Where the route says it is, on it or waiting for its first window.
+        on_route = self._route_cell(step) == cell
+        if on_route and (route == self.route_id or self.phase is Phase.FEEDING):
+            # Where the route says it is: on it, or waiting for the route's first window.
             found = self._drove(step) if route == self.route_id else []
+            self.phase = Phase.FEEDING
             self._feed(t)
             return found
         return self._resume(step, cell, heading, t)
@@ -545,15 +547,15 @@ class StreamFeeder:
         return found
 
     def _wait(self, route: int, step: int, t: float) -> _Found:
-        if route != self.route_id:
+        moves_in_flight = "MOVES" in self._kinds_in_flight()
+        if route != self.route_id and not moves_in_flight:
             if route == 0 and self._started and self.phase is Phase.FEEDING:
-                # A robot with no route: its READY and HERE were lost.
-                self.phase = Phase.LOCATING
-                self._forget("MOVES")
-                self._send("WHERE", (), t)
+                # A robot with no route and none on its way: its READY and HERE were lost.
+                self._locate(t - self._resend_after)
             return []
-        found = self._drove(step)
-        self._acked_end = step  # it holds no moves
+        found = self._drove(step) if route == self.route_id else []
+        if route == self.route_id:
+            self._acked_end = step  # it holds no moves
         for waiting in self._in_flight.values():
             if waiting.kind == "MOVES":
                 waiting.sent_at = t - self._resend_after  # it is waiting on it: send it now

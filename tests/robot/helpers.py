@@ -5,9 +5,11 @@ from __future__ import annotations
 import os
 import threading
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
+
+import numpy as np
 
 from ccpp_tui.grid import Grid
 from ccpp_tui.planner import Plan
@@ -16,6 +18,8 @@ from ccpp_tui.robot.link import LinkState, LinkStatus, RobotLink
 from ccpp_tui.robot.protocol import FeedLine
 from ccpp_tui.robot.simulator import EOL, PtyPort
 from ccpp_tui.robot.sources import SourceSpec
+from ccpp_tui.robot.stream import StreamFeeder
+from ccpp_tui.robot.stream_robot import BitNoise, StreamRobot
 
 
 class Watcher:
@@ -98,3 +102,83 @@ class FakeArduino:
     def send(self, lines: list[str]) -> None:
         assert self.port is not None and self.port.wait_connected(10)
         assert self.port.write(b"".join(line.encode() + EOL for line in lines))
+
+
+class ClosedLoop:
+    """A version-2 host (feeder and coverage state) and a simulated robot, wired in process.
+
+    ``step(dt)`` advances a virtual clock: the robot drives one move, the lines it
+    sends cross ``out_noise`` to the feeder, and the feeder's cross ``in_noise``
+    back, so a run is deterministic for given noise seeds.  ``host_away`` cuts
+    both directions, as an unplugged cable would.
+    """
+
+    def __init__(
+        self,
+        grid: Grid,
+        plan: Plan,
+        robot: StreamRobot,
+        out_noise: BitNoise | None = None,
+        in_noise: BitNoise | None = None,
+    ) -> None:
+        self.feeder = StreamFeeder(grid, plan, plan.order)
+        self.state = CoverageState(grid, plan, plan.order)
+        self.robot = robot
+        self.out_noise = out_noise or BitNoise()
+        self.in_noise = in_noise or BitNoise()
+        self.t = 0.0
+        self.host_away = False
+        self.log: list[FeedLine] = []
+        self.sent: list[str] = []
+
+    def step(self, dt: float = 0.01) -> None:
+        self.t += dt
+        self.robot.tick(self.t)
+        for line in self.robot.outgoing():
+            arrived = None if self.host_away else self.out_noise.carry(line)
+            if arrived is None:
+                continue
+            items = [
+                FeedLine(self.t, text, event)
+                for text, event in self.feeder.receive(arrived, self.t)
+            ]
+            self.log += items
+            self.state.apply(items)
+        self.feeder.poll(self.t)
+        for line in self.feeder.outgoing():
+            if self.host_away:
+                continue
+            self.sent.append(line)
+            arrived = self.in_noise.carry(line)
+            if arrived is not None:
+                self.robot.receive(arrived)
+
+    def run(self, until: Callable[[], bool] | None = None, limit: float = 600.0) -> None:
+        """Step until ``until()`` (default: the robot has finished), at most ``limit`` seconds."""
+        done = until or (lambda: self.robot.finished)
+        while not done():
+            assert self.t < limit, f"no end after {limit} s: {self.feeder.status}"
+            self.step()
+
+    def covered(self) -> set[tuple[int, int]]:
+        ys, xs = np.nonzero(self.state.reported)
+        return {(int(x), int(y)) for x, y in zip(xs, ys, strict=True)}
+
+
+def reachable(
+    grid: Grid, start: tuple[int, int], obstacles: Iterable[tuple[int, int]]
+) -> set[tuple[int, int]]:
+    """The cells reachable from ``start`` by 4-neighbour moves, on ``grid`` plus ``obstacles``."""
+    blocked = grid.blocked.copy()
+    for x, y in obstacles:
+        blocked[y, x] = True
+    seen = {start}
+    frontier = [start]
+    while frontier:
+        x, y = frontier.pop()
+        for nx, ny in ((x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)):
+            inside = 0 <= nx < grid.width and 0 <= ny < grid.height
+            if inside and not blocked[ny, nx] and (nx, ny) not in seen:
+                seen.add((nx, ny))
+                frontier.append((nx, ny))
+    return seen
