@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from itertools import pairwise
+
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
@@ -134,7 +136,7 @@ def test_arbitrary_bytes_in_any_chunking_never_crash_the_codec_or_the_feeder(
 ) -> None:
     grid, plan = FIG11, FIG11_PLAN
     bounds = sorted({0, len(data), *(min(cut, len(data)) for cut in cuts)})
-    chunked = [data[a:b] for a, b in zip(bounds, bounds[1:], strict=False)]
+    chunked = [data[a:b] for a, b in pairwise(bounds)]
     whole = LineBuffer().feed(data + b"\n")
     buffer = LineBuffer()
     lines = [line for chunk in [*chunked, b"\n"] for line in buffer.feed(chunk)]

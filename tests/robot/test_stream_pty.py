@@ -1,0 +1,113 @@
+"""Protocol version 2 end to end: ``simulate --stream`` on a pty, fed by the headless monitor."""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+from ccpp_tui.maps import load_map
+from ccpp_tui.planner import plan_coverage
+from ccpp_tui.robot.protocol import Corrupt, Position
+from ccpp_tui.robot.recording import read_recording
+from ccpp_tui.robot.stream import StreamFeeder, unframe
+from tests.helpers import MAPS_DIR
+from tests.robot.helpers import reachable
+from tests.robot.test_pty import Simulator, monitor_json
+
+ROOM = MAPS_DIR / "room.txt"
+HIDDEN = [(5, 3), (10, 6)]
+
+
+@pytest.fixture
+def simulator() -> Iterator[list[Simulator]]:
+    started: list[Simulator] = []
+    yield started
+    for sim in started:
+        sim.kill()
+
+
+def simulator_counts(stderr: str) -> dict[str, int]:
+    """What ``simulate --stream`` says it did to the lines on their way."""
+    found = re.search(
+        r"sent (\d+) lines \((\d+) dropped, (\d+) corrupted\); heard (\d+) "
+        r"\((\d+) dropped, (\d+) corrupted\)",
+        stderr,
+    )
+    assert found, stderr
+    names = ("sent", "dropped", "corrupted", "heard", "heard_dropped", "heard_corrupted")
+    return dict(zip(names, map(int, found.groups()), strict=True))
+
+
+def test_a_noisy_link_completes_with_exact_coverage_and_counts_every_corrupt_line(
+    simulator: list[Simulator], capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    obstacles = [arg for cell in HIDDEN for arg in ("--obstacle", f"{cell[0]},{cell[1]}")]
+    sim = Simulator(
+        *("--stream", "--rate", "0", "--corrupt", "0.05", "--drop", "0.05", "--seed", "5"),
+        *obstacles,
+    )
+    simulator.append(sim)
+    recording = tmp_path / "run.jsonl"
+    status, summary = monitor_json(
+        capsys, str(ROOM), "--port", sim.port, "--record", str(recording)
+    )
+    counts = simulator_counts(sim.finish())
+    assert status == 0 and summary["done"] is True
+    grid = load_map(ROOM)
+    plan = plan_coverage(grid)
+    expected = reachable(grid, plan.start, HIDDEN)
+    assert summary["protocol"] == 2
+    assert summary["coverage"] == 1.0 and summary["covered"] == len(expected)
+    assert summary["obstacles"] == [list(cell) for cell in HIDDEN]
+    # Every corrupted line was caught and counted, and every dropped one counted as lost.
+    assert counts["corrupted"] > 0 and counts["dropped"] > 0
+    assert summary["corrupt"] == counts["corrupted"]
+    assert summary["lost"] == counts["dropped"]
+    assert summary["resent"] > 0
+
+    # The recording holds the lines as they arrived, corrupt ones too; read again, the cells
+    # covered are exactly the reachable ones, and none comes from a line that failed its check.
+    records = read_recording(recording)
+    feeder = StreamFeeder(grid, plan, plan.order)
+    corrupt = 0
+    for record in records:
+        for _text, event in feeder.receive(record.line, record.t):
+            if isinstance(event, Corrupt):
+                corrupt += 1
+                assert unframe(record.line) is None
+            if isinstance(event, Position):
+                assert unframe(record.line) is not None
+    assert corrupt == counts["corrupted"]
+
+
+def test_replaying_a_streamed_run_gives_the_same_summary(
+    simulator: list[Simulator], capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    sim = Simulator("--stream", "--rate", "0", "--obstacle", "20,10", "--reset-at", "200")
+    simulator.append(sim)
+    recording = tmp_path / "run.jsonl"
+    room = str(ROOM)
+    status, live = monitor_json(capsys, room, "--port", sim.port, "--record", str(recording))
+    assert status == 0 and live["done"] is True
+    assert "reset 1 time" in sim.finish()
+    status, replayed = monitor_json(
+        capsys, room, "--replay", str(recording), "--replay-speed", "1000"
+    )
+    assert status == 0
+    keep = ("covered", "coverage", "obstacles", "done", "step", "replans", "corrupt", "lost")
+    assert {key: replayed[key] for key in keep} == {key: live[key] for key in keep}
+
+
+def test_stream_options_are_checked(capsys: pytest.CaptureFixture[str]) -> None:
+    from ccpp_tui.cli import main
+
+    room = str(ROOM)
+    assert main(["simulate", room, "--corrupt", "0.1"]) == 2  # a version-2 option alone
+    assert main(["simulate", room, "--stream", "--garble", "0.1"]) == 2
+    assert main(["simulate", room, "--stream", "--drop", "0.6", "--corrupt", "0.6"]) == 2
+    assert main(["simulate", room, "--stream", "--obstacle", "1,2"]) == 2  # the start
+    errors = capsys.readouterr().err
+    assert "--stream" in errors and "--corrupt" in errors
