@@ -357,7 +357,6 @@ class CoverageState:
         return {
             "lines": self.lines,
             "malformed": self.malformed,
-            "corrupt": self.corrupt,
             "positions": self.positions,
             "covered": self.covered,
             "planned": self.planned_count,

@@ -14,6 +14,7 @@ from tests.firmware.helpers import (
     SIMAVR_HEADERS,
     Firmware,
     build_sketch,
+    build_stream_sketch,
     require_tools,
 )
 
@@ -30,6 +31,24 @@ def build_firmware(
         if key not in built:
             require_tools(emulator=False)
             built[key] = build_sketch(tmp_path_factory.mktemp("firmware"), map_name, flags)
+        return built[key]
+
+    return build
+
+
+@pytest.fixture(scope="session")
+def build_stream_firmware(
+    tmp_path_factory: pytest.TempPathFactory,
+) -> Callable[..., Firmware]:
+    """``build_stream_firmware(map_name, *flags)``: the protocol-2 sketch, cached per session."""
+    built: dict[tuple[str, tuple[str, ...]], Firmware] = {}
+
+    def build(map_name: str, *flags: str) -> Firmware:
+        key = (map_name, flags)
+        if key not in built:
+            require_tools(emulator=False)
+            root = tmp_path_factory.mktemp("stream-firmware")
+            built[key] = build_stream_sketch(root, map_name, flags)
         return built[key]
 
     return build

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import pytest
 
-from ccpp_tui.export import write_sketch_folder
+from ccpp_tui.export import write_sketch_folder, write_stream_sketch_folder
 from ccpp_tui.maps import load_map
 from ccpp_tui.planner import Plan, RobotModel, plan_coverage
 from ccpp_tui.robot.recording import read_recording
@@ -58,12 +58,14 @@ def require_tools(*, emulator: bool) -> None:
 
 @dataclass(frozen=True)
 class Firmware:
-    """A built sketch: its plan, ELF image, flash use and how long the build took."""
+    """A built sketch: its plan, ELF image, flash and RAM use and how long the build took."""
 
     plan: Plan
     elf: Path
     flash_bytes: int
     build_seconds: float
+    #: statically allocated RAM: .data, .bss and .noinit
+    ram_bytes: int = 0
 
 
 def plan_for(map_name: str) -> Plan:
@@ -74,7 +76,21 @@ def plan_for(map_name: str) -> Plan:
 def build_sketch(root: Path, map_name: str, flags: tuple[str, ...]) -> Firmware:
     plan = plan_for(map_name)
     folder, _ = write_sketch_folder(plan, root, map_name, RobotModel())
-    objdir = root / "build"
+    return make_sketch(folder, root / "build", plan, flags)
+
+
+def build_stream_sketch(root: Path, map_name: str, flags: tuple[str, ...]) -> Firmware:
+    """The protocol-2 sketch as ``ccpp-tui firmware MAP OUTDIR --stream`` writes it, built."""
+    plan = plan_for(map_name)
+    folder, _ = write_stream_sketch_folder(plan_size(plan), root, map_name, RobotModel())
+    return make_sketch(folder, root / "build", plan, flags)
+
+
+def plan_size(plan: Plan) -> tuple[int, int]:
+    return plan.width, plan.height
+
+
+def make_sketch(folder: Path, objdir: Path, plan: Plan, flags: tuple[str, ...]) -> Firmware:
     began = time.perf_counter()
     result = subprocess.run(
         ["make", "-C", str(folder), f"OBJDIR={objdir}", "CCPP_FLAGS=" + " ".join(flags)],
@@ -90,7 +106,15 @@ def build_sketch(root: Path, map_name: str, flags: tuple[str, ...]) -> Firmware:
         ["avr-size", "--format=berkeley", str(elf)], capture_output=True, text=True, check=True
     ).stdout
     text, data = (int(n) for n in re.split(r"\s+", size.splitlines()[1].strip())[:2])
-    return Firmware(plan, elf, text + data, seconds)
+    sections = subprocess.run(
+        ["avr-size", "-A", str(elf)], capture_output=True, text=True, check=True
+    ).stdout
+    ram = sum(
+        int(row.split()[1])
+        for row in sections.splitlines()
+        if row.split()[:1] in ([".data"], [".bss"], [".noinit"])
+    )
+    return Firmware(plan, elf, text + data, seconds, ram)
 
 
 @dataclass(frozen=True)
