@@ -20,6 +20,8 @@ from ccpp_tui.export.arduino import (
     PATH_FLASH_LIMIT,
     PathTooLarge,
     format_arduino_header,
+    shipped_sketch,
+    write_stream_sketch_folder,
 )
 from ccpp_tui.export.plan_csv import format_plan_csv, parse_plan_csv, read_plan_csv, write_plan_csv
 from ccpp_tui.grid import Grid
@@ -300,3 +302,29 @@ def test_firmware_command_writes_the_sketch_folder_and_keeps_edits(
 
     assert main(["firmware", str(MAPS_DIR / "room.txt"), str(tmp_path), "--replace-sketch"]) == 0
     assert "/* mine */" not in sketch.read_text()
+
+
+def test_firmware_stream_writes_the_protocol_2_sketch_with_no_path(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    room = str(MAPS_DIR / "room.txt")
+    assert main(["firmware", room, str(tmp_path), "--stream", "--speed", "0.5"]) == 0
+    folder = tmp_path / "ccpp_stream"
+    assert sorted(p.name for p in folder.iterdir()) == ["Makefile", "ccpp_stream.ino", "robot.h"]
+    assert (folder / "ccpp_stream.ino").read_bytes() == shipped_sketch("ccpp_stream")
+    assert "TARGET = ccpp_stream" in (folder / "Makefile").read_text()
+    robot_h = (folder / "robot.h").read_text()
+    assert "#define CCPP_DRIVE_MS 500UL" in robot_h  # 0.25 m at 0.5 m/s
+    assert "40x20" in robot_h
+    assert "wrote" in capsys.readouterr().out
+    # An edited sketch is kept, as the follower's is; robot.h is rewritten.
+    (folder / "ccpp_stream.ino").write_text("// my motors\n")
+    assert main(["firmware", room, str(tmp_path), "--stream"]) == 0
+    assert (folder / "ccpp_stream.ino").read_text() == "// my motors\n"
+    assert "#define CCPP_DRIVE_MS 1250UL" in (folder / "robot.h").read_text()
+
+
+def test_firmware_stream_refuses_a_map_past_the_links_cells(tmp_path: Path) -> None:
+    with pytest.raises(InputError, match="16-bit"):
+        write_stream_sketch_folder((70000, 3), tmp_path, "wide.map", RobotModel())
+    assert not (tmp_path / "ccpp_stream").exists()

@@ -1,4 +1,4 @@
-"""The follower sketch ships in the wheel, as package data that ``ccpp-tui firmware`` reads."""
+"""The sketches ship in the wheel, as package data that ``ccpp-tui firmware`` reads."""
 
 from __future__ import annotations
 
@@ -11,6 +11,7 @@ from ccpp_tui.export import shipped_sketch
 
 REPO = Path(__file__).resolve().parents[2]
 SKETCH = "ccpp_tui/firmware/ccpp_follower/ccpp_follower.ino"
+STREAM_SKETCH = "ccpp_tui/firmware/ccpp_stream/ccpp_stream.ino"
 
 
 def test_the_sketch_is_in_the_wheel(tmp_path: Path) -> None:
@@ -28,3 +29,4 @@ def test_the_sketch_is_in_the_wheel(tmp_path: Path) -> None:
         assert "ccpp_tui/robot/simavr.py" in names
         assert "ccpp_tui/export/arduino.py" in names
         assert archive.read(SKETCH) == shipped_sketch()
+        assert archive.read(STREAM_SKETCH) == shipped_sketch("ccpp_stream")
