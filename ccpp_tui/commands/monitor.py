@@ -186,5 +186,5 @@ def stream_line(stream: StreamStatus) -> str:
         f"v2 {stream.phase.value}: route {stream.route}, step {stream.robot_step}, "
         f"robot holds to {stream.acked_end} of {stream.route_end}, awaiting {waiting}  "
         f"corrupt {stream.corrupt}  lost {stream.lost}  resent {stream.resent}  "
-        f"replans {stream.replans}"
+        f"replans {stream.replans} (longest {stream.longest_replan:.2f} s)"
     )

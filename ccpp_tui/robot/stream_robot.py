@@ -197,7 +197,8 @@ class StreamRobot:
         if self.paused:
             return
         if self._moves and self.cell is not None:
-            self._drive()
+            if self._drive():
+                self._heard_at = t  # it has just said why it stopped: repeat it from now on
             return
         if t - self._heard_at < HEARTBEAT:
             return
@@ -212,7 +213,8 @@ class StreamRobot:
         else:
             self._out.append(self._line("WAIT", self.route, self.step))
 
-    def _drive(self) -> None:
+    def _drive(self) -> bool:
+        """Drive the next move; True if the robot stopped (an obstacle, or the route's end)."""
         assert self.cell is not None
         letter = self._moves.popleft()
         dx, dy = STEP_OF[letter]
@@ -226,17 +228,20 @@ class StreamRobot:
             self._moves.clear()
             self._end = self.step
             self._out.append(self._line("OBS", self.step, *target))
-            return
+            return True
         self.cell = target
         self.step += 1
         self.trail.append(target)
         self._out.append(self._line("POS", self.step, *target))
-        if self._last and not self._moves:
-            self._done = True
-            self._out.append(self._line("DONE", self.step))
         if self.reset_at is not None and self.step == self.reset_at and not self.resets:
             self.resets += 1
             self._boot(remember=True)
+            return False
+        if self._last and not self._moves:
+            self._done = True
+            self._out.append(self._line("DONE", self.step))
+            return True
+        return False
 
 
 class BitNoise:
