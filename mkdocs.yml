@@ -47,6 +47,7 @@ nav:
   - Robots:
       - Monitoring a robot: monitoring.md
       - The serial protocol: protocol.md
+      - The closed loop: closed-loop.md
       - Exporting the path: exporting.md
       - Running it on your robot: robot.md
   - The project:

@@ -13,7 +13,7 @@ from ccpp_tui.planner import plan_coverage
 from ccpp_tui.robot.protocol import Corrupt, Position
 from ccpp_tui.robot.recording import read_recording
 from ccpp_tui.robot.stream import StreamFeeder, unframe
-from tests.helpers import MAPS_DIR
+from tests.helpers import MAPS_DIR, REPO
 from tests.robot.helpers import reachable
 from tests.robot.test_pty import Simulator, monitor_json
 
@@ -111,3 +111,18 @@ def test_stream_options_are_checked(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["simulate", room, "--stream", "--obstacle", "1,2"]) == 2  # the start
     errors = capsys.readouterr().err
     assert "--stream" in errors and "--corrupt" in errors
+
+
+def test_the_recorded_emulated_run_in_the_docs_replays_to_done(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    recording = REPO / "docs" / "recordings" / "room-emulated-obstacles.jsonl"
+    status, summary = monitor_json(
+        capsys, str(ROOM), "--replay", str(recording), "--replay-speed", "1000"
+    )
+    grid = load_map(ROOM)
+    assert status == 0
+    assert summary["done"] is True and summary["protocol"] == 2
+    assert summary["obstacles"] == [list(cell) for cell in HIDDEN]
+    assert summary["covered"] == len(reachable(grid, plan_coverage(grid).start, HIDDEN))
+    assert summary["replans"] == 2
