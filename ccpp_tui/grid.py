@@ -8,6 +8,7 @@ row of the map (the *last* line of a text map file).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 
@@ -20,6 +21,51 @@ Cell = tuple[int, int]
 MAX_SIDE = 4096
 
 
+@dataclass(frozen=True)
+class MapFrame:
+    """Where a grid lies in a map's metric frame (ROS ``map``, say).
+
+    ``origin_x``, ``origin_y`` and ``yaw`` are the pose of the lower-left
+    corner of cell (0, 0), as a ROS map YAML's ``origin: [x, y, yaw]`` is of
+    its lower-left pixel; the grid's x axis points along ``yaw``.  Cells are
+    squares of ``cell_size`` metres.  ``free_area_covered`` is the fraction
+    of the source image's free area that the free cells covered when the map
+    was imported (``None`` when not measured).
+    """
+
+    origin_x: float
+    origin_y: float
+    yaw: float
+    cell_size: float
+    free_area_covered: float | None = None
+
+    def centres(self, cells: np.ndarray) -> np.ndarray:
+        """Map-frame ``(x, y)`` metres of the centres of ``(n, 2)`` grid cells ``(x, y)``."""
+        return self.points(np.asarray(cells, dtype=np.float64) + 0.5)
+
+    def points(self, grid_xy: np.ndarray) -> np.ndarray:
+        """Map-frame metres of ``(n, 2)`` points in cell units (``(0, 0)`` is the grid's corner)."""
+        local = np.asarray(grid_xy, dtype=np.float64) * self.cell_size
+        cos, sin = math.cos(self.yaw), math.sin(self.yaw)
+        x = self.origin_x + local[:, 0] * cos - local[:, 1] * sin
+        y = self.origin_y + local[:, 0] * sin + local[:, 1] * cos
+        return np.column_stack((x, y))
+
+    def headings(self, steps: np.ndarray) -> np.ndarray:
+        """Map-frame yaw in radians, in (-pi, pi], of ``(n, 2)`` grid steps ``(dx, dy)``."""
+        steps = np.asarray(steps, dtype=np.float64).reshape(-1, 2)
+        yaw = np.arctan2(steps[:, 1], steps[:, 0]) + self.yaw
+        # atan2 of the rotated unit vector folds the sum back into (-pi, pi].
+        return np.arctan2(np.sin(yaw), np.cos(yaw))
+
+    def to_json(self) -> dict[str, object]:
+        """``{"origin": [x, y, yaw], "cell_size": m}``, as ``plan --json`` reports it."""
+        return {
+            "origin": [self.origin_x, self.origin_y, self.yaw],
+            "cell_size": self.cell_size,
+        }
+
+
 @dataclass(eq=False)
 class Grid:
     """A rectangular map: obstacle mask, optional explicit start, comments.
@@ -27,12 +73,15 @@ class Grid:
     ``start`` is the start cell written in the file (``S``) or set by the
     user; when it is ``None`` the planner starts on :meth:`default_start`.
     ``comments`` are the map file's comment lines (without the leading
-    ``;``), kept so that an edit-and-save does not lose them.
+    ``;``), kept so that an edit-and-save does not lose them.  ``frame`` is
+    the metric frame of a map imported from an occupancy image (``None``
+    for the text formats, which hold none).
     """
 
     blocked: np.ndarray
     start: Cell | None = None
     comments: list[str] = field(default_factory=list)
+    frame: MapFrame | None = None
 
     def __post_init__(self) -> None:
         self.blocked = np.asarray(self.blocked, dtype=bool)
@@ -103,7 +152,7 @@ class Grid:
         return self.default_start()
 
     def copy(self) -> Grid:
-        return Grid(self.blocked.copy(), self.start, list(self.comments))
+        return Grid(self.blocked.copy(), self.start, list(self.comments), self.frame)
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Grid):

@@ -24,12 +24,16 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ccpp_tui.errors import InputError
 from ccpp_tui.files import write_atomic
 from ccpp_tui.grid import MAX_SIDE, Cell, Grid
+
+if TYPE_CHECKING:
+    from ccpp_tui.occupancy import ImportSettings, Warn
 
 TEXT_FREE = "."
 TEXT_OBSTACLE = "#"
@@ -49,14 +53,35 @@ def _show(ch: str) -> str:
     return repr(ch) if ch.isprintable() else f"character U+{ord(ch):04X}"
 
 
-def load_map(path: str | os.PathLike[str]) -> Grid:
-    """Read a map file of either format."""
+#: Names that promise an image; such a file whose content is not one is refused as such.
+IMAGE_SUFFIXES = frozenset(
+    (".png", ".pgm", ".ppm", ".pbm", ".pnm", ".bmp", ".gif", ".jpg", ".jpeg", ".tif", ".tiff")
+)
+
+
+def load_map(
+    path: str | os.PathLike[str],
+    settings: ImportSettings | None = None,
+    warn: Warn | None = None,
+) -> Grid:
+    """Read a map file: text, MovingAI, a ROS map YAML or an image (told by content).
+
+    ``settings`` say how an occupancy map becomes cells (the defaults when
+    ``None``); ``warn`` receives the import's warnings (default: stderr).
+    """
     source = str(path)
     p = Path(path)
     if p.is_dir():
         raise MapError(source, "a directory", "a map file")
+    # Imported lazily: text maps need neither Pillow nor PyYAML.
+    from ccpp_tui import occupancy
+
+    settings = settings or occupancy.ImportSettings()
+    warn = warn or occupancy.warn_on_stderr
     try:
-        data = p.read_bytes()
+        with p.open("rb") as handle:
+            head = handle.read(16)
+            data = b"" if occupancy.looks_like_image(head) else head + handle.read()
     except FileNotFoundError:
         raise MapError(source, "no such file", "an existing map file") from None
     except PermissionError:
@@ -65,6 +90,17 @@ def load_map(path: str | os.PathLike[str]) -> Grid:
         raise MapError(
             source, f"a read error ({exc.strerror or exc})", "a readable map file"
         ) from None
+    if not data:
+        return occupancy.import_image(p, settings, warn).grid
+    if p.suffix.lower() in IMAGE_SUFFIXES:
+        raise MapError(source, "a file that is not an image", "a PNG, PGM or BMP image")
+    if b"\0" not in data:
+        try:
+            text = data.decode("utf-8").removeprefix("\ufeff")
+        except UnicodeDecodeError:
+            text = ""
+        if text and occupancy.looks_like_map_yaml(p, text):
+            return occupancy.import_ros_map(p, settings, warn, text).grid
     return parse_map_bytes(data, source)
 
 

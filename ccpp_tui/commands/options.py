@@ -1,10 +1,13 @@
 """The options several commands share, and turning their values into core objects.
 
 * the map: ``MAP``, ``--start``, ``--order`` (:func:`add_map_arguments`, :func:`load_with_start`);
-* the robot model: ``--cell-size``, ``--speed``, ``--turn-time`` (:func:`robot_from`);
+* the robot model: ``--speed``, ``--turn-time`` with ``--cell-size`` (:func:`robot_from`);
 * the robot link: ``--port``, ``--exec``, ``--replay``, ``--record``, ...
   (:func:`link_options_from`);
-* the exports: ``--csv``, ``--arduino-header`` (:func:`write_exports`).
+* the import of occupancy maps: ``--cell-size``, ``--robot-radius``, ``--resolution``,
+  ``--occupied-thresh``, ``--free-thresh``, ``--unknown`` (:func:`import_settings_from`);
+* the exports: ``--csv``, ``--arduino-header`` (:func:`write_exports`), ``--waypoints``,
+  ``--ros-path``, ``--geojson``, ``--png`` (:func:`write_path_exports`).
 
 A bad value raises :class:`~ccpp_tui.errors.InputError` (one line, exit status 2).
 """
@@ -22,6 +25,7 @@ from ccpp_tui.export import write_arduino_header, write_plan_csv
 from ccpp_tui.files import writing
 from ccpp_tui.grid import Cell, Grid
 from ccpp_tui.maps import check_start, load_map, parse_cell
+from ccpp_tui.occupancy import ImportSettings, check_settings
 from ccpp_tui.planner import DEFAULT_ORDER, Plan, RobotModel, check_order
 from ccpp_tui.robot.link import LINE_DECODERS, LineDecoder, LinkOptions, load_decoder
 from ccpp_tui.robot.recording import Recorder, RecordingError, read_recording
@@ -48,7 +52,10 @@ def order_argument(text: str) -> str:
 
 def add_map_arguments(parser: argparse.ArgumentParser) -> None:
     """MAP, --start and --order, as every planning command takes them."""
-    parser.add_argument("map", help="map file (text format or MovingAI .map)")
+    parser.add_argument(
+        "map",
+        help="map file: text format, MovingAI .map, a ROS map YAML, or an image with --resolution",
+    )
     parser.add_argument(
         "--start",
         type=cell_argument,
@@ -62,20 +69,77 @@ def add_map_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="NSEW",
         help="tie-break direction order, a permutation of NSEW (default %(default)s)",
     )
+    add_import_arguments(parser)
+
+
+def add_import_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--cell-size`` and the options that turn an occupancy map or image into cells."""
+    group = parser.add_argument_group(
+        "occupancy maps (ROS map YAML, images)",
+        "How an occupancy map becomes coverage cells; see docs/maps.md.",
+    )
+    group.add_argument(
+        "--cell-size",
+        type=float,
+        default=RobotModel().cell_size,
+        metavar="M",
+        help="cell (robot footprint, tool width) size in metres; occupancy maps are cut into"
+        " cells this size from their origin (default %(default)s)",
+    )
+    group.add_argument(
+        "--robot-radius",
+        type=float,
+        metavar="M",
+        help="a cell is free when no occupied or unknown pixel comes within M metres of its"
+        " centre (default half the cell size)",
+    )
+    group.add_argument(
+        "--resolution",
+        type=float,
+        metavar="M",
+        help="metres a pixel spans, for an image without a map YAML",
+    )
+    group.add_argument(
+        "--occupied-thresh",
+        type=float,
+        metavar="T",
+        help="occupancy (0..1) from which a pixel is occupied (default: the YAML's, 0.65 for"
+        " images)",
+    )
+    group.add_argument(
+        "--free-thresh",
+        type=float,
+        metavar="T",
+        help="occupancy (0..1) up to which a pixel is free (default: the YAML's, 0.25 for images)",
+    )
+    group.add_argument(
+        "--unknown",
+        choices=("occupied", "free"),
+        default="occupied",
+        help="whether unknown pixels block the robot (default %(default)s)",
+    )
+
+
+def import_settings_from(args: argparse.Namespace) -> ImportSettings:
+    """The :class:`ImportSettings` the options name; raises :class:`InputError` for bad values."""
+    settings = ImportSettings(
+        cell_size=args.cell_size,
+        robot_radius=args.robot_radius,
+        resolution=args.resolution,
+        occupied_thresh=args.occupied_thresh,
+        free_thresh=args.free_thresh,
+        unknown_free=args.unknown == "free",
+    )
+    check_settings(settings)
+    return settings
 
 
 # -- the robot model -----------------------------------------------------------
 
 
 def add_robot_arguments(parser: argparse.ArgumentParser) -> None:
+    """--speed and --turn-time (--cell-size comes with the map arguments)."""
     defaults = RobotModel()
-    parser.add_argument(
-        "--cell-size",
-        type=float,
-        default=defaults.cell_size,
-        metavar="M",
-        help="cell (robot footprint) size in metres (default %(default)s)",
-    )
     parser.add_argument(
         "--speed",
         type=float,
@@ -105,7 +169,7 @@ def robot_from(args: argparse.Namespace) -> RobotModel:
 
 def load_with_start(args: argparse.Namespace) -> tuple[Grid, Cell]:
     """Load ``args.map`` and settle the start cell; raises :class:`MapError`."""
-    grid = load_map(args.map)
+    grid = load_map(args.map, import_settings_from(args))
     if args.start is not None:
         return grid, check_start(grid, args.start, args.map)
     start = grid.effective_start
@@ -312,3 +376,135 @@ def write_exports(args: argparse.Namespace, plan: Plan, grid: Grid, robot: Robot
     if args.arduino_header:
         with writing(args.arduino_header):
             write_arduino_header(plan, args.arduino_header, args.map, robot)
+
+
+def add_path_export_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--waypoints``, ``--ros-path``, ``--geojson`` and ``--png``, as ``plan`` takes them."""
+    group = parser.add_argument_group(
+        "paths in metres and pictures", "Written atomically; see docs/maps.md for the formats."
+    )
+    group.add_argument(
+        "--waypoints",
+        metavar="FILE.csv",
+        help="write the path as x,y,yaw,kind rows in metres and radians, one per cell",
+    )
+    group.add_argument(
+        "--ros-path",
+        metavar="FILE.yaml",
+        help="write the path as a nav_msgs/Path message in YAML (for ros2 topic pub)",
+    )
+    group.add_argument(
+        "--geojson",
+        metavar="FILE.geojson",
+        help="write the path and the covered cells' outline as GeoJSON in map-frame metres",
+    )
+    group.add_argument(
+        "--frame-id",
+        default="map",
+        metavar="NAME",
+        help="the frame_id of --ros-path and --geojson (default %(default)s)",
+    )
+    group.add_argument("--png", metavar="FILE.png", help="draw the plan as a PNG picture")
+    group.add_argument(
+        "--px-per-cell",
+        type=bounded_number(int, 1),
+        metavar="N",
+        help="pixels a cell in --png (default: from the map's size, 48 for 5x5, 1 for 4096x4096)",
+    )
+
+
+def export_targets(args: argparse.Namespace) -> list[tuple[str, str]]:
+    """``(option, file)`` of every export the options ask for."""
+    names = ("csv", "arduino_header", "waypoints", "ros_path", "geojson", "png")
+    return [
+        (f"--{name.replace('_', '-')}", getattr(args, name))
+        for name in names
+        if getattr(args, name, None)
+    ]
+
+
+def check_export_targets(args: argparse.Namespace) -> None:
+    """Refuse an export onto the map being read (or its image) or two exports onto one file.
+
+    Checked before anything is planned or written; raises :class:`InputError`.
+    """
+    from ccpp_tui.export.metric import check_frame_id
+
+    try:
+        check_frame_id(getattr(args, "frame_id", "map"))
+    except ValueError as error:
+        raise InputError("--frame-id", repr(args.frame_id), "a frame id without spaces") from error
+    inputs = [Path(args.map)]
+    image = _yaml_image(Path(args.map))
+    if image is not None:
+        inputs.append(image)
+    seen: dict[Path, str] = {}
+    for option, target in export_targets(args):
+        path = Path(target)
+        for source in inputs:
+            if _same_file(path, source):
+                raise InputError(
+                    target, f"the input map {source} ({option})", "a file other than the map read"
+                )
+        key = path.resolve()
+        if key in seen:
+            raise InputError(target, f"both {seen[key]} and {option}", "one export a file")
+        seen[key] = option
+
+
+def _yaml_image(path: Path) -> Path | None:
+    """The image a ROS map YAML names, or ``None`` for any other map (or an unreadable one)."""
+    from ccpp_tui.occupancy import YAML_SUFFIXES, read_map_yaml
+
+    if path.suffix.lower() not in YAML_SUFFIXES:
+        return None
+    try:
+        return read_map_yaml(path).image
+    except InputError:
+        return None
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    try:
+        return a.resolve() == b.resolve() or (a.exists() and b.exists() and a.samefile(b))
+    except OSError:
+        return False
+
+
+def write_path_exports(args: argparse.Namespace, plan: Plan, grid: Grid, robot: RobotModel) -> None:
+    """Write the files asked for with --waypoints, --ros-path, --geojson and --png."""
+    from ccpp_tui.export import metric, picture
+
+    frame = metric.frame_of(grid, robot.cell_size)
+    frame_id = args.frame_id
+    if args.waypoints:
+        with writing(args.waypoints):
+            metric.write_waypoints_csv(plan, frame, args.waypoints)
+    if args.ros_path:
+        with writing(args.ros_path):
+            size = metric.write_ros_path(plan, frame, args.ros_path, frame_id)
+        if size > metric.ARGUMENT_LIMIT:
+            print(
+                f"ccpp-tui: note: {args.ros_path} has {size:,} bytes, more than the"
+                f" {metric.ARGUMENT_LIMIT:,} Linux passes as one argument, so"
+                ' `ros2 topic pub ... "$(cat FILE)"` cannot take it: publish it with'
+                " `ros2 topic pub --once /plan nav_msgs/msg/Path --yaml-file FILE`",
+                file=sys.stderr,
+            )
+    if args.geojson:
+        with writing(args.geojson):
+            metric.write_geojson(plan, frame, args.geojson, frame_id)
+    if args.png:
+        try:
+            picture.check_px_per_cell(grid, args.px_per_cell or 1)
+        except ValueError as error:
+            raise InputError("--px-per-cell", str(args.px_per_cell), str(error)) from None
+        with writing(args.png):
+            picture.write_plan_png(
+                plan,
+                grid,
+                args.png,
+                title=Path(args.map).name,
+                px_per_cell=args.px_per_cell,
+                frame=frame if grid.frame is not None else None,
+            )

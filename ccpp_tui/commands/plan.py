@@ -12,11 +12,15 @@ from rich.table import Table
 from ccpp_tui.commands.options import (
     add_export_arguments,
     add_map_arguments,
+    add_path_export_arguments,
     add_robot_arguments,
+    check_export_targets,
     load_with_start,
     robot_from,
     write_exports,
+    write_path_exports,
 )
+from ccpp_tui.grid import Grid
 from ccpp_tui.planner import Plan, plan_coverage
 
 
@@ -25,22 +29,35 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_robot_arguments(parser)
     parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     add_export_arguments(parser)
+    add_path_export_arguments(parser)
 
 
 def run(args: argparse.Namespace) -> int:
+    check_export_targets(args)
     grid, start = load_with_start(args)
     robot = robot_from(args)
     plan = plan_coverage(grid, start, args.order, robot)
     write_exports(args, plan, grid, robot)
+    write_path_exports(args, plan, grid, robot)
     if args.json:
-        json.dump(plan.to_json(), sys.stdout, separators=(",", ":"))
+        json.dump(plan_json(plan, grid), sys.stdout, separators=(",", ":"))
         sys.stdout.write("\n")
     else:
-        Console().print(summary_table(plan, args.map))
+        Console().print(summary_table(plan, args.map, grid))
     return 0
 
 
-def summary_table(plan: Plan, source: str) -> Table:
+def plan_json(plan: Plan, grid: Grid) -> dict[str, object]:
+    """The plan's JSON, with the metric frame and the footprint's share of an imported map."""
+    data: dict[str, object] = plan.to_json()
+    if grid.frame is not None:
+        data["frame"] = grid.frame.to_json()
+        if grid.frame.free_area_covered is not None:
+            data["free_area_covered"] = grid.frame.free_area_covered
+    return data
+
+
+def summary_table(plan: Plan, source: str, grid: Grid | None = None) -> Table:
     stats = plan.stats
     table = Table(
         title=f"{source}  {plan.width}x{plan.height}",
@@ -60,6 +77,12 @@ def summary_table(plan: Plan, source: str) -> Table:
         ("planning time", f"{stats.seconds * 1000:.1f} ms"),
         ("est. drive time", f"{stats.drive_seconds:,.0f} s ({stats.drive_seconds / 60:.1f} min)"),
     ]
+    frame = None if grid is None else grid.frame
+    if frame is not None:
+        rows.append(("cell size", f"{frame.cell_size:g} m"))
+        rows.append(("origin", f"({frame.origin_x:g}, {frame.origin_y:g}, {frame.yaw:g})"))
+        if frame.free_area_covered is not None:
+            rows.append(("free area covered", f"{frame.free_area_covered:.1%}"))
     for name, value in rows:
         table.add_row(name, value)
     return table

@@ -1,0 +1,355 @@
+"""A picture of a plan (PNG): the map, the path, its direction, start, end, unreachable cells.
+
+Drawn as the paper's Figure 11 shows a plan: obstacles dark, the path from
+cell centre to cell centre with arrows along it, greedy moves in one colour
+and backtracking moves in another, the start and end marked; unreachable
+free cells are tinted, and a legend with the key metrics sits under the map.
+North (y up) is up.
+
+The pixels per cell come from the map's size (:func:`auto_px_per_cell`):
+48 for a 5x5 map, 1 for a 4096x4096 one.  At 1 or 2 pixels a cell the path
+would fill every covered cell, so the cells are painted instead: covered by
+greedy moves, or crossed by backtracking.  Pixel work is numpy; Pillow
+draws the lines, arrows and text.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+import os
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ccpp_tui.grid import Grid, MapFrame
+from ccpp_tui.files import write_atomic
+from ccpp_tui.planner import MoveKind, Plan
+
+#: The auto scale aims at this many pixels along the map's longer side.
+TARGET_SIDE = 1200
+MAX_PX_PER_CELL = 48
+#: The longest side a picture may have, in pixels.
+MAX_PICTURE_SIDE = 16384
+#: Along a long path arrows are spread out to about this many.
+MAX_ARROWS = 3000
+#: Points per polyline call, so that a path of millions of moves is drawn in bounded memory.
+_POLYLINE_POINTS = 65536
+
+RGB = tuple[int, int, int]
+WHITE: RGB = (255, 255, 255)
+FREE: RGB = WHITE
+COVERED: RGB = (226, 236, 250)
+OBSTACLE: RGB = (48, 48, 52)
+UNREACHABLE: RGB = (250, 165, 165)
+GRID_LINE: RGB = (208, 213, 222)
+GREEDY: RGB = (30, 100, 205)
+BACKTRACK: RGB = (235, 115, 15)
+START: RGB = (20, 160, 60)
+END: RGB = (205, 30, 30)
+TEXT: RGB = (20, 20, 20)
+
+
+def auto_px_per_cell(width: int, height: int) -> int:
+    """Pixels per cell for a map of ``width`` x ``height`` cells (1 to :data:`MAX_PX_PER_CELL`)."""
+    return max(1, min(MAX_PX_PER_CELL, TARGET_SIDE // max(width, height)))
+
+
+def check_px_per_cell(grid: Grid, px_per_cell: int) -> None:
+    """Raise ``ValueError`` when the picture would be wider or taller than allowed."""
+    side = max(grid.size) * px_per_cell
+    if px_per_cell < 1 or side > MAX_PICTURE_SIDE:
+        most = max(1, MAX_PICTURE_SIDE // max(grid.size))
+        raise ValueError(
+            f"expected 1 to {most} pixels a cell for a {grid.width}x{grid.height} map"
+            f" (pictures up to {MAX_PICTURE_SIDE} pixels a side), got {px_per_cell}"
+        )
+
+
+def render_plan(
+    plan: Plan,
+    grid: Grid,
+    *,
+    title: str = "",
+    px_per_cell: int | None = None,
+    frame: MapFrame | None = None,
+) -> Any:
+    """The picture as a Pillow ``Image`` (RGB).  ``frame`` adds the metric facts to the legend."""
+    from PIL import Image, ImageDraw
+
+    if grid.size != (plan.width, plan.height):
+        raise ValueError(
+            f"plan is for a {plan.width}x{plan.height} map, the grid is {grid.width}x{grid.height}"
+        )
+    scale = px_per_cell or auto_px_per_cell(grid.width, grid.height)
+    check_px_per_cell(grid, scale)
+    map_w, map_h = grid.width * scale, grid.height * scale
+    font_size = max(13, min(64, round(max(map_w, 480) / 42)))
+    font = _font(font_size)
+    margin = max(10, font_size)
+    cells = np.asarray(plan.path, dtype=np.int64).reshape(-1, 2)
+    kinds = plan.kinds
+    legend = _legend_lines(plan, title, frame)
+    line_h = round(font_size * 1.35)
+    probe = ImageDraw.Draw(Image.new("RGB", (1, 1)))
+    content_w = max([map_w] + [_text_w(probe, line, font) for line in legend])
+    swatches = _swatch_layout(probe, font, font_size, line_h, content_w)
+    swatch_rows = 1 + max(row for row, _, _, _ in swatches)
+    legend_h = line_h * (len(legend) + swatch_rows) + margin // 2
+    canvas = Image.new("RGB", (content_w + 2 * margin, map_h + legend_h + 2 * margin), WHITE)
+    cell_image = _cell_raster(plan, grid, cells, kinds, scale)
+    canvas.paste(Image.fromarray(cell_image), (margin, margin))
+    draw = ImageDraw.Draw(canvas)
+    draw.rectangle(
+        (margin - 1, margin - 1, margin + map_w, margin + map_h), outline=OBSTACLE, width=1
+    )
+    centres = _centres(cells, grid.height, scale, margin)
+    if scale >= 3:
+        _draw_path(draw, centres, kinds, max(1, round(scale / 6)), joint=scale >= 12)
+    marker = max(scale * 0.36, max(map_w, map_h) / 160, 4.0)
+    _draw_arrows(draw, centres, kinds, scale, marker)
+    _draw_ends(draw, centres, marker)
+    if scale >= 24 and len(cells) <= 400:
+        _number_first_visits(draw, cells, grid.height, scale, margin)
+    top = margin + map_h + margin // 2
+    _draw_legend(draw, legend, swatches, font, font_size, line_h, margin, top)
+    return canvas
+
+
+def picture_bytes(
+    plan: Plan,
+    grid: Grid,
+    *,
+    title: str = "",
+    px_per_cell: int | None = None,
+    frame: MapFrame | None = None,
+) -> bytes:
+    """:func:`render_plan` encoded as PNG."""
+    image = render_plan(plan, grid, title=title, px_per_cell=px_per_cell, frame=frame)
+    out = io.BytesIO()
+    image.save(out, format="PNG", optimize=False, compress_level=6)
+    return out.getvalue()
+
+
+def write_plan_png(
+    plan: Plan,
+    grid: Grid,
+    path: str | os.PathLike[str],
+    *,
+    title: str = "",
+    px_per_cell: int | None = None,
+    frame: MapFrame | None = None,
+) -> None:
+    """Write :func:`render_plan` to ``path`` as PNG, atomically."""
+    data = picture_bytes(plan, grid, title=title, px_per_cell=px_per_cell, frame=frame)
+    write_atomic(Path(path), data)
+
+
+# -- the map -----------------------------------------------------------------
+
+
+def _cell_raster(
+    plan: Plan, grid: Grid, cells: np.ndarray, kinds: Sequence[MoveKind], scale: int
+) -> np.ndarray:
+    """The map's cells scaled up, top row first: obstacles, covered, unreachable, grid lines."""
+    colour = np.empty((grid.height, grid.width, 3), dtype=np.uint8)
+    colour[:] = FREE
+    visited = np.zeros(grid.blocked.shape, dtype=bool)
+    visited[cells[:, 1], cells[:, 0]] = True
+    colour[visited] = GREEDY if scale < 3 else COVERED
+    if scale < 3 and len(cells) > 1:
+        # Too small for lines: the cells a backtracking move crosses are painted its colour.
+        back = np.fromiter((kind is MoveKind.BACKTRACK for kind in kinds), bool, len(kinds))
+        crossed = cells[back]
+        colour[crossed[:, 1], crossed[:, 0]] = BACKTRACK
+    if plan.unreachable:
+        lost = np.asarray(plan.unreachable, dtype=np.int64).reshape(-1, 2)
+        colour[lost[:, 1], lost[:, 0]] = UNREACHABLE
+    colour[grid.blocked] = OBSTACLE
+    image = np.repeat(np.repeat(colour[::-1], scale, axis=0), scale, axis=1)
+    if scale >= 6:
+        lines = np.zeros(image.shape[:2], dtype=bool)
+        lines[::scale, :] = True
+        lines[:, ::scale] = True
+        free = np.repeat(np.repeat(~grid.blocked[::-1], scale, axis=0), scale, axis=1)
+        image[lines & free] = GRID_LINE
+    return image
+
+
+def _centres(cells: np.ndarray, height: int, scale: int, margin: int) -> np.ndarray:
+    """Picture coordinates of cell centres (row 0 of the map at the bottom)."""
+    x = margin + cells[:, 0] * scale + (scale - 1) / 2
+    y = margin + (height - 1 - cells[:, 1]) * scale + (scale - 1) / 2
+    return np.column_stack((x, y))
+
+
+# -- the path ----------------------------------------------------------------
+
+
+def _kind_runs(kinds: Sequence[MoveKind]) -> list[tuple[int, int, MoveKind]]:
+    """Runs ``(first move, last move, kind)`` of equal move kind, moves from 1."""
+    if len(kinds) < 2:
+        return []
+    back = np.fromiter((kind is MoveKind.BACKTRACK for kind in kinds[1:]), bool, len(kinds) - 1)
+    edges = np.flatnonzero(np.diff(back.astype(np.int8))) + 1
+    starts = np.concatenate(([0], edges))
+    stops = np.concatenate((edges, [len(back)]))
+    return [
+        (int(a) + 1, int(b), MoveKind.BACKTRACK if back[a] else MoveKind.GREEDY)
+        for a, b in zip(starts, stops, strict=True)
+    ]
+
+
+def _draw_path(
+    draw: Any, centres: np.ndarray, kinds: Sequence[MoveKind], width: int, joint: bool
+) -> None:
+    for first, last, kind in _kind_runs(kinds):
+        colour = BACKTRACK if kind is MoveKind.BACKTRACK else GREEDY
+        # Move m runs from centre m - 1 to centre m; chunks overlap by one point.
+        for begin in range(first - 1, last, _POLYLINE_POINTS - 1):
+            points = centres[begin : min(last, begin + _POLYLINE_POINTS - 1) + 1]
+            draw.line(
+                [tuple(p) for p in points.tolist()],
+                fill=colour,
+                width=width,
+                joint="curve" if joint else None,
+            )
+
+
+def _draw_arrows(
+    draw: Any, centres: np.ndarray, kinds: Sequence[MoveKind], scale: int, size: float
+) -> None:
+    """Arrowheads on move midpoints, about ``3 * size`` pixels apart and at most MAX_ARROWS."""
+    moves = len(centres) - 1
+    if moves < 1:
+        return
+    every = max(1, math.ceil(3 * size / scale), math.ceil(moves / MAX_ARROWS))
+    picked = np.arange(1 + (every // 2 if every > 1 else 0), moves + 1, every)
+    head = centres[picked]
+    tail = centres[picked - 1]
+    direction = (head - tail) / scale
+    middle = (head + tail) / 2
+    length = min(size, scale * 0.45) if scale >= 3 else size
+    for (mx, my), (dx, dy), step in zip(
+        middle.tolist(), direction.tolist(), picked.tolist(), strict=True
+    ):
+        back = kinds[step] is MoveKind.BACKTRACK
+        tip = (mx + dx * length * 0.6, my + dy * length * 0.6)
+        base_x, base_y = mx - dx * length * 0.4, my - dy * length * 0.4
+        side_x, side_y = -dy * length * 0.45, dx * length * 0.45
+        draw.polygon(
+            [tip, (base_x + side_x, base_y + side_y), (base_x - side_x, base_y - side_y)],
+            fill=BACKTRACK if back else GREEDY,
+            outline=WHITE if scale < 3 else None,
+        )
+
+
+def _draw_ends(draw: Any, centres: np.ndarray, size: float) -> None:
+    (sx, sy), (ex, ey) = centres[0].tolist(), centres[-1].tolist()
+    draw.rectangle((ex - size, ey - size, ex + size, ey + size), fill=END, outline=WHITE, width=2)
+    draw.ellipse((sx - size, sy - size, sx + size, sy + size), fill=START, outline=WHITE, width=2)
+
+
+def _number_first_visits(
+    draw: Any, cells: np.ndarray, height: int, scale: int, margin: int
+) -> None:
+    """The step that first reached each cell, small in its corner (as Figure 11 numbers them)."""
+    font = _font(max(9, scale // 4))
+    seen: set[tuple[int, int]] = set()
+    for step, (x, y) in enumerate(cells.tolist()):
+        if (x, y) in seen:
+            continue
+        seen.add((x, y))
+        left = margin + x * scale + 2
+        top = margin + (height - 1 - y) * scale + 1
+        draw.text((left, top), str(step), fill=(90, 90, 110), font=font)
+
+
+# -- the legend --------------------------------------------------------------
+
+_SWATCHES: tuple[tuple[str, RGB], ...] = (
+    ("greedy move", GREEDY),
+    ("backtrack move", BACKTRACK),
+    ("start", START),
+    ("end", END),
+    ("obstacle", OBSTACLE),
+    ("unreachable", UNREACHABLE),
+    ("covered", COVERED),
+)
+
+
+def _legend_lines(plan: Plan, title: str, frame: MapFrame | None) -> list[str]:
+    stats = plan.stats
+    lines = [
+        f"{title + ': ' if title else ''}{plan.width} x {plan.height} cells, start"
+        f" ({plan.start[0]}, {plan.start[1]}), direction order {plan.order}, y up",
+        f"{stats.moves:,} moves, {stats.covered:,} of {stats.reachable:,} reachable cells"
+        f" covered ({stats.coverage:.1%}), {stats.unreachable:,} unreachable,"
+        f" {stats.revisits:,} revisits, {stats.turns:,} turns, {stats.backtracks:,} backtracks",
+    ]
+    if frame is not None:
+        facts = [
+            f"cells {frame.cell_size:g} m",
+            f"origin ({frame.origin_x:g}, {frame.origin_y:g}, {frame.yaw:g} rad)",
+        ]
+        if frame.free_area_covered is not None:
+            facts.append(f"free area covered {frame.free_area_covered:.1%}")
+        facts.append(f"about {stats.drive_seconds / 60:,.1f} min of driving")
+        lines.append(", ".join(facts))
+    return lines
+
+
+def _swatch_layout(
+    draw: Any, font: Any, font_size: int, line_h: int, width: int
+) -> list[tuple[int, int, str, RGB]]:
+    """``(row, x, label, colour)`` of each legend swatch, wrapped to ``width`` pixels."""
+    placed = []
+    row = x = 0
+    for label, colour in _SWATCHES:
+        item_w = round(font_size * 1.2) + _text_w(draw, label, font) + font_size
+        if x > 0 and x + item_w > width:
+            row, x = row + 1, 0
+        placed.append((row, x, label, colour))
+        x += item_w
+    return placed
+
+
+def _draw_legend(
+    draw: Any,
+    lines: list[str],
+    swatches: list[tuple[int, int, str, RGB]],
+    font: Any,
+    font_size: int,
+    line_h: int,
+    left: int,
+    top: int,
+) -> None:
+    box = round(font_size * 0.8)
+    for row, x, label, colour in swatches:
+        x, y = left + x, top + row * line_h
+        square = (x, y + (line_h - box) // 2, x + box, y + (line_h - box) // 2 + box)
+        if label == "start":
+            draw.ellipse(square, fill=colour)
+        else:
+            draw.rectangle(square, fill=colour, outline=GRID_LINE if label != "end" else None)
+        draw.text((x + round(font_size * 1.2), y), label, fill=TEXT, font=font)
+    y = top + line_h * (1 + max(row for row, _, _, _ in swatches))
+    for line in lines:
+        draw.text((left, y), line, fill=TEXT, font=font)
+        y += line_h
+
+
+def _font(size: int) -> Any:
+    from PIL import ImageFont
+
+    try:
+        return ImageFont.load_default(size=size)
+    except (TypeError, OSError):  # Pillow without FreeType: the fixed bitmap font
+        return ImageFont.load_default()
+
+
+def _text_w(draw: Any, text: str, font: Any) -> int:
+    left, _, right, _ = draw.textbbox((0, 0), text, font=font)
+    return math.ceil(right - left)

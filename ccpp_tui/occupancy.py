@@ -1,0 +1,646 @@
+"""Occupancy maps in: a ROS map_server YAML with its image, or a plain image, to a coverage grid.
+
+Reading follows Nav2's ``nav2_map_server/src/map_io.cpp`` (``loadMapYaml`` and
+``loadMapFromFile``):
+
+* The YAML names ``image`` (relative to the YAML's folder unless absolute),
+  ``resolution`` (metres per pixel), ``origin: [x, y, yaw]`` (the pose of the
+  lower-left corner of the lower-left pixel), ``occupied_thresh`` and
+  ``free_thresh``; ``negate`` (0/1 or a boolean) and ``mode``
+  (``trinary``, ``scale`` or ``raw``) are optional and default to 0 and
+  ``trinary``.  Image row 0 is the top of the map.
+* The image is turned to greyscale as GraphicsMagick, which Nav2 links,
+  does: Rec. 601 luma ``0.299 R + 0.587 G + 0.114 B`` at 16 bits a sample,
+  then back to 8 bits.  In ``trinary`` and ``scale`` mode the grey value
+  ``g`` gives ``occ = negate ? g / 255 : 1 - g / 255`` (in single precision,
+  as Nav2 computes it); ``occ >= occupied_thresh`` is occupied,
+  ``occ <= free_thresh`` is free, anything between is unknown (``scale``
+  mode would scale it; a coverage grid has no use for a probability, so it
+  stays unknown), and a pixel whose alpha is below 255 is unknown.  In
+  ``raw`` mode the grey value 0..100 is the occupancy in percent and any
+  other value is unknown; this module compares ``g / 100`` with the two
+  thresholds in the same way.
+* One deliberate difference: in ``trinary`` mode a pixel of grey 205, the
+  value Nav2's map saver writes for unknown space, is unknown whatever the
+  thresholds.  With the saver's own ``free_thresh: 0.25`` Nav2 reads it as
+  free (``occ`` is 0.196), which would send the robot into unexplored
+  space; the importer warns when the thresholds alone would have done so.
+
+A plain image (PNG, PGM, BMP, anything Pillow reads) is read the same way
+in ``trinary`` mode with the map saver's thresholds (0.65 and 0.25),
+``negate`` 0 and origin ``(0, 0, 0)``; its resolution must be given.
+
+From pixels to cells (:func:`footprint_free`): cells of ``cell_size`` metres
+are laid from the origin, so the grid has ``floor(width_px * resolution /
+cell_size)`` columns and as many rows by the same rule; a strip narrower
+than a cell at the right and top edges is left out.  A cell is free when no
+occupied or unknown pixel, taken as a square, comes closer than the robot
+radius to the cell's centre (one that only touches the disc does not
+count).  Space outside the image is unknown.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import sys
+import warnings
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ccpp_tui.errors import InputError
+from ccpp_tui.grid import MAX_SIDE, Grid, MapFrame
+from ccpp_tui.maps import MapError
+
+TRINARY = "trinary"
+SCALE = "scale"
+RAW = "raw"
+MODES = (TRINARY, SCALE, RAW)
+
+#: The grey value Nav2's map saver writes for unknown cells (and 254 free, 0 occupied).
+SAVER_UNKNOWN_GREY = 205
+#: Nav2's map saver's thresholds, the defaults for plain images.
+SAVER_OCCUPIED_THRESH = 0.65
+SAVER_FREE_THRESH = 0.25
+
+# Pixel classes, as :func:`classify_pixels` returns them.
+FREE = 0
+OCCUPIED = 1
+UNKNOWN = 2
+
+#: The largest image read, in pixels (16384 x 16384): beyond it the pixel
+#: arrays alone would take gigabytes.
+MAX_IMAGE_PIXELS = 1 << 28
+#: Pixels of the classified image handled at a time by the footprint rule,
+#: which bounds its temporary arrays to a few tens of MB.
+_PIXELS_PER_CHUNK = 1 << 22
+
+#: First bytes of the image formats recognised by content.
+_IMAGE_MAGIC = (
+    b"\x89PNG\r\n\x1a\n",
+    b"BM",
+    b"GIF87a",
+    b"GIF89a",
+    b"\xff\xd8\xff",
+    b"II*\x00",
+    b"MM\x00*",
+)
+_NETPBM = re.compile(rb"P[1-7]\s")
+#: A YAML line with a key only a ROS map YAML has (text maps never hold a colon).
+_MAP_YAML_KEY = re.compile(
+    r"^\s*(image|resolution|origin|occupied_thresh|free_thresh|negate|mode)\s*:", re.MULTILINE
+)
+YAML_SUFFIXES = (".yaml", ".yml")
+
+REQUIRED_KEYS = ("image", "resolution", "origin", "occupied_thresh", "free_thresh")
+_YAML_EXPECTED = "a ROS map YAML with " + ", ".join(REQUIRED_KEYS)
+
+_IMAGE_EXPECTED = "a PNG, PGM or BMP image"
+
+Warn = Callable[[str], None]
+
+
+def warn_on_stderr(message: str) -> None:
+    print(f"ccpp-tui: warning: {message}", file=sys.stderr)
+
+
+@dataclass(frozen=True)
+class ImportSettings:
+    """How an occupancy map becomes a grid (the command-line options of the same names).
+
+    ``robot_radius`` ``None`` is half the cell size.  ``resolution`` is for
+    plain images only (a YAML gives its own).  ``occupied_thresh`` and
+    ``free_thresh``, when given, override the YAML's or the saver's.
+    """
+
+    cell_size: float = 0.25
+    robot_radius: float | None = None
+    resolution: float | None = None
+    occupied_thresh: float | None = None
+    free_thresh: float | None = None
+    unknown_free: bool = False
+
+    @property
+    def radius(self) -> float:
+        return self.cell_size / 2 if self.robot_radius is None else self.robot_radius
+
+
+@dataclass(frozen=True)
+class MapYaml:
+    """The fields of a ROS map_server YAML file that the import uses."""
+
+    image: Path
+    resolution: float
+    origin: tuple[float, float, float]
+    occupied_thresh: float
+    free_thresh: float
+    negate: bool = False
+    mode: str = TRINARY
+
+
+@dataclass(frozen=True)
+class ImportedMap:
+    """An imported map: the grid (with its :class:`MapFrame`) and what the import saw."""
+
+    grid: Grid
+    pixels: tuple[int, int]
+    resolution: float
+    robot_radius: float
+    free_area_covered: float
+    saver_unknown_kept: int
+
+
+def looks_like_image(head: bytes) -> bool:
+    """True when ``head`` (a file's first bytes) starts like an image file."""
+    return head.startswith(_IMAGE_MAGIC) or _NETPBM.match(head) is not None
+
+
+def looks_like_map_yaml(path: Path, text: str) -> bool:
+    """True for a ``.yaml``/``.yml`` file or text with a ROS map YAML key."""
+    return path.suffix.lower() in YAML_SUFFIXES or _MAP_YAML_KEY.search(text) is not None
+
+
+# -- the YAML ----------------------------------------------------------------
+
+
+def read_map_yaml(path: Path, text: str | None = None) -> MapYaml:
+    """Read and check a ROS map_server YAML file; raises :class:`MapError`."""
+    import yaml
+
+    source = str(path)
+    if text is None:
+        text = _read_text(path)
+    try:
+        document = yaml.compose(text, Loader=yaml.SafeLoader)
+        values = yaml.safe_load(text)
+    except yaml.YAMLError as error:
+        mark = getattr(error, "problem_mark", None)
+        problem = getattr(error, "problem", None) or "malformed YAML"
+        line, column = (mark.line + 1, mark.column + 1) if mark is not None else (None, None)
+        raise MapError(source, f"invalid YAML ({problem})", _YAML_EXPECTED, line, column) from None
+    if not isinstance(values, dict) or not isinstance(document, yaml.MappingNode):
+        raise MapError(source, "no YAML mapping", _YAML_EXPECTED, 1, 1)
+    marks = {
+        key.value: (value.start_mark.line + 1, value.start_mark.column + 1)
+        for key, value in document.value
+        if isinstance(key, yaml.ScalarNode)
+    }
+    for key in REQUIRED_KEYS:
+        if key not in values:
+            raise MapError(source, f"no '{key}' key", _YAML_EXPECTED)
+
+    def fail(key: str, found: str, expected: str) -> MapError:
+        line, column = marks.get(key, (None, None))
+        return MapError(source, f"{key} {found}", expected, line, column)
+
+    image = values["image"]
+    if not isinstance(image, str) or not image:
+        raise fail("image", repr(image), "the image file's name")
+    resolution = _number(values["resolution"])
+    if resolution is None or resolution <= 0:
+        raise fail("resolution", repr(values["resolution"]), "a positive number of metres a pixel")
+    origin = values["origin"]
+    numbers = [_number(v) for v in origin] if isinstance(origin, list) else []
+    if len(numbers) != 3 or any(v is None for v in numbers):
+        raise fail("origin", repr(origin), "[x, y, yaw], three numbers")
+    thresholds = {}
+    for key in ("occupied_thresh", "free_thresh"):
+        value = _number(values[key])
+        if value is None or not 0 <= value <= 1:
+            raise fail(key, repr(values[key]), "a number from 0 to 1")
+        thresholds[key] = value
+    negate = values.get("negate", 0)
+    if not isinstance(negate, (bool, int)):
+        raise fail("negate", repr(negate), "0, 1, true or false")
+    mode = values.get("mode", TRINARY)
+    if mode not in MODES:
+        raise fail("mode", repr(mode), "trinary, scale or raw")
+    image_path = Path(image)
+    if not image_path.is_absolute():
+        image_path = path.parent / image_path
+    x, y, yaw = (float(v) for v in numbers)  # type: ignore[arg-type]
+    return MapYaml(
+        image_path,
+        resolution,
+        (x, y, yaw),
+        thresholds["occupied_thresh"],
+        thresholds["free_thresh"],
+        bool(negate),
+        mode,
+    )
+
+
+def _number(value: Any) -> float | None:
+    """A finite number from a YAML value; strings such as ``5e-2`` count, as yaml-cpp reads them."""
+    if isinstance(value, bool):
+        return None
+    if isinstance(value, str):
+        try:
+            value = float(value)
+        except ValueError:
+            return None
+    if isinstance(value, (int, float)) and math.isfinite(value):
+        return float(value)
+    return None
+
+
+def _read_text(path: Path) -> str:
+    try:
+        return path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise MapError(str(path), "no such file", "an existing map file") from None
+    except UnicodeDecodeError:
+        raise MapError(str(path), "bytes that are not UTF-8", _YAML_EXPECTED) from None
+    except OSError as error:
+        found = (error.strerror or str(error)).lower()
+        raise MapError(str(path), found, "a readable file") from None
+
+
+# -- the image ---------------------------------------------------------------
+
+
+@contextmanager
+def _pixel_limit() -> Iterator[None]:
+    """Let Pillow open images past its decompression-bomb guard; the size is checked here."""
+    from PIL import Image
+
+    saved = Image.MAX_IMAGE_PIXELS
+    Image.MAX_IMAGE_PIXELS = None
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+            yield
+    finally:
+        Image.MAX_IMAGE_PIXELS = saved
+
+
+def read_grey(path: Path, named_by: str | None = None) -> tuple[np.ndarray, np.ndarray | None]:
+    """The image's 8-bit grey values and its alpha (``None`` if it has none), row 0 on top.
+
+    Raises :class:`MapError` for a missing file, one that is not an image,
+    or one larger than :data:`MAX_IMAGE_PIXELS`.
+    """
+    from PIL import Image, UnidentifiedImageError
+
+    source = str(path)
+    wanted = f"the image {named_by} names" if named_by else "an image file"
+    if path.is_dir():
+        raise MapError(source, "a directory", wanted)
+    with _pixel_limit():
+        try:
+            image = Image.open(path)
+        except FileNotFoundError:
+            raise MapError(source, "no such file", wanted) from None
+        except UnidentifiedImageError:
+            raise MapError(source, "a file that is not an image", _IMAGE_EXPECTED) from None
+        except OSError as error:
+            found = (error.strerror or str(error)).lower()
+            raise MapError(source, found, "a readable PNG, PGM or BMP image") from None
+        with image:
+            width, height = image.size
+            if width * height > MAX_IMAGE_PIXELS:
+                raise MapError(
+                    source,
+                    f"an image of {width}x{height} pixels",
+                    f"at most {MAX_IMAGE_PIXELS:,} pixels",
+                )
+            try:
+                return _grey_and_alpha(image)
+            except (OSError, ValueError, SyntaxError) as error:
+                raise MapError(
+                    source, f"a damaged image ({error})", "a readable PNG, PGM or BMP image"
+                ) from None
+
+
+def _grey_and_alpha(image: Any) -> tuple[np.ndarray, np.ndarray | None]:
+    mode = image.mode
+    if mode in ("I;16", "I;16B", "I;16L", "I;16N", "I"):
+        # 16-bit grey: GraphicsMagick scales a 16-bit sample to 8 bits by rounding v / 257.
+        wide = np.asarray(image, dtype=np.int64).clip(0, 65535)
+        return ((wide + 128) // 257).astype(np.uint8), None
+    if mode == "F":
+        raise ValueError("a floating-point image, not 8- or 16-bit samples")
+    has_alpha = mode in ("LA", "La", "PA", "RGBA", "RGBa") or "transparency" in image.info
+    if mode in ("1", "L", "LA", "La") or (mode == "P" and _grey_palette(image)):
+        grey = image.convert("LA" if has_alpha else "L")
+        pixels = np.asarray(grey)
+        if has_alpha:
+            return np.ascontiguousarray(pixels[..., 0]), np.ascontiguousarray(pixels[..., 1])
+        return pixels, None
+    rgb = np.asarray(image.convert("RGBA" if has_alpha else "RGB"))
+    return _luma(rgb[..., :3]), (np.ascontiguousarray(rgb[..., 3]) if has_alpha else None)
+
+
+def _grey_palette(image: Any) -> bool:
+    palette = image.getpalette() or []
+    channels = np.asarray(palette, dtype=np.int64).reshape(-1, 3)
+    return bool((channels == channels[:, :1]).all())
+
+
+def _luma(rgb: np.ndarray) -> np.ndarray:
+    """GraphicsMagick's RGB to GRAY: Rec. 601 luma of the 16-bit samples, rounded, to 8 bits."""
+    wide = rgb.astype(np.float64) * 257.0
+    grey16 = np.floor(0.299 * wide[..., 0] + 0.587 * wide[..., 1] + 0.114 * wide[..., 2] + 0.5)
+    return ((grey16.astype(np.int64) + 128) // 257).clip(0, 255).astype(np.uint8)
+
+
+# -- pixel classes -----------------------------------------------------------
+
+
+def threshold_table(
+    mode: str, negate: bool, occupied_thresh: float, free_thresh: float
+) -> np.ndarray:
+    """The class (FREE, OCCUPIED or UNKNOWN) of each grey value 0..255 by the thresholds alone."""
+    grey = np.arange(256)
+    if mode == RAW:
+        occupancy = grey.astype(np.float64) / 100.0
+        known = grey <= 100
+    else:
+        # map_io.cpp computes in float: grey / 255.0f, then 1.0f - that unless negated,
+        # and compares the float with the double thresholds.
+        shade = grey.astype(np.float32) / np.float32(255.0)
+        occupancy = (shade if negate else np.float32(1.0) - shade).astype(np.float64)
+        known = np.ones(256, dtype=bool)
+    table = np.full(256, UNKNOWN, dtype=np.uint8)
+    table[known & (occupancy >= occupied_thresh)] = OCCUPIED
+    table[known & (occupancy <= free_thresh)] = FREE  # applied last, as in map_io.cpp
+    return table
+
+
+def classify_pixels(
+    grey: np.ndarray,
+    alpha: np.ndarray | None,
+    mode: str,
+    negate: bool,
+    occupied_thresh: float,
+    free_thresh: float,
+) -> tuple[np.ndarray, int]:
+    """Each pixel's class, and how many saver-unknown (205) pixels the thresholds called free.
+
+    Those pixels are UNKNOWN in the result (trinary mode only); Nav2 would read them free.
+    """
+    table = threshold_table(mode, negate, occupied_thresh, free_thresh)
+    classes = table[grey]
+    kept = 0
+    if mode != RAW and alpha is not None:
+        classes[alpha < 255] = UNKNOWN
+    if mode == TRINARY:
+        saver_unknown = grey == SAVER_UNKNOWN_GREY
+        if table[SAVER_UNKNOWN_GREY] == FREE:
+            opaque = saver_unknown if alpha is None else saver_unknown & (alpha == 255)
+            kept = int(np.count_nonzero(opaque))
+        classes[saver_unknown] = UNKNOWN
+    return classes, kept
+
+
+# -- the footprint rule ------------------------------------------------------
+
+
+def grid_shape(pixels: tuple[int, int], cells_per_pixel: float) -> tuple[int, int]:
+    """``(columns, rows)`` of whole cells laid from the image's lower-left corner."""
+    width, height = pixels
+    # A hair of slack so that 100 px of 0.05 m make 20 cells of 0.25 m, not 19.
+    columns = math.floor(width * cells_per_pixel + 1e-9)
+    rows = math.floor(height * cells_per_pixel + 1e-9)
+    return columns, rows
+
+
+def footprint_free(
+    blocking: np.ndarray,
+    cell_px: float,
+    radius_px: float,
+    outside_blocks: bool,
+    shape: tuple[int, int],
+) -> np.ndarray:
+    """Which cells the robot fits in: ``(rows, columns)`` bools, row 0 at the bottom.
+
+    ``blocking`` is the ``(height, width)`` mask of pixels the robot must not
+    touch, row 0 at the *bottom*.  Lengths are in pixels: cells are
+    ``cell_px`` wide and laid from the lower-left corner, the robot is a disc
+    of radius ``radius_px`` on a cell's centre.  A cell is free when no
+    blocking pixel's square is closer than ``radius_px`` to its centre
+    (``outside_blocks``: nor the space around the image).
+
+    For each cell column the horizontal gap from the centre to the nearest
+    blocking pixel of a pixel row comes from running maxima and minima of
+    the blocking columns (O(pixels)); a cell then takes the least
+    ``gap ** 2 + dy ** 2`` over the rows within reach, one row offset at a
+    time across all cells at once.
+    """
+    columns, rows = shape
+    width = blocking.shape[1]
+    cx = (np.arange(columns) + 0.5) * cell_px
+    cy = (np.arange(rows) + 0.5) * cell_px
+    pixel_column = np.minimum(np.floor(cx).astype(np.intp), width - 1)
+    lowest = np.floor(cy - radius_px).astype(np.intp)
+    highest = np.floor(cy + radius_px).astype(np.intp)
+    reach = int((highest - lowest).max()) + 1
+    limit = radius_px * radius_px
+    free = np.ones((rows, columns), dtype=bool)
+    rows_per_chunk = max(1, int(_PIXELS_PER_CHUNK // (width * (cell_px + 2 * radius_px + 2))))
+    for first in range(0, rows, rows_per_chunk):
+        chunk = slice(first, min(rows, first + rows_per_chunk))
+        base = int(lowest[chunk][0])
+        stop = int(lowest[chunk][-1]) + reach
+        gaps = _row_gaps(blocking, base, stop, pixel_column, cx, outside_blocks)
+        centre_y = cy[chunk]
+        for offset in range(reach):
+            pixel_row = lowest[chunk] + offset
+            dy = np.maximum(0.0, np.maximum(pixel_row - centre_y, centre_y - (pixel_row + 1)))
+            reached = gaps[pixel_row - base] ** 2 + (dy * dy)[:, None] < limit
+            free[chunk] &= ~reached
+    return free
+
+
+def _row_gaps(
+    blocking: np.ndarray,
+    start: int,
+    stop: int,
+    pixel_column: np.ndarray,
+    cx: np.ndarray,
+    outside_blocks: bool,
+) -> np.ndarray:
+    """For pixel rows ``start..stop-1`` (any may lie outside the image) and each cell column,
+    the horizontal distance from the cell centre ``cx`` to the nearest blocking pixel square."""
+    height, width = blocking.shape
+    outside = 0.0 if outside_blocks else np.inf
+    gaps = np.full((stop - start, len(cx)), outside)
+    inside = slice(max(start, 0), min(stop, height))
+    if inside.start >= inside.stop:
+        return gaps
+    band = blocking[inside]
+    index = np.arange(width)
+    # Last blocking column at or left of each column (-1: none), first at or right of it (width).
+    left = np.maximum.accumulate(np.where(band, index, -1), axis=1)[:, pixel_column]
+    right = np.minimum.accumulate(np.where(band, index, width)[:, ::-1], axis=1)[:, ::-1]
+    right = right[:, pixel_column]
+    # Without a blocking pixel, the gap runs to the image's edge (beyond it: outside).
+    to_left = cx - (left + 1)
+    to_right = right - cx
+    if not outside_blocks:
+        to_left = np.where(left < 0, np.inf, to_left)
+        to_right = np.where(right >= width, np.inf, to_right)
+    gaps[inside.start - start : inside.stop - start] = np.maximum(
+        0.0, np.minimum(to_left, to_right)
+    )
+    return gaps
+
+
+def free_area_covered(passable: np.ndarray, free: np.ndarray, cell_px: float) -> float:
+    """The fraction of passable pixels whose centre lies in a free cell (both row 0 at the bottom).
+
+    1.0 when the image has no passable pixel.
+    """
+    total = int(np.count_nonzero(passable))
+    if total == 0:
+        return 1.0
+    rows, columns = free.shape
+    # Pixel rows and columns whose centres fall in each cell row and column, as start indices.
+    row_starts = np.ceil(np.arange(rows) * cell_px - 0.5).astype(np.intp)
+    column_starts = np.ceil(np.arange(columns) * cell_px - 0.5).astype(np.intp)
+    row_stop = int(np.ceil(rows * cell_px - 0.5))
+    column_stop = int(np.ceil(columns * cell_px - 0.5))
+    inside = passable[:row_stop, :column_stop]
+    per_row = np.add.reduceat(inside, row_starts, axis=0, dtype=np.int64)
+    per_cell = np.add.reduceat(per_row, column_starts, axis=1, dtype=np.int64)
+    return int(per_cell[free].sum()) / total
+
+
+# -- the import --------------------------------------------------------------
+
+
+def import_ros_map(
+    path: Path, settings: ImportSettings, warn: Warn = warn_on_stderr, text: str | None = None
+) -> ImportedMap:
+    """Read a ROS map_server YAML and its image into a grid; raises :class:`MapError`."""
+    meta = read_map_yaml(path, text)
+    grey, alpha = read_grey(meta.image, named_by=str(path))
+    return _to_grid(
+        str(path),
+        grey,
+        alpha,
+        meta,
+        settings,
+        warn,
+    )
+
+
+def import_image(path: Path, settings: ImportSettings, warn: Warn = warn_on_stderr) -> ImportedMap:
+    """Read a plain image (black obstacle, white free); needs ``settings.resolution``."""
+    source = str(path)
+    grey, alpha = read_grey(path)
+    if settings.resolution is None:
+        raise MapError(
+            source, "an image without a map YAML", "--resolution M, the metres a pixel spans"
+        )
+    meta = MapYaml(
+        path, settings.resolution, (0.0, 0.0, 0.0), SAVER_OCCUPIED_THRESH, SAVER_FREE_THRESH
+    )
+    return _to_grid(source, grey, alpha, meta, settings, warn)
+
+
+def check_settings(settings: ImportSettings) -> None:
+    """Refuse option values no import can use (raises :class:`InputError` naming the option)."""
+    checks = (
+        ("--cell-size", settings.cell_size, "a positive number of metres"),
+        ("--robot-radius", settings.robot_radius, "a positive number of metres"),
+        ("--resolution", settings.resolution, "a positive number of metres a pixel"),
+    )
+    for option, value, expected in checks:
+        if value is not None and not (math.isfinite(value) and value > 0):
+            raise InputError(option, f"{value:g}", expected)
+    for option, value in (
+        ("--occupied-thresh", settings.occupied_thresh),
+        ("--free-thresh", settings.free_thresh),
+    ):
+        if value is not None and not 0 <= value <= 1:
+            raise InputError(option, f"{value:g}", "a number from 0 to 1")
+
+
+def _to_grid(
+    source: str,
+    grey: np.ndarray,
+    alpha: np.ndarray | None,
+    meta: MapYaml,
+    settings: ImportSettings,
+    warn: Warn,
+) -> ImportedMap:
+    check_settings(settings)
+    occupied_thresh = _pick(settings.occupied_thresh, meta.occupied_thresh)
+    free_thresh = _pick(settings.free_thresh, meta.free_thresh)
+    if free_thresh > occupied_thresh:
+        raise MapError(
+            source,
+            f"free_thresh {free_thresh:g} above occupied_thresh {occupied_thresh:g}",
+            "free_thresh at most occupied_thresh",
+        )
+    resolution = meta.resolution
+    cell_size = settings.cell_size
+    if cell_size < resolution * (1 - 1e-9):
+        raise MapError(
+            source,
+            f"a cell size of {cell_size:g} m, smaller than its {resolution:g} m pixels",
+            f"--cell-size of at least {resolution:g} m",
+        )
+    height, width = grey.shape
+    columns, rows = grid_shape((width, height), resolution / cell_size)
+    if columns < 1 or rows < 1:
+        raise MapError(
+            source,
+            f"an image of {width * resolution:g} x {height * resolution:g} m",
+            f"at least one {cell_size:g} m cell each way: a smaller --cell-size",
+        )
+    if max(columns, rows) > MAX_SIDE:
+        least = max(width, height) * resolution / MAX_SIDE
+        raise MapError(
+            source,
+            f"a grid of {columns}x{rows} cells of {cell_size:g} m",
+            f"at most {MAX_SIDE} cells a side (the size limit): --cell-size {least:.4g} or more",
+        )
+    classes, kept = classify_pixels(
+        grey, alpha, meta.mode, meta.negate, occupied_thresh, free_thresh
+    )
+    if kept:
+        warn(
+            f"{source}: {kept:,} pixels of grey {SAVER_UNKNOWN_GREY} (the map saver's unknown)"
+            f" are taken as unknown, although free_thresh {free_thresh:g} would make them free"
+            " (as Nav2 reads them)"
+        )
+    bottom_up = classes[::-1]
+    blocking = bottom_up == OCCUPIED
+    if not settings.unknown_free:
+        blocking |= bottom_up == UNKNOWN
+    cell_px = cell_size / resolution
+    radius = settings.radius
+    free = footprint_free(
+        blocking, cell_px, radius / resolution, not settings.unknown_free, (columns, rows)
+    )
+    if not free.any():
+        raise MapError(
+            source,
+            f"no {cell_size:g} m cell where a robot of radius {radius:g} m fits",
+            "free space: a smaller --robot-radius or --cell-size, or --unknown free",
+        )
+    covered = free_area_covered(~blocking, free, cell_px)
+    x, y, yaw = meta.origin
+    frame = MapFrame(x, y, yaw, cell_size, covered)
+    negated = ", negate" if meta.negate else ""
+    comments = [
+        f" Imported from {Path(source).name}: {width}x{height} px at {resolution:g} m,"
+        f" {meta.mode}{negated}, occupied_thresh {occupied_thresh:g},"
+        f" free_thresh {free_thresh:g}, origin ({x:g}, {y:g}, {yaw:g}).",
+        f" Cells {cell_size:g} m, robot radius {radius:g} m, unknown space"
+        f" {'free' if settings.unknown_free else 'blocked'}; the free cells cover"
+        f" {covered:.1%} of the image's free area.",
+    ]
+    grid = Grid(~free, None, comments, frame)
+    return ImportedMap(grid, (width, height), resolution, radius, covered, kept)
+
+
+def _pick(override: float | None, value: float) -> float:
+    return value if override is None else override
