@@ -37,7 +37,7 @@ import time
 from collections.abc import Callable, Iterable
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -45,6 +45,9 @@ from ccpp_tui.grid import Grid
 from ccpp_tui.maps import MapError, load_map
 from ccpp_tui.planner import CoveragePlanner
 from ccpp_tui.planner.reference import reference_plan
+
+if TYPE_CHECKING:
+    from ccpp_tui.occupancy import ImportSettings
 
 #: The paper's Table II: (side, obstacle cells, MATLAB seconds on an i5-5200).
 TABLE_II = ((5, 1, 0.009), (10, 2, 0.155), (50, 10, 0.191), (100, 20, 0.732))
@@ -56,7 +59,7 @@ DEFAULT_SEED = 2017
 BUNDLED_MAPS = Path(__file__).resolve().parent.parent / "maps"
 
 #: The map file suffixes ``--maps DIR`` picks up.
-MAP_SUFFIXES = (".txt", ".map")
+MAP_SUFFIXES = (".txt", ".map", ".yaml", ".yml", ".png", ".pgm", ".bmp")
 
 
 @dataclass(frozen=True)
@@ -192,17 +195,36 @@ def scaling_suite(seed: int = DEFAULT_SEED, quick: bool = False) -> list[BenchMa
     ]
 
 
-def folder_maps(folder: Path) -> tuple[list[BenchMap], list[MapError]]:
-    """Every ``.txt`` and ``.map`` file in ``folder``, by name, and the load errors of the rest."""
+def folder_maps(
+    folder: Path, settings: ImportSettings | None = None
+) -> tuple[list[BenchMap], list[MapError]]:
+    """Every map file in ``folder``, by name, and the load errors of the rest.
+
+    Text, ``.map``, ROS map YAML and image files count; an image that a YAML
+    in the folder names is read through that YAML only.  ``settings`` say how
+    occupancy maps become cells.
+    """
+    from ccpp_tui.occupancy import YAML_SUFFIXES, read_map_yaml
+
     if not folder.is_dir():
         found = "a file" if folder.exists() else "no such folder"
         raise MapError(str(folder), found, "a folder of map files")
+    paths = [
+        path
+        for path in sorted(folder.iterdir())
+        if path.suffix.lower() in MAP_SUFFIXES and path.is_file()
+    ]
+    named = set()
+    for path in paths:
+        if path.suffix.lower() in YAML_SUFFIXES:
+            with contextlib.suppress(MapError):
+                named.add(read_map_yaml(path).image.resolve())
     maps, errors = [], []
-    for path in sorted(folder.iterdir()):
-        if path.suffix.lower() not in MAP_SUFFIXES or not path.is_file():
+    for path in paths:
+        if path.resolve() in named:
             continue
         try:
-            maps.append(BenchMap(path.stem, load_map(path), str(path)))
+            maps.append(BenchMap(path.stem, load_map(path, settings), str(path)))
         except MapError as error:
             errors.append(error)
     return maps, errors

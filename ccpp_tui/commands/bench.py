@@ -21,6 +21,7 @@ from ccpp_tui.bench import (
     save_suite,
     standard_suite,
 )
+from ccpp_tui.commands.options import add_import_arguments, import_settings_from
 from ccpp_tui.errors import InputError
 
 #: runs per measurement, by default and with --quick
@@ -50,7 +51,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--maps",
         type=Path,
         metavar="DIR",
-        help="benchmark every .txt and .map file in DIR instead of the generated suite",
+        help="benchmark every map in DIR (.txt, .map, ROS map .yaml, images with --resolution)"
+        " instead of the generated suite",
     )
     source.add_argument(
         "--save",
@@ -77,6 +79,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="seed of the generated maps (default %(default)s)",
     )
     parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    add_import_arguments(parser)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -84,12 +87,12 @@ def run(args: argparse.Namespace) -> int:
     errors = Console(stderr=True)
     skipped: list[str] = []
     if args.maps is not None:
-        maps, failures = folder_maps(args.maps)
+        maps, failures = folder_maps(args.maps, import_settings_from(args))
         for failure in failures:
             errors.print(f"ccpp-tui: skipping {failure}", markup=False, highlight=False)
             skipped.append(str(failure))
         if not maps:
-            raise InputError(str(args.maps), "no readable .txt or .map file", "a folder of maps")
+            raise InputError(str(args.maps), "no readable map file", "a folder of maps")
     else:
         maps = standard_suite(args.seed, args.quick)
         if args.save is not None:

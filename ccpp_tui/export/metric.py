@@ -18,8 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ccpp_tui.grid import Grid, MapFrame
 from ccpp_tui.files import write_atomic
+from ccpp_tui.grid import Grid, MapFrame
 from ccpp_tui.planner import Plan
 
 #: The waypoint CSV's header row.
@@ -180,7 +180,7 @@ def outline(mask: np.ndarray) -> list[list[np.ndarray]]:
         # The set cell on the left of the hole's first edge lies in the polygon that holds the
         # hole: the smallest outer ring around that cell's centre.
         (x0, y0), (x1, y1) = hole[0], hole[1]
-        dx, dy = x1 - x0, y1 - y0
+        dx, dy = np.sign(x1 - x0), np.sign(y1 - y0)  # the first edge's unit direction
         inside = (x0 + dx * 0.5 - dy * 0.5, y0 + dy * 0.5 + dx * 0.5)
         owner = min(
             (i for i, ring in enumerate(outers) if _contains(ring, inside)),

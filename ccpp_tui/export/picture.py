@@ -24,8 +24,8 @@ from typing import Any
 
 import numpy as np
 
-from ccpp_tui.grid import Grid, MapFrame
 from ccpp_tui.files import write_atomic
+from ccpp_tui.grid import Grid, MapFrame
 from ccpp_tui.planner import MoveKind, Plan
 
 #: The auto scale aims at this many pixels along the map's longer side.
@@ -352,4 +352,5 @@ def _font(size: int) -> Any:
 
 def _text_w(draw: Any, text: str, font: Any) -> int:
     left, _, right, _ = draw.textbbox((0, 0), text, font=font)
-    return math.ceil(right - left)
+    width: float = right - left
+    return math.ceil(width)

@@ -1,0 +1,79 @@
+"""Property tests of the footprint rule on random images and parameters."""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import given
+from hypothesis import strategies as st
+
+from ccpp_tui.occupancy import footprint_free, free_area_covered, grid_shape
+
+#: Slack for the float comparison at exactly the robot radius.
+EPSILON = 1e-9
+
+
+@st.composite
+def footprint_cases(draw: st.DrawFn) -> tuple[np.ndarray, float, float, bool]:
+    """A random blocking mask (row 0 at the bottom), cell size and radius in pixels."""
+    height = draw(st.integers(1, 40))
+    width = draw(st.integers(1, 40))
+    density = draw(st.sampled_from([0.0, 0.01, 0.05, 0.2, 0.5]))
+    seed = draw(st.integers(0, 2**32 - 1))
+    blocking = np.random.default_rng(seed).random((height, width)) < density
+    cell_px = draw(st.floats(1.0, 8.0))
+    radius_px = draw(st.floats(0.05, 1.5)) * cell_px
+    return blocking, cell_px, radius_px, draw(st.booleans())
+
+
+def nearest_blocking(blocking: np.ndarray, cx: float, cy: float, outside_blocks: bool) -> float:
+    """Distance from ``(cx, cy)`` px to the nearest blocking pixel square, by brute force."""
+    ys, xs = np.nonzero(blocking)
+    dx = np.maximum(0, np.maximum(xs - cx, cx - (xs + 1)))
+    dy = np.maximum(0, np.maximum(ys - cy, cy - (ys + 1)))
+    nearest = float(np.hypot(dx, dy).min()) if len(xs) else np.inf
+    if outside_blocks:
+        height, width = blocking.shape
+        nearest = min(nearest, cx, cy, width - cx, height - cy)
+    return nearest
+
+
+@given(footprint_cases())
+def test_no_blocking_pixel_comes_within_the_radius_of_a_free_cell(
+    case: tuple[np.ndarray, float, float, bool],
+) -> None:
+    blocking, cell_px, radius_px, outside_blocks = case
+    height, width = blocking.shape
+    shape = grid_shape((width, height), 1 / cell_px)
+    if min(shape) < 1:
+        return
+    free = footprint_free(blocking, cell_px, radius_px, outside_blocks, shape)
+    assert free.shape == (shape[1], shape[0])
+    for row in range(shape[1]):
+        for column in range(shape[0]):
+            gap = nearest_blocking(
+                blocking, (column + 0.5) * cell_px, (row + 0.5) * cell_px, outside_blocks
+            )
+            if free[row, column]:
+                assert gap >= radius_px - EPSILON, (column, row, gap)
+            else:  # and no cell is blocked without a reason
+                assert gap < radius_px + EPSILON, (column, row, gap)
+
+
+@given(footprint_cases())
+def test_free_area_covered_is_the_share_of_passable_pixel_centres_in_free_cells(
+    case: tuple[np.ndarray, float, float, bool],
+) -> None:
+    blocking, cell_px, radius_px, outside_blocks = case
+    height, width = blocking.shape
+    shape = grid_shape((width, height), 1 / cell_px)
+    if min(shape) < 1:
+        return
+    free = footprint_free(blocking, cell_px, radius_px, outside_blocks, shape)
+    passable = ~blocking
+    ys, xs = np.nonzero(passable)
+    column, row = np.floor((xs + 0.5) / cell_px).astype(int), np.floor((ys + 0.5) / cell_px)
+    row = row.astype(int)
+    inside = (column < shape[0]) & (row < shape[1])
+    hits = np.count_nonzero(free[row[inside], column[inside]])
+    expected = hits / len(xs) if len(xs) else 1.0
+    assert free_area_covered(passable, free, cell_px) == expected
