@@ -87,7 +87,7 @@ def test_space_outside_the_image_is_unknown(tmp_path: Path) -> None:
     write_pgm(tmp_path / "open.pgm", np.full((4, 6), SAVER_FREE, dtype=np.uint8))
     yaml_path = write_map_yaml(tmp_path, "open.pgm", resolution=0.1)
     # 0.15 m reaches past the image's edge from every cell but none: all blocked.
-    with pytest.raises(MapError, match="no 0.2 m cell where a robot of radius 0.15 m fits"):
+    with pytest.raises(MapError, match=r"no 0.2 m cell where a robot of radius 0.15 m fits"):
         load_map(yaml_path, ImportSettings(cell_size=0.2, robot_radius=0.15))
     free = load_map(yaml_path, ImportSettings(cell_size=0.2, robot_radius=0.15, unknown_free=True))
     assert not free.blocked.any()
@@ -269,9 +269,9 @@ def test_a_bad_value_names_its_line(tmp_path: Path) -> None:
 def test_an_image_that_is_not_one(tmp_path: Path) -> None:
     (tmp_path / "fake.pgm").write_text("#####\n#...#\n")
     path = write_map_yaml(tmp_path, "fake.pgm")
-    with pytest.raises(MapError, match="fake.pgm: found a file that is not an image"):
+    with pytest.raises(MapError, match=r"fake.pgm: found a file that is not an image"):
         load_map(path)
-    with pytest.raises(MapError, match="fake.pgm: found a file that is not an image"):
+    with pytest.raises(MapError, match=r"fake.pgm: found a file that is not an image"):
         load_map(tmp_path / "fake.pgm")
 
 
@@ -284,16 +284,16 @@ def test_an_image_needs_a_resolution(tmp_path: Path) -> None:
 def test_a_grid_too_large_after_downsampling(tmp_path: Path) -> None:
     write_pgm(tmp_path / "long.pgm", np.full((1, 4097), SAVER_FREE, dtype=np.uint8))
     settings = ImportSettings(cell_size=0.05, resolution=0.05, unknown_free=True)
-    with pytest.raises(MapError, match="a grid of 4097x1 cells.*at most 4096 cells a side"):
+    with pytest.raises(MapError, match=r"a grid of 4097x1 cells.*at most 4096 cells a side"):
         load_map(tmp_path / "long.pgm", settings)
     wider = ImportSettings(cell_size=0.1, resolution=0.05, unknown_free=True)
-    with pytest.raises(MapError, match="narrower|at least one 0.1 m cell"):
+    with pytest.raises(MapError, match=r"at least one 0.1 m cell"):
         load_map(tmp_path / "long.pgm", wider)
 
 
 def test_a_cell_smaller_than_a_pixel(tmp_path: Path) -> None:
     write_pgm(tmp_path / "paper.pgm", PAPER)
-    with pytest.raises(MapError, match="a cell size of 0.05 m, smaller than its 0.1 m pixels"):
+    with pytest.raises(MapError, match=r"a cell size of 0.05 m, smaller than its 0.1 m pixels"):
         load_map(write_map_yaml(tmp_path, "paper.pgm"), ImportSettings(cell_size=0.05))
 
 
