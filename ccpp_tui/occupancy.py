@@ -547,19 +547,19 @@ def import_image(path: Path, settings: ImportSettings, warn: Warn = warn_on_stde
 def check_settings(settings: ImportSettings) -> None:
     """Refuse option values no import can use (raises :class:`InputError` naming the option)."""
     checks = (
-        ("--cell-size", settings.cell_size, "a positive number of metres"),
-        ("--robot-radius", settings.robot_radius, "a positive number of metres"),
+        ("--cell-size", settings.cell_size, "a positive number"),
+        ("--robot-radius", settings.robot_radius, "a positive number"),
         ("--resolution", settings.resolution, "a positive number of metres a pixel"),
     )
     for option, value, expected in checks:
         if value is not None and not (math.isfinite(value) and value > 0):
-            raise InputError(option, f"{value:g}", expected)
+            raise InputError(option, str(value), expected)
     for option, value in (
         ("--occupied-thresh", settings.occupied_thresh),
         ("--free-thresh", settings.free_thresh),
     ):
         if value is not None and not 0 <= value <= 1:
-            raise InputError(option, f"{value:g}", "a number from 0 to 1")
+            raise InputError(option, str(value), "a number from 0 to 1")
 
 
 def _to_grid(

@@ -117,7 +117,7 @@ def test_bench_bad_folders_are_one_line_errors(
     assert main(["bench", "--maps", str(tmp_path / "missing")]) == 2
     assert "no such folder" in capsys.readouterr().err
     assert main(["bench", "--maps", str(tmp_path)]) == 2
-    assert "no readable .txt or .map file" in capsys.readouterr().err
+    assert "no readable map file" in capsys.readouterr().err
     (tmp_path / "a.txt").write_text("..\n")
     assert main(["bench", "--maps", str(tmp_path / "a.txt")]) == 2
     assert "found a file, expected a folder" in capsys.readouterr().err

@@ -34,14 +34,9 @@ def frame_of(grid: Grid, cell_size: float) -> MapFrame:
     return grid.frame if grid.frame is not None else MapFrame(0.0, 0.0, 0.0, cell_size)
 
 
-def path_cells(plan: Plan) -> np.ndarray:
-    """The path as an ``(n, 2)`` int array of ``(x, y)`` cells."""
-    return np.asarray(plan.path, dtype=np.int64).reshape(-1, 2)
-
-
 def poses(plan: Plan, frame: MapFrame) -> tuple[np.ndarray, np.ndarray]:
     """``(n, 2)`` map-frame positions of the path's cell centres and their ``(n,)`` yaws."""
-    cells = path_cells(plan)
+    cells = plan.xy
     xy = frame.centres(cells)
     steps = np.diff(cells, axis=0)
     if len(steps) == 0:
@@ -124,8 +119,7 @@ def format_geojson(plan: Plan, frame: MapFrame, frame_id: str = DEFAULT_FRAME_ID
     """
     xy, _ = poses(plan, frame)
     covered = np.zeros((plan.height, plan.width), dtype=bool)
-    cells = path_cells(plan)
-    covered[cells[:, 1], cells[:, 0]] = True
+    covered[plan.xy[:, 1], plan.xy[:, 0]] = True
     polygons = [
         [_ring_coordinates(ring, frame) for ring in polygon] for polygon in outline(covered)
     ]

@@ -18,7 +18,6 @@ from __future__ import annotations
 import io
 import math
 import os
-from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -26,7 +25,8 @@ import numpy as np
 
 from ccpp_tui.files import write_atomic
 from ccpp_tui.grid import Grid, MapFrame
-from ccpp_tui.planner import MoveKind, Plan
+from ccpp_tui.planner import Plan
+from ccpp_tui.planner.plan import BACK_REVISIT
 
 #: The auto scale aims at this many pixels along the map's longer side.
 TARGET_SIDE = 1200
@@ -89,8 +89,8 @@ def render_plan(
     font_size = max(13, min(64, round(max(map_w, 480) / 42)))
     font = _font(font_size)
     margin = max(10, font_size)
-    cells = np.asarray(plan.path, dtype=np.int64).reshape(-1, 2)
-    kinds = plan.kinds
+    cells = plan.xy
+    backtracking = np.frombuffer(plan.codes, dtype=np.uint8) >= BACK_REVISIT
     legend = _legend_lines(plan, title, frame)
     line_h = round(font_size * 1.35)
     probe = ImageDraw.Draw(Image.new("RGB", (1, 1)))
@@ -99,7 +99,7 @@ def render_plan(
     swatch_rows = 1 + max(row for row, _, _, _ in swatches)
     legend_h = line_h * (len(legend) + swatch_rows) + margin // 2
     canvas = Image.new("RGB", (content_w + 2 * margin, map_h + legend_h + 2 * margin), WHITE)
-    cell_image = _cell_raster(plan, grid, cells, kinds, scale)
+    cell_image = _cell_raster(plan, grid, backtracking, scale)
     canvas.paste(Image.fromarray(cell_image), (margin, margin))
     draw = ImageDraw.Draw(canvas)
     draw.rectangle(
@@ -107,9 +107,9 @@ def render_plan(
     )
     centres = _centres(cells, grid.height, scale, margin)
     if scale >= 3:
-        _draw_path(draw, centres, kinds, max(1, round(scale / 6)), joint=scale >= 12)
+        _draw_path(draw, centres, backtracking, max(1, round(scale / 6)), joint=scale >= 12)
     marker = max(scale * 0.36, max(map_w, map_h) / 160, 4.0)
-    _draw_arrows(draw, centres, kinds, scale, marker)
+    _draw_arrows(draw, centres, backtracking, scale, marker)
     _draw_ends(draw, centres, marker)
     if scale >= 24 and len(cells) <= 400:
         _number_first_visits(draw, cells, grid.height, scale, margin)
@@ -150,19 +150,17 @@ def write_plan_png(
 # -- the map -----------------------------------------------------------------
 
 
-def _cell_raster(
-    plan: Plan, grid: Grid, cells: np.ndarray, kinds: Sequence[MoveKind], scale: int
-) -> np.ndarray:
+def _cell_raster(plan: Plan, grid: Grid, backtracking: np.ndarray, scale: int) -> np.ndarray:
     """The map's cells scaled up, top row first: obstacles, covered, unreachable, grid lines."""
     colour = np.empty((grid.height, grid.width, 3), dtype=np.uint8)
     colour[:] = FREE
     visited = np.zeros(grid.blocked.shape, dtype=bool)
+    cells = plan.xy
     visited[cells[:, 1], cells[:, 0]] = True
     colour[visited] = GREEDY if scale < 3 else COVERED
-    if scale < 3 and len(cells) > 1:
+    if scale < 3:
         # Too small for lines: the cells a backtracking move crosses are painted its colour.
-        back = np.fromiter((kind is MoveKind.BACKTRACK for kind in kinds), bool, len(kinds))
-        crossed = cells[back]
+        crossed = cells[backtracking]
         colour[crossed[:, 1], crossed[:, 0]] = BACKTRACK
     if plan.unreachable:
         lost = np.asarray(plan.unreachable, dtype=np.int64).reshape(-1, 2)
@@ -188,25 +186,22 @@ def _centres(cells: np.ndarray, height: int, scale: int, margin: int) -> np.ndar
 # -- the path ----------------------------------------------------------------
 
 
-def _kind_runs(kinds: Sequence[MoveKind]) -> list[tuple[int, int, MoveKind]]:
-    """Runs ``(first move, last move, kind)`` of equal move kind, moves from 1."""
-    if len(kinds) < 2:
+def _kind_runs(backtracking: np.ndarray) -> list[tuple[int, int, bool]]:
+    """Runs ``(first move, last move, backtracking)`` of one move kind, moves counted from 1."""
+    back = backtracking[1:]
+    if len(back) == 0:
         return []
-    back = np.fromiter((kind is MoveKind.BACKTRACK for kind in kinds[1:]), bool, len(kinds) - 1)
     edges = np.flatnonzero(np.diff(back.astype(np.int8))) + 1
     starts = np.concatenate(([0], edges))
     stops = np.concatenate((edges, [len(back)]))
-    return [
-        (int(a) + 1, int(b), MoveKind.BACKTRACK if back[a] else MoveKind.GREEDY)
-        for a, b in zip(starts, stops, strict=True)
-    ]
+    return [(int(a) + 1, int(b), bool(back[a])) for a, b in zip(starts, stops, strict=True)]
 
 
 def _draw_path(
-    draw: Any, centres: np.ndarray, kinds: Sequence[MoveKind], width: int, joint: bool
+    draw: Any, centres: np.ndarray, backtracking: np.ndarray, width: int, joint: bool
 ) -> None:
-    for first, last, kind in _kind_runs(kinds):
-        colour = BACKTRACK if kind is MoveKind.BACKTRACK else GREEDY
+    for first, last, back in _kind_runs(backtracking):
+        colour = BACKTRACK if back else GREEDY
         # Move m runs from centre m - 1 to centre m; chunks overlap by one point.
         for begin in range(first - 1, last, _POLYLINE_POINTS - 1):
             points = centres[begin : min(last, begin + _POLYLINE_POINTS - 1) + 1]
@@ -219,7 +214,7 @@ def _draw_path(
 
 
 def _draw_arrows(
-    draw: Any, centres: np.ndarray, kinds: Sequence[MoveKind], scale: int, size: float
+    draw: Any, centres: np.ndarray, backtracking: np.ndarray, scale: int, size: float
 ) -> None:
     """Arrowheads on move midpoints, about ``3 * size`` pixels apart and at most MAX_ARROWS."""
     moves = len(centres) - 1
@@ -235,7 +230,7 @@ def _draw_arrows(
     for (mx, my), (dx, dy), step in zip(
         middle.tolist(), direction.tolist(), picked.tolist(), strict=True
     ):
-        back = kinds[step] is MoveKind.BACKTRACK
+        back = backtracking[step]
         tip = (mx + dx * length * 0.6, my + dy * length * 0.6)
         base_x, base_y = mx - dx * length * 0.4, my - dy * length * 0.4
         side_x, side_y = -dy * length * 0.45, dx * length * 0.45

@@ -11,8 +11,7 @@ import numpy as np
 import pytest
 import yaml
 
-from ccpp_tui.grid import Grid, MapFrame
-from ccpp_tui.metric_export import (
+from ccpp_tui.export.metric import (
     format_geojson,
     format_ros_path,
     format_waypoints_csv,
@@ -20,6 +19,7 @@ from ccpp_tui.metric_export import (
     outline,
     write_ros_path,
 )
+from ccpp_tui.grid import Grid, MapFrame
 from ccpp_tui.planner import plan_coverage
 
 # The paper's Figure 11 map: 5 x 5 with an L of obstacles.

@@ -10,8 +10,8 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from ccpp_tui.export.metric import poses
 from ccpp_tui.maps import MapError, load_map
-from ccpp_tui.metric_export import poses
 from ccpp_tui.occupancy import ImportSettings
 from ccpp_tui.planner import plan_coverage
 from tests.occupancy_files import write_map_yaml, write_pgm

@@ -8,9 +8,7 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
-from ccpp_tui.grid import Grid
-from ccpp_tui.maps import load_map
-from ccpp_tui.picture import (
+from ccpp_tui.export.picture import (
     BACKTRACK,
     GREEDY,
     OBSTACLE,
@@ -20,8 +18,10 @@ from ccpp_tui.picture import (
     picture_bytes,
     render_plan,
 )
+from ccpp_tui.grid import Grid
+from ccpp_tui.maps import load_map
 from ccpp_tui.planner import plan_coverage
-from tests.occupancy_files import REPO
+from tests.helpers import MAPS_DIR
 
 
 def colour_at(image: Image.Image, grid: Grid, cell: tuple[int, int], scale: int) -> tuple:
@@ -39,7 +39,7 @@ def test_auto_scale_for_small_and_huge_maps() -> None:
 
 
 def test_figure_11_picture_shows_obstacles_path_start_and_backtracking() -> None:
-    grid = load_map(REPO / "maps" / "paper-fig11.txt")
+    grid = load_map(MAPS_DIR / "paper-fig11.txt")
     plan = plan_coverage(grid, grid.effective_start)
     image = render_plan(plan, grid, title="fig11")
     scale = 48

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from ccpp_tui.errors import InputError
 from ccpp_tui.maps import MapError, load_map
 from ccpp_tui.occupancy import (
     FREE,
@@ -21,7 +22,8 @@ from ccpp_tui.occupancy import (
     threshold_table,
 )
 from ccpp_tui.planner import plan_coverage
-from tests.occupancy_files import REPO, ros_maps_dir, write_map_yaml, write_pgm
+from tests.helpers import MAPS_DIR
+from tests.occupancy_files import ros_maps_dir, write_map_yaml, write_pgm
 
 WHITE, BLACK, SAVER_FREE, SAVER_UNKNOWN = 255, 0, 254, 205
 
@@ -309,12 +311,12 @@ def test_a_cell_smaller_than_a_pixel(tmp_path: Path) -> None:
 )
 def test_bad_option_values(tmp_path: Path, settings: ImportSettings, option: str) -> None:
     write_pgm(tmp_path / "paper.pgm", PAPER)
-    with pytest.raises(MapError, match=f"^{option}: "):
+    with pytest.raises(InputError, match=f"^{option}: "):
         load_map(write_map_yaml(tmp_path, "paper.pgm"), settings)
 
 
 def test_text_maps_are_still_text() -> None:
-    grid = load_map(REPO / "maps" / "room.txt")
+    grid = load_map(MAPS_DIR / "room.txt")
     assert grid.frame is None and grid.size == (40, 20)
 
 

@@ -1,0 +1,148 @@
+"""``ccpp-tui plan`` and friends on ROS maps and images, run as a user runs them."""
+
+from __future__ import annotations
+
+import csv
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from PIL import Image
+
+from tests.helpers import MAPS_DIR, REPO
+from tests.occupancy_files import ros_maps_dir, write_map_yaml, write_pgm
+
+
+def ccpp(*args: str, cwd: Path = REPO) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "ccpp_tui", *args],
+        capture_output=True,
+        text=True,
+        cwd=cwd,
+        timeout=300,
+    )
+
+
+def test_the_acceptance_command_on_depot(tmp_path: Path) -> None:
+    depot = ros_maps_dir() / "depot.yaml"
+    before = depot.read_bytes()
+    result = ccpp(
+        "plan", str(depot), "--cell-size", "0.3",
+        "--png", "depot.png", "--waypoints", "depot.csv", "--ros-path", "depot.yaml",
+        cwd=tmp_path,
+    )  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    assert depot.read_bytes() == before
+    assert "grey 205" in result.stderr  # the saver-unknown warning
+    rows = list(csv.reader((tmp_path / "depot.csv").open()))
+    message = yaml.safe_load((tmp_path / "depot.yaml").read_text())
+    assert rows[0] == ["x", "y", "yaw", "kind"]
+    assert len(message["poses"]) == len(rows) - 1 > 4000
+    with Image.open(tmp_path / "depot.png") as picture:
+        assert picture.width >= 100 * 12 and picture.height > 51 * 12
+
+
+def test_plan_json_reports_the_frame_and_the_covered_share(tmp_path: Path) -> None:
+    grey = np.full((40, 60), 254, dtype=np.uint8)
+    grey[12:18, 22:27] = 0  # not on cell edges: blocked cells keep some free pixels
+    write_pgm(tmp_path / "room.pgm", grey)
+    yaml_path = write_map_yaml(tmp_path, "room.pgm", resolution=0.05, origin=[-1.0, 2.0, 0.5])
+    result = ccpp("plan", str(yaml_path), "--cell-size", "0.25", "--json")
+    assert result.returncode == 0, result.stderr
+    data = json.loads(result.stdout)
+    assert data["frame"] == {"origin": [-1.0, 2.0, 0.5], "cell_size": 0.25}
+    assert 0 < data["free_area_covered"] < 1
+    assert data["map"] == {"width": 12, "height": 8}
+    text = json.loads(ccpp("plan", str(MAPS_DIR / "room.txt"), "--json").stdout)
+    assert "frame" not in text and "free_area_covered" not in text
+
+
+def test_an_image_takes_resolution_and_thresholds(tmp_path: Path) -> None:
+    grey = np.full((20, 20), 255, dtype=np.uint8)
+    grey[:, 10:] = 150  # occ 0.41: unknown with the saver's thresholds, free from 0.45
+    Image.fromarray(grey).save(tmp_path / "plan.png")
+    missing = ccpp("plan", str(tmp_path / "plan.png"))
+    assert missing.returncode == 2
+    assert missing.stderr.strip().endswith("expected --resolution M, the metres a pixel spans")
+    assert "\n" not in missing.stderr.strip()
+    half = json.loads(ccpp("plan", str(tmp_path / "plan.png"), "--resolution", "0.05",
+                           "--json").stdout)  # fmt: skip
+    whole = json.loads(ccpp("plan", str(tmp_path / "plan.png"), "--resolution", "0.05",
+                            "--free-thresh", "0.45", "--json").stdout)  # fmt: skip
+    assert half["stats"]["covered"] < whole["stats"]["covered"] == 16
+    free = json.loads(ccpp("plan", str(tmp_path / "plan.png"), "--resolution", "0.05",
+                           "--unknown", "free", "--json").stdout)  # fmt: skip
+    assert free["stats"]["covered"] == 16
+
+
+@pytest.mark.parametrize(
+    ("arguments", "message"),
+    [
+        (["--resolution", "0.05", "--robot-radius", "0"], "--robot-radius: found 0.0"),
+        (["--resolution", "-1"], "--resolution: found -1.0"),
+        (["--resolution", "0.05", "--occupied-thresh", "1.2"], "--occupied-thresh: found 1.2"),
+        (["--resolution", "0.05", "--cell-size", "0.01"], "smaller than its 0.05 m pixels"),
+        (["--resolution", "0.05", "--frame-id", "a b", "--ros-path", "x.yaml"], "--frame-id"),
+    ],
+)
+def test_bad_values_are_one_line_and_exit_2(
+    tmp_path: Path, arguments: list[str], message: str
+) -> None:
+    Image.fromarray(np.full((20, 20), 255, dtype=np.uint8)).save(tmp_path / "plan.png")
+    result = ccpp("plan", str(tmp_path / "plan.png"), *arguments, cwd=tmp_path)
+    assert result.returncode == 2
+    assert message in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1
+    assert "Traceback" not in result.stderr
+
+
+def test_no_export_overwrites_the_map_or_its_image(tmp_path: Path) -> None:
+    write_pgm(tmp_path / "room.pgm", np.full((20, 20), 254, dtype=np.uint8))
+    yaml_path = write_map_yaml(tmp_path, "room.pgm", name="room.yaml")
+    image, yaml_text = (tmp_path / "room.pgm").read_bytes(), yaml_path.read_text()
+    for option, target in (("--ros-path", "room.yaml"), ("--png", "room.pgm"),
+                           ("--csv", "./room.yaml"), ("--waypoints", "room.pgm")):  # fmt: skip
+        result = ccpp("plan", "room.yaml", option, target, cwd=tmp_path)
+        assert result.returncode == 2, option
+        assert "expected a file other than the map read" in result.stderr
+    assert (tmp_path / "room.pgm").read_bytes() == image and yaml_path.read_text() == yaml_text
+    clash = ccpp("plan", "room.yaml", "--png", "out", "--waypoints", "out", cwd=tmp_path)
+    assert clash.returncode == 2 and "one export a file" in clash.stderr
+
+
+def test_every_map_command_takes_the_import_options() -> None:
+    for command in ("plan", "firmware", "monitor", "simulate", "bench"):
+        result = ccpp(command, "--help")
+        for option in ("--cell-size", "--robot-radius", "--resolution", "--occupied-thresh",
+                       "--free-thresh", "--unknown"):  # fmt: skip
+            assert option in result.stdout, (command, option)
+    assert "--robot-radius" in ccpp("--help").stdout
+
+
+def test_firmware_and_simulate_on_an_imported_map(tmp_path: Path) -> None:
+    write_pgm(tmp_path / "room.pgm", np.full((20, 40), 254, dtype=np.uint8))
+    yaml_path = write_map_yaml(tmp_path, "room.pgm")
+    result = ccpp("firmware", str(yaml_path), str(tmp_path / "out"), "--cell-size", "0.2")
+    assert result.returncode == 0, result.stderr
+    header = (tmp_path / "out" / "ccpp_follower" / "path.h").read_text()
+    assert "#define CCPP_MAP_WIDTH 20U" in header and "#define CCPP_MAP_HEIGHT 10U" in header
+    simulated = ccpp("simulate", str(yaml_path), "--cell-size", "0.2", "--stdout", "--rate", "0",
+                     "--boot", "0")  # fmt: skip
+    assert simulated.returncode == 0, simulated.stderr
+    assert simulated.stdout.count("POS") == 200
+
+
+def test_bench_takes_a_folder_of_ros_maps(tmp_path: Path) -> None:
+    folder = ros_maps_dir()
+    for name in ("depot.yaml", "depot.pgm", "lab_ipa_furnitures.png"):
+        shutil.copy(folder / name, tmp_path)
+    result = ccpp("bench", "--maps", str(tmp_path), "--resolution", "0.05", "--runs", "1",
+                  "--json")  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    names = sorted(row["name"] for row in json.loads(result.stdout)["maps"])
+    assert names == ["depot", "lab_ipa_furnitures"]  # depot.pgm goes through its YAML
