@@ -12,7 +12,6 @@ The formats are documented in ``docs/maps.md`` ("Export formats").
 from __future__ import annotations
 
 import json
-import math
 import os
 from pathlib import Path
 
@@ -45,25 +44,28 @@ def poses(plan: Plan, frame: MapFrame) -> tuple[np.ndarray, np.ndarray]:
     return xy, frame.headings(np.concatenate((steps[:1], steps)))
 
 
-def _decimal(value: float) -> str:
-    """``value`` to :data:`DECIMALS` places, trailing zeros dropped; no ``-0``, no exponent."""
-    text = f"{value:.{DECIMALS}f}".rstrip("0")
-    if text.endswith("."):
-        text += "0"
-    return "0.0" if text == "-0.0" else text
+def _rounded(values: np.ndarray) -> list[float]:
+    """``values`` rounded to :data:`DECIMALS` places as Python floats, ``-0.0`` made ``0.0``."""
+    rounded: list[float] = (np.round(values, DECIMALS) + 0.0).tolist()
+    return rounded
+
+
+#: Fixed-point, never an exponent (PyYAML reads ``1e-06`` as a string).
+_NUMBER = f"{{:.{DECIMALS}f}}"
+_KIND_NAMES = np.array(["start", "greedy", "backtrack", "backtrack"], dtype=object)
 
 
 def format_waypoints_csv(plan: Plan, frame: MapFrame) -> str:
-    """One row per pose: ``x,y,yaw,kind`` (metres, radians in (-pi, pi], the move kind)."""
+    """One row per pose: ``x,y,yaw,kind`` (metres, radians in (-pi, pi], the move kind).
+
+    Formatted with one ``str.format`` per row over precomputed columns, which
+    keeps a 16-million-pose path to about a microsecond a row.
+    """
     xy, yaw = poses(plan, frame)
-    lines = [WAYPOINT_HEADER]
-    lines.extend(
-        f"{_decimal(x)},{_decimal(y)},{_decimal(a)},{kind.value}"
-        for x, y, a, kind in zip(
-            xy[:, 0].tolist(), xy[:, 1].tolist(), yaw.tolist(), plan.kinds, strict=True
-        )
-    )
-    return "\n".join(lines) + "\n"
+    kinds = _KIND_NAMES[np.frombuffer(plan.codes, dtype=np.uint8)].tolist()
+    row = ",".join([_NUMBER] * 3) + ",{}"
+    lines = map(row.format, _rounded(xy[:, 0]), _rounded(xy[:, 1]), _rounded(yaw), kinds)
+    return WAYPOINT_HEADER + "\n" + "\n".join(lines) + "\n"
 
 
 def check_frame_id(frame_id: str) -> str:
@@ -89,24 +91,30 @@ def format_ros_path(plan: Plan, frame: MapFrame, frame_id: str = DEFAULT_FRAME_I
     """
     name = json.dumps(check_frame_id(frame_id))  # a JSON string is a YAML string
     xy, yaw = poses(plan, frame)
-    lines = [f"header: &h {{frame_id: {name}, stamp: {{sec: 0, nanosec: 0}}}}", "poses:"]
+    head = f"header: &h {{frame_id: {name}, stamp: {{sec: 0, nanosec: 0}}}}\nposes:"
     if len(xy) == 0:
-        lines[-1] += " []"
-    anchors: dict[tuple[str, str], str] = {}
-    for (x, y), angle in zip(xy.tolist(), yaw.tolist(), strict=True):
-        quaternion = (_decimal(math.sin(angle / 2)), _decimal(math.cos(angle / 2)))
-        alias = anchors.get(quaternion)
-        if alias is None:
-            alias = anchors[quaternion] = f"q{len(anchors)}"
-            z, w = quaternion
-            orientation = f"&{alias} {{x: 0.0, y: 0.0, z: {z}, w: {w}}}"
-        else:
-            orientation = f"*{alias}"
-        lines.append(
-            f"- {{header: *h, pose: {{position: {{x: {_decimal(x)}, y: {_decimal(y)}, z: 0.0}},"
-            f" orientation: {orientation}}}}}"
-        )
-    return "\n".join(lines) + "\n"
+        return head + " []\n"
+    z, w = _rounded(np.sin(yaw / 2)), _rounded(np.cos(yaw / 2))
+    pairs = np.column_stack((z, w))
+    distinct, which = np.unique(pairs, axis=0, return_inverse=True)
+    which = which.reshape(-1)
+    first = np.zeros(len(which), dtype=bool)
+    first[np.unique(which, return_index=True)[1]] = True
+    anchors = np.array(
+        [
+            f"&q{k} {{x: 0.0, y: 0.0, z: {_NUMBER.format(qz)}, w: {_NUMBER.format(qw)}}}"
+            for k, (qz, qw) in enumerate(distinct.tolist())
+        ],
+        dtype=object,
+    )
+    aliases = np.array([f"*q{k}" for k in range(len(distinct))], dtype=object)
+    orientation = np.where(first, anchors[which], aliases[which]).tolist()
+    pose = (
+        f"- {{{{header: *h, pose: {{{{position: {{{{x: {_NUMBER}, y: {_NUMBER}, z: 0.0}}}},"
+        " orientation: {}}}}}"
+    )
+    lines = map(pose.format, _rounded(xy[:, 0]), _rounded(xy[:, 1]), orientation)
+    return head + "\n" + "\n".join(lines) + "\n"
 
 
 def format_geojson(plan: Plan, frame: MapFrame, frame_id: str = DEFAULT_FRAME_ID) -> str:
@@ -123,9 +131,8 @@ def format_geojson(plan: Plan, frame: MapFrame, frame_id: str = DEFAULT_FRAME_ID
     polygons = [
         [_ring_coordinates(ring, frame) for ring in polygon] for polygon in outline(covered)
     ]
-    line = [[round(x, DECIMALS), round(y, DECIMALS)] for x, y in xy.tolist()]
-    if len(line) == 1:
-        line = line * 2  # a LineString needs two positions; a one-cell path stands still
+    if len(xy) == 1:
+        xy = np.concatenate((xy, xy))  # a LineString needs two positions; the robot stands still
     collection = {
         "type": "FeatureCollection",
         "ccpp_frame": {
@@ -138,7 +145,7 @@ def format_geojson(plan: Plan, frame: MapFrame, frame_id: str = DEFAULT_FRAME_ID
             {
                 "type": "Feature",
                 "properties": {"name": "path", "poses": len(xy), "moves": plan.stats.moves},
-                "geometry": {"type": "LineString", "coordinates": line},
+                "geometry": {"type": "LineString", "coordinates": _PLACEHOLDER},
             },
             {
                 "type": "Feature",
@@ -147,12 +154,20 @@ def format_geojson(plan: Plan, frame: MapFrame, frame_id: str = DEFAULT_FRAME_ID
             },
         ],
     }
-    return json.dumps(collection, separators=(",", ":")) + "\n"
+    text = json.dumps(collection, separators=(",", ":"))
+    # The path's positions are formatted in one pass rather than built as lists for json.
+    line = "[" + ",".join(map(_POSITION.format, _rounded(xy[:, 0]), _rounded(xy[:, 1]))) + "]"
+    return text.replace(json.dumps(_PLACEHOLDER), line, 1) + "\n"
+
+
+#: Stands for the path's positions in the JSON text; a frame id cannot hold a NUL.
+_PLACEHOLDER = "\0path\0"
+_POSITION = f"[{_NUMBER},{_NUMBER}]"
 
 
 def _ring_coordinates(ring: np.ndarray, frame: MapFrame) -> list[list[float]]:
     points = frame.points(ring)
-    return [[round(x, DECIMALS), round(y, DECIMALS)] for x, y in points.tolist()]
+    return [list(pair) for pair in zip(_rounded(points[:, 0]), _rounded(points[:, 1]), strict=True)]
 
 
 def outline(mask: np.ndarray) -> list[list[np.ndarray]]:
