@@ -40,6 +40,7 @@ nav:
   - Home: index.md
   - Maps and planning:
       - Maps and coordinates: maps.md
+      - Importing ROS maps and images: occupancy.md
       - The algorithm: algorithm.md
       - Planning from the command line: plan.md
   - The app:

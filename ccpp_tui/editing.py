@@ -16,16 +16,22 @@ step however many cells it paints; a resize keeps the two whole grids.
 
 from __future__ import annotations
 
+import contextlib
 from collections import deque
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from enum import Enum
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ccpp_tui.files import same_file
 from ccpp_tui.grid import MAX_SIDE, Cell, Grid
 from ccpp_tui.maps import MapError, load_map, save_map
+
+if TYPE_CHECKING:
+    from ccpp_tui.occupancy import ImportSettings
 
 #: undo levels kept; older steps are forgotten first
 UNDO_LEVELS = 500
@@ -202,6 +208,9 @@ class MapDocument:
     ) -> None:
         self.grid = grid
         self.path: Path | None = None if path is None else Path(path)
+        #: The occupancy map (ROS YAML or image) the grid was imported from; it is
+        #: never saved over, so an imported document has no ``path`` until saved.
+        self.imported_from: Path | None = None
         self._undo: deque[Edit] = deque(maxlen=undo_levels)
         self._redo: list[Edit] = []
         self._serial = 0
@@ -215,11 +224,13 @@ class MapDocument:
         return cls(Grid.blank(width, height), path)
 
     @classmethod
-    def open(cls, path: str | Path | None) -> MapDocument:
+    def open(cls, path: str | Path | None, settings: ImportSettings | None = None) -> MapDocument:
         """The map in ``path``; a blank map of :data:`DEFAULT_SIZE` if there is none yet.
 
         A path that does not exist gives a blank map that will be saved
         there, if its folder exists.  A bad file raises :class:`MapError`.
+        An occupancy map is imported with ``settings`` and saved elsewhere:
+        the document's ``path`` stays ``None`` and ``imported_from`` names it.
         """
         if path is None:
             return cls.blank(*DEFAULT_SIZE)
@@ -233,7 +244,12 @@ class MapDocument:
                     "a map file, or a new one in an existing folder",
                 )
             return cls.blank(*DEFAULT_SIZE, path=target)
-        return cls(load_map(target), target)
+        grid = load_map(target, settings)
+        if grid.frame is None:
+            return cls(grid, target)
+        document = cls(grid)
+        document.imported_from = target
+        return document
 
     # -- state -------------------------------------------------------------
 
@@ -248,7 +264,29 @@ class MapDocument:
 
     @property
     def name(self) -> str:
-        return self.path.name if self.path is not None else "untitled"
+        if self.path is not None:
+            return self.path.name
+        if self.imported_from is not None:
+            return f"{self.imported_from.name} (imported)"
+        return "untitled"
+
+    def source_files(self) -> list[Path]:
+        """The files this map was read from, which no export may replace."""
+        files = [p for p in (self.path, self.imported_from) if p is not None]
+        if self.imported_from is not None:
+            from ccpp_tui.occupancy import YAML_SUFFIXES, read_map_yaml
+
+            if self.imported_from.suffix.lower() in YAML_SUFFIXES:
+                with contextlib.suppress(MapError):
+                    files.append(read_map_yaml(self.imported_from).image)
+        return files
+
+    @property
+    def save_suggestion(self) -> Path | None:
+        """Where a save should go by default: the file, or a text map beside the import."""
+        if self.path is None and self.imported_from is not None:
+            return self.imported_from.with_suffix(".txt")
+        return self.path
 
     @property
     def can_undo(self) -> bool:
@@ -327,7 +365,7 @@ class MapDocument:
         start = old.start
         if start is not None and not (start[0] < width and start[1] < height):
             start = None
-        new = Grid(blocked, start, list(old.comments))
+        new = Grid(blocked, start, list(old.comments), old.frame)
         edit = GridEdit(f"resize to {width}x{height}", old, new.copy(), self._next_serial())
         self._push(edit)
         self.grid = new
@@ -435,6 +473,10 @@ class MapDocument:
         if self.grid.blocked.all():
             # The file formats refuse such a map, so it could never be opened again.
             raise EditRefused("the map has no free cell; a map needs at least one")
+        if self.imported_from is not None and same_file(target, self.imported_from):
+            raise EditRefused(
+                f"{target.name} is the imported map; save the grid as a text (.txt) or .map file"
+            )
         save_map(self.grid, target)
         self.path = target
         self._saved_revision = self.revision

@@ -52,3 +52,14 @@ def _what_failed(error: OSError) -> str:
     if isinstance(error, PermissionError):
         return "no permission to write there"
     return (error.strerror or str(error)).lower()
+
+
+def same_file(a: str | os.PathLike[str], b: str | os.PathLike[str]) -> bool:
+    """True when ``a`` and ``b`` name one file (or one path not yet made), links included."""
+    first, second = Path(a), Path(b)
+    try:
+        return first.resolve() == second.resolve() or (
+            first.exists() and second.exists() and first.samefile(second)
+        )
+    except OSError:
+        return False

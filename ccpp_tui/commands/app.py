@@ -5,7 +5,12 @@ from __future__ import annotations
 import argparse
 
 from ccpp_tui.commands.launch import run_app
-from ccpp_tui.commands.options import add_link_arguments, cell_argument, order_argument
+from ccpp_tui.commands.options import (
+    add_import_arguments,
+    add_link_arguments,
+    cell_argument,
+    order_argument,
+)
 from ccpp_tui.editing import DEFAULT_SIZE
 from ccpp_tui.planner import DEFAULT_ORDER
 
@@ -17,7 +22,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         nargs="?",
         metavar="MAP",
         help=(
-            "map file to open (text format or MovingAI .map); if it does not exist, "
+            "map file to open (text format, MovingAI .map, a ROS map YAML, or an image with"
+            " --resolution); if it does not exist, "
             f"a blank {width}x{height} map that ctrl+s saves there"
         ),
     )
@@ -34,6 +40,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="NSEW",
         help="the planner's tie-break direction order (default %(default)s)",
     )
+    add_import_arguments(parser)
     # --port, --exec or --replay open Monitor mode already reading the robot.
     add_link_arguments(parser)
 

@@ -8,7 +8,7 @@ from __future__ import annotations
 import argparse
 from typing import TYPE_CHECKING
 
-from ccpp_tui.commands.options import link_options_from
+from ccpp_tui.commands.options import import_settings_from, link_options_from
 from ccpp_tui.editing import MapDocument
 from ccpp_tui.maps import check_start
 
@@ -27,7 +27,7 @@ def app_from(args: argparse.Namespace) -> CcppApp:
     """The app as the options describe it, not yet running."""
     # The map is read before Textual starts, so a bad file is one line on stderr
     # (an InputError, printed by cli.main with exit status 2), never a broken screen.
-    document = MapDocument.open(args.map)
+    document = MapDocument.open(args.map, import_settings_from(args))
     if args.start is not None:
         # The start the planner and the monitor use, as --start means for every command.
         document.grid.start = check_start(document.grid, args.start, args.map or "--start")

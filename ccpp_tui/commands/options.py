@@ -22,7 +22,7 @@ from pathlib import Path
 
 from ccpp_tui.errors import InputError
 from ccpp_tui.export import write_arduino_header, write_plan_csv
-from ccpp_tui.files import writing
+from ccpp_tui.files import same_file, writing
 from ccpp_tui.grid import Cell, Grid
 from ccpp_tui.maps import check_start, load_map, parse_cell
 from ccpp_tui.occupancy import ImportSettings, check_settings
@@ -432,8 +432,8 @@ def check_export_targets(args: argparse.Namespace) -> None:
 
     try:
         check_frame_id(getattr(args, "frame_id", "map"))
-    except ValueError as error:
-        raise InputError("--frame-id", repr(args.frame_id), "a frame id without spaces") from error
+    except ValueError:
+        raise InputError("--frame-id", repr(args.frame_id), "a frame id without spaces") from None
     inputs = [Path(args.map)]
     image = _yaml_image(Path(args.map))
     if image is not None:
@@ -442,7 +442,7 @@ def check_export_targets(args: argparse.Namespace) -> None:
     for option, target in export_targets(args):
         path = Path(target)
         for source in inputs:
-            if _same_file(path, source):
+            if same_file(path, source):
                 raise InputError(
                     target, f"the input map {source} ({option})", "a file other than the map read"
                 )
@@ -462,13 +462,6 @@ def _yaml_image(path: Path) -> Path | None:
         return read_map_yaml(path).image
     except InputError:
         return None
-
-
-def _same_file(a: Path, b: Path) -> bool:
-    try:
-        return a.resolve() == b.resolve() or (a.exists() and b.exists() and a.samefile(b))
-    except OSError:
-        return False
 
 
 def write_path_exports(args: argparse.Namespace, plan: Plan, grid: Grid, robot: RobotModel) -> None:

@@ -8,8 +8,8 @@ North (y up) is up.
 
 The pixels per cell come from the map's size (:func:`auto_px_per_cell`):
 48 for a 5x5 map, 1 for a 4096x4096 one.  At 1 or 2 pixels a cell the path
-would fill every covered cell, so the cells are painted instead: covered by
-greedy moves, or crossed by backtracking.  Pixel work is numpy; Pillow
+would fill every covered cell, so the cells are painted instead: covered, or
+crossed by backtracking, with the arrows showing the way.  Pixel work is numpy; Pillow
 draws the lines, arrows and text.
 """
 
@@ -34,7 +34,7 @@ MAX_PX_PER_CELL = 48
 #: The longest side a picture may have, in pixels.
 MAX_PICTURE_SIDE = 16384
 #: Along a long path arrows are spread out to about this many.
-MAX_ARROWS = 3000
+MAX_ARROWS = 2000
 #: Points per polyline call, so that a path of millions of moves is drawn in bounded memory.
 _POLYLINE_POINTS = 65536
 
@@ -157,7 +157,7 @@ def _cell_raster(plan: Plan, grid: Grid, backtracking: np.ndarray, scale: int) -
     visited = np.zeros(grid.blocked.shape, dtype=bool)
     cells = plan.xy
     visited[cells[:, 1], cells[:, 0]] = True
-    colour[visited] = GREEDY if scale < 3 else COVERED
+    colour[visited] = COVERED
     if scale < 3:
         # Too small for lines: the cells a backtracking move crosses are painted its colour.
         crossed = cells[backtracking]
@@ -237,7 +237,6 @@ def _draw_arrows(
         draw.polygon(
             [tip, (base_x + side_x, base_y + side_y), (base_x - side_x, base_y - side_y)],
             fill=BACKTRACK if back else GREEDY,
-            outline=WHITE if scale < 3 else None,
         )
 
 

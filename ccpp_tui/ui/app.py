@@ -266,7 +266,7 @@ class MapScreen(EditMode, PlanMode):
         self.export_plan(
             message.plan,
             message.grid,
-            title="Export the rest of the path as CSV",
+            title="Export the rest of the path",
             name=".rest.csv",
             note="from the robot's cell, around the discovered obstacles",
         )

@@ -116,7 +116,9 @@ class ModeScreen(Screen[None]):
             if path is not None and self.save_to(path) and then is not None:
                 then()
 
-        self.app.push_screen(PathDialog("Save map as", doc.path, current=doc.path), chosen)
+        self.app.push_screen(
+            PathDialog("Save map as", doc.save_suggestion, current=doc.path), chosen
+        )
 
     def save_to(self, path: Path) -> bool:
         try:
@@ -129,7 +131,13 @@ class ModeScreen(Screen[None]):
             self.fail(f"Not saved: {reason} ({path}); the old file is unchanged", "Not saved")
             return False
         self.update_header()
-        self.status(f"Saved {saved}")
+        if self.document.grid.frame is not None:
+            self.status(
+                f"Saved {saved}: text and .map files keep no metric frame (origin, cell size);"
+                " this session keeps it for exports in metres"
+            )
+        else:
+            self.status(f"Saved {saved}")
         return True
 
     def confirm_unsaved(self, doing: str, proceed: Callable[[], object]) -> None:
@@ -152,27 +160,41 @@ class ModeScreen(Screen[None]):
     # -- exports -----------------------------------------------------------
 
     def export_plan(self, plan: Plan, grid: Grid, *, title: str, name: str, note: str) -> None:
-        """Ask for a file and write ``plan`` over ``grid`` there as the robot's CSV.
+        """Ask for a file and write ``plan`` over ``grid`` there, in the format its name asks for.
 
-        ``name`` is the suggested file's suffix after the map's name (``.csv``).
+        ``name`` is the suggested file's suffix after the map's name (``.csv``);
+        ``.waypoints.csv``, ``.yaml``, ``.geojson``, ``.png`` and ``.h`` names
+        write the other exports (:mod:`ccpp_tui.export.by_name`).
         """
-        from ccpp_tui.export import write_plan_csv
+        from ccpp_tui.export.by_name import NAMES_NOTE, write_named_export
 
         doc = self.document
-        suggestion = Path(f"{doc.path.stem}{name}") if doc.path is not None else Path(f"plan{name}")
-        if doc.path is not None:
-            suggestion = doc.path.with_name(suggestion.name)
+        base = doc.save_suggestion
+        suggestion = Path(f"{base.stem}{name}") if base is not None else Path(f"plan{name}")
+        if base is not None:
+            suggestion = base.with_name(suggestion.name)
 
         def chosen(path: Path | None) -> None:
             if path is None:
                 return
             try:
-                write_plan_csv(plan, grid, path, RobotModel().cell_size)
+                kind = write_named_export(
+                    path, plan, grid, RobotModel(), source=doc.name, keep=doc.source_files()
+                )
+            except ValueError as refused:
+                self.refuse(f"Not exported: {refused}")
+                return
             except OSError as error:
                 self.fail(f"Not exported: {error.strerror or error} ({path})", "Not exported")
                 return
-            self.status(f"Exported {len(plan.path) - 1:,} moves to {path}")
+            self.status(f"Exported {len(plan.path) - 1:,} moves to {path} ({kind})")
 
         self.app.push_screen(
-            PathDialog(title, suggestion, note=note, placeholder=suggestion.name), chosen
+            PathDialog(
+                title,
+                suggestion,
+                note=f"{note}; by the name: {NAMES_NOTE}",
+                placeholder=suggestion.name,
+            ),
+            chosen,
         )

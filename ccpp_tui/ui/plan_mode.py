@@ -275,9 +275,9 @@ class PlanMode(ModeScreen):
             self.export_plan(
                 session.plan,
                 session.grid,
-                title="Export the plan as CSV",
+                title="Export the plan",
                 name=".csv",
-                note="boundary, obstacles and the path, for the robot",
+                note="the paper's CSV for the robot, or another format",
             )
 
     # -- the Plan panel ------------------------------------------------------

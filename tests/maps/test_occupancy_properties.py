@@ -13,14 +13,18 @@ EPSILON = 1e-9
 
 
 @st.composite
-def footprint_cases(draw: st.DrawFn) -> tuple[np.ndarray, float, float, bool]:
+def footprint_cases(
+    draw: st.DrawFn, exact_cells: bool = False
+) -> tuple[np.ndarray, float, float, bool]:
     """A random blocking mask (row 0 at the bottom), cell size and radius in pixels."""
     height = draw(st.integers(1, 40))
     width = draw(st.integers(1, 40))
     density = draw(st.sampled_from([0.0, 0.01, 0.05, 0.2, 0.5]))
     seed = draw(st.integers(0, 2**32 - 1))
     blocking = np.random.default_rng(seed).random((height, width)) < density
-    cell_px = draw(st.floats(1.0, 8.0))
+    # exact_cells: eighths of a pixel are exact in binary, so no pixel centre is a rounding
+    # away from a cell edge (where a count of centres would depend on the last bit).
+    cell_px = draw(st.integers(8, 64)) / 8 if exact_cells else draw(st.floats(1.0, 8.0))
     radius_px = draw(st.floats(0.05, 1.5)) * cell_px
     return blocking, cell_px, radius_px, draw(st.booleans())
 
@@ -59,7 +63,7 @@ def test_no_blocking_pixel_comes_within_the_radius_of_a_free_cell(
                 assert gap < radius_px + EPSILON, (column, row, gap)
 
 
-@given(footprint_cases())
+@given(footprint_cases(exact_cells=True))
 def test_free_area_covered_is_the_share_of_passable_pixel_centres_in_free_cells(
     case: tuple[np.ndarray, float, float, bool],
 ) -> None:

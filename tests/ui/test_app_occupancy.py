@@ -1,0 +1,76 @@
+"""Pilot tests of an imported occupancy map in the app: open, save elsewhere, export by name."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+import yaml
+from PIL import Image
+
+from ccpp_tui.editing import MapDocument
+from ccpp_tui.maps import load_map
+from ccpp_tui.occupancy import ImportSettings
+from ccpp_tui.ui.app import CcppApp
+from tests.occupancy_files import write_map_yaml, write_pgm
+from tests.ui.app_driver import SIZE, enter_plan_mode, screen_of, status_text
+
+
+def imported(tmp_path: Path) -> tuple[Path, MapDocument]:
+    grey = np.full((20, 40), 254, dtype=np.uint8)
+    grey[5:10, 10:20] = 0
+    write_pgm(tmp_path / "lab.pgm", grey)
+    yaml_path = write_map_yaml(tmp_path, "lab.pgm", name="lab.yaml", origin=[1.0, 2.0, 0.0])
+    return yaml_path, MapDocument.open(yaml_path, ImportSettings(cell_size=0.2))
+
+
+async def test_an_imported_map_saves_as_text_and_never_over_the_yaml(tmp_path: Path) -> None:
+    yaml_path, document = imported(tmp_path)
+    before = yaml_path.read_bytes(), (tmp_path / "lab.pgm").read_bytes()
+    assert document.path is None and document.name == "lab.yaml (imported)"
+    app = CcppApp(document)
+    async with app.run_test(size=SIZE) as pilot:
+        assert "lab.yaml (imported)" in app.title
+        await pilot.press("ctrl+s")  # no file of its own yet: asks, suggesting lab.txt
+        path_input = pilot.app.screen.query_one("#path")
+        assert path_input.value.endswith("lab.txt")
+        path_input.value = str(yaml_path)
+        await pilot.press("enter", "enter")  # it exists: enter again to replace it
+        await pilot.pause()
+        assert "is the imported map" in status_text(pilot)
+        assert (yaml_path.read_bytes(), (tmp_path / "lab.pgm").read_bytes()) == before
+        await pilot.press("ctrl+s")
+        pilot.app.screen.query_one("#path").value = str(tmp_path / "lab.txt")
+        await pilot.press("enter")
+        await pilot.pause()
+        assert "keep no metric frame" in status_text(pilot)
+    saved = load_map(tmp_path / "lab.txt")
+    assert saved == document.grid and saved.frame is None
+
+
+async def test_plan_mode_exports_the_new_formats_by_name(tmp_path: Path) -> None:
+    yaml_path, document = imported(tmp_path)
+    async with CcppApp(document).run_test(size=SIZE) as pilot:
+        await enter_plan_mode(pilot)
+        session = screen_of(pilot).session
+        assert session is not None
+        moves = len(session.plan.path)
+        for name in ("lab.waypoints.csv", "path.yaml", "lab.png", "lab.geojson"):
+            await pilot.press("ctrl+e")
+            pilot.app.screen.query_one("#path").value = str(tmp_path / name)
+            await pilot.press("enter")
+            await pilot.pause()
+            assert f"to {tmp_path / name}" in status_text(pilot), name
+        await pilot.press("ctrl+e")
+        pilot.app.screen.query_one("#path").value = str(yaml_path)
+        await pilot.press("enter", "enter")  # it exists: enter again to replace it
+        await pilot.pause()
+        assert "is the map itself" in status_text(pilot)
+    rows = list(csv.reader((tmp_path / "lab.waypoints.csv").open()))
+    assert len(rows) == moves + 1
+    assert float(rows[1][0]) == 1.0 + (document.grid.effective_start[0] + 0.5) * 0.2  # type: ignore[index]
+    assert len(yaml.safe_load((tmp_path / "path.yaml").read_text())["poses"]) == moves
+    with Image.open(tmp_path / "lab.png") as picture:
+        assert picture.width > 20 * 30
+    assert yaml_path.read_text().startswith("image: lab.pgm")
