@@ -81,7 +81,8 @@ def load_map(
     try:
         with p.open("rb") as handle:
             head = handle.read(16)
-            data = b"" if occupancy.looks_like_image(head) else head + handle.read()
+            is_image = occupancy.looks_like_image(head)
+            data = b"" if is_image else head + handle.read()
     except FileNotFoundError:
         raise MapError(source, "no such file", "an existing map file") from None
     except PermissionError:
@@ -90,7 +91,7 @@ def load_map(
         raise MapError(
             source, f"a read error ({exc.strerror or exc})", "a readable map file"
         ) from None
-    if not data:
+    if is_image:
         return occupancy.import_image(p, settings, warn).grid
     if p.suffix.lower() in IMAGE_SUFFIXES:
         raise MapError(source, "a file that is not an image", "a PNG, PGM or BMP image")

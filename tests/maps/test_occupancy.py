@@ -366,3 +366,9 @@ def test_footprint_matches_a_direct_distance_check_on_depot() -> None:
             near = np.hypot(dx, dy).min() < radius_px
             edge = min(cx, cy, 120 - cx, 80 - cy) < radius_px
             assert free[row, column] == (not (near or edge)), (column, row)
+
+
+def test_an_empty_file_is_an_empty_text_map_not_an_image(tmp_path: Path) -> None:
+    (tmp_path / "empty.txt").write_bytes(b"")
+    with pytest.raises(MapError, match="found no grid rows"):
+        load_map(tmp_path / "empty.txt")
