@@ -511,6 +511,50 @@ def free_area_covered(passable: np.ndarray, free: np.ndarray, cell_px: float) ->
     return int(per_cell[free].sum()) / total
 
 
+def largest_region_start(free: np.ndarray) -> tuple[int, int]:
+    """The lowest, then leftmost cell ``(x, y)`` of the largest 4-connected region of ``free``.
+
+    ``free`` is ``(rows, columns)``, row 0 at the bottom, with at least one
+    free cell.  Ties go to the region whose lowest cell comes first.  The
+    regions are found over horizontal runs of free cells (numpy per row),
+    joined where runs of neighbouring rows overlap, with a union-find whose
+    hooking and pointer jumping are array operations: O(cells) numpy work
+    and O(runs log runs) for the joins, no Python loop per cell.
+    """
+    columns = free.shape[1]
+    edges = np.diff(np.pad(free.astype(np.int8), ((0, 0), (1, 1))), axis=1)
+    run_row, run_start = np.nonzero(edges == 1)
+    run_end = np.nonzero(edges == -1)[1]  # exclusive; the same row-major order as the starts
+    stride = columns + 1
+    start_key = run_row * stride + run_start
+    end_key = run_row * stride + run_end
+    # Each run of row r + 1 touches the runs of row r that start before its end and end after
+    # its start: a contiguous index range, found by binary search on the row-major keys.
+    upper = np.flatnonzero(run_row > 0)
+    below = (run_row[upper] - 1) * stride
+    first = np.searchsorted(end_key, below + run_start[upper], side="right")
+    last = np.searchsorted(start_key, below + run_end[upper], side="left")
+    counts = np.maximum(last - first, 0)
+    a = np.repeat(upper, counts)
+    b = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
+    b = b + np.repeat(first, counts)
+    parent = np.arange(len(run_row))
+    while True:
+        low = np.minimum(parent[a], parent[b])
+        np.minimum.at(parent, parent[a], low)
+        np.minimum.at(parent, parent[b], low)
+        while True:
+            grand = parent[parent]
+            if np.array_equal(grand, parent):
+                break
+            parent = grand
+        if np.array_equal(parent[a], parent[b]):
+            break
+    size = np.bincount(parent, weights=run_end - run_start)
+    root = int(np.argmax(size))  # a region's root is its first run: the lowest, leftmost
+    return int(run_start[root]), int(run_row[root])
+
+
 # -- the import --------------------------------------------------------------
 
 
@@ -638,7 +682,8 @@ def _to_grid(
         f" {'free' if settings.unknown_free else 'blocked'}; the free cells cover"
         f" {covered:.1%} of the image's free area.",
     ]
-    grid = Grid(~free, None, comments, frame)
+    # A stray pocket of free cells must not strand the plan: start in the largest region.
+    grid = Grid(~free, largest_region_start(free), comments, frame)
     return ImportedMap(grid, (width, height), resolution, radius, covered, kept)
 
 

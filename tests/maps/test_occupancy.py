@@ -372,3 +372,14 @@ def test_an_empty_file_is_an_empty_text_map_not_an_image(tmp_path: Path) -> None
     (tmp_path / "empty.txt").write_bytes(b"")
     with pytest.raises(MapError, match="found no grid rows"):
         load_map(tmp_path / "empty.txt")
+
+
+def test_an_imported_map_starts_in_its_largest_region(tmp_path: Path) -> None:
+    grey = np.full((10, 20), SAVER_FREE, dtype=np.uint8)
+    grey[:, 4:6] = BLACK  # a wall: a 2-cell-wide pocket on the left, the room on the right
+    write_pgm(tmp_path / "pocket.pgm", grey)
+    grid = load_map(write_map_yaml(tmp_path, "pocket.pgm"), ImportSettings(cell_size=0.2))
+    assert grid.default_start() == (0, 0)  # the pocket
+    assert grid.start == (3, 0)  # the room's lowest, leftmost cell
+    plan = plan_coverage(grid, grid.effective_start)
+    assert plan.stats.covered == 7 * 5 and plan.stats.unreachable == 2 * 5

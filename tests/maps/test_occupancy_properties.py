@@ -6,7 +6,7 @@ import numpy as np
 from hypothesis import given
 from hypothesis import strategies as st
 
-from ccpp_tui.occupancy import footprint_free, free_area_covered, grid_shape
+from ccpp_tui.occupancy import footprint_free, free_area_covered, grid_shape, largest_region_start
 
 #: Slack for the float comparison at exactly the robot radius.
 EPSILON = 1e-9
@@ -81,3 +81,41 @@ def test_free_area_covered_is_the_share_of_passable_pixel_centres_in_free_cells(
     hits = np.count_nonzero(free[row[inside], column[inside]])
     expected = hits / len(xs) if len(xs) else 1.0
     assert free_area_covered(passable, free, cell_px) == expected
+
+
+def regions(free: np.ndarray) -> list[set[tuple[int, int]]]:
+    """The 4-connected regions of free cells, by a plain flood fill."""
+    rows, columns = free.shape
+    seen: set[tuple[int, int]] = set()
+    found = []
+    for y in range(rows):
+        for x in range(columns):
+            if not free[y, x] or (x, y) in seen:
+                continue
+            region, stack = {(x, y)}, [(x, y)]
+            while stack:
+                cx, cy = stack.pop()
+                for nx, ny in ((cx + 1, cy), (cx - 1, cy), (cx, cy + 1), (cx, cy - 1)):
+                    inside = 0 <= nx < columns and 0 <= ny < rows
+                    if inside and free[ny, nx] and (nx, ny) not in region:
+                        region.add((nx, ny))
+                        stack.append((nx, ny))
+            seen |= region
+            found.append(region)
+    return found
+
+
+@given(st.integers(1, 25), st.integers(1, 25), st.floats(0.2, 0.8), st.integers(0, 2**32 - 1))
+def test_the_start_is_the_lowest_left_cell_of_the_largest_region(
+    width: int, height: int, density: float, seed: int
+) -> None:
+    free = np.random.default_rng(seed).random((height, width)) > density
+    if not free.any():
+        free[0, 0] = True
+    start = largest_region_start(free)
+    found = regions(free)
+    largest = max(len(region) for region in found)
+    # Regions in the order of their lowest, then leftmost cell: the first of the largest wins.
+    winner = next(region for region in found if len(region) == largest)
+    assert start in winner
+    assert start == min(winner, key=lambda cell: (cell[1], cell[0]))
