@@ -1,0 +1,89 @@
+"""The side panel follows the mode, and the status line holds no prompt of a finished action.
+
+The rule (docs/app.md): every mode writes its messages on the status line;
+a message stays until the next one, switching mode shows the new mode's hint,
+and an action that ends replaces its own prompt.
+"""
+
+from __future__ import annotations
+
+from textual.widgets import ContentSwitcher, Input
+
+from ccpp_tui.grid import Grid
+from ccpp_tui.ui.widgets.side_panel import PlanPanel
+from tests.helpers import MAPS_DIR
+from tests.ui.app_driver import (
+    SIZE,
+    app_on,
+    enter_plan_mode,
+    panel_text,
+    screen_of,
+    settle,
+    status_text,
+    view_of,
+)
+
+
+def side_panel(pilot) -> str | None:  # type: ignore[no-untyped-def]
+    return screen_of(pilot).query_one("#side-panels", ContentSwitcher).current
+
+
+async def test_s_in_plan_mode_keeps_the_plan_panel() -> None:
+    async with app_on(MAPS_DIR / "paper-fig11.txt").run_test(size=SIZE) as pilot:
+        await enter_plan_mode(pilot)
+        view_of(pilot).cursor = (4, 4)
+        await pilot.press("s")
+        await settle(pilot)
+        assert screen_of(pilot).mode == "plan"
+        assert side_panel(pilot) == "plan-panel"
+        text = panel_text(screen_of(pilot).query_one("#plan-panel", PlanPanel))
+        assert "Step" in text and "Coverage" in text and "(4, 4)" in text
+
+
+async def test_the_start_from_the_settings_dialog_keeps_the_plan_panel() -> None:
+    async with app_on(MAPS_DIR / "paper-fig11.txt").run_test(size=SIZE) as pilot:
+        await enter_plan_mode(pilot)
+        await pilot.press("d")
+        await pilot.pause()
+        start = pilot.app.screen.query_one("#start", Input)
+        start.value = "1,3"
+        start.focus()
+        await pilot.press("enter")
+        await settle(pilot)
+        assert side_panel(pilot) == "plan-panel"
+        text = panel_text(screen_of(pilot).query_one("#plan-panel", PlanPanel))
+        assert "Step" in text and "(1, 3)" in text
+
+
+async def test_a_finished_rectangle_replaces_its_corner_prompt() -> None:
+    async with app_on(Grid.blank(12, 8)).run_test(size=SIZE) as pilot:
+        view_of(pilot).cursor = (2, 2)
+        await pilot.press("r", "space")
+        assert "corner at" in status_text(pilot)
+        await pilot.press("right", "right", "up", "space")
+        assert "corner at" not in status_text(pilot)
+        assert "rectangle" in status_text(pilot)
+        await pilot.press("space", "escape")  # a corner, then cancelled
+        assert "corner at" not in status_text(pilot)
+
+
+async def test_switching_modes_shows_the_new_modes_hint() -> None:
+    async with app_on(MAPS_DIR / "paper-fig11.txt").run_test(size=SIZE) as pilot:
+        await enter_plan_mode(pilot)
+        await pilot.press("f2")
+        assert status_text(pilot).startswith("Edit mode")
+        await pilot.press("f3")
+        await settle(pilot)
+        assert status_text(pilot).startswith("Plan mode")
+        await pilot.press("f4")
+        assert status_text(pilot).startswith("Monitor mode")
+
+
+async def test_monitor_mode_writes_on_the_status_line_too() -> None:
+    async with app_on(MAPS_DIR / "paper-fig11.txt").run_test(size=SIZE) as pilot:
+        await pilot.press("f4")
+        await settle(pilot)
+        await pilot.press("f")  # follow the robot, or not
+        await pilot.pause()
+        assert status_text(pilot) == "Not following the robot"
+        assert not pilot.app._notifications  # no toast for it
