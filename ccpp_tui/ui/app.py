@@ -9,7 +9,7 @@ Layout of the one main screen, :class:`MapScreen`::
                            column (#edit-panel or #plan-panel, and the Legend)
       #monitor             Monitor mode's MonitorPanel
     StatusBar #status      the cursor's cell, the latest message
-    Footer                 the keys of the current mode
+    KeyBar #keys           the keys of the current mode, help and quit
 
 Each mode is its own room: Edit mode in ``ui/edit_mode.py``, Plan mode in
 ``ui/plan_mode.py`` (mixins of :class:`~ccpp_tui.ui.mode_screen.ModeScreen`,
@@ -32,7 +32,7 @@ from textual.app import App, ComposeResult
 from textual.binding import Binding, BindingType
 from textual.containers import Container, Horizontal, Vertical
 from textual.screen import Screen
-from textual.widgets import ContentSwitcher, Footer, Header, Tab, Tabs
+from textual.widgets import ContentSwitcher, Header, Tab, Tabs
 
 from ccpp_tui.editing import MapDocument
 from ccpp_tui.planner import DEFAULT_ORDER
@@ -52,6 +52,7 @@ from ccpp_tui.ui.monitor import MonitorPanel
 from ccpp_tui.ui.palette import ScreenActionsProvider
 from ccpp_tui.ui.plan_mode import PlanMode
 from ccpp_tui.ui.screens.help import HelpRow, HelpScreen
+from ccpp_tui.ui.widgets.key_bar import KeyBar
 from ccpp_tui.ui.widgets.legend import EDIT_KEYS as EDIT_LEGEND
 from ccpp_tui.ui.widgets.legend import PLAN_KEYS as PLAN_LEGEND
 from ccpp_tui.ui.widgets.legend import Legend
@@ -122,7 +123,7 @@ class MapScreen(EditMode, PlanMode):
             with Container(id="monitor"):
                 yield self.monitor_panel
         yield StatusBar(id="status")
-        yield Footer(compact=True)
+        yield KeyBar(id="keys")
 
     def on_mount(self) -> None:
         self.start_plan_timers()

@@ -123,3 +123,16 @@ def action_modes(tables: Iterable[KeyTable]) -> dict[str, frozenset[Mode]]:
 
 #: the modes in which the map screen runs each of its actions
 ACTION_MODES = action_modes(KEY_TABLES)
+
+#: actions the key bar always shows, at its right end: how to get help and how to leave
+PINNED_ACTIONS = ("help", "app.quit")
+
+
+def footer_rank(action: str) -> tuple[int, int]:
+    """Where the key bar puts a map screen action: the mode's own keys first (in table
+    order), then the map's, then the rest."""
+    for group, keys in ((1, PLAN_KEYS), (1, EDIT_KEYS), (2, MAP_KEYS), (3, GLOBAL_KEYS)):
+        for index, binding in enumerate(Binding.make_bindings(keys)):
+            if binding.action == action:
+                return group, index
+    return 4, 0
