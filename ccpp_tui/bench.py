@@ -129,6 +129,17 @@ def small_obstacles(width: int, height: int, fraction: float, seed: int) -> Grid
     return Grid(blocked, start=(0, 0))
 
 
+def random_obstacles(width: int, height: int, fraction: float, seed: int) -> Grid:
+    """Each cell an obstacle with probability ``fraction``, the start (0, 0) always free.
+
+    Cluttered ground: the greedy walk leaves single cells behind everywhere,
+    so the planner backtracks about once every 25 cells, often far.
+    """
+    blocked = np.random.default_rng(seed).random((height, width)) < fraction
+    blocked[0, 0] = False
+    return Grid(blocked, start=(0, 0))
+
+
 def _described(grid: Grid, text: str) -> Grid:
     grid.comments = [f" {text}"]
     return grid

@@ -21,7 +21,11 @@
   search; it runs level by level, and among the uncovered cells of the
   nearest level the highest C-cost wins, then the first found in direction
   order.  Each search costs O(cells it searched): it marks each cell it
-  reaches once and clears the mark once.
+  reaches once and clears the mark once.  A search that finds nothing in
+  its first levels keeps to a narrow box towards the nearest uncovered cells
+  from then on, fenced so that it finds the same target by the same path
+  (see ``CoveragePlanner._breadth_first``); on cluttered maps that cuts the
+  cells searched four- to five-fold.
 
 The planner is one explicit state machine: :meth:`CoveragePlanner.step`
 advances one move (for the UI), :meth:`CoveragePlanner.run` runs to the end
@@ -33,11 +37,12 @@ Internally the map is one flat list of small ints, padded with a one-cell
 wall border so that a neighbour is ``index + offset`` with no bounds checks.
 Each entry is ``cost + 16 * state``: the C-cost in bits 0-3 (at most 8) and
 the state (free, covered, blocked) in bits 4-5, so the hot loops read one
-list item per neighbour; all values stay below 256, which CPython keeps as
-shared small ints, so updating a cost allocates nothing.  A backtracking
-search marks the cells it reaches in bits 5-7 of the same entries (64 to 160
-for the direction it came from, which replaces a parent table, 192 for the
-origin) and clears the marks before it returns.  The states are mirrored in
+list item per neighbour; all values stay below 256 (but for the few a fence
+holds during a search, which add 256), which CPython keeps as shared small
+ints, so updating a cost allocates nothing.  A backtracking search marks the
+cells it reaches in bits 5-7 of the same entries (64 to 160 for the
+direction it came from, which replaces a parent table, 192 for the origin)
+and clears the marks before it returns.  The states are mirrored in
 a bytearray that numpy reads in place, so that a search whose levels grow
 wide can go on with array operations, in the same order.
 """
@@ -90,6 +95,19 @@ _UNMARK = 31
 _WIDE_LEVEL = 160
 _WIDE_REACHED = 4
 _NO_CLAIM = np.iinfo(np.intp).max
+# A search that finds no uncovered cell within this many levels is fenced in
+# from then on (_breadth_first); it looks for the nearest uncovered cells in
+# a square of at least _FRONTIER_RADIUS around its origin.  Ten levels: from
+# 6 to 14 the random 10%-obstacle maps plan alike, fewer pay for more fences.
+_NEAR_LEVELS = 10
+_FRONTIER_RADIUS = 24
+# The fence's first bound on the distance, over its L1 lower bound: on the
+# random 10%-obstacle maps it holds for nine fenced searches in ten.
+_BOUND_SLACK = 2
+# A fenced entry: _FENCE added in ``_cells`` (no longer below 32, passable),
+# and while numpy levels run, _FENCED in the state mirror (above COVERED).
+_FENCE = 256
+_FENCED = 8
 
 # What the move loop reads in one go (see reset()): cells, states, path,
 # path.append, kinds.append, backtrack queue, the four direction offsets, the ring.
@@ -456,7 +474,9 @@ class CoveragePlanner:
     def _unreachable_cells(self) -> list[Cell]:
         if self._covered == self._free_count:
             return []
-        ys, xs = np.nonzero(self._entries() < _FREE_LIMIT)
+        # The state mirror, not the entries: no list of every cell to convert.
+        states = self._state_array.reshape(self.grid.height + 2, self._pw)
+        ys, xs = np.nonzero(states[1:-1, 1:-1] == FREE)
         return list(zip(xs.tolist(), ys.tolist(), strict=True))
 
     def _cover(self, index: int) -> None:
@@ -561,13 +581,75 @@ class CoveragePlanner:
         Breadth-first through covered cells, one level at a time; the level
         on which uncovered cells turn up is finished, and its highest-cost
         one, first found on a tie, is the target.  Returns False when no
-        uncovered cell is reachable.  Costs O(cells searched), which are
-        added to :attr:`searched`: each reached entry is marked once and
-        unmarked once.  Most searches are a few short levels, cheapest in
-        Python; once a level is wide (a long way back over covered ground)
-        the rest runs level by level in numpy, see :meth:`_search_wide`.
+        uncovered cell is reachable.  Most searches end within a few levels;
+        one that goes past _NEAR_LEVELS goes on inside a fence.
         """
         began = time.perf_counter()
+        distance = self._two_away(origin) or self._breadth_first(origin, _NEAR_LEVELS, 0)
+        self.search_seconds += time.perf_counter() - began
+        return distance > 0
+
+    def _two_away(self, origin: int) -> int:
+        """The search's answer when an uncovered cell is two moves away: 2, or 0 for none.
+
+        Four dead ends in five on cluttered maps are answered so (a dead end
+        has no uncovered neighbour: the nearest is two or more away).  The
+        two levels are taken in the search's order, neighbours' neighbours
+        in direction order, and the first highest-cost cell kept; a cell
+        met twice is met first from its search parent, so no marks are
+        needed.
+        """
+        cells = self._cells
+        o0, o1, o2, o3 = self._order_offsets
+        best = target = via = -1
+        expanded = 1
+        for step in (origin + o0, origin + o1, origin + o2, origin + o3):
+            if cells[step] < 32:  # passable, so covered
+                expanded += 1
+                for cell in (step + o0, step + o1, step + o2, step + o3):
+                    v = cells[cell]
+                    if v < 16 and v > best:
+                        best, target, via = v, cell, step
+        if target < 0:
+            return 0
+        self.searched += expanded
+        self._queue += (target, via)
+        return 2
+
+    def _breadth_first(self, origin: int, fence_level: int, bound: int) -> int:
+        """The search of :meth:`_search`, fenced in from level ``fence_level`` on (-1: never).
+
+        Queues the path to the target and returns its length, 0 for none.
+
+        A plain search to distance D reaches every covered cell within D,
+        about 2 D^2 of them, but the path can only use cells on a shortest
+        path to an uncovered cell u at distance D.  For any bound >= D such
+        a cell lies in the bounding box of the origin and u grown by
+        (bound - |origin - u|_1) / 2 on each side (a path through x is at
+        least |origin - x|_1 + |x - u|_1 long), and u is beside a covered
+        cell (the one it is reached from).  With an obstacle here and there
+        D is within a few cells of the L1 distance to the nearest such u,
+        so the box holding those boxes is a narrow band (:meth:`_fence`).
+
+        From ``fence_level`` on, the search keeps to that box: the level
+        drops its cells outside, and the passable ring around the box is
+        fenced off.  Every shortest path from the origin to a cell it needs
+        stays in the box, so those cells are reached at their true levels,
+        in the same order and from the same parents as without the fence: a
+        target found within the bound is the plain search's, by the same
+        path.  ``bound`` is the bound to fence for; 0 takes the L1 distance
+        to the nearest uncovered cell plus _BOUND_SLACK.  Beyond the bound a
+        target found is a real path, whose length is an exact bound for a
+        second search.  Nothing found means the way leaves the box: the
+        search runs again with twice the estimated bound, then unfenced (a
+        maze, where distances are far above L1 ones, ends up there).
+
+        Costs O(cells searched), which are added to :attr:`searched`: each
+        reached entry is marked once and unmarked once.  Most searches are a
+        few short levels, cheapest in Python; once a level is wide (a long
+        way back over covered ground) the rest runs level by level in numpy,
+        see :meth:`_search_wide`.
+        """
         cells = self._cells
         o0, o1, o2, o3 = self._order_offsets
         m0, m1, m2, m3 = _SEARCH_MARKS
@@ -579,12 +661,28 @@ class CoveragePlanner:
         searched = 0
         target = -1
         wide = False
+        estimated = not bound
+        fence: list[int] | None = None
+        level = 0
         while frontier:
+            if level == fence_level:
+                fenced = self._fence(origin, level, bound)
+                if fenced is None:
+                    break
+                fence, bound, (low, high, left, right) = fenced
+                pw = self._pw
+                frontier = [c for c in frontier if low <= c < high and left <= c % pw <= right]
+                if not frontier:
+                    break
             if len(frontier) >= _WIDE_LEVEL:
                 wide = True
+                if fence is not None:
+                    # Only the numpy levels read the state mirror.
+                    self._state_array[fence] += _FENCED
                 target, wide_searched = self._search_wide(frontier, marked)
                 searched += wide_searched
                 break
+            level += 1
             searched += len(frontier)
             following: list[int] = []
             marked.append(following)
@@ -618,9 +716,9 @@ class CoveragePlanner:
                 target = max(reached_free, key=lambda c: cells[c] & _COST_MASK)
                 break
             frontier = following
+        queue = self._queue
         if target >= 0:
             # Walk the marks back from the target; the queue is popped from the end.
-            queue = self._queue
             offsets = self._order_offsets
             arrived = self._arrived
             cell = target
@@ -631,15 +729,112 @@ class CoveragePlanner:
                 direction = (v >> 5) - 2 if v >= 64 or not wide else int(arrived[cell])  # type: ignore[index]
                 cell -= offsets[direction]
         marked.append(reached_free)
-        for level in marked:
-            for c in level:
+        for level_cells in marked:
+            for c in level_cells:
                 cells[c] &= _UNMARK
         self.searched += searched
-        self.search_seconds += time.perf_counter() - began
-        return target >= 0
+        distance = len(queue)
+        if fence is None:
+            return distance
+        for c in fence:
+            cells[c] -= _FENCE
+        if wide:
+            self._state_array[fence] -= _FENCED
+        if 0 < distance <= bound:
+            return distance
+        queue.clear()
+        if distance:
+            return self._breadth_first(origin, 0, distance)
+        if estimated:
+            return self._breadth_first(origin, 0, 2 * bound)
+        return self._breadth_first(origin, -1, 0)
+
+    def _fence(
+        self, origin: int, level: int, bound: int
+    ) -> tuple[list[int], int, tuple[int, int, int, int]] | None:
+        """Fence in a search from ``origin`` that found nothing in ``level`` levels.
+
+        See :meth:`_breadth_first`: the box that holds, for each uncovered
+        cell u beside a covered one within L1 distance ``bound``, the box of
+        the origin and u grown by (bound - |origin - u|_1) / 2.  A ``bound``
+        of 0 becomes the L1 distance to the nearest u plus _BOUND_SLACK (at
+        least ``level + 1``, which the search has shown).  The passable
+        entries of the ring around the box get _FENCE added in ``_cells``
+        and _FENCED in the state mirror, which no search passes.  Returns the
+        fence, the bound, and the box as flat indices from ``low`` to
+        ``high`` (exclusive) and columns ``left`` to ``right``; None when no
+        uncovered cell is beside a covered one, so none is reachable.
+        """
+        radius = max(bound, _FRONTIER_RADIUS)
+        while True:
+            distances, dys, dxs, whole_map = self._frontier_near(origin, radius)
+            if distances.size:
+                nearest = int(distances.min())
+                if nearest <= radius or whole_map:
+                    break
+            elif whole_map:
+                return None
+            radius *= 2
+        if not bound:
+            bound = max(nearest + _BOUND_SLACK, level + 1)
+            if bound > radius and not whole_map:
+                distances, dys, dxs, _ = self._frontier_near(origin, bound)
+        near = distances <= bound
+        top = bottom = left = right = 0
+        for distance, dy, dx in zip(
+            distances[near].tolist(), dys[near].tolist(), dxs[near].tolist(), strict=True
+        ):
+            grow = (bound - distance) // 2
+            top = min(top, dy - grow, -grow)
+            bottom = max(bottom, dy + grow, grow)
+            left = min(left, dx - grow, -grow)
+            right = max(right, dx + grow, grow)
+        pw = self._pw
+        y, x = divmod(origin, pw)
+        # The box keeps off the map's wall border, so the ring stays on the map.
+        y0 = max(y + top, 1)
+        y1 = min(y + bottom, len(self._cells) // pw - 2)
+        x0 = max(x + left, 1)
+        x1 = min(x + right, pw - 2)
+        ring = chain(
+            range((y0 - 1) * pw + x0 - 1, (y0 - 1) * pw + x1 + 2),
+            range((y1 + 1) * pw + x0 - 1, (y1 + 1) * pw + x1 + 2),
+            range(y0 * pw + x0 - 1, (y1 + 1) * pw, pw),
+            range(y0 * pw + x1 + 1, (y1 + 1) * pw, pw),
+        )
+        cells = self._cells
+        fence = [cell for cell in ring if cells[cell] < 32]
+        for cell in fence:
+            cells[cell] += _FENCE
+        return fence, bound, (y0 * pw, (y1 + 1) * pw, x0, x1)
+
+    def _frontier_near(
+        self, origin: int, radius: int
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]:
+        """The uncovered cells beside covered ones in the square of ``radius`` around ``origin``.
+
+        That square holds every cell within L1 distance ``radius``.  Returns
+        their L1 distances from the origin, their rows and columns relative
+        to it, and whether the square holds the whole map.  A few numpy
+        operations on the state mirror.
+        """
+        y, x = divmod(origin, self._pw)
+        rows = self._state_array.reshape(-1, self._pw)
+        top, left = max(y - radius - 1, 0), max(x - radius - 1, 0)
+        # One cell more on each side, for the neighbours of the square's rim.
+        window = rows[top : y + radius + 2, left : x + radius + 2]
+        covered = window == COVERED
+        beside = covered[:-2, 1:-1] | covered[2:, 1:-1]
+        beside |= covered[1:-1, :-2]
+        beside |= covered[1:-1, 2:]
+        beside &= window[1:-1, 1:-1] == FREE
+        dys, dxs = np.nonzero(beside)
+        dys += top + 1 - y
+        dxs += left + 1 - x
+        return np.abs(dys) + np.abs(dxs), dys, dxs, window.shape == rows.shape
 
     def _search_wide(self, frontier: list[int], marked: list[list[int]]) -> tuple[int, int]:
-        """The rest of :meth:`_search`, a few numpy array operations per level.
+        """The rest of :meth:`_breadth_first`, a few numpy array operations per level.
 
         The same breadth-first order: a level's neighbours are taken cell by
         cell in direction order, and the first to reach a cell is its parent
