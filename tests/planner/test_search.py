@@ -14,7 +14,7 @@ from contextlib import contextmanager
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import given
 from hypothesis import strategies as st
 
 from ccpp_tui.bench import random_obstacles, small_obstacles
@@ -59,7 +59,6 @@ def assert_reference_path(grid: Grid, start: Cell, order: str) -> CoveragePlanne
     return planner
 
 
-@settings(max_examples=80, deadline=None)
 @given(cluttered_maps())
 def test_cluttered_maps_give_the_reference_path(case: tuple[Grid, Cell, str]) -> None:
     assert_reference_path(*case)
@@ -76,7 +75,6 @@ def test_cluttered_maps_give_the_reference_path(case: tuple[Grid, Cell, str]) ->
     ],
     ids=lambda constants: ",".join(f"{k}={v}" for k, v in constants.items()),
 )
-@settings(max_examples=40, deadline=None)
 @given(case=cluttered_maps(max_side=32))
 def test_fences_from_the_first_levels_give_the_reference_path(
     constants: dict[str, int], case: tuple[Grid, Cell, str]
@@ -95,7 +93,6 @@ def test_fences_search_fewer_cells_on_a_cluttered_map() -> None:
     assert fenced.searched < plain.searched / 2
 
 
-@settings(max_examples=40, deadline=None)
 @given(cluttered_maps(max_side=32), st.integers(0, 2**32 - 1), st.sampled_from([0.2, 0.5, 0.8]))
 def test_fences_keep_the_path_when_replanning_over_covered_cells(
     case: tuple[Grid, Cell, str], seed: int, fraction: float
