@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 
 from rich.console import Console
@@ -40,16 +39,16 @@ def run(args: argparse.Namespace) -> int:
     write_exports(args, plan, grid, robot)
     write_path_exports(args, plan, grid, robot)
     if args.json:
-        json.dump(plan_json(plan, grid), sys.stdout, separators=(",", ":"))
+        sys.stdout.writelines(plan.json_text(frame_fields(grid)))
         sys.stdout.write("\n")
     else:
         Console().print(summary_table(plan, args.map, grid))
     return 0
 
 
-def plan_json(plan: Plan, grid: Grid) -> dict[str, object]:
-    """The plan's JSON, with the metric frame and the footprint's share of an imported map."""
-    data: dict[str, object] = plan.to_json()
+def frame_fields(grid: Grid) -> dict[str, object]:
+    """What the plan's JSON adds for an imported map: its metric frame and footprint share."""
+    data: dict[str, object] = {}
     if grid.frame is not None:
         data["frame"] = grid.frame.to_json()
         if grid.frame.free_area_covered is not None:

@@ -50,6 +50,7 @@ wide can go on with array operations, in the same order.
 from __future__ import annotations
 
 import time
+from array import array
 from collections.abc import Callable
 from itertools import chain
 
@@ -114,7 +115,7 @@ _FENCED = 8
 _LoopState = tuple[
     list[int],
     bytearray,
-    list[int],
+    "array[int]",
     Callable[[int], None],
     Callable[[int], None],
     list[int],
@@ -235,7 +236,8 @@ class CoveragePlanner:
         self._done = False
         self._covered = self._initial_covered
         start = self._index(self.start)
-        self._path: list[int] = [start]
+        # Packed, 8 bytes a move (a list holds a 32-byte int object per move).
+        self._path = array("q", [start])
         self._kinds = bytearray([START])
         if self._cells[start] < _FREE_LIMIT:
             self._cover(start)
@@ -407,7 +409,7 @@ class CoveragePlanner:
 
     def path_xy(self) -> np.ndarray:
         """The path so far as an (moves + 1, 2) int array of ``(x, y)``."""
-        indices = np.fromiter(self._path, dtype=np.intp, count=len(self._path))
+        indices = np.frombuffer(self._path, dtype=np.int64)
         y, x = np.divmod(indices, self._pw)
         xy = np.empty((len(indices), 2), dtype=np.intp)
         np.subtract(x, 1, out=xy[:, 0])

@@ -11,6 +11,8 @@ the metrics, or go straight to a file, need not pay.
 
 from __future__ import annotations
 
+import json
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from enum import Enum
 from functools import cached_property
@@ -41,6 +43,11 @@ class MoveKind(str, Enum):
 #: The kind of each move code.
 _KIND_OF_CODE = (MoveKind.START, MoveKind.GREEDY, MoveKind.BACKTRACK, MoveKind.BACKTRACK)
 _KIND_ARRAY = np.array(_KIND_OF_CODE, dtype=object)
+#: The JSON text of each move code's kind.
+_KIND_JSON = tuple(json.dumps(kind.value) for kind in _KIND_OF_CODE)
+#: ``json.dumps(..., separators=(",", ":"))``'s encoder.
+_COMPACT_JSON = json.JSONEncoder(separators=(",", ":"))
+_NO_FIELDS: Mapping[str, object] = {}
 
 
 class PlannerState(str, Enum):
@@ -108,7 +115,7 @@ class Plan:
     __hash__ = None  # type: ignore[assignment]  # mutable contents: not hashable
 
     def to_json(self) -> dict[str, Any]:
-        """The JSON object ``ccpp-tui plan --json`` prints."""
+        """The JSON object ``ccpp-tui plan --json`` prints (as :meth:`json_text` writes it)."""
         return {
             "map": {"width": self.width, "height": self.height},
             "start": list(self.start),
@@ -118,6 +125,32 @@ class Plan:
             "unreachable": [list(cell) for cell in self.unreachable],
             "stats": self.stats.to_dict(),
         }
+
+    def json_text(
+        self, extra: Mapping[str, object] = _NO_FIELDS, rows: int = 1 << 16
+    ) -> Iterator[str]:
+        """``json.dumps(self.to_json() | extra, separators=(",", ":"))``, in pieces to write.
+
+        The path and its kinds go from the packed arrays, ``rows`` positions
+        at a time, through the C encoder (a list of every position, as
+        ``to_json`` builds, costs ten times the packed arrays, and
+        ``json.dump`` encodes in Python).  Same text, key order included.
+        """
+        encode = _COMPACT_JSON.encode
+        size = {"width": self.width, "height": self.height}
+        yield encode({"map": size, "start": list(self.start), "order": self.order})[:-1]
+        yield ',"path":['
+        for first in range(0, len(self.xy), rows):
+            yield ("," if first else "") + encode(self.xy[first : first + rows].tolist())[1:-1]
+        yield '],"kinds":['
+        for first in range(0, len(self.codes), rows):
+            chunk = self.codes[first : first + rows]
+            yield ("," if first else "") + ",".join(map(_KIND_JSON.__getitem__, chunk))
+        yield '],"unreachable":' + encode([list(cell) for cell in self.unreachable])
+        yield ',"stats":' + encode(self.stats.to_dict())
+        for key, value in extra.items():
+            yield "," + encode(key) + ":" + encode(value)
+        yield "}"
 
 
 def path_arrays(path: list[Cell], kinds: list[MoveKind]) -> tuple[np.ndarray, bytes]:

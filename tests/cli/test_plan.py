@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import subprocess
 import sys
@@ -9,6 +10,9 @@ from pathlib import Path
 
 import pytest
 
+from ccpp_tui.bench import random_obstacles
+from ccpp_tui.maps import save_map
+from ccpp_tui.planner import plan_coverage
 from tests.helpers import MAPS_DIR, REPO
 
 STATS_KEYS = {
@@ -99,3 +103,18 @@ def test_bad_option_values_exit_2() -> None:
     assert "permutation of NSEW" in result.stderr
     result = ccpp("plan", str(MAPS_DIR / "paper-fig11.txt"), "--speed", "0")
     assert result.returncode == 2
+
+
+def test_plan_json_is_the_plan_dumped_byte_for_byte(tmp_path: Path) -> None:
+    # The command streams the text in chunks; it must be json.dumps of
+    # to_json(), with only the planning time its own.
+    grid = random_obstacles(120, 90, 0.25, seed=4)
+    path = tmp_path / "cluttered.txt"
+    save_map(grid, path)
+    result = ccpp("plan", str(path), "--json", "--order", "ESWN")
+    assert result.returncode == 0, result.stderr
+    seconds = json.loads(result.stdout)["stats"]["seconds"]
+    plan = plan_coverage(grid, order="ESWN")
+    plan = dataclasses.replace(plan, stats=dataclasses.replace(plan.stats, seconds=seconds))
+    assert plan.unreachable and plan.stats.backtracks > 100
+    assert result.stdout == json.dumps(plan.to_json(), separators=(",", ":")) + "\n"
