@@ -132,7 +132,7 @@ class Plan:
         """``json.dumps(self.to_json() | extra, separators=(",", ":"))``, in pieces to write.
 
         The path and its kinds go from the packed arrays, ``rows`` positions
-        at a time, through the C encoder (a list of every position, as
+        at a time, into text built by C loops (a list of every position, as
         ``to_json`` builds, costs ten times the packed arrays, and
         ``json.dump`` encodes in Python).  Same text, key order included.
         """
@@ -141,11 +141,15 @@ class Plan:
         yield encode({"map": size, "start": list(self.start), "order": self.order})[:-1]
         yield ',"path":['
         for first in range(0, len(self.xy), rows):
-            yield ("," if first else "") + encode(self.xy[first : first + rows].tolist())[1:-1]
+            cells = self.xy[first : first + rows]
+            # printf-style formatting of a flat list: six times as fast as
+            # encoding a list of [x, y] lists, with the same digits.
+            text = ("[%d,%d]," * len(cells)) % tuple(cells.ravel().tolist())
+            yield ("," if first else "") + text[:-1]
         yield '],"kinds":['
         for first in range(0, len(self.codes), rows):
-            chunk = self.codes[first : first + rows]
-            yield ("," if first else "") + ",".join(map(_KIND_JSON.__getitem__, chunk))
+            codes = self.codes[first : first + rows]
+            yield ("," if first else "") + ",".join(map(_KIND_JSON.__getitem__, codes))
         yield '],"unreachable":' + encode([list(cell) for cell in self.unreachable])
         yield ',"stats":' + encode(self.stats.to_dict())
         for key, value in extra.items():
