@@ -10,7 +10,10 @@ paper are generated here, reproducibly from a seed:
 * ``sparse-1000x1000``: rectangles with sides of 1 to 8 cells covering about
   0.2% of the map;
 * ``small-obstacles-1000x1000``: 1x1 to 2x2 blocks on about 5% of the map,
-  which trap the greedy walk again and again and so force many backtracks.
+  which trap the greedy walk again and again and so force many backtracks;
+* ``cluttered-100x100`` to ``cluttered-2000x2000``: each cell an obstacle
+  with probability 10%, where the walk backtracks every 25 cells or so, some
+  of the way across covered ground, so the searches weigh most.
 
 Timings are medians of repeated end-to-end runs (C-cost initialisation, the
 walk, and the finished :class:`~ccpp_tui.planner.Plan` with its metrics;
@@ -171,7 +174,8 @@ def standard_suite(seed: int = DEFAULT_SEED, quick: bool = False) -> list[BenchM
             "scattered-300x300",
             "180 single obstacle cells (0.2%, Table II's density)",
             lambda: scattered_cells(300, 300, 180, seed),
-        )
+        ),
+        cluttered_recipe(100, seed),
     ]
     if not quick:
         recipes += [
@@ -185,12 +189,23 @@ def standard_suite(seed: int = DEFAULT_SEED, quick: bool = False) -> list[BenchM
                 "1x1 to 2x2 blocks on 5% of the cells",
                 lambda: small_obstacles(1000, 1000, 0.05, seed),
             ),
+            cluttered_recipe(1000, seed),
+            cluttered_recipe(2000, seed),
         ]
     for name, what, build in recipes:
         source = f"generated: {what}, seed {seed}"
         text = f"ccpp-tui bench map {name}: {what}, seed {seed}, start (0,0)."
         suite.append(BenchMap(name, _described(build(), text), source))
     return suite
+
+
+def cluttered_recipe(side: int, seed: int) -> tuple[str, str, Callable[[], Grid]]:
+    """The name, description and builder of a ``cluttered-SIDExSIDE`` map."""
+    return (
+        f"cluttered-{side}x{side}",
+        "each cell an obstacle with probability 10%",
+        lambda: random_obstacles(side, side, 0.1, seed),
+    )
 
 
 def scaling_suite(seed: int = DEFAULT_SEED, quick: bool = False) -> list[BenchMap]:
@@ -272,15 +287,24 @@ class Timing:
 
 
 def timed(function: Callable[..., Any], *args: Any) -> tuple[float, Any]:
-    """Seconds one call of ``function`` takes, and its result.
+    """Seconds one call of ``function`` takes, and its result (see :func:`timed_cpu`)."""
+    seconds, _, result = timed_cpu(function, *args)
+    return seconds, result
 
-    The garbage collector runs before, not during, the call, so that one
-    run does not pay for the garbage of the previous one.
+
+def timed_cpu(function: Callable[..., Any], *args: Any) -> tuple[float, float, Any]:
+    """Wall-clock and CPU seconds one call of ``function`` takes, and its result.
+
+    The CPU time is the process's (``time.process_time``), which other work
+    on a shared machine disturbs far less than the wall clock.  The garbage
+    collector runs before, not during, the call, so that one run does not
+    pay for the garbage of the previous one.
     """
     gc.collect()
+    cpu_began = time.process_time()
     began = time.perf_counter()
     result = function(*args)
-    return time.perf_counter() - began, result
+    return time.perf_counter() - began, time.process_time() - cpu_began, result
 
 
 _STATUS = Path("/proc/self/status")
@@ -322,6 +346,8 @@ class MapResult:
     backtracks: int
     searched: int
     seconds: Timing
+    #: the process's CPU time over the same runs
+    cpu_seconds: Timing
     search_seconds: float
     #: reading ``plan.path`` and ``plan.kinds`` the first time (Python lists, built then)
     path_lists_seconds: float
@@ -334,6 +360,11 @@ class MapResult:
         return self.seconds.median / max(1, self.reachable) * 1e6
 
     @property
+    def cpu_us_per_cell(self) -> float:
+        """Median CPU microseconds per covered cell."""
+        return self.cpu_seconds.median / max(1, self.reachable) * 1e6
+
+    @property
     def speedup(self) -> float | None:
         """The paper's MATLAB time over ours (different hardware: indicative only)."""
         if self.paper_seconds is None:
@@ -343,6 +374,7 @@ class MapResult:
     def to_dict(self) -> dict[str, Any]:
         data = asdict(self)
         data["us_per_cell"] = self.us_per_cell
+        data["cpu_us_per_cell"] = self.cpu_us_per_cell
         data["speedup"] = self.speedup
         return data
 
@@ -363,13 +395,15 @@ def measure_map(bench_map: BenchMap, runs: int) -> MapResult:
     _plan(grid)
     reset_peak_memory()
     seconds = []
+    cpu_seconds = []
     search_seconds = []
     planner = None
     for _ in range(runs):
         # Free the previous run first, so that the peak is one run's.
         planner = None
-        elapsed, planner = timed(_plan, grid)
+        elapsed, cpu, planner = timed_cpu(_plan, grid)
         seconds.append(elapsed)
+        cpu_seconds.append(cpu)
         search_seconds.append(planner.search_seconds)
     assert planner is not None  # runs >= 1
     stats = planner.stats()
@@ -387,6 +421,7 @@ def measure_map(bench_map: BenchMap, runs: int) -> MapResult:
         backtracks=stats.backtracks,
         searched=planner.searched,
         seconds=Timing.of(seconds),
+        cpu_seconds=Timing.of(cpu_seconds),
         search_seconds=statistics.median(search_seconds),
         path_lists_seconds=path_lists_seconds,
         peak_rss_bytes=peak,
@@ -586,8 +621,8 @@ def run_bench(
 
     The extras use the maps of :func:`standard_suite` by name: the reference
     loop runs on ``table2-100x100`` (and ``scattered-300x300`` unless
-    ``quick``), stepping on ``table2-100x100`` and (unless ``quick``) the
-    largest map.
+    ``quick``), stepping on ``table2-100x100`` and (unless ``quick``)
+    ``sparse-1000x1000``.
     """
     report = BenchReport(runs, seed, quick, [])
     for bench_map in maps:
@@ -599,10 +634,9 @@ def run_bench(
     for name in ("table2-100x100",) if quick else ("table2-100x100", "scattered-300x300"):
         progress(f"reference loop on {name}")
         report.reference.append(measure_reference(by_name[name], runs))
-    largest = max(maps, key=lambda bench_map: bench_map.grid.blocked.size)
     stepped = [by_name["table2-100x100"]]
-    if not quick and largest.name != stepped[0].name:
-        stepped.append(largest)
+    if not quick:
+        stepped.append(by_name["sparse-1000x1000"])
     for bench_map in stepped:
         progress(f"stepping through {bench_map.name}")
         report.stepping.append(measure_stepping(bench_map, runs))

@@ -69,6 +69,7 @@ def test_bench_quick_json_shape(capsys: pytest.CaptureFixture[str]) -> None:
         "table2-50x50",
         "table2-100x100",
         "scattered-300x300",
+        "cluttered-100x100",
     ]
     for row in report["maps"]:
         assert row["reachable"] == row["width"] * row["height"] - row["obstacles"]
@@ -76,6 +77,7 @@ def test_bench_quick_json_shape(capsys: pytest.CaptureFixture[str]) -> None:
         timing = row["seconds"]
         assert 0 < timing["min"] <= timing["median"] <= timing["max"]
         assert row["us_per_cell"] > 0 and row["peak_rss_bytes"] > 0
+        assert row["cpu_seconds"]["median"] > 0 and row["cpu_us_per_cell"] > 0
         assert row["path_lists_seconds"] > 0
         assert row["searched"] >= row["backtracks"]
     paper = [row for row in report["maps"] if row["paper_seconds"] is not None]
@@ -123,3 +125,11 @@ def test_bench_bad_folders_are_one_line_errors(
     assert "found a file, expected a folder" in capsys.readouterr().err
     assert main(["bench", "--quick", "--save", str(tmp_path / "a.txt")]) == 2
     assert "expected a writable folder" in capsys.readouterr().err
+
+
+def test_full_suite_has_the_cluttered_rows_up_to_2000x2000() -> None:
+    suite = {bench_map.name: bench_map.grid for bench_map in standard_suite()}
+    for side in (100, 1000, 2000):
+        grid = suite[f"cluttered-{side}x{side}"]
+        assert grid.size == (side, side) and grid.effective_start == (0, 0)
+        assert 0.09 < np.count_nonzero(grid.blocked) / side**2 < 0.11

@@ -42,7 +42,7 @@ def positive_int(text: str) -> int:
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.description = (
         "Time the planner on the paper's Table II sizes (5x5 to 100x100, against its "
-        "MATLAB times), on generated maps up to 1000x1000, or on every map in a folder. "
+        "MATLAB times), on generated maps up to 2000x2000, or on every map in a folder. "
         "Also compares it with a straightforward per-cell loop, times stepping against "
         "the batch run, and shows that backtracking search work grows linearly."
     )
@@ -202,11 +202,13 @@ def maps_table(report: BenchReport) -> Table:
             "median ms",
             "min-max ms",
             "µs/cell",
+            "CPU µs/cell",
             "peak MB",
             "paper s",
             "speed-up",
         ),
-        caption="µs/cell = median over covered cells; peak = process peak RSS over the runs",
+        caption="µs/cell = median over covered cells (CPU: the process's CPU time, which a busy "
+        "machine disturbs less); peak = process peak RSS over the runs",
     )
     for row in report.maps:
         table.add_row(
@@ -218,6 +220,7 @@ def maps_table(report: BenchReport) -> Table:
             _ms(row.seconds.median),
             f"{_ms(row.seconds.min)}-{_ms(row.seconds.max)}",
             f"{row.us_per_cell:.2f}",
+            f"{row.cpu_us_per_cell:.2f}",
             f"{row.peak_rss_bytes / 1e6:,.0f}",
             "" if row.paper_seconds is None else f"{row.paper_seconds:.3f}",
             "" if row.speedup is None else f"{row.speedup:,.0f}x",

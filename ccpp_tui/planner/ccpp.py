@@ -761,8 +761,9 @@ class CoveragePlanner:
         the origin and u grown by (bound - |origin - u|_1) / 2.  A ``bound``
         of 0 becomes the L1 distance to the nearest u plus _BOUND_SLACK (at
         least ``level + 1``, which the search has shown).  The passable
-        entries of the ring around the box get _FENCE added in ``_cells``
-        and _FENCED in the state mirror, which no search passes.  Returns the
+        entries of the ring around the box get _FENCE added in ``_cells``,
+        which no search passes (numpy levels add _FENCED in the state mirror
+        when they start).  Returns the
         fence, the bound, and the box as flat indices from ``low`` to
         ``high`` (exclusive) and columns ``left`` to ``right``; None when no
         uncovered cell is beside a covered one, so none is reachable.
