@@ -22,14 +22,14 @@ def dumped(plan: Plan) -> str:
 def test_streamed_text_is_json_dumps_of_to_json(case: tuple[Grid, Cell, str], rows: int) -> None:
     # Chunks of 1 to 7 rows put chunk edges everywhere in the path and kinds.
     plan = CoveragePlanner(*case).run()
-    assert "".join(plan.json_text(rows)) == dumped(plan)
+    assert "".join(plan.json_text(rows=rows)) == dumped(plan)
 
 
 def test_streamed_text_on_a_cluttered_map_with_walled_in_cells() -> None:
     plan = CoveragePlanner(random_obstacles(90, 70, 0.3, seed=5)).run()
     assert plan.unreachable and plan.stats.backtracks
     for rows in (1000, 4096, 1 << 16):
-        assert "".join(plan.json_text(rows)) == dumped(plan)
+        assert "".join(plan.json_text(rows=rows)) == dumped(plan)
 
 
 def test_streamed_text_of_a_plan_built_from_lists() -> None:
