@@ -28,7 +28,7 @@ KINDS = (
 )
 NAMES_EXPECTED = "a name ending in .csv, .waypoints.csv, .h, .yaml, .geojson or .png"
 #: For export dialogs: which ending writes what.
-NAMES_NOTE = ".csv paper CSV, .waypoints.csv metres, .yaml ROS path, .geojson, .png, .h"
+NAMES_NOTE = ".csv .waypoints.csv .yaml .geojson .png .h"
 
 
 def export_kind(path: Path) -> str:

@@ -131,13 +131,13 @@ class ModeScreen(Screen[None]):
             self.fail(f"Not saved: {reason} ({path}); the old file is unchanged", "Not saved")
             return False
         self.update_header()
+        self.status(f"Saved {saved}")
         if self.document.grid.frame is not None:
-            self.status(
-                f"Saved {saved}: text and .map files keep no metric frame (origin, cell size);"
-                " this session keeps it for exports in metres"
+            self.app.notify(
+                "Text and .map files keep no metric frame (origin, cell size): the map saved"
+                " has cells only. Exports in metres from this session still use the frame.",
+                title="Saved without the metric frame",
             )
-        else:
-            self.status(f"Saved {saved}")
         return True
 
     def confirm_unsaved(self, doing: str, proceed: Callable[[], object]) -> None:
@@ -193,7 +193,7 @@ class ModeScreen(Screen[None]):
             PathDialog(
                 title,
                 suggestion,
-                note=f"{note}; by the name: {NAMES_NOTE}",
+                note=f"{note}\nby the name: {NAMES_NOTE}",
                 placeholder=suggestion.name,
             ),
             chosen,

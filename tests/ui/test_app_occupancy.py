@@ -44,7 +44,8 @@ async def test_an_imported_map_saves_as_text_and_never_over_the_yaml(tmp_path: P
         pilot.app.screen.query_one("#path").value = str(tmp_path / "lab.txt")
         await pilot.press("enter")
         await pilot.pause()
-        assert "keep no metric frame" in status_text(pilot)
+        assert "Saved" in status_text(pilot)
+        assert any("keep no metric frame" in str(n.message) for n in pilot.app._notifications)
     saved = load_map(tmp_path / "lab.txt")
     assert saved == document.grid and saved.frame is None
 
