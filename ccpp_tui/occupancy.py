@@ -500,15 +500,18 @@ def free_area_covered(passable: np.ndarray, free: np.ndarray, cell_px: float) ->
     if total == 0:
         return 1.0
     rows, columns = free.shape
-    # Pixel rows and columns whose centres fall in each cell row and column, as start indices.
-    row_starts = np.ceil(np.arange(rows) * cell_px - 0.5).astype(np.intp)
-    column_starts = np.ceil(np.arange(columns) * cell_px - 0.5).astype(np.intp)
-    row_stop = int(np.ceil(rows * cell_px - 0.5))
-    column_stop = int(np.ceil(columns * cell_px - 0.5))
-    inside = passable[:row_stop, :column_stop]
-    per_row = np.add.reduceat(inside, row_starts, axis=0, dtype=np.int64)
-    per_cell = np.add.reduceat(per_row, column_starts, axis=1, dtype=np.int64)
-    return int(per_cell[free].sum()) / total
+    height, width = passable.shape
+    # The cell row and column each pixel centre falls in; the strips past the grid fall in none.
+    row_of = np.floor((np.arange(height) + 0.5) / cell_px).astype(np.intp)
+    column_of = np.floor((np.arange(width) + 0.5) / cell_px).astype(np.intp)
+    row_of, column_of = row_of[row_of < rows], column_of[column_of < columns]
+    covered = 0
+    step = max(1, _PIXELS_PER_CHUNK // max(1, len(column_of)))
+    for first in range(0, len(row_of), step):
+        band = slice(first, min(len(row_of), first + step))
+        in_free_cell = free[row_of[band]][:, column_of]
+        covered += int(np.count_nonzero(in_free_cell & passable[band, : len(column_of)]))
+    return covered / total
 
 
 def largest_region_start(free: np.ndarray) -> tuple[int, int]:
