@@ -28,7 +28,7 @@ import numpy as np
 
 from ccpp_tui.files import same_file
 from ccpp_tui.grid import MAX_SIDE, Cell, Grid
-from ccpp_tui.maps import MapError, load_map, save_map
+from ccpp_tui.maps import IMAGE_SUFFIXES, MapError, load_map, save_map
 
 if TYPE_CHECKING:
     from ccpp_tui.occupancy import ImportSettings
@@ -236,6 +236,10 @@ class MapDocument:
             return cls.blank(*DEFAULT_SIZE)
         target = Path(path)
         if not target.exists() and not target.is_symlink():
+            if _import_only(target):
+                raise MapError(
+                    str(path), "no such file", "an existing map (new maps are .txt or .map files)"
+                )
             folder = target.parent if str(target.parent) else Path(".")
             if not folder.is_dir():
                 raise MapError(
@@ -473,6 +477,11 @@ class MapDocument:
         if self.grid.blocked.all():
             # The file formats refuse such a map, so it could never be opened again.
             raise EditRefused("the map has no free cell; a map needs at least one")
+        if _import_only(target):
+            raise EditRefused(
+                f"{target.name}: maps are saved as text (.txt) or MovingAI (.map);"
+                " ROS map YAML and images are only read"
+            )
         if self.imported_from is not None and same_file(target, self.imported_from):
             raise EditRefused(
                 f"{target.name} is the imported map; save the grid as a text (.txt) or .map file"
@@ -564,3 +573,11 @@ __all__ = [
     "shape_cells",
     "square_corner",
 ]
+
+
+def _import_only(path: Path) -> bool:
+    """True for names the import reads but a save never writes (a ROS map YAML, an image)."""
+    from ccpp_tui.occupancy import YAML_SUFFIXES
+
+    suffix = path.suffix.lower()
+    return suffix in YAML_SUFFIXES or suffix in IMAGE_SUFFIXES

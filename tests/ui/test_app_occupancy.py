@@ -6,11 +6,13 @@ import csv
 from pathlib import Path
 
 import numpy as np
+import pytest
 import yaml
 from PIL import Image
 
-from ccpp_tui.editing import MapDocument
-from ccpp_tui.maps import load_map
+from ccpp_tui.editing import EditRefused, MapDocument
+from ccpp_tui.grid import Grid
+from ccpp_tui.maps import MapError, load_map
 from ccpp_tui.occupancy import ImportSettings
 from ccpp_tui.ui.app import CcppApp
 from tests.occupancy_files import write_map_yaml, write_pgm
@@ -38,7 +40,7 @@ async def test_an_imported_map_saves_as_text_and_never_over_the_yaml(tmp_path: P
         path_input.value = str(yaml_path)
         await pilot.press("enter", "enter")  # it exists: enter again to replace it
         await pilot.pause()
-        assert "is the imported map" in status_text(pilot)
+        assert "ROS map YAML and images are only read" in status_text(pilot)
         assert (yaml_path.read_bytes(), (tmp_path / "lab.pgm").read_bytes()) == before
         await pilot.press("ctrl+s")
         pilot.app.screen.query_one("#path").value = str(tmp_path / "lab.txt")
@@ -75,3 +77,13 @@ async def test_plan_mode_exports_the_new_formats_by_name(tmp_path: Path) -> None
     with Image.open(tmp_path / "lab.png") as picture:
         assert picture.width > 20 * 30
     assert yaml_path.read_text().startswith("image: lab.pgm")
+
+
+def test_no_map_is_saved_or_made_under_an_import_only_name(tmp_path: Path) -> None:
+    document = MapDocument(Grid.blank(4, 3))
+    for name in ("new.yaml", "new.png", "new.pgm"):
+        with pytest.raises(EditRefused, match="saved as text"):
+            document.save(tmp_path / name)
+        with pytest.raises(MapError, match=r"new maps are \.txt or \.map files"):
+            MapDocument.open(tmp_path / name)
+    assert list(tmp_path.iterdir()) == []
