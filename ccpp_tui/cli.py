@@ -27,6 +27,10 @@ COMMANDS: dict[str, tuple[str, str]] = {
         "ccpp_tui.commands.bench",
         "time the planner on the paper's Table II and larger maps",
     ),
+    "compare": (
+        "ccpp_tui.commands.compare",
+        "plan maps with several planners and compare moves, turns and drive time",
+    ),
     "monitor": ("ccpp_tui.commands.monitor", "watch a robot's coverage over serial, headless"),
     "simulate": ("ccpp_tui.commands.simulate", "act as a robot on a pseudo-terminal"),
     "ports": ("ccpp_tui.commands.ports", "list the serial ports"),

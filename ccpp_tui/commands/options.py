@@ -1,6 +1,7 @@
 """The options several commands share, and turning their values into core objects.
 
 * the map: ``MAP``, ``--start``, ``--order`` (:func:`add_map_arguments`, :func:`load_with_start`);
+* the planner: ``--planner`` (:func:`add_planner_argument`);
 * the robot model: ``--speed``, ``--turn-time`` with ``--cell-size`` (:func:`robot_from`);
 * the robot link: ``--port``, ``--exec``, ``--replay``, ``--record``, ...
   (:func:`link_options_from`);
@@ -27,6 +28,7 @@ from ccpp_tui.grid import Cell, Grid
 from ccpp_tui.maps import check_start, load_map, parse_cell
 from ccpp_tui.occupancy import ImportSettings, check_settings
 from ccpp_tui.planner import DEFAULT_ORDER, Plan, RobotModel, check_order
+from ccpp_tui.planner.registry import DEFAULT_PLANNER, planner_info, planner_names
 from ccpp_tui.robot.link import LINE_DECODERS, LineDecoder, LinkOptions, load_decoder
 from ccpp_tui.robot.recording import Recorder, RecordingError, read_recording
 from ccpp_tui.robot.sources import DEFAULT_BAUD, ExecSpec, ReplaySpec, SerialSpec, SourceSpec
@@ -132,6 +134,24 @@ def import_settings_from(args: argparse.Namespace) -> ImportSettings:
     )
     check_settings(settings)
     return settings
+
+
+def planner_argument(text: str) -> str:
+    try:
+        return planner_info(text).name
+    except ValueError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
+
+
+def add_planner_argument(parser: argparse.ArgumentParser) -> None:
+    """--planner NAME, for every command that plans (the names come from the registry)."""
+    parser.add_argument(
+        "--planner",
+        type=planner_argument,
+        default=DEFAULT_PLANNER,
+        metavar="NAME",
+        help=f"coverage planner: {', '.join(planner_names())} (default %(default)s)",
+    )
 
 
 # -- the robot model -----------------------------------------------------------

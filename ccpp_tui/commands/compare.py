@@ -1,0 +1,183 @@
+"""``ccpp-tui compare MAP...``: every planner on the same maps, side by side."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+import json
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from rich import box
+from rich.console import Console
+from rich.progress import Progress
+from rich.table import Table
+
+from ccpp_tui.commands.options import add_robot_arguments, robot_from
+from ccpp_tui.compare import Comparison, compare_maps, geometric_mean_ratio
+from ccpp_tui.files import write_atomic
+from ccpp_tui.maps import load_map
+from ccpp_tui.planner.registry import planner_info, planner_names
+
+#: with this many maps or more, a progress bar runs on stderr
+PROGRESS_MAPS = 3
+
+#: the table's width when the output is not a terminal
+TABLE_WIDTH = 110
+
+CSV_FIELDS = (
+    "map",
+    "planner",
+    "moves",
+    "turns",
+    "revisits",
+    "coverage",
+    "drive_seconds",
+    "seconds",
+    "moves_ratio",
+    "turns_ratio",
+    "revisits_ratio",
+    "drive_ratio",
+    "seconds_ratio",
+)
+
+
+def planner_list(text: str) -> list[str]:
+    names = [name.strip() for name in text.split(",") if name.strip()]
+    if not names:
+        raise argparse.ArgumentTypeError("expected planner names separated by commas")
+    for name in names:
+        try:
+            planner_info(name)
+        except ValueError as error:
+            raise argparse.ArgumentTypeError(str(error)) from None
+    return names
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.description = (
+        "Plan each map with several planners from the map's start and print one row per map "
+        "and planner: moves, turns, revisits, coverage, drive time, planning time, and the "
+        "ratio of each to the best on that map (the best among the planners that cover "
+        "every reachable cell). The best value in each column is highlighted."
+    )
+    parser.add_argument("maps", nargs="+", metavar="MAP", help="map files (text or MovingAI .map)")
+    parser.add_argument(
+        "--planners",
+        type=planner_list,
+        default=planner_names(),
+        metavar="A,B,C",
+        help=f"planners to compare (default all: {','.join(planner_names())})",
+    )
+    add_robot_arguments(parser)
+    parser.add_argument("--json", action="store_true", help="print the rows as JSON on stdout")
+    parser.add_argument("--csv", metavar="FILE", help="also write the rows as CSV to FILE")
+
+
+def run(args: argparse.Namespace) -> int:
+    robot = robot_from(args)
+    grids = [(path, load_map(path)) for path in args.maps]
+    if len(grids) >= PROGRESS_MAPS:
+        with Progress(console=Console(stderr=True), transient=True) as progress:
+            task = progress.add_task("comparing", total=len(grids))
+            rows = compare_maps(
+                grids, args.planners, robot, progress=lambda _: progress.advance(task)
+            )
+    else:
+        rows = compare_maps(grids, args.planners, robot)
+    if args.csv:
+        write_atomic(Path(args.csv), csv_text(rows).encode())
+    if args.json:
+        json.dump([row.to_dict() for row in rows], sys.stdout, separators=(",", ":"))
+        sys.stdout.write("\n")
+    else:
+        console = Console()
+        if not console.is_terminal:
+            # Piped into a file or a page: wide enough for every column.
+            console = Console(width=TABLE_WIDTH)
+        console.print(comparison_table(rows, args.planners))
+    return 0
+
+
+def csv_text(rows: Sequence[Comparison]) -> str:
+    out = io.StringIO()
+    writer = csv.DictWriter(out, CSV_FIELDS, lineterminator="\n")
+    writer.writeheader()
+    for row in rows:
+        stats = row.stats
+        writer.writerow(
+            {
+                "map": row.map,
+                "planner": row.planner,
+                "moves": stats.moves,
+                "turns": stats.turns,
+                "revisits": stats.revisits,
+                "coverage": f"{stats.coverage:.6f}",
+                "drive_seconds": f"{stats.drive_seconds:.2f}",
+                "seconds": f"{stats.seconds:.6f}",
+                **{
+                    f"{'drive' if metric == 'drive_seconds' else metric}_ratio": (
+                        "" if ratio is None else f"{ratio:.4f}"
+                    )
+                    for metric, ratio in row.ratios.items()
+                },
+            }
+        )
+    return out.getvalue()
+
+
+def _ratio(value: float | None) -> str:
+    return "" if value is None else f"{value:.2f}"
+
+
+def comparison_table(rows: Sequence[Comparison], planners: Sequence[str]) -> Table:
+    """The comparison as a Rich table; the best value of a map in each column in bold green."""
+    table = Table(
+        title="planners compared",
+        caption=_caption(rows, planners),
+        box=box.SIMPLE_HEAD,
+        padding=(0, 1),
+    )
+    table.add_column("map", no_wrap=True)
+    table.add_column("planner", no_wrap=True)
+    for name in ("moves", "turns", "revisits", "cover", "drive s", "×best", "plan ms", "×best"):
+        table.add_column(name, justify="right", no_wrap=True)
+    for index, row in enumerate(rows):
+        stats = row.stats
+
+        def mark(metric: str, text: str, row: Comparison = row) -> str:
+            return f"[bold green]{text}[/]" if metric in row.best else text
+
+        coverage = f"{stats.coverage:.1%}"
+        last_of_map = index + 1 == len(rows) or rows[index + 1].map != row.map
+        table.add_row(
+            Path(row.map).stem if index == 0 or rows[index - 1].map != row.map else "",
+            row.planner,
+            mark("moves", f"{stats.moves:,}"),
+            mark("turns", f"{stats.turns:,}"),
+            mark("revisits", f"{stats.revisits:,}"),
+            coverage if row.complete else f"[yellow]{coverage}[/]",
+            mark("drive_seconds", f"{stats.drive_seconds:,.0f}"),
+            _ratio(row.ratios.get("drive_seconds")),
+            mark("seconds", f"{stats.seconds * 1000:,.1f}"),
+            _ratio(row.ratios.get("seconds")),
+            end_section=last_of_map,
+        )
+    return table
+
+
+def _caption(rows: Sequence[Comparison], planners: Sequence[str]) -> str:
+    parts = []
+    incomplete = {row.planner for row in rows if not row.complete}
+    for planner in planners:
+        if planner in incomplete:
+            continue
+        mean = geometric_mean_ratio(rows, planner, "drive_seconds")
+        if mean is not None:
+            parts.append(f"{planner} {mean:.3f}")
+    return (
+        "×best: over the best planner covering every reachable cell on that map. "
+        "Drive time over the best other complete planner, geometric mean: " + ", ".join(parts)
+    )

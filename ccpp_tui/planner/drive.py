@@ -1,0 +1,389 @@
+"""The project's turn-aware coverage planner: lanes, pockets first, orientation by drive time.
+
+A robot that stops to turn pays for every heading change (``RobotModel``:
+``cell_size / speed`` per move plus ``turn_seconds`` per 90 degree turn).
+The C-cost rule of Gajjar et al. (IEEE RTEICT 2017) keeps revisits low by
+covering the cells that close off area first, but turns at almost every
+move; a boustrophedon sweep (Choset, "Coverage of known spaces: the
+boustrophedon cellular decomposition", Autonomous Robots 9, 2000; on grids,
+BA* of Viet et al., 2013) turns only at the ends of its lanes but leaves
+pockets behind that cost a backtrack each.  This planner takes from both:
+
+* **Lanes.** Keep the heading while the lane goes on; at its end take the
+  lane axis again (the first of its two directions that is open), and move
+  across only when neither is, to the side with the higher C-cost (section
+  IV's rule: the side closer to walls and covered ground), or straight on
+  when the costs tie.
+* **Pockets first.** A neighbour whose four neighbours are all walls or
+  covered is a pocket: passing it by means a backtrack to it later, so it is
+  taken at once (the C-cost rule's cost-8 cell), for two moves and a reversal.
+* **Backtracking** (section V): breadth-first over covered cells to the
+  nearest uncovered cell, first found on the nearest level; the path back is
+  walked from the target preferring to keep the direction, so of all the
+  shortest paths it takes one with few turns.
+* **Sweep direction.** The lanes run north-south in one plan and east-west in
+  another; the robot model decides which one is returned, so a robot that
+  turns fast and one that turns slowly get the plan that suits each.
+
+Time O(cells + cells searched) per orientation, both in one flat Python list.
+"""
+
+from __future__ import annotations
+
+from functools import partial
+
+import numpy as np
+
+from ccpp_tui.planner.ccpp import BACK_ARRIVE, BACK_REVISIT
+from ccpp_tui.planner.flat import BLOCKED, COVERED, FREE, FlatMap
+from ccpp_tui.planner.metrics import RobotModel, count_turns
+from ccpp_tui.planner.stepping import PathPlanner, move_codes
+
+
+class DrivePlanner(PathPlanner):
+    """Lane sweeps that take pockets first; the orientation with the least drive time."""
+
+    def compute_path(self, flat: FlatMap, origin: int) -> list[int]:
+        best: list[int] = []
+        best_seconds = float("inf")
+        for axis in SWEEPS:
+            flat.restore()
+            path = lane_sweep(flat, origin, axis)
+            seconds = self.robot.drive_seconds(len(path) - 1, count_turns(flat.path_xy(path)))
+            if seconds < best_seconds:
+                best, best_seconds = path, seconds
+        return improve(flat, best, self.robot)
+
+
+#: the sweeps tried: the lane axis first, then the crossing axis, each as
+#: (preferred, other) direction letters
+SWEEPS = (("NS", "EW"), ("SN", "WE"), ("EW", "NS"), ("WE", "SN"))
+
+
+def lane_sweep(flat: FlatMap, origin: int, axis: tuple[str, str]) -> list[int]:
+    """One complete coverage path from ``origin`` with lanes along ``axis[0]`` (see the module)."""
+    state = flat.state
+    mirror = flat.mirror
+    pw = flat.pw
+    ring = tuple(dy * pw + dx for dy in (-1, 0, 1) for dx in (-1, 0, 1) if dx or dy)
+    a0, a1, p0, p1 = flat.offsets(axis[0] + axis[1])
+    n, s, e, w = pw, -pw, 1, -1
+    state[origin] = COVERED
+    mirror[origin] = COVERED
+    path = [origin]
+    add = path.append
+    cur = origin
+    heading = 0
+    while True:
+        # Pockets first: a free neighbour walled in on all four sides (states
+        # other than FREE are truthy).  Unrolled: this runs once per move.
+        c = cur + a0
+        if state[c] == FREE and a0 != heading and state[c + n] and state[c + s] and state[c + e] and state[c + w]:
+            nxt = a0
+        else:
+            c = cur + a1
+            if state[c] == FREE and a1 != heading and state[c + n] and state[c + s] and state[c + e] and state[c + w]:
+                nxt = a1
+            else:
+                c = cur + p0
+                if state[c] == FREE and p0 != heading and state[c + n] and state[c + s] and state[c + e] and state[c + w]:
+                    nxt = p0
+                else:
+                    c = cur + p1
+                    if state[c] == FREE and p1 != heading and state[c + n] and state[c + s] and state[c + e] and state[c + w]:
+                        nxt = p1
+                    elif (heading == a0 or heading == a1) and state[cur + heading] == FREE:
+                        nxt = heading
+                    elif state[cur + a0] == FREE:
+                        nxt = a0
+                    elif state[cur + a1] == FREE:
+                        nxt = a1
+                    else:
+                        open0 = state[cur + p0] == FREE
+                        open1 = state[cur + p1] == FREE
+                        if open0 and open1:
+                            # Across to the side that closes off more (section IV).
+                            cost0 = _closed(state, cur + p0, ring)
+                            cost1 = _closed(state, cur + p1, ring)
+                            if cost0 == cost1 and heading in (p0, p1):
+                                nxt = heading
+                            else:
+                                nxt = p0 if cost0 >= cost1 else p1
+                        elif open0:
+                            nxt = p0
+                        elif open1:
+                            nxt = p1
+                        else:
+                            back = flat.nearest_uncovered(cur)
+                            if not back:
+                                return path
+                            path.extend(back[:-1])
+                            target = back[-1]
+                            cur = back[-2] if len(back) > 1 else cur
+                            nxt = target - cur
+        heading = nxt
+        cur += nxt
+        state[cur] = COVERED
+        mirror[cur] = COVERED
+        add(cur)
+
+
+def _closed(state: list[int], cell: int, ring: tuple[int, ...]) -> int:
+    """Section II's C-cost of ``cell``: its 8 neighbours that are walls or covered."""
+    return sum(1 for offset in ring if state[cell + offset])
+
+
+class _Distances:
+    """Breadth-first distances over every passable cell, from one origin at a time.
+
+    A reached cell's stamp is the search's base plus its level, so one list
+    serves every search without clearing (as in :func:`_back_to_nearest`).
+    """
+
+    def __init__(self, passable: bytearray, pw: int) -> None:
+        self.passable = passable
+        self.pw = pw
+        self.stamp = [0] * len(passable)
+        self.next_base = 0
+
+    def search(self, origin: int, radius: int, goal: int = -1) -> tuple[int, list[int]]:
+        """Reach every cell within ``radius`` moves (or until ``goal``).
+
+        Returns this search's base and the cells reached, nearest first.
+        """
+        base = self.next_base
+        self.next_base = base + radius + 3
+        stamp = self.stamp
+        passable = self.passable
+        n, s, e, w = self.pw, -self.pw, 1, -1
+        stamp[origin] = base + 1
+        frontier = [origin]
+        reached = [origin]
+        mark = base + 1
+        limit = base + radius + 1
+        while frontier and mark < limit:
+            mark += 1
+            following: list[int] = []
+            push = following.append
+            # Unrolled by direction, as in FlatMap.nearest_uncovered.
+            for cell in frontier:
+                c = cell + n
+                if passable[c] and stamp[c] <= base:
+                    stamp[c] = mark
+                    push(c)
+                c = cell + s
+                if passable[c] and stamp[c] <= base:
+                    stamp[c] = mark
+                    push(c)
+                c = cell + e
+                if passable[c] and stamp[c] <= base:
+                    stamp[c] = mark
+                    push(c)
+                c = cell + w
+                if passable[c] and stamp[c] <= base:
+                    stamp[c] = mark
+                    push(c)
+            reached += following
+            if goal >= 0 and stamp[goal] > base:
+                break
+            frontier = following
+        return base, reached
+
+    def distance(self, base: int, cell: int) -> int:
+        """Moves from the origin of the search ``base`` to ``cell``; -1 if not reached."""
+        value = self.stamp[cell]
+        return value - base - 1 if value > base else -1
+
+    def route(self, base: int, cell: int) -> list[int]:
+        """A shortest path from the search's origin to ``cell`` (both included), keeping direction."""
+        stamp = self.stamp
+        pw = self.pw
+        path = [cell]
+        step = 0
+        for down in range(stamp[cell] - 1, base, -1):
+            if step and stamp[cell - step] == down:
+                cell -= step
+            else:
+                for step in (pw, -pw, 1, -1):
+                    if stamp[cell - step] == down:
+                        cell -= step
+                        break
+            path.append(cell)
+        path.reverse()
+        return path
+
+
+#: improvement rounds over a finished path; later rounds find little
+IMPROVE_ROUNDS = 3
+
+#: how far (in moves) from a sweep's ends an earlier pass of the path is looked for
+INSERT_RADIUS = 10
+
+#: earlier passes, nearest first, tried as insertion points per sweep
+INSERT_TRIES = 4
+
+
+def drive_cost(cells: list[int], move_seconds: float, turn_seconds: float) -> float:
+    """Seconds to drive along ``cells`` (flat indices), counting the turns between its moves."""
+    turns = 0
+    heading = 0
+    for before, after in zip(cells, cells[1:]):
+        step = after - before
+        if heading and step != heading:
+            turns += 2 if step == -heading else 1
+        heading = step
+    return (len(cells) - 1) * move_seconds + turns * turn_seconds
+
+
+def improve(flat: FlatMap, path: list[int], robot: RobotModel) -> list[int]:
+    """The local improvement pass: move sweeps reached by a trip to where the path passed by.
+
+    The path is a chain of sweeps (first visits) joined by backtracking
+    trips over covered ground.  A sweep ``S`` reached by a trip often lies
+    beside ground the path covered long before; then driving ``S`` as a
+    detour from that earlier pass (there, round ``S``, and back, in either
+    direction) and joining the cells before and after ``S`` by a shortest
+    path costs less than the two trips.  Every cell stays on the path, so the
+    plan stays complete; a move is made only when it saves drive time under
+    ``robot``, and moves that touch the same stretch of path are not combined.
+    A few rounds, each O(moves) plus small searches round the moved sweeps.
+    """
+    move_seconds = robot.cell_size / robot.speed
+    turn_seconds = robot.turn_seconds
+    passable = bytearray((flat.initial.ravel() != BLOCKED).tobytes())
+    precovered = (flat.initial == COVERED).ravel()
+    near_start = _Distances(passable, flat.pw)
+    near_end = _Distances(passable, flat.pw)
+    bridges = _Distances(passable, flat.pw)
+    for _ in range(IMPROVE_ROUNDS):
+        improved = _improve_once(
+            path, precovered, (near_start, near_end, bridges), move_seconds, turn_seconds
+        )
+        if improved is None:
+            break
+        path = improved
+    return path
+
+
+def _improve_once(
+    path: list[int],
+    precovered: np.ndarray,
+    searches: tuple[_Distances, _Distances, _Distances],
+    move_seconds: float,
+    turn_seconds: float,
+) -> list[int] | None:
+    """One round of :func:`improve`; ``None`` when nothing was worth moving."""
+    cost = partial(drive_cost, move_seconds=move_seconds, turn_seconds=turn_seconds)
+    near_start, near_end, bridges = searches
+    pw = near_start.pw
+    flat_path = np.asarray(path, dtype=np.intp)
+    codes = np.frombuffer(move_codes(flat_path, precovered), dtype=np.uint8)
+    revisit = codes == BACK_REVISIT
+    trip_starts = np.flatnonzero(revisit & ~np.r_[False, revisit[:-1]]).tolist()
+    arrivals = np.flatnonzero(codes == BACK_ARRIVE).tolist()
+    first_pass = np.full(len(precovered), -1, dtype=np.intp)
+    first_pass[flat_path[::-1]] = np.arange(len(path) - 1, -1, -1)
+    passed_at = first_pass.tolist()
+    # turned[k]: the turns made at or before cell k of the path, so that the
+    # drive time of path[i..j] is (j - i) moves and turned[j - 1] - turned[i] turns.
+    step = np.diff(flat_path)
+    change = np.zeros(len(path), dtype=np.int64)
+    change[1:-1] = (step[1:] != step[:-1]).astype(np.int64) + (step[1:] == -step[:-1])
+    turned = np.cumsum(change).tolist()
+
+    def stretch(i: int, j: int) -> float:
+        """Seconds to drive path[i..j]."""
+        return (j - i) * move_seconds + (turned[j - 1] - turned[i]) * turn_seconds if j > i else 0.0
+
+    last = len(path) - 1
+    moves = []
+    for number, (begin, arrive) in enumerate(zip(trip_starts, arrivals, strict=True)):
+        before = begin - 1  # where the sweep before the trip ends
+        has_next = number + 1 < len(trip_starts)
+        end = trip_starts[number + 1] - 1 if has_next else last  # the sweep is path[arrive..end]
+        rejoin = arrivals[number + 1] if has_next else last + 1
+        outer = max(before - 1, 0)
+        old_cost = stretch(outer, min(rejoin + 1, last))
+        sweep_cost = stretch(arrive, end)
+        # A bridge is at least as long as the grid distance: the most the move can save.
+        bridge_floor = 0
+        if has_next:
+            y0, x0 = divmod(path[before], pw)
+            y1, x1 = divmod(path[rejoin], pw)
+            bridge_floor = abs(x1 - x0) + abs(y1 - y0)
+        reach = int((old_cost - bridge_floor * move_seconds - sweep_cost) / move_seconds)
+        if reach <= 0:
+            continue
+        reach = min(reach, INSERT_RADIUS)
+        sweep = path[arrive : end + 1]
+        start_base, around_start = near_start.search(sweep[0], reach)
+        end_base, _ = near_end.search(sweep[-1], reach)
+        options = []
+        for cell in around_start:
+            when = passed_at[cell]
+            if 0 < when < before - 1:
+                back = near_end.distance(end_base, cell)
+                if back >= 0:
+                    options.append((near_start.distance(start_base, cell) + back, when))
+        if not options:
+            continue
+        options.sort()
+        best = None
+        for _, when in options[:INSERT_TRIES]:
+            cell = path[when]
+            out_to_start = near_start.route(start_base, cell)[::-1]
+            end_to_back = near_end.route(end_base, cell)
+            for detour in (
+                out_to_start[1:] + sweep[1:] + end_to_back[1:],
+                end_to_back[::-1][1:] + sweep[::-1][1:] + out_to_start[::-1][1:],
+            ):
+                extra = cost([path[when - 1], cell, *detour, path[when + 1]]) - stretch(
+                    when - 1, when + 1
+                )
+                if best is None or extra < best[0]:
+                    best = (extra, when, detour)
+        assert best is not None
+        extra, when, detour = best
+        if has_next:
+            # The bridge may be no longer than what leaves the move a saving.
+            longest = int((old_cost - extra) / move_seconds)
+            if longest < bridge_floor:
+                continue
+            base, _ = bridges.search(path[before], longest, path[rejoin])
+            if bridges.distance(base, path[rejoin]) < 0:
+                continue
+            bridge = bridges.route(base, path[rejoin])
+            tail = path[rejoin + 1 : rejoin + 2]
+        else:
+            bridge = [path[before]]
+            tail = []
+        saved = old_cost - cost(path[outer:before] + bridge + tail)
+        if extra < saved:
+            moves.append((saved - extra, before, rejoin, bridge[1:-1], when, detour))
+    if not moves:
+        return None
+    moves.sort(key=lambda move: -move[0])
+    locked = bytearray(len(path) + 2)
+    insert_at: dict[int, list[list[int]]] = {}
+    replace_at: dict[int, tuple[int, list[int]]] = {}
+    for _, before, rejoin, bridge, when, detour in moves:
+        span = slice(max(before - 1, 0), rejoin + 2)
+        around = slice(when - 1, when + 2)
+        if locked[span].count(1) or locked[around].count(1) or span.start <= when < span.stop:
+            continue
+        locked[span] = b"\x01" * len(locked[span])
+        locked[around] = b"\x01\x01\x01"
+        insert_at.setdefault(when, []).append(detour)
+        replace_at[before + 1] = (rejoin, bridge)
+    improved: list[int] = []
+    index = 0
+    while index <= last:
+        if index in replace_at:
+            index, bridge = replace_at[index]
+            improved += bridge
+            continue
+        improved.append(path[index])
+        for detour in insert_at.get(index, ()):
+            improved += detour
+        index += 1
+    return improved
