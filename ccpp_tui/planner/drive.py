@@ -46,27 +46,37 @@ class DrivePlanner(PathPlanner):
     def compute_path(self, flat: FlatMap, origin: int) -> list[int]:
         best: list[int] = []
         best_seconds = float("inf")
-        for axis in SWEEPS:
+        for sweep in SWEEPS:
             flat.restore()
-            path = lane_sweep(flat, origin, axis)
+            path = lane_sweep(flat, origin, sweep)
             seconds = self.robot.drive_seconds(len(path) - 1, count_turns(flat.path_xy(path)))
             if seconds < best_seconds:
                 best, best_seconds = path, seconds
         return improve(flat, best, self.robot)
 
 
-#: the sweeps tried: the lane axis first, then the crossing axis, each as
-#: (preferred, other) direction letters
-SWEEPS = (("NS", "EW"), ("SN", "WE"), ("EW", "NS"), ("WE", "SN"))
+#: the sweeps tried, as (lane directions, crossing directions, lanes per
+#: corridor): the directions in order of preference; a sweep with lanes per
+#: corridor turns its lanes, at each lane's end, along the longer of the two
+#: uncovered runs through the cell
+SWEEPS = (
+    ("NS", "EW", False),
+    ("SN", "WE", False),
+    ("EW", "NS", False),
+    ("WE", "SN", False),
+    ("NS", "EW", True),
+)
 
 
-def lane_sweep(flat: FlatMap, origin: int, axis: tuple[str, str]) -> list[int]:
-    """One complete coverage path from ``origin`` with lanes along ``axis[0]`` (see the module)."""
+def lane_sweep(flat: FlatMap, origin: int, sweep: tuple[str, str, bool]) -> list[int]:
+    """One complete coverage path from ``origin`` with the lanes of ``sweep`` (see the module)."""
     state = flat.state
     mirror = flat.mirror
     pw = flat.pw
     ring = tuple(dy * pw + dx for dy in (-1, 0, 1) for dx in (-1, 0, 1) if dx or dy)
-    a0, a1, p0, p1 = flat.offsets(axis[0] + axis[1])
+    lanes, crossing, per_corridor = sweep
+    a0, a1, p0, p1 = flat.offsets(lanes + crossing)
+    turned = flat.offsets(crossing + lanes)
     n, s, e, w = pw, -pw, 1, -1
     state[origin] = COVERED
     mirror[origin] = COVERED
@@ -94,6 +104,12 @@ def lane_sweep(flat: FlatMap, origin: int, axis: tuple[str, str]) -> list[int]:
                         nxt = p1
                     elif (heading == a0 or heading == a1) and state[cur + heading] == FREE:
                         nxt = heading
+                    elif per_corridor and _run(state, cur, p0) + _run(state, cur, p1) > _run(
+                        state, cur, a0
+                    ) + _run(state, cur, a1):
+                        # A lane ends where the corridor turns: turn the lanes with it.
+                        (a0, a1, p0, p1), turned = turned, (a0, a1, p0, p1)
+                        nxt = a0 if state[cur + a0] == FREE else a1
                     elif state[cur + a0] == FREE:
                         nxt = a0
                     elif state[cur + a1] == FREE:
@@ -126,6 +142,16 @@ def lane_sweep(flat: FlatMap, origin: int, axis: tuple[str, str]) -> list[int]:
         state[cur] = COVERED
         mirror[cur] = COVERED
         add(cur)
+
+
+def _run(state: list[int], cell: int, step: int) -> int:
+    """Uncovered cells in a row from ``cell`` (not counted) in the direction ``step``."""
+    count = 0
+    cell += step
+    while state[cell] == FREE:
+        count += 1
+        cell += step
+    return count
 
 
 def _closed(state: list[int], cell: int, ring: tuple[int, ...]) -> int:
