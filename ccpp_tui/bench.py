@@ -46,8 +46,8 @@ import numpy as np
 
 from ccpp_tui.grid import Grid
 from ccpp_tui.maps import MapError, load_map
-from ccpp_tui.planner import CoveragePlanner
 from ccpp_tui.planner.reference import reference_plan
+from ccpp_tui.planner.registry import DEFAULT_PLANNER, Planner, create
 
 if TYPE_CHECKING:
     from ccpp_tui.occupancy import ImportSettings
@@ -379,20 +379,20 @@ class MapResult:
         return data
 
 
-def _plan(grid: Grid) -> CoveragePlanner:
-    planner = CoveragePlanner(grid)
+def _plan(grid: Grid, name: str = DEFAULT_PLANNER) -> Planner:
+    planner = create(name, grid)
     planner.run()
     return planner
 
 
-def measure_map(bench_map: BenchMap, runs: int) -> MapResult:
+def measure_map(bench_map: BenchMap, runs: int, planner_name: str = DEFAULT_PLANNER) -> MapResult:
     """Plan ``bench_map`` end to end ``runs`` times; the peak memory is over those runs.
 
     One untimed run goes first, so that first-use costs (numpy's first
     calls, the allocator growing its pools) stay out of the timings.
     """
     grid = bench_map.grid
-    _plan(grid)
+    _plan(grid, planner_name)
     reset_peak_memory()
     seconds = []
     cpu_seconds = []
@@ -401,7 +401,7 @@ def measure_map(bench_map: BenchMap, runs: int) -> MapResult:
     for _ in range(runs):
         # Free the previous run first, so that the peak is one run's.
         planner = None
-        elapsed, cpu, planner = timed_cpu(_plan, grid)
+        elapsed, cpu, planner = timed_cpu(_plan, grid, planner_name)
         seconds.append(elapsed)
         cpu_seconds.append(cpu)
         search_seconds.append(planner.search_seconds)
@@ -508,20 +508,22 @@ class SteppingResult:
         }
 
 
-def measure_stepping(bench_map: BenchMap, runs: int) -> SteppingResult:
+def measure_stepping(
+    bench_map: BenchMap, runs: int, planner_name: str = DEFAULT_PLANNER
+) -> SteppingResult:
     """``run()`` against a ``step()`` loop to the end, then ``step_back()`` to move 0.
 
     The planner is built outside the timed part in all three, so the
     figures compare moving only.
     """
     grid = bench_map.grid
-    _step_to_end(CoveragePlanner(grid))
+    _step_to_end(create(planner_name, grid))
     batch, stepping, stepping_back = [], [], []
     for _ in range(runs):
-        planner = CoveragePlanner(grid)
+        planner = create(planner_name, grid)
         elapsed, _ = timed(planner.run)
         batch.append(elapsed)
-        planner = CoveragePlanner(grid)
+        planner = create(planner_name, grid)
         elapsed, _ = timed(_step_to_end, planner)
         stepping.append(elapsed)
         moves = planner.steps
@@ -532,13 +534,13 @@ def measure_stepping(bench_map: BenchMap, runs: int) -> SteppingResult:
     )
 
 
-def _step_to_end(planner: CoveragePlanner) -> None:
+def _step_to_end(planner: Planner) -> None:
     step = planner.step
     while step() is not None:
         pass
 
 
-def _step_back_to_start(planner: CoveragePlanner) -> None:
+def _step_back_to_start(planner: Planner) -> None:
     step_back = planner.step_back
     while step_back() is not None:
         pass
@@ -616,6 +618,7 @@ def run_bench(
     *,
     extras: bool = True,
     progress: Callable[[str], None] = lambda _: None,
+    planner: str = DEFAULT_PLANNER,
 ) -> BenchReport:
     """Measure ``maps``; with ``extras`` also the reference ratio, stepping and search scaling.
 
@@ -627,11 +630,13 @@ def run_bench(
     report = BenchReport(runs, seed, quick, [])
     for bench_map in maps:
         progress(f"planning {bench_map.name} ({runs} runs)")
-        report.maps.append(measure_map(bench_map, runs))
+        report.maps.append(measure_map(bench_map, runs, planner))
     if not extras:
         return report
     by_name = {bench_map.name: bench_map for bench_map in maps}
-    for name in ("table2-100x100",) if quick else ("table2-100x100", "scattered-300x300"):
+    # The reference loop plans as the paper does: only the paper's planner can match it.
+    references = ("table2-100x100",) if quick else ("table2-100x100", "scattered-300x300")
+    for name in references if planner == DEFAULT_PLANNER else ():
         progress(f"reference loop on {name}")
         report.reference.append(measure_reference(by_name[name], runs))
     stepped = [by_name["table2-100x100"]]
@@ -639,12 +644,12 @@ def run_bench(
         stepped.append(by_name["sparse-1000x1000"])
     for bench_map in stepped:
         progress(f"stepping through {bench_map.name}")
-        report.stepping.append(measure_stepping(bench_map, runs))
+        report.stepping.append(measure_stepping(bench_map, runs, planner))
     measured = {row.name: row for row in report.maps}
     for bench_map in scaling_suite(seed, quick):
         if bench_map.name in measured:  # the same recipe, seed and size: measured already
             report.scaling.append(measured[bench_map.name])
             continue
         progress(f"search scaling on {bench_map.name}")
-        report.scaling.append(measure_map(bench_map, runs))
+        report.scaling.append(measure_map(bench_map, runs, planner))
     return report

@@ -17,7 +17,7 @@ from dataclasses import asdict, dataclass, field
 from ccpp_tui.grid import Cell, Grid
 from ccpp_tui.planner.ccpp import DEFAULT_ORDER
 from ccpp_tui.planner.metrics import PlanStats, RobotModel
-from ccpp_tui.planner.registry import planner_info, planner_names, plan_with
+from ccpp_tui.planner.registry import plan_with, planner_info, planner_names
 
 #: the metrics that get a ratio to the best, with their PlanStats field
 RATIO_METRICS = ("moves", "turns", "revisits", "drive_seconds", "seconds")
@@ -59,7 +59,9 @@ def compare_map(
 ) -> list[Comparison]:
     """Plan ``grid`` with each of ``planners`` and rank them (see the module)."""
     robot = robot or RobotModel()
-    results = [(planner, plan_with(planner, grid, start, order, robot).stats) for planner in planners]
+    results = [
+        (planner, plan_with(planner, grid, start, order, robot).stats) for planner in planners
+    ]
     return rank(name, results)
 
 
@@ -91,7 +93,7 @@ def compare_maps(
     robot: RobotModel | None = None,
     progress: Callable[[str], None] | None = None,
 ) -> list[Comparison]:
-    """:func:`compare_map` over several maps from each map's own start; ``progress(name)`` after each."""
+    """:func:`compare_map` on each map from its own start; ``progress(name)`` after each."""
     chosen = list(planners or planner_names())
     for planner in chosen:
         planner_info(planner)

@@ -21,8 +21,13 @@ from ccpp_tui.bench import (
     save_suite,
     standard_suite,
 )
-from ccpp_tui.commands.options import add_import_arguments, import_settings_from
+from ccpp_tui.commands.options import (
+    add_import_arguments,
+    add_planner_argument,
+    import_settings_from,
+)
 from ccpp_tui.errors import InputError
+from ccpp_tui.planner_bench import SUBJECT, PlannerTargets, measure_planner_targets
 
 #: runs per measurement, by default and with --quick
 DEFAULT_RUNS = 5
@@ -55,6 +60,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         " instead of the generated suite",
     )
     source.add_argument(
+        "--planners",
+        type=Path,
+        nargs="+",
+        metavar="DIR",
+        help="instead: compare every planner on every map in each DIR and check the drive "
+        "planner's targets (drive time, coverage, planning time against ccost)",
+    )
+    source.add_argument(
         "--save",
         type=Path,
         metavar="DIR",
@@ -78,6 +91,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=DEFAULT_SEED,
         help="seed of the generated maps (default %(default)s)",
     )
+    add_planner_argument(parser)
     parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     add_import_arguments(parser)
 
@@ -85,6 +99,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     runs = args.runs or (QUICK_RUNS if args.quick else DEFAULT_RUNS)
     errors = Console(stderr=True)
+    if args.planners:
+        return run_planner_targets(args.planners, runs, errors, args.json)
     skipped: list[str] = []
     if args.maps is not None:
         maps, failures = folder_maps(args.maps, import_settings_from(args))
@@ -113,6 +129,7 @@ def run(args: argparse.Namespace) -> int:
             args.quick,
             extras=args.maps is None,
             progress=lambda text: status.update(text),
+            planner=args.planner,
         )
     report.skipped = skipped
     if args.json:
@@ -244,3 +261,67 @@ def search_table(report: BenchReport) -> Table:
             f"{ns_per_searched_cell(row):.0f}" if row.searched else "",
         )
     return table
+
+
+def run_planner_targets(folders: list[Path], runs: int, errors: Console, as_json: bool) -> int:
+    """``bench --planners DIR...``: every planner on every map, and the drive planner's targets."""
+    maps = []
+    for folder in folders:
+        found, failures = folder_maps(folder)
+        for failure in failures:
+            errors.print(f"ccpp-tui: skipping {failure}", markup=False, highlight=False)
+        if not found:
+            raise InputError(str(folder), "no readable .txt or .map file", "a folder of maps")
+        maps += found
+    with errors.status("comparing planners") as status:
+        targets = measure_planner_targets(maps, runs, progress=lambda text: status.update(text))
+    if as_json:
+        json.dump(targets.to_dict(), sys.stdout, separators=(",", ":"))
+        sys.stdout.write("\n")
+    else:
+        show_planner_targets(targets, wide_console())
+    return 0
+
+
+def show_planner_targets(targets: PlannerTargets, console: Console) -> None:
+    machine = targets.machine
+    console.print(
+        f"{machine['cpu']}, {machine['cores']} cores, load average {machine['load_average']} "
+        f"at the start; Python {machine['python']}, numpy {machine['numpy']}",
+        highlight=False,
+    )
+    names = [row.planner for row in targets.maps[0].rows] if targets.maps else []
+    table = _table(
+        f"Drive time (s) per planner; {SUBJECT} against the best other complete planner, "
+        f"and its planning time per cell against ccost (median of {targets.runs})",
+        ("map", "cells", *names, "best other", f"{SUBJECT} ×", "µs/cell", "ccost µs", "time ×"),
+        caption="a planner that leaves cells uncovered shows its coverage; it is not a peer",
+    )
+    for row in targets.maps:
+        cells = []
+        for comparison in row.rows:
+            text = f"{comparison.stats.drive_seconds:,.0f}"
+            if not comparison.complete:
+                text += f" ({comparison.stats.coverage:.0%})"
+            if comparison.planner == SUBJECT and "drive_seconds" in comparison.best:
+                text = f"[bold green]{text}[/]"
+            cells.append(text)
+        table.add_row(
+            row.map,
+            f"{row.rows[0].stats.reachable:,}",
+            *cells,
+            row.best_peer,
+            f"{row.drive_ratio:.3f}",
+            f"{row.subject_us_per_cell:.2f}",
+            f"{row.paper_us_per_cell:.2f}",
+            f"{row.time_ratio:.2f}",
+        )
+    console.print(table)
+    console.print(
+        f"geometric mean of {SUBJECT}'s drive time over the best other complete planner: "
+        f"{targets.geometric_mean:.3f}; "
+        f"time per cell over ccost, median {targets.time_ratio_median:.2f}x",
+        highlight=False,
+    )
+    for target, met in targets.met.items():
+        console.print(f"  {'[green]met[/]' if met else '[red]NOT met[/]'}: {target}")

@@ -10,6 +10,7 @@ import argparse
 
 from ccpp_tui.commands.options import (
     add_map_arguments,
+    add_planner_argument,
     add_robot_arguments,
     load_with_start,
     robot_from,
@@ -21,11 +22,12 @@ from ccpp_tui.export import (
     write_sketch_folder,
     write_stream_sketch_folder,
 )
-from ccpp_tui.planner import plan_coverage
+from ccpp_tui.planner.registry import plan_with
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_map_arguments(parser)
+    add_planner_argument(parser)
     parser.add_argument(
         "outdir",
         help=f"folder to write the sketch into; the sketch is OUTDIR/{SKETCH_NAME}/",
@@ -53,7 +55,7 @@ def run(args: argparse.Namespace) -> int:
             grid.size, args.outdir, args.map, robot, args.replace_sketch
         )
     else:
-        plan = plan_coverage(grid, start, args.order, robot)
+        plan = plan_with(args.planner, grid, start, args.order, robot)
         folder, report = write_sketch_folder(
             plan, args.outdir, args.map, robot, args.replace_sketch
         )

@@ -16,12 +16,13 @@ from ccpp_tui.commands.launch import run_app
 from ccpp_tui.commands.options import (
     add_link_arguments,
     add_map_arguments,
+    add_planner_argument,
     bounded_number,
     link_options_from,
     load_with_start,
 )
 from ccpp_tui.errors import InputError
-from ccpp_tui.planner import plan_coverage
+from ccpp_tui.planner.registry import plan_with
 from ccpp_tui.robot.coverage import CoverageChange, CoverageState
 from ccpp_tui.robot.link import LinkState, LinkStatus, RobotLink
 from ccpp_tui.robot.protocol import FeedLine, Malformed, Rerouted, log_line
@@ -35,6 +36,7 @@ PROGRESS_INTERVAL = 1.0
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_map_arguments(parser)
+    add_planner_argument(parser)
     add_link_arguments(parser, speed_alias=True)
     parser.add_argument(
         "--no-ui",
@@ -68,10 +70,10 @@ def run(args: argparse.Namespace) -> int:
             "ccpp-tui monitor", "no robot link", "--port URL, --exec COMMAND or --replay FILE"
         )
     grid, start = load_with_start(args)
-    plan = plan_coverage(grid, start, args.order)
-    state = CoverageState(grid, plan, args.order)
+    plan = plan_with(args.planner, grid, start, args.order)
+    state = CoverageState(grid, plan, args.order, planner=args.planner)
     # Version 2 robots are fed the path from the link's thread; version 1 ones only read.
-    feeder = StreamFeeder(grid, plan, args.order)
+    feeder = StreamFeeder(grid, plan, args.order, planner=args.planner)
     recorder = link_options.recorder
     out = sys.stderr if args.json else sys.stdout
     inbox: queue.SimpleQueue[list[FeedLine] | LinkStatus] = queue.SimpleQueue()

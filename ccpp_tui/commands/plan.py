@@ -12,6 +12,7 @@ from ccpp_tui.commands.options import (
     add_export_arguments,
     add_map_arguments,
     add_path_export_arguments,
+    add_planner_argument,
     add_robot_arguments,
     check_export_targets,
     load_with_start,
@@ -20,11 +21,13 @@ from ccpp_tui.commands.options import (
     write_path_exports,
 )
 from ccpp_tui.grid import Grid
-from ccpp_tui.planner import Plan, plan_coverage
+from ccpp_tui.planner import Plan
+from ccpp_tui.planner.registry import DEFAULT_PLANNER, plan_with
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_map_arguments(parser)
+    add_planner_argument(parser)
     add_robot_arguments(parser)
     parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     add_export_arguments(parser)
@@ -35,14 +38,14 @@ def run(args: argparse.Namespace) -> int:
     check_export_targets(args)
     grid, start = load_with_start(args)
     robot = robot_from(args)
-    plan = plan_coverage(grid, start, args.order, robot)
+    plan = plan_with(args.planner, grid, start, args.order, robot)
     write_exports(args, plan, grid, robot)
     write_path_exports(args, plan, grid, robot)
     if args.json:
         sys.stdout.writelines(plan.json_text(frame_fields(grid)))
         sys.stdout.write("\n")
     else:
-        Console().print(summary_table(plan, args.map, grid))
+        Console().print(summary_table(plan, args.map, grid, args.planner))
     return 0
 
 
@@ -56,11 +59,13 @@ def frame_fields(grid: Grid) -> dict[str, object]:
     return data
 
 
-def summary_table(plan: Plan, source: str, grid: Grid | None = None) -> Table:
+def summary_table(
+    plan: Plan, source: str, grid: Grid | None = None, planner: str = DEFAULT_PLANNER
+) -> Table:
     stats = plan.stats
     table = Table(
         title=f"{source}  {plan.width}x{plan.height}",
-        caption=f"start {plan.start}, order {plan.order}",
+        caption=f"planner {planner}, start {plan.start}, order {plan.order}",
     )
     table.add_column("metric")
     table.add_column("value", justify="right")

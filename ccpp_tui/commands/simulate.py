@@ -11,6 +11,7 @@ import sys
 
 from ccpp_tui.commands.options import (
     add_map_arguments,
+    add_planner_argument,
     bounded_number,
     cell_argument,
     load_with_start,
@@ -26,6 +27,7 @@ _AT_LEAST_0 = bounded_number(float, 0)
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_map_arguments(parser)
+    add_planner_argument(parser)
     parser.add_argument(
         "--rate",
         type=_AT_LEAST_0,
@@ -103,7 +105,9 @@ def run(args: argparse.Namespace) -> int:
     if args.drop + args.garble > 1.0:
         raise InputError("--drop/--garble", f"{args.drop} + {args.garble}", "a sum of at most 1")
     try:
-        robot = SimulatedRobot(grid, start, args.order, frozenset(args.obstacle))
+        robot = SimulatedRobot(
+            grid, start, args.order, frozenset(args.obstacle), planner=args.planner
+        )
     except ValueError as error:
         raise InputError(
             "--obstacle", str(error), "a free cell of the map other than the start"

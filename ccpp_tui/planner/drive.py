@@ -31,12 +31,13 @@ Time O(cells + cells searched) per orientation, both in one flat Python list.
 from __future__ import annotations
 
 from functools import partial
+from itertools import pairwise
 
 import numpy as np
 
-from ccpp_tui.planner.ccpp import BACK_ARRIVE, BACK_REVISIT
 from ccpp_tui.planner.flat import BLOCKED, COVERED, FREE, FlatMap
 from ccpp_tui.planner.metrics import RobotModel, count_turns
+from ccpp_tui.planner.plan import BACK_ARRIVE, BACK_REVISIT
 from ccpp_tui.planner.stepping import PathPlanner, move_codes
 
 
@@ -88,21 +89,49 @@ def lane_sweep(flat: FlatMap, origin: int, sweep: tuple[str, str, bool]) -> list
         # Pockets first: a free neighbour walled in on all four sides (states
         # other than FREE are truthy).  Unrolled: this runs once per move.
         c = cur + a0
-        if state[c] == FREE and a0 != heading and state[c + n] and state[c + s] and state[c + e] and state[c + w]:
+        if (
+            state[c] == FREE
+            and a0 != heading
+            and state[c + n]
+            and state[c + s]
+            and state[c + e]
+            and state[c + w]
+        ):
             nxt = a0
         else:
             c = cur + a1
-            if state[c] == FREE and a1 != heading and state[c + n] and state[c + s] and state[c + e] and state[c + w]:
+            if (
+                state[c] == FREE
+                and a1 != heading
+                and state[c + n]
+                and state[c + s]
+                and state[c + e]
+                and state[c + w]
+            ):
                 nxt = a1
             else:
                 c = cur + p0
-                if state[c] == FREE and p0 != heading and state[c + n] and state[c + s] and state[c + e] and state[c + w]:
+                if (
+                    state[c] == FREE
+                    and p0 != heading
+                    and state[c + n]
+                    and state[c + s]
+                    and state[c + e]
+                    and state[c + w]
+                ):
                     nxt = p0
                 else:
                     c = cur + p1
-                    if state[c] == FREE and p1 != heading and state[c + n] and state[c + s] and state[c + e] and state[c + w]:
+                    if (
+                        state[c] == FREE
+                        and p1 != heading
+                        and state[c + n]
+                        and state[c + s]
+                        and state[c + e]
+                        and state[c + w]
+                    ):
                         nxt = p1
-                    elif (heading == a0 or heading == a1) and state[cur + heading] == FREE:
+                    elif heading in (a0, a1) and state[cur + heading] == FREE:
                         nxt = heading
                     elif per_corridor and _run(state, cur, p0) + _run(state, cur, p1) > _run(
                         state, cur, a0
@@ -221,7 +250,7 @@ class _Distances:
         return value - base - 1 if value > base else -1
 
     def route(self, base: int, cell: int) -> list[int]:
-        """A shortest path from the search's origin to ``cell`` (both included), keeping direction."""
+        """A shortest path from the search's origin to ``cell``, both included, few turns."""
         stamp = self.stamp
         pw = self.pw
         path = [cell]
@@ -253,7 +282,7 @@ def drive_cost(cells: list[int], move_seconds: float, turn_seconds: float) -> fl
     """Seconds to drive along ``cells`` (flat indices), counting the turns between its moves."""
     turns = 0
     heading = 0
-    for before, after in zip(cells, cells[1:]):
+    for before, after in pairwise(cells):
         step = after - before
         if heading and step != heading:
             turns += 2 if step == -heading else 1

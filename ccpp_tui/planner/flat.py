@@ -91,9 +91,9 @@ class FlatMap:
 
     def reachable_mask(self, origin: int) -> np.ndarray:
         """The (height, width) mask of free cells 4-connected to ``origin``."""
-        return np.frombuffer(self.reachable_flags(origin), dtype=bool).reshape(
-            self.initial.shape
-        )[1:-1, 1:-1]
+        return np.frombuffer(self.reachable_flags(origin), dtype=bool).reshape(self.initial.shape)[
+            1:-1, 1:-1
+        ]
 
     def reachable_flags(self, origin: int) -> bytearray:
         """A flat bytearray, 1 on each passable cell 4-connected to ``origin``."""
@@ -123,7 +123,7 @@ class FlatMap:
         level = 0
         while frontier:
             level += 1
-            following = []
+            following: list[int] = []
             push = following.append
             for cell in frontier:
                 for n in (cell + pw, cell - pw, cell + 1, cell - 1):
@@ -219,13 +219,16 @@ class FlatMap:
         target = found[0] if choose is None else choose(found)
         return self._walk_back(target, base, level, wide)
 
-    def _search_wide(self, levels: list[list[int]], base: int, whole_level: bool) -> tuple[int, list[int]]:
+    def _search_wide(
+        self, levels: list[list[int]], base: int, whole_level: bool
+    ) -> tuple[int, list[int]]:
         """The rest of :meth:`nearest_uncovered` in numpy; returns the last level and the hits."""
         if self._wide_stamp is None:
             self._wide_stamp = np.zeros(self.size, dtype=np.int64)
             self._mirror_array = np.frombuffer(self.mirror, dtype=np.uint8)
         wide_stamp = self._wide_stamp
         mirror = self._mirror_array
+        assert mirror is not None  # made with the stamps
         for number, cells in enumerate(levels, start=1):
             wide_stamp[np.array(cells, dtype=np.intp)] = base + number
         level = len(levels)

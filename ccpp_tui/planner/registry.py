@@ -17,9 +17,10 @@ import numpy as np
 
 from ccpp_tui.grid import Cell, Grid
 from ccpp_tui.planner.boustrophedon import BoustrophedonPlanner
-from ccpp_tui.planner.ccpp import DEFAULT_ORDER, CoveragePlanner, Move, Plan, PlannerState
+from ccpp_tui.planner.ccpp import DEFAULT_ORDER, CoveragePlanner
 from ccpp_tui.planner.drive import DrivePlanner
 from ccpp_tui.planner.metrics import PlanStats, RobotModel
+from ccpp_tui.planner.plan import Move, Plan, PlannerState
 from ccpp_tui.planner.spiral_stc import SpiralSTCPlanner
 from ccpp_tui.planner.wavefront import WavefrontPlanner
 

@@ -73,9 +73,8 @@ class SpiralSTCPlanner(PathPlanner):
             lead = [entry]
             while distance[lead[-1]] > 1:
                 here = lead[-1]
-                lead.append(
-                    next(here - step for step in steps if distance[here - step] == distance[here] - 1)
-                )
+                lower = distance[here] - 1
+                lead.append(next(here - step for step in steps if distance[here - step] == lower))
             lead.reverse()
             tour = _tour(blocks, shift, flat.cell(entry))
             path = [origin, *lead[:-1], *(flat.index(cell) for cell in tour)]
@@ -90,14 +89,13 @@ def _in_free_block(blocks: np.ndarray, shift: tuple[int, int], cell: Cell) -> bo
 
 
 def _free_blocks(free: np.ndarray, shift: tuple[int, int]) -> np.ndarray:
-    """Blocks whose four cells are free; the blocks are laid ``shift`` cells left of and below (0, 0)."""
+    """Blocks whose four cells are free, laid ``shift`` cells left of and below (0, 0)."""
     height, width = free.shape
     sx, sy = shift
     rows, cols = (height + sy + 1) // 2, (width + sx + 1) // 2
     padded = np.zeros((2 * rows, 2 * cols), dtype=bool)
     padded[sy : sy + height, sx : sx + width] = free
-    result: np.ndarray = padded.reshape(rows, 2, cols, 2).all(axis=(1, 3))
-    return result
+    return np.asarray(padded.reshape(rows, 2, cols, 2).all(axis=(1, 3)))
 
 
 def _block_cells(blocks: np.ndarray, shift: tuple[int, int], shape: tuple[int, int]) -> np.ndarray:

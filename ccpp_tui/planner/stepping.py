@@ -24,31 +24,26 @@ from __future__ import annotations
 
 import time
 from abc import ABC, abstractmethod
-from functools import partial
 
 import numpy as np
 
 from ccpp_tui.grid import Cell, Grid
-from ccpp_tui.planner.ccpp import (
+from ccpp_tui.planner.ccpp import DEFAULT_ORDER, check_order, initial_costs
+from ccpp_tui.planner.flat import BLOCKED, COVERED, FlatMap
+from ccpp_tui.planner.metrics import PlanStats, RobotModel, count_turns
+from ccpp_tui.planner.plan import (
     _KIND_OF_CODE,
     BACK_ARRIVE,
     BACK_REVISIT,
-    DEFAULT_ORDER,
     GREEDY,
     START,
     Move,
     MoveKind,
     Plan,
     PlannerState,
-    _cells_along,
-    _count_neighbours,
-    _Deferred,
-    _kinds_of,
-    _new_tuple,
-    check_order,
+    cells_along,
+    kinds_of,
 )
-from ccpp_tui.planner.flat import BLOCKED, COVERED, FlatMap
-from ccpp_tui.planner.metrics import PlanStats, RobotModel, count_turns
 
 _COST_MASK = 15
 _COVER_TAG = 16
@@ -109,9 +104,12 @@ class PathPlanner(ABC):
         self.search_seconds = 0.0
         self._padded_state = padded_state
         self._initial_covered = int(np.count_nonzero(self._precovered))
-        self._final_covered = self._initial_covered + self._codes.count(GREEDY) + self._codes.count(
-            BACK_ARRIVE
-        ) + (0 if self._precovered[self._full[0]] else 1)
+        self._final_covered = (
+            self._initial_covered
+            + self._codes.count(GREEDY)
+            + self._codes.count(BACK_ARRIVE)
+            + (0 if self._precovered[self._full[0]] else 1)
+        )
         self._reachable: int | None = self._final_covered if self.complete else None
         self._ring = tuple(dy * flat.pw + dx for dy in (-1, 0, 1) for dx in (-1, 0, 1) if dx or dy)
         self._origin = origin
@@ -144,7 +142,8 @@ class PathPlanner(ABC):
             state = self._padded_state.copy()
             state.ravel()[visits > 0] = COVERED
             cost = np.zeros(state.shape, dtype=np.intp)
-            cost[1:-1, 1:-1] = _count_neighbours(state != 0)
+            # Section II and equation 1: walls, the outside and covered cells count.
+            cost[1:-1, 1:-1] = initial_costs(state[1:-1, 1:-1] != 0)
             self._cells = (cost + _COVER_TAG * state.astype(np.intp)).ravel().tolist()
             self._visits: list[int] = visits.tolist()
             self._covered = int(np.count_nonzero(state == COVERED))
@@ -208,13 +207,14 @@ class PathPlanner(ABC):
         return np.where(self.grid.blocked, -1, cost.astype(np.int64))
 
     def covered_grid(self) -> np.ndarray:
-        return self._entries() >> 4 == COVERED
+        covered: np.ndarray = self._entries() >> 4 == COVERED
+        return covered
 
     def path_cells(self) -> list[Cell]:
-        return _cells_along(self.path_xy(), max(self.grid.size))
+        return cells_along(self.path_xy(), max(self.grid.size))
 
     def path_kinds(self) -> list[MoveKind]:
-        return _kinds_of(self._codes[: self._at + 1])
+        return kinds_of(self._codes[: self._at + 1])
 
     def reachable_count(self) -> int:
         """Free cells reachable from the start (a flood fill for an incomplete planner, cached)."""
@@ -262,7 +262,8 @@ class PathPlanner(ABC):
         revisit = codes == BACK_REVISIT
         begins = revisit.copy()
         begins[1:] &= ~revisit[:-1]
-        return np.flatnonzero(begins).tolist()
+        starts: list[int] = np.flatnonzero(begins).tolist()
+        return starts
 
     def path_xy(self) -> np.ndarray:
         y, x = np.divmod(self._full_array[: self._at + 1], self._pw)
@@ -279,8 +280,8 @@ class PathPlanner(ABC):
             height=self.grid.height,
             start=self.start,
             order=self.order,
-            path=_Deferred(partial(_cells_along, xy, max(self.grid.size))),
-            kinds=_Deferred(partial(_kinds_of, codes)),
+            xy=xy,
+            codes=codes,
             unreachable=self._uncovered_cells() if self.done else [],
             stats=self._stats(xy, seconds, robot),
             searched=self.searched,
@@ -302,7 +303,7 @@ class PathPlanner(ABC):
     def _move_at(self, step: int) -> Move:
         code = self._codes[step]
         y, x = divmod(self._full[step], self._pw)
-        return _new_tuple(Move, (step, (x - 1, y - 1), _KIND_OF_CODE[code], code == BACK_REVISIT))
+        return Move(step, (x - 1, y - 1), _KIND_OF_CODE[code], code == BACK_REVISIT)
 
     def _visit(self, index: int) -> None:
         if self._visits[index] == 0 and not self._precovered[index]:

@@ -16,7 +16,7 @@ order), marks the cell *off-plan*.  Off-plan cells still count as covered.
 **Discovered obstacles** (the paper's future work).  On ``OBS,x,y`` the cell
 becomes an obstacle and the rest of the run is replanned with the same
 planner, from the robot's cell over the cells it has not been over:
-``CoveragePlanner(map_with_obstacles, start=robot, covered=passed)``.  The
+``create(planner, map_with_obstacles, start=robot, covered=passed)``.  The
 robot reports the obstacle ahead of it on its path, so its cell is the one
 before the obstacle there, even if that cell's ``POS`` was lost; and the
 cells it has been over are the reported ones plus the planned ones it must
@@ -37,7 +37,8 @@ from typing import Any
 import numpy as np
 
 from ccpp_tui.grid import Cell, Grid
-from ccpp_tui.planner import DEFAULT_ORDER, CoveragePlanner, Plan
+from ccpp_tui.planner import DEFAULT_ORDER, Plan
+from ccpp_tui.planner.registry import DEFAULT_PLANNER, create
 from ccpp_tui.robot.protocol import (
     Control,
     Corrupt,
@@ -70,22 +71,28 @@ class CoverageChange:
     ready: bool = False
 
 
-def replan_rest(grid: Grid, start: Cell, order: str, covered: np.ndarray) -> Plan:
-    """The rest of a run from ``start``: the planner over ``grid``, ``covered`` cells already done.
+def replan_rest(
+    grid: Grid, start: Cell, order: str, covered: np.ndarray, planner: str = DEFAULT_PLANNER
+) -> Plan:
+    """The rest of a run from ``start``: ``planner`` over ``grid``, ``covered`` cells already done.
 
     The monitor's replan after an ``OBS`` and the version-2 feeder's both
     call this, so the route the host sends is the one the monitor shows.
     """
-    return CoveragePlanner(grid, start, order, covered=covered).run()
+    return create(planner, grid, start, order, covered=covered).run()
 
 
 class CoverageState:
     """The monitor's state of one run over ``grid`` following ``plan``."""
 
-    def __init__(self, grid: Grid, plan: Plan, order: str = DEFAULT_ORDER) -> None:
+    def __init__(
+        self, grid: Grid, plan: Plan, order: str = DEFAULT_ORDER, planner: str = DEFAULT_PLANNER
+    ) -> None:
         #: the known map (a copy: keeping discovered obstacles changes it)
         self.grid = grid.copy()
         self.order = order
+        #: the registry name of the planner that replans after an obstacle
+        self.planner = planner
         self.plan = plan
         #: the path being followed: the plan's, then each replan's remainder
         self.path: list[Cell] = list(plan.path)
@@ -285,7 +292,7 @@ class CoverageState:
         if not grid.is_free(*start):
             return None
         passed = (self.reported | self.passed) & ~grid.blocked
-        plan = replan_rest(grid, start, self.order, passed)
+        plan = replan_rest(grid, start, self.order, passed, self.planner)
         self._follow_plan(plan)
         return plan
 

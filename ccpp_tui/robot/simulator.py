@@ -36,7 +36,8 @@ from typing import Protocol
 import numpy as np
 
 from ccpp_tui.grid import Cell, Grid
-from ccpp_tui.planner import DEFAULT_ORDER, CoveragePlanner
+from ccpp_tui.planner import DEFAULT_ORDER
+from ccpp_tui.planner.registry import DEFAULT_PLANNER, create
 from ccpp_tui.robot.protocol import LineBuffer
 
 #: Line ending the simulator sends: an Arduino's ``Serial.println``.
@@ -62,6 +63,7 @@ class SimulatedRobot:
         start: Cell,
         order: str = DEFAULT_ORDER,
         hidden: frozenset[Cell] = frozenset(),
+        planner: str = DEFAULT_PLANNER,
     ) -> None:
         for cell in hidden:
             if not grid.is_free(*cell):
@@ -72,6 +74,8 @@ class SimulatedRobot:
         self.start = start
         self.order = order
         self.hidden = hidden
+        #: the registry name of the planner that plans (and replans) the route
+        self.planner = planner
         #: obstacles found so far, in order
         self.found: list[Cell] = []
 
@@ -83,15 +87,15 @@ class SimulatedRobot:
         yield Message("READY")
         visited[here[1], here[0]] = True
         yield Message(f"POS,{here[0]},{here[1]}", position=True)
-        path = CoveragePlanner(known, here, self.order).run().path
+        path = create(self.planner, known, here, self.order).run().path
         while True:
             for cell in path[1:]:
                 if cell in self.hidden and cell not in self.found:
                     self.found.append(cell)
                     yield Message(f"OBS,{cell[0]},{cell[1]}")
                     known.blocked[cell[1], cell[0]] = True
-                    planner = CoveragePlanner(known, here, self.order, covered=visited)
-                    path = planner.run().path
+                    replanner = create(self.planner, known, here, self.order, covered=visited)
+                    path = replanner.run().path
                     break
                 here = cell
                 visited[here[1], here[0]] = True

@@ -47,6 +47,7 @@ from crc import Calculator, Crc8
 
 from ccpp_tui.grid import Cell, Grid
 from ccpp_tui.planner import Plan
+from ccpp_tui.planner.registry import DEFAULT_PLANNER
 from ccpp_tui.robot.coverage import replan_rest
 from ccpp_tui.robot.protocol import (
     Control,
@@ -270,12 +271,15 @@ class StreamFeeder:
         *,
         window: int = WINDOW_MOVES,
         resend_after: float = RESEND_SECONDS,
+        planner: str = DEFAULT_PLANNER,
     ) -> None:
         if window < 1:
             raise ValueError("window must be at least 1 move")
         self._known = grid.copy()
         self._size = grid.size
         self._order = order
+        #: the registry name of the planner that replans the rest of the route
+        self._planner = planner
         self._plan = plan
         self._window = window
         self._resend_after = resend_after
@@ -591,7 +595,7 @@ class StreamFeeder:
     ) -> tuple[str, Event]:
         began = time.perf_counter()
         self._visited[start[1], start[0]] = True
-        plan = replan_rest(self._known, start, self._order, self._visited)
+        plan = replan_rest(self._known, start, self._order, self._visited, self._planner)
         self.longest_replan = max(self.longest_replan, time.perf_counter() - began)
         self.replans += 1
         return self._new_route(plan.path, reason, obstacle, t, plan)
