@@ -43,6 +43,7 @@ nav:
       - Importing ROS maps and images: occupancy.md
       - The algorithm: algorithm.md
       - Planning from the command line: plan.md
+      - Planners: planners.md
   - The app:
       - The app and its keys: app.md
   - Robots:

@@ -25,7 +25,7 @@ from ccpp_tui.planner.registry import planner_info, planner_names
 PROGRESS_MAPS = 3
 
 #: the table's width when the output is not a terminal
-TABLE_WIDTH = 110
+TABLE_WIDTH = 120
 
 CSV_FIELDS = (
     "map",
