@@ -15,7 +15,12 @@ from rich.console import Console
 from rich.progress import Progress
 from rich.table import Table
 
-from ccpp_tui.commands.options import add_robot_arguments, robot_from
+from ccpp_tui.commands.options import (
+    add_import_arguments,
+    add_robot_arguments,
+    import_settings_from,
+    robot_from,
+)
 from ccpp_tui.compare import Comparison, compare_maps, geometric_mean_ratio
 from ccpp_tui.files import write_atomic
 from ccpp_tui.maps import load_map
@@ -72,13 +77,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help=f"planners to compare (default all: {','.join(planner_names())})",
     )
     add_robot_arguments(parser)
+    add_import_arguments(parser)
     parser.add_argument("--json", action="store_true", help="print the rows as JSON on stdout")
     parser.add_argument("--csv", metavar="FILE", help="also write the rows as CSV to FILE")
 
 
 def run(args: argparse.Namespace) -> int:
     robot = robot_from(args)
-    grids = [(path, load_map(path)) for path in args.maps]
+    settings = import_settings_from(args)
+    grids = [(path, load_map(path, settings)) for path in args.maps]
     if len(grids) >= PROGRESS_MAPS:
         with Progress(console=Console(stderr=True), transient=True) as progress:
             task = progress.add_task("comparing", total=len(grids))
