@@ -29,7 +29,8 @@ and ``STOP`` through it.  Version 2's
 :class:`~ccpp_tui.robot.stream.StreamFeeder` is one: it answers the robot
 and streams the path from the link's own thread, so a replan never waits
 on the UI, and it parses version-1 lines as the link would until a checked
-line arrives.
+line arrives.  :attr:`RobotLink.session` may be replaced from another thread
+(a new run in the app); the link takes the new one between lines.
 """
 
 from __future__ import annotations
@@ -338,6 +339,7 @@ class RobotLink:
                 now = time.monotonic()
                 if data:
                     booted = self._take(lines.feed(data), now) or booted
+                session = self.session  # a new run may have put another in its place
                 if session is not None:
                     session.poll(now - self._t0)
                     self._write_session(source, now)

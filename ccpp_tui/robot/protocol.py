@@ -247,5 +247,7 @@ def log_line(item: FeedLine) -> str:
     event = item.event
     if isinstance(event, Malformed):
         return f"{item.t:9.2f} x {item.line}    <- malformed: {event.reason}"
+    if isinstance(event, Corrupt):
+        return f"{item.t:9.2f} x {item.line!r}    <- corrupt: {event.reason}"
     mark = ">" if isinstance(event, Sent) else "!" if isinstance(event, Diagnostic) else " "
     return f"{item.t:9.2f} {mark} {item.line}"

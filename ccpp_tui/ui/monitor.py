@@ -47,9 +47,10 @@ from ccpp_tui.grid import Cell, Grid
 from ccpp_tui.planner import Plan
 from ccpp_tui.robot.coverage import CoverageChange, CoverageState
 from ccpp_tui.robot.link import LineDecoder, LinkState, LinkStatus, RobotLink
-from ccpp_tui.robot.protocol import FeedLine, log_line
+from ccpp_tui.robot.protocol import FeedLine, Rerouted, log_line
 from ccpp_tui.robot.recording import Recorder
 from ccpp_tui.robot.sources import DEFAULT_BAUD, SerialSpec, SourceSpec
+from ccpp_tui.robot.stream import VERSION, StreamFeeder, StreamStatus
 from ccpp_tui.ui.screens.connect import ConnectDialog
 from ccpp_tui.ui.widgets.legend import MONITOR_KEYS, Legend
 from ccpp_tui.ui.widgets.map_view import Layer, MapView
@@ -66,6 +67,18 @@ def _clock(seconds: float) -> str:
     minutes, secs = divmod(int(seconds), 60)
     hours, minutes = divmod(minutes, 60)
     return f"{hours}:{minutes:02}:{secs:02}" if hours else f"{minutes}:{secs:02}"
+
+
+def _fault_rows(malformed: int, stream: StreamStatus | None) -> list[tuple[str, str]]:
+    """The malformed count; for a version-2 robot, its faults and its window instead."""
+    if stream is None or stream.version != VERSION:
+        return [("malformed", f"{malformed:,}")]
+    faults = f"{stream.corrupt:,} corrupt, {stream.lost:,} lost"
+    held = f"{stream.acked_end - stream.robot_step} moves held"
+    return [
+        ("faults", faults + (f", {malformed:,} malformed" if malformed else "")),
+        ("window", held + (f", {stream.in_flight[0]} sent" if stream.in_flight else ", acked")),
+    ]
 
 
 class MonitorPanel(Vertical, can_focus=True):
@@ -201,6 +214,8 @@ class MonitorPanel(Vertical, can_focus=True):
         self._decoder = decoder
         self._recorder = recorder
         self.state: CoverageState | None = None
+        #: feeds a version-2 robot its path, on the link's thread; one per run, kept across links
+        self.feeder: StreamFeeder | None = None
         self.link: RobotLink | None = None
         self.status: LinkStatus | None = None
         self.follow = True
@@ -253,6 +268,9 @@ class MonitorPanel(Vertical, can_focus=True):
         A connection asked for before there was a run opens now.
         """
         self.state = CoverageState(grid, plan, order)
+        self.feeder = StreamFeeder(grid, plan, order)
+        if self.link is not None:
+            self.link.session = self.feeder  # the link carries on, feeding the new run
         view = self.view
         view.show_grid(self.state.grid)
         view.set_planned(plan.path)
@@ -291,6 +309,7 @@ class MonitorPanel(Vertical, can_focus=True):
             self._status_from_thread,
             decoder=self._decoder,
             recorder=self._recorder,
+            session=self.feeder,
         )
         self.link = link
         self._link_worker = self.run_worker(
@@ -338,7 +357,11 @@ class MonitorPanel(Vertical, can_focus=True):
         self.query_one("#monitor-log", Log).write_lines(
             log_line(item) for item in lines[-LOG_LINES:]
         )
-        if change.replanned is not None:
+        rerouted = [item.line for item in lines if isinstance(item.event, Rerouted)]
+        if rerouted:
+            self.say(rerouted[-1].capitalize())  # a version-2 robot, rerouted by the feeder
+            self.refresh_bindings()
+        elif change.replanned is not None:
             plan = change.replanned
             self.say(
                 f"Obstacle at {state.obstacles[-1]}: replanned {len(plan.path) - 1:,} moves "
@@ -398,7 +421,7 @@ class MonitorPanel(Vertical, can_focus=True):
             ("covered", f"{state.covered:,} cells, {state.off_plan_count:,} off plan"),
             ("elapsed", _clock(state.elapsed(now))),
             ("lines", f"{state.lines:,} ({state.line_rate(now):,.0f}/s)"),
-            ("malformed", f"{state.malformed:,}"),
+            *_fault_rows(state.malformed, self.feeder.status if self.feeder else None),
             ("last line", "-" if since is None else f"{since:.1f} s ago"),
             ("obstacles", f"{len(state.obstacles)} found, {state.replans} replans"),
         ]

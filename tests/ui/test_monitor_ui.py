@@ -245,3 +245,30 @@ async def test_monitor_command_with_a_start_watches_that_plan() -> None:
         await pilot.pause()
         assert panel.state is not None and panel.state.plan.start == (5, 3)
         assert panel.state.plan.path[0] == (5, 3)
+
+
+async def test_monitor_mode_drives_a_version_2_robot_around_unknown_obstacles() -> None:
+    document = MapDocument.open(MAPS_DIR / "room.txt")
+    robot = simulator(
+        "room.txt",
+        "--stream --rate 0 --obstacle 5,3 --obstacle 10,6 --corrupt 0.05 --drop 0.05 --seed 3",
+    )
+    app = CcppApp(document, link=LinkOptions(robot), mode="monitor")
+    panel = app.map_screen.monitor_panel
+    async with app.run_test(size=SIZE) as pilot:
+        await wait_until(pilot, lambda: panel.state is not None and panel.state.done, 30.0)
+        await pilot.pause(0.6)  # a refresh of the side panel's numbers
+        state, feeder = panel.state, panel.feeder
+        assert state is not None and feeder is not None
+        assert state.obstacles == [(5, 3), (10, 6)] and state.coverage == 1.0
+        status = feeder.status
+        assert status.version == 2 and status.replans == 2 and status.corrupt > 0
+        assert state.corrupt == status.corrupt
+        view = panel.view
+        assert np.array_equal(view.layer_cells(Layer.REPORTED), state.reported)
+        assert np.array_equal(view.layer_cells(Layer.DISCOVERED), state.discovered)
+        stats = str(panel.query_one("#monitor-stats", Static).render())
+        assert f"{status.corrupt} corrupt, {status.lost} lost" in stats
+        assert "0 moves held, acked" in stats
+        log = "\n".join(panel.query_one("#monitor-log", Log).lines)
+        assert "$DONE," in log
