@@ -16,8 +16,9 @@ from pathlib import Path
 import pytest
 
 from ccpp_tui.maps import load_map
-from ccpp_tui.robot.stream import unframe
+from ccpp_tui.robot.stream import frame, unframe
 from tests.firmware.helpers import Firmware, monitor_exec
+from tests.firmware.test_emulated_commands import Robot
 from tests.helpers import MAPS_DIR
 from tests.robot.helpers import reachable
 
@@ -90,3 +91,50 @@ def test_a_reset_mid_run_resumes_and_still_covers_everything_once(
     # Every step was driven once: the steps of its POS lines count up with no repeat.
     steps = [int(f[2]) for f in robot_lines(run.lines, "POS")]
     assert steps == list(range(1, len(steps) + 1))
+
+
+def test_the_sketch_takes_checked_lines_ignores_corrupt_ones_and_keeps_the_commands(
+    stream_firmware: Firmware, uart_harness: Path
+) -> None:
+    robot = Robot(uart_harness, stream_firmware.elf)
+    try:
+        robot.wait_for(lambda lines: any(line.startswith("$HERE,1,") for line in lines))
+        assert unframe(robot.lines[-2]) == "READY,0,2,256"
+        assert unframe(robot.lines[-1]) == "HERE,1,256"  # a power-on: it does not know
+
+        robot.send(frame("AT,1,0,1,2,-"))
+        robot.wait_for(lambda lines: any(acks(lines, 1)))
+        assert acks(robot.lines, 1)[0][3:] == ["0", "0", "0"]  # no route, step 0, no moves
+
+        window = frame("MOVES,2,1,0,0,EEEE")
+        corrupt = window.replace("EEEE", "EEEW")  # the check no longer fits
+        robot.send(corrupt)
+        robot.drain(0.3)
+        assert not acks(robot.lines, 2) and not robot_lines(robot.lines, "POS")
+        robot.send(window)
+        robot.send(window)  # a duplicate: acknowledged, ignored
+        robot.wait_for(lambda lines: len(acks(lines, 2)) == 2)
+        robot.wait_for(lambda lines: len(robot_lines(lines, "POS")) == 4)
+        assert all(fields[-1] == "4" for fields in acks(robot.lines, 2))  # moves up to step 4
+        cells = [(int(f[3]), int(f[4])) for f in robot_lines(robot.lines, "POS")]
+        assert cells == [(2, 2), (3, 2), (4, 2), (5, 2)]
+        robot.wait_for(lambda lines: bool(robot_lines(lines, "WAIT")))  # out of moves: it waits
+
+        robot.send("pause")  # plain, as typed in a serial monitor
+        robot.send(frame("MOVES,3,1,4,1,NNN"))
+        robot.wait_for(lambda lines: bool(robot_lines(lines, "PAUSED")))
+        robot.drain(0.3)
+        assert len(robot_lines(robot.lines, "POS")) == 4  # paused: held
+        robot.send(frame("RESUME,4"))
+        robot.wait_for(lambda lines: bool(robot_lines(lines, "DONE")))
+        assert [int(f[2]) for f in robot_lines(robot.lines, "POS")] == list(range(1, 8))
+        robot.send(frame("DONE,5"))  # heard: the run is over, the CPU halts
+        assert robot.close() == 0
+    finally:
+        if robot.process.poll() is None:
+            robot.process.kill()
+            robot.process.wait()
+
+
+def acks(lines: list[str], hseq: int) -> list[list[str]]:
+    return [fields for fields in robot_lines(lines, "ACK") if fields[2] == str(hseq)]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from itertools import pairwise
 
+import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
@@ -32,6 +33,7 @@ from ccpp_tui.robot.stream import (
 from ccpp_tui.robot.stream_robot import BitNoise, StreamRobot
 from tests.helpers import MAPS_DIR
 from tests.robot.helpers import ClosedLoop, reachable
+from tests.strategies import grids_with_start
 
 #: Figure 11's 5x5 map and plan, for the property tests (loaded once: they do not change it).
 FIG11 = load_map(MAPS_DIR / "paper-fig11.txt")
@@ -347,3 +349,37 @@ def test_a_duplicate_window_is_acknowledged_and_ignored(room: tuple[Grid, Plan])
     assert robot._end == held
     acks = [line for line in robot.outgoing() if line.startswith("$ACK,")]
     assert len(acks) == 2
+
+
+@given(
+    case=grids_with_start(max_side=8),
+    hidden_seed=st.integers(0, 2**32 - 1),
+    noise=st.sampled_from([0.0, 0.05, 0.2]),
+    noise_seed=st.integers(0, 2**16),
+    reset_at=st.one_of(st.none(), st.integers(1, 40)),
+)
+def test_any_map_any_hidden_obstacles_any_noise_ends_with_every_reachable_cell_covered(
+    case: tuple[Grid, tuple[int, int], str],
+    hidden_seed: int,
+    noise: float,
+    noise_seed: int,
+    reset_at: int | None,
+) -> None:
+    grid, start, order = case
+    plan = plan_coverage(grid, start, order)
+    free = [cell for cell in grid.free_cells() if cell != start]
+    chosen = np.random.default_rng(hidden_seed).permutation(len(free))[: len(free) // 5]
+    hidden = frozenset(free[int(i)] for i in chosen)
+    robot = StreamRobot(grid, hidden, reset_at=reset_at)
+    loop = ClosedLoop(
+        grid,
+        plan,
+        robot,
+        BitNoise(noise, noise, noise_seed),
+        BitNoise(noise, noise, noise_seed + 1),
+    )
+    loop.run(limit=3000.0)
+    found = set(robot.found)
+    assert found <= hidden
+    assert loop.covered() == reachable(grid, start, found)
+    assert loop.feeder.status.corrupt == loop.out_noise.corrupted
