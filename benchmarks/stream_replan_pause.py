@@ -30,7 +30,7 @@ from pathlib import Path
 
 from ccpp_tui.maps import load_map
 from ccpp_tui.planner import plan_coverage
-from ccpp_tui.robot.stream import unframe
+from ccpp_tui.robot.checked import unframe
 
 
 def main() -> int:

@@ -35,6 +35,7 @@ from typing import Protocol
 
 import serial
 
+from ccpp_tui.robot.checked import unframe
 from ccpp_tui.robot.protocol import LineBuffer
 from ccpp_tui.robot.recording import Record, RecordingError, read_recording
 
@@ -336,7 +337,10 @@ class _ReplaySource:
         return "".join(record.line + "\n" for record in records[first:end]).encode()
 
     def write(self, data: bytes) -> None:
-        for command in data.decode("ascii", errors="replace").split():
+        for word in data.decode("ascii", errors="replace").split():
+            # A version-2 host sends them checked, $PAUSE,7*HH; its other lines mean nothing here.
+            body = unframe(word)
+            command = word if body is None else body.split(",")[0]
             if command == "PAUSE" and self._paused_at is None:
                 self._paused_at = time.monotonic()
             elif command == "RESUME" and self._paused_at is not None:

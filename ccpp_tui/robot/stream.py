@@ -6,16 +6,9 @@ the host streams it, a window of moves at a time, and answers the robot's
 ``OBS`` with a replanned route it drives on at once.  docs/closed-loop.md
 has the wire format as a table and what happens on each fault.
 
-**Checked lines.**  Every line, both ways, is ``$BODY*HH``: ``BODY`` is
-printable ASCII with no ``$`` or ``*``, and ``HH`` is two upper-case hex
-digits of the CRC-8 of ``BODY`` (polynomial 0x07, initial value 0, no
-reflection, no final XOR: the ``crc`` library's ``Crc8.CCITT``, whose check
-value for ``123456789`` is 0xF4).  The framing is NMEA 0183's; the check is
-a CRC rather than NMEA's XOR because the CRC catches every error of an odd
-number of bits and every burst of up to 8 bits, where the XOR misses two
-flips of the same bit in different bytes.  Other errors pass with a chance
-of 1 in 256.  A line whose check fails is counted as corrupt and changes
-nothing.
+**Checked lines** (:mod:`ccpp_tui.robot.checked`): every line, both ways,
+is ``$BODY*HH`` with a CRC-8 of ``BODY``.  A line whose check fails is
+counted as corrupt and changes nothing.
 
 **Robot lines** carry the robot's line number (``seq``, from 0 at boot),
 so the host counts lost lines exactly: a gap in the numbers, less the
@@ -43,11 +36,11 @@ from dataclasses import dataclass
 from enum import Enum
 
 import numpy as np
-from crc import Calculator, Crc8
 
 from ccpp_tui.grid import Cell, Grid
 from ccpp_tui.planner import Plan
 from ccpp_tui.planner.registry import DEFAULT_PLANNER
+from ccpp_tui.robot.checked import frame, looks_checked, unframe
 from ccpp_tui.robot.coverage import replan_rest
 from ccpp_tui.robot.protocol import (
     Control,
@@ -72,52 +65,6 @@ RESEND_SECONDS = 0.5
 HEADINGS = "NESW"
 STEP_OF = {"N": (0, 1), "E": (1, 0), "S": (0, -1), "W": (-1, 0)}
 _HEADING_OF = {step: letter for letter, step in STEP_OF.items()}
-
-_CHECK = Calculator(Crc8.CCITT.value, optimized=True)
-#: Upper case only: a case flip in a hex letter is a flipped bit, and must not pass.
-_HEX = frozenset("0123456789ABCDEF")
-#: The bytes a body may hold: printable ASCII but the framing's own ``$`` and ``*``.
-_BODY_BYTES = frozenset(range(0x20, 0x7F)) - {ord("$"), ord("*")}
-
-
-# -- the line codec ------------------------------------------------------------------
-
-
-def checksum(body: str) -> int:
-    """The CRC-8 of ``body`` (ASCII) that a checked line carries."""
-    return int(_CHECK.checksum(body.encode("ascii")))
-
-
-def frame(body: str) -> str:
-    """The checked line ``$BODY*HH`` (without its line end)."""
-    if not body.isascii() or any(ord(c) not in _BODY_BYTES for c in body):
-        raise ValueError(f"a checked line's body is printable ASCII without $ or *: {body!r}")
-    return f"${body}*{checksum(body):02X}"
-
-
-def looks_checked(line: str) -> bool:
-    """True for a line framed as a checked one (``$`` first), whether its check holds or not."""
-    return line.startswith("$")
-
-
-def unframe(line: str) -> str | None:
-    """The body of a checked line whose check holds; ``None`` for any other line.
-
-    Never raises.  A ``\\r`` left at the end (a line ending in ``\\r\\r\\n``)
-    is allowed; nothing else around the frame is.
-    """
-    text = line[:-1] if line.endswith("\r") else line
-    if len(text) < 4 or text[0] != "$" or text[-3] != "*":
-        return None
-    body, digits = text[1:-3], text[-2:]
-    if not (digits[0] in _HEX and digits[1] in _HEX):
-        return None
-    if any(ord(c) not in _BODY_BYTES for c in body):
-        return None
-    if int(digits, 16) != checksum(body):
-        return None
-    return body
-
 
 # -- robot messages ------------------------------------------------------------------
 

@@ -28,8 +28,9 @@ from collections import deque
 from collections.abc import Callable
 
 from ccpp_tui.grid import Cell, Grid
+from ccpp_tui.robot.checked import frame, unframe
 from ccpp_tui.robot.simulator import EOL, Port, StreamPort
-from ccpp_tui.robot.stream import STEP_OF, VERSION, frame, unframe, whole
+from ccpp_tui.robot.stream import STEP_OF, VERSION, whole
 
 #: Moves the simulated robot holds, as the sketch does by default.
 CAPACITY = 256

@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 
 from ccpp_tui.maps import load_map
-from ccpp_tui.robot.stream import frame, unframe
+from ccpp_tui.robot.checked import frame, unframe
 from tests.firmware.helpers import Firmware, monitor_exec
 from tests.firmware.test_emulated_commands import Robot
 from tests.helpers import MAPS_DIR

@@ -22,8 +22,9 @@ import select
 import subprocess
 import sys
 
+from ccpp_tui.robot.checked import unframe
 from ccpp_tui.robot.protocol import LineBuffer
-from ccpp_tui.robot.stream import STEP_OF, unframe
+from ccpp_tui.robot.stream import STEP_OF
 
 
 def cell_argument(text: str) -> tuple[int, int]:

@@ -16,7 +16,8 @@ import pytest
 import serial
 
 from ccpp_tui.grid import Grid
-from ccpp_tui.planner import Plan
+from ccpp_tui.maps import load_map
+from ccpp_tui.planner import Plan, plan_coverage
 from ccpp_tui.robot.link import LinkState
 from ccpp_tui.robot.protocol import Diagnostic, Malformed, Position, Text
 from ccpp_tui.robot.recording import Recorder
@@ -27,7 +28,8 @@ from ccpp_tui.robot.sources import (
     SerialSpec,
     open_error_message,
 )
-from tests.helpers import MAPS_DIR
+from ccpp_tui.robot.stream import StreamFeeder
+from tests.helpers import MAPS_DIR, REPO
 from tests.robot.helpers import Watcher, plan_lines
 
 
@@ -285,3 +287,22 @@ def test_decoders_are_made_fresh_per_feed_and_picked_for_simavr() -> None:
     args = parser.parse_args(["m.txt", "--exec", "ssh robot cat /dev/ttyUSB0"])
     assert decoder_name(args) == "plain"
     assert not link_spec_from(args).stderr_is_feed  # type: ignore[union-attr]
+
+
+def test_a_streamed_replay_pauses_and_stops_on_checked_commands(tmp_path: Path) -> None:
+    # A version-2 recording is replayed through the feeder, which sends PAUSE and STOP checked.
+    grid = load_map(MAPS_DIR / "room.txt")
+    plan = plan_coverage(grid)
+    recording = REPO / "docs" / "recordings" / "room-emulated-obstacles.jsonl"
+    watcher = Watcher(grid, plan)
+    feeder = StreamFeeder(grid, plan, plan.order)
+    with watcher.running(ReplaySpec(str(recording), 0.5), session=feeder) as link:
+        watcher.wait_for(lambda: watcher.state.positions >= 2)
+        link.send("PAUSE")
+        watcher.wait_for(lambda: any(item.line.startswith("$PAUSE,") for item in watcher.lines))
+        held = watcher.state.positions
+        time.sleep(0.3)
+        assert watcher.state.positions <= held + 2  # a line or two in flight when it paused
+        link.send("STOP")
+        watcher.wait_for(lambda: link.state is LinkState.ENDED)
+    assert not watcher.state.done

@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 from ccpp_tui.grid import Grid
 from ccpp_tui.maps import load_map
 from ccpp_tui.planner import Plan, plan_coverage
+from ccpp_tui.robot.checked import checksum, frame, unframe
 from ccpp_tui.robot.protocol import (
     Control,
     Corrupt,
@@ -22,14 +23,7 @@ from ccpp_tui.robot.protocol import (
     Rerouted,
     Text,
 )
-from ccpp_tui.robot.stream import (
-    Phase,
-    StreamFeeder,
-    checksum,
-    frame,
-    headings,
-    unframe,
-)
+from ccpp_tui.robot.stream import Phase, StreamFeeder, headings
 from ccpp_tui.robot.stream_robot import BitNoise, StreamRobot
 from tests.helpers import MAPS_DIR
 from tests.robot.helpers import ClosedLoop, reachable

@@ -10,9 +10,10 @@ import pytest
 
 from ccpp_tui.maps import load_map
 from ccpp_tui.planner import plan_coverage
+from ccpp_tui.robot.checked import unframe
 from ccpp_tui.robot.protocol import Corrupt, Position
 from ccpp_tui.robot.recording import read_recording
-from ccpp_tui.robot.stream import StreamFeeder, unframe
+from ccpp_tui.robot.stream import StreamFeeder
 from tests.helpers import MAPS_DIR, REPO
 from tests.robot.helpers import reachable
 from tests.robot.test_pty import Simulator, monitor_json
