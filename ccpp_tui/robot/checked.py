@@ -34,8 +34,13 @@ def frame(body: str) -> str:
 
 
 def looks_checked(line: str) -> bool:
-    """True for a line framed as a checked one (``$`` first), whether its check holds or not."""
-    return line.startswith("$")
+    """True for a line framed as a checked one, whether its check holds or not.
+
+    That is ``$`` first or ``*`` third from last: one flipped bit cannot
+    take both away, so a corrupted checked line still looks checked.
+    """
+    text = line[:-1] if line.endswith("\r") else line
+    return text.startswith("$") or text[-3:-2] == "*"
 
 
 def unframe(line: str) -> str | None:

@@ -376,4 +376,14 @@ def test_any_map_any_hidden_obstacles_any_noise_ends_with_every_reachable_cell_c
     found = set(robot.found)
     assert found <= hidden
     assert loop.covered() == reachable(grid, start, found)
-    assert loop.feeder.status.corrupt == loop.out_noise.corrupted
+    # Three flipped bits may take both the $ and the * from a line before the first checked
+    # one: it is then a version-1 line of text.
+    assert loop.feeder.status.corrupt + loop.state.texts == loop.out_noise.corrupted
+
+
+@pytest.mark.parametrize("damaged", ["%READY,0,2,256*0D", "$READY,0,2,256+0D", "$READY,0,2,257*0D"])
+def test_a_corrupt_first_line_is_corrupt_not_version_1_text(damaged: str) -> None:
+    feeder = StreamFeeder(FIG11, FIG11_PLAN, FIG11_PLAN.order)
+    events = feeder.receive(damaged, 0.0)
+    assert [type(event) for _text, event in events] == [Corrupt]
+    assert feeder.status.corrupt == 1
