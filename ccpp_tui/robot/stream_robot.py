@@ -105,6 +105,11 @@ class StreamRobot:
     def _ack(self, hseq: int) -> str:
         return self._line("ACK", hseq, self.route, self.step, self._end)
 
+    @property
+    def drove_all(self) -> bool:
+        """True once it has driven the route's last move (it says DONE until the host answers)."""
+        return self._done
+
     def outgoing(self) -> list[str]:
         """Lines the robot has to send, oldest first."""
         out, self._out = self._out, []
@@ -295,7 +300,8 @@ def drive_stream(
 
     Host lines are read between moves, so the robot answers at once.  While
     no monitor has the port open the robot drives on and what it says is
-    lost, as on a serial line nobody listens to.  Returns ``"done"``,
+    lost, as on a serial line nobody listens to; once it has driven the whole
+    route and the monitor has gone, it ends, heard back or not.  Returns ``"done"``,
     ``"stopped"`` or ``"lost"`` (standard output was closed).
     """
     interval = 1.0 / rate if rate > 0 else 0.0
@@ -307,6 +313,8 @@ def drive_stream(
     began = time.monotonic()
     due = began
     while not (robot.finished or robot.stopped):
+        if robot.drove_all and not port.connected:
+            break  # the host went with its answer to DONE lost: nobody is left to hear it
         now = time.monotonic()
         for line in port.commands():
             arrived = noise_in.carry(line)
