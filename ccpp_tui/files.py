@@ -1,43 +1,249 @@
-"""Writing files safely: a save or an export never leaves a half-written file behind."""
+"""Writing files safely: a save or an export never leaves a half-written file behind.
+
+:func:`write_atomic` is the one way the project writes a file the user names:
+
+* a regular file (or a new one) is replaced atomically: the data goes to a
+  temporary ``.NAME.XXXXXXXX.tmp`` beside it, is synced, renamed over the
+  file, and the folder is synced, so readers (and a crash) see the old file
+  or the new one, never half;
+* a symbolic link is written *through*: the file it points to is replaced as
+  above and the link stays a link;
+* a new file gets the permissions the umask allows (as ``>`` in a shell
+  would); a replaced file keeps its permissions and, where the process may,
+  its owner and group;
+* a character device (a terminal, ``/dev/null``) and standard output
+  (``-``, ``/dev/stdout``) are written directly, as a stream, since there is
+  nothing to replace;
+* any other special file (a FIFO, a socket, a block device) is refused.
+
+A temporary file is removed on every error path; one left behind by a
+process that was killed is removed by the next save of the same file.
+"""
 
 from __future__ import annotations
 
 import contextlib
+import errno
+import fcntl
 import os
-import tempfile
-from collections.abc import Iterator
+import secrets
+import stat
+import sys
+from collections.abc import Iterable, Iterator
 from pathlib import Path
+from typing import BinaryIO
 
 from ccpp_tui.errors import InputError
 
+#: Names that mean standard output.
+STDOUT_NAMES = frozenset({"-", "/dev/stdout", "/dev/fd/1", "/proc/self/fd/1"})
+#: Bytes per write to a stream, so a reader (``| head``) sees data as it comes.
+STREAM_CHUNK = 64 * 1024
 
-def write_atomic(target: Path, data: bytes) -> None:
-    """Replace ``target`` with ``data`` so that readers see the old or the new file, never half."""
-    folder = target.parent if str(target.parent) else Path(".")
-    fd, temp_name = tempfile.mkstemp(dir=folder, prefix=f".{target.name}.", suffix=".tmp")
+FileData = bytes | Iterable[bytes]
+
+
+def write_atomic(target: str | os.PathLike[str], data: FileData) -> None:
+    """Write ``data`` (bytes, or chunks of bytes) to ``target`` as the module docstring says.
+
+    Raises :class:`OSError` when the write fails (the old file is then left
+    exactly as it was) and :class:`InputError` for a target that is not a
+    file that can be written (an empty name, a name ending in ``/``, a FIFO).
+    """
+    name = os.fspath(target)
+    check_output(name)
+    if name in STDOUT_NAMES:
+        sys.stdout.flush()
+        _stream(sys.stdout.buffer, data)
+        return
+    path = Path(os.path.realpath(name))  # through symlinks, to the file they name
     try:
-        with os.fdopen(fd, "wb") as handle:
-            handle.write(data)
+        old: os.stat_result | None = path.stat()
+    except FileNotFoundError:
+        old = None
+    if old is not None and stat.S_ISCHR(old.st_mode):
+        with open(path, "wb") as device:
+            _stream(device, data)
+        return
+    _replace(path, data, old)
+
+
+def check_output(target: str, option: str | None = None) -> None:
+    """Raise :class:`InputError` unless ``target`` names something :func:`write_atomic` writes.
+
+    ``option`` (``--csv``) names the source in the error; by default the path does.
+    """
+    source = option or target
+    if target in STDOUT_NAMES:
+        return
+    if not target:
+        raise InputError(source, "an empty file name", "a file name, or - for standard output")
+    if target.endswith(os.sep) or target.endswith(f"{os.sep}."):
+        raise InputError(
+            source, f"{target!r}, a folder name", "a file name (a path that does not end in /)"
+        )
+    try:
+        mode = os.stat(target).st_mode
+    except FileNotFoundError:
+        return  # a new file (or a dangling link, whose target is created)
+    except OSError as error:
+        raise InputError(source, _what_failed(error), "a file that can be written") from None
+    if stat.S_ISDIR(mode):
+        raise InputError(source, f"{target!r}, a directory", "a file name")
+    if not (stat.S_ISREG(mode) or stat.S_ISCHR(mode)):
+        raise InputError(source, f"{target!r}, {special_kind(mode)}", "a regular file")
+
+
+def special_kind(mode: int) -> str:
+    """What a file that is not a regular file is, for a message: ``"a FIFO (named pipe)"``."""
+    if stat.S_ISFIFO(mode):
+        return "a FIFO (named pipe)"
+    if stat.S_ISSOCK(mode):
+        return "a socket"
+    if stat.S_ISBLK(mode):
+        return "a block device"
+    if stat.S_ISCHR(mode):
+        return "a character device"
+    if stat.S_ISDIR(mode):
+        return "a directory"
+    return "a special file"
+
+
+def check_regular_file(path: str | os.PathLike[str], expected: str) -> None:
+    """Raise :class:`InputError` when ``path`` exists and is not a regular file (after links).
+
+    Reading a FIFO would block until something writes to it, and a device may
+    never end, so files the project reads whole are checked with this first.
+    """
+    try:
+        mode = os.stat(path).st_mode
+    except FileNotFoundError:
+        return
+    except OSError as error:
+        raise InputError(str(path), _what_failed(error), expected) from None
+    if not stat.S_ISREG(mode):
+        raise InputError(str(path), special_kind(mode), expected)
+
+
+def _chunks(data: FileData) -> Iterator[bytes]:
+    if isinstance(data, bytes | bytearray | memoryview):
+        view = memoryview(data)
+        for start in range(0, len(view), STREAM_CHUNK):
+            yield bytes(view[start : start + STREAM_CHUNK])
+    else:
+        yield from data
+
+
+def _stream(handle: BinaryIO, data: FileData) -> None:
+    for chunk in _chunks(data):
+        handle.write(chunk)
+        handle.flush()
+
+
+def _replace(path: Path, data: FileData, old: os.stat_result | None) -> None:
+    folder = path.parent
+    _sweep_stale_temps(path)
+    fd, created = _create_temp(path)
+    temp: str | None = created
+    try:
+        # Held while the temp exists, so a later save can tell a live temp from a stale one.
+        with contextlib.suppress(OSError):  # a file system without locks: no sweeping
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        with os.fdopen(fd, "wb", closefd=False) as handle:
+            for chunk in _chunks(data):
+                handle.write(chunk)
             handle.flush()
-            os.fsync(handle.fileno())
+            if old is not None:
+                _keep_owner_and_mode(fd, old)
+            os.fsync(fd)
+        os.replace(temp, path)
+        temp = None
+        _sync_folder(folder)
+    finally:
+        os.close(fd)
+        if temp is not None:
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(temp)
+
+
+def _create_temp(path: Path) -> tuple[int, str]:
+    # os.open with mode 0o666 lets the kernel apply the umask (and a folder's
+    # default ACL), as a shell's `>` would; mkstemp would always give 0600.
+    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_CLOEXEC", 0)
+    for _ in range(100):
+        temp = str(path.parent / f".{path.name}.{secrets.token_hex(4)}.tmp")
         try:
-            os.chmod(temp_name, target.stat().st_mode & 0o7777)
-        except FileNotFoundError:
-            os.chmod(temp_name, 0o644)
-        os.replace(temp_name, target)
-    except BaseException:
+            return os.open(temp, flags, 0o666), temp
+        except FileExistsError:
+            continue
+    raise FileExistsError(errno.EEXIST, "no free temporary name", str(path))
+
+
+def _keep_owner_and_mode(fd: int, old: os.stat_result) -> None:
+    # Owner first: chown clears set-user-ID bits, which the chmod then restores.
+    try:
+        os.fchown(fd, old.st_uid, old.st_gid)
+    except PermissionError:
+        with contextlib.suppress(PermissionError):
+            os.fchown(fd, -1, old.st_gid)  # a member of the file's group may keep that
+    os.fchmod(fd, stat.S_IMODE(old.st_mode))
+
+
+def _sync_folder(folder: Path) -> None:
+    """Make the rename durable: without this a crash may bring the old file back."""
+    try:
+        dir_fd = os.open(folder, os.O_RDONLY | getattr(os, "O_DIRECTORY", 0))
+    except OSError:
+        return
+    try:
+        os.fsync(dir_fd)
+    except OSError as error:
+        if error.errno not in (errno.EINVAL, errno.ENOTSUP, errno.EBADF):
+            raise
+    finally:
+        os.close(dir_fd)
+
+
+def _sweep_stale_temps(path: Path) -> None:
+    """Remove ``.NAME.*.tmp`` files a killed save of ``path`` left; a live save keeps its lock."""
+    prefix = f".{path.name}."
+    with contextlib.suppress(OSError):
+        names = [n for n in os.listdir(path.parent) if n.startswith(prefix) and n.endswith(".tmp")]
+        for name in names:
+            _remove_if_unlocked(path.parent / name)
+
+
+def _remove_if_unlocked(temp: Path) -> None:
+    try:
+        fd = os.open(temp, os.O_RDONLY | os.O_NOFOLLOW | getattr(os, "O_CLOEXEC", 0))
+    except OSError:
+        return
+    try:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            return
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            return  # another save is writing it now
         with contextlib.suppress(FileNotFoundError):
-            os.unlink(temp_name)
-        raise
+            os.unlink(temp)
+    finally:
+        os.close(fd)
 
 
 @contextlib.contextmanager
 def writing(
     target: str | os.PathLike[str], expected: str = "a file that can be written"
 ) -> Iterator[None]:
-    """Turn an ``OSError`` while writing ``target`` into an :class:`InputError` naming it."""
+    """Turn an ``OSError`` while writing ``target`` into an :class:`InputError` naming it.
+
+    A closed standard output (``| head`` stopped reading) is not the target's
+    fault: that :class:`BrokenPipeError` goes on to ``cli.main``.
+    """
     try:
         yield
+    except BrokenPipeError:
+        raise
     except OSError as error:
         raise InputError(str(target), _what_failed(error), expected) from None
 
@@ -51,6 +257,8 @@ def _what_failed(error: OSError) -> str:
         return "no such folder"
     if isinstance(error, PermissionError):
         return "no permission to write there"
+    if error.errno == errno.ELOOP:
+        return "a loop of symbolic links"
     return (error.strerror or str(error)).lower()
 
 

@@ -23,12 +23,14 @@ column, what was found and what was expected.
 from __future__ import annotations
 
 import os
+import re
+from collections.abc import Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ccpp_tui.errors import InputError
+from ccpp_tui.errors import InputError, quoted
 from ccpp_tui.files import write_atomic
 from ccpp_tui.grid import MAX_SIDE, Cell, Grid
 
@@ -44,13 +46,59 @@ MOVINGAI_PASSABLE = frozenset(".GS")
 MOVINGAI_BLOCKED = frozenset("@OTW")
 MOVINGAI_EXPECTED = "one of '.', 'G', 'S', '@', 'O', 'T', 'W'"
 
+#: The largest map file read: a MAX_SIDE x MAX_SIDE grid with CRLF line ends,
+#: plus 4 MiB for comments, a header, blank lines and trailing spaces.  A
+#: bigger file (or an endless one: /dev/zero) is refused after reading this
+#: much, so no input can take more memory than a map of the size limit.
+MAX_MAP_BYTES = MAX_SIDE * (MAX_SIDE + 2) + 4 * 1024 * 1024
+#: A MovingAI header number: ASCII digits only, and few enough of them that
+#: ``int()`` is cheap (anything longer is far beyond the size limit anyway).
+_HEADER_NUMBER = re.compile(r"[0-9]{1,9}")
+#: What may pad a line besides its content: spaces and tabs, nothing else.
+_PADDING = " \t"
+
+#: Names of the characters people meet in text files by accident.
+_CHARACTER_NAMES = {
+    "\t": "a tab",
+    "\r": "a carriage return",
+    "\x0b": "a vertical tab",
+    "\x0c": "a form feed",
+    "\x1b": "an escape",
+    "\x85": "a next-line character (NEL)",
+    "\xa0": "a no-break space",
+    "\u2028": "a line separator",
+    "\u2029": "a paragraph separator",
+    "\ufeff": "a byte-order mark",
+}
+
 
 class MapError(InputError):
     """A map that cannot be used, with where and why (an :class:`InputError` about a map)."""
 
 
 def _show(ch: str) -> str:
-    return repr(ch) if ch.isprintable() else f"character U+{ord(ch):04X}"
+    """A character as a message names it: ``'x'``, ``a form feed (U+000C)``."""
+    if ch in _CHARACTER_NAMES:
+        return f"{_CHARACTER_NAMES[ch]} (U+{ord(ch):04X})"
+    if ch.isprintable():
+        return repr(ch)
+    return f"character U+{ord(ch):04X}"
+
+
+def text_lines(text: str) -> Iterator[str]:
+    """The lines of ``text``, split on ``\\n`` and ``\\r\\n`` only, one at a time.
+
+    ``str.splitlines`` also splits on form feeds, vertical tabs, NEL, U+2028
+    and a bare CR, which would put every later error on the wrong line; here
+    they stay inside their line, and the parsers name them.  Lines are made
+    as they are read, so a file of millions of empty lines costs no list.
+    """
+    start = 0
+    while (end := text.find("\n", start)) >= 0:
+        yield text[start:end].removesuffix("\r")
+        start = end + 1
+    if start < len(text):  # a last line without its newline
+        yield text[start:].removesuffix("\r")
 
 
 #: Names that promise an image; such a file whose content is not one is refused as such.
@@ -65,6 +113,9 @@ def load_map(
     warn: Warn | None = None,
 ) -> Grid:
     """Read a map file: text, MovingAI, a ROS map YAML or an image (told by content).
+
+    A text file is read up to :data:`MAX_MAP_BYTES`; a longer one (or an
+    endless one, such as ``/dev/zero``) is a :class:`MapError`.
 
     ``settings`` say how an occupancy map becomes cells (the defaults when
     ``None``); ``warn`` receives the import's warnings (default: stderr).
@@ -82,7 +133,7 @@ def load_map(
         with p.open("rb") as handle:
             head = handle.read(16)
             is_image = occupancy.looks_like_image(head)
-            data = b"" if is_image else head + handle.read()
+            data = b"" if is_image else head + handle.read(MAX_MAP_BYTES + 1 - len(head))
     except FileNotFoundError:
         raise MapError(source, "no such file", "an existing map file") from None
     except PermissionError:
@@ -91,6 +142,12 @@ def load_map(
         raise MapError(
             source, f"a read error ({exc.strerror or exc})", "a readable map file"
         ) from None
+    if len(data) > MAX_MAP_BYTES:
+        raise MapError(
+            source,
+            f"more than {MAX_MAP_BYTES:,} bytes",
+            f"a map file of at most {MAX_SIDE}x{MAX_SIDE} cells (the size limit)",
+        )
     if is_image:
         return occupancy.import_image(p, settings, warn).grid
     if p.suffix.lower() in IMAGE_SUFFIXES:
@@ -129,7 +186,7 @@ def _line_column(data: bytes, offset: int) -> tuple[int, int]:
 def parse_map(text: str, source: str = "<map>") -> Grid:
     """Parse map text, choosing the format by its first non-blank line."""
     text = text.removeprefix("\ufeff")
-    for line in text.splitlines():
+    for line in text_lines(text):
         if line.strip():
             if line.split(maxsplit=1)[0].lower() == "type":
                 return parse_movingai(text, source)
@@ -143,8 +200,8 @@ def parse_text(text: str, source: str = "<map>") -> Grid:
     row_lines: list[int] = []
     comments: list[str] = []
     start: tuple[int, int, int] | None = None  # (row index from the top, column, line)
-    for number, raw in enumerate(text.splitlines(), start=1):
-        line = raw.rstrip()
+    for number, raw in enumerate(text_lines(text), start=1):
+        line = raw.rstrip(_PADDING)
         if not line:
             continue
         if line.startswith(";"):
@@ -204,7 +261,7 @@ def parse_text(text: str, source: str = "<map>") -> Grid:
 
 def parse_movingai(text: str, source: str = "<map>") -> Grid:
     """Parse a MovingAI benchmark ``.map`` file."""
-    lines = text.splitlines()
+    lines = text_lines(text)  # the header loop reads up to 'map', the rows loop the rest
     header: dict[str, tuple[int, int]] = {}  # key -> (value, line)
     number = 0
     for number, raw in enumerate(lines, start=1):
@@ -214,14 +271,17 @@ def parse_movingai(text: str, source: str = "<map>") -> Grid:
         key = words[0].lower()
         if key == "map" and len(words) == 1:
             break
+        shown = quoted(raw.strip())
         if key == "type":
             if len(words) != 2:
-                raise MapError(source, repr(raw.strip()), "'type octile'", number, 1)
+                raise MapError(source, shown, "'type octile'", number, 1)
             continue
         if key not in ("height", "width"):
-            raise MapError(source, repr(raw.strip()), "'height N', 'width N' or 'map'", number, 1)
-        if len(words) != 2 or not words[1].isdigit():
-            raise MapError(source, repr(raw.strip()), f"'{key} N' with a whole number N", number, 1)
+            raise MapError(source, shown, "'height N', 'width N' or 'map'", number, 1)
+        if len(words) != 2 or not _HEADER_NUMBER.fullmatch(words[1]):
+            raise MapError(
+                source, shown, f"'{key} N' with N a whole number in ASCII digits", number, 1
+            )
         value = int(words[1])
         if not 1 <= value <= MAX_SIDE:
             raise MapError(
@@ -241,13 +301,24 @@ def parse_movingai(text: str, source: str = "<map>") -> Grid:
             raise MapError(source, f"no '{key}' line", f"'{key} N' in the header", number, 1)
     height, height_line = header["height"]
     width, width_line = header["width"]
-    body = lines[number:]
-    while body and not body[-1].strip():
-        body.pop()
-    if len(body) != height:
+    # The rows: ``height`` lines, then only blank lines; more rows are counted, not kept.
+    body: list[str] = []
+    extra = blank_run = 0
+    for raw in lines:
+        if len(body) < height:
+            body.append(raw)
+        elif raw.strip(_PADDING):
+            extra += blank_run + 1
+            blank_run = 0
+        else:
+            blank_run += 1
+    if not extra:
+        while body and not body[-1].strip(_PADDING):
+            body.pop()
+    if len(body) + extra != height:
         raise MapError(
             source,
-            f"{len(body)} map rows",
+            f"{len(body) + extra} map rows",
             f"{height}, as 'height' on line {height_line} says",
             number + min(len(body), height) + 1,
             1,
@@ -300,7 +371,7 @@ def save_map(grid: Grid, path: str | os.PathLike[str]) -> None:
     """
     target = Path(path)
     text = format_movingai(grid) if target.suffix.lower() == ".map" else format_text(grid)
-    write_atomic(target, text.encode("ascii"))
+    write_atomic(target, text.encode("utf-8"))  # comments may be any text the loader read
 
 
 def parse_cell(text: str) -> Cell:

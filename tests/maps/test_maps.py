@@ -55,7 +55,7 @@ def test_default_start_is_lowest_then_leftmost_free_cell() -> None:
         ("", 1, 1, "no grid rows", "at least one row"),
         ("; only a comment\n\n", 1, 1, "no grid rows", "at least one row"),
         ("###\n###\n", 1, 1, "no free cell", "at least one '.' or 'S'"),
-        ("..\t.\n", 1, 3, "character U+0009", "'.', '#' or 'S'"),
+        ("..\t.\n", 1, 3, "a tab (U+0009)", "'.', '#' or 'S'"),
     ],
 )
 def test_text_errors_name_line_column_found_expected(
