@@ -8,10 +8,12 @@ only when used, so ``ccpp-tui plan`` never loads Textual.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
+import os
 import sys
 from collections.abc import Sequence
-from typing import Protocol, cast
+from typing import NoReturn, Protocol, cast
 
 from ccpp_tui import __version__
 from ccpp_tui.errors import InputError
@@ -38,6 +40,15 @@ COMMANDS: dict[str, tuple[str, str]] = {
 
 #: exit status for bad input (a bad map, a bad option value)
 EXIT_USAGE = 2
+#: exit status when standard output was closed under us (``| head``), as SIGPIPE gives
+EXIT_PIPE = 128 + 13
+
+
+class CommandParser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line, like every other bad input's."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_USAGE, f"{self.prog}: {message} (see {self.prog} --help)\n")
 
 
 def build_app_parser() -> argparse.ArgumentParser:
@@ -45,7 +56,7 @@ def build_app_parser() -> argparse.ArgumentParser:
 
     width = max(len(name) for name in COMMANDS)
     listing = "\n".join(f"  {name:<{width}}  {text}" for name, (_, text) in COMMANDS.items())
-    parser = argparse.ArgumentParser(
+    parser = CommandParser(
         prog="ccpp-tui",
         usage="%(prog)s [-h] [--version] [MAP] [options]\n       %(prog)s COMMAND [options]",
         description="Plan and watch complete-coverage runs of a grid robot.\n"
@@ -69,7 +80,7 @@ class Command(Protocol):
 def build_command_parser(name: str) -> tuple[argparse.ArgumentParser, Command]:
     module_name, help_text = COMMANDS[name]
     module = cast(Command, importlib.import_module(module_name))
-    parser = argparse.ArgumentParser(prog=f"ccpp-tui {name}", description=help_text)
+    parser = CommandParser(prog=f"ccpp-tui {name}", description=help_text)
     module.add_arguments(parser)
     return parser, module
 
@@ -88,3 +99,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_USAGE
     except KeyboardInterrupt:
         return 130
+    except BrokenPipeError:
+        # The reader went away (`ccpp-tui plan MAP --csv - | head`): stop quietly, and
+        # point stdout at /dev/null so Python's final flush does not complain either.
+        with contextlib.suppress(OSError, ValueError):  # ValueError: no file descriptor
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+            os.close(devnull)
+        return EXIT_PIPE

@@ -156,8 +156,8 @@ def _replace(path: Path, data: FileData, old: os.stat_result | None) -> None:
             if old is not None:
                 _keep_owner_and_mode(fd, old)
             os.fsync(fd)
-        os.replace(temp, path)
-        temp = None
+        os.replace(created, path)
+        temp = None  # renamed: nothing to clean up
         _sync_folder(folder)
     finally:
         os.close(fd)

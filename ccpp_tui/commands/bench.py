@@ -22,8 +22,10 @@ from ccpp_tui.bench import (
     standard_suite,
 )
 from ccpp_tui.commands.options import (
+    SEED,
     add_import_arguments,
     add_planner_argument,
+    bounded_number,
     import_settings_from,
 )
 from ccpp_tui.errors import InputError
@@ -34,14 +36,8 @@ DEFAULT_RUNS = 5
 QUICK_RUNS = 3
 
 
-def positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected at least 1, got {value}")
-    return value
+#: ``--runs``: enough for a stable median, few enough to finish.
+RUNS = bounded_number(int, 1, 1000)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -75,9 +71,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--runs",
-        type=positive_int,
+        type=RUNS,
         metavar="N",
-        help=f"timed runs per map; the median is reported (default {DEFAULT_RUNS}, "
+        help=f"timed runs per map, 1 to 1000; the median is reported (default {DEFAULT_RUNS}, "
         f"{QUICK_RUNS} with --quick)",
     )
     parser.add_argument(
@@ -87,9 +83,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--seed",
-        type=int,
+        type=SEED,
         default=DEFAULT_SEED,
-        help="seed of the generated maps (default %(default)s)",
+        help="seed of the generated maps, 0 to 4294967295 (default %(default)s)",
     )
     add_planner_argument(parser)
     parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")

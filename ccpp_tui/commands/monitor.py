@@ -54,10 +54,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--retry-for",
-        type=bounded_number(float, 0, above=True),
+        type=bounded_number(float, 0, 86_400, above=True),
         default=30.0,
         metavar="S",
-        help="give up after S seconds without the device (default %(default)s)",
+        help="give up after S seconds without the device, at most 86400 (default %(default)s)",
     )
 
 

@@ -16,18 +16,21 @@ A bad value raises :class:`~ccpp_tui.errors.InputError` (one line, exit status 2
 from __future__ import annotations
 
 import argparse
+import math
 import shlex
 import sys
 from collections.abc import Callable
 from pathlib import Path
 
-from ccpp_tui.errors import InputError
+from ccpp_tui.errors import InputError, quoted
 from ccpp_tui.export import write_arduino_header, write_plan_csv
-from ccpp_tui.files import same_file, writing
+from ccpp_tui.export.picture import MAX_PICTURE_SIDE
+from ccpp_tui.files import STDOUT_NAMES, check_output, same_file, writing
 from ccpp_tui.grid import Cell, Grid
 from ccpp_tui.maps import check_start, load_map, parse_cell
 from ccpp_tui.occupancy import ImportSettings, check_settings
 from ccpp_tui.planner import DEFAULT_ORDER, Plan, RobotModel, check_order
+from ccpp_tui.planner.metrics import ROBOT_LIMITS
 from ccpp_tui.planner.registry import DEFAULT_PLANNER, planner_info, planner_names
 from ccpp_tui.robot.link import LINE_DECODERS, LineDecoder, LinkOptions, load_decoder
 from ccpp_tui.robot.recording import Recorder, RecordingError, read_recording
@@ -41,7 +44,7 @@ def cell_argument(text: str) -> Cell:
         return parse_cell(text)
     except ValueError:
         raise argparse.ArgumentTypeError(
-            f"expected X,Y (two whole numbers), got {text!r}"
+            f"expected X,Y (two whole numbers), got {quoted(text)}"
         ) from None
 
 
@@ -80,37 +83,39 @@ def add_import_arguments(parser: argparse.ArgumentParser) -> None:
         "occupancy maps (ROS map YAML, images)",
         "How an occupancy map becomes coverage cells; see docs/maps.md.",
     )
+    cell = ROBOT_LIMITS["cell_size"]
     group.add_argument(
         "--cell-size",
-        type=float,
+        type=bounded_number(float, *cell),
         default=RobotModel().cell_size,
         metavar="M",
-        help="cell (robot footprint, tool width) size in metres; occupancy maps are cut into"
-        " cells this size from their origin (default %(default)s)",
+        help=f"cell (robot footprint, tool width) size in metres, {cell[0]:g} to {cell[1]:g};"
+        " occupancy maps are cut into cells this size from their origin (default %(default)s)",
     )
     group.add_argument(
         "--robot-radius",
-        type=float,
+        type=bounded_number(float, 0, cell[1], above=True),
         metavar="M",
         help="a cell is free when no occupied or unknown pixel comes within M metres of its"
-        " centre (default half the cell size)",
+        f" centre, above 0 and at most {cell[1]:g} (default half the cell size)",
     )
     group.add_argument(
         "--resolution",
-        type=float,
+        type=bounded_number(float, *RESOLUTION_LIMITS),
         metavar="M",
-        help="metres a pixel spans, for an image without a map YAML",
+        help="metres a pixel spans, for an image without a map YAML,"
+        f" {RESOLUTION_LIMITS[0]:g} to {RESOLUTION_LIMITS[1]:g}",
     )
     group.add_argument(
         "--occupied-thresh",
-        type=float,
+        type=THRESHOLD,
         metavar="T",
         help="occupancy (0..1) from which a pixel is occupied (default: the YAML's, 0.65 for"
         " images)",
     )
     group.add_argument(
         "--free-thresh",
-        type=float,
+        type=THRESHOLD,
         metavar="T",
         help="occupancy (0..1) up to which a pixel is free (default: the YAML's, 0.25 for images)",
     )
@@ -160,30 +165,24 @@ def add_planner_argument(parser: argparse.ArgumentParser) -> None:
 def add_robot_arguments(parser: argparse.ArgumentParser) -> None:
     """--speed and --turn-time (--cell-size comes with the map arguments)."""
     defaults = RobotModel()
+    speed, turn = ROBOT_LIMITS["speed"], ROBOT_LIMITS["turn_seconds"]
     parser.add_argument(
         "--speed",
-        type=float,
+        type=bounded_number(float, *speed),
         default=defaults.speed,
         metavar="M/S",
-        help="driving speed in m/s (default %(default)s)",
+        help=f"driving speed in m/s, {speed[0]:g} to {speed[1]:g} (default %(default)s)",
     )
     parser.add_argument(
         "--turn-time",
-        type=float,
+        type=bounded_number(float, *turn),
         default=defaults.turn_seconds,
         metavar="S",
-        help="seconds per 90 degree turn (default %(default)s)",
+        help=f"seconds per 90 degree turn, {turn[0]:g} to {turn[1]:g} (default %(default)s)",
     )
 
 
 def robot_from(args: argparse.Namespace) -> RobotModel:
-    for name in ("cell_size", "speed"):
-        if getattr(args, name) <= 0:
-            raise InputError(
-                f"--{name.replace('_', '-')}", str(getattr(args, name)), "a positive number"
-            )
-    if args.turn_time < 0:
-        raise InputError("--turn-time", str(args.turn_time), "zero or more seconds")
     return RobotModel(args.cell_size, args.speed, args.turn_time)
 
 
@@ -202,28 +201,42 @@ def load_with_start(args: argparse.Namespace) -> tuple[Grid, Cell]:
 
 def bounded_number(
     kind: Callable[[str], float],
-    low: float | None = None,
-    high: float | None = None,
+    low: float,
+    high: float,
     *,
     above: bool = False,
 ) -> Callable[[str], float]:
-    """An argparse ``type=``: a number of ``kind`` from ``low`` (or above it) to ``high``."""
+    """An argparse ``type=``: a finite number of ``kind`` from ``low`` (or above it) to ``high``.
+
+    ``nan``, ``inf`` and values that overflow to them (``1e400``) are refused,
+    as is a value that rounds to a bound it must stay above (``1e-400``).
+    """
+    whole = kind is int
+    what = "a whole number" if whole else "a number"
+    low_text, high_text = (str(int(b)) if whole else f"{b:g}" for b in (low, high))
+    bounds = (
+        f"above {low_text} and at most {high_text}" if above else f"from {low_text} to {high_text}"
+    )
 
     def convert(text: str) -> float:
         try:
             value = kind(text)
-        except ValueError:
-            what = "a whole number" if kind is int else "a number"
-            raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}") from None
-        if low is not None and (value <= low if above else value < low):
-            raise argparse.ArgumentTypeError(
-                f"expected a number {'above' if above else 'of at least'} {low:g}, got {text!r}"
-            )
-        if high is not None and value > high:
-            raise argparse.ArgumentTypeError(f"expected at most {high:g}, got {text!r}")
+        except ValueError:  # also a whole number of more digits than Python converts
+            value = math.nan
+        finite = whole or math.isfinite(value)
+        if not (finite and (low < value if above else low <= value) and value <= high):
+            raise argparse.ArgumentTypeError(f"expected {what} {bounds}, got {quoted(text)}")
         return value
 
     return convert
+
+
+#: The seed of a random generator: what numpy's generators take.
+SEED = bounded_number(int, 0, 2**32 - 1)
+#: An occupancy threshold, as a ROS map YAML gives one.
+THRESHOLD = bounded_number(float, 0, 1)
+#: Metres a pixel spans: a micrometre to 100 m (the largest cell).
+RESOLUTION_LIMITS = (1e-6, 100.0)
 
 
 # -- the robot link ------------------------------------------------------------
@@ -252,18 +265,19 @@ def add_link_arguments(parser: argparse.ArgumentParser, *, speed_alias: bool = F
     source.add_argument("--replay", metavar="FILE", help="play back a recording made with --record")
     group.add_argument(
         "--baud",
-        type=bounded_number(int, 1),
+        type=bounded_number(int, 1, 12_000_000),
         default=DEFAULT_BAUD,
-        help="baud rate for --port (default %(default)s)",
+        help="baud rate for --port, 1 to 12000000 (default %(default)s)",
     )
-    replay_speed = bounded_number(float, 0, above=True)
+    replay_speed = bounded_number(float, 0, 1_000_000, above=True)
     group.add_argument(
         "--replay-speed",
         dest="replay_speed",
         type=replay_speed,
         default=1.0,
         metavar="X",
-        help="replay X times as fast as recorded (default %(default)s)",
+        help="replay X times as fast as recorded, above 0 and at most 1000000"
+        " (default %(default)s)",
     )
     if speed_alias:
         group.add_argument(
@@ -379,21 +393,23 @@ def add_export_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--csv",
         metavar="FILE",
-        help="also write the paper's CSV: boundary, obstacle cells, path (step,x,y,kind)",
+        help="also write the paper's CSV: boundary, obstacle cells, path (step,x,y,kind);"
+        " - for standard output",
     )
     parser.add_argument(
         "--arduino-header",
         metavar="FILE",
-        help="also write the path as a C header (arrays in flash) for the follower sketch",
+        help="also write the path as a C header (arrays in flash) for the follower sketch;"
+        " - for standard output",
     )
 
 
 def write_exports(args: argparse.Namespace, plan: Plan, grid: Grid, robot: RobotModel) -> None:
     """Write the files asked for with ``--csv`` and ``--arduino-header``."""
-    if args.csv:
+    if args.csv is not None:
         with writing(args.csv):
             write_plan_csv(plan, grid, args.csv, robot.cell_size)
-    if args.arduino_header:
+    if args.arduino_header is not None:
         with writing(args.arduino_header):
             write_arduino_header(plan, args.arduino_header, args.map, robot)
 
@@ -427,49 +443,70 @@ def add_path_export_arguments(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--png", metavar="FILE.png", help="draw the plan as a PNG picture")
     group.add_argument(
         "--px-per-cell",
-        type=bounded_number(int, 1),
+        type=bounded_number(int, 1, MAX_PICTURE_SIDE),
         metavar="N",
         help="pixels a cell in --png (default: from the map's size, 48 for 5x5, 1 for 4096x4096)",
     )
 
 
 def export_targets(args: argparse.Namespace) -> list[tuple[str, str]]:
-    """``(option, file)`` of every export the options ask for."""
+    """``(option, file)`` of every export the options ask for (an empty name included)."""
     names = ("csv", "arduino_header", "waypoints", "ros_path", "geojson", "png")
     return [
         (f"--{name.replace('_', '-')}", getattr(args, name))
         for name in names
-        if getattr(args, name, None)
+        if getattr(args, name, None) is not None
     ]
 
 
-def check_export_targets(args: argparse.Namespace) -> None:
-    """Refuse an export onto the map being read (or its image) or two exports onto one file.
+def exports_to_stdout(args: argparse.Namespace) -> bool:
+    """Whether an export writes to standard output (``--csv -``)."""
+    return any(target in STDOUT_NAMES for _, target in export_targets(args))
 
-    Checked before anything is planned or written; raises :class:`InputError`.
+
+def check_export_targets(args: argparse.Namespace) -> None:
+    """Refuse export targets that cannot work, before anything is planned or written.
+
+    An empty name, a folder name (``new/``), a folder, a FIFO, the map being
+    read or its image (``--csv MAP`` would destroy the input), two exports
+    onto one file, or an export to standard output beside ``--json``: each is
+    an :class:`InputError` (one line, exit 2).  Several exports to the null
+    device, or another character device, are fine.
     """
     from ccpp_tui.export.metric import check_frame_id
 
     try:
         check_frame_id(getattr(args, "frame_id", "map"))
     except ValueError:
-        raise InputError("--frame-id", repr(args.frame_id), "a frame id without spaces") from None
+        raise InputError("--frame-id", quoted(args.frame_id), "a frame id without spaces") from None
     inputs = [Path(args.map)]
     image = _yaml_image(Path(args.map))
     if image is not None:
         inputs.append(image)
     seen: dict[Path, str] = {}
     for option, target in export_targets(args):
-        path = Path(target)
-        for source in inputs:
-            if same_file(path, source):
-                raise InputError(
-                    target, f"the input map {source} ({option})", "a file other than the map read"
-                )
-        key = path.resolve()
+        check_output(target, option)
+        if target in STDOUT_NAMES:
+            key = Path("/dev/stdout")
+        else:
+            path = Path(target)
+            for source in inputs:
+                if same_file(path, source):
+                    raise InputError(
+                        option,
+                        f"{quoted(target)}, the map being planned ({source})",
+                        "a file other than the map read",
+                    )
+            if path.is_char_device():
+                continue
+            key = path.resolve()
         if key in seen:
-            raise InputError(target, f"both {seen[key]} and {option}", "one export a file")
+            raise InputError(option, f"the same file as {seen[key]}", "one export a file")
         seen[key] = option
+    if getattr(args, "json", False) and exports_to_stdout(args):
+        raise InputError(
+            "--json", "an export on standard output too", "one of them on standard output"
+        )
 
 
 def _yaml_image(path: Path) -> Path | None:

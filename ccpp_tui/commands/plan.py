@@ -15,6 +15,7 @@ from ccpp_tui.commands.options import (
     add_planner_argument,
     add_robot_arguments,
     check_export_targets,
+    exports_to_stdout,
     load_with_start,
     robot_from,
     write_exports,
@@ -45,7 +46,9 @@ def run(args: argparse.Namespace) -> int:
         sys.stdout.writelines(plan.json_text(frame_fields(grid)))
         sys.stdout.write("\n")
     else:
-        Console().print(summary_table(plan, args.map, grid, args.planner))
+        # With an export on standard output (--csv -), the table goes to stderr, out of its way.
+        table = summary_table(plan, args.map, grid, args.planner)
+        Console(stderr=exports_to_stdout(args)).print(table)
     return 0
 
 

@@ -10,6 +10,7 @@ import argparse
 import sys
 
 from ccpp_tui.commands.options import (
+    SEED,
     add_map_arguments,
     add_planner_argument,
     bounded_number,
@@ -22,7 +23,8 @@ from ccpp_tui.robot.stream_robot import BitNoise, StreamRobot, drive_stream
 
 #: argparse types
 _PROBABILITY = bounded_number(float, 0, 1)
-_AT_LEAST_0 = bounded_number(float, 0)
+_RATE = bounded_number(float, 0, 1_000_000)
+_BOOT_SECONDS = bounded_number(float, 0, 3600)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -30,24 +32,25 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_planner_argument(parser)
     parser.add_argument(
         "--rate",
-        type=_AT_LEAST_0,
+        type=_RATE,
         default=20.0,
         metavar="STEPS_PER_S",
-        help="lines a second (default %(default)s; 0 sends as fast as the port takes them)",
+        help="lines a second, up to 1000000 (default %(default)s; 0 sends as fast as the port"
+        " takes them)",
     )
     parser.add_argument(
         "--drop",
         type=_PROBABILITY,
         default=0.0,
         metavar="P",
-        help="drop POS lines with probability P (with --stream: any line, both ways)",
+        help="drop POS lines with probability P, 0 to 1 (with --stream: any line, both ways)",
     )
     parser.add_argument(
         "--garble",
         type=_PROBABILITY,
         default=0.0,
         metavar="P",
-        help="garble POS lines (always into malformed ones) with probability P",
+        help="garble POS lines (always into malformed ones) with probability P, 0 to 1",
     )
     parser.add_argument(
         "--obstacle",
@@ -58,14 +61,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="a hidden obstacle the map does not show (repeatable); reported as OBS when reached",
     )
     parser.add_argument(
-        "--seed", type=int, default=None, help="random seed for --drop and --garble"
+        "--seed",
+        type=SEED,
+        default=None,
+        help="random seed for --drop and --garble, 0 to 4294967295",
     )
     parser.add_argument(
         "--boot",
-        type=_AT_LEAST_0,
+        type=_BOOT_SECONDS,
         default=0.1,
         metavar="S",
-        help="seconds from the port opening to READY, like a board's reset (default %(default)s)",
+        help="seconds from the port opening to READY, like a board's reset, up to 3600"
+        " (default %(default)s)",
     )
     stream = parser.add_argument_group("version 2 (--stream)")
     stream.add_argument(
@@ -83,10 +90,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     stream.add_argument(
         "--reset-at",
-        type=bounded_number(int, 1),
+        type=bounded_number(int, 1, 10**9),
         default=None,
         metavar="STEP",
-        help="reboot after driving STEP moves, keeping the cell as the sketch does",
+        help="reboot after driving STEP moves (1 to 1000000000), keeping the cell as the sketch"
+        " does",
     )
     parser.add_argument(
         "--stdout",

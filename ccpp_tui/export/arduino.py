@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from ccpp_tui.errors import InputError
-from ccpp_tui.files import write_atomic, writing
+from ccpp_tui.files import check_regular_file, write_atomic, writing
 from ccpp_tui.grid import Cell
 from ccpp_tui.planner import Plan, RobotModel
 
@@ -215,13 +215,26 @@ def shipped_sketch(name: str = SKETCH_NAME) -> bytes:
     return (resources.files("ccpp_tui") / "firmware" / name / f"{name}.ino").read_bytes()
 
 
-def _write_sketch_files(folder: Path, name: str, replace: bool) -> list[str]:
-    """Write the sketch ``name`` and its Makefile into ``folder``, keeping edited copies."""
+def _sketch_folder(outdir: str | Path, name: str) -> Path:
+    if not str(outdir):
+        raise InputError("OUTDIR", "an empty folder name", "a folder (. for this one)")
+    return Path(outdir) / name
+
+
+def _write_sketch_files(folder: Path, name: str, replace: bool, header: Path) -> list[str]:
+    """Write the sketch ``name`` and its Makefile into ``folder``, keeping edited copies.
+
+    Refuses (before writing anything) a sketch file or ``header`` that is not a
+    regular file: reading a FIFO there would block for ever.
+    """
+    makefile = MAKEFILE_TEMPLATE.format(target=name).encode()
+    files = ((f"{name}.ino", shipped_sketch(name)), ("Makefile", makefile))
+    for target in [folder / file_name for file_name, _ in files] + [header]:
+        check_regular_file(target, "a regular file (the sketch folder's own)")
     with writing(folder, "a folder that can be made"):
         folder.mkdir(parents=True, exist_ok=True)
     report = []
-    makefile = MAKEFILE_TEMPLATE.format(target=name).encode()
-    for file_name, data in ((f"{name}.ino", shipped_sketch(name)), ("Makefile", makefile)):
+    for file_name, data in files:
         target = folder / file_name
         with writing(target):
             if target.exists() and target.read_bytes() != data and not replace:
@@ -269,7 +282,7 @@ def write_stream_sketch_folder(
     As with :func:`write_sketch_folder`, an edited sketch or Makefile is kept
     unless ``replace``; ``robot.h`` is always rewritten.
     """
-    folder = Path(outdir) / STREAM_SKETCH_NAME
+    folder = _sketch_folder(outdir, STREAM_SKETCH_NAME)
     header = folder / ROBOT_HEADER_NAME
     if max(size) > STREAM_MAX_SIDE:
         raise InputError(
@@ -277,7 +290,7 @@ def write_stream_sketch_folder(
             f"a {size[0]}x{size[1]} map",
             f"sides of at most {STREAM_MAX_SIDE} cells (the link's 16-bit cells)",
         )
-    report = _write_sketch_files(folder, STREAM_SKETCH_NAME, replace)
+    report = _write_sketch_files(folder, STREAM_SKETCH_NAME, replace, header)
     with writing(header):
         write_atomic(header, format_robot_header(size, source, robot).encode())
     report.append(f"wrote    {header}")
@@ -297,10 +310,10 @@ def write_sketch_folder(
     the sketch), so an existing copy that differs from the shipped one is
     kept unless ``replace``; ``path.h`` is always rewritten.
     """
-    folder = Path(outdir) / SKETCH_NAME
+    folder = _sketch_folder(outdir, SKETCH_NAME)
     header = folder / HEADER_NAME
     check_path_fits(plan, str(header))  # before writing anything, so no half sketch is left
-    report = _write_sketch_files(folder, SKETCH_NAME, replace)
+    report = _write_sketch_files(folder, SKETCH_NAME, replace, header)
     with writing(header):
         write_arduino_header(plan, header, source, robot)
     report.append(f"wrote    {header} ({len(plan.path):,} steps)")

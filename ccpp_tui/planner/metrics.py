@@ -6,9 +6,21 @@ vectorised work once, not bookkeeping inside the planner's hot loop.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+import math
+from dataclasses import asdict, dataclass, fields
 
 import numpy as np
+
+#: The range of each robot model number, as ``--cell-size``, ``--speed`` and
+#: ``--turn-time`` take them: finite, so the drive time, the JSON and the
+#: sketch's millisecond constants are finite numbers too.  A cell from 1 mm
+#: to 100 m and a speed from 1 mm/s to 100 m/s keep one cell's drive time
+#: within 100,000 s, which fits the sketch's 32-bit milliseconds.
+ROBOT_LIMITS: dict[str, tuple[float, float]] = {
+    "cell_size": (0.001, 100.0),
+    "speed": (0.001, 100.0),
+    "turn_seconds": (0.0, 3600.0),
+}
 
 
 @dataclass(frozen=True)
@@ -23,6 +35,13 @@ class RobotModel:
     cell_size: float = 0.25
     speed: float = 0.2
     turn_seconds: float = 1.0
+
+    def __post_init__(self) -> None:
+        for field in fields(self):
+            value = getattr(self, field.name)
+            low, high = ROBOT_LIMITS[field.name]
+            if not (math.isfinite(value) and low <= value <= high):
+                raise ValueError(f"{field.name} must be from {low:g} to {high:g}, got {value!r}")
 
     def drive_seconds(self, moves: int, turns: int) -> float:
         return moves * self.cell_size / self.speed + turns * self.turn_seconds

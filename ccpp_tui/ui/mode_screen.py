@@ -130,6 +130,10 @@ class ModeScreen(Screen[None]):
             reason = error.strerror or str(error)
             self.fail(f"Not saved: {reason} ({path}); the old file is unchanged", "Not saved")
             return False
+        except Exception as error:  # any failure (a refused FIFO...) is a message, never an exit
+            reason = str(error) or type(error).__name__
+            self.fail(f"Not saved: {reason}; the old file is unchanged", "Not saved")
+            return False
         self.update_header()
         self.status(f"Saved {saved}")
         if self.document.grid.frame is not None:
@@ -186,6 +190,9 @@ class ModeScreen(Screen[None]):
                 return
             except OSError as error:
                 self.fail(f"Not exported: {error.strerror or error} ({path})", "Not exported")
+                return
+            except Exception as error:  # a refused target (a FIFO...): a message, never an exit
+                self.fail(f"Not exported: {error or type(error).__name__}", "Not exported")
                 return
             self.status(f"Exported {len(plan.path) - 1:,} moves to {path} ({kind})")
 

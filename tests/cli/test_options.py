@@ -33,10 +33,13 @@ def test_help_lists_every_command_with_its_line(capsys: pytest.CaptureFixture[st
         assert f"\n  {name} " in out
 
 
-def test_a_bad_option_value_is_an_input_error_not_a_map_error(
+def test_a_bad_option_value_is_one_line_naming_the_option_and_its_range(
     capsys: pytest.CaptureFixture[str],
 ) -> None:
-    assert main(["plan", str(MAPS_DIR / "room.txt"), "--cell-size", "-1"]) == 2
-    assert capsys.readouterr().err.strip() == (
-        "ccpp-tui: --cell-size: found -1.0, expected a positive number"
+    with pytest.raises(SystemExit) as stopped:
+        main(["plan", str(MAPS_DIR / "room.txt"), "--cell-size", "-1"])
+    assert stopped.value.code == 2
+    assert capsys.readouterr().err == (
+        "ccpp-tui plan: argument --cell-size: expected a number from 0.001 to 100, got '-1'"
+        " (see ccpp-tui plan --help)\n"
     )

@@ -1,0 +1,222 @@
+"""Option values and export targets built to break the commands (issue 14, defects 10, 16, 18, 20).
+
+Every numeric option is finite and in its documented range, or it is one line
+and exit 2; export targets that would destroy the map, write nothing or write
+somewhere else than asked are refused before planning; ``firmware`` refuses
+special files in the sketch folder instead of blocking on them.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from ccpp_tui.cli import main
+from tests.cli.hostile import tiny_recording
+from tests.helpers import MAPS_DIR, REPO
+
+ROOM = str(MAPS_DIR / "room.txt")
+FIG11 = str(MAPS_DIR / "paper-fig11.txt")
+
+#: (the command line up to the option, the option, its range as the error gives it);
+#: OUTDIR becomes a fresh folder and REC a short recording
+NUMERIC_OPTIONS = [
+    (["plan", FIG11], "--cell-size", "from 0.001 to 100"),
+    (["plan", FIG11], "--speed", "from 0.001 to 100"),
+    (["plan", FIG11], "--turn-time", "from 0 to 3600"),
+    (["firmware", FIG11, "OUTDIR"], "--cell-size", "from 0.001 to 100"),
+    (["firmware", FIG11, "OUTDIR"], "--speed", "from 0.001 to 100"),
+    (["firmware", FIG11, "OUTDIR"], "--turn-time", "from 0 to 3600"),
+    (["simulate", FIG11, "--stdout"], "--rate", "from 0 to 1e+06"),
+    (["simulate", FIG11, "--stdout"], "--drop", "from 0 to 1"),
+    (["simulate", FIG11, "--stdout"], "--garble", "from 0 to 1"),
+    (["simulate", FIG11, "--stdout"], "--boot", "from 0 to 3600"),
+    (["simulate", FIG11, "--stdout"], "--seed", "from 0 to 4294967295"),
+    (
+        ["monitor", FIG11, "--no-ui", "--port", "loop://"],
+        "--retry-for",
+        "above 0 and at most 86400",
+    ),
+    (["monitor", FIG11, "--no-ui", "--port", "loop://"], "--baud", "from 1 to 12000000"),
+    (["monitor", FIG11, "--no-ui"], "--replay-speed", "above 0 and at most 1e+06"),
+    (["bench", "--maps", str(MAPS_DIR)], "--runs", "from 1 to 1000"),
+    (["bench"], "--seed", "from 0 to 4294967295"),
+]
+HOSTILE_NUMBERS = ["nan", "NaN", "inf", "-inf", "infinity", "1e400", "-1e400", "1e-400", "-1",
+                   "9" * 5000, "", "3³", "½", "0x10"]  # fmt: skip
+
+
+@pytest.mark.parametrize(("prefix", "option", "bounds"), NUMERIC_OPTIONS)
+@pytest.mark.parametrize("value", HOSTILE_NUMBERS)
+def test_every_numeric_option_refuses_non_finite_and_out_of_range_values(
+    prefix: list[str],
+    option: str,
+    bounds: str,
+    value: str,
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    if value == "1e-400" and bounds.startswith("from 0 "):
+        pytest.skip("1e-400 is 0.0, inside a range from 0")
+    recording = str(tiny_recording(tmp_path / "run.jsonl"))
+    places = {"OUTDIR": str(tmp_path), "REC": recording}
+    prefix = [places.get(word, word) for word in prefix]
+    with pytest.raises(SystemExit) as stopped:
+        main([*prefix, f"{option}={value}"])
+    assert stopped.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and len(err) < 300, err
+    assert f"argument {option}: expected a " in err and bounds in err
+
+
+def test_the_numbers_at_the_ends_of_the_ranges_give_finite_json_and_sketch_constants(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    header = tmp_path / "path.h"
+    argv = ["plan", FIG11, "--json", "--cell-size", "100", "--speed", "0.001"]
+    assert main([*argv, "--turn-time", "3600", "--arduino-header", str(header)]) == 0
+
+    def refuse(constant: str) -> None:
+        raise AssertionError(f"{constant} in the JSON")
+
+    data = json.loads(capsys.readouterr().out, parse_constant=refuse)
+    assert data["stats"]["drive_seconds"] > 0
+    text = header.read_text()
+    assert "#define CCPP_DRIVE_MS 100000000UL" in text  # fits the sketch's 32-bit unsigned long
+    assert "#define CCPP_TURN_MS 3600000UL" in text
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["simulate", FIG11, "--stdout", "--boot", "nan"],
+        ["simulate", FIG11, "--stdout", "--boot", "inf"],
+        ["simulate", FIG11, "--stdout", "--drop", "nan"],
+        ["monitor", FIG11, "--no-ui", "--port", "/dev/ccpp-no-such-port", "--retry-for", "nan"],
+    ],
+)
+def test_the_shared_number_check_refuses_nan(argv: list[str]) -> None:
+    # Defect 16: these crashed with a traceback, or never gave up (hence a child and a timeout).
+    result = subprocess.run(
+        [sys.executable, "-m", "ccpp_tui", *argv],
+        capture_output=True,
+        text=True,
+        cwd=REPO,
+        timeout=60,
+        stdin=subprocess.DEVNULL,
+    )
+    assert result.returncode == 2
+    assert result.stderr.count("\n") == 1 and "expected a number" in result.stderr
+
+
+# -- export targets (defect 18) --------------------------------------------------
+
+
+def test_csv_onto_the_map_itself_is_refused_and_the_map_kept(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    target = tmp_path / "room.txt"
+    target.write_bytes(Path(ROOM).read_bytes())
+    link = tmp_path / "room-link.txt"
+    link.symlink_to(target.name)
+    for option in ("--csv", "--arduino-header"):
+        for same in (str(target), str(link), str(tmp_path / "." / "room.txt")):
+            assert main(["plan", str(target), option, same]) == 2
+            err = capsys.readouterr().err
+            assert err.startswith(f"ccpp-tui: {option}: found ") and "the map being planned" in err
+    assert target.read_bytes() == Path(ROOM).read_bytes()
+
+
+@pytest.mark.parametrize("option", ["--csv", "--arduino-header"])
+@pytest.mark.parametrize(
+    ("value", "found"),
+    [("", "an empty file name"), ("new/", "'new/', a folder name"), (".", "'.', a directory")],
+)
+def test_empty_and_folder_names_are_refused_with_one_line(
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+    option: str,
+    value: str,
+    found: str,
+) -> None:
+    monkeypatch.chdir(tmp_path)
+    assert main(["plan", ROOM, option, value]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"ccpp-tui: {option}: found {found}, expected ") and err.count("\n") == 1
+    assert os.listdir(tmp_path) == []
+
+
+def test_both_exports_to_one_file_or_json_beside_stdout_are_refused(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = str(tmp_path / "out")
+    assert main(["plan", ROOM, "--csv", out, "--arduino-header", out]) == 2
+    assert "the same file as --csv" in capsys.readouterr().err
+    assert main(["plan", ROOM, "--csv", "-", "--json"]) == 2
+    assert "--json: found an export on standard output too" in capsys.readouterr().err
+    assert not os.path.exists(out)
+    # Both to the null device is fine: nothing is lost.
+    assert main(["plan", FIG11, "--csv", os.devnull, "--arduino-header", os.devnull]) == 0
+
+
+def test_csv_dash_is_the_csv_on_stdout_and_the_table_on_stderr(
+    capfd: pytest.CaptureFixture[str],
+) -> None:
+    assert main(["plan", FIG11, "--csv", "-"]) == 0
+    out, err = capfd.readouterr()
+    assert out.startswith("width,height,cell_size\r\n5,5,0.25\r\n")
+    assert "moves" in err and "moves" not in out
+
+
+def test_csv_dash_into_head_stops_quietly(tmp_path: Path) -> None:
+    big = tmp_path / "big.txt"
+    big.write_text(("." * 300 + "\n") * 300)
+    pipeline = subprocess.run(
+        f"{sys.executable} -m ccpp_tui plan {big} --csv - 2>err.txt | head -c 64 > /dev/null;"
+        " echo ${PIPESTATUS[0]}",
+        shell=True,
+        executable="/bin/bash",
+        cwd=tmp_path,
+        env={**os.environ, "PYTHONPATH": str(REPO)},
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert pipeline.stdout.strip() == "141"  # as a tool SIGPIPE stopped
+    assert (tmp_path / "err.txt").read_text() == ""
+
+
+# -- firmware and special files (defect 20) --------------------------------------
+
+
+@pytest.mark.parametrize("name", ["Makefile", "ccpp_follower.ino", "path.h"])
+def test_firmware_refuses_a_fifo_in_the_sketch_folder_instead_of_blocking(
+    tmp_path: Path, name: str
+) -> None:
+    folder = tmp_path / "out" / "ccpp_follower"
+    folder.mkdir(parents=True)
+    os.mkfifo(folder / name)
+    result = subprocess.run(
+        [sys.executable, "-m", "ccpp_tui", "firmware", FIG11, str(tmp_path / "out")],
+        capture_output=True,
+        text=True,
+        cwd=REPO,
+        timeout=60,  # a regression blocks on the FIFO: the timeout fails the test
+    )
+    assert result.returncode == 2
+    assert result.stderr == (
+        f"ccpp-tui: {folder / name}: found a FIFO (named pipe),"
+        " expected a regular file (the sketch folder's own)\n"
+    )
+    assert sorted(os.listdir(folder)) == [name]
+
+
+def test_firmware_refuses_an_empty_outdir(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["firmware", FIG11, ""]) == 2
+    assert capsys.readouterr().err.startswith("ccpp-tui: OUTDIR: found an empty folder name")
