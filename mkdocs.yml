@@ -55,3 +55,4 @@ nav:
   - The project:
       - Benchmarks: benchmarks.md
       - Development: development.md
+      - What ccpp-tui promises: promises.md

@@ -10,10 +10,11 @@ from __future__ import annotations
 import argparse
 import contextlib
 import importlib
+import io
 import os
 import sys
 from collections.abc import Sequence
-from typing import NoReturn, Protocol, cast
+from typing import Any, NoReturn, Protocol, cast
 
 from ccpp_tui import __version__
 from ccpp_tui.errors import InputError
@@ -49,6 +50,13 @@ class CommandParser(argparse.ArgumentParser):
 
     def error(self, message: str) -> NoReturn:
         self.exit(EXIT_USAGE, f"{self.prog}: {message} (see {self.prog} --help)\n")
+
+    def _get_values(self, action: argparse.Action, arg_strings: list[str]) -> Any:
+        # Python before 3.12 drops the value of `--opt=--` and stores [] for it, which no
+        # option's type check sees; take "--" as the value it is, so the check refuses it.
+        if action.nargs is None and arg_strings == ["--"]:
+            return self._get_value(action, "--")
+        return super()._get_values(action, arg_strings)
 
 
 def build_app_parser() -> argparse.ArgumentParser:
@@ -87,6 +95,11 @@ def build_command_parser(name: str) -> tuple[argparse.ArgumentParser, Command]:
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = list(sys.argv[1:] if argv is None else argv)
+    for stream in (sys.stdout, sys.stderr):
+        # A file name that is not valid UTF-8 reaches us with surrogates; print it as \udcff
+        # rather than fail on it.
+        if isinstance(stream, io.TextIOWrapper):
+            stream.reconfigure(errors="backslashreplace")
     try:
         if args and args[0] in COMMANDS:
             parser, module = build_command_parser(args[0])

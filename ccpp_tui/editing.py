@@ -235,7 +235,12 @@ class MapDocument:
         if path is None:
             return cls.blank(*DEFAULT_SIZE)
         target = Path(path)
-        if not target.exists() and not target.is_symlink():
+        try:
+            missing = not target.exists() and not target.is_symlink()
+        except OSError as error:  # a name too long, say
+            reason = (error.strerror or str(error)).lower()
+            raise MapError(str(path), reason, "a map file") from None
+        if missing:
             if _import_only(target):
                 raise MapError(
                     str(path), "no such file", "an existing map (new maps are .txt or .map files)"

@@ -34,7 +34,19 @@ class InputError(Exception):
             where += f":{self.line}"
             if self.column is not None:
                 where += f":{self.column}"
-        return f"{where}: found {self.found}, expected {self.expected}"
+        return printable(f"{where}: found {self.found}, expected {self.expected}")
+
+
+def printable(text: str) -> str:
+    """``text`` with every control character shown as an escape (``\\n``, ``\\x1b``).
+
+    An error is one line on the user's terminal: a newline, or an escape
+    sequence in a file name or a value, must neither break it nor reach the
+    terminal as a command.
+    """
+    if text.isprintable():
+        return text
+    return "".join(ch if ch.isprintable() else repr(ch)[1:-1] for ch in text)
 
 
 #: The most characters of the user's input an error message quotes.

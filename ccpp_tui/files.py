@@ -117,8 +117,8 @@ def check_regular_file(path: str | os.PathLike[str], expected: str) -> None:
     """
     try:
         mode = os.stat(path).st_mode
-    except FileNotFoundError:
-        return
+    except (FileNotFoundError, NotADirectoryError):
+        return  # nothing there yet: writing it says what is wrong with its folder
     except OSError as error:
         raise InputError(str(path), _what_failed(error), expected) from None
     if not stat.S_ISREG(mode):

@@ -122,8 +122,6 @@ def load_map(
     """
     source = str(path)
     p = Path(path)
-    if p.is_dir():
-        raise MapError(source, "a directory", "a map file")
     # Imported lazily: text maps need neither Pillow nor PyYAML.
     from ccpp_tui import occupancy
 
@@ -136,6 +134,8 @@ def load_map(
             data = b"" if is_image else head + handle.read(MAX_MAP_BYTES + 1 - len(head))
     except FileNotFoundError:
         raise MapError(source, "no such file", "an existing map file") from None
+    except IsADirectoryError:
+        raise MapError(source, "a directory", "a map file") from None
     except PermissionError:
         raise MapError(source, "no permission to read it", "a readable map file") from None
     except OSError as exc:

@@ -205,11 +205,13 @@ def bounded_number(
     high: float,
     *,
     above: bool = False,
+    zero: bool = False,
 ) -> Callable[[str], float]:
     """An argparse ``type=``: a finite number of ``kind`` from ``low`` (or above it) to ``high``.
 
     ``nan``, ``inf`` and values that overflow to them (``1e400``) are refused,
     as is a value that rounds to a bound it must stay above (``1e-400``).
+    ``zero`` also allows exactly 0 below the range (``--rate 0``: as fast as it goes).
     """
     whole = kind is int
     what = "a whole number" if whole else "a number"
@@ -217,6 +219,8 @@ def bounded_number(
     bounds = (
         f"above {low_text} and at most {high_text}" if above else f"from {low_text} to {high_text}"
     )
+    if zero:
+        what = f"0 or {what}"
 
     def convert(text: str) -> float:
         try:
@@ -224,6 +228,8 @@ def bounded_number(
         except ValueError:  # also a whole number of more digits than Python converts
             value = math.nan
         finite = whole or math.isfinite(value)
+        if zero and value == 0:
+            return value
         if not (finite and (low < value if above else low <= value) and value <= high):
             raise argparse.ArgumentTypeError(f"expected {what} {bounds}, got {quoted(text)}")
         return value
@@ -269,15 +275,14 @@ def add_link_arguments(parser: argparse.ArgumentParser, *, speed_alias: bool = F
         default=DEFAULT_BAUD,
         help="baud rate for --port, 1 to 12000000 (default %(default)s)",
     )
-    replay_speed = bounded_number(float, 0, 1_000_000, above=True)
+    replay_speed = bounded_number(float, 0.001, 1_000_000)
     group.add_argument(
         "--replay-speed",
         dest="replay_speed",
         type=replay_speed,
         default=1.0,
         metavar="X",
-        help="replay X times as fast as recorded, above 0 and at most 1000000"
-        " (default %(default)s)",
+        help="replay X times as fast as recorded, 0.001 to 1000000 (default %(default)s)",
     )
     if speed_alias:
         group.add_argument(

@@ -23,7 +23,8 @@ from ccpp_tui.robot.stream_robot import BitNoise, StreamRobot, drive_stream
 
 #: argparse types
 _PROBABILITY = bounded_number(float, 0, 1)
-_RATE = bounded_number(float, 0, 1_000_000)
+#: A rate below a line in 1000 s is no simulation (and 1/rate would overflow for a denormal).
+_RATE = bounded_number(float, 0.001, 1_000_000, zero=True)
 _BOOT_SECONDS = bounded_number(float, 0, 3600)
 
 
@@ -35,8 +36,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         type=_RATE,
         default=20.0,
         metavar="STEPS_PER_S",
-        help="lines a second, up to 1000000 (default %(default)s; 0 sends as fast as the port"
-        " takes them)",
+        help="lines a second, 0.001 to 1000000 (default %(default)s; 0 sends as fast as the"
+        " port takes them)",
     )
     parser.add_argument(
         "--drop",

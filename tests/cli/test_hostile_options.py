@@ -32,7 +32,7 @@ NUMERIC_OPTIONS = [
     (["firmware", FIG11, "OUTDIR"], "--cell-size", "from 0.001 to 100"),
     (["firmware", FIG11, "OUTDIR"], "--speed", "from 0.001 to 100"),
     (["firmware", FIG11, "OUTDIR"], "--turn-time", "from 0 to 3600"),
-    (["simulate", FIG11, "--stdout"], "--rate", "from 0 to 1e+06"),
+    (["simulate", FIG11, "--stdout"], "--rate", "0 or a number from 0.001 to 1e+06"),
     (["simulate", FIG11, "--stdout"], "--drop", "from 0 to 1"),
     (["simulate", FIG11, "--stdout"], "--garble", "from 0 to 1"),
     (["simulate", FIG11, "--stdout"], "--boot", "from 0 to 3600"),
@@ -43,12 +43,12 @@ NUMERIC_OPTIONS = [
         "above 0 and at most 86400",
     ),
     (["monitor", FIG11, "--no-ui", "--port", "loop://"], "--baud", "from 1 to 12000000"),
-    (["monitor", FIG11, "--no-ui"], "--replay-speed", "above 0 and at most 1e+06"),
+    (["monitor", FIG11, "--no-ui"], "--replay-speed", "from 0.001 to 1e+06"),
     (["bench", "--maps", str(MAPS_DIR)], "--runs", "from 1 to 1000"),
     (["bench"], "--seed", "from 0 to 4294967295"),
 ]
-HOSTILE_NUMBERS = ["nan", "NaN", "inf", "-inf", "infinity", "1e400", "-1e400", "1e-400", "-1",
-                   "9" * 5000, "", "3³", "½", "0x10"]  # fmt: skip
+HOSTILE_NUMBERS = ["nan", "NaN", "inf", "-inf", "infinity", "1e400", "-1e400", "1e-400",
+                   "5e-324", "-1", "9" * 5000, "", "3³", "½", "0x10"]  # fmt: skip
 
 
 @pytest.mark.parametrize(("prefix", "option", "bounds"), NUMERIC_OPTIONS)
@@ -61,8 +61,10 @@ def test_every_numeric_option_refuses_non_finite_and_out_of_range_values(
     tmp_path: Path,
     capsys: pytest.CaptureFixture[str],
 ) -> None:
-    if value == "1e-400" and bounds.startswith("from 0 "):
+    if value == "1e-400" and bounds.startswith(("from 0 ", "0 or")):
         pytest.skip("1e-400 is 0.0, inside a range from 0")
+    if value == "5e-324" and bounds.startswith(("from 0 ", "above 0 ")):
+        pytest.skip("the smallest denormal is inside a range from 0")
     recording = str(tiny_recording(tmp_path / "run.jsonl"))
     places = {"OUTDIR": str(tmp_path), "REC": recording}
     prefix = [places.get(word, word) for word in prefix]
@@ -71,7 +73,7 @@ def test_every_numeric_option_refuses_non_finite_and_out_of_range_values(
     assert stopped.value.code == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and len(err) < 300, err
-    assert f"argument {option}: expected a " in err and bounds in err
+    assert f"argument {option}: expected " in err and bounds in err
 
 
 def test_the_numbers_at_the_ends_of_the_ranges_give_finite_json_and_sketch_constants(
@@ -220,3 +222,13 @@ def test_firmware_refuses_a_fifo_in_the_sketch_folder_instead_of_blocking(
 def test_firmware_refuses_an_empty_outdir(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["firmware", FIG11, ""]) == 2
     assert capsys.readouterr().err.startswith("ccpp-tui: OUTDIR: found an empty folder name")
+
+
+def test_control_characters_in_a_name_are_printed_escaped(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    name = str(tmp_path / "evil\x1b]52;c;AAAA\x07\x1b[31m\nmap.txt")
+    assert main(["plan", name]) == 2
+    err = capsys.readouterr().err
+    assert "\x1b" not in err and "\x07" not in err and err.count("\n") == 1
+    assert "evil\\x1b]52;c;AAAA\\x07\\x1b[31m\\nmap.txt: found no such file" in err

@@ -83,9 +83,15 @@ def test_an_image_takes_resolution_and_thresholds(tmp_path: Path) -> None:
 @pytest.mark.parametrize(
     ("arguments", "message"),
     [
-        (["--resolution", "0.05", "--robot-radius", "0"], "--robot-radius: found 0.0"),
-        (["--resolution", "-1"], "--resolution: found -1.0"),
-        (["--resolution", "0.05", "--occupied-thresh", "1.2"], "--occupied-thresh: found 1.2"),
+        (
+            ["--resolution", "0.05", "--robot-radius", "0"],
+            "argument --robot-radius: expected a number above 0",
+        ),
+        (["--resolution", "-1"], "argument --resolution: expected a number from 1e-06 to 100"),
+        (
+            ["--resolution", "0.05", "--occupied-thresh", "1.2"],
+            "argument --occupied-thresh: expected a number from 0 to 1",
+        ),
         (["--resolution", "0.05", "--cell-size", "0.01"], "smaller than its 0.05 m pixels"),
         (["--resolution", "0.05", "--frame-id", "a b", "--ros-path", "x.yaml"], "--frame-id"),
     ],
