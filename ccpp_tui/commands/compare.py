@@ -18,11 +18,12 @@ from rich.table import Table
 from ccpp_tui.commands.options import (
     add_import_arguments,
     add_robot_arguments,
+    check_export_targets,
     import_settings_from,
     robot_from,
 )
 from ccpp_tui.compare import Comparison, compare_maps, geometric_mean_ratio
-from ccpp_tui.files import write_atomic
+from ccpp_tui.files import write_atomic, writing
 from ccpp_tui.maps import load_map
 from ccpp_tui.planner.registry import planner_info, planner_names
 
@@ -83,6 +84,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    check_export_targets(args)
     robot = robot_from(args)
     settings = import_settings_from(args)
     grids = [(path, load_map(path, settings)) for path in args.maps]
@@ -94,8 +96,9 @@ def run(args: argparse.Namespace) -> int:
             )
     else:
         rows = compare_maps(grids, args.planners, robot)
-    if args.csv:
-        write_atomic(Path(args.csv), csv_text(rows).encode())
+    if args.csv is not None:
+        with writing(args.csv):
+            write_atomic(args.csv, csv_text(rows).encode())
     if args.json:
         json.dump([row.to_dict() for row in rows], sys.stdout, separators=(",", ":"))
         sys.stdout.write("\n")

@@ -484,10 +484,12 @@ def check_export_targets(args: argparse.Namespace) -> None:
         check_frame_id(getattr(args, "frame_id", "map"))
     except ValueError:
         raise InputError("--frame-id", quoted(args.frame_id), "a frame id without spaces") from None
-    inputs = [Path(args.map)]
-    image = _yaml_image(Path(args.map))
-    if image is not None:
-        inputs.append(image)
+    inputs = []
+    for name in getattr(args, "maps", None) or [args.map]:  # compare reads several
+        inputs.append(Path(name))
+        image = _yaml_image(Path(name))
+        if image is not None:
+            inputs.append(image)
     seen: dict[Path, str] = {}
     for option, target in export_targets(args):
         check_output(target, option)

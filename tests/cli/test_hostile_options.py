@@ -232,3 +232,15 @@ def test_control_characters_in_a_name_are_printed_escaped(
     err = capsys.readouterr().err
     assert "\x1b" not in err and "\x07" not in err and err.count("\n") == 1
     assert "evil\\x1b]52;c;AAAA\\x07\\x1b[31m\\nmap.txt: found no such file" in err
+
+
+def test_compare_refuses_its_csv_onto_a_map_it_reads_or_an_empty_name(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    second = tmp_path / "second.txt"
+    second.write_bytes(Path(FIG11).read_bytes())
+    assert main(["compare", FIG11, str(second), "--csv", str(second)]) == 2
+    assert "the map being planned" in capsys.readouterr().err
+    assert second.read_bytes() == Path(FIG11).read_bytes()
+    assert main(["compare", FIG11, "--csv", ""]) == 2
+    assert "found an empty file name" in capsys.readouterr().err
