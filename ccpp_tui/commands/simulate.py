@@ -18,6 +18,7 @@ from ccpp_tui.commands.options import (
     load_with_start,
 )
 from ccpp_tui.errors import InputError
+from ccpp_tui.grid import Cell
 from ccpp_tui.robot.simulator import LineNoise, PtyPort, SimulatedRobot, StreamPort, drive
 from ccpp_tui.robot.stream_robot import BitNoise, StreamRobot, drive_stream
 
@@ -97,6 +98,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="reboot after driving STEP moves (1 to 1000000000), keeping the cell as the sketch"
         " does",
     )
+    stream.add_argument(
+        "--moved-at",
+        type=_hand_move,
+        default=None,
+        metavar="STEP:X,Y",
+        help="after driving STEP moves, carry the robot to cell X,Y by hand; it says HERE",
+    )
     parser.add_argument(
         "--stdout",
         action="store_true",
@@ -104,10 +112,22 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def _hand_move(text: str) -> tuple[int, Cell]:
+    step, _, cell = text.partition(":")
+    if not step.isdigit() or int(step) < 1:
+        raise argparse.ArgumentTypeError(f"expected STEP:X,Y with STEP 1 or more, got {text!r}")
+    return int(step), cell_argument(cell)
+
+
 def run(args: argparse.Namespace) -> int:
     if args.stream:
         return _run_stream(args)
-    for flag, value in (("--corrupt", args.corrupt), ("--reset-at", args.reset_at)):
+    stream_only = (
+        ("--corrupt", args.corrupt),
+        ("--reset-at", args.reset_at),
+        ("--moved-at", args.moved_at),
+    )
+    for flag, value in stream_only:
         if value:
             raise InputError(flag, str(value), "--stream with it (a version-2 robot)")
     grid, start = load_with_start(args)
@@ -145,8 +165,13 @@ def _run_stream(args: argparse.Namespace) -> int:
     grid, start = load_with_start(args)
     if start in args.obstacle:
         raise InputError("--obstacle", str(start), "a free cell of the map other than the start")
+    if args.moved_at is not None and not grid.is_free(*args.moved_at[1]):
+        cell = args.moved_at[1]
+        raise InputError("--moved-at", f"{cell[0]},{cell[1]}", "a free cell of the map")
     try:
-        robot = StreamRobot(grid, frozenset(args.obstacle), reset_at=args.reset_at)
+        robot = StreamRobot(
+            grid, frozenset(args.obstacle), reset_at=args.reset_at, moved_at=args.moved_at
+        )
     except ValueError as error:
         raise InputError("--obstacle", str(error), "a free cell of the map") from None
     seed = args.seed

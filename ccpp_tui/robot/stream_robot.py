@@ -8,7 +8,9 @@ boots with ``READY`` and ``HERE``, takes ``MOVES`` windows into a buffer of
 then it waits for a new route), says ``WAIT`` once a second when it has
 no moves, and ``DONE`` once a second after the route's end until the host
 answers.  ``reset_at`` reboots it after that many steps, keeping its cell
-and step as the sketch's memory does through a reset.
+and step as the sketch's memory does through a reset; ``moved_at`` carries
+it to another cell after a step, as the sketch's ``movedByHand()`` hook
+reports one, and it says ``HERE`` until a new route comes.
 
 :class:`BitNoise` is a noisy wire for checked lines: it drops lines and
 flips bits in them, both ways.  It flips an odd number of bits (1 or 3),
@@ -50,6 +52,7 @@ class StreamRobot:
         *,
         capacity: int = CAPACITY,
         reset_at: int | None = None,
+        moved_at: tuple[int, Cell] | None = None,
     ) -> None:
         for cell in hidden:
             if not grid.is_free(*cell):
@@ -58,6 +61,8 @@ class StreamRobot:
         self.hidden = hidden
         self.capacity = capacity
         self.reset_at = reset_at
+        #: (step, cell): after that step, someone carries the robot to the cell
+        self.moved_at = moved_at
         #: obstacles bumped into, in order; reboots done
         self.found: list[Cell] = []
         self.resets = 0
@@ -83,6 +88,7 @@ class StreamRobot:
         self._last = False
         self._last_control = 0
         self._blocked: Cell | None = None
+        self._carried = False
         self.paused = False
         self._pause_asked = False
         self.stopped = False
@@ -152,6 +158,7 @@ class StreamRobot:
                 if fields[3] in STEP_OF:
                     self.heading = fields[3]
                 self.route, self._end, self._last, self._blocked = 0, step, False, None
+                self._carried = False
                 self._moves.clear()
                 self._done = False
             elif kind in PLAIN_COMMANDS:
@@ -163,10 +170,13 @@ class StreamRobot:
     def _take_moves(self, route: int, start: int, last: bool, letters: str) -> None:
         if any(letter not in STEP_OF for letter in letters) or self.cell is None:
             return
+        if route == self.route and self._carried:
+            return  # the old route's moves, meant for another cell
         if route != self.route:
             if start != self.step:
                 return  # a new route must start where the robot is
             self.route, self._end, self._last, self._blocked = route, self.step, False, None
+            self._carried = False
             self._moves.clear()
             self._done = False
         if start > self._end:
@@ -178,6 +188,15 @@ class StreamRobot:
         self._end += len(taken)
         if last and start + len(letters) == self._end:
             self._last = True
+
+    def carry(self, cell: Cell) -> None:
+        """Put the robot down on ``cell`` by hand: it drops its moves and says HERE."""
+        self.cell = cell
+        self.trail.append(cell)
+        self._carried = True
+        self._moves.clear()
+        self._end, self._last, self._blocked, self._done = self.step, False, None, False
+        self._out.append(self._here())
 
     def _command(self, command: str) -> None:
         if command == "PAUSE":
@@ -209,7 +228,7 @@ class StreamRobot:
         if t - self._heard_at < HEARTBEAT:
             return
         self._heard_at = t
-        if self.cell is None:
+        if self.cell is None or self._carried:
             self._out.append(self._here())
         elif self._blocked is not None:
             self._out.append(self._line("OBS", self.step, *self._blocked))
@@ -239,6 +258,10 @@ class StreamRobot:
         self.step += 1
         self.trail.append(target)
         self._out.append(self._line("POS", self.step, *target))
+        if self.moved_at is not None and self.step == self.moved_at[0]:
+            self.carry(self.moved_at[1])
+            self.moved_at = None
+            return True
         if self.reset_at is not None and self.step == self.reset_at and not self.resets:
             self.resets += 1
             self._boot(remember=True)

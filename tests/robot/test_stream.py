@@ -263,19 +263,28 @@ def test_a_robot_moved_by_hand_is_replanned_from_where_it_says_it_is(
     room: tuple[Grid, Plan],
 ) -> None:
     grid, plan = room
-    robot = StreamRobot(grid)
+    robot = StreamRobot(grid, moved_at=(50, (30, 10)))
     loop = ClosedLoop(grid, plan, robot)
-    loop.run(until=lambda: robot.step >= 50)
-    loop.host_away = True  # carried off: the robot is switched off, moved and reset
-    loop.run(until=lambda: True)
-    robot.cell = (30, 10)
-    robot._boot(remember=True)
-    loop.host_away = False
     loop.run()
     assert loop.covered() == reachable(grid, plan.start, ())
     replans = [item.event for item in loop.log if isinstance(item.event, Rerouted)]
-    assert replans[-1].plan is not None and replans[-1].plan.start == (30, 10)
-    assert "off its route" in replans[-1].reason
+    assert len(replans) == 1 and replans[0].plan is not None
+    assert replans[0].plan.start == (30, 10) and replans[0].step == 50
+    assert "off its route" in replans[0].reason
+
+
+def test_a_hand_move_whose_here_is_lost_is_not_driven_on_the_old_route(
+    room: tuple[Grid, Plan],
+) -> None:
+    # The robot keeps saying HERE, and refuses the old route's moves, until the new route comes.
+    grid, plan = room
+    robot = StreamRobot(grid, moved_at=(50, (30, 10)))
+    loop = ClosedLoop(grid, plan, robot, out_noise=BitNoise(0.3, 0.0, 11))
+    loop.run()
+    assert loop.covered() == reachable(grid, plan.start, ())
+    # The host showed only cells the robot stood on: it never took the old route's moves
+    # from the cell it was carried to.
+    assert loop.covered() == set(robot.trail) | {plan.start}
 
 
 def test_a_cold_boot_is_told_its_cell_and_carries_on(room: tuple[Grid, Plan]) -> None:

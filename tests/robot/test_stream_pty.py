@@ -110,6 +110,8 @@ def test_stream_options_are_checked(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["simulate", room, "--stream", "--garble", "0.1"]) == 2
     assert main(["simulate", room, "--stream", "--drop", "0.6", "--corrupt", "0.6"]) == 2
     assert main(["simulate", room, "--stream", "--obstacle", "1,2"]) == 2  # the start
+    assert main(["simulate", room, "--moved-at", "5:3,3"]) == 2  # without --stream
+    assert main(["simulate", room, "--stream", "--moved-at", "5:0,0"]) == 2  # a wall
     errors = capsys.readouterr().err
     assert "--stream" in errors and "--corrupt" in errors
 

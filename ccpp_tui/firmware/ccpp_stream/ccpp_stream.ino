@@ -11,8 +11,9 @@
  * Robot to host (seq counts the robot's lines from 0 at boot; step counts the moves driven):
  *   READY,seq,2,capacity            booted; speaks version 2; holds up to `capacity` moves
  *   HERE,seq,capacity[,route,step,x,y,heading]
- *                                   where it is (after boot, and when asked); no cell: it does not
- *                                   know (a power-on), and waits for AT
+ *                                   where it is (after boot, when asked, and every second after a
+ *                                   hand move until a new route comes); no cell: it does not know
+ *                                   (a power-on), and waits for AT
  *   ACK,seq,hseq,route,step,end     took host line hseq; holds the moves of `route` up to step `end`
  *   POS,seq,step,x,y                drove move `step`, now on (x, y)
  *   OBS,seq,step,x,y                the bumper fired on the way into (x, y): stays on its cell,
@@ -38,6 +39,8 @@
  *
  * To drive a real robot, fill in the three MOTOR HOOKS below: setupMotors(), turnTo() and
  * driveOneCell().  As shipped they only wait, so the sketch runs on a bare board or in simavr.
+ * A fourth hook, movedByHand(), lets a robot that knows when it was carried to another cell (a
+ * button, a position fix) say so; the host then replans from there.
  */
 
 #include <avr/sleep.h>
@@ -133,6 +136,7 @@ static bool routeEnds = false;  /* the last window of the route is in hand */
 static bool blocked = false;    /* OBS said: waiting for a new route */
 static Cell obstacle;
 static bool doneSaid = false;
+static bool carried = false; /* moved by hand: saying HERE until a new route comes */
 static uint32_t lastControl = 0; /* the newest host command line seen */
 static uint32_t seq = 0;
 static bool pauseRequested = false;
@@ -273,6 +277,14 @@ bool driveOneCell() {
   return waitWatchingBumper(CCPP_DRIVE_MS);  // a real robot: drive both wheels, count encoder ticks
 }
 
+/* Return true, with `where` set, when the robot has been put down on another cell by hand (say a
+   "here" button pressed with the cell from a position fix).  The sketch drops its moves, says
+   HERE and waits for the host's new route.  As shipped: never. */
+bool movedByHand(Cell &where) {
+  (void)where;
+  return false;
+}
+
 /* ==== end of the motor hooks ================================================================ */
 
 /* ---- Checked lines in ---- */
@@ -337,9 +349,11 @@ static void takeMoves(uint32_t newRoute, uint32_t start, bool last, const char *
     if (headingOf(*c) < 0) return;
   }
   if (!located) return;
+  if (newRoute == route && carried) return; /* the old route's moves, from another cell */
   if (newRoute != route) {
     if (start != step) return; /* a new route starts where the robot is */
     route = (uint16_t)newRoute;
+    carried = false;
     movesCount = 0;
     routeEnds = false;
     blocked = false;
@@ -398,6 +412,7 @@ static void hostLine(char *body) {
     position.y = (uint16_t)y;
     if (newHeading >= 0) heading = (Heading)newHeading;
     located = true;
+    carried = false;
     route = 0;
     movesCount = 0;
     routeEnds = false;
@@ -488,7 +503,7 @@ static void sayDone() {
 static void heartbeat() {
   if (millis() - lastHeartbeat < CCPP_HEARTBEAT_MS) return;
   lastHeartbeat = millis();
-  if (!located) {
+  if (!located || carried) {
     sayHere();
   } else if (blocked) {
     sayCell(F("OBS"), obstacle);
@@ -537,6 +552,19 @@ void loop() {
     say(F("PAUSED"));
   }
   if (paused) return;
+  Cell carriedTo;
+  if (located && movedByHand(carriedTo)) {
+    position = carriedTo;
+    carried = true;
+    movesCount = 0;
+    routeEnds = false;
+    blocked = false;
+    doneSaid = false;
+    keep();
+    sayHere();
+    lastHeartbeat = millis();
+    return;
+  }
   if (located && !blocked && movesCount > 0) {
     driveNextMove();
   } else if (located && !blocked && routeEnds && !doneSaid) {
