@@ -8,6 +8,7 @@ from ccpp_tui.commands.launch import run_app
 from ccpp_tui.commands.options import (
     add_import_arguments,
     add_link_arguments,
+    add_planner_argument,
     cell_argument,
     order_argument,
 )
@@ -40,6 +41,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="NSEW",
         help="the planner's tie-break direction order (default %(default)s)",
     )
+    add_planner_argument(parser)
     add_import_arguments(parser)
     # --port, --exec or --replay open Monitor mode already reading the robot.
     add_link_arguments(parser)

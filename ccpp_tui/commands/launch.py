@@ -35,5 +35,9 @@ def app_from(args: argparse.Namespace) -> CcppApp:
     from ccpp_tui.ui.app import CcppApp
 
     return CcppApp(
-        document, order=args.order, link=link, mode="edit" if link is None else "monitor"
+        document,
+        order=args.order,
+        planner=args.planner,
+        link=link,
+        mode="edit" if link is None else "monitor",
     )

@@ -36,6 +36,7 @@ from textual.widgets import ContentSwitcher, Header, Tab, Tabs
 
 from ccpp_tui.editing import MapDocument
 from ccpp_tui.planner import DEFAULT_ORDER
+from ccpp_tui.planner.registry import DEFAULT_PLANNER
 from ccpp_tui.robot.link import LinkOptions
 from ccpp_tui.ui.edit_mode import EditMode
 from ccpp_tui.ui.keys import (
@@ -86,10 +87,11 @@ class MapScreen(EditMode, PlanMode):
         document: MapDocument,
         *,
         order: str = DEFAULT_ORDER,
+        planner: str = DEFAULT_PLANNER,
         mode: Mode = "edit",
         link: LinkOptions | None = None,
     ) -> None:
-        super().__init__(document, order=order)
+        super().__init__(document, order=order, planner=planner)
         self._initial_mode = mode
         self.monitor_panel = (
             MonitorPanel()
@@ -251,7 +253,7 @@ class MapScreen(EditMode, PlanMode):
         except ValueError as error:
             self.monitor_panel.cannot_run(str(error))
             return
-        self.monitor_panel.start_run(self.document.grid.copy(), plan, self.order)
+        self.monitor_panel.start_run(self.document.grid.copy(), plan, self.order, self.planner_name)
 
     @on(MonitorPanel.KeepObstacles)
     def _keep_obstacles(self, message: MonitorPanel.KeepObstacles) -> None:
@@ -295,11 +297,12 @@ class CcppApp(App[int]):
         document: MapDocument,
         *,
         order: str = DEFAULT_ORDER,
+        planner: str = DEFAULT_PLANNER,
         mode: Mode = "edit",
         link: LinkOptions | None = None,
     ) -> None:
         super().__init__()
-        self.map_screen = MapScreen(document, order=order, mode=mode, link=link)
+        self.map_screen = MapScreen(document, order=order, planner=planner, mode=mode, link=link)
 
     def get_default_screen(self) -> Screen[None]:
         return self.map_screen

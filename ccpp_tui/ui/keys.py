@@ -85,7 +85,14 @@ PLAN_KEYS: list[BindingType] = [
     Binding("home", "home", "Reset", tooltip="Back to move 0"),
     Binding("end", "end", "End", tooltip="Jump to the last move"),
     Binding("t", "next_backtrack", "Backtrack", tooltip="Jump to the next backtrack"),
-    Binding("d", "plan_settings", "Order", tooltip="Direction order and start cell"),
+    Binding("d", "plan_settings", "Order", tooltip="Planner, direction order and start cell"),
+    Binding(
+        "c",
+        "compare",
+        "Compare",
+        show=False,
+        tooltip="Every planner on this map side by side; pick one to step through",
+    ),
     Binding("ctrl+e", "export", "Export", tooltip="Write the plan as the robot's CSV"),
     # "mode" is allowed in every mode, so escape goes back to Edit from Monitor mode too.
     Binding("escape", "mode('edit')", "Edit", show=False),

@@ -23,6 +23,7 @@ from textual.screen import Screen
 from ccpp_tui.editing import CellsEdit, EditRefused, GridEdit, MapDocument
 from ccpp_tui.grid import Grid
 from ccpp_tui.planner import DEFAULT_ORDER, Plan, RobotModel
+from ccpp_tui.planner.registry import DEFAULT_PLANNER
 from ccpp_tui.ui.keys import Mode
 from ccpp_tui.ui.screens.confirm import UnsavedChangesDialog
 from ccpp_tui.ui.screens.save_as import PathDialog
@@ -37,10 +38,14 @@ class ModeScreen(Screen[None]):
     #: ``MapScreen.watch_mode`` rearranges the screen
     mode: reactive[Mode] = reactive[Mode]("edit", bindings=True, init=False)
 
-    def __init__(self, document: MapDocument, *, order: str = DEFAULT_ORDER) -> None:
+    def __init__(
+        self, document: MapDocument, *, order: str = DEFAULT_ORDER, planner: str = DEFAULT_PLANNER
+    ) -> None:
         super().__init__()
         self.document = document
         self.order = order
+        #: the registry name of the planner Plan mode steps through
+        self.planner_name = planner
 
     # -- hooks the modes provide -------------------------------------------
 

@@ -45,6 +45,7 @@ from textual.worker import Worker, WorkerCancelled, WorkerFailed
 
 from ccpp_tui.grid import Cell, Grid
 from ccpp_tui.planner import Plan
+from ccpp_tui.planner.registry import DEFAULT_PLANNER
 from ccpp_tui.robot.coverage import CoverageChange, CoverageState
 from ccpp_tui.robot.link import LineDecoder, LinkState, LinkStatus, RobotLink
 from ccpp_tui.robot.protocol import FeedLine, Rerouted, log_line
@@ -261,14 +262,14 @@ class MonitorPanel(Vertical, can_focus=True):
 
     # -- the run -----------------------------------------------------------
 
-    def start_run(self, grid: Grid, plan: Plan, order: str) -> None:
+    def start_run(self, grid: Grid, plan: Plan, order: str, planner: str = DEFAULT_PLANNER) -> None:
         """Start over on ``grid`` following ``plan``: nothing reported yet.
 
         The panel keeps ``grid`` (a snapshot: the caller must not change it).
         A connection asked for before there was a run opens now.
         """
-        self.state = CoverageState(grid, plan, order)
-        self.feeder = StreamFeeder(grid, plan, order)
+        self.state = CoverageState(grid, plan, order, planner)
+        self.feeder = StreamFeeder(grid, plan, order, planner=planner)
         if self.link is not None:
             self.link.session = self.feeder  # the link carries on, feeding the new run
         view = self.view

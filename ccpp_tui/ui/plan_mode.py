@@ -1,9 +1,11 @@
-"""Plan mode: step, play and jump through the paper's planner over the map as it is now.
+"""Plan mode: step, play and jump through a planner over the map as it is now.
 
-A :class:`~ccpp_tui.ui.planning.PlanSession` owns the core ``CoveragePlanner``;
-it remembers the document revision, start and order it was made for, so any
-edit makes it stale and entering Plan mode again plans anew, in a thread, so a
-big map never freezes the screen.  The keys are ``PLAN_KEYS`` in ``ui/keys.py``.
+A :class:`~ccpp_tui.ui.planning.PlanSession` owns the core planner (the
+paper's by default; ``d`` picks another, and ``c`` compares them all on the
+map); it remembers the document revision, start, order and planner it was
+made for, so any edit makes it stale and entering Plan mode again plans anew,
+in a thread, so a big map never freezes the screen.  The keys are
+``PLAN_KEYS`` in ``ui/keys.py``.
 """
 
 from __future__ import annotations
@@ -15,12 +17,15 @@ from textual import on, work
 from textual.timer import Timer
 from textual.worker import get_current_worker
 
+from ccpp_tui.compare import Comparison, compare_map
 from ccpp_tui.editing import EditRefused, MapDocument
 from ccpp_tui.grid import Cell
-from ccpp_tui.planner import Move, Plan, plan_coverage
-from ccpp_tui.ui.messages import PlanFailed, PlanReady
+from ccpp_tui.planner import Move, Plan
+from ccpp_tui.planner.registry import plan_with, planner_info, planner_names
+from ccpp_tui.ui.messages import ComparisonReady, PlanFailed, PlanReady
 from ccpp_tui.ui.mode_screen import ModeScreen
 from ccpp_tui.ui.planning import PlanCancelled, PlanKey, PlanSession, Playback, faster, slower
+from ccpp_tui.ui.screens.compare import CompareScreen
 from ccpp_tui.ui.screens.plan_settings import PlanSettingsDialog
 from ccpp_tui.ui.widgets.side_panel import PlanPanel, PlanState
 
@@ -60,8 +65,10 @@ class PlanMode(ModeScreen):
         if self.mode != "plan" or self.session is None:
             return []
         planner = self.session.planner
-        cost = planner.cost(x, y)
-        details = [f"C-cost {'∞' if cost is None else cost}"]
+        details = []
+        if planner_info(self.session.key.planner).uses_costs:
+            cost = planner.cost(x, y)
+            details.append(f"C-cost {'∞' if cost is None else cost}")
         if planner.is_covered(x, y):
             details.append("covered")
         return details
@@ -72,7 +79,7 @@ class PlanMode(ModeScreen):
         start = self.document.grid.effective_start
         if start is None:
             return None
-        return PlanKey(self.document.revision, start, self.order)
+        return PlanKey(self.document.revision, start, self.order, self.planner_name)
 
     def ensure_plan(self) -> None:
         key = self.plan_key()
@@ -98,7 +105,12 @@ class PlanMode(ModeScreen):
         worker = get_current_worker()
         try:
             session = PlanSession(
-                grid, key.start, key.order, key.revision, cancelled=lambda: worker.is_cancelled
+                grid,
+                key.start,
+                key.order,
+                key.revision,
+                cancelled=lambda: worker.is_cancelled,
+                planner_name=key.planner,
             )
         except PlanCancelled:
             return
@@ -116,7 +128,10 @@ class PlanMode(ModeScreen):
         if self.mode == "plan":
             self._show_session()
             session = self.session
-            self.status(f"Planned {session.total:,} moves: → steps, space plays, ? lists keys")
+            self.status(
+                f"Planned {session.total:,} moves with {session.key.planner}:"
+                " → steps, space plays, c compares, ? lists keys"
+            )
         self.refresh_bindings()
 
     @on(PlanFailed)
@@ -128,7 +143,7 @@ class PlanMode(ModeScreen):
     def _show_session(self) -> None:
         session = self.session
         assert session is not None
-        self.view.show_planner(session.planner)
+        self.view.show_planner(session.planner, costs=planner_info(session.key.planner).uses_costs)
         self.show_plan_panel()
         self.show_cursor()
 
@@ -139,7 +154,7 @@ class PlanMode(ModeScreen):
             raise ValueError("the map has no free cell")
         if self.session is not None and self.session.key == key:
             return self.session.plan
-        return plan_coverage(self.document.grid.copy(), key.start, key.order)
+        return plan_with(key.planner, self.document.grid.copy(), key.start, key.order)
 
     # -- stepping and playing ------------------------------------------------
 
@@ -252,11 +267,12 @@ class PlanMode(ModeScreen):
         if key is None:
             return
 
-        def chosen(answer: tuple[str, Cell] | None) -> None:
+        def chosen(answer: tuple[str, Cell, str] | None) -> None:
             if answer is None:
                 return
-            order, start = answer
+            order, start, planner = answer
             self.order = order
+            self.planner_name = planner
             if start != key.start:
                 try:
                     edit = self.document.set_start(start)
@@ -267,7 +283,41 @@ class PlanMode(ModeScreen):
             else:
                 self.ensure_plan()
 
-        self.app.push_screen(PlanSettingsDialog(self.document.grid, self.order, key.start), chosen)
+        self.app.push_screen(
+            PlanSettingsDialog(self.document.grid, self.order, key.start, self.planner_name),
+            chosen,
+        )
+
+    def action_compare(self) -> None:
+        """Plan the map with every planner (in a thread), then show the Compare view."""
+        key = self.plan_key()
+        if key is None:
+            self.refuse("The map has no free cell to start from")
+            return
+        self.pause()
+        self.status("Comparing the planners…")
+        self._compare_in_thread(key)
+
+    @work(thread=True, exclusive=True, group="compare", exit_on_error=False)
+    def _compare_in_thread(self, key: PlanKey) -> None:
+        grid = self.document.grid.copy()
+        rows = compare_map(self.document.name, grid, planner_names(), key.start, key.order)
+        self.post_message(ComparisonReady(key, rows))
+
+    @on(ComparisonReady)
+    def _comparison_ready(self, message: ComparisonReady) -> None:
+        if message.key != self.plan_key() or self.mode != "plan":
+            return  # the map, start or order changed meanwhile: the table would be stale
+        rows: list[Comparison] = message.rows
+
+        def picked(planner: str | None) -> None:
+            if planner is not None and planner != self.planner_name:
+                self.planner_name = planner
+                self.ensure_plan()
+
+        self.status("Compared: pick a planner and press enter")
+        title = f"Planners on {rows[0].map} from {message.key.start}" if rows else "Planners"
+        self.app.push_screen(CompareScreen(title, rows, self.planner_name), picked)
 
     def action_export(self) -> None:
         session = self.session

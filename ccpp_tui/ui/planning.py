@@ -1,11 +1,13 @@
 """Plan mode's stepping state: the core planner, stepped and played back (no Textual here).
 
-The app never plans by itself: a :class:`PlanSession` owns one
-:class:`~ccpp_tui.planner.CoveragePlanner`, the same object ``ccpp-tui plan``
-runs.  It runs it once to the end to learn the plan's length and where its
-backtracks begin (for "step k of n" and the jump to the next backtrack), then
-resets it to move 0 and steps it for the user.  The stepping methods return
-the moves made or undone, so the map view redraws only the cells they touched.
+The app never plans by itself: a :class:`PlanSession` owns one planner from
+the registry (:mod:`ccpp_tui.planner.registry`; the paper's
+:class:`~ccpp_tui.planner.CoveragePlanner` by default), the same object
+``ccpp-tui plan --planner NAME`` runs.  It runs it once to the end to learn
+the plan's length and where its backtracks begin (for "step k of n" and the
+jump to the next backtrack), then resets it to move 0 and steps it for the
+user.  The stepping methods return the moves made or undone, so the map view
+redraws only the cells they touched.
 """
 
 from __future__ import annotations
@@ -15,7 +17,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from ccpp_tui.grid import Cell, Grid
-from ccpp_tui.planner import CoveragePlanner, Move, Plan, PlanStats, RobotModel
+from ccpp_tui.planner import Move, Plan, PlanStats, RobotModel
+from ccpp_tui.planner.registry import DEFAULT_PLANNER, create
 
 #: play speeds in steps a second, from the slowest; ``+`` and ``-`` move along it
 SPEEDS = (1, 2, 5, 10, 20, 50, 100, 200, 500, 1000, 2000)
@@ -50,6 +53,7 @@ class PlanKey:
     revision: int
     start: Cell
     order: str
+    planner: str = DEFAULT_PLANNER
 
 
 class PlanSession:
@@ -63,13 +67,18 @@ class PlanSession:
         revision: int,
         robot: RobotModel | None = None,
         cancelled: Callable[[], bool] | None = None,
+        planner_name: str = DEFAULT_PLANNER,
     ) -> None:
-        """Plan ``grid`` to the end; ``cancelled()`` is asked now and then, and True stops it."""
+        """Plan ``grid`` to the end; ``cancelled()`` is asked now and then, and True stops it.
+
+        A planner that plans in one batch (all but the paper's) does so here,
+        before the first look at ``cancelled``.
+        """
         self.grid = grid
-        self.key = PlanKey(revision, start, order)
+        self.key = PlanKey(revision, start, order, planner_name)
         self.robot = robot or RobotModel()
-        self.planner = planner = CoveragePlanner(grid, start, order)
         began = time.perf_counter()
+        self.planner = planner = create(planner_name, grid, start, order, self.robot)
         # Advanced in slices rather than run(), so that quitting while a huge
         # map is being planned in the background stops it within milliseconds.
         while planner.advance(CANCEL_CHECK_MOVES):

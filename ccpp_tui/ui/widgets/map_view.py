@@ -64,7 +64,8 @@ from textual.scroll_view import ScrollView
 from textual.strip import Strip
 
 from ccpp_tui.grid import Cell, Grid
-from ccpp_tui.planner import CoveragePlanner, Move, initial_costs
+from ccpp_tui.planner import Move, initial_costs
+from ccpp_tui.planner.registry import Planner
 from ccpp_tui.ui.widgets.map_look import (
     BACKTRACK,
     COST_SHIFT,
@@ -187,7 +188,9 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
         self._map_costs = map_costs
         # The map's initial C-costs, computed when first drawn after a change.
         self._initial_costs: np.ndarray | None = None
-        self._planner: CoveragePlanner | None = None
+        self._planner: Planner | None = None
+        # Whether the cost zoom shows the planner's C-costs (it plans by them).
+        self._planner_costs = True
         self._trail: Trail | None = None
         self._planned: Trail | None = None
         self._robot: tuple[Cell, int] | None = None
@@ -213,7 +216,7 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
         return self._grid
 
     @property
-    def planner(self) -> CoveragePlanner | None:
+    def planner(self) -> Planner | None:
         return self._planner
 
     @property
@@ -255,13 +258,18 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
             rows |= {y + 1 for y in rows} | {y - 1 for y in rows}
         self._touch_rows(rows)
 
-    def show_planner(self, planner: CoveragePlanner | None) -> None:
-        """Draw ``planner``'s C-costs, covered cells, robot and trail (``None`` stops)."""
+    def show_planner(self, planner: Planner | None, costs: bool = True) -> None:
+        """Draw ``planner``'s C-costs, covered cells, robot and trail (``None`` stops).
+
+        ``costs``: whether the cost zoom shows the C-costs; only for a planner
+        that plans by them, where they explain its choices.
+        """
         if planner is not None:
             grid = self._require_grid()
             if planner.grid.size != grid.size:
                 raise ValueError(f"planner map is {planner.grid.size}, the view's is {grid.size}")
         self._planner = planner
+        self._planner_costs = costs
         self._initial_costs = None
         self.sync_planner()
 
@@ -580,7 +588,7 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
                     self._initial_costs = initial_costs(grid.blocked)
                 costs = self._initial_costs[y, x0:x1].astype(np.uint32)
                 costs[blocked] = INFINITE
-            elif planner is None:
+            elif planner is None or not self._planner_costs:
                 costs = np.where(blocked, INFINITE, NO_COST).astype(np.uint32)
             else:
                 costs = np.array(planner.row_costs(y, x0, x1), dtype=np.uint32)

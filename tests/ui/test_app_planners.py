@@ -1,0 +1,83 @@
+"""Plan mode with each planner: the settings dialog's choice and the Compare view."""
+
+from __future__ import annotations
+
+from ccpp_tui.planner.registry import plan_with, planner_names
+from ccpp_tui.ui.screens.compare import CompareScreen
+from ccpp_tui.ui.widgets.map_view import COST_ZOOM
+from tests.helpers import MAPS_DIR
+from tests.ui.app_driver import (
+    SIZE,
+    app_on,
+    enter_plan_mode,
+    screen_of,
+    settle,
+    shown_costs,
+    status_text,
+    view_of,
+)
+
+
+async def test_the_settings_dialog_picks_the_planner_and_plan_mode_steps_it() -> None:
+    async with app_on(MAPS_DIR / "room.txt").run_test(size=SIZE) as pilot:
+        await enter_plan_mode(pilot)
+        screen = screen_of(pilot)
+        await pilot.press("d")
+        dialog = pilot.app.screen
+        dialog.query_one("#planner").value = "boustrophedon"
+        await pilot.pause()
+        assert "first uncovered neighbour" in str(dialog.query_one("#planner-note").render())
+        await pilot.click("#ok")
+        await settle(pilot)
+        session = screen.session
+        assert session is not None and session.key.planner == "boustrophedon"
+        expected = plan_with("boustrophedon", session.grid, session.key.start)
+        assert session.total == expected.stats.moves
+        assert "with boustrophedon" in status_text(pilot)
+        for _ in range(5):
+            await pilot.press("right")
+        assert session.step == 5
+        assert session.last_move.cell == expected.path[5]
+        await pilot.press("left")
+        assert session.step == 4
+        # No C-costs at the cost zoom: this planner does not plan by them.
+        view = view_of(pilot)
+        view.zoom = COST_ZOOM
+        await pilot.pause()
+        assert not any(shown.isdigit() for shown in shown_costs(view, session.grid).values())
+
+
+async def test_the_compare_view_lists_every_planner_and_steps_the_one_picked() -> None:
+    async with app_on(MAPS_DIR / "room.txt").run_test(size=SIZE) as pilot:
+        await enter_plan_mode(pilot)
+        screen = screen_of(pilot)
+        await pilot.press("c")
+        await settle(pilot)
+        compare = pilot.app.screen
+        assert isinstance(compare, CompareScreen)
+        assert [row.planner for row in compare.rows] == planner_names()
+        drive = next(row for row in compare.rows if row.planner == "drive")
+        assert "drive_seconds" in drive.best  # the least drive time on the room
+        # The cursor starts on the planner being stepped (ccost); down to drive, enter.
+        await pilot.press("down", "enter")
+        await settle(pilot)
+        assert pilot.app.screen is screen
+        session = screen.session
+        assert session is not None and session.key.planner == "drive"
+        assert session.final_stats.drive_seconds == drive.stats.drive_seconds
+        await pilot.press("end")
+        assert session.at_end and session.planner.covered_count == session.final_stats.reachable
+
+
+async def test_escape_leaves_the_compare_view_and_keeps_the_planner() -> None:
+    async with app_on(MAPS_DIR / "paper-fig11.txt").run_test(size=SIZE) as pilot:
+        await enter_plan_mode(pilot)
+        screen = screen_of(pilot)
+        before = screen.session
+        await pilot.press("c")
+        await settle(pilot)
+        assert isinstance(pilot.app.screen, CompareScreen)
+        await pilot.press("escape")
+        await settle(pilot)
+        assert pilot.app.screen is screen
+        assert screen.session is before and before.key.planner == "ccost"
