@@ -31,7 +31,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ccpp_tui.errors import InputError, quoted
-from ccpp_tui.files import write_atomic
+from ccpp_tui.files import STDOUT_NAMES, write_atomic
 from ccpp_tui.grid import MAX_SIDE, Cell, Grid
 
 if TYPE_CHECKING:
@@ -367,11 +367,14 @@ def save_map(grid: Grid, path: str | os.PathLike[str]) -> None:
     """Write ``grid`` atomically: a temporary file in the same folder, then a rename.
 
     A ``.map`` path gets the MovingAI format, anything else the text format.
-    If anything fails the old file is left exactly as it was.
+    If anything fails the old file is left exactly as it was.  A map is a
+    file: ``-`` and ``/dev/stdout`` (which an export may stream to) are refused.
     """
-    target = Path(path)
-    text = format_movingai(grid) if target.suffix.lower() == ".map" else format_text(grid)
-    write_atomic(target, text.encode("utf-8"))  # comments may be any text the loader read
+    if os.fspath(path) in STDOUT_NAMES:
+        raise InputError(os.fspath(path), "standard output", "a map file to save to")
+    suffix = Path(path).suffix.lower()
+    text = format_movingai(grid) if suffix == ".map" else format_text(grid)
+    write_atomic(path, text.encode("utf-8"))  # comments may be any text the loader read
 
 
 def parse_cell(text: str) -> Cell:

@@ -260,3 +260,11 @@ def test_a_save_in_progress_keeps_its_temp(tmp_path: Path) -> None:
     finally:
         child.kill()
         child.wait(30)
+
+
+def test_a_map_is_never_saved_to_standard_output(capfdbinary: pytest.CaptureFixture[bytes]) -> None:
+    grid = load_map(MAPS_DIR / "paper-fig11.txt")
+    for name in ("-", "/dev/stdout"):
+        with pytest.raises(InputError, match="found standard output, expected a map file"):
+            save_map(grid, name)
+    assert capfdbinary.readouterr().out == b""

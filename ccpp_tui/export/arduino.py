@@ -190,7 +190,7 @@ def write_arduino_header(
     plan: Plan, path: str | os.PathLike[str], source: str, robot: RobotModel | None = None
 ) -> None:
     """Write :func:`format_arduino_header` to ``path`` atomically."""
-    write_atomic(Path(path), format_arduino_header(plan, source, robot).encode("ascii"))
+    write_atomic(path, format_arduino_header(plan, source, robot).encode("ascii"))
 
 
 def _check_unit_steps(path: Sequence[Cell]) -> None:

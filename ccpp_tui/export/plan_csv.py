@@ -11,10 +11,10 @@ from __future__ import annotations
 
 import csv
 import io
+import itertools
 import os
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
@@ -49,34 +49,61 @@ class ExportedPlan:
         return Grid(blocked, start=self.path[0])
 
 
-def format_plan_csv(plan: Plan, grid: Grid, cell_size: float = 0.25) -> str:
-    """The plan as the paper's CSV: boundary, obstacles (bottom row first), path."""
+#: Rows per chunk of :func:`plan_csv_chunks`: big enough to write fast, small
+#: enough that a 16-million-step path never sits in memory as one text.
+CHUNK_ROWS = 50_000
+
+
+def plan_csv_chunks(plan: Plan, grid: Grid, cell_size: float = 0.25) -> Iterator[bytes]:
+    """The plan as the paper's CSV, in ASCII chunks of at most :data:`CHUNK_ROWS` rows.
+
+    Boundary, obstacles (bottom row first), path; :func:`format_plan_csv`
+    joins them.  A writer streams them, so ``plan --csv - | head`` starts at once.
+    """
     if grid.size != (plan.width, plan.height):
         raise ValueError(
             f"plan is for a {plan.width}x{plan.height} map, the grid is {grid.width}x{grid.height}"
         )
     out = io.StringIO()
     writer = csv.writer(out)
+
+    def taken() -> bytes:
+        text = out.getvalue()
+        out.seek(0)
+        out.truncate()
+        return text.encode("ascii")
+
     writer.writerow(BOUNDARY_HEADER)
     writer.writerow((plan.width, plan.height, repr(float(cell_size))))
     writer.writerow(())
     writer.writerow(OBSTACLE_HEADER)
     ys, xs = np.nonzero(grid.blocked)
-    writer.writerows(zip(xs.tolist(), ys.tolist(), strict=True))
+    for start in range(0, len(xs), CHUNK_ROWS):
+        stop = start + CHUNK_ROWS
+        writer.writerows(zip(xs[start:stop].tolist(), ys[start:stop].tolist(), strict=True))
+        yield taken()
     writer.writerow(())
     writer.writerow(PATH_HEADER)
-    writer.writerows(
-        (step, x, y, kind.value)
-        for step, ((x, y), kind) in enumerate(zip(plan.path, plan.kinds, strict=True))
-    )
-    return out.getvalue()
+    steps = zip(plan.path, plan.kinds, strict=True)
+    for start in range(0, len(plan.path), CHUNK_ROWS):
+        writer.writerows(
+            (step, x, y, kind.value)
+            for step, ((x, y), kind) in enumerate(itertools.islice(steps, CHUNK_ROWS), start=start)
+        )
+        yield taken()
+    yield taken()
+
+
+def format_plan_csv(plan: Plan, grid: Grid, cell_size: float = 0.25) -> str:
+    """The plan as the paper's CSV: boundary, obstacles (bottom row first), path."""
+    return b"".join(plan_csv_chunks(plan, grid, cell_size)).decode("ascii")
 
 
 def write_plan_csv(
     plan: Plan, grid: Grid, path: str | os.PathLike[str], cell_size: float = 0.25
 ) -> None:
-    """Write :func:`format_plan_csv` to ``path`` atomically."""
-    write_atomic(Path(path), format_plan_csv(plan, grid, cell_size).encode("ascii"))
+    """Write the plan's CSV to ``path`` atomically (or stream it to ``-``), chunk by chunk."""
+    write_atomic(path, plan_csv_chunks(plan, grid, cell_size))
 
 
 def read_plan_csv(path: str | os.PathLike[str]) -> ExportedPlan:
