@@ -11,8 +11,9 @@
 * a new file gets the permissions the umask allows (as ``>`` in a shell
   would); a replaced file keeps its permissions and, where the process may,
   its owner and group;
-* a character device (a terminal, ``/dev/null``) and standard output
-  (``-``, ``/dev/stdout``) are written directly, as a stream, since there is
+* a character device (a terminal, ``/dev/null``), standard output (``-``,
+  ``/dev/stdout``) and a pipe the shell hands over (``/dev/fd/N`` of
+  ``>(gzip > f.gz)``) are written directly, as a stream, since there is
   nothing to replace;
 * any other special file (a FIFO, a socket, a block device) is refused.
 
@@ -26,6 +27,7 @@ import contextlib
 import errno
 import fcntl
 import os
+import re
 import secrets
 import stat
 import sys
@@ -33,10 +35,12 @@ from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import BinaryIO
 
-from ccpp_tui.errors import InputError
+from ccpp_tui.errors import InputError, quoted
 
 #: Names that mean standard output.
 STDOUT_NAMES = frozenset({"-", "/dev/stdout", "/dev/fd/1", "/proc/self/fd/1"})
+#: A file descriptor the process was given, by name (bash's process substitution).
+_GIVEN_FD = re.compile(r"/(?:dev|proc/self)/fd/[0-9]+")
 #: Bytes per write to a stream, so a reader (``| head``) sees data as it comes.
 STREAM_CHUNK = 64 * 1024
 
@@ -56,6 +60,10 @@ def write_atomic(target: str | os.PathLike[str], data: FileData) -> None:
         sys.stdout.flush()
         _stream(sys.stdout.buffer, data)
         return
+    if is_given_pipe(name):
+        with open(name, "wb") as pipe:
+            _stream(pipe, data)
+        return
     path = Path(os.path.realpath(name))  # through symlinks, to the file they name
     try:
         old: os.stat_result | None = path.stat()
@@ -74,13 +82,15 @@ def check_output(target: str, option: str | None = None) -> None:
     ``option`` (``--csv``) names the source in the error; by default the path does.
     """
     source = option or target
-    if target in STDOUT_NAMES:
+    if target in STDOUT_NAMES or is_given_pipe(target):
         return
     if not target:
         raise InputError(source, "an empty file name", "a file name, or - for standard output")
     if target.endswith(os.sep) or target.endswith(f"{os.sep}."):
         raise InputError(
-            source, f"{target!r}, a folder name", "a file name (a path that does not end in /)"
+            source,
+            f"{quoted(target)}, a folder name",
+            "a file name (a path that does not end in /)",
         )
     try:
         mode = os.stat(target).st_mode
@@ -89,9 +99,23 @@ def check_output(target: str, option: str | None = None) -> None:
     except OSError as error:
         raise InputError(source, _what_failed(error), "a file that can be written") from None
     if stat.S_ISDIR(mode):
-        raise InputError(source, f"{target!r}, a directory", "a file name")
+        raise InputError(source, f"{quoted(target)}, a directory", "a file name")
     if not (stat.S_ISREG(mode) or stat.S_ISCHR(mode)):
-        raise InputError(source, f"{target!r}, {special_kind(mode)}", "a regular file")
+        raise InputError(source, f"{quoted(target)}, {special_kind(mode)}", "a regular file")
+
+
+def is_given_pipe(name: str) -> bool:
+    """Whether ``name`` is ``/dev/fd/N`` of a pipe this process holds: ``--csv >(gzip > f.gz)``.
+
+    Such a pipe has its reader already, so writing it is a stream like
+    standard output; a named FIFO, which may have no reader, is refused.
+    """
+    if _GIVEN_FD.fullmatch(name) is None:
+        return False
+    try:
+        return os.readlink(name).startswith("pipe:")
+    except OSError:
+        return False
 
 
 def special_kind(mode: int) -> str:

@@ -268,3 +268,23 @@ def test_a_map_is_never_saved_to_standard_output(capfdbinary: pytest.CaptureFixt
         with pytest.raises(InputError, match="found standard output, expected a map file"):
             save_map(grid, name)
     assert capfdbinary.readouterr().out == b""
+
+
+def test_a_pipe_from_process_substitution_is_written_as_a_stream(tmp_path: Path) -> None:
+    # bash's >(...) hands over /dev/fd/N of a pipe that has its reader: a stream, not a FIFO.
+    # (`wait` waits for the reader too, so got.txt is complete when bash ends.)
+    result = subprocess.run(
+        [
+            "/bin/bash",
+            "-c",
+            f"{sys.executable} -c 'import sys; from ccpp_tui.files import write_atomic;"
+            ' write_atomic(sys.argv[1], [b"a\\n", b"b\\n"])\' >(cat > got.txt); wait',
+        ],
+        cwd=tmp_path,
+        env={**os.environ, "PYTHONPATH": str(REPO)},
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert result.returncode == 0, result.stderr
+    assert (tmp_path / "got.txt").read_bytes() == b"a\nb\n"
