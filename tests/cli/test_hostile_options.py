@@ -244,3 +244,13 @@ def test_compare_refuses_its_csv_onto_a_map_it_reads_or_an_empty_name(
     assert second.read_bytes() == Path(FIG11).read_bytes()
     assert main(["compare", FIG11, "--csv", ""]) == 2
     assert "found an empty file name" in capsys.readouterr().err
+
+
+def test_csv_onto_a_symlink_writes_the_file_it_names(tmp_path: Path) -> None:
+    real = tmp_path / "exports" / "plan.csv"
+    real.parent.mkdir()
+    real.write_text("old\n")
+    link = tmp_path / "latest.csv"
+    link.symlink_to(real)
+    assert main(["plan", FIG11, "--csv", str(link)]) == 0
+    assert link.is_symlink() and real.read_text().startswith("width,height,cell_size")
