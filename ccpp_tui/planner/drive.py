@@ -200,6 +200,8 @@ class _Distances:
         self.pw = pw
         self.stamp = [0] * len(passable)
         self.next_base = 0
+        #: cells reached by the searches so far (the improvement pass's work)
+        self.reached = 0
 
     def search(self, origin: int, radius: int, goal: int = -1) -> tuple[int, list[int]]:
         """Reach every cell within ``radius`` moves (or until ``goal``).
@@ -239,6 +241,7 @@ class _Distances:
                     stamp[c] = mark
                     push(c)
             reached += following
+            self.reached += len(following)
             if goal >= 0 and stamp[goal] > base:
                 break
             frontier = following
@@ -270,6 +273,9 @@ class _Distances:
 
 #: improvement rounds over a finished path; later rounds find little
 IMPROVE_ROUNDS = 3
+
+#: cells the improvement pass's searches may reach per move of the path, each round
+IMPROVE_WORK = 20
 
 #: how far (in moves) from a sweep's ends an earlier pass of the path is looked for
 INSERT_RADIUS = 10
@@ -352,7 +358,12 @@ def _improve_once(
 
     last = len(path) - 1
     moves = []
+    # The searches may reach IMPROVE_WORK cells per move of the path in a round;
+    # on a cluttered map with a trip every few moves that bounds the round's time.
+    budget = sum(search.reached for search in searches) + IMPROVE_WORK * len(path)
     for number, (begin, arrive) in enumerate(zip(trip_starts, arrivals, strict=True)):
+        if sum(search.reached for search in searches) > budget:
+            break
         before = begin - 1  # where the sweep before the trip ends
         has_next = number + 1 < len(trip_starts)
         end = trip_starts[number + 1] - 1 if has_next else last  # the sweep is path[arrive..end]
@@ -372,14 +383,20 @@ def _improve_once(
         reach = min(reach, INSERT_RADIUS)
         sweep = path[arrive : end + 1]
         start_base, around_start = near_start.search(sweep[0], reach)
-        end_base, _ = near_end.search(sweep[-1], reach)
+        latest = before - 1
+        passes = [cell for cell in around_start if 0 < passed_at[cell] < latest]
+        if not passes:
+            continue
+        # A sweep of one cell (a pocket) ends where it starts: one search serves both ends.
+        end_search = near_start if len(sweep) == 1 else near_end
+        end_base = start_base if len(sweep) == 1 else near_end.search(sweep[-1], reach)[0]
+        start_stamp = near_start.stamp
+        end_stamp = end_search.stamp
         options = []
-        for cell in around_start:
-            when = passed_at[cell]
-            if 0 < when < before - 1:
-                back = near_end.distance(end_base, cell)
-                if back >= 0:
-                    options.append((near_start.distance(start_base, cell) + back, when))
+        for cell in passes:
+            back = end_stamp[cell] - end_base - 1
+            if back >= 0:
+                options.append((start_stamp[cell] - start_base - 1 + back, passed_at[cell]))
         if not options:
             continue
         options.sort()
@@ -387,7 +404,7 @@ def _improve_once(
         for _, when in options[:INSERT_TRIES]:
             cell = path[when]
             out_to_start = near_start.route(start_base, cell)[::-1]
-            end_to_back = near_end.route(end_base, cell)
+            end_to_back = end_search.route(end_base, cell)
             for detour in (
                 out_to_start[1:] + sweep[1:] + end_to_back[1:],
                 end_to_back[::-1][1:] + sweep[::-1][1:] + out_to_start[::-1][1:],
