@@ -41,8 +41,8 @@ def search_settings(**values: int) -> Iterator[None]:
 @st.composite
 def cluttered_maps(draw: st.DrawFn, max_side: int = 48) -> tuple[Grid, Cell, str]:
     """A random map with 5-25% scattered obstacles, a free start and a direction order."""
-    width = draw(st.integers(2, max_side))
-    height = draw(st.integers(2, max_side))
+    width = draw(st.integers(1, max_side))
+    height = draw(st.integers(1, max_side))
     fraction = draw(st.sampled_from([0.05, 0.1, 0.15, 0.25]))
     grid = random_obstacles(width, height, fraction, seed=draw(st.integers(0, 2**32 - 1)))
     free = list(grid.free_cells())
@@ -56,6 +56,8 @@ def assert_reference_path(grid: Grid, start: Cell, order: str) -> CoveragePlanne
     oracle = reference_plan(grid, start, order)
     assert plan.path == oracle.path
     assert plan.kinds == oracle.kinds
+    # No search left a mark or a fence behind (both lift an entry to 64 and more).
+    assert max(planner._cells) < 64 and max(planner._state) <= ccpp.BLOCKED
     return planner
 
 
