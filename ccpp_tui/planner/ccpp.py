@@ -103,8 +103,11 @@ _NO_CLAIM = np.iinfo(np.intp).max
 _NEAR_LEVELS = 10
 _FRONTIER_RADIUS = 24
 # The fence's first bound on the distance, over its L1 lower bound: on the
-# random 10%-obstacle maps it holds for nine fenced searches in ten.
-_BOUND_SLACK = 2
+# random 10%-obstacle maps it holds for 55 fenced searches in 56 at
+# 1000x1000 and 43 in 44 at 2000x2000.  A slack of 2 holds for 13 in 14; its
+# narrower boxes save 4% of the cells searched at 1000x1000, but its second
+# tries cost 10% more at 2000x2000.
+_BOUND_SLACK = 4
 # A fenced entry: _FENCE added in ``_cells`` (no longer below 32, passable),
 # and while numpy levels run, _FENCED in the state mirror (above COVERED).
 _FENCE = 256
