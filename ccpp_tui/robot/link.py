@@ -271,6 +271,7 @@ class RobotLink:
             elif request == "reconnect":
                 held, attempt, failing_since = False, 0, None
             if held:
+                self._flush()  # what was read before the disconnect, not after the reconnect
                 self._status(LinkState.DISCONNECTED, "disconnected; reconnect to resume")
                 self._wait(None)
                 continue

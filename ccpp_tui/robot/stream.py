@@ -447,7 +447,9 @@ class StreamFeeder:
             self.robot_step = step
             found.extend(self._located(t))
         elif route == self.route_id and route != 0:
-            self._acked_end = max(self._acked_end, end)
+            # Lines arrive in order, so the newest acknowledgement is the truth: after an
+            # obstacle the robot holds fewer moves than it once did.
+            self._acked_end = max(end, self.robot_step)
             if answered is not None and answered.kind == "MOVES" and answered.fields[2] == "1":
                 self._route_closed = True
         elif answered is not None and answered.kind == "MOVES" and self.phase is Phase.FEEDING:

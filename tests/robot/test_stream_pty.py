@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+import time
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -11,11 +12,13 @@ import pytest
 from ccpp_tui.maps import load_map
 from ccpp_tui.planner import plan_coverage
 from ccpp_tui.robot.checked import unframe
+from ccpp_tui.robot.link import LinkState
 from ccpp_tui.robot.protocol import Corrupt, Position
 from ccpp_tui.robot.recording import read_recording
-from ccpp_tui.robot.stream import StreamFeeder
+from ccpp_tui.robot.sources import SerialSpec
+from ccpp_tui.robot.stream import WINDOW_MOVES, StreamFeeder
 from tests.helpers import MAPS_DIR, REPO
-from tests.robot.helpers import reachable
+from tests.robot.helpers import Watcher, reachable
 from tests.robot.test_pty import Simulator, monitor_json
 
 ROOM = MAPS_DIR / "room.txt"
@@ -129,3 +132,43 @@ def test_the_recorded_emulated_run_in_the_docs_replays_to_done(
     assert summary["obstacles"] == [list(cell) for cell in HIDDEN]
     assert summary["covered"] == len(reachable(grid, plan_coverage(grid).start, HIDDEN))
     assert summary["replans"] == 2
+
+
+def test_with_the_host_away_the_robot_drives_what_it_holds_then_waits_and_goes_on(
+    simulator: list[Simulator],
+) -> None:
+    # The link closes the pty (the host is gone) and opens it again two seconds later.
+    sim = Simulator("--stream", "--rate", "400")
+    simulator.append(sim)
+    grid = load_map(ROOM)
+    plan = plan_coverage(grid)
+    watcher = Watcher(grid, plan)
+    feeder = StreamFeeder(grid, plan, plan.order)
+    with watcher.running(SerialSpec(sim.port), session=feeder) as link:
+        watcher.wait_for(lambda: feeder.status.robot_step >= 100)
+        link.disconnect()
+        watcher.wait_for(lambda: link.state is LinkState.DISCONNECTED)
+        # What the robot held when the host went: what it acknowledged, and perhaps the
+        # window on its way, which it may have taken with its acknowledgement lost.
+        status = feeder.status
+        in_flight = any(line.startswith("MOVES") for line in status.in_flight)
+        helds = {status.acked_end, status.acked_end + (WINDOW_MOVES if in_flight else 0)}
+        time.sleep(4.0)  # long enough to drive all of it, even on a busy machine
+        seen = len(watcher.lines)
+        link.reconnect()
+        watcher.wait_for(lambda: watcher.state.done, timeout=30)
+    # The step is the third field of POS,seq,step,x,y and the fourth of WAIT,seq,route,step.
+    fields = [
+        body.split(",") for body in map(unframe, (i.line for i in watcher.lines[seen:])) if body
+    ]
+    reports = [
+        (f[0], int(f[2] if f[0] == "POS" else f[3])) for f in fields if f[0] in ("WAIT", "POS")
+    ]
+    # While the host was away it drove what it held and no further, and stood there: the first
+    # it says on the host's return is that it waits there, or the step after it, driven on.
+    assert any(reports[0] in (("WAIT", held), ("POS", held + 1)) for held in helds), (
+        reports[0],
+        helds,
+    )
+    assert watcher.state.coverage == 1.0
+    assert watcher.state.covered == len(reachable(grid, plan.start, []))
