@@ -35,7 +35,8 @@ from textual.screen import Screen
 from textual.widgets import ContentSwitcher, Header, Tab, Tabs
 
 from ccpp_tui.editing import MapDocument
-from ccpp_tui.planner import DEFAULT_ORDER
+from ccpp_tui.grid import Grid
+from ccpp_tui.planner import DEFAULT_ORDER, Plan
 from ccpp_tui.planner.registry import DEFAULT_PLANNER
 from ccpp_tui.robot.link import LinkOptions
 from ccpp_tui.ui.edit_mode import EditMode
@@ -151,6 +152,8 @@ class MapScreen(EditMode, PlanMode):
             return False
         if action == "mode":
             return parameters[0] != self.mode or None
+        if action == "cancel_job":
+            return self.job is not None
         if self.mode == "edit":
             return self.edit_action_state(action)
         if self.mode == "plan":
@@ -248,12 +251,19 @@ class MapScreen(EditMode, PlanMode):
 
     @on(MonitorPanel.RunWanted)
     def _start_monitor_run(self) -> None:
+        panel = self.monitor_panel
+        order, planner = self.order, self.planner_name
+
+        def planned(grid: Grid, plan: Plan | None) -> None:
+            if plan is None:
+                panel.cannot_run("planning was cancelled; n plans again")
+            else:
+                panel.start_run(grid, plan, order, planner)
+
         try:
-            plan = self.current_plan()
+            self.plan_for_monitor(planned)
         except ValueError as error:
-            self.monitor_panel.cannot_run(str(error))
-            return
-        self.monitor_panel.start_run(self.document.grid.copy(), plan, self.order, self.planner_name)
+            panel.cannot_run(str(error))
 
     @on(MonitorPanel.KeepObstacles)
     def _keep_obstacles(self, message: MonitorPanel.KeepObstacles) -> None:

@@ -30,6 +30,8 @@ MODES: tuple[Mode, ...] = ("edit", "plan", "monitor")
 CURSOR_JUMP = 10
 
 GLOBAL_KEYS: list[BindingType] = [
+    # First, so that escape stops a running job before it means anything else.
+    Binding("escape", "cancel_job", "Cancel", tooltip="Stop what is running in the background"),
     # The mode tabs show these keys, so the Footer leaves room for the mode's own keys.
     Binding("f2", "mode('edit')", "Edit", show=False, tooltip="Draw obstacles, set the start"),
     Binding("f3", "mode('plan')", "Plan", show=False, tooltip="Step through the planner"),

@@ -10,15 +10,32 @@ until the next one replaces it; switching mode replaces it with the new mode's
 hint, and an action that ends clears its own prompt.  Failures also ring the
 bell, and failures of files and background jobs (which may come back after the
 user has moved on) are shown as a notification too.
+
+Background jobs.  Anything that can take more than a few tens of
+milliseconds on a big map (a jump to the end, a far jump, an export, planning
+for the monitor) runs as a *job*: :meth:`ModeScreen.run_job` runs it in a
+thread worker, which posts a :class:`JobDone` message with its result; after
+half a second the status line shows that it is running, and ``escape``
+cancels it.  One job at a time.  Workers never close the app: they are made
+with ``exit_on_error=False`` and the one ``Worker.StateChanged`` handler here
+shows a failure as a notification.
 """
 
 from __future__ import annotations
 
+import itertools
+import time
 from collections.abc import Callable
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any, TypeVar
 
+from textual import on
+from textual.message import Message
 from textual.reactive import reactive
 from textual.screen import Screen
+from textual.timer import Timer
+from textual.worker import Worker, WorkerState
 
 from ccpp_tui.editing import CellsEdit, EditRefused, GridEdit, MapDocument
 from ccpp_tui.grid import Grid
@@ -29,6 +46,35 @@ from ccpp_tui.ui.screens.confirm import UnsavedChangesDialog
 from ccpp_tui.ui.screens.save_as import PathDialog
 from ccpp_tui.ui.widgets.map_view import MapView
 from ccpp_tui.ui.widgets.status import StatusBar
+
+Result = TypeVar("Result")
+
+#: a job shows that it is running once it has run this long (seconds)
+JOB_QUIET = 0.5
+#: how often a running job's line on the status bar is brought up to date
+JOB_TICK = 0.25
+
+_job_ids = itertools.count(1)
+
+
+@dataclass
+class JobDone(Message):
+    """A job's worker finished (or noticed it was cancelled) with ``result``."""
+
+    job: int
+    result: Any
+    cancelled: bool
+
+
+@dataclass
+class Job:
+    """A running job: what the status line calls it, and what to do with its result."""
+
+    id: int
+    label: str
+    done: Callable[[Any, bool], None]
+    began: float = field(default_factory=time.monotonic)
+    worker: Worker[None] | None = None
 
 
 class ModeScreen(Screen[None]):
@@ -46,6 +92,9 @@ class ModeScreen(Screen[None]):
         self.order = order
         #: the registry name of the planner Plan mode steps through
         self.planner_name = planner
+        #: the running job, if any
+        self.job: Job | None = None
+        self._job_timer: Timer | None = None
 
     # -- hooks the modes provide -------------------------------------------
 
@@ -183,23 +232,35 @@ class ModeScreen(Screen[None]):
         if base is not None:
             suggestion = base.with_name(suggestion.name)
 
+        keep = doc.source_files()
+
         def chosen(path: Path | None) -> None:
             if path is None:
                 return
-            try:
-                kind = write_named_export(
-                    path, plan, grid, RobotModel(), source=doc.name, keep=doc.source_files()
-                )
-            except ValueError as refused:
-                self.refuse(f"Not exported: {refused}")
-                return
-            except OSError as error:
-                self.fail(f"Not exported: {error.strerror or error} ({path})", "Not exported")
-                return
-            except Exception as error:  # a refused target (a FIFO...): a message, never an exit
-                self.fail(f"Not exported: {error or type(error).__name__}", "Not exported")
-                return
-            self.status(f"Exported {len(plan.path) - 1:,} moves to {path} ({kind})")
+
+            def write(cancelled: Callable[[], bool]) -> str | Exception:
+                # An atomic write: cancelling it only stops waiting for it.
+                try:
+                    kind = write_named_export(
+                        path, plan, grid, RobotModel(), source=doc.name, keep=keep
+                    )
+                except Exception as error:  # a refused target (a FIFO...): a message
+                    return error
+                return f"Exported {len(plan.xy) - 1:,} moves to {path} ({kind})"
+
+            def written(outcome: str | Exception, cancelled: bool) -> None:
+                if isinstance(outcome, ValueError):
+                    self.refuse(f"Not exported: {outcome}")
+                elif isinstance(outcome, OSError):
+                    reason = outcome.strerror or outcome
+                    self.fail(f"Not exported: {reason} ({path})", "Not exported")
+                elif isinstance(outcome, Exception):
+                    reason = str(outcome) or type(outcome).__name__
+                    self.fail(f"Not exported: {reason}", "Not exported")
+                else:
+                    self.status(str(outcome))
+
+            self.run_job(f"Exporting to {path.name}", write, written)
 
         self.app.push_screen(
             PathDialog(
@@ -210,3 +271,82 @@ class ModeScreen(Screen[None]):
             ),
             chosen,
         )
+
+    # -- background jobs -----------------------------------------------------
+
+    def run_job(
+        self,
+        label: str,
+        work: Callable[[Callable[[], bool]], Result],
+        done: Callable[[Result, bool], None],
+    ) -> bool:
+        """Run ``work(cancelled)`` in a thread; then ``done(result, cancelled)`` on the UI thread.
+
+        ``work`` must not touch widgets; it asks ``cancelled()`` now and then
+        and returns early when it says True.  Refused (False) while another
+        job runs.
+        """
+        if self.job is not None:
+            self.refuse(f"Busy: {self.job.label} (escape cancels it)")
+            return False
+        job = Job(next(_job_ids), label, done)
+
+        def body() -> None:
+            worker = job.worker
+            assert worker is not None
+
+            def cancelled() -> bool:
+                return worker.is_cancelled
+
+            result = work(cancelled)
+            self.post_message(JobDone(job.id, result, worker.is_cancelled))
+
+        self.job = job
+        job.worker = self.run_worker(
+            body, name=label, group="job", thread=True, exit_on_error=False
+        )
+        if self._job_timer is None:
+            self._job_timer = self.set_interval(JOB_TICK, self._show_job)
+        self._job_timer.resume()
+        self.refresh_bindings()
+        return True
+
+    def action_cancel_job(self) -> None:
+        job = self.job
+        if job is not None and job.worker is not None:
+            job.worker.cancel()
+            self.status(f"Cancelling: {job.label}…")
+
+    def _show_job(self) -> None:
+        job = self.job
+        if job is None:
+            if self._job_timer is not None:
+                self._job_timer.pause()
+            return
+        seconds = time.monotonic() - job.began
+        if seconds >= JOB_QUIET:
+            self.status(f"{job.label}… {seconds:.1f} s (escape cancels)")
+
+    def _end_job(self, job_id: int) -> Job | None:
+        job = self.job
+        if job is None or job.id != job_id:
+            return None
+        self.job = None
+        self.refresh_bindings()
+        return job
+
+    @on(JobDone)
+    def _job_done(self, message: JobDone) -> None:
+        job = self._end_job(message.job)
+        if job is not None:
+            job.done(message.result, message.cancelled)
+
+    @on(Worker.StateChanged)
+    def _worker_changed(self, event: Worker.StateChanged) -> None:
+        """The one place a failing worker of the screen is reported; the app lives on."""
+        worker = event.worker
+        if event.state is not WorkerState.ERROR:
+            return
+        if self.job is not None and self.job.worker is worker:
+            self._end_job(self.job.id)
+        self.fail(f"{worker.name or 'Background work'} failed: {worker.error}", "Failed")

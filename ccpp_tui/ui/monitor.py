@@ -34,6 +34,7 @@ import contextlib
 import threading
 from typing import ClassVar
 
+import numpy as np
 from rich.text import Text
 from textual import on, work
 from textual.app import ComposeResult
@@ -41,7 +42,7 @@ from textual.binding import Binding, BindingType
 from textual.containers import Horizontal, Vertical
 from textual.message import Message
 from textual.widgets import Log, Static
-from textual.worker import Worker, WorkerCancelled, WorkerFailed
+from textual.worker import Worker, WorkerCancelled, WorkerFailed, WorkerState
 
 from ccpp_tui.grid import Cell, Grid
 from ccpp_tui.planner import Plan
@@ -55,6 +56,7 @@ from ccpp_tui.robot.stream import VERSION, StreamFeeder, StreamStatus
 from ccpp_tui.ui.screens.connect import ConnectDialog
 from ccpp_tui.ui.widgets.legend import MONITOR_KEYS, Legend
 from ccpp_tui.ui.widgets.map_view import Layer, MapView
+from ccpp_tui.ui.widgets.trail import Trail
 
 #: lines the log keeps
 LOG_LINES = 1000
@@ -192,6 +194,22 @@ class MonitorPanel(Vertical, can_focus=True):
     class _LinesArrived(Message):
         """Batches are waiting in the inbox (posted from the link's thread)."""
 
+    class _Applied(Message):
+        """A batch was applied to ``state`` in the applying thread: draw ``change``."""
+
+        def __init__(
+            self,
+            state: CoverageState,
+            lines: list[FeedLine],
+            change: CoverageChange,
+            planned: Trail | None,
+        ) -> None:
+            super().__init__()
+            self.state = state
+            self.lines = lines
+            self.change = change
+            self.planned = planned
+
     class _StatusArrived(Message):
         def __init__(self, status: LinkStatus) -> None:
             super().__init__()
@@ -226,6 +244,10 @@ class MonitorPanel(Vertical, can_focus=True):
         self._inbox: list[list[FeedLine]] = []
         self._inbox_lock = threading.Lock()
         self._posted = False
+        #: a thread is applying the inbox to the state (guarded by the inbox lock)
+        self._applying = False
+        #: held while the state changes: by the applying thread, and by keep/discard
+        self._state_lock = threading.Lock()
 
     # -- layout ------------------------------------------------------------
 
@@ -299,7 +321,7 @@ class MonitorPanel(Vertical, can_focus=True):
             return
         self._start_link(spec)
 
-    @work(exclusive=True, group="monitor-connect")
+    @work(exclusive=True, group="monitor-connect", exit_on_error=False)
     async def _start_link(self, spec: SourceSpec) -> None:
         await self._stop_link()
         assert self.state is not None
@@ -314,7 +336,7 @@ class MonitorPanel(Vertical, can_focus=True):
         )
         self.link = link
         self._link_worker = self.run_worker(
-            link.run, thread=True, group="robot-link", name=spec.description
+            link.run, thread=True, group="robot-link", name=spec.description, exit_on_error=False
         )
         self.refresh_bindings()
 
@@ -346,17 +368,45 @@ class MonitorPanel(Vertical, can_focus=True):
 
     @on(_LinesArrived)
     def _take_lines(self) -> None:
-        with self._inbox_lock:
-            batches, self._inbox = self._inbox, []
-            self._posted = False
         state = self.state
-        if state is None or not batches:
-            return
-        lines = [item for batch in batches for item in batch]
-        change = state.apply(lines)
-        self._draw(change)
+        with self._inbox_lock:
+            if self._applying or state is None:
+                return  # the applying thread takes these too when it looks again
+            self._applying = True
+        self._apply_in_thread(state)
+
+    @work(thread=True, group="monitor-apply", exit_on_error=False)
+    def _apply_in_thread(self, state: CoverageState) -> None:
+        """Apply what is queued to ``state`` (an OBS line replans: seconds on a big map).
+
+        Runs until the inbox is empty, posting one ``_Applied`` per batch taken;
+        the UI thread only draws what changed.
+        """
+        while True:
+            with self._inbox_lock:
+                batches, self._inbox = self._inbox, []
+                self._posted = False
+                if not batches:
+                    self._applying = False
+                    return
+            lines = [item for batch in batches for item in batch]
+            with self._state_lock:
+                change = state.apply(lines)
+            planned = None
+            if change.replanned is not None:
+                grid = state.grid
+                planned = Trail.from_path(grid.width, grid.height, change.replanned.xy)
+            self.post_message(self._Applied(state, lines, change, planned))
+
+    @on(_Applied)
+    def _applied(self, message: _Applied) -> None:
+        state = self.state
+        if state is None or message.state is not state:
+            return  # a run since replaced by a new one
+        change = message.change
+        self._draw(change, message.planned)
         self.query_one("#monitor-log", Log).write_lines(
-            log_line(item) for item in lines[-LOG_LINES:]
+            log_line(item) for item in message.lines[-LOG_LINES:]
         )
         rerouted = [item.line for item in lines if isinstance(item.event, Rerouted)]
         if rerouted:
@@ -365,7 +415,7 @@ class MonitorPanel(Vertical, can_focus=True):
         elif change.replanned is not None:
             plan = change.replanned
             self.say(
-                f"Obstacle at {state.obstacles[-1]}: replanned {len(plan.path) - 1:,} moves "
+                f"Obstacle at {state.obstacles[-1]}: replanned {len(plan.xy) - 1:,} moves "
                 f"from {plan.start}; e exports them, k keeps the obstacle in the map"
             )
             self.refresh_bindings()
@@ -373,17 +423,22 @@ class MonitorPanel(Vertical, can_focus=True):
             self.say(f"DONE: {state.coverage:.1%} of the planned cells reached")
         self.post_message(self.Updated(self, change))
 
-    def _draw(self, change: CoverageChange) -> None:
+    def _draw(self, change: CoverageChange, planned: Trail | None) -> None:
         state = self.state
         assert state is not None
         view = self.view
-        cells = change.cells
-        if cells:
-            view.add_to_layer(Layer.REPORTED, (c for c in cells if state.reported[c[1], c[0]]))
-            view.add_to_layer(Layer.OFF_PLAN, (c for c in cells if state.off_plan[c[1], c[0]]))
-            view.add_to_layer(Layer.DISCOVERED, (c for c in cells if state.discovered[c[1], c[0]]))
-        if change.replanned is not None:
-            view.set_planned(change.replanned.path)
+        if change.cells:
+            # Whole arrays: the changed cells picked out of each of the state's masks.
+            xy = np.array(list(change.cells), dtype=np.intp).reshape(-1, 2)
+            xs, ys = xy[:, 0], xy[:, 1]
+            for layer, mask in (
+                (Layer.REPORTED, state.reported),
+                (Layer.OFF_PLAN, state.off_plan),
+                (Layer.DISCOVERED, state.discovered),
+            ):
+                view.add_to_layer(layer, xy[mask[ys, xs]])
+        if planned is not None:
+            view.set_planned(planned)
         if state.robot is not None:
             view.set_robot(state.robot, state.heading)
             if self.follow:
@@ -470,6 +525,12 @@ class MonitorPanel(Vertical, can_focus=True):
         if self.link is not None:
             self.link.disconnect()
 
+    @on(Worker.StateChanged)
+    def _worker_changed(self, event: Worker.StateChanged) -> None:
+        """The panel's workers never close the app: a failure becomes a message."""
+        if event.state is WorkerState.ERROR:
+            self.say(f"{event.worker.name or 'Monitor'} failed: {event.worker.error}", error=True)
+
     def say(self, text: str, error: bool = False) -> None:
         """Ask the screen to show ``text`` on its status line."""
         self.post_message(self.Notice(text, error))
@@ -504,7 +565,13 @@ class MonitorPanel(Vertical, can_focus=True):
         state = self.state
         if state is None or not state.obstacles:
             return
-        cells = state.keep_obstacles()
+        if not self._state_lock.acquire(blocking=False):
+            self.say("Still replanning: press k again in a moment", error=True)
+            return
+        try:
+            cells = state.keep_obstacles()
+        finally:
+            self._state_lock.release()
         view = self.view
         view.set_layer(Layer.DISCOVERED, state.discovered)
         view.refresh_cells(cells)
@@ -515,7 +582,13 @@ class MonitorPanel(Vertical, can_focus=True):
         state = self.state
         if state is None or not state.obstacles:
             return
-        cells = state.discard_obstacles()
+        if not self._state_lock.acquire(blocking=False):
+            self.say("Still replanning: press x again in a moment", error=True)
+            return
+        try:
+            cells = state.discard_obstacles()
+        finally:
+            self._state_lock.release()
         self.view.set_layer(Layer.DISCOVERED, state.discovered)
         self.say(f"{len(cells)} discovered obstacles thrown away; the map is unchanged")
         self.refresh_bindings()

@@ -11,7 +11,7 @@ in a thread, so a big map never freezes the screen.  The keys are
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 from textual import on, work
 from textual.timer import Timer
@@ -19,22 +19,34 @@ from textual.worker import get_current_worker
 
 from ccpp_tui.compare import Comparison, compare_map
 from ccpp_tui.editing import EditRefused, MapDocument
-from ccpp_tui.grid import Cell
+from ccpp_tui.grid import Cell, Grid
 from ccpp_tui.planner import Move, Plan
-from ccpp_tui.planner.registry import plan_with, planner_info, planner_names
+from ccpp_tui.planner.registry import create, planner_info, planner_names
 from ccpp_tui.ui.messages import ComparisonReady, PlanFailed, PlanReady
 from ccpp_tui.ui.mode_screen import ModeScreen
-from ccpp_tui.ui.planning import PlanCancelled, PlanKey, PlanSession, Playback, faster, slower
+from ccpp_tui.ui.planning import (
+    CANCEL_CHECK_MOVES,
+    PlanCancelled,
+    PlanKey,
+    PlanSession,
+    Playback,
+    faster,
+    slower,
+)
 from ccpp_tui.ui.screens.compare import CompareScreen
 from ccpp_tui.ui.screens.plan_settings import PlanSettingsDialog
 from ccpp_tui.ui.widgets.side_panel import PlanPanel, PlanState
+from ccpp_tui.ui.widgets.trail import Trail
 
 #: playback ticks a second; each tick makes as many planner steps as the speed owes
 PLAY_FPS = 30
 #: the Plan panel's metrics are recomputed at most this often (seconds)
 PANEL_INTERVAL = 0.1
-#: moves drawn one by one; a bigger batch redraws the trail from the planner at once
+#: moves drawn one by one; a farther jump runs as a background job, which
+#: builds the trail of the planner's new state for the view
 MOVES_DRAWN_SINGLY = 2000
+#: the actions that move the planner: they wait while a job moves it
+MOVES_THE_PLANNER = frozenset({"step", "play", "home", "end", "next_backtrack"})
 
 
 class PlanMode(ModeScreen):
@@ -57,6 +69,8 @@ class PlanMode(ModeScreen):
 
     def plan_action_state(self, action: str) -> bool | None:
         """Whether a Plan mode action can run now (None: shown, but disabled)."""
+        if action in MOVES_THE_PLANNER and self.job is not None:
+            return None  # a jump is moving the planner in the background
         if action == "export":
             return self.session is not None or None
         return True
@@ -98,7 +112,7 @@ class PlanMode(ModeScreen):
         self.status("Planning…")
         self._plan_in_thread(key)
 
-    @work(thread=True, exclusive=True, group="plan")
+    @work(thread=True, exclusive=True, group="plan", exit_on_error=False)
     def _plan_in_thread(self, key: PlanKey) -> None:
         # A snapshot of the map: the planner must not see later edits.
         grid = self.document.grid.copy()
@@ -143,18 +157,44 @@ class PlanMode(ModeScreen):
     def _show_session(self) -> None:
         session = self.session
         assert session is not None
-        self.view.show_planner(session.planner, costs=planner_info(session.key.planner).uses_costs)
+        self.view.show_planner(
+            session.planner,
+            costs=planner_info(session.key.planner).uses_costs,
+            trail=session.trail,
+        )
+        session.trail = self.view.trail  # follows every step from now on
         self.show_plan_panel()
         self.show_cursor()
 
-    def current_plan(self) -> Plan:
-        """The complete plan for the map, start and order as they are now."""
+    def plan_for_monitor(self, done: Callable[[Grid, Plan | None], None]) -> None:
+        """The complete plan for the map, start and order as they are now, then ``done``.
+
+        ``done(grid, plan)`` gets the map's snapshot and its plan at once when Plan
+        mode has it, else after planning it as a background job (``None`` if
+        that was cancelled).  ``ValueError`` if the map has no free cell.
+        """
         key = self.plan_key()
         if key is None:
             raise ValueError("the map has no free cell")
         if self.session is not None and self.session.key == key:
-            return self.session.plan
-        return plan_with(key.planner, self.document.grid.copy(), key.start, key.order)
+            # A copy: the monitor's run adds the obstacles it keeps to its map.
+            done(self.session.grid.copy(), self.session.plan)
+            return
+        # The snapshot is taken here, on the UI thread, before the worker starts.
+        grid = self.document.grid.copy()
+
+        def plan(cancelled: Callable[[], bool]) -> Plan | None:
+            planner = create(key.planner, grid, key.start, key.order)
+            while planner.advance(CANCEL_CHECK_MOVES):
+                if cancelled():
+                    return None
+            return planner.plan()
+
+        self.run_job(
+            f"Planning {grid.width}x{grid.height} for the monitor",
+            plan,
+            lambda result, cancelled: done(grid, result),
+        )
 
     # -- stepping and playing ------------------------------------------------
 
@@ -194,14 +234,10 @@ class PlanMode(ModeScreen):
         self.status("Back at move 0")
 
     def action_end(self) -> None:
-        if self.session is None:
-            return
-        self.pause()
-        self.session.to_end()
-        self.view.sync_planner()
-        self.view.scroll_to_cell(self.session.planner.position)
-        self._request_panel()
-        self.status(f"At the last move, {self.session.total:,}")
+        session = self.session
+        if session is not None:
+            self.pause()
+            self._jump(session, session.total, f"At the last move, {session.total:,}")
 
     def action_next_backtrack(self) -> None:
         session = self.session
@@ -212,9 +248,34 @@ class PlanMode(ModeScreen):
         if target is None:
             self.status("No backtrack after this move")
             return
+        arrived = f"Backtrack begins at move {target:,}"
+        if target - session.step > MOVES_DRAWN_SINGLY:
+            self._jump(session, target, arrived)
+            return
         moves = session.forward(target - session.step)
         self._draw_moves(moves, forward=True)
-        self.status(f"Backtrack begins at move {target:,}")
+        self.status(arrived)
+
+    def _jump(self, session: PlanSession, target: int, arrived: str) -> None:
+        """Move the planner to move ``target`` in a job that also builds the view's trail."""
+
+        def jump(cancelled: Callable[[], bool]) -> Trail:
+            planner = session.planner
+            while planner.steps < target and not cancelled():
+                if not planner.advance(min(CANCEL_CHECK_MOVES, target - planner.steps)):
+                    break
+            return Trail.of_planner(planner)
+
+        def landed(trail: Trail, cancelled: bool) -> None:
+            session.trail = trail
+            if session is not self.session or self.mode != "plan":
+                return  # shown with this trail when Plan mode shows the session again
+            self.view.sync_planner(trail)
+            self.view.scroll_to_cell(session.planner.position, jump=True)
+            self.show_plan_panel()
+            self.status(f"Stopped at move {session.step:,}" if cancelled else arrived)
+
+        self.run_job(f"Jumping to move {target:,}", jump, landed)
 
     def action_play(self) -> None:
         session = self.session
@@ -346,8 +407,8 @@ class PlanMode(ModeScreen):
     def show_plan_panel(self) -> None:
         self._panel_due = False
         session = self.session
-        if session is None or self.mode != "plan":
-            return
+        if session is None or self.mode != "plan" or self.job is not None:
+            return  # (a job may be moving the planner: its numbers come when it ends)
         self._panel_shown_at = time.monotonic()
         planner = session.planner
         move = planner.last_move

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from ccpp_tui.grid import Cell, Grid
 from ccpp_tui.planner import Move, Plan, PlanStats, RobotModel
 from ccpp_tui.planner.registry import DEFAULT_PLANNER, create
+from ccpp_tui.ui.widgets.trail import Trail
 
 #: play speeds in steps a second, from the slowest; ``+`` and ``-`` move along it
 SPEEDS = (1, 2, 5, 10, 20, 50, 100, 200, 500, 1000, 2000)
@@ -92,6 +93,9 @@ class PlanSession:
         #: move numbers at which a backtracking episode begins, in order
         self.backtrack_starts = self.planner.backtrack_starts()
         self.planner.reset()
+        #: the view's trail of the planner as it is now, kept while another mode
+        #: shows, so coming back draws it without rebuilding it (None: build it)
+        self.trail: Trail | None = None
 
     @property
     def step(self) -> int:

@@ -258,11 +258,15 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
             rows |= {y + 1 for y in rows} | {y - 1 for y in rows}
         self._touch_rows(rows)
 
-    def show_planner(self, planner: Planner | None, costs: bool = True) -> None:
+    def show_planner(
+        self, planner: Planner | None, costs: bool = True, trail: Trail | None = None
+    ) -> None:
         """Draw ``planner``'s C-costs, covered cells, robot and trail (``None`` stops).
 
         ``costs``: whether the cost zoom shows the C-costs; only for a planner
-        that plans by them, where they explain its choices.
+        that plans by them, where they explain its choices.  ``trail``, if
+        given, is the planner's trail as it is now (built off the UI thread);
+        otherwise it is built here from the planner's path.
         """
         if planner is not None:
             grid = self._require_grid()
@@ -271,18 +275,19 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
         self._planner = planner
         self._planner_costs = costs
         self._initial_costs = None
-        self.sync_planner()
+        self.sync_planner(trail)
 
-    def sync_planner(self) -> None:
-        """Redraw everything from the planner's state (after a reset, a run or a jump)."""
+    def sync_planner(self, trail: Trail | None = None) -> None:
+        """Redraw everything from the planner's state (after a reset, a run or a jump).
+
+        ``trail``: the planner's trail as it is now, if the caller built it
+        (:meth:`Trail.of_planner`, in a worker for a long path).
+        """
         planner = self._planner
         if planner is None:
             self._trail = None
         else:
-            grid = self._require_grid()
-            self._trail = Trail.from_path(
-                grid.width, grid.height, planner.path_xy(), planner.path_kinds()
-            )
+            self._trail = trail if trail is not None else Trail.of_planner(planner)
         self._refresh_all()
 
     def follow_move(self, move: Move | None) -> None:
@@ -319,25 +324,29 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
         self._layers[mask] |= np.uint8(layer)
         self._touch_rows(rows.tolist())
 
-    def add_to_layer(self, layer: Layer, cells: Iterable[Cell]) -> None:
-        """Add ``cells`` to ``layer`` (cheap for a few cells at a time)."""
+    def add_to_layer(self, layer: Layer, cells: Iterable[Cell] | np.ndarray) -> None:
+        """Add ``cells`` (cells, or an (n, 2) array of x, y) to ``layer``; numpy throughout."""
         grid = self._require_grid()
-        rows = set()
-        for x, y in cells:
-            if grid.in_bounds(x, y):
-                self._layers[y, x] |= np.uint8(layer)
-                rows.add(y)
-        self._touch_rows(rows)
+        xy = np.asarray(cells if isinstance(cells, np.ndarray) else list(cells), dtype=np.intp)
+        xy = xy.reshape(-1, 2)
+        xs, ys = xy[:, 0], xy[:, 1]
+        inside = (xs >= 0) & (xs < grid.width) & (ys >= 0) & (ys < grid.height)
+        xs, ys = xs[inside], ys[inside]
+        self._layers[ys, xs] |= np.uint8(layer)
+        self._touch_rows(np.unique(ys).tolist())
 
     def layer_cells(self, layer: Layer) -> np.ndarray:
         """The (height, width) bool mask of ``layer``."""
         mask: np.ndarray = (self._layers & layer) != 0
         return mask
 
-    def set_planned(self, path: Sequence[Cell] | np.ndarray | None) -> None:
-        """Draw a planned path as an overlay of arrows (``None`` clears it)."""
+    def set_planned(self, path: Sequence[Cell] | np.ndarray | Trail | None) -> None:
+        """Draw a planned path (or its prebuilt :class:`Trail`) as arrows; ``None`` clears it."""
         grid = self._require_grid()
-        self._planned = None if path is None else Trail.from_path(grid.width, grid.height, path)
+        if path is None or isinstance(path, Trail):
+            self._planned = path
+        else:
+            self._planned = Trail.from_path(grid.width, grid.height, path)
         self._refresh_all()
 
     def set_robot(self, cell: Cell | None, heading: str | None = None) -> None:

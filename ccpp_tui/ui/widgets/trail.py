@@ -24,6 +24,7 @@ import numpy as np
 
 from ccpp_tui.grid import Cell
 from ccpp_tui.planner import MoveKind
+from ccpp_tui.planner.registry import Planner
 
 NONE = 0
 NORTH = 1
@@ -53,6 +54,12 @@ class Trail:
         # For each move, the (exit, backtrack) the cell it left had before it,
         # so that pop() restores an older exit of a revisited cell exactly.
         self._undo: list[tuple[int, bool]] = []
+
+    @classmethod
+    def of_planner(cls, planner: Planner) -> Trail:
+        """The trail of ``planner``'s path so far (O(moves): a long one is built in a worker)."""
+        grid = planner.grid
+        return cls.from_path(grid.width, grid.height, planner.path_xy(), planner.path_kinds())
 
     @classmethod
     def from_path(
