@@ -24,6 +24,7 @@ shows a failure as a notification.
 from __future__ import annotations
 
 import itertools
+import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -75,6 +76,9 @@ class Job:
     done: Callable[[Any, bool], None]
     began: float = field(default_factory=time.monotonic)
     worker: Worker[None] | None = None
+    #: set by escape; the work asks it.  (Textual's own cancel of a thread
+    #: worker can drop the work before it starts, and then no result comes.)
+    cancel: threading.Event = field(default_factory=threading.Event)
 
 
 class ModeScreen(Screen[None]):
@@ -292,14 +296,8 @@ class ModeScreen(Screen[None]):
         job = Job(next(_job_ids), label, done)
 
         def body() -> None:
-            worker = job.worker
-            assert worker is not None
-
-            def cancelled() -> bool:
-                return worker.is_cancelled
-
-            result = work(cancelled)
-            self.post_message(JobDone(job.id, result, worker.is_cancelled))
+            result = work(job.cancel.is_set)
+            self.post_message(JobDone(job.id, result, job.cancel.is_set()))
 
         self.job = job
         job.worker = self.run_worker(
@@ -313,8 +311,8 @@ class ModeScreen(Screen[None]):
 
     def action_cancel_job(self) -> None:
         job = self.job
-        if job is not None and job.worker is not None:
-            job.worker.cancel()
+        if job is not None:
+            job.cancel.set()
             self.status(f"Cancelling: {job.label}…")
 
     def _show_job(self) -> None:

@@ -261,8 +261,11 @@ class PlanMode(ModeScreen):
 
         def jump(cancelled: Callable[[], bool]) -> Trail:
             planner = session.planner
-            while planner.steps < target and not cancelled():
+            # A slice at a time, looking for escape after each.
+            while planner.steps < target:
                 if not planner.advance(min(CANCEL_CHECK_MOVES, target - planner.steps)):
+                    break
+                if cancelled():
                     break
             return Trail.of_planner(planner)
 

@@ -10,11 +10,9 @@ included: ``DeadlockError`` closed the app on ``r`` or on ``c`` then enter.
 from __future__ import annotations
 
 import sys
-from collections.abc import Callable
 from pathlib import Path
 
 import pytest
-from textual.pilot import Pilot
 from textual.widgets import Input
 
 from ccpp_tui.editing import MapDocument
@@ -27,18 +25,10 @@ from ccpp_tui.ui.monitor import MonitorPanel
 from ccpp_tui.ui.screens.connect import ConnectDialog
 from tests.helpers import MAPS_DIR
 from tests.robot.helpers import plan_lines
+from tests.ui.app_driver import until
 
 SIZE = (120, 40)
 FIG11 = MAPS_DIR / "paper-fig11.txt"
-
-
-async def until(pilot: Pilot, condition: Callable[[], bool], frames: int = 2000) -> None:
-    """Let the app run until ``condition()`` holds (each pause is one turn of its loop)."""
-    for _ in range(frames):
-        if condition():
-            return
-        await pilot.pause(0.01)
-    raise AssertionError("the app never got there")
 
 
 def replay_of_fig11(folder: Path) -> ReplaySpec:
