@@ -25,14 +25,15 @@ panel's requests::
 
 from __future__ import annotations
 
+import sys
 from typing import ClassVar
 
-from textual import on
+from textual import events, on
 from textual.app import App, ComposeResult
 from textual.binding import Binding, BindingType
 from textual.containers import Container, Horizontal, Vertical
 from textual.screen import Screen
-from textual.widgets import ContentSwitcher, Header, Tab, Tabs
+from textual.widgets import ContentSwitcher, Header, Static, Tab, Tabs
 
 from ccpp_tui.editing import MapDocument
 from ccpp_tui.grid import Grid
@@ -61,6 +62,13 @@ from ccpp_tui.ui.widgets.legend import Legend
 from ccpp_tui.ui.widgets.map_view import COST_ZOOM, MapView
 from ccpp_tui.ui.widgets.side_panel import EditPanel, PlanPanel
 from ccpp_tui.ui.widgets.status import StatusBar
+
+#: seconds between the interpreter's thread switches while the app runs
+SWITCH_INTERVAL = 0.001
+
+#: below this terminal size (columns, rows) the screen shows only TOO_SMALL
+MIN_SIZE = (60, 16)
+TOO_SMALL = f"Terminal too small: make it at least {MIN_SIZE[0]}x{MIN_SIZE[1]} (ctrl+q quits)"
 
 MOUSE_HELP: list[HelpRow] = [
     ("Mouse (Edit)", "click", "toggle a cell (brush), or pick a shape's first corner"),
@@ -126,6 +134,7 @@ class MapScreen(EditMode, PlanMode):
             with Container(id="monitor"):
                 yield self.monitor_panel
         yield StatusBar(id="status")
+        yield Static(TOO_SMALL, id="too-small")
         yield KeyBar(id="keys")
 
     def on_mount(self) -> None:
@@ -207,6 +216,19 @@ class MapScreen(EditMode, PlanMode):
                 event.tabs.active = self.mode
 
     # -- cursor, zoom, help ------------------------------------------------
+
+    def action_toggle_side(self) -> None:
+        """Hide or show the side column (Edit and Plan) and the Monitor panel's."""
+        shown = not self.has_class("-no-side")
+        self.set_class(shown, "-no-side")
+        self.status("Side panel hidden (ctrl+b shows it)" if shown else "Side panel shown")
+
+    def on_resize(self, event: events.Resize) -> None:
+        width, height = event.size
+        # Classes for app.tcss: a compact layout at 80x24, a message below 60x16.
+        self.set_class(width < MIN_SIZE[0] or height < MIN_SIZE[1], "-too-small")
+        self.set_class(width < 110, "-narrow")
+        self.set_class(height < 32, "-short")
 
     def action_cursor(self, dx: int, dy: int) -> None:
         self.view.move_cursor(dx, dy)
@@ -313,6 +335,12 @@ class CcppApp(App[int]):
     ) -> None:
         super().__init__()
         self.map_screen = MapScreen(document, order=order, planner=planner, mode=mode, link=link)
+
+    def on_mount(self) -> None:
+        # Background jobs are CPU-bound Python threads: hand the interpreter over
+        # to the UI thread every millisecond instead of every 5, so each turn of
+        # the event loop waits less for it and keys are answered at once.
+        sys.setswitchinterval(SWITCH_INTERVAL)
 
     def get_default_screen(self) -> Screen[None]:
         return self.map_screen

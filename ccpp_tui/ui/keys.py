@@ -39,6 +39,7 @@ GLOBAL_KEYS: list[BindingType] = [
     Binding("ctrl+s", "save", "Save", tooltip="Write the map to its file"),
     Binding("f12", "save_as", "Save as", show=False, tooltip="Write the map to a new file"),
     Binding("question_mark,f1", "help", "Help", tooltip="List every key"),
+    Binding("ctrl+b", "toggle_side", "Panel", tooltip="Hide or show the side panel"),
     Binding("ctrl+q", "app.quit", "Quit", tooltip="Leave (asks first if the map is unsaved)"),
 ]
 
@@ -145,3 +146,23 @@ def footer_rank(action: str) -> tuple[int, int]:
             if binding.action == action:
                 return group, index
     return 4, 0
+
+
+#: words the command palette also finds each action by (beyond its description)
+SEARCH_WORDS: dict[str, str] = {
+    "play": "run animate start playing pause",
+    "speed(1)": "speed faster quicker",
+    "speed(-1)": "speed slower",
+    "end": "run to the end last move finish",
+    "step(1)": "next move forward",
+    "export": "export csv write plan save plan",
+    "save": "write file",
+    "open": "open load file map",
+    "connect": "connect serial port robot arduino url",
+    "reconnect": "connect again",
+    "new_run": "run restart monitor again",
+    "go_to": "goto jump cell position coordinates",
+    "toggle_side": "side panel sidebar hide show",
+    "toggle_log": "log lines hide show",
+    "zoom(1)": "zoom overview scale",
+}

@@ -121,7 +121,7 @@ class MonitorPanel(Vertical, can_focus=True):
         color: $error;
     }
     MonitorPanel #monitor-stats {
-        height: 10;
+        height: 14;
     }
     MonitorPanel #monitor-log {
         height: 9;
@@ -140,6 +140,7 @@ class MonitorPanel(Vertical, can_focus=True):
         Binding("k", "keep_obstacles", "Keep obstacles", tooltip="Add found obstacles to the map"),
         Binding("x", "discard_obstacles", "Drop obstacles", tooltip="Forget the found obstacles"),
         Binding("f", "follow", "Follow", tooltip="Keep the robot in view, or stop following"),
+        Binding("L", "toggle_log", "Log", tooltip="Hide or show the log of lines (shift+l)"),
         Binding("n", "new_run", "New run", tooltip="Forget this run's coverage; plan the map anew"),
         Binding("z", "zoom(1)", "Zoom", tooltip="Next zoom level"),
         Binding("Z", "zoom(-1)", "Zoom out", show=False),
@@ -467,24 +468,27 @@ class MonitorPanel(Vertical, can_focus=True):
         since = state.since_last(now)
         robot = "-" if state.robot is None else f"{state.robot} heading {state.heading or '-'}"
         text = Text()
+        # Short rows, so that a 30-column side panel never cuts a number.
         rows = [
             ("robot", robot),
             (
                 "reached",
-                f"{state.reached:,} / {state.planned_count:,} planned ({state.coverage:.1%})"
-                + ("  DONE" if state.done else ""),
+                f"{state.reached:,} ({state.coverage:.1%})" + (" DONE" if state.done else ""),
             ),
-            ("covered", f"{state.covered:,} cells, {state.off_plan_count:,} off plan"),
+            ("planned", f"{state.planned_count:,} cells"),
+            ("covered", f"{state.covered:,} cells"),
+            ("off plan", f"{state.off_plan_count:,} cells"),
             ("elapsed", _clock(state.elapsed(now))),
             ("lines", f"{state.lines:,} ({state.line_rate(now):,.0f}/s)"),
             *_fault_rows(state.malformed, self.feeder.status if self.feeder else None),
             ("last line", "-" if since is None else f"{since:.1f} s ago"),
-            ("obstacles", f"{len(state.obstacles)} found, {state.replans} replans"),
+            ("obstacles", f"{len(state.obstacles)} found"),
+            ("replans", f"{state.replans}"),
         ]
         if state.remaining is not None:
-            rows.append(("rest", f"{len(state.remaining.path) - 1:,} moves (e exports)"))
+            rows.append(("rest", f"{len(state.remaining.xy) - 1:,} moves (e)"))
         if state.cut_off:
-            rows.append(("cut off", f"{state.cut_off:,} planned cells"))
+            rows.append(("cut off", f"{state.cut_off:,} cells"))
         for name, value in rows:
             text.append(f"{name:<10}", style="dim")
             text.append(f"{value}\n")
@@ -544,6 +548,10 @@ class MonitorPanel(Vertical, can_focus=True):
         if self.follow and self.state is not None and self.state.robot is not None:
             self.view.scroll_to_cell(self.state.robot, jump=True)
         self.say("Following the robot" if self.follow else "Not following the robot")
+
+    def action_toggle_log(self) -> None:
+        log = self.query_one("#monitor-log", Log)
+        log.display = not log.display
 
     def action_cursor(self, dx: int, dy: int) -> None:
         self.view.move_cursor(dx, dy)

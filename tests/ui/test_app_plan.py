@@ -216,11 +216,11 @@ async def test_export_writes_the_plan_csv(tmp_path) -> None:
 async def test_palette_offers_only_what_the_mode_allows() -> None:
     async with app_on(MAPS_DIR / "paper-fig11.txt").run_test(size=SIZE) as pilot:
         screen = screen_of(pilot)
-        edit = {b.description for b in allowed_bindings(screen)}
+        edit = {b.description for _, b in allowed_bindings(screen)}
         assert {"Draw", "Rect", "Start", "Plan", "Save"} <= edit
         assert not {"Step", "Play", "Undo", "Export"} & edit  # nothing to undo yet
         await enter_plan_mode(pilot)
-        plan = {b.description for b in allowed_bindings(screen)}
+        plan = {b.description for _, b in allowed_bindings(screen)}
         assert {"Step", "Back", "Play", "Export", "Edit", "Start"} <= plan
         assert not {"Draw", "Rect", "Undo"} & plan
 

@@ -87,3 +87,23 @@ async def test_monitor_mode_writes_on_the_status_line_too() -> None:
         await pilot.pause()
         assert status_text(pilot) == "Not following the robot"
         assert not pilot.app._notifications  # no toast for it
+
+
+async def test_the_palette_finds_commands_by_the_words_people_type() -> None:
+    from ccpp_tui.ui.palette import ScreenActionsProvider
+
+    async with app_on(MAPS_DIR / "paper-fig11.txt").run_test(size=SIZE) as pilot:
+        screen = screen_of(pilot)
+
+        async def found(word: str) -> set[str]:
+            provider = ScreenActionsProvider(screen)
+            return {str(hit.text) async for hit in provider.search(word)}
+
+        await enter_plan_mode(pilot)
+        assert "Play" in await found("run")
+        assert {"Faster", "Slower"} <= await found("speed")
+        assert "Export" in await found("export")
+        await pilot.press("f4")
+        await settle(pilot)
+        assert "Connect" in await found("connect")
+        assert "New run" in await found("run")

@@ -14,9 +14,10 @@ from ccpp_tui.planner import Move, MoveKind, PlanStats
 
 
 def _table() -> Table:
+    # Values wrap at a narrow panel rather than being cut ("Covera… 100.0% (130,…").
     table = Table.grid(padding=(0, 1))
     table.add_column(style="bold", no_wrap=True)
-    table.add_column(no_wrap=True)
+    table.add_column(overflow="fold")
     return table
 
 
@@ -97,9 +98,8 @@ class PlanPanel(Static):
         play = Text("playing", style="bold") if state.playing else Text("paused")
         table.add_row("Play", play + Text(f"  {state.speed} steps/s"))
         table.add_row("", "")
-        table.add_row(
-            "Coverage", f"{stats.coverage:.1%}  ({stats.covered:,} of {stats.reachable:,})"
-        )
+        table.add_row("Coverage", f"{stats.coverage:.1%}")
+        table.add_row("Covered", f"{stats.covered:,} of {stats.reachable:,}")
         table.add_row("Moves", f"{stats.moves:,}")
         table.add_row("Revisits", f"{stats.revisits:,}")
         table.add_row("Turns", f"{stats.turns:,}")

@@ -24,6 +24,7 @@ import numpy as np
 
 from ccpp_tui.grid import Cell
 from ccpp_tui.planner import MoveKind
+from ccpp_tui.planner.plan import BACK_ARRIVE, BACK_REVISIT
 from ccpp_tui.planner.registry import Planner
 
 NONE = 0
@@ -59,7 +60,9 @@ class Trail:
     def of_planner(cls, planner: Planner) -> Trail:
         """The trail of ``planner``'s path so far (O(moves): a long one is built in a worker)."""
         grid = planner.grid
-        return cls.from_path(grid.width, grid.height, planner.path_xy(), planner.path_kinds())
+        # The move codes as bytes (plan.py's code table), not a million MoveKinds.
+        plan = planner.plan()
+        return cls.from_path(grid.width, grid.height, plan.xy, plan.codes)
 
     @classmethod
     def from_path(
@@ -67,9 +70,11 @@ class Trail:
         width: int,
         height: int,
         path: Sequence[Cell] | np.ndarray,
-        kinds: Sequence[MoveKind] | None = None,
+        kinds: Sequence[MoveKind] | bytes | None = None,
     ) -> Trail:
-        """The trail of a whole path (``kinds[i]`` says how ``path[i]`` was reached)."""
+        """The trail of a whole path (``kinds[i]`` says how ``path[i]`` was reached).
+
+        ``kinds`` may be the planner's move codes as bytes (``Plan.codes``)."""
         trail = cls(width, height)
         xy = np.asarray(path, dtype=np.int64).reshape(-1, 2)
         if len(xy) == 0:
@@ -84,7 +89,10 @@ class Trail:
         for (dx, dy), code in _DIRECTION_OF_STEP.items():
             dirs[(step[:, 0] == dx) & (step[:, 1] == dy)] = code
         back = np.zeros(len(step), dtype=bool)
-        if kinds is not None:
+        if isinstance(kinds, bytes):
+            codes = np.frombuffer(kinds, dtype=np.uint8)[1:]
+            back = (codes == BACK_REVISIT) | (codes == BACK_ARRIVE)
+        elif kinds is not None:
             back = np.array([kind is MoveKind.BACKTRACK for kind in kinds[1:]], dtype=bool)
         left = flat[:-1]
         # Each cell shows its latest exit: the last occurrence of it among the
