@@ -1,0 +1,53 @@
+"""Every terminal from 80x24 up: a usable map in every mode, and a message below 60x16."""
+
+from __future__ import annotations
+
+import pytest
+from textual.widgets import Static
+
+from ccpp_tui.ui.widgets.map_view import MapView
+from tests.helpers import MAPS_DIR
+from tests.ui.app_driver import app_on, screen_of, settle
+
+
+def map_of(pilot, mode: str) -> MapView:  # type: ignore[no-untyped-def]
+    screen = screen_of(pilot)
+    return screen.monitor_panel.view if mode == "f4" else screen.view
+
+
+@pytest.mark.parametrize("mode", ["f2", "f3", "f4"])
+async def test_at_80x24_each_mode_shows_40x12_cells_of_map(mode: str) -> None:
+    async with app_on(MAPS_DIR / "table2-100x100.txt").run_test(size=(80, 24)) as pilot:
+        await pilot.press(mode)
+        await settle(pilot)
+        view = map_of(pilot, mode)
+        width, height = view.scrollable_content_region.size
+        assert width >= 40 and height >= 12, (width, height)  # terminal columns and rows
+
+
+async def test_ctrl_b_hides_and_shows_the_side_panel() -> None:
+    async with app_on(MAPS_DIR / "room.txt").run_test(size=(80, 24)) as pilot:
+        screen = screen_of(pilot)
+        side = screen.query_one("#side")
+        wide = screen.view.size.width
+        await pilot.press("ctrl+b")
+        await pilot.pause()
+        assert not side.display or side.size.width == 0
+        assert screen.view.size.width > wide
+        await pilot.press("ctrl+b")
+        await pilot.pause()
+        assert screen.view.size.width == wide
+
+
+async def test_below_60x16_one_line_says_so_and_the_layout_comes_back() -> None:
+    async with app_on(MAPS_DIR / "room.txt").run_test(size=(59, 15)) as pilot:
+        await pilot.pause()
+        screen = screen_of(pilot)
+        note = screen.query_one("#too-small", Static)
+        assert note.display and "too small" in str(note.render())
+        modes = screen.query_one("#modes")
+        assert not modes.display
+        await pilot.resize_terminal(80, 24)
+        await pilot.pause()
+        assert not note.display and modes.display
+        assert screen.view.size.width >= 40
