@@ -54,6 +54,7 @@ from ccpp_tui.ui.keys import (
 from ccpp_tui.ui.monitor import MonitorPanel
 from ccpp_tui.ui.palette import ScreenActionsProvider
 from ccpp_tui.ui.plan_mode import PlanMode
+from ccpp_tui.ui.screens.go_to import go_to
 from ccpp_tui.ui.screens.help import HelpRow, HelpScreen
 from ccpp_tui.ui.widgets.key_bar import KeyBar
 from ccpp_tui.ui.widgets.legend import EDIT_KEYS as EDIT_LEGEND
@@ -232,6 +233,15 @@ class MapScreen(EditMode, PlanMode):
 
     def action_cursor(self, dx: int, dy: int) -> None:
         self.view.move_cursor(dx, dy)
+
+    def action_page(self, direction: int) -> None:
+        self.view.page(direction)
+
+    def action_row_end(self, direction: int) -> None:
+        self.view.row_end(direction)
+
+    def action_go_to(self) -> None:
+        go_to(self.view)
 
     def action_zoom(self, direction: int) -> None:
         view = self.view

@@ -50,6 +50,9 @@ MAP_KEYS: list[BindingType] = [
     ),
     Binding("z", "zoom(1)", "Zoom", tooltip="Next zoom level (the widest shows C-costs)"),
     Binding("Z", "zoom(-1)", "Zoom out", show=False),
+    Binding("g,ctrl+g", "go_to", "Go to", tooltip="Move the cursor to a cell x,y"),
+    Binding("pageup", "page(1)", "Page up", show=False, tooltip="The cursor a screenful up"),
+    Binding("pagedown", "page(-1)", "Page down", show=False, tooltip="A screenful down"),
     Binding("up,k", "cursor(0, 1)", "Cursor up", show=False),
     Binding("down,j", "cursor(0, -1)", "Cursor down", show=False),
     Binding("h", "cursor(-1, 0)", "Cursor left", show=False),
@@ -64,6 +67,9 @@ EDIT_KEYS: list[BindingType] = [
     # Left and right move the cursor only in Edit mode; in Plan mode they step.
     Binding("left", "cursor(-1, 0)", "Cursor left", show=False),
     Binding("right", "cursor(1, 0)", "Cursor right", show=False),
+    # In Plan mode home and end go to the first and last move instead.
+    Binding("home", "row_end(-1)", "Row start", show=False, tooltip="The cursor to x 0"),
+    Binding("end", "row_end(1)", "Row end", show=False, tooltip="The cursor to the last x"),
     Binding("space", "apply_tool", "Draw", tooltip="Toggle the cell, or pick a shape's corner"),
     Binding("b", "tool('brush')", "Brush", tooltip="Freehand brush (click toggles, drag paints)"),
     Binding("r", "tool('rectangle')", "Rect", tooltip="Filled rectangle between two corners"),

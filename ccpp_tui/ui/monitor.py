@@ -54,6 +54,7 @@ from ccpp_tui.robot.recording import Recorder
 from ccpp_tui.robot.sources import DEFAULT_BAUD, SerialSpec, SourceSpec
 from ccpp_tui.robot.stream import VERSION, StreamFeeder, StreamStatus
 from ccpp_tui.ui.screens.connect import ConnectDialog
+from ccpp_tui.ui.screens.go_to import go_to
 from ccpp_tui.ui.widgets.legend import MONITOR_KEYS, Legend
 from ccpp_tui.ui.widgets.map_view import Layer, MapView
 from ccpp_tui.ui.widgets.trail import Trail
@@ -148,6 +149,12 @@ class MonitorPanel(Vertical, can_focus=True):
         Binding("down", "cursor(0, -1)", "Cursor down", show=False),
         Binding("left", "cursor(-1, 0)", "Cursor left", show=False),
         Binding("right", "cursor(1, 0)", "Cursor right", show=False),
+        # g is RESUME here: ctrl+g goes to a cell, as it does in the other modes.
+        Binding("ctrl+g", "go_to", "Go to", tooltip="Move the cursor to a cell x,y"),
+        Binding("pageup", "page(1)", "Page up", show=False),
+        Binding("pagedown", "page(-1)", "Page down", show=False),
+        Binding("home", "row_end(-1)", "Row start", show=False),
+        Binding("end", "row_end(1)", "Row end", show=False),
     ]
 
     class Updated(Message):
@@ -555,6 +562,15 @@ class MonitorPanel(Vertical, can_focus=True):
 
     def action_cursor(self, dx: int, dy: int) -> None:
         self.view.move_cursor(dx, dy)
+
+    def action_page(self, direction: int) -> None:
+        self.view.page(direction)
+
+    def action_row_end(self, direction: int) -> None:
+        self.view.row_end(direction)
+
+    def action_go_to(self) -> None:
+        go_to(self.view)
 
     def action_zoom(self, direction: int) -> None:
         if direction > 0:

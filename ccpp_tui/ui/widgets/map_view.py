@@ -369,6 +369,17 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
         x, y = self.cursor
         self.cursor = (x + dx, y + dy)
 
+    def page(self, direction: int) -> None:
+        """Move the cursor a screenful of rows up (``direction`` 1) or down (-1)."""
+        rows = max(1, self.scrollable_content_region.height - 2)
+        self.move_cursor(0, direction * rows)
+
+    def row_end(self, direction: int) -> None:
+        """Move the cursor to the first (``direction`` -1) or last (1) column of its row."""
+        grid = self._grid
+        if grid is not None:
+            self.cursor = (0 if direction < 0 else grid.width - 1, self.cursor[1])
+
     def zoom_in(self) -> None:
         self.zoom += 1
 

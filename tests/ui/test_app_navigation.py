@@ -1,0 +1,74 @@
+"""Moving around a big map: pages, row ends, go to a cell; and the start from the command line."""
+
+from __future__ import annotations
+
+from textual.widgets import Input
+
+from ccpp_tui.grid import Grid
+from ccpp_tui.ui.screens.go_to import GoToDialog
+from tests.helpers import MAPS_DIR
+from tests.ui.app_driver import SIZE, app_on, enter_plan_mode, screen_of, settle, view_of
+
+
+async def test_pages_row_ends_and_go_to_in_edit_mode() -> None:
+    async with app_on(Grid.blank(500, 400)).run_test(size=SIZE) as pilot:
+        view = view_of(pilot)
+        view.cursor = (10, 10)
+        await pilot.press("pageup")
+        page = view.cursor[1] - 10
+        assert page >= 10
+        await pilot.press("pagedown")
+        assert view.cursor == (10, 10)
+        await pilot.press("end")
+        assert view.cursor == (499, 10)
+        await pilot.press("home")
+        assert view.cursor == (0, 10)
+        await pilot.press("g")
+        dialog = pilot.app.screen
+        assert isinstance(dialog, GoToDialog)
+        field = dialog.query_one("#cell", Input)
+        field.value = "700,3"
+        await pilot.press("enter")
+        assert pilot.app.screen is dialog  # outside the map: it says so and stays
+        assert "outside" in str(dialog.query_one(".dialog-error").render())
+        field.value = "321,300"
+        await pilot.press("enter")
+        await pilot.pause()
+        assert view.cursor == (321, 300)
+        # The cell is on screen: the view scrolled to it.
+        top = view.grid.height - 1 - view.scroll_offset.y  # type: ignore[union-attr]
+        assert top - view.size.height < 300 <= top
+
+
+async def test_go_to_in_plan_and_monitor_mode() -> None:
+    async with app_on(MAPS_DIR / "room.txt").run_test(size=SIZE) as pilot:
+        await enter_plan_mode(pilot)
+        await pilot.press("g")
+        pilot.app.screen.query_one("#cell", Input).value = "20,5"
+        await pilot.press("enter")
+        await pilot.pause()
+        assert view_of(pilot).cursor == (20, 5)
+        await pilot.press("f4")
+        await settle(pilot)
+        await pilot.press("ctrl+g")
+        pilot.app.screen.query_one("#cell", Input).value = "3,4"
+        await pilot.press("enter")
+        await pilot.pause()
+        assert screen_of(pilot).monitor_panel.view.cursor == (3, 4)
+
+
+async def test_start_from_the_command_line_is_where_plan_and_cursor_begin() -> None:
+    from ccpp_tui.cli import build_app_parser
+    from ccpp_tui.commands.launch import app_from
+
+    args = build_app_parser().parse_args([str(MAPS_DIR / "room.txt"), "--start", "5,3"])
+    app = app_from(args)
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.pause()
+        screen = screen_of(pilot)
+        assert view_of(pilot).cursor == (5, 3)
+        assert screen.document.grid.start == (5, 3)
+        assert not screen.document.dirty  # nothing to save: the file is as it was
+        await enter_plan_mode(pilot)
+        assert screen.session is not None and screen.session.key.start == (5, 3)
+        assert screen.session.plan.path[0] == (5, 3)
