@@ -107,6 +107,7 @@ class MonitorPanel(Vertical, can_focus=True):
     MonitorPanel #monitor-side {
         width: 42;
         padding: 0 1;
+        overflow-y: auto;
     }
     MonitorPanel #monitor-link {
         height: 3;
@@ -122,7 +123,7 @@ class MonitorPanel(Vertical, can_focus=True):
         color: $error;
     }
     MonitorPanel #monitor-stats {
-        height: 14;
+        height: 13;
     }
     MonitorPanel #monitor-log {
         height: 9;
@@ -489,8 +490,7 @@ class MonitorPanel(Vertical, can_focus=True):
             ("lines", f"{state.lines:,} ({state.line_rate(now):,.0f}/s)"),
             *_fault_rows(state.malformed, self.feeder.status if self.feeder else None),
             ("last line", "-" if since is None else f"{since:.1f} s ago"),
-            ("obstacles", f"{len(state.obstacles)} found"),
-            ("replans", f"{state.replans}"),
+            ("obstacles", f"{len(state.obstacles)} found, {state.replans} replans"),
         ]
         if state.remaining is not None:
             rows.append(("rest", f"{len(state.remaining.xy) - 1:,} moves (e)"))

@@ -52,6 +52,9 @@ MOVES_THE_PLANNER = frozenset({"step", "play", "home", "end", "next_backtrack"})
 class PlanMode(ModeScreen):
     """Plan mode's actions, playback and planning thread, mixed into the map screen."""
 
+    #: the clock playback and the panel's pacing follow (tests put in their own)
+    clock: Callable[[], float] = staticmethod(time.monotonic)
+
     def __init__(self, document: MapDocument, **kwargs: str) -> None:
         super().__init__(document, **kwargs)
         self.session: PlanSession | None = None
@@ -292,7 +295,7 @@ class PlanMode(ModeScreen):
             session.home()
             self.view.sync_planner()
         self.playing = True
-        self.playback.start(time.monotonic())
+        self.playback.start(self.clock())
         assert self._play_timer is not None
         self._play_timer.resume()
         self.status(f"Playing at {self.playback.speed} steps/s; space pauses")
@@ -310,7 +313,7 @@ class PlanMode(ModeScreen):
         session = self.session
         if not self.playing or session is None:
             return
-        due = self.playback.due(time.monotonic())
+        due = self.playback.due(self.clock())
         if due:
             self._draw_moves(session.forward(due), forward=True)
         if session.at_end:
@@ -320,7 +323,7 @@ class PlanMode(ModeScreen):
     def action_speed(self, direction: int) -> None:
         speed = self.playback.speed
         self.playback.speed = faster(speed) if direction > 0 else slower(speed)
-        self.playback.start(time.monotonic())
+        self.playback.start(self.clock())
         self.status(f"Speed: {self.playback.speed} steps/s")
         self._request_panel()
 
@@ -398,7 +401,7 @@ class PlanMode(ModeScreen):
 
     def _request_panel(self) -> None:
         """Show the Plan panel now, or on the next panel tick if it was shown very recently."""
-        if time.monotonic() - self._panel_shown_at >= PANEL_INTERVAL:
+        if self.clock() - self._panel_shown_at >= PANEL_INTERVAL:
             self.show_plan_panel()
         else:
             self._panel_due = True
@@ -412,7 +415,7 @@ class PlanMode(ModeScreen):
         session = self.session
         if session is None or self.mode != "plan" or self.job is not None:
             return  # (a job may be moving the planner: its numbers come when it ends)
-        self._panel_shown_at = time.monotonic()
+        self._panel_shown_at = self.clock()
         planner = session.planner
         move = planner.last_move
         self.query_one("#plan-panel", PlanPanel).show(

@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import numpy as np
+from textual.widgets import OptionList
 
 from ccpp_tui.editing import ellipse_cells
 from ccpp_tui.grid import Grid
-from tests.ui.app_driver import SIZE, app_on, screen_of, status_text, view_of
+from tests.ui.app_driver import SIZE, app_on, screen_of, status_text, until, view_of
 
 
 def blocked_cells(grid: Grid) -> set[tuple[int, int]]:
@@ -193,10 +194,12 @@ async def test_command_palette_runs_an_allowed_command() -> None:
         await pilot.press("ctrl+p")
         await pilot.pause()
         await pilot.press(*"resize")
-        await pilot.pause(0.3)
+        palette = pilot.app.screen
+        # The palette searches in a worker: wait for its hit, then take it.
+        results = palette.query_one("CommandList", OptionList)
+        await until(pilot, lambda: results.option_count > 0)
         await pilot.press("enter")
-        await pilot.pause(0.2)
-        assert isinstance(pilot.app.screen, SizeDialog)
+        await until(pilot, lambda: isinstance(pilot.app.screen, SizeDialog))
 
 
 async def test_cost_zoom_in_edit_mode_shows_initial_costs_that_follow_edits() -> None:

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import asyncio
-
 from ccpp_tui.export import read_plan_csv
 from ccpp_tui.grid import Grid
 from ccpp_tui.maps import load_map
@@ -21,6 +19,7 @@ from tests.ui.app_driver import (
     settle,
     shown_costs,
     status_text,
+    until,
     view_of,
 )
 
@@ -73,8 +72,8 @@ async def test_side_panel_reports_the_planners_metrics() -> None:
     async with app_on(MAPS_DIR / "paper-fig11.txt").run_test(size=SIZE) as pilot:
         await enter_plan_mode(pilot)
         await pilot.press("end")
-        await asyncio.sleep(0.15)  # the panel refreshes at most ten times a second
-        await pilot.pause()
+        await until(pilot, lambda: screen_of(pilot).job is None)  # the jump, in the background
+        await settle(pilot)
         panel = screen_of(pilot).query_one("#plan-panel", PlanPanel)
         text = panel_text(panel)
         stats = plan_coverage(grid).stats
@@ -88,10 +87,21 @@ async def test_side_panel_reports_the_planners_metrics() -> None:
             assert any(label in line and str(value) in line for line in text.splitlines())
 
 
+class Clock:
+    """A clock the test moves by hand, for Plan mode's playback."""
+
+    def __init__(self) -> None:
+        self.now = 1000.0
+
+    def __call__(self) -> float:
+        return self.now
+
+
 async def test_play_batches_steps_and_pause_stops() -> None:
     async with app_on(MAPS_DIR / "room.txt").run_test(size=SIZE) as pilot:
         await enter_plan_mode(pilot)
         screen = screen_of(pilot)
+        screen.clock = clock = Clock()
         session = screen.session
         assert session is not None
         for _ in range(4):
@@ -99,14 +109,14 @@ async def test_play_batches_steps_and_pause_stops() -> None:
         assert screen.playback.speed == 500
         await pilot.press("space")
         assert screen.playing
-        await asyncio.sleep(0.4)
+        clock.now += 0.2  # 100 steps owed at 500 a second
+        await until(pilot, lambda: session.step == 100)
         await pilot.press("space")
         assert not screen.playing
-        played = session.step
-        assert 20 < played < session.total
-        await asyncio.sleep(0.2)
-        await pilot.pause()
-        assert session.step == played
+        clock.now += 1.0
+        for _ in range(5):
+            await pilot.pause()
+        assert session.step == 100
         # The view follows the planner: the robot is drawn where the planner is.
         robot = view_of(pilot).cell_look(session.planner.position)[0]
         assert robot.strip() in "●▲▼►◄"
@@ -118,12 +128,13 @@ async def test_play_runs_to_the_end_and_stops() -> None:
     async with app_on(MAPS_DIR / "paper-fig11.txt").run_test(size=SIZE) as pilot:
         await enter_plan_mode(pilot)
         screen = screen_of(pilot)
+        screen.clock = clock = Clock()
         for _ in range(5):
             await pilot.press("plus")
         await pilot.press("space")
-        await asyncio.sleep(0.5)
-        await pilot.pause()
-        assert screen.session.at_end and not screen.playing
+        clock.now += 0.2  # 200 steps owed at 1000 a second: more than the 22 there are
+        await until(pilot, lambda: not screen.playing)
+        assert screen.session.at_end
         assert "Done" in status_text(pilot)
 
 

@@ -9,6 +9,7 @@ from ccpp_tui.robot.protocol import FeedLine, parse_line
 from ccpp_tui.robot.simulator import SimulatedRobot
 from ccpp_tui.ui.app import CcppApp
 from tests.helpers import MAPS_DIR
+from tests.ui.app_driver import until
 
 #: the size the app's own snapshots use
 TERMINAL = (120, 36)
@@ -20,7 +21,7 @@ def test_monitor_mode_after_an_obstacle_on_the_room(snap_compare) -> None:  # ty
     panel = app.map_screen.monitor_panel
 
     async def half_a_run(pilot: Pilot) -> None:
-        await pilot.pause()
+        await until(pilot, lambda: panel.state is not None)  # planned in the background
         assert panel.state is not None
         robot = SimulatedRobot(
             panel.state.grid, panel.state.plan.start, hidden=frozenset({(20, 10)})
@@ -32,6 +33,8 @@ def test_monitor_mode_after_an_obstacle_on_the_room(snap_compare) -> None:  # ty
         # Fixed times, and no link: the numbers shown are the same every run.
         batch = [FeedLine(i * 0.05, line, parse_line(line, size)) for i, line in enumerate(lines)]
         panel._deliver(batch)
-        await pilot.pause(0.3)
+        await until(pilot, lambda: panel.state is not None and panel.state.lines == len(lines))
+        await until(pilot, lambda: not panel._applying)
+        await pilot.pause()
 
     assert snap_compare(app, terminal_size=TERMINAL, run_before=half_a_run)

@@ -22,6 +22,7 @@ from ccpp_tui.ui.screens.connect import ConnectDialog
 from ccpp_tui.ui.widgets.map_view import Layer
 from tests.helpers import MAPS_DIR
 from tests.robot.helpers import FakeArduino, plan_lines
+from tests.ui.app_driver import until
 
 SIZE = (150, 45)
 
@@ -45,11 +46,7 @@ def simulator(map_name: str = "room.txt", *options: str) -> ExecSpec:
 
 
 async def wait_until(pilot, condition, seconds: float = 15.0) -> None:  # type: ignore[no-untyped-def]
-    for _ in range(int(seconds / 0.05)):
-        if condition():
-            return
-        await pilot.pause(0.05)
-    raise AssertionError("timed out")
+    await until(pilot, condition, frames=int(seconds / 0.01))
 
 
 async def test_connect_dialog_lists_ports_checks_input_and_connects(
@@ -122,7 +119,8 @@ async def test_live_run_in_the_app_with_an_obstacle_keep_and_export(tmp_path: Pa
     panel = app.map_screen.monitor_panel
     async with app.run_test(size=SIZE) as pilot:
         await wait_until(pilot, lambda: panel.state is not None and panel.state.done)
-        await pilot.pause(0.2)
+        await wait_until(pilot, lambda: not panel._applying)
+        await pilot.pause()
         assert app.map_screen.mode == "monitor"
         state = panel.state
         assert state is not None
@@ -214,7 +212,7 @@ async def test_starting_on_a_port_opens_monitor_mode_and_stays(fig11: tuple[Grid
     app = app_from(args)
     panel = app.map_screen.monitor_panel
     async with app.run_test(size=SIZE) as pilot:
-        await pilot.pause(0.5)
+        await pilot.pause()
         assert app.map_screen.mode == "monitor"
         assert app.focused is panel
         await wait_until(
@@ -242,7 +240,7 @@ async def test_monitor_command_with_a_start_watches_that_plan() -> None:
     app = app_from(args)
     panel = app.map_screen.monitor_panel
     async with app.run_test(size=SIZE) as pilot:
-        await pilot.pause()
+        await wait_until(pilot, lambda: panel.state is not None)  # planned in the background
         assert panel.state is not None and panel.state.plan.start == (5, 3)
         assert panel.state.plan.path[0] == (5, 3)
 

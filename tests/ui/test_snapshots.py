@@ -5,8 +5,9 @@ from __future__ import annotations
 from textual.pilot import Pilot
 
 from ccpp_tui.ui.widgets.map_view import COST_ZOOM
+from ccpp_tui.ui.widgets.side_panel import PlanPanel
 from tests.helpers import MAPS_DIR
-from tests.ui.app_driver import app_on, settle, view_of
+from tests.ui.app_driver import app_on, panel_text, screen_of, settle, until, view_of
 
 #: one fixed size for every snapshot
 TERMINAL = (120, 36)
@@ -22,7 +23,8 @@ def test_plan_mode_part_way_through_figure_11_at_the_cost_zoom(snap_compare) -> 
         await settle(pilot)
         view_of(pilot).zoom = COST_ZOOM
         await pilot.press(*["n"] * 9)
-        await pilot.pause(0.2)  # the side panel's next refresh
+        panel = screen_of(pilot).query_one("#plan-panel", PlanPanel)
+        await until(pilot, lambda: "9 of 22" in panel_text(panel))  # its next refresh
 
     assert snap_compare(
         app_on(MAPS_DIR / "paper-fig11.txt"), terminal_size=TERMINAL, run_before=nine_moves
