@@ -417,7 +417,7 @@ class MonitorPanel(Vertical, can_focus=True):
         self.query_one("#monitor-log", Log).write_lines(
             log_line(item) for item in message.lines[-LOG_LINES:]
         )
-        rerouted = [item.line for item in lines if isinstance(item.event, Rerouted)]
+        rerouted = [item.line for item in message.lines if isinstance(item.event, Rerouted)]
         if rerouted:
             self.say(rerouted[-1].capitalize())  # a version-2 robot, rerouted by the feeder
             self.refresh_bindings()
