@@ -108,7 +108,7 @@ def render_plan(
     centres = _centres(cells, grid.height, scale, margin)
     if scale >= 3:
         _draw_path(draw, centres, backtracking, max(1, round(scale / 6)), joint=scale >= 12)
-    marker = max(scale * 0.36, max(map_w, map_h) / 160, 4.0)
+    marker = max(scale * 0.36, max(map_w, map_h) / 120, 4.0)
     _draw_arrows(draw, centres, backtracking, scale, marker)
     _draw_ends(draw, centres, marker)
     if scale >= 24 and len(cells) <= 400:
@@ -226,7 +226,10 @@ def _draw_arrows(
     tail = centres[picked - 1]
     direction = (head - tail) / scale
     middle = (head + tail) / 2
-    length = min(size, scale * 0.45) if scale >= 3 else size
+    # Arrows keep one size (the end marks') however small the cells, so they stay visible;
+    # below 24 pixels a cell they cross the lines beside, and a white rim sets them apart.
+    length = size
+    rim = WHITE if scale < 24 else None
     for (mx, my), (dx, dy), step in zip(
         middle.tolist(), direction.tolist(), picked.tolist(), strict=True
     ):
@@ -237,6 +240,7 @@ def _draw_arrows(
         draw.polygon(
             [tip, (base_x + side_x, base_y + side_y), (base_x - side_x, base_y - side_y)],
             fill=BACKTRACK if back else GREEDY,
+            outline=rim,
         )
 
 
