@@ -218,8 +218,9 @@ def read_map_yaml(path: Path, text: str | None = None) -> MapYaml:
     if not isinstance(negate, (bool, int)):
         raise fail("negate", repr(negate), "0, 1, true or false")
     mode = values.get("mode", TRINARY)
-    if mode not in MODES:
+    if not isinstance(mode, str) or mode.lower() not in MODES:
         raise fail("mode", repr(mode), "trinary, scale or raw")
+    mode = mode.lower()  # as map_mode_from_string reads it
     image_path = Path(image)
     if not image_path.is_absolute():
         image_path = path.parent / image_path

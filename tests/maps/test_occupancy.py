@@ -212,6 +212,13 @@ def test_a_rotated_origin_is_kept_in_the_frame(tmp_path: Path) -> None:
     assert centre.ravel().tolist() == pytest.approx([1.4, -1.9, 1.2, -1.5])
 
 
+def test_the_mode_is_read_in_any_case_as_nav2_does(tmp_path: Path) -> None:
+    grey = np.array([[0, 0, 100, 100]] * 2, dtype=np.uint8)
+    write_pgm(tmp_path / "raw.pgm", grey)
+    path = write_map_yaml(tmp_path, "raw.pgm", mode="Raw")
+    assert load_map(path, ImportSettings(cell_size=0.2)).blocked.tolist() == [[False, True]]
+
+
 def test_a_yaml_without_mode_or_negate_is_trinary(tmp_path: Path) -> None:
     write_pgm(tmp_path / "paper.pgm", PAPER)
     path = write_map_yaml(tmp_path, "paper.pgm", mode=None, negate=None)
