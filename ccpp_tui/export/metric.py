@@ -33,15 +33,24 @@ def frame_of(grid: Grid, cell_size: float) -> MapFrame:
     return grid.frame if grid.frame is not None else MapFrame(0.0, 0.0, 0.0, cell_size)
 
 
+#: Grid steps (dx, dy) by heading code: east, north, west, south.
+_STEPS = np.array([[1, 0], [0, 1], [-1, 0], [0, -1]])
+
+
+def heading_codes(plan: Plan) -> np.ndarray:
+    """Each pose's heading as a code into :data:`_STEPS`: the move into it, the first move for
+    the start (east for a path of one cell)."""
+    steps = np.diff(plan.xy, axis=0)
+    if len(steps) == 0:
+        return np.zeros(1, dtype=np.intp)
+    steps = np.concatenate((steps[:1], steps))
+    # (dx, dy) -> 0..3 for E, N, W, S: dx + 1 is 2, 1, 0, 1 and dy tells N from S.
+    return np.where(steps[:, 0] != 0, 1 - steps[:, 0], 2 - steps[:, 1]).astype(np.intp)
+
+
 def poses(plan: Plan, frame: MapFrame) -> tuple[np.ndarray, np.ndarray]:
     """``(n, 2)`` map-frame positions of the path's cell centres and their ``(n,)`` yaws."""
-    cells = plan.xy
-    xy = frame.centres(cells)
-    steps = np.diff(cells, axis=0)
-    if len(steps) == 0:
-        return xy, frame.headings(np.array([[1, 0]]))
-    # Pose i > 0 faces the move into it; the start faces the first move out.
-    return xy, frame.headings(np.concatenate((steps[:1], steps)))
+    return frame.centres(plan.xy), frame.headings(_STEPS)[heading_codes(plan)]
 
 
 def _rounded(values: np.ndarray) -> list[float]:
@@ -90,30 +99,25 @@ def format_ros_path(plan: Plan, frame: MapFrame, frame_id: str = DEFAULT_FRAME_I
     (ros2cli's PyYAML among them) expand, so the file stays about half as long.
     """
     name = json.dumps(check_frame_id(frame_id))  # a JSON string is a YAML string
-    xy, yaw = poses(plan, frame)
+    xy = frame.centres(plan.xy)
     head = f"header: &h {{frame_id: {name}, stamp: {{sec: 0, nanosec: 0}}}}\nposes:"
     if len(xy) == 0:
         return head + " []\n"
+    codes = heading_codes(plan)
+    yaw = frame.headings(_STEPS)
     z, w = _rounded(np.sin(yaw / 2)), _rounded(np.cos(yaw / 2))
-    pairs = np.column_stack((z, w))
-    distinct, which = np.unique(pairs, axis=0, return_inverse=True)
-    which = which.reshape(-1)
-    first = np.zeros(len(which), dtype=bool)
-    first[np.unique(which, return_index=True)[1]] = True
-    anchors = np.array(
-        [
-            f"&q{k} {{x: 0.0, y: 0.0, z: {_NUMBER.format(qz)}, w: {_NUMBER.format(qw)}}}"
-            for k, (qz, qw) in enumerate(distinct.tolist())
-        ],
-        dtype=object,
-    )
-    aliases = np.array([f"*q{k}" for k in range(len(distinct))], dtype=object)
-    orientation = np.where(first, anchors[which], aliases[which]).tolist()
+    # Each heading's quaternion is written out (as an anchor) where it first occurs.
+    orientation = np.array([f"*q{k}" for k in range(4)], dtype=object)[codes]
+    for k in range(4):
+        first = np.flatnonzero(codes == k)[:1]
+        orientation[first] = (
+            f"&q{k} {{x: 0.0, y: 0.0, z: {_NUMBER.format(z[k])}, w: {_NUMBER.format(w[k])}}}"
+        )
     pose = (
         f"- {{{{header: *h, pose: {{{{position: {{{{x: {_NUMBER}, y: {_NUMBER}, z: 0.0}}}},"
         " orientation: {}}}}}"
     )
-    lines = map(pose.format, _rounded(xy[:, 0]), _rounded(xy[:, 1]), orientation)
+    lines = map(pose.format, _rounded(xy[:, 0]), _rounded(xy[:, 1]), orientation.tolist())
     return head + "\n" + "\n".join(lines) + "\n"
 
 
