@@ -6,13 +6,16 @@ thinned: controllers such as Nav2's abort on sparse paths), in the grid's
 at the origin with the robot model's cell size.  A pose's yaw is the heading
 of the move into its cell, and the start pose faces the first move.
 
-The formats are documented in ``docs/maps.md`` ("Export formats").
+The formats are documented in ``docs/occupancy.md`` ("Export formats").  Each
+is made in pieces of :data:`BLOCK` poses and written as they come, so a path
+of millions of poses never sits in memory as one text.
 """
 
 from __future__ import annotations
 
 import json
 import os
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -37,20 +40,38 @@ def frame_of(grid: Grid, cell_size: float) -> MapFrame:
 _STEPS = np.array([[1, 0], [0, 1], [-1, 0], [0, -1]])
 
 
-def heading_codes(plan: Plan) -> np.ndarray:
-    """Each pose's heading as a code into :data:`_STEPS`: the move into it, the first move for
-    the start (east for a path of one cell)."""
-    steps = np.diff(plan.xy, axis=0)
+#: Poses formatted at a time: the text of a 16-million-pose path is written in pieces of a
+#: few MB, never held whole.
+BLOCK = 1 << 16
+
+
+def heading_codes(xy: np.ndarray, start: int = 0, stop: int | None = None) -> np.ndarray:
+    """The headings of poses ``start..stop-1`` of path ``xy`` as codes into :data:`_STEPS`.
+
+    A pose faces the move into it; the start faces the first move (east for a
+    path of one cell).  Raises ``ValueError`` for a step that is not one cell.
+    """
+    stop = len(xy) if stop is None else stop
+    steps = np.diff(xy[max(start - 1, 0) : max(stop, 2)], axis=0)
     if len(steps) == 0:
-        return np.zeros(1, dtype=np.intp)
-    steps = np.concatenate((steps[:1], steps))
-    # (dx, dy) -> 0..3 for E, N, W, S: dx + 1 is 2, 1, 0, 1 and dy tells N from S.
+        return np.zeros(stop - start, dtype=np.intp)
+    if start == 0:
+        steps = np.concatenate((steps[:1], steps))
+    steps = steps[: stop - start]
+    jumps = np.flatnonzero(np.abs(steps).sum(axis=1) != 1)
+    if len(jumps):  # every planner moves one cell at a time; say so if one ever does not
+        raise ValueError(f"path step {start + int(jumps[0])} is not one cell N, S, E or W")
+    # (dx, dy) -> 0..3 for E, N, W, S: 1 - dx is 0 or 2 for E, W; 2 - dy is 1 or 3 for N, S.
     return np.where(steps[:, 0] != 0, 1 - steps[:, 0], 2 - steps[:, 1]).astype(np.intp)
 
 
 def poses(plan: Plan, frame: MapFrame) -> tuple[np.ndarray, np.ndarray]:
     """``(n, 2)`` map-frame positions of the path's cell centres and their ``(n,)`` yaws."""
-    return frame.centres(plan.xy), frame.headings(_STEPS)[heading_codes(plan)]
+    return frame.centres(plan.xy), frame.headings(_STEPS)[heading_codes(plan.xy)]
+
+
+def _blocks(count: int) -> range:
+    return range(0, count, BLOCK)
 
 
 def _rounded(values: np.ndarray) -> list[float]:
@@ -64,17 +85,29 @@ _NUMBER = f"{{:.{DECIMALS}f}}"
 _KIND_NAMES = np.array(["start", "greedy", "backtrack", "backtrack"], dtype=object)
 
 
-def format_waypoints_csv(plan: Plan, frame: MapFrame) -> str:
-    """One row per pose: ``x,y,yaw,kind`` (metres, radians in (-pi, pi], the move kind).
+def iter_waypoints_csv(plan: Plan, frame: MapFrame) -> Iterator[str]:
+    """The waypoint CSV in pieces: one row per pose, ``x,y,yaw,kind``.
 
-    Formatted with one ``str.format`` per row over precomputed columns, which
-    keeps a 16-million-pose path to about a microsecond a row.
+    Metres, radians in (-pi, pi], the move kind.  Each piece is formatted
+    with one ``str.format`` per row over columns numpy made, about two
+    microseconds a row.
     """
-    xy, yaw = poses(plan, frame)
-    kinds = _KIND_NAMES[np.frombuffer(plan.codes, dtype=np.uint8)].tolist()
+    yield WAYPOINT_HEADER + "\n"
+    yaws = frame.headings(_STEPS)
+    kinds = np.frombuffer(plan.codes, dtype=np.uint8)
     row = ",".join([_NUMBER] * 3) + ",{}"
-    lines = map(row.format, _rounded(xy[:, 0]), _rounded(xy[:, 1]), _rounded(yaw), kinds)
-    return WAYPOINT_HEADER + "\n" + "\n".join(lines) + "\n"
+    for start in _blocks(len(plan.xy)):
+        stop = min(len(plan.xy), start + BLOCK)
+        xy = frame.centres(plan.xy[start:stop])
+        yaw = yaws[heading_codes(plan.xy, start, stop)]
+        names = _KIND_NAMES[kinds[start:stop]].tolist()
+        rows = map(row.format, _rounded(xy[:, 0]), _rounded(xy[:, 1]), _rounded(yaw), names)
+        yield "\n".join(rows) + "\n"
+
+
+def format_waypoints_csv(plan: Plan, frame: MapFrame) -> str:
+    """:func:`iter_waypoints_csv` as one string."""
+    return "".join(iter_waypoints_csv(plan, frame))
 
 
 def check_frame_id(frame_id: str) -> str:
@@ -89,54 +122,67 @@ def check_frame_id(frame_id: str) -> str:
 ARGUMENT_LIMIT = 128 * 1024
 
 
-def format_ros_path(plan: Plan, frame: MapFrame, frame_id: str = DEFAULT_FRAME_ID) -> str:
-    """A ``nav_msgs/msg/Path`` as YAML, as ``ros2 topic pub /plan nav_msgs/msg/Path`` takes it.
+def iter_ros_path(plan: Plan, frame: MapFrame, frame_id: str = DEFAULT_FRAME_ID) -> Iterator[str]:
+    """A ``nav_msgs/msg/Path`` as YAML, in pieces, as ``ros2 topic pub`` takes it.
 
     The stamps are zero ("the latest transform" to tf); each pose's
     orientation is the quaternion of its yaw about z.  One pose a line in
-    flow style; the header and the few distinct orientations are written
-    once as YAML anchors and repeated as aliases, which YAML readers
-    (ros2cli's PyYAML among them) expand, so the file stays about half as long.
+    flow style; the header and the four orientations are written once as
+    YAML anchors and repeated as aliases, which YAML readers (ros2cli's
+    PyYAML among them) expand, so the file stays about half as long.
     """
     name = json.dumps(check_frame_id(frame_id))  # a JSON string is a YAML string
-    xy = frame.centres(plan.xy)
-    head = f"header: &h {{frame_id: {name}, stamp: {{sec: 0, nanosec: 0}}}}\nposes:"
-    if len(xy) == 0:
-        return head + " []\n"
-    codes = heading_codes(plan)
+    yield f"header: &h {{frame_id: {name}, stamp: {{sec: 0, nanosec: 0}}}}\nposes:"
+    if len(plan.xy) == 0:
+        yield " []\n"
+        return
+    yield "\n"
     yaw = frame.headings(_STEPS)
     z, w = _rounded(np.sin(yaw / 2)), _rounded(np.cos(yaw / 2))
-    # Each heading's quaternion is written out (as an anchor) where it first occurs.
-    orientation = np.array([f"*q{k}" for k in range(4)], dtype=object)[codes]
-    for k in range(4):
-        first = np.flatnonzero(codes == k)[:1]
-        orientation[first] = (
-            f"&q{k} {{x: 0.0, y: 0.0, z: {_NUMBER.format(z[k])}, w: {_NUMBER.format(w[k])}}}"
-        )
+    aliases = np.array([f"*q{k}" for k in range(4)], dtype=object)
     pose = (
         f"- {{{{header: *h, pose: {{{{position: {{{{x: {_NUMBER}, y: {_NUMBER}, z: 0.0}}}},"
         " orientation: {}}}}}"
     )
-    lines = map(pose.format, _rounded(xy[:, 0]), _rounded(xy[:, 1]), orientation.tolist())
-    return head + "\n" + "\n".join(lines) + "\n"
+    anchored: set[int] = set()
+    for start in _blocks(len(plan.xy)):
+        stop = min(len(plan.xy), start + BLOCK)
+        codes = heading_codes(plan.xy, start, stop)
+        orientation = aliases[codes]
+        for k in set(range(4)) - anchored:
+            # Each heading's quaternion is written out, as an anchor, where it first occurs.
+            first = np.flatnonzero(codes == k)[:1]
+            if len(first):
+                anchored.add(k)
+                orientation[first] = (
+                    f"&q{k} {{x: 0.0, y: 0.0, z: {_NUMBER.format(z[k])},"
+                    f" w: {_NUMBER.format(w[k])}}}"
+                )
+        xy = frame.centres(plan.xy[start:stop])
+        lines = map(pose.format, _rounded(xy[:, 0]), _rounded(xy[:, 1]), orientation.tolist())
+        yield "\n".join(lines) + "\n"
 
 
-def format_geojson(plan: Plan, frame: MapFrame, frame_id: str = DEFAULT_FRAME_ID) -> str:
-    """The path as a LineString and the covered cells' outline as a MultiPolygon, in metres.
+def format_ros_path(plan: Plan, frame: MapFrame, frame_id: str = DEFAULT_FRAME_ID) -> str:
+    """:func:`iter_ros_path` as one string."""
+    return "".join(iter_ros_path(plan, frame, frame_id))
 
-    Coordinates are ``[x, y]`` in the map frame, *not* WGS84 longitude and
-    latitude as RFC 7946 expects; the collection says so in its
+
+def iter_geojson(plan: Plan, frame: MapFrame, frame_id: str = DEFAULT_FRAME_ID) -> Iterator[str]:
+    """The path as a LineString and the covered cells' outline as a MultiPolygon, in pieces.
+
+    Coordinates are ``[x, y]`` metres in the map frame, *not* WGS84 longitude
+    and latitude as RFC 7946 expects; the collection says so in its
     ``ccpp_frame`` member.  Outer rings run counter-clockwise, holes
     clockwise (the right-hand rule).
     """
-    xy, _ = poses(plan, frame)
     covered = np.zeros((plan.height, plan.width), dtype=bool)
     covered[plan.xy[:, 1], plan.xy[:, 0]] = True
     polygons = [
         [_ring_coordinates(ring, frame) for ring in polygon] for polygon in outline(covered)
     ]
-    if len(xy) == 1:
-        xy = np.concatenate((xy, xy))  # a LineString needs two positions; the robot stands still
+    cells = plan.xy if len(plan.xy) > 1 else np.concatenate((plan.xy, plan.xy))
+    # (A LineString needs two positions: a robot that stands still gives its cell twice.)
     collection = {
         "type": "FeatureCollection",
         "ccpp_frame": {
@@ -148,7 +194,7 @@ def format_geojson(plan: Plan, frame: MapFrame, frame_id: str = DEFAULT_FRAME_ID
         "features": [
             {
                 "type": "Feature",
-                "properties": {"name": "path", "poses": len(xy), "moves": plan.stats.moves},
+                "properties": {"name": "path", "poses": len(cells), "moves": plan.stats.moves},
                 "geometry": {"type": "LineString", "coordinates": _PLACEHOLDER},
             },
             {
@@ -158,10 +204,19 @@ def format_geojson(plan: Plan, frame: MapFrame, frame_id: str = DEFAULT_FRAME_ID
             },
         ],
     }
-    text = json.dumps(collection, separators=(",", ":"))
-    # The path's positions are formatted in one pass rather than built as lists for json.
-    line = "[" + ",".join(map(_POSITION.format, _rounded(xy[:, 0]), _rounded(xy[:, 1]))) + "]"
-    return text.replace(json.dumps(_PLACEHOLDER), line, 1) + "\n"
+    before, after = json.dumps(collection, separators=(",", ":")).split(json.dumps(_PLACEHOLDER), 1)
+    # The path's positions are formatted block by block rather than built as lists for json.
+    yield before + "["
+    for start in _blocks(len(cells)):
+        xy = frame.centres(cells[start : start + BLOCK])
+        text = ",".join(map(_POSITION.format, _rounded(xy[:, 0]), _rounded(xy[:, 1])))
+        yield ("," if start else "") + text
+    yield "]" + after + "\n"
+
+
+def format_geojson(plan: Plan, frame: MapFrame, frame_id: str = DEFAULT_FRAME_ID) -> str:
+    """:func:`iter_geojson` as one string."""
+    return "".join(iter_geojson(plan, frame, frame_id))
 
 
 #: Stands for the path's positions in the JSON text; a frame id cannot hold a NUL.
@@ -275,19 +330,31 @@ def _contains(ring: np.ndarray, point: tuple[float, float]) -> bool:
 
 
 def write_waypoints_csv(plan: Plan, frame: MapFrame, path: str | os.PathLike[str]) -> None:
-    write_atomic(Path(path), format_waypoints_csv(plan, frame).encode("ascii"))
+    """Write :func:`iter_waypoints_csv` atomically, a piece at a time."""
+    write_atomic(Path(path), (piece.encode("ascii") for piece in iter_waypoints_csv(plan, frame)))
 
 
 def write_ros_path(
     plan: Plan, frame: MapFrame, path: str | os.PathLike[str], frame_id: str = DEFAULT_FRAME_ID
 ) -> int:
-    """Write :func:`format_ros_path` atomically; returns the file's size in bytes."""
-    data = format_ros_path(plan, frame, frame_id).encode("utf-8")
-    write_atomic(Path(path), data)
-    return len(data)
+    """Write :func:`iter_ros_path` atomically; returns the file's size in bytes."""
+    size = 0
+
+    def pieces() -> Iterator[bytes]:
+        nonlocal size
+        for piece in iter_ros_path(plan, frame, frame_id):
+            data = piece.encode("utf-8")
+            size += len(data)
+            yield data
+
+    write_atomic(Path(path), pieces())
+    return size
 
 
 def write_geojson(
     plan: Plan, frame: MapFrame, path: str | os.PathLike[str], frame_id: str = DEFAULT_FRAME_ID
 ) -> None:
-    write_atomic(Path(path), format_geojson(plan, frame, frame_id).encode("utf-8"))
+    """Write :func:`iter_geojson` atomically, a piece at a time."""
+    write_atomic(
+        Path(path), (piece.encode("utf-8") for piece in iter_geojson(plan, frame, frame_id))
+    )

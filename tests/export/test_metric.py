@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 import yaml
 
+from ccpp_tui.export import metric
 from ccpp_tui.export.metric import (
     format_geojson,
     format_ros_path,
@@ -140,3 +141,27 @@ def test_outline_rings_holes_and_corner_touching_cells() -> None:
     nested[2, 2] = True
     polygons = outline(nested)
     assert sorted(len(p) for p in polygons) == [1, 2]
+
+
+def test_pieces_of_any_size_make_the_same_files(monkeypatch: pytest.MonkeyPatch) -> None:
+    plan = fig11_plan()
+    whole = (
+        format_waypoints_csv(plan, TURNED),
+        format_ros_path(plan, TURNED),
+        format_geojson(plan, TURNED),
+    )
+    for block in (1, 2, 7):
+        monkeypatch.setattr(metric, "BLOCK", block)
+        assert format_waypoints_csv(plan, TURNED) == whole[0]
+        assert format_ros_path(plan, TURNED) == whole[1]
+        assert format_geojson(plan, TURNED) == whole[2]
+    assert json.loads(whole[2])["features"][0]["properties"]["poses"] == len(plan.path)
+
+
+def test_a_one_cell_path() -> None:
+    plan = plan_coverage(Grid.from_rows(["S"]), (0, 0))
+    rows = list(csv.reader(io.StringIO(format_waypoints_csv(plan, TURNED))))
+    assert rows[1][2] == f"{math.pi / 2:.6f}"  # the frame's own heading: grid east
+    assert len(yaml.safe_load(format_ros_path(plan, TURNED))["poses"]) == 1
+    line = json.loads(format_geojson(plan, TURNED))["features"][0]["geometry"]["coordinates"]
+    assert len(line) == 2 and line[0] == line[1]
