@@ -1,15 +1,29 @@
 """``ccpp-tui monitor MAP --port URL --no-ui``: watch a robot's coverage headless.
 
 Without ``--no-ui`` it opens the app in Monitor mode, as ``ccpp-tui MAP --port URL`` does.
+
+**Bounded memory under any feed.**  The link hands its batches over through
+an :class:`Inbox` that holds at most :data:`INBOX_LINES` lines; when it is
+full the link waits, so the feed waits in the pipe or the port, not in memory
+(at ordinary rates it is never full, so a version-2 robot is answered at once).  Every batch is
+applied to the coverage state as it arrives, however slow the output is:
+printing is done by an :class:`OutputLines` thread that holds at most
+:data:`OUTPUT_BACKLOG` lines; lines beyond that (``--echo`` lines, malformed
+lines, progress) are skipped and counted, and a line saying how many goes out
+when the output catches up.  The counters and the JSON summary always count
+every line.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import queue
 import sys
+import threading
 import time
+from collections import deque
 from typing import TextIO
 
 from ccpp_tui.commands.launch import run_app
@@ -25,13 +39,17 @@ from ccpp_tui.errors import InputError
 from ccpp_tui.planner.registry import plan_with
 from ccpp_tui.robot.coverage import CoverageChange, CoverageState
 from ccpp_tui.robot.link import LinkState, LinkStatus, RobotLink
-from ccpp_tui.robot.protocol import FeedLine, Malformed, Rerouted, log_line
+from ccpp_tui.robot.protocol import Diagnostic, FeedLine, Malformed, Rerouted, log_line, visible
 from ccpp_tui.robot.stream import VERSION, StreamFeeder, StreamStatus
 
 #: exit status when the link is lost for good before DONE (with --until-done)
 EXIT_LOST = 1
 #: seconds between progress lines
 PROGRESS_INTERVAL = 1.0
+#: lines waiting to be applied (some 12 MB); the link waits when there are more
+INBOX_LINES = 50_000
+#: lines waiting to be printed; more are skipped (and counted) until the output catches up
+OUTPUT_BACKLOG = 5000
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -75,8 +93,8 @@ def run(args: argparse.Namespace) -> int:
     # Version 2 robots are fed the path from the link's thread; version 1 ones only read.
     feeder = StreamFeeder(grid, plan, args.order, planner=args.planner)
     recorder = link_options.recorder
-    out = sys.stderr if args.json else sys.stdout
-    inbox: queue.SimpleQueue[list[FeedLine] | LinkStatus] = queue.SimpleQueue()
+    out = OutputLines(sys.stderr if args.json else sys.stdout)
+    inbox = Inbox(INBOX_LINES)
     link = RobotLink(
         link_options.spec,
         grid.size,
@@ -87,45 +105,45 @@ def run(args: argparse.Namespace) -> int:
         retry_for=args.retry_for,
         session=feeder,
     )
+
+    def take(item: list[FeedLine] | LinkStatus) -> LinkStatus | None:
+        """Apply a batch or show a status; the status if it is the link's last."""
+        if isinstance(item, list):
+            change = state.apply(item)
+            _report(state, item, change, args.echo, out)
+            if args.until_done and state.done:
+                link.stop()
+            return None
+        out.print(f"[{item.state.value}] {item.message}", keep=True)
+        if item.state is LinkState.FAILED and out.stream is not sys.stderr:
+            print(f"ccpp-tui: {item.message}", file=sys.stderr, flush=True)
+        return item if item.state.final else None
+
     thread = link.start()
     final: LinkStatus | None = None
     interrupted = False
     next_progress = time.monotonic() + PROGRESS_INTERVAL
     try:
         while final is None:
-            try:
-                item = inbox.get(timeout=0.2)
-            except queue.Empty:
-                item = None
-            if isinstance(item, list):
-                change = state.apply(item)
-                _report(state, item, change, args.echo, out)
-                if args.until_done and state.done:
-                    link.stop()
-            elif isinstance(item, LinkStatus):
-                print(f"[{item.state.value}] {item.message}", file=out, flush=True)
-                if item.state is LinkState.FAILED and out is not sys.stderr:
-                    print(f"ccpp-tui: {item.message}", file=sys.stderr, flush=True)
-                if item.state.final:
-                    final = item
+            with contextlib.suppress(queue.Empty):
+                final = take(inbox.get(timeout=0.2))
             if time.monotonic() >= next_progress:
-                print(
-                    progress_line(state, link.now(), link.state, feeder.status),
-                    file=out,
-                    flush=True,
-                )
+                out.print(progress_line(state, link.now(), link.state, feeder.status))
                 next_progress = time.monotonic() + PROGRESS_INTERVAL
     except KeyboardInterrupt:
         interrupted = True
         link.stop()
+    # Until the link's thread ends, it may be waiting to hand over a batch.
+    while thread.is_alive() or inbox.waiting:
+        with contextlib.suppress(queue.Empty):
+            take(inbox.get(timeout=0.1))
     thread.join()
     if recorder is not None:
-        recorder.close()
-    while not inbox.empty():
-        item = inbox.get()
-        if isinstance(item, list):
-            _report(state, item, state.apply(item), args.echo, out)
-    print(progress_line(state, link.now(), link.state, feeder.status), file=out, flush=True)
+        note = recorder.close()
+        if note is not None:
+            print(f"ccpp-tui: {note}", file=sys.stderr, flush=True)
+    out.print(progress_line(state, link.now(), link.state, feeder.status), keep=True)
+    out.close()
     if args.json:
         summary = state.summary()
         if feeder.status.version == VERSION:
@@ -140,29 +158,143 @@ def run(args: argparse.Namespace) -> int:
     return EXIT_LOST if final is not None and final.state is LinkState.FAILED else 0
 
 
+class Inbox:
+    """Batches and statuses from the link's thread, holding at most ``limit`` lines.
+
+    :meth:`put` waits while that many are waiting (a status counts as one), and
+    takes any one batch, however big, when the inbox is empty.
+    """
+
+    def __init__(self, limit: int) -> None:
+        self._limit = limit
+        self._items: deque[tuple[list[FeedLine] | LinkStatus, int]] = deque()
+        self._lines = 0
+        self._changed = threading.Condition()
+
+    @property
+    def waiting(self) -> bool:
+        return bool(self._items)
+
+    def put(self, item: list[FeedLine] | LinkStatus) -> None:
+        size = len(item) if isinstance(item, list) else 1
+        with self._changed:
+            while self._items and self._lines + size > self._limit:
+                self._changed.wait()
+            self._items.append((item, size))
+            self._lines += size
+            self._changed.notify_all()
+
+    def get(self, timeout: float) -> list[FeedLine] | LinkStatus:
+        """The oldest item; raises ``queue.Empty`` if none comes within ``timeout`` s."""
+        with self._changed:
+            if not self._items and not self._changed.wait_for(lambda: self._items, timeout):
+                raise queue.Empty
+            item, size = self._items.popleft()
+            self._lines -= size
+            self._changed.notify_all()
+        return item
+
+
+class OutputLines:
+    """Print lines on a thread of its own, so a slow or stuck output never holds up the run.
+
+    At most ``backlog`` lines wait; :meth:`print` skips (and counts) a line
+    offered when that many are waiting, unless ``keep`` (link statuses, the
+    last progress line), which may wait up to twice as many.  The count of
+    skipped lines is printed when the output has caught up with those before
+    them.  Output errors (a closed pipe) end the printing, not the run.
+    """
+
+    def __init__(self, stream: TextIO, backlog: int = OUTPUT_BACKLOG) -> None:
+        self.stream = stream
+        self._backlog = backlog
+        self._lines: deque[str] = deque()
+        self._skipped = 0
+        self._closed = False
+        self._ready = threading.Condition()
+        self._thread = threading.Thread(target=self._run, name="monitor-output", daemon=True)
+        self._thread.start()
+
+    def print(self, line: str, *, keep: bool = False) -> None:
+        self.print_all([line], keep=keep)
+
+    def print_all(self, lines: list[str], *, keep: bool = False) -> None:
+        """:meth:`print` each of ``lines``, taking the lock once."""
+        if not lines:
+            return
+        with self._ready:
+            room = self._backlog * (2 if keep else 1) - len(self._lines)
+            if room <= 0:
+                self._skipped += len(lines)
+                return
+            if self._skipped:
+                self._lines.append(_skipped_note(self._skipped))
+                self._skipped = 0
+            self._lines.extend(lines[:room])
+            self._skipped += max(0, len(lines) - room)
+            self._ready.notify()
+
+    def close(self) -> None:
+        """Print what is waiting, then stop."""
+        with self._ready:
+            if self._skipped:
+                self._lines.append(_skipped_note(self._skipped))
+                self._skipped = 0
+            self._closed = True
+            self._ready.notify()
+        self._thread.join()
+
+    def _run(self) -> None:
+        while True:
+            with self._ready:
+                while not self._lines and not self._closed:
+                    self._ready.wait()
+                if not self._lines:
+                    return
+                lines, self._lines = self._lines, deque()
+            try:
+                self.stream.write("".join(line + "\n" for line in lines))
+                self.stream.flush()
+            except (OSError, ValueError):
+                return  # the reader went away: the run goes on without output
+
+
+def _skipped_note(count: int) -> str:
+    return f"[{count:,} lines not shown: the output is slower than the feed]"
+
+
 def _report(
-    state: CoverageState, lines: list[FeedLine], change: CoverageChange, echo: bool, out: TextIO
+    state: CoverageState,
+    lines: list[FeedLine],
+    change: CoverageChange,
+    echo: bool,
+    out: OutputLines,
 ) -> None:
+    shown: list[str] = []
     rerouted = False
     for item in lines:
         event = item.event
         if echo:
-            print(log_line(item), file=out)
+            shown.append(log_line(item))
         elif isinstance(event, Malformed):
-            print(f"malformed line {item.line!r}: {event.reason}", file=out)
+            # repr() shows control characters as escapes, as visible() does.
+            shown.append(f"malformed line {item.line!r}: {event.reason}")
         elif isinstance(event, Rerouted):
-            print(item.line, file=out)
+            shown.append(visible(item.line))
         rerouted = rerouted or isinstance(event, Rerouted)
+        if isinstance(event, Diagnostic) and event.warning:
+            # Said once, on stderr, whatever is shown of the feed.
+            print(f"ccpp-tui: {visible(item.line)}", file=sys.stderr, flush=True)
+    out.print_all(shown)
     if change.replanned is not None and not rerouted:
         plan = change.replanned
-        print(
+        out.print(
             f"obstacle at {state.obstacles[-1]}: replanned {len(plan.path) - 1} moves from "
             f"{plan.start}, {state.cut_off} planned cells cut off",
-            file=out,
+            keep=True,
         )
     if change.done:
-        print("DONE", file=out)
-    out.flush()
+        out.print("DONE", keep=True)
 
 
 def progress_line(

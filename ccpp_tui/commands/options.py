@@ -33,8 +33,15 @@ from ccpp_tui.planner import DEFAULT_ORDER, Plan, RobotModel, check_order
 from ccpp_tui.planner.metrics import ROBOT_LIMITS
 from ccpp_tui.planner.registry import DEFAULT_PLANNER, planner_info, planner_names
 from ccpp_tui.robot.link import LINE_DECODERS, LineDecoder, LinkOptions, load_decoder
-from ccpp_tui.robot.recording import Recorder, RecordingError, read_recording
-from ccpp_tui.robot.sources import DEFAULT_BAUD, ExecSpec, ReplaySpec, SerialSpec, SourceSpec
+from ccpp_tui.robot.recording import Recorder, RecordingError, check_target, iter_recording
+from ccpp_tui.robot.sources import (
+    DEFAULT_BAUD,
+    PORT_KINDS,
+    ExecSpec,
+    ReplaySpec,
+    SerialSpec,
+    SourceSpec,
+)
 
 # -- the map -------------------------------------------------------------------
 
@@ -260,7 +267,7 @@ def add_link_arguments(parser: argparse.ArgumentParser, *, speed_alias: bool = F
         "--port",
         metavar="URL",
         help="serial device (/dev/ttyACM0) or pyserial URL: loop://, socket://HOST:PORT, "
-        "rfc2217://HOST:PORT",
+        "rfc2217://HOST:PORT, hwgrep://PATTERN",
     )
     source.add_argument(
         "--exec",
@@ -294,7 +301,15 @@ def add_link_arguments(parser: argparse.ArgumentParser, *, speed_alias: bool = F
             help="deprecated name of --replay-speed",
         )
     group.add_argument(
-        "--record", metavar="FILE", help="save every received line to FILE (JSON Lines)"
+        "--record",
+        metavar="FILE",
+        help="save every received line to FILE (JSON Lines); FILE is replaced only by a "
+        "recording of at least one line",
+    )
+    group.add_argument(
+        "--force",
+        action="store_true",
+        help="let --record replace a file that is not a recording, even the map",
     )
     group.add_argument(
         "--feed-stderr",
@@ -344,15 +359,20 @@ def link_options_from(args: argparse.Namespace) -> LinkOptions | None:
 def link_spec_from(args: argparse.Namespace) -> SourceSpec | None:
     """The source the link options name, or ``None`` if none was given."""
     if args.port is not None:
-        return SerialSpec(args.port, args.baud)
+        try:
+            return SerialSpec(args.port, args.baud)
+        except ValueError:
+            raise InputError("--port", repr(args.port), PORT_KINDS) from None
     if args.exec_command is not None:
         return ExecSpec(
             args.exec_command, stderr_is_feed=args.feed_stderr or decoder_name(args) == "simavr"
         )
     if args.replay is not None:
-        # Read it now, so a bad recording is a one-line error before anything starts.
+        # Read it through now (a line at a time), so a bad recording is a
+        # one-line error before anything starts.
         try:
-            read_recording(args.replay)
+            for _record in iter_recording(args.replay):
+                pass
         except RecordingError as error:
             raise InputError("--replay", str(error), "a recording made with --record") from None
         return ReplaySpec(args.replay, args.replay_speed)
@@ -382,8 +402,10 @@ def decoder_from(args: argparse.Namespace) -> LineDecoder | None:
 
 
 def recorder_from(args: argparse.Namespace, spec: SourceSpec) -> Recorder | None:
+    """The recorder ``--record`` asks for; its target is checked before the run starts."""
     if args.record is None:
         return None
+    check_target(args.record, force=args.force, keep=[args.map] if args.map else [])
     try:
         return Recorder(args.record, spec.description)
     except RecordingError as error:

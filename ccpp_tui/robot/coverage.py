@@ -151,7 +151,11 @@ class CoverageState:
                 self.first_t = item.t
             self.last_t = item.t
             event = item.event
-            if isinstance(event, Position):
+            if isinstance(event, Position | Obstacle) and not self.grid.in_bounds(*event.cell):
+                # Parsed against another map (the link's before a resize and a new
+                # run caught up): outside this one, as the parser would have said.
+                self.malformed += 1
+            elif isinstance(event, Position):
                 self._position(event.cell, change)
             elif isinstance(event, Malformed):
                 self.malformed += 1

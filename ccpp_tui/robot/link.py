@@ -19,7 +19,8 @@ none, one or several.  Decoders are registered by name in
 decoder for one feed (a decoder may hold state between lines), so that
 ``--decode NAME`` loads one only when asked; ``simavr`` is
 :class:`ccpp_tui.robot.simavr.SimavrDecoder`.  Recordings store the decoded
-lines.
+lines, so a replay (a :class:`~ccpp_tui.robot.sources.LineSource`, whose
+lines come framed) is not decoded again.
 
 **Sessions.**  A link given a :class:`LinkSession` (``session=``) hands it
 every line instead of parsing it, logs what the session makes of it, writes
@@ -31,6 +32,11 @@ and streams the path from the link's own thread, so a replan never waits
 on the UI, and it parses version-1 lines as the link would until a checked
 line arrives.  :attr:`RobotLink.session` may be replaced from another thread
 (a new run in the app); the link takes the new one between lines.
+
+**Recording.**  Each batch is written to the recorder before it is handed
+over.  If that fails (a full disk), the recording stops, the batch carries
+one warning :class:`~ccpp_tui.robot.protocol.Diagnostic` saying why, and the
+run goes on: every line is still delivered.
 """
 
 from __future__ import annotations
@@ -58,7 +64,14 @@ from ccpp_tui.robot.protocol import (
     parse_line,
 )
 from ccpp_tui.robot.recording import Record, Recorder
-from ccpp_tui.robot.sources import READ_TIMEOUT, ByteSource, LinkError, SourceEnded, SourceSpec
+from ccpp_tui.robot.sources import (
+    READ_TIMEOUT,
+    ByteSource,
+    LineSource,
+    LinkError,
+    SourceEnded,
+    SourceSpec,
+)
 
 #: Most batches a second handed to ``on_lines``; a display needs no more.
 FLUSH_HZ = 30
@@ -161,10 +174,13 @@ class RobotLink:
     ``reconnect()`` and ``disconnect()`` may be called from any thread.
 
     ``size`` is the map's ``(width, height)``, so a position outside it is
-    malformed.  ``retry_for`` is how long to keep retrying a lost or missing
-    device before giving up (``None``: for ever).  Lines the robot sent are
-    written to ``recorder``; its owner closes it once ``run()`` has returned,
-    so one recording can span several links (a new connection in the app).
+    malformed; it may be changed from any thread (a new run on a resized
+    map), and applies from the next lines read.
+
+    ``retry_for`` is how long to keep retrying a lost or missing device
+    before giving up (``None``: for ever).  Lines the robot sent are written
+    to ``recorder``; its owner closes it once ``run()`` has returned, so one
+    recording can span several links (a new connection in the app).
     """
 
     def __init__(
@@ -305,6 +321,8 @@ class RobotLink:
                 self._pump(source)
             except LinkError as error:
                 self._flush()
+                if error.permanent:  # a replay met a bad record
+                    return self._status(LinkState.FAILED, error.message)
                 if not self.spec.reconnects:
                     return self._status(LinkState.ENDED, error.message)
                 failing_since, lost = time.monotonic(), True
@@ -320,7 +338,7 @@ class RobotLink:
                 source.close()
         return self._status(LinkState.STOPPED, "stopped")
 
-    def _pump(self, source: ByteSource) -> None:
+    def _pump(self, source: ByteSource | LineSource) -> None:
         """Read one connection until a stop or request; raises when it is lost or ends."""
         lines = LineBuffer(self._max_line)
         opened = time.monotonic()
@@ -335,11 +353,18 @@ class RobotLink:
                 now = time.monotonic()
                 if self._commands and (booted or now - opened >= BOOT_SECONDS):
                     self._send_queued(source, now)
-                wait = max(0.0, self._next_flush - now) if self._pending else READ_TIMEOUT
-                data = source.read(min(wait, READ_TIMEOUT))
+                wait = min(
+                    max(0.0, self._next_flush - now) if self._pending else READ_TIMEOUT,
+                    READ_TIMEOUT,
+                )
+                if isinstance(source, LineSource):
+                    framed, decode = source.read_lines(wait), False
+                else:
+                    data = source.read(wait)
+                    framed, decode = (lines.feed(data) if data else []), True
                 now = time.monotonic()
-                if data:
-                    booted = self._take(lines.feed(data), now) or booted
+                if framed:
+                    booted = self._take(framed, now, decode) or booted
                 session = self.session  # a new run may have put another in its place
                 if session is not None:
                     session.poll(now - self._t0)
@@ -356,11 +381,14 @@ class RobotLink:
         finally:
             self.cut += lines.cut_count
 
-    def _take(self, framed: list[tuple[str, bool]], now: float) -> bool:
-        """Parse framed lines into the pending batch; True if one was READY."""
+    def _take(self, framed: list[tuple[str, bool]], now: float, decode: bool = True) -> bool:
+        """Parse framed lines into the pending batch; True if one was READY.
+
+        ``decode=False`` for lines that were decoded already (a replay's).
+        """
         t = now - self._t0
         size = self.size
-        decoder = self._decoder
+        decoder = self._decoder if decode else None
         pending = self._pending
         ready = False
         session = self.session
@@ -377,17 +405,17 @@ class RobotLink:
                 else:
                     event = parse_line(line, size)
                     ready = ready or isinstance(event, Ready)
-                pending.append(FeedLine(t, line, event))
+                pending.append(FeedLine(t, line, event, cut))
         return ready
 
-    def _write_session(self, source: ByteSource, now: float) -> None:
+    def _write_session(self, source: ByteSource | LineSource, now: float) -> None:
         """Send what the session has queued, and log it."""
         assert self.session is not None
         for line in self.session.outgoing():
             source.write(line.encode("ascii") + b"\n")
             self._pending.append(FeedLine(now - self._t0, line, Sent()))
 
-    def _send_queued(self, source: ByteSource, now: float) -> None:
+    def _send_queued(self, source: ByteSource | LineSource, now: float) -> None:
         while self._commands:
             command = self._commands.popleft()
             if self.session is not None and self.session.command(command, now - self._t0):
@@ -401,7 +429,11 @@ class RobotLink:
             return
         batch, self._pending = self._pending, []
         if self._recorder is not None:
-            self._recorder.write([Record(item.t, item.line) for item in batch if item.from_robot])
+            stopped = self._recorder.write(
+                [Record(item.t, item.line, item.cut) for item in batch if item.from_robot]
+            )
+            if stopped is not None:
+                batch.append(FeedLine(batch[-1].t, stopped, Diagnostic(warning=True)))
         self.batches += 1
         self._next_flush = time.monotonic() + self._flush_interval
         self._on_lines(batch)

@@ -21,6 +21,7 @@ sequence, and never changes the lines that come out.
 
 from __future__ import annotations
 
+import unicodedata
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -112,16 +113,27 @@ class Sent:
 
 @dataclass(frozen=True, slots=True)
 class Diagnostic:
-    """A line about the feed rather than from the robot, e.g. a command's stderr."""
+    """A line about the feed rather than from the robot, e.g. a command's stderr.
+
+    ``warning`` marks one the user must see even when lines are not shown,
+    such as a recording that stopped because the disk is full.
+    """
+
+    warning: bool = False
 
 
 @dataclass(frozen=True, slots=True)
 class FeedLine:
-    """One line of the log: ``t`` seconds since the link started."""
+    """One line of the log: ``t`` seconds since the link started.
+
+    ``cut`` is True for a line the reader cut for being longer than it keeps
+    (``line`` is the head it kept, ``event`` is :class:`Malformed`).
+    """
 
     t: float
     line: str
     event: Event | Sent | Diagnostic
+    cut: bool = False
 
     @property
     def from_robot(self) -> bool:
@@ -239,15 +251,58 @@ class LineBuffer:
         return raw.rstrip(b"\r").decode("utf-8", errors="replace")
 
 
+#: Unicode categories never written to a terminal as they are: control
+#: characters (C0, DEL, C1: ESC starts colour, title and clipboard sequences,
+#: and U+009B is an 8-bit CSI), format characters (bidi overrides that reorder
+#: what is shown), line and paragraph separators, and lone surrogates (which
+#: a recording's JSON may hold and no terminal encoding can write).
+_HIDDEN_CATEGORIES = frozenset({"Cc", "Cf", "Zl", "Zp", "Cs"})
+
+
+def _escape(char: str) -> str:
+    code = ord(char)
+    if code <= 0xFF:
+        return f"\\x{code:02x}"
+    return f"\\u{code:04x}" if code <= 0xFFFF else f"\\U{code:08x}"
+
+
+#: ``str.translate`` table for the characters below U+00A0, built once:
+#: the common case (ASCII with an ESC) never calls ``unicodedata``.
+_LOW_ESCAPES = {
+    code: _escape(chr(code)) for code in range(0xA0) if code < 0x20 or 0x7F <= code <= 0x9F
+}
+
+
+def visible(text: str) -> str:
+    """``text`` with every control character shown as an escape (``\\x1b``), never raw.
+
+    Whatever a robot, a command's standard error or a recording sends, the
+    result is safe to print on a terminal: it holds no character of the
+    :data:`_HIDDEN_CATEGORIES` (ESC becomes the four characters ``\\x1b``,
+    U+202E becomes ``\\u202e``).  Other text, backslashes included, is kept.
+    """
+    shown = text.translate(_LOW_ESCAPES)
+    if shown.isascii():
+        return shown
+    return "".join(
+        _escape(char) if unicodedata.category(char) in _HIDDEN_CATEGORIES else char
+        for char in shown
+    )
+
+
 def log_line(item: FeedLine) -> str:
     """How a log shows a line: ``>`` sent, ``!`` about the feed, ``x`` malformed, then the line.
 
     The app's Monitor log and ``monitor --echo`` both print lines this way.
+    The line is passed through :func:`visible`, so bytes from the robot never
+    reach the terminal as escape sequences.
     """
     event = item.event
+    line = visible(item.line)
     if isinstance(event, Malformed):
-        return f"{item.t:9.2f} x {item.line}    <- malformed: {event.reason}"
+        return f"{item.t:9.2f} x {line}    <- malformed: {visible(event.reason)}"
     if isinstance(event, Corrupt):
-        return f"{item.t:9.2f} x {item.line!r}    <- corrupt: {event.reason}"
+        # repr() shows control characters as escapes, as visible() does.
+        return f"{item.t:9.2f} x {item.line!r}    <- corrupt: {visible(event.reason)}"
     mark = ">" if isinstance(event, Sent) else "!" if isinstance(event, Diagnostic) else " "
-    return f"{item.t:9.2f} {mark} {item.line}"
+    return f"{item.t:9.2f} {mark} {line}"

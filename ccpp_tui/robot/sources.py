@@ -2,9 +2,12 @@
 
 Each spec's ``open()`` gives a fresh connection, a :class:`ByteSource`:
 
-* :class:`SerialSpec`: a device path or a pyserial URL (``loop://``,
-  ``socket://host:port``, ``rfc2217://host:port``), opened with
-  ``serial_for_url(url, baudrate, timeout=0.1, exclusive=True)``.  A lost
+* :class:`SerialSpec`: a device path or a pyserial URL of one of the kinds
+  in :data:`PORT_SCHEMES` (``loop://``, ``socket://host:port``,
+  ``rfc2217://host:port``, ``hwgrep://pattern``), opened with
+  ``serial_for_url(url, baudrate, timeout=0.1, exclusive=True)``.  Other
+  pyserial handlers (``spy://``, ``alt://``, ...) are refused: ``spy://``
+  writes a log file its URL names.  A lost
   device is retried with back-off; coverage state lives with the caller, so
   nothing is lost while it is away.
 * :class:`ExecSpec`: a shell command whose standard output is the robot's
@@ -16,7 +19,10 @@ Each spec's ``open()`` gives a fresh connection, a :class:`ByteSource`:
   exits, the feed has ended.
 * :class:`ReplaySpec`: a recording (see :mod:`ccpp_tui.robot.recording`),
   played back at its own pace times ``speed``.  ``PAUSE``, ``RESUME`` and
-  ``STOP`` pause, resume and end the playback, as they would the robot.
+  ``STOP`` pause, resume and end the playback, as they would the robot.  A
+  replay is a :class:`LineSource`: it hands over the recorded lines as the
+  live reader framed them, a cut line still cut, read from the file as they
+  are due.
 
 :func:`list_ports` lists the serial ports the system knows.
 """
@@ -30,14 +36,15 @@ import select
 import signal
 import subprocess
 import time
+from collections.abc import Generator
 from dataclasses import dataclass
-from typing import Protocol
+from typing import Protocol, runtime_checkable
 
 import serial
 
 from ccpp_tui.robot.checked import unframe
 from ccpp_tui.robot.protocol import LineBuffer
-from ccpp_tui.robot.recording import Record, RecordingError, read_recording
+from ccpp_tui.robot.recording import Record, RecordingError, iter_recording
 
 #: The serial read timeout, and so the longest a stop or a request waits.
 READ_TIMEOUT = 0.1
@@ -78,6 +85,25 @@ class ByteSource(Protocol):
     def close(self) -> None: ...
 
 
+@runtime_checkable
+class LineSource(Protocol):
+    """One open source that hands over whole lines, already framed (a replay)."""
+
+    resets_on_open: bool
+
+    def read_lines(self, wait: float) -> list[tuple[str, bool]]:
+        """Lines due, as ``(text, cut)`` pairs as :class:`LineBuffer` frames them.
+
+        Waits up to ``wait`` s for some; raises as :meth:`ByteSource.read` does.
+        """
+
+    def write(self, data: bytes) -> None: ...
+
+    def diagnostics(self) -> list[str]: ...
+
+    def close(self) -> None: ...
+
+
 class SourceSpec(Protocol):
     """How to open a source; ``reconnects`` says whether a lost one is retried."""
 
@@ -87,7 +113,7 @@ class SourceSpec(Protocol):
     @property
     def reconnects(self) -> bool: ...
 
-    def open(self) -> ByteSource: ...
+    def open(self) -> ByteSource | LineSource: ...
 
 
 # -- serial ----------------------------------------------------------------------
@@ -98,6 +124,8 @@ def open_error_message(port: str, error: Exception) -> LinkError:
     code = getattr(error, "errno", None)
     if isinstance(error, ValueError):
         return LinkError(f"{port}: {error}", permanent=True)
+    if isinstance(error, KeyError):  # pyserial's loop:// and socket:// on an unknown option
+        return LinkError(f"{port}: invalid URL option {error}", permanent=True)
     if code == errno.EACCES:
         return LinkError(
             f"permission denied for {port}: add your user to the dialout group "
@@ -156,13 +184,35 @@ class SerialSource:
             self._port.close()
 
 
+#: The pyserial URL schemes a port may be (besides a device path), as the docs list them.
+PORT_SCHEMES = ("loop", "socket", "rfc2217", "hwgrep")
+PORT_KINDS = "a device path, loop://, socket://HOST:PORT, rfc2217://HOST:PORT or hwgrep://PATTERN"
+
+
+def check_port(port: str) -> str:
+    """``port`` if it is a device path or a URL of a kind in :data:`PORT_SCHEMES`.
+
+    Raises ``ValueError`` saying what is accepted.  pyserial takes anything
+    with ``://`` as a URL, its scheme in any case, so this does too.
+    """
+    if not port.strip():
+        raise ValueError(f"an empty port; expected {PORT_KINDS}")
+    scheme, is_url, _ = port.partition("://")
+    if is_url and scheme.lower() not in PORT_SCHEMES:
+        raise ValueError(f"a {scheme[:20]!r} URL; expected {PORT_KINDS}")
+    return port
+
+
 @dataclass(frozen=True)
 class SerialSpec:
-    """A serial device path or pyserial URL at a baud rate."""
+    """A serial device path or pyserial URL at a baud rate; ``ValueError`` for another URL kind."""
 
     url: str
     baudrate: int = DEFAULT_BAUD
     reconnects: bool = True
+
+    def __post_init__(self) -> None:
+        check_port(self.url)
 
     @property
     def description(self) -> str:
@@ -173,7 +223,7 @@ class SerialSpec:
             port = serial.serial_for_url(
                 self.url, baudrate=self.baudrate, timeout=READ_TIMEOUT, exclusive=True
             )
-        except (serial.SerialException, OSError, ValueError) as error:
+        except (serial.SerialException, OSError, ValueError, KeyError) as error:
             raise open_error_message(self.url, error) from None
         # Only a real device has a DTR line wired to the board's reset.
         return SerialSource(port, resets_on_open="://" not in self.url)
@@ -304,37 +354,48 @@ class ExecSpec:
 
 class _ReplaySource:
     resets_on_open = False
-    #: most records handed over per read, so a fast replay stays stoppable
+    #: most lines handed over per read, so a fast replay stays stoppable
     CHUNK = 2000
 
-    def __init__(self, records: list[Record], speed: float) -> None:
-        self._records = records
+    def __init__(
+        self, first: Record | None, rest: Generator[Record, None, None], speed: float
+    ) -> None:
+        self._next = first
+        self._records = rest
         self._speed = speed
-        self._next = 0
-        first = records[0].t if records else 0.0
-        self._origin = time.monotonic() - first / speed
+        # A bad record ahead: raised once the lines before it are handed over.
+        self._error: str | None = None
+        self._origin = time.monotonic() - (first.t if first is not None else 0.0) / speed
         self._paused_at: float | None = None
+
+    def _advance(self) -> Record | None:
+        try:
+            return next(self._records, None)
+        except RecordingError as error:
+            self._error = str(error)
+            return None
 
     def _clock(self) -> float:
         """Where playback is, in recording seconds."""
         now = self._paused_at if self._paused_at is not None else time.monotonic()
         return (now - self._origin) * self._speed
 
-    def read(self, wait: float) -> bytes:
-        records = self._records
-        if self._next >= len(records):
+    def read_lines(self, wait: float) -> list[tuple[str, bool]]:
+        if self._next is None:
+            if self._error is not None:
+                raise LinkError(self._error, permanent=True)
             raise SourceEnded("the replay is finished")
-        ahead = (records[self._next].t - self._clock()) / self._speed
+        ahead = (self._next.t - self._clock()) / self._speed
         if self._paused_at is not None or ahead > 0:
             time.sleep(wait if self._paused_at is not None else min(wait, ahead))
         clock = self._clock()
-        first = self._next
-        last = min(len(records), first + self.CHUNK)
-        end = first
-        while end < last and records[end].t <= clock:
-            end += 1
-        self._next = end
-        return "".join(record.line + "\n" for record in records[first:end]).encode()
+        lines: list[tuple[str, bool]] = []
+        record: Record | None = self._next
+        while record is not None and record.t <= clock and len(lines) < self.CHUNK:
+            lines.append((record.line, record.cut))
+            record = self._advance()
+        self._next = record
+        return lines
 
     def write(self, data: bytes) -> None:
         for word in data.decode("ascii", errors="replace").split():
@@ -347,13 +408,15 @@ class _ReplaySource:
                 self._origin += time.monotonic() - self._paused_at
                 self._paused_at = None
             elif command == "STOP":
-                self._next = len(self._records)
+                self._next = None
+                self._error = None
+                self._records.close()
 
     def diagnostics(self) -> list[str]:
         return []
 
     def close(self) -> None:
-        pass
+        self._records.close()
 
 
 @dataclass(frozen=True)
@@ -368,14 +431,15 @@ class ReplaySpec:
     def description(self) -> str:
         return f"replay of {self.path} at {self.speed:g}x"
 
-    def open(self) -> ByteSource:
+    def open(self) -> LineSource:
         if not self.speed > 0:
             raise LinkError(f"replay speed must be above 0, got {self.speed}", permanent=True)
+        records = iter_recording(self.path)
         try:
-            records = read_recording(self.path)
+            first = next(records, None)
         except RecordingError as error:
             raise LinkError(str(error), permanent=True) from None
-        return _ReplaySource(records, self.speed)
+        return _ReplaySource(first, records, self.speed)
 
 
 @dataclass(frozen=True, slots=True)

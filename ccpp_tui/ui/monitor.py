@@ -40,6 +40,7 @@ from textual import on, work
 from textual.app import ComposeResult
 from textual.binding import Binding, BindingType
 from textual.containers import Horizontal, Vertical
+from textual.markup import escape
 from textual.message import Message
 from textual.widgets import Log, Static
 from textual.worker import Worker, WorkerCancelled, WorkerFailed, WorkerState
@@ -49,7 +50,7 @@ from ccpp_tui.planner import Plan
 from ccpp_tui.planner.registry import DEFAULT_PLANNER
 from ccpp_tui.robot.coverage import CoverageChange, CoverageState
 from ccpp_tui.robot.link import LineDecoder, LinkState, LinkStatus, RobotLink
-from ccpp_tui.robot.protocol import FeedLine, Rerouted, log_line
+from ccpp_tui.robot.protocol import Diagnostic, FeedLine, Rerouted, log_line, visible
 from ccpp_tui.robot.recording import Recorder
 from ccpp_tui.robot.sources import DEFAULT_BAUD, SerialSpec, SourceSpec
 from ccpp_tui.robot.stream import VERSION, StreamFeeder, StreamStatus
@@ -303,6 +304,7 @@ class MonitorPanel(Vertical, can_focus=True):
         self.feeder = StreamFeeder(grid, plan, order, planner=planner)
         if self.link is not None:
             self.link.session = self.feeder  # the link carries on, feeding the new run
+            self.link.size = grid.size  # the map may have been resized since it connected
         view = self.view
         view.show_grid(self.state.grid)
         view.set_planned(plan.path)
@@ -428,6 +430,11 @@ class MonitorPanel(Vertical, can_focus=True):
                 f"from {plan.start}; e exports them, k keeps the obstacle in the map"
             )
             self.refresh_bindings()
+        for item in message.lines:
+            if isinstance(item.event, Diagnostic) and item.event.warning:
+                # A failure of background work: on the status line and as a notification.
+                self.say(item.line, error=True)
+                self.notify(visible(item.line), severity="warning", timeout=10, markup=False)
         if change.done:
             self.say(f"DONE: {state.coverage:.1%} of the planned cells reached")
         self.post_message(self.Updated(self, change))
@@ -458,7 +465,9 @@ class MonitorPanel(Vertical, can_focus=True):
         status = message.status
         self.status = status
         label = self.query_one("#monitor-link", Static)
-        label.update(status.message, layout=False)  # a fixed height: no relayout
+        # Text, not markup: a message may quote a recording or a device ("[/b]").
+        # A fixed height: no relayout.
+        label.update(Text(visible(status.message)), layout=False)
         label.set_class(status.state is LinkState.CONNECTED, "-connected")
         label.set_class(status.state in (LinkState.RETRYING, LinkState.DISCONNECTED), "-trouble")
         label.set_class(status.state is LinkState.FAILED, "-failed")
@@ -543,8 +552,12 @@ class MonitorPanel(Vertical, can_focus=True):
             self.say(f"{event.worker.name or 'Monitor'} failed: {event.worker.error}", error=True)
 
     def say(self, text: str, error: bool = False) -> None:
-        """Ask the screen to show ``text`` on its status line."""
-        self.post_message(self.Notice(text, error))
+        """Ask the screen to show ``text`` on its status line.
+
+        Shown as text: a status may quote a device or a recording, whose
+        ``[/b]`` must not be read as markup nor its control characters sent raw.
+        """
+        self.post_message(self.Notice(escape(visible(text)), error))
 
     def action_command(self, command: str) -> None:
         if self.link is None or not self.link.send(command):

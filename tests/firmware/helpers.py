@@ -22,7 +22,7 @@ import pytest
 from ccpp_tui.export import write_sketch_folder, write_stream_sketch_folder
 from ccpp_tui.maps import load_map
 from ccpp_tui.planner import Plan, RobotModel, plan_coverage
-from ccpp_tui.robot.recording import read_recording
+from ccpp_tui.robot.recording import iter_recording
 from tests.helpers import MAPS_DIR
 
 ARDUINO_DIR = Path("/usr/share/arduino")
@@ -158,7 +158,7 @@ def monitor_exec(map_name: str, feed: str, record: Path, timeout: float = 120) -
         summary = json.loads(result.stdout.strip().splitlines()[-1])
     except (IndexError, json.JSONDecodeError):
         pytest.fail(f"no JSON summary from the monitor:\n{result.stdout}\n{result.stderr}")
-    lines = [entry.line for entry in read_recording(record)]
+    lines = [entry.line for entry in iter_recording(record)]
     return MonitoredRun(result.returncode, summary, lines, seconds)
 
 

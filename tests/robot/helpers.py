@@ -16,6 +16,7 @@ from ccpp_tui.planner import Plan
 from ccpp_tui.robot.coverage import CoverageState
 from ccpp_tui.robot.link import LinkState, LinkStatus, RobotLink
 from ccpp_tui.robot.protocol import FeedLine
+from ccpp_tui.robot.recording import Recorder
 from ccpp_tui.robot.simulator import EOL, PtyPort
 from ccpp_tui.robot.sources import SourceSpec
 from ccpp_tui.robot.stream import StreamFeeder
@@ -182,3 +183,16 @@ def reachable(
                 seen.add((nx, ny))
                 frontier.append((nx, ny))
     return seen
+
+
+def fill_the_disk_under(recorder: Recorder) -> None:
+    """Make every later write of ``recorder`` fail with ENOSPC, as on a full disk.
+
+    Its file descriptor is pointed at ``/dev/full``, which refuses every write
+    with ENOSPC: the kernel's own full-disk error, on this one file only.
+    """
+    full = os.open("/dev/full", os.O_WRONLY)
+    try:
+        os.dup2(full, recorder._fd)  # type: ignore[arg-type]
+    finally:
+        os.close(full)

@@ -217,3 +217,13 @@ def test_elapsed_stops_at_done(fig11: tuple[Grid, Plan]) -> None:
     feed(state, plan_lines(plan))  # one line every 0.01 s
     assert state.elapsed(100.0) == pytest.approx((len(plan.path) + 1) * 0.01)
     assert state.since_last(100.0) == pytest.approx(100.0 - (len(plan.path) + 1) * 0.01)
+
+
+def test_cells_parsed_against_a_bigger_map_are_malformed_here(fig11: tuple[Grid, Plan]) -> None:
+    # A link that read them before a resize and a new run caught up: never an IndexError.
+    grid, plan = fig11
+    state = CoverageState(grid, plan)
+    bigger = (40, 20)
+    lines = ["POS,30,15", "OBS,4,19", "POS,0,0"]
+    state.apply([FeedLine(0.1, line, parse_line(line, bigger)) for line in lines])
+    assert state.malformed == 2 and state.positions == 1 and state.obstacles == []

@@ -238,9 +238,26 @@ def test_a_busy_port_says_so(fig11: tuple[Grid, Plan]) -> None:
     assert "is busy: another program has it open" in final.message
 
 
-def test_a_bad_url_fails_at_once(fig11: tuple[Grid, Plan]) -> None:
-    final = Watcher(*fig11).link(SerialSpec("warp://x")).run()
-    assert final.state is LinkState.FAILED and "warp://x" in final.message
+@pytest.mark.parametrize("url", ["loop://?bad=1", "loop://?logging=loud"])
+def test_a_bad_url_fails_at_once(fig11: tuple[Grid, Plan], url: str) -> None:
+    final = Watcher(*fig11).link(SerialSpec(url)).run()
+    assert final.state is LinkState.FAILED and url in final.message
+
+
+@pytest.mark.parametrize(
+    "url", ["spy://loop://?file=/tmp/x", "alt://loop://", "SPY://loop://", "cp2110://0:0", "://"]
+)
+def test_only_the_documented_url_kinds_are_taken(url: str) -> None:
+    # spy:// writes a log file its URL names: a --port must never write files.
+    with pytest.raises(ValueError, match="expected a device path, loop://"):
+        SerialSpec(url)
+
+
+@pytest.mark.parametrize(
+    "url", ["/dev/ttyACM0", "COM3", "loop://", "LOOP://", "socket://h:1", "rfc2217://h:2"]
+)
+def test_device_paths_and_the_documented_urls_are_taken(url: str) -> None:
+    assert SerialSpec(url).url == url
 
 
 def test_permission_denied_tells_how_to_fix_it() -> None:

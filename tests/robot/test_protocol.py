@@ -2,20 +2,27 @@
 
 from __future__ import annotations
 
+import unicodedata
+
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
 from ccpp_tui.robot.protocol import (
+    Diagnostic,
     Done,
+    FeedLine,
     LineBuffer,
     Malformed,
     Obstacle,
     Position,
     Ready,
+    Sent,
     Text,
     command_bytes,
+    log_line,
     parse_line,
+    visible,
 )
 
 SIZE = (10, 5)
@@ -159,3 +166,48 @@ def test_any_chunking_gives_exactly_the_events_of_the_whole_lines(
     assert [parse_line(text, SIZE) for text, _ in framed] == [
         parse_line(text, SIZE) for text, _ in expected
     ]
+
+
+# -- what reaches the terminal ---------------------------------------------------
+
+#: What a terminal must never receive raw from the robot: control characters,
+#: bidi and other format characters, line separators, lone surrogates.
+UNSAFE = {"Cc", "Cf", "Zl", "Zp", "Cs"}
+
+
+def _unsafe(text: str) -> list[str]:
+    return [char for char in text if unicodedata.category(char) in UNSAFE]
+
+
+@pytest.mark.parametrize(
+    ("line", "shown"),
+    [
+        ("\x1b[31mred\x1b[0m", "\\x1b[31mred\\x1b[0m"),  # SGR colour
+        ("\x1b]2;owned\x07", "\\x1b]2;owned\\x07"),  # OSC 2: the window title
+        ("\x1b]52;c;aGk=\x1b\\", "\\x1b]52;c;aGk=\\x1b\\"),  # OSC 52: the clipboard
+        ("\x9b31m", "\\x9b31m"),  # the 8-bit CSI
+        ("abc\u202edef", "abc\\u202edef"),  # right-to-left override
+        ("one\u2028two", "one\\u2028two"),
+        ("nul\x00 del\x7f tab\t", "nul\\x00 del\\x7f tab\\x09"),
+        ("POS,3,4 café ☃ \\ ok", "POS,3,4 café ☃ \\ ok"),  # text and backslashes stay
+    ],
+)
+def test_control_characters_are_shown_as_escapes(line: str, shown: str) -> None:
+    assert visible(line) == shown
+    assert log_line(FeedLine(1.0, line, Text())).endswith(shown)
+
+
+@given(st.binary(max_size=200), st.sampled_from([Text(), Sent(), Diagnostic(), Malformed("x")]))
+def test_no_byte_from_the_robot_reaches_the_log_raw(data: bytes, event: object) -> None:
+    framed = LineBuffer(max_bytes=LIMIT).feed(data + b"\n")
+    for text, _cut in framed:
+        shown = log_line(FeedLine(0.0, text, event))  # type: ignore[arg-type]
+        assert not _unsafe(shown)
+
+
+@given(st.text())
+def test_no_character_of_any_text_reaches_the_log_raw(text: str) -> None:
+    # Any str at all: a recording's JSON can hold lone surrogates and C1 codes.
+    shown = log_line(FeedLine(0.0, text, parse_line(text, SIZE)))
+    assert not _unsafe(shown)
+    shown.encode("utf-8")  # printable on a UTF-8 terminal, surrogates and all

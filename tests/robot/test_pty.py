@@ -263,5 +263,12 @@ def test_bad_options_are_one_line_errors(
     assert "cannot read recording" in capsys.readouterr().err
     assert main([room, "--record", str(tmp_path / "r.jsonl")]) == 2
     assert "--record: found no robot link" in capsys.readouterr().err
-    assert main(["monitor", room, "--no-ui", "--port", "warp://x"]) == 1
-    assert "ccpp-tui: warp://x: invalid URL" in capsys.readouterr().err
+    # A URL of a kind the docs do not list is refused before anything starts.
+    for port in ("warp://x", "spy://loop://?file=" + str(tmp_path / "spied")):
+        assert main(["monitor", room, "--no-ui", "--port", port]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and f"--port: found {port!r}, expected a device path" in err
+    assert not (tmp_path / "spied").exists()
+    # The app's --port takes the same.
+    assert main([room, "--port", "spy://loop://"]) == 2
+    assert "expected a device path, loop://" in capsys.readouterr().err

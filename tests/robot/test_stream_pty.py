@@ -14,7 +14,7 @@ from ccpp_tui.planner import plan_coverage
 from ccpp_tui.robot.checked import unframe
 from ccpp_tui.robot.link import LinkState
 from ccpp_tui.robot.protocol import Corrupt, Position
-from ccpp_tui.robot.recording import read_recording
+from ccpp_tui.robot.recording import iter_recording
 from ccpp_tui.robot.sources import SerialSpec
 from ccpp_tui.robot.stream import WINDOW_MOVES, StreamFeeder
 from tests.helpers import MAPS_DIR, REPO
@@ -74,7 +74,7 @@ def test_a_noisy_link_completes_with_exact_coverage_and_counts_every_corrupt_lin
 
     # The recording holds the lines as they arrived, corrupt ones too; read again, the cells
     # covered are exactly the reachable ones, and none comes from a line that failed its check.
-    records = read_recording(recording)
+    records = iter_recording(recording)
     feeder = StreamFeeder(grid, plan, plan.order)
     corrupt = 0
     for record in records:

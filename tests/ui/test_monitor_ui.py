@@ -15,13 +15,14 @@ from ccpp_tui.export import read_plan_csv
 from ccpp_tui.grid import Grid
 from ccpp_tui.planner import Plan
 from ccpp_tui.robot.link import LinkOptions, LinkState
-from ccpp_tui.robot.sources import ExecSpec, SerialSpec
+from ccpp_tui.robot.recording import Recorder
+from ccpp_tui.robot.sources import ExecSpec, ReplaySpec, SerialSpec
 from ccpp_tui.ui.app import CcppApp
 from ccpp_tui.ui.monitor import MonitorPanel
 from ccpp_tui.ui.screens.connect import ConnectDialog
 from ccpp_tui.ui.widgets.map_view import Layer
 from tests.helpers import MAPS_DIR
-from tests.robot.helpers import FakeArduino, plan_lines
+from tests.robot.helpers import FakeArduino, fill_the_disk_under, plan_lines
 from tests.ui.app_driver import until
 
 SIZE = (150, 45)
@@ -270,3 +271,127 @@ async def test_monitor_mode_drives_a_version_2_robot_around_unknown_obstacles() 
         assert "0 moves held, acked" in stats
         log = "\n".join(panel.query_one("#monitor-log", Log).lines)
         assert "$DONE," in log
+
+
+# -- the link against hostile input and changes under it --------------------------------
+
+
+async def test_the_connect_dialog_takes_only_the_documented_url_kinds(
+    tmp_path: Path, fig11: tuple[Grid, Plan]
+) -> None:
+    grid, plan = fig11
+    panel = MonitorPanel(grid=grid, plan=plan)
+    app = Host(panel)
+    spied = tmp_path / "spied"
+    async with app.run_test(size=SIZE) as pilot:
+        panel.focus()
+        await pilot.press("c")
+        await pilot.pause()
+        dialog = app.screen
+        assert isinstance(dialog, ConnectDialog)
+        dialog.query_one("#url", Input).value = f"spy://loop://?file={spied}"
+        await pilot.press("enter")
+        await pilot.pause()
+        assert app.screen is dialog and panel.link is None
+        error = str(dialog.query_one(".dialog-error", Static).render())
+        assert "expected a device path, loop://" in error
+    assert not spied.exists()
+
+
+async def test_escape_sequences_and_markup_from_the_robot_are_shown_as_text(
+    tmp_path: Path, fig11: tuple[Grid, Plan]
+) -> None:
+    grid, plan = fig11
+    arduino = FakeArduino(tmp_path)
+    arduino.plug()
+    hostile = ["READY", "\x1b]2;owned\x07", "\x1b]52;c;aGk=\x07", "\x9b2J[/bold] [link=x]", "DONE"]
+    panel = MonitorPanel(SerialSpec(str(arduino.path)), grid=grid, plan=plan)
+    async with Host(panel).run_test(size=SIZE) as pilot:
+        arduino.send(hostile)
+        await wait_until(pilot, lambda: panel.state is not None and panel.state.done)
+        await wait_until(pilot, lambda: not panel._applying)
+        await pilot.pause()
+        log = "\n".join(panel.query_one("#monitor-log", Log).lines)
+        assert "\\x1b]2;owned\\x07" in log and "\\x9b2J[/bold] [link=x]" in log
+        assert not any(char in log for char in "\x1b\x07\x9b")
+    arduino.unplug()
+    # A status quoting a recording: shown as text, not read as markup.
+    recording = tmp_path / "bad.jsonl"
+    # JSON holds a raw C1 control (the 8-bit CSI) in a string; the error quotes it.
+    recording.write_text('{"t": 0, "line": "READY"}\n{"t": "[/bold] \x9b2J", "line": "x"}\n')
+    panel = MonitorPanel(ReplaySpec(str(recording)), grid=grid, plan=plan)
+    async with Host(panel).run_test(size=SIZE) as pilot:
+        await wait_until(
+            pilot, lambda: panel.status is not None and panel.status.state is LinkState.FAILED
+        )
+        await pilot.pause()
+        label = str(panel.query_one("#monitor-link", Static).render())
+        assert "[/bold] \\x9b2J" in label and "\x9b" not in label
+
+
+async def test_a_new_run_on_a_resized_map_and_the_running_link_agree(tmp_path: Path) -> None:
+    arduino = FakeArduino(tmp_path)
+    arduino.plug()
+    document = MapDocument.open(MAPS_DIR / "room.txt")  # 40x20
+    app = CcppApp(document, link=LinkOptions(SerialSpec(str(arduino.path))), mode="monitor")
+    panel = app.map_screen.monitor_panel
+    async with app.run_test(size=SIZE) as pilot:
+        await wait_until(
+            pilot, lambda: panel.status is not None and panel.status.state is LinkState.CONNECTED
+        )
+        arduino.send(["READY", "POS,1,1"])
+        await wait_until(pilot, lambda: panel.state is not None and panel.state.lines == 2)
+        # Shrink the map in Edit mode, while the robot stays connected.
+        await pilot.press("f2")
+        await pilot.press("ctrl+r")
+        await pilot.pause()
+        app.screen.query_one("#width", Input).value = "10"
+        app.screen.query_one("#height", Input).value = "8"
+        await pilot.press("enter")
+        await pilot.pause()
+        assert document.grid.size == (10, 8)
+        await pilot.press("f4")
+        panel.focus()
+        await pilot.press("n")
+        await pilot.pause()
+        assert panel.state is not None and panel.state.grid.size == (10, 8)
+        # Inside the old map, outside the new one: malformed, not a crash.
+        arduino.send(["POS,30,15", "POS,2,1"])
+        await wait_until(pilot, lambda: panel.state is not None and panel.state.lines == 2)
+        await wait_until(pilot, lambda: not panel._applying)
+        await pilot.pause()
+        assert panel.state.malformed == 1 and panel.state.positions == 1
+        assert panel.link is not None and panel.link.size == (10, 8)
+        log = panel.query_one("#monitor-log", Log).lines
+        assert any(
+            "POS,30,15    <- malformed: (30, 15) is outside the 10x8 map" in line for line in log
+        )
+    assert app.return_code is None
+    arduino.unplug()
+
+
+async def test_a_full_disk_stops_the_recording_not_the_app(
+    tmp_path: Path, room: tuple[Grid, Plan]
+) -> None:
+    grid, plan = room
+    lines = plan_lines(plan)
+    half = len(lines) // 2
+    arduino = FakeArduino(tmp_path)
+    arduino.plug()
+    recorder = Recorder(tmp_path / "run.jsonl", "test")
+    fill_the_disk_under(recorder)
+    panel = MonitorPanel(SerialSpec(str(arduino.path)), grid=grid, plan=plan, recorder=recorder)
+    app = Host(panel)
+    async with app.run_test(size=SIZE) as pilot:
+        arduino.send(lines[:half])
+        await wait_until(pilot, lambda: panel.state is not None and panel.state.lines == half)
+        arduino.send(lines[half:])
+        await wait_until(pilot, lambda: panel.state is not None and panel.state.done)
+        await wait_until(pilot, lambda: not panel._applying)
+        await pilot.pause()
+        assert panel.state is not None and panel.state.coverage == 1.0
+        assert panel.status is not None and panel.status.state is LinkState.CONNECTED
+        warnings = [n.message for n in app._notifications if n.severity == "warning"]
+        assert len(warnings) == 1 and "no space left on device; the run goes on" in warnings[0]
+    assert app.return_code is None
+    arduino.unplug()

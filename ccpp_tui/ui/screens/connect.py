@@ -34,7 +34,7 @@ class ConnectDialog(FormDialog[SerialSpec]):
         yield Label("Device or URL:", classes="dialog-field")
         yield Input(
             self._url,
-            placeholder="/dev/ttyACM0, loop://, socket://HOST:PORT, rfc2217://HOST:PORT",
+            placeholder="/dev/ttyACM0, loop://, socket://HOST:PORT, rfc2217://HOST:PORT, hwgrep://",
             id="url",
         )
         yield Label("Baud rate:", classes="dialog-field")

@@ -1,0 +1,343 @@
+"""The headless monitor against full disks, stuck outputs, hostile feeds and bad recording targets.
+
+The memory tests run the monitor in a subprocess whose address space is
+capped (``resource.setrlimit``), so a regression fails the test rather than
+taking the machine's memory.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import os
+import resource
+import shutil
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+from ccpp_tui.cli import main
+from ccpp_tui.maps import load_map
+from ccpp_tui.planner import plan_coverage
+from ccpp_tui.robot.recording import iter_recording
+from tests.helpers import MAPS_DIR, REPO
+
+ROOM = MAPS_DIR / "room.txt"
+#: the address space a monitor under test may have (it needs about 360 MB of it)
+MEMORY_CAP = 1 << 30
+#: the promise: the monitor's resident memory stays under this whatever the feed
+PROMISED_RSS = 100 << 20
+
+
+def monitor(
+    *args: str,
+    stdout: int,
+    stderr: int,
+    file_size: int | None = None,
+) -> subprocess.Popen[bytes]:
+    """``ccpp-tui monitor room.txt ARGS --no-ui`` in a memory-capped subprocess.
+
+    ``file_size`` caps the files it writes (RLIMIT_FSIZE, with SIGXFSZ
+    ignored, so a write past it fails as on a full disk).
+    """
+
+    def limits() -> None:
+        resource.setrlimit(resource.RLIMIT_AS, (MEMORY_CAP, MEMORY_CAP))
+        if file_size is not None:
+            signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+            resource.setrlimit(resource.RLIMIT_FSIZE, (file_size, file_size))
+
+    return subprocess.Popen(
+        [sys.executable, "-m", "ccpp_tui", "monitor", str(ROOM), *args, "--no-ui"],
+        stdout=stdout,
+        stderr=stderr,
+        preexec_fn=limits,
+        cwd=REPO,
+    )
+
+
+def resident_peak(pid: int) -> int:
+    """The process's peak resident memory so far, in bytes (0 once it is gone)."""
+    try:
+        status = Path(f"/proc/{pid}/status").read_text()
+    except OSError:
+        return 0
+    for line in status.splitlines():
+        if line.startswith("VmHWM:"):
+            return int(line.split()[1]) * 1024
+    return 0
+
+
+def finish(process: subprocess.Popen[bytes], timeout: float = 60) -> tuple[bytes, bytes]:
+    """Its output once it exits; kills it (and fails) if it does not in time."""
+    try:
+        out, err = process.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        process.kill()
+        process.communicate()
+        pytest.fail(f"the monitor did not exit within {timeout} s")
+    return out or b"", err or b""
+
+
+def simulator_feed(*options: str) -> str:
+    return f"{sys.executable} -m ccpp_tui simulate {ROOM} --stdout --rate 0 --boot 0 " + " ".join(
+        options
+    )
+
+
+def write_recording(path: Path, lines: list[str]) -> None:
+    path.write_text(
+        '{"format": "ccpp-tui recording", "version": 1}\n'
+        + "".join(json.dumps({"t": i * 0.001, "line": line}) + "\n" for i, line in enumerate(lines))
+    )
+
+
+# -- 5: bounded memory, counters that never stall ----------------------------------
+
+
+def test_memory_stays_bounded_when_the_output_is_slower_than_the_feed() -> None:
+    # The probe's case, `monitor MAP --exec "yes POS,1" --no-ui | slow-reader`: each
+    # malformed line is printed, and the output takes 400 KB/s, a tenth of that.
+    process = monitor("--exec", "yes POS,1", stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
+    assert process.stdout is not None
+    stream = process.stdout
+
+    def read_slowly() -> None:
+        while stream.read1(4096):
+            time.sleep(0.01)
+
+    reader = threading.Thread(target=read_slowly, daemon=True)
+    reader.start()
+    peak = 0
+    until = time.monotonic() + 5.0
+    while time.monotonic() < until and process.poll() is None:
+        peak = max(peak, resident_peak(process.pid))
+        time.sleep(0.05)
+    assert process.poll() is None, "the monitor ended early"
+    assert peak < PROMISED_RSS, f"peak resident memory {peak >> 20} MB"
+    # Stopping works, though the link may be waiting to hand over a batch.
+    os.kill(process.pid, signal.SIGINT)
+    process.wait(timeout=20)
+    reader.join(5)
+    assert process.returncode == 130
+
+
+def test_an_unread_output_neither_grows_memory_nor_stalls_the_counters(tmp_path: Path) -> None:
+    fed = tmp_path / "fed"
+    # A million malformed lines as fast as a pipe goes, then DONE; `touch` runs
+    # only once the monitor has read (nearly) all of it.
+    feed = f"yes POS,1 | head -n 1000000; echo DONE; touch {fed}"
+    process = monitor(
+        *("--exec", feed, "--until-done", "--json"),
+        stdout=subprocess.PIPE,
+        # --json sends the progress and malformed lines to stderr: nobody reads it yet.
+        stderr=subprocess.PIPE,
+    )
+    peak = 0
+    deadline = time.monotonic() + 120
+    while not fed.exists() and process.poll() is None and time.monotonic() < deadline:
+        peak = max(peak, resident_peak(process.pid))
+        time.sleep(0.05)
+    peak = max(peak, resident_peak(process.pid))
+    assert fed.exists(), "the feed stalled while the output was not read"
+    out, err = finish(process)
+    assert process.returncode == 0, err[-2000:]
+    summary = json.loads(out.splitlines()[-1])
+    assert summary["lines"] == 1_000_001 and summary["malformed"] == 1_000_000
+    assert summary["done"] is True
+    assert peak < PROMISED_RSS, f"peak resident memory {peak >> 20} MB"
+    assert b"lines not shown: the output is slower than the feed]" in err
+
+
+# -- 2: a full disk stops the recording, not the run --------------------------------
+
+
+def test_a_full_disk_stops_the_recording_not_the_run(tmp_path: Path) -> None:
+    grid = load_map(ROOM)
+    planned = len(plan_coverage(grid).path)
+    record = tmp_path / "run.jsonl"
+    process = monitor(
+        *("--exec", simulator_feed(), "--record", str(record), "--until-done", "--json"),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        file_size=4096,  # room for the header and some records, not the run
+    )
+    out, err = finish(process)
+    assert process.returncode == 0, err[-2000:]
+    summary = json.loads(out.splitlines()[-1])
+    assert summary["done"] is True and summary["positions"] == planned
+    assert summary["coverage"] == 1.0
+    said = [line for line in err.decode().splitlines() if line.startswith("ccpp-tui: ")]
+    assert len(said) == 1, said
+    assert f"recording to {record} stopped after" in said[0] and "file too large" in said[0]
+    assert "the run goes on" in said[0]
+    # What fitted is a whole recording, cut back to its last whole record.
+    records = list(iter_recording(record))
+    assert 0 < len(records) < summary["lines"]
+    assert records[0].line == "READY"
+    assert not record.with_name("run.jsonl.partial").exists()
+
+
+# -- 4: recordings are read a line at a time ----------------------------------------
+
+
+def test_a_replay_of_endless_or_huge_input_is_one_line(tmp_path: Path) -> None:
+    huge = tmp_path / "huge.jsonl"
+    with open(huge, "wb") as file:
+        file.truncate(2 << 30)  # 2 GB of zeros, sparse: twice the memory cap
+    for source, complaint in [
+        ("/dev/zero", b"it is not a regular file"),
+        (str(huge), b":1: a line longer than"),
+    ]:
+        process = monitor("--replay", source, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        _, err = finish(process)
+        assert process.returncode == 2, err[-2000:]
+        assert err.count(b"\n") == 1 and complaint in err, err[-2000:]
+
+
+def test_a_long_recording_replays_in_bounded_memory(tmp_path: Path) -> None:
+    # 400,000 records: held as a list, some 130 MB; streamed, a few KB at a time.
+    path = tmp_path / "long.jsonl"
+    with open(path, "w") as file:
+        file.write('{"format": "ccpp-tui recording", "version": 1}\n')
+        file.writelines(itertools.repeat('{"t": 0.5, "line": "POS,1,1"}\n', 400_000))
+        file.write('{"t": 1.0, "line": "DONE"}\n')
+    process = monitor(
+        *("--replay", str(path), "--replay-speed", "1000", "--until-done", "--json"),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.DEVNULL,
+    )
+    peak = 0
+    while process.poll() is None:
+        peak = max(peak, resident_peak(process.pid))
+        time.sleep(0.05)
+    out, _ = finish(process)
+    assert process.returncode == 0
+    assert json.loads(out.splitlines()[-1])["lines"] == 400_001
+    assert peak < PROMISED_RSS, f"peak resident memory {peak >> 20} MB"
+
+
+# -- 7 and 9: what --record may replace --------------------------------------------
+
+
+@pytest.fixture
+def short_run(tmp_path: Path) -> Path:
+    """A recording of a short run on room.txt, to replay."""
+    path = tmp_path / "short.jsonl"
+    write_recording(path, ["READY", "POS,1,1", "POS,1,2", "DONE"])
+    return path
+
+
+def record_run(replay: Path, target: Path | str, *options: str, map_path: Path = ROOM) -> int:
+    replay_options = ["--replay", str(replay), "--replay-speed", "1000"]
+    return main(
+        ["monitor", str(map_path), "--no-ui", *replay_options, "--record", str(target), *options]
+    )
+
+
+def test_a_run_that_records_nothing_keeps_the_old_recording(
+    tmp_path: Path, short_run: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    old = tmp_path / "good.jsonl"
+    shutil.copy(short_run, old)
+    before = old.read_bytes()
+    missing = ["--port", str(tmp_path / "ttyNONE"), "--retry-for", "0.3"]
+    status = main(["monitor", str(ROOM), "--no-ui", *missing, "--record", str(old)])
+    assert status == 1
+    assert old.read_bytes() == before
+    assert f"nothing was recorded; {old} is left as it was" in capsys.readouterr().err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["good.jsonl", "short.jsonl"]
+
+
+def test_an_old_recording_is_replaced_by_a_new_one(tmp_path: Path, short_run: Path) -> None:
+    old = tmp_path / "old.jsonl"
+    write_recording(old, ["READY", "something else"])
+    assert record_run(short_run, old) == 0
+    assert [r.line for r in iter_recording(old)] == ["READY", "POS,1,1", "POS,1,2", "DONE"]
+
+
+@pytest.mark.parametrize("kind", ["the map", "a link to the map", "notes"])
+def test_the_map_or_a_file_that_is_not_a_recording_needs_force(
+    tmp_path: Path, short_run: Path, capsys: pytest.CaptureFixture[str], kind: str
+) -> None:
+    room = tmp_path / "room.txt"
+    shutil.copy(ROOM, room)
+    target = room
+    if kind == "a link to the map":
+        target = tmp_path / "link.txt"
+        target.symlink_to(room)
+    elif kind == "notes":
+        target = tmp_path / "notes.txt"
+        target.write_text("my notes\n")
+    before = target.read_bytes()
+    assert record_run(short_run, target, map_path=room) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--force" in err
+    assert ("found the map" if kind != "notes" else "found a file that is not a recording") in err
+    assert target.read_bytes() == before
+    # Asked for, it is done: through the link, the file it names is replaced.
+    assert record_run(short_run, target, "--force", map_path=room) == 0
+    assert [r.line for r in iter_recording(target)][:2] == ["READY", "POS,1,1"]
+    if kind == "a link to the map":
+        assert target.is_symlink() and room.read_bytes() == target.read_bytes()
+
+
+@pytest.mark.parametrize("options", [[], ["--force"]])
+def test_a_folder_or_a_special_file_is_refused_before_the_run(
+    tmp_path: Path, short_run: Path, capsys: pytest.CaptureFixture[str], options: list[str]
+) -> None:
+    folder = tmp_path / "runs"
+    folder.mkdir()
+    for target, found in [(folder, "found a folder"), ("/dev/null", "found a special file")]:
+        assert record_run(short_run, target, *options) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and found in err, err
+    assert list(folder.iterdir()) == []
+    assert not (tmp_path / "runs.partial").exists()
+
+
+# -- 6 and 11: what a recording may hold --------------------------------------------
+
+
+def test_escape_sequences_from_the_robot_never_reach_the_terminal(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    recording = tmp_path / "hostile.jsonl"
+    write_recording(
+        recording,
+        ["READY", "\x1b]2;owned\x07", "\x1b]52;c;aGk=\x07", "POS,\x1b[2J1,1", "\x9b31mred", "DONE"],
+    )
+    args = ["monitor", str(ROOM), "--no-ui", "--replay", str(recording), "--replay-speed", "1000"]
+    for echo in ([], ["--echo"]):
+        assert main([*args, *echo]) == 0
+        captured = capsys.readouterr()
+        shown = captured.out + captured.err
+        assert "\x1b" not in shown and "\x9b" not in shown and "\x07" not in shown
+        assert "\\x1b" in shown
+    assert "\\x1b]2;owned\\x07" in shown and "\\x9b31mred" in shown
+
+
+@pytest.mark.parametrize("t", ["NaN", "Infinity", "-Infinity", "1e999", "1e10", "-1"])
+def test_a_time_that_is_not_a_finite_number_of_seconds_is_refused(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], t: str
+) -> None:
+    recording = tmp_path / "bad.jsonl"
+    recording.write_text(f'{{"t": 0, "line": "READY"}}\n{{"t": {t}, "line": "DONE"}}\n')
+    assert main(["monitor", str(ROOM), "--no-ui", "--replay", str(recording)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and ":2: time" in err
+
+
+def test_a_recording_error_shows_what_it_quotes_safely(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    recording = tmp_path / "bad.jsonl"
+    recording.write_text('{"t": "\u009b2J\u202e", "line": "x"}\n')
+    assert main(["monitor", str(ROOM), "--no-ui", "--replay", str(recording)]) == 2
+    err = capsys.readouterr().err
+    assert "\u009b" not in err and "\u202e" not in err and "\\x9b2J\\u202e" in err
