@@ -33,6 +33,12 @@ def movingai_dir() -> Path | None:
     return candidate if candidate.is_dir() else None
 
 
+@pytest.fixture(autouse=True)
+def _private_config_folder(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The app keeps preferences in the user's config folder: the test's own, not the real one."""
+    monkeypatch.setenv("XDG_CONFIG_HOME", str(tmp_path / "config"))
+
+
 @pytest.fixture
 def maps_dir() -> Path:
     """The bundled maps folder, ``maps/``."""

@@ -33,6 +33,7 @@ def app_from(args: argparse.Namespace) -> CcppApp:
         document.grid.start = check_start(document.grid, args.start, args.map or "--start")
     link = link_options_from(args)
     from ccpp_tui.ui.app import CcppApp
+    from ccpp_tui.ui.preferences import default_path
 
     return CcppApp(
         document,
@@ -40,4 +41,5 @@ def app_from(args: argparse.Namespace) -> CcppApp:
         planner=args.planner,
         link=link,
         mode="edit" if link is None else "monitor",
+        preferences=default_path(),
     )

@@ -26,6 +26,7 @@ panel's requests::
 from __future__ import annotations
 
 import sys
+from pathlib import Path
 from typing import ClassVar
 
 from textual import events, on
@@ -51,9 +52,11 @@ from ccpp_tui.ui.keys import (
     SCREEN_KEYS,
     Mode,
 )
+from ccpp_tui.ui.mode_screen import PreferencesChanged
 from ccpp_tui.ui.monitor import MonitorPanel
 from ccpp_tui.ui.palette import ScreenActionsProvider
 from ccpp_tui.ui.plan_mode import PlanMode
+from ccpp_tui.ui.preferences import Preferences, load_preferences, save_preferences
 from ccpp_tui.ui.screens.go_to import go_to
 from ccpp_tui.ui.screens.help import HelpRow, HelpScreen
 from ccpp_tui.ui.widgets.key_bar import KeyBar
@@ -100,9 +103,12 @@ class MapScreen(EditMode, PlanMode):
         planner: str = DEFAULT_PLANNER,
         mode: Mode = "edit",
         link: LinkOptions | None = None,
+        remembered: Preferences | None = None,
     ) -> None:
         super().__init__(document, order=order, planner=planner)
         self._initial_mode = mode
+        #: the preferences of the last run, applied when mounted (None: the defaults)
+        self.remembered = remembered
         self.monitor_panel = (
             MonitorPanel()
             if link is None
@@ -149,6 +155,8 @@ class MapScreen(EditMode, PlanMode):
         self.show_edit_panel()
         self.show_cursor()
         self.status(MODE_HINTS["edit"])
+        if self.remembered is not None:
+            self.apply_preferences(self.remembered)
         if self._initial_mode != "edit":
             self.action_mode(self._initial_mode)
 
@@ -223,6 +231,7 @@ class MapScreen(EditMode, PlanMode):
         shown = not self.has_class("-no-side")
         self.set_class(shown, "-no-side")
         self.status("Side panel hidden (ctrl+b shows it)" if shown else "Side panel shown")
+        self.post_message(PreferencesChanged())
 
     def on_resize(self, event: events.Resize) -> None:
         width, height = event.size
@@ -249,6 +258,21 @@ class MapScreen(EditMode, PlanMode):
         view.zoom = (view.zoom + direction) % levels
         names = {0: "compact", 1: "normal", COST_ZOOM: "C-costs"}
         self.status(f"Zoom: {names.get(view.zoom, view.zoom)}")
+        self.post_message(PreferencesChanged())
+
+    def preferences(self, theme: str | None) -> Preferences:
+        """What the app remembers of this screen (and ``theme``)."""
+        return Preferences(
+            theme=theme,
+            zoom=self.view.zoom,
+            speed=self.playback.speed,
+            side_panel=not self.has_class("-no-side"),
+        )
+
+    def apply_preferences(self, prefs: Preferences) -> None:
+        self.view.zoom = prefs.zoom
+        self.playback.speed = prefs.speed
+        self.set_class(not prefs.side_panel, "-no-side")
 
     def action_help(self) -> None:
         def rows(section: str, keys: list[BindingType]) -> list[HelpRow]:
@@ -342,15 +366,32 @@ class CcppApp(App[int]):
         planner: str = DEFAULT_PLANNER,
         mode: Mode = "edit",
         link: LinkOptions | None = None,
+        preferences: Path | None = None,
     ) -> None:
+        """``preferences``: the file the app remembers the user's settings in (None: none)."""
         super().__init__()
-        self.map_screen = MapScreen(document, order=order, planner=planner, mode=mode, link=link)
+        self.preferences_path = preferences
+        remembered = None if preferences is None else load_preferences(preferences)
+        self.map_screen = MapScreen(
+            document, order=order, planner=planner, mode=mode, link=link, remembered=remembered
+        )
 
     def on_mount(self) -> None:
+        prefs = self.map_screen.remembered
+        if prefs is not None:
+            if prefs.theme in self.available_themes:
+                self.theme = prefs.theme
+            self.theme_changed_signal.subscribe(self, lambda theme: self.remember())
         # Background jobs are CPU-bound Python threads: hand the interpreter over
         # to the UI thread every millisecond instead of every 5, so each turn of
         # the event loop waits less for it and keys are answered at once.
         sys.setswitchinterval(SWITCH_INTERVAL)
+
+    @on(PreferencesChanged)
+    def remember(self) -> None:
+        """Keep the user's settings for the next run (quietly: a failed write changes nothing)."""
+        if self.preferences_path is not None and self.map_screen.is_mounted:
+            save_preferences(self.map_screen.preferences(self.theme), self.preferences_path)
 
     def get_default_screen(self) -> Screen[None]:
         return self.map_screen

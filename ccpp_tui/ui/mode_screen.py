@@ -67,6 +67,10 @@ class JobDone(Message):
     cancelled: bool
 
 
+class PreferencesChanged(Message):
+    """The user changed something the app remembers (zoom, speed, side panel)."""
+
+
 @dataclass
 class Job:
     """A running job: what the status line calls it, and what to do with its result."""

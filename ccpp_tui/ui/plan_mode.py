@@ -23,7 +23,7 @@ from ccpp_tui.grid import Cell, Grid
 from ccpp_tui.planner import Move, Plan
 from ccpp_tui.planner.registry import create, planner_info, planner_names
 from ccpp_tui.ui.messages import ComparisonReady, PlanFailed, PlanReady
-from ccpp_tui.ui.mode_screen import ModeScreen
+from ccpp_tui.ui.mode_screen import ModeScreen, PreferencesChanged
 from ccpp_tui.ui.planning import (
     CANCEL_CHECK_MOVES,
     PlanCancelled,
@@ -326,6 +326,7 @@ class PlanMode(ModeScreen):
         self.playback.start(self.clock())
         self.status(f"Speed: {self.playback.speed} steps/s")
         self._request_panel()
+        self.post_message(PreferencesChanged())
 
     # -- settings and export -------------------------------------------------
 
