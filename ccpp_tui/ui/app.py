@@ -59,6 +59,7 @@ from ccpp_tui.ui.plan_mode import PlanMode
 from ccpp_tui.ui.preferences import Preferences, load_preferences, save_preferences
 from ccpp_tui.ui.screens.go_to import go_to
 from ccpp_tui.ui.screens.help import HelpRow, HelpScreen
+from ccpp_tui.ui.screens.open_map import OpenMapDialog
 from ccpp_tui.ui.widgets.key_bar import KeyBar
 from ccpp_tui.ui.widgets.legend import EDIT_KEYS as EDIT_LEGEND
 from ccpp_tui.ui.widgets.legend import PLAN_KEYS as PLAN_LEGEND
@@ -225,6 +226,29 @@ class MapScreen(EditMode, PlanMode):
                 event.tabs.active = self.mode
 
     # -- cursor, zoom, help ------------------------------------------------
+
+    def action_open(self) -> None:
+        """Open another map, after asking about unsaved edits."""
+
+        def opened(document: MapDocument | None) -> None:
+            if document is not None:
+                self.replace_document(document)
+                self.status(f"Opened {document.name}")
+
+        def ask() -> None:
+            path = self.document.path
+            folder = "" if path is None else f"{path.parent}/"
+            self.app.push_screen(OpenMapDialog(folder), opened)
+
+        self.confirm_unsaved("open another map", ask)
+
+    def replace_document(self, document: MapDocument) -> None:
+        # Every mode's state was about the old map: the plan and the monitor's run go.
+        self.pause()
+        self.session = None
+        super().replace_document(document)
+        self.update_header()
+        self.monitor_panel.forget_run()
 
     def action_toggle_side(self) -> None:
         """Hide or show the side column (Edit and Plan) and the Monitor panel's."""

@@ -38,6 +38,7 @@ GLOBAL_KEYS: list[BindingType] = [
     Binding("f4", "mode('monitor')", "Monitor", show=False, tooltip="Watch a robot cover the map"),
     Binding("ctrl+s", "save", "Save", tooltip="Write the map to its file"),
     Binding("f12", "save_as", "Save as", show=False, tooltip="Write the map to a new file"),
+    Binding("ctrl+o", "open", "Open", tooltip="Open another map (asks first about unsaved edits)"),
     Binding("question_mark,f1", "help", "Help", tooltip="List every key"),
     Binding("ctrl+b", "toggle_side", "Panel", tooltip="Hide or show the side panel"),
     Binding("ctrl+q", "app.quit", "Quit", tooltip="Leave (asks first if the map is unsaved)"),

@@ -317,6 +317,13 @@ class MonitorPanel(Vertical, can_focus=True):
         if pending is not None:
             self._start_link(pending)
 
+    def forget_run(self) -> None:
+        """The map changed under the run (another map was opened): plan a new run for it."""
+        self.state = None
+        self.refresh_bindings()
+        if self.display and self.is_on_screen:
+            self.post_message(self.RunWanted())
+
     def cannot_run(self, reason: str) -> None:
         """Say why there is no run (the map has nothing to plan, say)."""
         self.query_one("#monitor-link", Static).update(f"cannot monitor: {reason}")

@@ -72,3 +72,44 @@ async def test_start_from_the_command_line_is_where_plan_and_cursor_begin() -> N
         await enter_plan_mode(pilot)
         assert screen.session is not None and screen.session.key.start == (5, 3)
         assert screen.session.plan.path[0] == (5, 3)
+
+
+async def test_ctrl_o_asks_about_unsaved_edits_then_opens_another_map(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    from ccpp_tui.ui.screens.confirm import UnsavedChangesDialog
+    from ccpp_tui.ui.screens.open_map import OpenMapDialog
+
+    bad = tmp_path / "bad.txt"
+    bad.write_text("..x..\n")
+    async with app_on(MAPS_DIR / "paper-fig11.txt").run_test(size=SIZE) as pilot:
+        screen = screen_of(pilot)
+        await enter_plan_mode(pilot)
+        await pilot.press("f2", "space")  # an unsaved edit
+        assert screen.document.dirty
+        await pilot.press("ctrl+o")
+        await pilot.pause()
+        assert isinstance(pilot.app.screen, UnsavedChangesDialog)
+        await pilot.click("#discard")
+        await pilot.pause()
+        dialog = pilot.app.screen
+        assert isinstance(dialog, OpenMapDialog)
+        field = dialog.query_one("#path", Input)
+        field.value = str(bad)
+        await pilot.press("enter")
+        assert pilot.app.screen is dialog  # a bad map is reported here
+        assert "bad.txt" in str(dialog.query_one(".dialog-error").render())
+        field.value = str(MAPS_DIR / "room.txt")
+        await pilot.press("enter")
+        await pilot.pause()
+        assert screen.document.name == "room.txt" and not screen.document.dirty
+        assert screen.view.grid is screen.document.grid and screen.session is None
+        await enter_plan_mode(pilot)
+        assert screen.session.grid.size == (40, 20)  # type: ignore[union-attr]
+
+
+async def test_the_path_completes_from_the_files() -> None:
+    from ccpp_tui.ui.screens.open_map import PathSuggester
+
+    suggester = PathSuggester()
+    folder = str(MAPS_DIR)
+    assert await suggester.get_suggestion(f"{folder}/ro") == f"{folder}/room.txt"
+    assert await suggester.get_suggestion(f"{folder}/nothing-like-this") is None

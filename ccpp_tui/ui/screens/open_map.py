@@ -1,0 +1,80 @@
+"""Open another map: a path, completed from the files as it is typed (right arrow takes it)."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from textual.app import ComposeResult
+from textual.suggester import Suggester
+from textual.widgets import Input, Label
+
+from ccpp_tui.editing import MapDocument
+from ccpp_tui.errors import InputError
+from ccpp_tui.ui.screens.form import FormDialog
+
+#: files worth offering first when completing a name
+MAP_SUFFIXES = (".txt", ".map", ".pgm", ".yaml", ".png")
+
+
+class PathSuggester(Suggester):
+    """Completes the last part of a path from what is in its folder (folders get a ``/``)."""
+
+    def __init__(self) -> None:
+        super().__init__(use_cache=False, case_sensitive=True)
+
+    async def get_suggestion(self, value: str) -> str | None:
+        folder, _, stem = value.rpartition("/")
+        if value.startswith("/") and not folder:
+            base = Path("/")
+        else:
+            base = Path(os.path.expanduser(folder or "."))
+        try:
+            names = sorted(entry.name for entry in os.scandir(base) if entry.name.startswith(stem))
+        except OSError:
+            return None
+        if not names or (stem == "" and not folder):
+            return None
+        # Maps first, then folders, then the rest; hidden files only when asked for.
+        names = [n for n in names if stem.startswith(".") or not n.startswith(".")]
+        names.sort(key=lambda n: (not n.endswith(MAP_SUFFIXES), not (base / n).is_dir(), n))
+        if not names:
+            return None
+        name = names[0] + ("/" if (base / names[0]).is_dir() else "")
+        return f"{folder}/{name}" if folder or value.startswith("/") else name
+
+
+class OpenMapDialog(FormDialog[MapDocument]):
+    """A map file to open; a bad one is reported here and the dialog stays."""
+
+    ok_label = "Open"
+
+    def __init__(self, suggestion: str = "") -> None:
+        super().__init__("Open a map")
+        self.suggestion = suggestion
+
+    def compose_fields(self) -> ComposeResult:
+        yield Input(
+            self.suggestion, placeholder="maps/room.txt", id="path", suggester=PathSuggester()
+        )
+        yield Label(
+            "text maps, MovingAI .map, ROS .yaml/.pgm, images; → takes the completion",
+            classes="dialog-note",
+        )
+
+    def on_mount(self) -> None:
+        self.query_one("#path", Input).focus()
+
+    def answer(self) -> MapDocument:
+        text = self.query_one("#path", Input).value.strip()
+        if not text:
+            raise ValueError("enter the map's file name")
+        path = Path(text).expanduser()
+        if not path.is_file():
+            raise ValueError(f"there is no file {path}")
+        try:
+            return MapDocument.open(path)
+        except InputError as error:
+            raise ValueError(str(error)) from None
+        except OSError as error:
+            raise ValueError(f"{path}: {error.strerror or error}") from None
