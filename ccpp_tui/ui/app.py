@@ -188,7 +188,7 @@ class MapScreen(EditMode, PlanMode):
         self.mode = mode
 
     def watch_mode(self, old: Mode, new: Mode) -> None:
-        """Arrange the screen for mode ``new`` (the Footer follows by itself)."""
+        """Arrange the screen for mode ``new`` (the key bar follows by itself)."""
         self.pause()
         self.cancel_shape()
         self.query_one("#mode-tabs", Tabs).active = new
@@ -198,10 +198,8 @@ class MapScreen(EditMode, PlanMode):
             "monitor" if new == "monitor" else "workspace"
         )
         self.status(MODE_HINTS[new])
-        if new == "monitor":
-            self.monitor_panel.focus()
-        else:
-            self.view.focus()
+        self.focus_mode()
+        if new != "monitor":
             panel = "plan-panel" if new == "plan" else "edit-panel"
             self.query_one("#side-panels", ContentSwitcher).current = panel
         if new == "edit":
@@ -211,6 +209,13 @@ class MapScreen(EditMode, PlanMode):
             self.ensure_plan()
         self.update_header()
         self.show_cursor()
+
+    def focus_mode(self) -> None:
+        """Focus what the mode's keys belong to: the Monitor panel, or the map."""
+        if self.mode == "monitor":
+            self.monitor_panel.focus()
+        else:
+            self.view.focus()
 
     @on(Tabs.TabActivated, "#mode-tabs")
     def _tab_clicked(self, event: Tabs.TabActivated) -> None:
@@ -260,7 +265,11 @@ class MapScreen(EditMode, PlanMode):
     def on_resize(self, event: events.Resize) -> None:
         width, height = event.size
         # Classes for app.tcss: a compact layout at 80x24, a message below 60x16.
-        self.set_class(width < MIN_SIZE[0] or height < MIN_SIZE[1], "-too-small")
+        too_small = width < MIN_SIZE[0] or height < MIN_SIZE[1]
+        if self.has_class("-too-small") and not too_small:
+            # Hidden widgets lost the focus: give it back to the mode's map.
+            self.call_after_refresh(self.focus_mode)
+        self.set_class(too_small, "-too-small")
         self.set_class(width < 110, "-narrow")
         self.set_class(height < 32, "-short")
 
