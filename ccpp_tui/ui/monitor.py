@@ -53,11 +53,12 @@ from ccpp_tui.robot.link import LineDecoder, LinkState, LinkStatus, RobotLink
 from ccpp_tui.robot.protocol import Diagnostic, FeedLine, Rerouted, log_line, visible
 from ccpp_tui.robot.recording import Recorder
 from ccpp_tui.robot.sources import DEFAULT_BAUD, SerialSpec, SourceSpec
-from ccpp_tui.robot.stream import VERSION, StreamFeeder, StreamStatus
+from ccpp_tui.robot.stream import StreamFeeder
 from ccpp_tui.ui.screens.connect import ConnectDialog
 from ccpp_tui.ui.screens.go_to import go_to
 from ccpp_tui.ui.widgets.legend import MONITOR_KEYS, Legend
 from ccpp_tui.ui.widgets.map_view import Layer, MapView
+from ccpp_tui.ui.widgets.monitor_stats import stats_rows
 from ccpp_tui.ui.widgets.trail import Trail
 
 #: lines the log keeps
@@ -66,24 +67,6 @@ LOG_LINES = 1000
 STATS_INTERVAL = 0.25
 
 NOT_CONNECTED = "not connected: press c to connect"
-
-
-def _clock(seconds: float) -> str:
-    minutes, secs = divmod(int(seconds), 60)
-    hours, minutes = divmod(minutes, 60)
-    return f"{hours}:{minutes:02}:{secs:02}" if hours else f"{minutes}:{secs:02}"
-
-
-def _fault_rows(malformed: int, stream: StreamStatus | None) -> list[tuple[str, str]]:
-    """The malformed count; for a version-2 robot, its faults and its window instead."""
-    if stream is None or stream.version != VERSION:
-        return [("malformed", f"{malformed:,}")]
-    faults = f"{stream.corrupt:,} corrupt, {stream.lost:,} lost"
-    held = f"{stream.acked_end - stream.robot_step} moves held"
-    return [
-        ("faults", faults + (f", {malformed:,} malformed" if malformed else "")),
-        ("window", held + (f", {stream.in_flight[0]} sent" if stream.in_flight else ", acked")),
-    ]
 
 
 class MonitorPanel(Vertical, can_focus=True):
@@ -489,29 +472,8 @@ class MonitorPanel(Vertical, can_focus=True):
             return
         link = self.link
         now = link.now() if link is not None else state.last_t or 0.0
-        since = state.since_last(now)
-        robot = "-" if state.robot is None else f"{state.robot} heading {state.heading or '-'}"
+        rows = stats_rows(state, now, self.feeder.status if self.feeder else None)
         text = Text()
-        # Short rows, so that a 30-column side panel never cuts a number.
-        rows = [
-            ("robot", robot),
-            (
-                "reached",
-                f"{state.reached:,} ({state.coverage:.1%})" + (" DONE" if state.done else ""),
-            ),
-            ("planned", f"{state.planned_count:,} cells"),
-            ("covered", f"{state.covered:,} cells"),
-            ("off plan", f"{state.off_plan_count:,} cells"),
-            ("elapsed", _clock(state.elapsed(now))),
-            ("lines", f"{state.lines:,} ({state.line_rate(now):,.0f}/s)"),
-            *_fault_rows(state.malformed, self.feeder.status if self.feeder else None),
-            ("last line", "-" if since is None else f"{since:.1f} s ago"),
-            ("obstacles", f"{len(state.obstacles)} found, {state.replans} replans"),
-        ]
-        if state.remaining is not None:
-            rows.append(("rest", f"{len(state.remaining.xy) - 1:,} moves (e)"))
-        if state.cut_off:
-            rows.append(("cut off", f"{state.cut_off:,} cells"))
         for name, value in rows:
             text.append(f"{name:<10}", style="dim")
             text.append(f"{value}\n")
@@ -610,7 +572,7 @@ class MonitorPanel(Vertical, can_focus=True):
         if state is None or not state.obstacles:
             return
         if not self._state_lock.acquire(blocking=False):
-            self.say("Still replanning: press k again in a moment", error=True)
+            self.say("Still applying the robot's lines: press k again in a moment", error=True)
             return
         try:
             cells = state.keep_obstacles()
@@ -627,7 +589,7 @@ class MonitorPanel(Vertical, can_focus=True):
         if state is None or not state.obstacles:
             return
         if not self._state_lock.acquire(blocking=False):
-            self.say("Still replanning: press x again in a moment", error=True)
+            self.say("Still applying the robot's lines: press x again in a moment", error=True)
             return
         try:
             cells = state.discard_obstacles()

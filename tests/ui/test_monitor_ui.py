@@ -160,6 +160,7 @@ async def test_discarding_obstacles_leaves_the_map_alone() -> None:
     panel = app.map_screen.monitor_panel
     async with app.run_test(size=SIZE) as pilot:
         await wait_until(pilot, lambda: panel.state is not None and panel.state.done)
+        await wait_until(pilot, lambda: not panel._applying)
         await pilot.press("x")
         await pilot.pause()
         assert panel.state is not None and panel.state.obstacles == []

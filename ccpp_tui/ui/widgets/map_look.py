@@ -130,3 +130,44 @@ def look_of(code: int, width: int) -> tuple[str, tuple[str, ...]]:
             middle = "∞" if cost == INFINITE else str(cost)
         text = ((start or " ") + middle + (marker or " ")).ljust(width)
     return text, tuple(names)
+
+
+#: the map view's component classes: one per look, layered by :func:`look_of`'s order
+COMPONENT_CLASSES = frozenset(
+    {
+        "map-view--free",
+        "map-view--obstacle",
+        "map-view--start",
+        "map-view--covered",
+        "map-view--robot",
+        "map-view--backtrack",
+        "map-view--revisit",
+        "map-view--cursor",
+        "map-view--preview",
+        "map-view--planned",
+        "map-view--reported",
+        "map-view--off-plan",
+        "map-view--discovered",
+    }
+)
+
+#: their default colours, all theme variables, so every theme restyles the map
+MAP_VIEW_CSS = """
+MapView {
+    background: $surface;
+    scrollbar-size: 1 1;
+}
+MapView > .map-view--free { color: $text-muted; background: $surface; }
+MapView > .map-view--obstacle { color: $surface; background: $foreground-darken-1; }
+MapView > .map-view--start { color: $text; background: $primary; text-style: bold; }
+MapView > .map-view--covered { color: $text; background: $success-muted; }
+MapView > .map-view--robot { color: $text; background: $warning; text-style: bold; }
+MapView > .map-view--backtrack { color: $error-lighten-1; text-style: bold; }
+MapView > .map-view--revisit { background: $primary-muted; text-style: bold; }
+MapView > .map-view--cursor { text-style: reverse bold; }
+MapView > .map-view--preview { color: $text; background: $accent-muted; }
+MapView > .map-view--planned { color: $primary-lighten-2; }
+MapView > .map-view--reported { color: $text; background: $success-darken-1; }
+MapView > .map-view--off-plan { color: $text; background: $error-muted; }
+MapView > .map-view--discovered { color: $text; background: $error; text-style: bold; }
+"""

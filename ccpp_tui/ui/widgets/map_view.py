@@ -49,7 +49,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
@@ -58,34 +57,25 @@ from rich.style import Style
 from textual import events
 from textual.cache import LRUCache
 from textual.geometry import Offset, Region, Size, Spacing
-from textual.message import Message
 from textual.reactive import reactive
-from textual.scroll_view import ScrollView
 from textual.strip import Strip
 
 from ccpp_tui.grid import Cell, Grid
 from ccpp_tui.planner import Move, initial_costs
 from ccpp_tui.planner.registry import Planner
+from ccpp_tui.ui.widgets.cell_mouse import CellMouse
 from ccpp_tui.ui.widgets.map_look import (
-    BACKTRACK,
-    COST_SHIFT,
-    COVERED,
-    CURSOR,
-    EXIT_SHIFT,
+    COMPONENT_CLASSES,
     HEADINGS,
     INFINITE,
-    LAYER_SHIFT,
+    MAP_VIEW_CSS,
     NO_COST,
-    ON_PLAN,
-    PLANNED_SHIFT,
-    REVISIT,
-    ROBOT_SHIFT,
-    START,
     SWATCHES,
     Layer,
     Swatch,
     look_of,
 )
+from ccpp_tui.ui.widgets.map_picture import layered_style, mask_of, row_codes
 from ccpp_tui.ui.widgets.trail import NONE, Trail
 
 __all__ = ["COST_ZOOM", "SWATCHES", "ZOOM_WIDTHS", "Layer", "MapView", "Swatch"]
@@ -96,80 +86,14 @@ ZOOM_WIDTHS = (1, 2, 3)
 COST_ZOOM = 2
 
 
-@dataclass
-class _CellMessage(Message):
-    """A message about one cell of a map view."""
-
-    map_view: MapView
-    cell: Cell
-
-    @property
-    def control(self) -> MapView:
-        return self.map_view
-
-
-class MapView(ScrollView, can_focus=True, inherit_bindings=False):
+class MapView(CellMouse, can_focus=True, inherit_bindings=False):
     """A grid map with costs, trail, cursor and overlays; see the module docstring."""
 
-    COMPONENT_CLASSES: ClassVar[set[str]] = {
-        "map-view--free",
-        "map-view--obstacle",
-        "map-view--start",
-        "map-view--covered",
-        "map-view--robot",
-        "map-view--backtrack",
-        "map-view--revisit",
-        "map-view--cursor",
-        "map-view--preview",
-        "map-view--planned",
-        "map-view--reported",
-        "map-view--off-plan",
-        "map-view--discovered",
-    }
-
-    DEFAULT_CSS = """
-    MapView {
-        background: $surface;
-        scrollbar-size: 1 1;
-    }
-    MapView > .map-view--free { color: $text-muted; background: $surface; }
-    MapView > .map-view--obstacle { color: $surface; background: $foreground-darken-1; }
-    MapView > .map-view--start { color: $text; background: $primary; text-style: bold; }
-    MapView > .map-view--covered { color: $text; background: $success-muted; }
-    MapView > .map-view--robot { color: $text; background: $warning; text-style: bold; }
-    MapView > .map-view--backtrack { color: $error-lighten-1; text-style: bold; }
-    MapView > .map-view--revisit { background: $primary-muted; text-style: bold; }
-    MapView > .map-view--cursor { text-style: reverse bold; }
-    MapView > .map-view--preview { color: $text; background: $accent-muted; }
-    MapView > .map-view--planned { color: $primary-lighten-2; }
-    MapView > .map-view--reported { color: $text; background: $success-darken-1; }
-    MapView > .map-view--off-plan { color: $text; background: $error-muted; }
-    MapView > .map-view--discovered { color: $text; background: $error; text-style: bold; }
-    """
+    COMPONENT_CLASSES: ClassVar[set[str]] = set(COMPONENT_CLASSES)
+    DEFAULT_CSS = MAP_VIEW_CSS
 
     zoom: reactive[int] = reactive(1)
     cursor: reactive[Cell] = reactive((0, 0))
-
-    class CursorMoved(_CellMessage):
-        """The cursor is on a new cell."""
-
-    @dataclass
-    class CellClicked(_CellMessage):
-        """A mouse button went down on a cell (1 left, 2 middle, 3 right)."""
-
-        button: int
-
-    @dataclass
-    class CellDragged(_CellMessage):
-        """The pointer reached another cell while the button is held."""
-
-        button: int
-
-    @dataclass
-    class DragEnded(_CellMessage):
-        """The button went up; ``cell`` is the last cell of the press or drag."""
-
-        button: int
 
     def __init__(
         self,
@@ -472,46 +396,8 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
             return self.validate_cursor((x, y))
         return (x, y) if grid.in_bounds(x, y) else None
 
-    # -- mouse -------------------------------------------------------------
-
-    def on_mouse_down(self, event: events.MouseDown) -> None:
-        offset = event.get_content_offset(self)
-        cell = None if offset is None else self.cell_at(offset)
-        if cell is None:
-            return
-        event.stop()
-        self.focus()
-        self.capture_mouse()
-        self._drag = (event.button, cell)
+    def dragged_to(self, cell: Cell) -> None:
         self.cursor = cell
-        self.post_message(self.CellClicked(self, cell, event.button))
-
-    def on_mouse_move(self, event: events.MouseMove) -> None:
-        if self._drag is None:
-            return
-        button, last = self._drag
-        target = self.cell_at(event.get_content_offset_capture(self), clamp=True)
-        if target is None or target == last:
-            return
-        for cell in _line(last, target)[1:]:
-            self.post_message(self.CellDragged(self, cell, button))
-        self._drag = (button, target)
-        self.cursor = target
-
-    def on_mouse_up(self, event: events.MouseUp) -> None:
-        self._end_drag()
-
-    def on_mouse_release(self, event: events.MouseRelease) -> None:
-        # Losing the capture (another widget took it, the app lost focus) ends the drag too.
-        self._end_drag()
-
-    def _end_drag(self) -> None:
-        if self._drag is None:
-            return
-        button, cell = self._drag
-        self._drag = None
-        self.release_mouse()
-        self.post_message(self.DragEnded(self, cell, button))
 
     # -- drawing -----------------------------------------------------------
 
@@ -582,55 +468,39 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
     def _row_codes(self, y: int, x0: int, x1: int) -> np.ndarray:
         """The look codes of row ``y`` from ``x0`` to ``x1``, vectorised."""
         grid = self._require_grid()
-        blocked = grid.blocked[y, x0:x1]
-        codes = blocked.astype(np.uint32)
-        start = grid.start
-        if start is not None and start[1] == y and x0 <= start[0] < x1:
-            codes[start[0] - x0] |= START
-        planner = self._planner
-        trail = self._trail
-        if planner is not None:
-            covered = np.frombuffer(planner.row_covered(y, x0, x1), dtype=np.uint8) == 1
-            codes |= covered.astype(np.uint32) * COVERED
-        if trail is not None:
-            codes |= trail.exits[y, x0:x1].astype(np.uint32) << EXIT_SHIFT
-            codes |= (trail.visits[y, x0:x1] > 1).astype(np.uint32) * REVISIT
-            codes |= trail.backtrack[y, x0:x1].astype(np.uint32) * BACKTRACK
-        planned = self._planned
-        if planned is not None:
-            exits = planned.exits[y, x0:x1].astype(np.uint32)
-            on_plan = (exits == 0) & (planned.visits[y, x0:x1] > 0)
-            codes |= np.where(on_plan, ON_PLAN, exits) << PLANNED_SHIFT
-        codes |= self._layers[y, x0:x1].astype(np.uint32) << LAYER_SHIFT
-        if self.zoom == COST_ZOOM:
-            if planner is None and self._map_costs:
-                if self._initial_costs is None:
-                    self._initial_costs = initial_costs(grid.blocked)
-                costs = self._initial_costs[y, x0:x1].astype(np.uint32)
-                costs[blocked] = INFINITE
-            elif planner is None or not self._planner_costs:
-                costs = np.where(blocked, INFINITE, NO_COST).astype(np.uint32)
-            else:
-                costs = np.array(planner.row_costs(y, x0, x1), dtype=np.uint32)
-                costs[blocked] = INFINITE
-            codes |= costs << COST_SHIFT
-        robot = self._robot_and_heading()
-        if robot is not None:
-            (rx, ry), heading = robot
-            if ry == y and x0 <= rx < x1:
-                codes[rx - x0] |= (1 + heading) << ROBOT_SHIFT
-        cx, cy = self.cursor
-        if cy == y and x0 <= cx < x1:
-            codes[cx - x0] |= CURSOR
-        return codes
+        costs = self._row_costs(y, x0, x1) if self.zoom == COST_ZOOM else None
+        robot = self._robot
+        if robot is None and self._trail is not None and self._trail.position is not None:
+            robot = self._trail.position, self._trail.heading
+        return row_codes(
+            grid,
+            y,
+            x0,
+            x1,
+            self._planner,
+            self._trail,
+            self._planned,
+            self._layers,
+            costs,
+            robot,
+            self.cursor,
+        )
 
-    def _robot_and_heading(self) -> tuple[Cell, int] | None:
-        if self._robot is not None:
-            return self._robot
-        trail = self._trail
-        if trail is None or trail.position is None:
-            return None
-        return trail.position, trail.heading
+    def _row_costs(self, y: int, x0: int, x1: int) -> np.ndarray:
+        """The C-cost codes the cost zoom shows on row ``y``: initial, the planner's, or none."""
+        grid = self._require_grid()
+        blocked = grid.blocked[y, x0:x1]
+        planner = self._planner
+        if planner is None and self._map_costs:
+            if self._initial_costs is None:
+                self._initial_costs = initial_costs(grid.blocked)
+            costs = self._initial_costs[y, x0:x1].astype(np.uint32)
+        elif planner is None or not self._planner_costs:
+            return np.where(blocked, INFINITE, NO_COST).astype(np.uint32)
+        else:
+            costs = np.array(planner.row_costs(y, x0, x1), dtype=np.uint32)
+        costs[blocked] = INFINITE
+        return costs
 
     def _look(self, code: int) -> tuple[str, Style]:
         look = self._make_look(code, ZOOM_WIDTHS[self.zoom])
@@ -643,29 +513,9 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
         return text, self._layered_style(names)
 
     def _layered_style(self, names: tuple[str, ...]) -> Style:
-        """Layer component styles: each sets only the attributes its CSS sets.
-
-        ``get_component_rich_style(*names)`` does not merge several classes,
-        so each class is resolved alone (which blends its colours against the
-        widget's background) and added on top of the ones before.
-        """
         style = self._styles.get(names)
         if style is None:
-            style = self.get_component_rich_style(names[0])
-            for name in names[1:]:
-                full = self.get_component_rich_style(name)
-                partial = self.get_component_rich_style(name, partial=True)
-                style += Style(
-                    color=full.color if partial.color is not None else None,
-                    bgcolor=full.bgcolor if partial.bgcolor is not None else None,
-                    bold=partial.bold,
-                    dim=partial.dim,
-                    italic=partial.italic,
-                    underline=partial.underline,
-                    reverse=partial.reverse,
-                    strike=partial.strike,
-                )
-            self._styles[names] = style
+            style = self._styles[names] = layered_style(names, self.get_component_rich_style)
         return style
 
     # -- refreshing --------------------------------------------------------
@@ -744,34 +594,4 @@ class MapView(ScrollView, can_focus=True, inherit_bindings=False):
         self.refresh(Region(0, first, width, previous - first + 1))
 
     def _mask_of(self, cells: Iterable[Cell] | np.ndarray) -> np.ndarray:
-        grid = self._require_grid()
-        if isinstance(cells, np.ndarray) and cells.dtype == bool:
-            if cells.shape != (grid.height, grid.width):
-                raise ValueError(f"mask shape {cells.shape} is not the map's")
-            return cells
-        mask = np.zeros((grid.height, grid.width), dtype=bool)
-        for x, y in cells:
-            if grid.in_bounds(x, y):
-                mask[y, x] = True
-        return mask
-
-
-def _line(source: Cell, target: Cell) -> list[Cell]:
-    """The cells of a straight line from ``source`` to ``target`` (Bresenham), both ends in."""
-    x, y = source
-    tx, ty = target
-    dx, dy = abs(tx - x), -abs(ty - y)
-    sx = 1 if tx > x else -1
-    sy = 1 if ty > y else -1
-    error = dx + dy
-    cells = [(x, y)]
-    while (x, y) != (tx, ty):
-        double = 2 * error
-        if double >= dy:
-            error += dy
-            x += sx
-        if double <= dx:
-            error += dx
-            y += sy
-        cells.append((x, y))
-    return cells
+        return mask_of(self._require_grid(), cells)
