@@ -127,6 +127,8 @@ def run(args: argparse.Namespace) -> int:
         while final is None:
             with contextlib.suppress(queue.Empty):
                 final = take(inbox.get(timeout=0.2))
+            if out.broken:
+                link.stop()  # the reader went away (`| head`): stop, as SIGPIPE would
             if time.monotonic() >= next_progress:
                 out.print(progress_line(state, link.now(), link.state, feeder.status))
                 next_progress = time.monotonic() + PROGRESS_INTERVAL
@@ -144,6 +146,8 @@ def run(args: argparse.Namespace) -> int:
             print(f"ccpp-tui: {note}", file=sys.stderr, flush=True)
     out.print(progress_line(state, link.now(), link.state, feeder.status), keep=True)
     out.close()
+    if out.broken:
+        raise BrokenPipeError  # cli.main ends quietly, with the status a SIGPIPE gives
     if args.json:
         summary = state.summary()
         if feeder.status.version == VERSION:
@@ -202,7 +206,8 @@ class OutputLines:
     offered when that many are waiting, unless ``keep`` (link statuses, the
     last progress line), which may wait up to twice as many.  The count of
     skipped lines is printed when the output has caught up with those before
-    them.  Output errors (a closed pipe) end the printing, not the run.
+    them.  A closed pipe sets :attr:`broken` (the run then stops, as SIGPIPE
+    would stop a shell tool); other output errors end the printing, not the run.
     """
 
     def __init__(self, stream: TextIO, backlog: int = OUTPUT_BACKLOG) -> None:
@@ -211,6 +216,8 @@ class OutputLines:
         self._lines: deque[str] = deque()
         self._skipped = 0
         self._closed = False
+        #: the reader of the output went away (a closed pipe)
+        self.broken = False
         self._ready = threading.Condition()
         self._thread = threading.Thread(target=self._run, name="monitor-output", daemon=True)
         self._thread.start()
@@ -255,8 +262,11 @@ class OutputLines:
             try:
                 self.stream.write("".join(line + "\n" for line in lines))
                 self.stream.flush()
+            except BrokenPipeError:
+                self.broken = True  # the reader went away; the run stops
+                return
             except (OSError, ValueError):
-                return  # the reader went away: the run goes on without output
+                return  # the output failed otherwise: the run goes on without it
 
 
 def _skipped_note(count: int) -> str:

@@ -154,6 +154,23 @@ def test_an_unread_output_neither_grows_memory_nor_stalls_the_counters(tmp_path:
     assert b"lines not shown: the output is slower than the feed]" in err
 
 
+def test_a_reader_that_goes_away_stops_the_monitor_quietly() -> None:
+    # `monitor ... | head -3`: the pipe closes, and the monitor ends as a tool SIGPIPE stopped.
+    process = monitor("--exec", "yes POS,1", stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    assert process.stdout is not None
+    for _ in range(3):
+        assert process.stdout.readline()
+    process.stdout.close()
+    try:
+        _, err = process.communicate(timeout=20)
+    except subprocess.TimeoutExpired:
+        process.kill()
+        process.communicate()
+        pytest.fail("the monitor went on after its reader went away")
+    assert process.returncode == 141
+    assert b"Traceback" not in err
+
+
 # -- 2: a full disk stops the recording, not the run --------------------------------
 
 
