@@ -3,7 +3,8 @@
 :func:`write_atomic` is the one way the project writes a file the user names:
 
 * a regular file (or a new one) is replaced atomically: the data goes to a
-  temporary ``.NAME.XXXXXXXX.tmp`` beside it, is synced, renamed over the
+  temporary file beside it (unnamed until complete where the system has
+  ``O_TMPFILE``, then ``.NAME.XXXXXXXX.tmp``), is synced, renamed over the
   file, and the folder is synced, so readers (and a crash) see the old file
   or the new one, never half;
 * a symbolic link is written *through*: the file it points to is replaced as
@@ -167,8 +168,7 @@ def _stream(handle: BinaryIO, data: FileData) -> None:
 def _replace(path: Path, data: FileData, old: os.stat_result | None) -> None:
     folder = path.parent
     _sweep_stale_temps(path)
-    fd, created = _create_temp(path)
-    temp: str | None = created
+    fd, temp = _create_temp(path)
     try:
         # Held while the temp exists, so a later save can tell a live temp from a stale one.
         with contextlib.suppress(OSError):  # a file system without locks: no sweeping
@@ -180,7 +180,9 @@ def _replace(path: Path, data: FileData, old: os.stat_result | None) -> None:
             if old is not None:
                 _keep_owner_and_mode(fd, old)
             os.fsync(fd)
-        os.replace(created, path)
+        if temp is None:
+            temp = _link_unnamed(fd, path)
+        os.replace(temp, path)
         temp = None  # renamed: nothing to clean up
         _sync_folder(folder)
     finally:
@@ -190,16 +192,58 @@ def _replace(path: Path, data: FileData, old: os.stat_result | None) -> None:
                 os.unlink(temp)
 
 
-def _create_temp(path: Path) -> tuple[int, str]:
-    # os.open with mode 0o666 lets the kernel apply the umask (and a folder's
-    # default ACL), as a shell's `>` would; mkstemp would always give 0600.
-    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_CLOEXEC", 0)
-    for _ in range(100):
-        temp = str(path.parent / f".{path.name}.{secrets.token_hex(4)}.tmp")
+#: ``os.open`` flags of a temporary file.
+_TEMP_FLAGS = os.O_WRONLY | getattr(os, "O_CLOEXEC", 0)
+#: ``O_TMPFILE`` errors that mean "not on this file system": fall back to a named temp.
+_NO_TMPFILE = {errno.EOPNOTSUPP, errno.EISDIR, errno.EINVAL, errno.ENOTSUP}
+
+
+def _create_temp(path: Path) -> tuple[int, str | None]:
+    """A temporary file beside ``path``: its descriptor and its name (``None``: unnamed yet).
+
+    Where the system has ``O_TMPFILE`` the file has no name until it is
+    complete, so a save killed half way (SIGKILL, a power cut) leaves nothing
+    behind; elsewhere it is ``.NAME.XXXXXXXX.tmp`` from the start.  Mode 0o666
+    lets the kernel apply the umask (and a folder's default ACL), as a
+    shell's ``>`` would; ``mkstemp`` would always give 0600.
+    """
+    unnamed = getattr(os, "O_TMPFILE", 0)
+    if unnamed and os.path.isdir("/proc/self/fd"):
         try:
-            return os.open(temp, flags, 0o666), temp
+            return os.open(path.parent, _TEMP_FLAGS | unnamed, 0o666), None
+        except OSError as error:
+            if error.errno not in _NO_TMPFILE:
+                raise
+    for _ in range(100):
+        temp = _temp_name(path)
+        try:
+            return os.open(temp, _TEMP_FLAGS | os.O_CREAT | os.O_EXCL, 0o666), temp
         except FileExistsError:
             continue
+    raise FileExistsError(errno.EEXIST, "no free temporary name", str(path))
+
+
+def _temp_name(path: Path) -> str:
+    return str(path.parent / f".{path.name}.{secrets.token_hex(4)}.tmp")
+
+
+def _link_unnamed(fd: int, path: Path) -> str:
+    """Give the complete unnamed temp a name beside ``path``, for the rename over it."""
+    # linkat(AT_SYMLINK_FOLLOW) on /proc/self/fd/N names the open file; Python uses
+    # linkat (not link, which would try to link the /proc entry itself) when given a dir_fd.
+    folder = os.open(path.parent, os.O_RDONLY | getattr(os, "O_DIRECTORY", 0))
+    try:
+        for _ in range(100):
+            temp = _temp_name(path)
+            try:
+                os.link(
+                    f"/proc/self/fd/{fd}", Path(temp).name, dst_dir_fd=folder, follow_symlinks=True
+                )
+                return temp
+            except FileExistsError:
+                continue
+    finally:
+        os.close(folder)
     raise FileExistsError(errno.EEXIST, "no free temporary name", str(path))
 
 

@@ -221,11 +221,21 @@ STUCK_SAVE = textwrap.dedent(
     write_atomic(sys.argv[1], chunks())
     """
 )
+#: A save in progress on a file system without O_TMPFILE: its named temp, locked.
+LIVE_TEMP = textwrap.dedent(
+    """
+    import fcntl, sys, time
+    handle = open(sys.argv[1], "wb")
+    fcntl.flock(handle, fcntl.LOCK_EX)
+    print("writing", flush=True)
+    time.sleep(600)
+    """
+)
 
 
-def start_stuck_save(target: Path) -> subprocess.Popen[str]:
+def start(script: str, target: Path) -> subprocess.Popen[str]:
     child = subprocess.Popen(
-        [sys.executable, "-c", STUCK_SAVE, str(target)],
+        [sys.executable, "-c", script, str(target)],
         stdout=subprocess.PIPE,
         text=True,
         env={**os.environ, "PYTHONPATH": str(REPO)},
@@ -234,29 +244,41 @@ def start_stuck_save(target: Path) -> subprocess.Popen[str]:
     return child
 
 
-def test_the_next_save_sweeps_the_temp_a_killed_save_left(tmp_path: Path) -> None:
+def test_a_save_killed_half_way_leaves_the_old_file_and_no_temp(tmp_path: Path) -> None:
     target = tmp_path / "map.txt"
     target.write_bytes(b"old")
-    other = tmp_path / "other.txt.x1234567.tmp"  # not this file's: kept
-    other.write_bytes(b"")
-    child = start_stuck_save(target)
+    child = start(STUCK_SAVE, target)
     child.send_signal(signal.SIGKILL)
     child.wait(30)
-    left = [name for name in temps_in(tmp_path) if name.startswith(".map.txt.")]
-    assert len(left) == 1  # what a killed save leaves
+    assert target.read_bytes() == b"old"
+    if hasattr(os, "O_TMPFILE"):
+        assert temps_in(tmp_path) == []  # the half-written temp never had a name
+    write_atomic(target, b"new")
+    assert target.read_bytes() == b"new" and temps_in(tmp_path) == []
+
+
+def test_the_next_save_sweeps_a_temp_a_killed_save_left(tmp_path: Path) -> None:
+    # What a save killed between naming its temp and the rename leaves (or any
+    # killed save on a file system without O_TMPFILE): a temp nobody holds.
+    target = tmp_path / "map.txt"
+    target.write_bytes(b"old")
+    stale = tmp_path / ".map.txt.0badf00d.tmp"
+    stale.write_bytes(b"half")
+    other = tmp_path / ".other.txt.0badf00d.tmp"  # another file's: kept
+    other.write_bytes(b"")
     write_atomic(target, b"new")
     assert target.read_bytes() == b"new"
     assert temps_in(tmp_path) == [other.name]
 
 
-def test_a_save_in_progress_keeps_its_temp(tmp_path: Path) -> None:
+def test_a_temp_another_save_is_writing_is_kept(tmp_path: Path) -> None:
     target = tmp_path / "map.txt"
     target.write_bytes(b"old")
-    child = start_stuck_save(target)
+    live = tmp_path / ".map.txt.1ive1ive.tmp"
+    child = start(LIVE_TEMP, live)
     try:
-        (live,) = temps_in(tmp_path)
         write_atomic(target, b"mine")
-        assert temps_in(tmp_path) == [live]
+        assert temps_in(tmp_path) == [live.name] and target.read_bytes() == b"mine"
     finally:
         child.kill()
         child.wait(30)
