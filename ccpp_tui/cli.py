@@ -17,7 +17,7 @@ from collections.abc import Sequence
 from typing import Any, NoReturn, Protocol, cast
 
 from ccpp_tui import __version__
-from ccpp_tui.errors import InputError
+from ccpp_tui.errors import InputError, printable
 
 #: subcommand -> (module, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
@@ -49,7 +49,8 @@ class CommandParser(argparse.ArgumentParser):
     """An argument parser whose errors are one line, like every other bad input's."""
 
     def error(self, message: str) -> NoReturn:
-        self.exit(EXIT_USAGE, f"{self.prog}: {message} (see {self.prog} --help)\n")
+        # printable(): a value with a newline or an escape sequence stays one harmless line.
+        self.exit(EXIT_USAGE, f"{self.prog}: {printable(message)} (see {self.prog} --help)\n")
 
     def _get_values(self, action: argparse.Action, arg_strings: list[str]) -> Any:
         # Python before 3.12 drops the value of `--opt=--` and stores [] for it, which no

@@ -254,3 +254,14 @@ def test_csv_onto_a_symlink_writes_the_file_it_names(tmp_path: Path) -> None:
     link.symlink_to(real)
     assert main(["plan", FIG11, "--csv", str(link)]) == 0
     assert link.is_symlink() and real.read_text().startswith("width,height,cell_size")
+
+
+def test_an_argument_with_control_characters_is_refused_on_one_escaped_line(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    with pytest.raises(SystemExit):
+        main(["plan", FIG11, "--nope=a\nb\x1b[2J"])
+    err = capsys.readouterr().err
+    assert err == (
+        "ccpp-tui plan: unrecognized arguments: --nope=a\\nb\\x1b[2J (see ccpp-tui plan --help)\n"
+    )
