@@ -326,7 +326,9 @@ class ModeScreen(Screen[None]):
                 self._job_timer.pause()
             return
         seconds = time.monotonic() - job.began
-        if seconds >= JOB_QUIET:
+        if job.cancel.is_set():
+            self.status(f"Cancelling: {job.label}… {seconds:.1f} s")
+        elif seconds >= JOB_QUIET:
             self.status(f"{job.label}… {seconds:.1f} s (escape cancels)")
 
     def _end_job(self, job_id: int) -> Job | None:

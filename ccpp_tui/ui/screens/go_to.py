@@ -22,7 +22,9 @@ class GoToDialog(FormDialog[Cell]):
         self.cursor = cursor
 
     def compose_fields(self) -> ComposeResult:
-        yield Input(f"{self.cursor[0]},{self.cursor[1]}", placeholder="x,y", id="cell")
+        # Empty, so typing replaces nothing; the cursor's cell is the hint.
+        x, y = self.cursor
+        yield Input("", placeholder=f"x,y (the cursor is at {x},{y})", id="cell")
         width, height = self.map_size
         yield Label(
             f"x from 0 to {width - 1}, y from 0 to {height - 1} (y counts up from the bottom)",
@@ -30,9 +32,7 @@ class GoToDialog(FormDialog[Cell]):
         )
 
     def on_mount(self) -> None:
-        field = self.query_one("#cell", Input)
-        field.focus()
-        field.action_select_all()
+        self.query_one("#cell", Input).focus()
 
     def answer(self) -> Cell:
         text = self.query_one("#cell", Input).value
