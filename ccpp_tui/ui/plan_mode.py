@@ -72,8 +72,8 @@ class PlanMode(ModeScreen):
 
     def plan_action_state(self, action: str) -> bool | None:
         """Whether a Plan mode action can run now (None: shown, but disabled)."""
-        if action in MOVES_THE_PLANNER and self.job is not None:
-            return None  # a jump is moving the planner in the background
+        if action in MOVES_THE_PLANNER and (self.job is not None or self.session is None):
+            return None  # a jump is moving the planner in the background, or it is planning
         if action == "export":
             return self.session is not None or None
         return True
