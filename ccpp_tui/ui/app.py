@@ -54,6 +54,7 @@ from ccpp_tui.ui.keys import (
 )
 from ccpp_tui.ui.mode_screen import PreferencesChanged
 from ccpp_tui.ui.monitor import MonitorPanel
+from ccpp_tui.ui.monitor_run import PreparedRun, prepare_run
 from ccpp_tui.ui.palette import ScreenActionsProvider
 from ccpp_tui.ui.plan_mode import PlanMode
 from ccpp_tui.ui.preferences import Preferences, load_preferences, save_preferences
@@ -343,14 +344,17 @@ class MapScreen(EditMode, PlanMode):
         panel = self.monitor_panel
         order, planner = self.order, self.planner_name
 
-        def planned(grid: Grid, plan: Plan | None) -> None:
-            if plan is None:
+        def prepare(grid: Grid, plan: Plan) -> PreparedRun:
+            return prepare_run(grid, plan, order, planner)  # in the job's thread
+
+        def prepared(run: PreparedRun | None) -> None:
+            if run is None:
                 panel.cannot_run("planning was cancelled; n plans again")
             else:
-                panel.start_run(grid, plan, order, planner)
+                panel.begin_run(run)
 
         try:
-            self.plan_for_monitor(planned)
+            self.plan_for_monitor(prepare, prepared)
         except ValueError as error:
             panel.cannot_run(str(error))
 

@@ -9,18 +9,17 @@
         Vertical #monitor-side    the link's state, progress numbers, the legend
       Log #monitor-log            the last lines received (and sent)
 
-It reads through one :class:`~ccpp_tui.robot.link.RobotLink` run in a Textual
-thread worker.  The link's callbacks run on that thread and only queue
-batches and post a message (``post_message`` is thread-safe); at most one
-message is outstanding, and its handler takes everything queued, so a flood
-never piles up messages and the screen gets at most the link's 30 updates a
-second.  The coverage state lives in the panel, not the link: a lost device,
-a reconnect, or a new connection from the dialog all keep it.
+It reads through one :class:`~ccpp_tui.robot.link.RobotLink` run in a thread
+worker, whose callbacks only queue batches and post a message (at most one
+outstanding).  A second thread applies the queue to the coverage state (an
+``OBS`` line replans, seconds on a big map) and posts what changed, which the
+UI thread draws with numpy.  The coverage state lives in the panel, not the
+link: a lost device, a reconnect, or a new connection all keep it.
 
 Data goes down, requests come up.  The panel never looks at its screen: the
 map and plan are handed to it, either when it is made (``grid=``, ``plan=``)
-or by :meth:`MonitorPanel.start_run` (the map screen does so when the panel
-posts :class:`MonitorPanel.RunWanted`: shown with no run yet, or ``n``).
+or by :meth:`MonitorPanel.begin_run` (the map screen prepares the run in a job
+when the panel posts :class:`MonitorPanel.RunWanted`: no run yet, or ``n``).
 Requests for the screen: :class:`MonitorPanel.KeepObstacles` (add them to the
 edited map), :class:`MonitorPanel.ExportRest` (write the replanned rest) and
 :class:`MonitorPanel.Notice` (a message for the status line).  News:
@@ -54,6 +53,7 @@ from ccpp_tui.robot.protocol import Diagnostic, FeedLine, Rerouted, log_line, vi
 from ccpp_tui.robot.recording import Recorder
 from ccpp_tui.robot.sources import DEFAULT_BAUD, SerialSpec, SourceSpec
 from ccpp_tui.robot.stream import StreamFeeder
+from ccpp_tui.ui.monitor_run import PreparedRun, prepare_run
 from ccpp_tui.ui.screens.connect import ConnectDialog
 from ccpp_tui.ui.screens.go_to import go_to
 from ccpp_tui.ui.widgets.legend import MONITOR_KEYS, Legend
@@ -77,17 +77,13 @@ class MonitorPanel(Vertical, can_focus=True):
         height: 1fr;
         width: 1fr;
     }
-    MonitorPanel #monitor-top {
-        height: 1fr;
-    }
+    MonitorPanel #monitor-top { height: 1fr; }
     MonitorPanel #monitor-map {
         width: 1fr;
         height: 1fr;
         border: round $primary 50%;
     }
-    MonitorPanel:focus-within #monitor-map {
-        border: round $primary;
-    }
+    MonitorPanel:focus-within #monitor-map { border: round $primary; }
     MonitorPanel #monitor-side {
         width: 42;
         padding: 0 1;
@@ -97,18 +93,10 @@ class MonitorPanel(Vertical, can_focus=True):
         height: 3;
         text-style: bold;
     }
-    MonitorPanel #monitor-link.-connected {
-        color: $success;
-    }
-    MonitorPanel #monitor-link.-trouble {
-        color: $warning;
-    }
-    MonitorPanel #monitor-link.-failed {
-        color: $error;
-    }
-    MonitorPanel #monitor-stats {
-        height: 13;
-    }
+    MonitorPanel #monitor-link.-connected { color: $success; }
+    MonitorPanel #monitor-link.-trouble { color: $warning; }
+    MonitorPanel #monitor-link.-failed { color: $error; }
+    MonitorPanel #monitor-stats { height: 13; }
     MonitorPanel #monitor-log {
         height: 9;
         border-top: hkey $foreground 20%;
@@ -281,16 +269,22 @@ class MonitorPanel(Vertical, can_focus=True):
         """Start over on ``grid`` following ``plan``: nothing reported yet.
 
         The panel keeps ``grid`` (a snapshot: the caller must not change it).
-        A connection asked for before there was a run opens now.
+        A connection asked for before there was a run opens now.  On a big map,
+        make the run with :func:`prepare_run` in a worker and call :meth:`begin_run`.
         """
-        self.state = CoverageState(grid, plan, order, planner)
-        self.feeder = StreamFeeder(grid, plan, order, planner=planner)
+        self.begin_run(prepare_run(grid, plan, order, planner))
+
+    def begin_run(self, run: PreparedRun) -> None:
+        """Start over with a run :func:`prepare_run` made (this draws it)."""
+        self.state = run.state
+        self.feeder = run.feeder
+        grid, plan = run.state.grid, run.state.plan
         if self.link is not None:
             self.link.session = self.feeder  # the link carries on, feeding the new run
             self.link.size = grid.size  # the map may have been resized since it connected
         view = self.view
-        view.show_grid(self.state.grid)
-        view.set_planned(plan.path)
+        view.show_grid(grid)
+        view.set_planned(run.planned)
         view.set_robot(None)
         view.cursor = plan.start
         self.query_one("#monitor-log", Log).clear()

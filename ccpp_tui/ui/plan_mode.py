@@ -23,7 +23,7 @@ from ccpp_tui.grid import Cell, Grid
 from ccpp_tui.planner import Move, Plan
 from ccpp_tui.planner.registry import create, planner_info, planner_names
 from ccpp_tui.ui.messages import ComparisonReady, PlanFailed, PlanReady
-from ccpp_tui.ui.mode_screen import ModeScreen, PreferencesChanged
+from ccpp_tui.ui.mode_screen import ModeScreen, PreferencesChanged, Result
 from ccpp_tui.ui.planning import (
     CANCEL_CHECK_MOVES,
     PlanCancelled,
@@ -169,34 +169,38 @@ class PlanMode(ModeScreen):
         self.show_plan_panel()
         self.show_cursor()
 
-    def plan_for_monitor(self, done: Callable[[Grid, Plan | None], None]) -> None:
-        """The complete plan for the map, start and order as they are now, then ``done``.
+    def plan_for_monitor(
+        self, prepare: Callable[[Grid, Plan], Result], done: Callable[[Result | None], None]
+    ) -> None:
+        """Plan the map as it is now for the monitor, in a background job.
 
-        ``done(grid, plan)`` gets the map's snapshot and its plan at once when Plan
-        mode has it, else after planning it as a background job (``None`` if
-        that was cancelled).  ``ValueError`` if the map has no free cell.
+        In the job's thread ``prepare(grid, plan)`` gets a snapshot of the map
+        and its complete plan (Plan mode's, when it has it) and makes what the
+        monitor needs of them; then ``done(prepared)`` runs on the UI thread
+        (``None`` if it was cancelled).  ``ValueError`` if the map has no free cell.
         """
         key = self.plan_key()
         if key is None:
             raise ValueError("the map has no free cell")
-        if self.session is not None and self.session.key == key:
-            # A copy: the monitor's run adds the obstacles it keeps to its map.
-            done(self.session.grid.copy(), self.session.plan)
-            return
-        # The snapshot is taken here, on the UI thread, before the worker starts.
+        known = self.session.plan if self.session is not None and self.session.key == key else None
+        # The snapshot is taken here, on the UI thread, before the worker starts (and
+        # copied: the monitor's run adds the obstacles it keeps to its map).
         grid = self.document.grid.copy()
 
-        def plan(cancelled: Callable[[], bool]) -> Plan | None:
-            planner = create(key.planner, grid, key.start, key.order)
-            while planner.advance(CANCEL_CHECK_MOVES):
-                if cancelled():
-                    return None
-            return planner.plan()
+        def plan(cancelled: Callable[[], bool]) -> Result | None:
+            result = known
+            if result is None:
+                planner = create(key.planner, grid, key.start, key.order)
+                while planner.advance(CANCEL_CHECK_MOVES):
+                    if cancelled():
+                        return None
+                result = planner.plan()
+            return prepare(grid, result)
 
         self.run_job(
             f"Planning {grid.width}x{grid.height} for the monitor",
             plan,
-            lambda result, cancelled: done(grid, result),
+            lambda prepared, cancelled: done(None if cancelled else prepared),
         )
 
     # -- stepping and playing ------------------------------------------------

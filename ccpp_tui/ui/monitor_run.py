@@ -1,0 +1,36 @@
+"""A Monitor run's starting state, made in any thread: the heavy part of starting a run.
+
+On a 4096x4096 map the coverage state, the feeder and the planned path's
+arrows take seconds to build (a list of every planned cell, masks of the
+map), so the map screen builds them in a background job and the panel only
+draws them (:meth:`~ccpp_tui.ui.monitor.MonitorPanel.begin_run`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ccpp_tui.grid import Grid
+from ccpp_tui.planner import Plan
+from ccpp_tui.planner.registry import DEFAULT_PLANNER
+from ccpp_tui.robot.coverage import CoverageState
+from ccpp_tui.robot.stream import StreamFeeder
+from ccpp_tui.ui.widgets.trail import Trail
+
+
+@dataclass
+class PreparedRun:
+    """A run's state, its feeder and the planned path's arrows, made off the UI thread."""
+
+    state: CoverageState
+    feeder: StreamFeeder
+    planned: Trail
+
+
+def prepare_run(grid: Grid, plan: Plan, order: str, planner: str = DEFAULT_PLANNER) -> PreparedRun:
+    """What a run over ``grid`` following ``plan`` starts from (seconds on a 4096x4096 map)."""
+    return PreparedRun(
+        CoverageState(grid, plan, order, planner),
+        StreamFeeder(grid, plan, order, planner=planner),
+        Trail.from_path(grid.width, grid.height, plan.xy),
+    )
