@@ -58,7 +58,6 @@ from ccpp_tui.ui.monitor_run import PreparedRun, prepare_run
 from ccpp_tui.ui.palette import ScreenActionsProvider
 from ccpp_tui.ui.plan_mode import PlanMode
 from ccpp_tui.ui.preferences import Preferences, load_preferences, save_preferences
-from ccpp_tui.ui.screens.go_to import go_to
 from ccpp_tui.ui.screens.help import HelpRow, HelpScreen
 from ccpp_tui.ui.screens.open_map import OpenMapDialog
 from ccpp_tui.ui.widgets.key_bar import KeyBar
@@ -273,18 +272,6 @@ class MapScreen(EditMode, PlanMode):
         self.set_class(too_small, "-too-small")
         self.set_class(width < 110, "-narrow")
         self.set_class(height < 32, "-short")
-
-    def action_cursor(self, dx: int, dy: int) -> None:
-        self.view.move_cursor(dx, dy)
-
-    def action_page(self, direction: int) -> None:
-        self.view.page(direction)
-
-    def action_row_end(self, direction: int) -> None:
-        self.view.row_end(direction)
-
-    def action_go_to(self) -> None:
-        go_to(self.view)
 
     def action_zoom(self, direction: int) -> None:
         view = self.view

@@ -43,6 +43,7 @@ from ccpp_tui.grid import Grid
 from ccpp_tui.planner import DEFAULT_ORDER, Plan, RobotModel
 from ccpp_tui.planner.registry import DEFAULT_PLANNER
 from ccpp_tui.ui.keys import Mode
+from ccpp_tui.ui.navigation import MapNavigation
 from ccpp_tui.ui.screens.confirm import UnsavedChangesDialog
 from ccpp_tui.ui.screens.save_as import PathDialog
 from ccpp_tui.ui.widgets.map_view import MapView
@@ -85,7 +86,7 @@ class Job:
     cancel: threading.Event = field(default_factory=threading.Event)
 
 
-class ModeScreen(Screen[None]):
+class ModeScreen(MapNavigation, Screen[None]):
     """The map screen's shared state and services; see the module docstring."""
 
     #: the mode; changing it refreshes the Footer (``bindings=True``), and

@@ -54,8 +54,8 @@ from ccpp_tui.robot.recording import Recorder
 from ccpp_tui.robot.sources import DEFAULT_BAUD, SerialSpec, SourceSpec
 from ccpp_tui.robot.stream import StreamFeeder
 from ccpp_tui.ui.monitor_run import PreparedRun, prepare_run
+from ccpp_tui.ui.navigation import MapNavigation
 from ccpp_tui.ui.screens.connect import ConnectDialog
-from ccpp_tui.ui.screens.go_to import go_to
 from ccpp_tui.ui.widgets.legend import MONITOR_KEYS, Legend
 from ccpp_tui.ui.widgets.map_view import Layer, MapView
 from ccpp_tui.ui.widgets.monitor_stats import stats_rows
@@ -69,7 +69,7 @@ STATS_INTERVAL = 0.25
 NOT_CONNECTED = "not connected: press c to connect"
 
 
-class MonitorPanel(Vertical, can_focus=True):
+class MonitorPanel(MapNavigation, Vertical, can_focus=True):
     """Monitor mode: a robot's live coverage of the map; see the module docstring."""
 
     DEFAULT_CSS = """
@@ -535,18 +535,6 @@ class MonitorPanel(Vertical, can_focus=True):
     def action_toggle_log(self) -> None:
         log = self.query_one("#monitor-log", Log)
         log.display = not log.display
-
-    def action_cursor(self, dx: int, dy: int) -> None:
-        self.view.move_cursor(dx, dy)
-
-    def action_page(self, direction: int) -> None:
-        self.view.page(direction)
-
-    def action_row_end(self, direction: int) -> None:
-        self.view.row_end(direction)
-
-    def action_go_to(self) -> None:
-        go_to(self.view)
 
     def action_zoom(self, direction: int) -> None:
         if direction > 0:
