@@ -30,10 +30,12 @@ Time O(cells + cells searched) per orientation, both in one flat Python list.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterator
 from functools import partial
 from itertools import pairwise
 
 import numpy as np
+from numpy.lib.stride_tricks import sliding_window_view
 
 from ccpp_tui.planner.flat import BLOCKED, COVERED, FREE, FlatMap
 from ccpp_tui.planner.metrics import RobotModel, count_turns
@@ -274,7 +276,7 @@ class _Distances:
 #: improvement rounds over a finished path; later rounds find little
 IMPROVE_ROUNDS = 3
 
-#: cells the improvement pass's searches may reach per move of the path, each round
+#: cells the improvement pass's bridge searches may reach per move of the path, each round
 IMPROVE_WORK = 20
 
 #: how far (in moves) from a sweep's ends an earlier pass of the path is looked for
@@ -282,6 +284,146 @@ INSERT_RADIUS = 10
 
 #: earlier passes, nearest first, tried as insertion points per sweep
 INSERT_TRIES = 4
+
+#: sweeps whose neighbourhoods are searched in one go (bounds the arrays to a few MB)
+NEAR_CHUNK = 1024
+
+#: a window cell no search reached
+_UNREACHED = 255
+
+
+class _NearPasses:
+    """Breadth-first distances within :data:`INSERT_RADIUS` of many cells at once, in numpy.
+
+    A cell within ``R`` moves of an origin lies in the square of side ``2R + 1``
+    round it, so each search runs on its own window of the map, and all the
+    windows of a round's sweeps run level by level as one array: ``R`` levels of
+    four shifted ORs instead of a Python loop per reached cell.  The windows
+    have one more ring that no search reaches, so a walk back through a window
+    never steps off it.
+    """
+
+    def __init__(self, passable: np.ndarray, pw: int) -> None:
+        """``passable``: the padded map as a (rows, pw) bool array."""
+        self.pw = pw
+        self.half = INSERT_RADIUS + 1
+        self.side = 2 * self.half + 1
+        self._open = sliding_window_view(
+            np.pad(passable, self.half, constant_values=False), (self.side, self.side)
+        )
+
+    def distances(self, origins: np.ndarray) -> np.ndarray:
+        """(len(origins), side, side) moves from each origin (window centre); 255 beyond ``R``."""
+        rows, cols = np.divmod(origins, self.pw)
+        passable = self._open[rows, cols]
+        h = self.half
+        distance = np.full(passable.shape, _UNREACHED, dtype=np.uint8)
+        distance[:, h, h] = 0
+        reached = np.zeros_like(passable)
+        reached[:, h, h] = True
+        grow = np.empty_like(passable)
+        for level in range(1, INSERT_RADIUS + 1):
+            grow[:] = False
+            grow[:, 1:] |= reached[:, :-1]
+            grow[:, :-1] |= reached[:, 1:]
+            grow[:, :, 1:] |= reached[:, :, :-1]
+            grow[:, :, :-1] |= reached[:, :, 1:]
+            grow &= passable
+            grow &= ~reached
+            distance[grow] = level
+            reached |= grow
+        return distance
+
+    def passes(
+        self,
+        starts: np.ndarray,
+        ends: np.ndarray,
+        reaches: np.ndarray,
+        latest: np.ndarray,
+        first_pass: np.ndarray,
+    ) -> Iterator[tuple[list[int], Callable[[int], list[int]], Callable[[int], list[int]]]]:
+        """Per sweep (first cell ``starts[k]``, last ``ends[k]``): its insertion points.
+
+        The earlier passes of the path (indices below ``latest[k]``, from
+        ``first_pass``) within ``reaches[k]`` moves of both ends, fewest moves
+        out and back first, then earliest; at most :data:`INSERT_TRIES`.  With
+        them come two functions that give a shortest path with few turns from
+        the sweep's first cell, and from its last, to a cell of the map.
+        """
+        h = self.half
+        side = self.side
+        padded_pass = np.pad(first_pass.reshape(-1, self.pw), h, constant_values=-1)
+        passed_windows = sliding_window_view(padded_pass, (side, side))
+        order = int(first_pass.max()) + 1  # above every path index: keys sort by moves first
+        no_option = np.iinfo(np.int64).max
+        span = np.arange(side)
+        for chunk in range(0, len(starts), NEAR_CHUNK):
+            part = slice(chunk, chunk + NEAR_CHUNK)
+            chunk_starts = starts[part]
+            chunk_ends = ends[part]
+            from_start = self.distances(chunk_starts)
+            from_end = self.distances(chunk_ends)
+            start_rows, start_cols = np.divmod(chunk_starts, self.pw)
+            end_rows, end_cols = np.divmod(chunk_ends, self.pw)
+            # The end's distances on the start's window.
+            rows = span[None, :, None] + (start_rows - end_rows)[:, None, None]
+            cols = span[None, None, :] + (start_cols - end_cols)[:, None, None]
+            inside = (rows >= 0) & (rows < side) & (cols >= 0) & (cols < side)
+            back = from_end[
+                np.arange(len(chunk_starts))[:, None, None],
+                np.clip(rows, 0, side - 1),
+                np.clip(cols, 0, side - 1),
+            ]
+            back[~inside] = _UNREACHED
+            passed = passed_windows[start_rows, start_cols]
+            reach = reaches[part][:, None, None]
+            usable = (
+                (from_start <= reach)
+                & (back <= reach)
+                & (passed > 0)
+                & (passed < latest[part][:, None, None])
+            )
+            key = (from_start.astype(np.int64) + back) * order + passed
+            key[~usable] = no_option
+            key = key.reshape(len(chunk_starts), -1)
+            best = np.sort(np.partition(key, INSERT_TRIES - 1, axis=1)[:, :INSERT_TRIES], axis=1)
+            for number, keys in enumerate(best.tolist()):
+                whens = [key % order for key in keys if key != no_option]
+                yield (
+                    whens,
+                    partial(self.route, from_start[number], int(chunk_starts[number])),
+                    partial(self.route, from_end[number], int(chunk_ends[number])),
+                )
+
+    def route(self, distance: np.ndarray, origin: int, cell: int) -> list[int]:
+        """A shortest path from ``origin`` to ``cell``, both included, few turns.
+
+        Walked back from ``cell`` a level lower at each step, straight on where
+        it can be, then in the order south, north, west, east (as
+        :meth:`FlatMap.nearest_uncovered`).
+        """
+        levels = distance.ravel().tolist()
+        pw = self.pw
+        side = self.side
+        origin_row, origin_col = divmod(origin, pw)
+        row, col = divmod(cell, pw)
+        at = (row - origin_row + self.half) * side + col - origin_col + self.half
+        path = [cell]
+        step = 0
+        move = 0
+        for down in range(levels[at] - 1, -1, -1):
+            if step and levels[at - step] == down:
+                at -= step
+                cell -= move
+            else:
+                for step, move in ((side, pw), (-side, -pw), (1, 1), (-1, -1)):
+                    if levels[at - step] == down:
+                        at -= step
+                        cell -= move
+                        break
+            path.append(cell)
+        path.reverse()
+        return path
 
 
 def drive_cost(cells: list[int], move_seconds: float, turn_seconds: float) -> float:
@@ -311,15 +453,12 @@ def improve(flat: FlatMap, path: list[int], robot: RobotModel) -> list[int]:
     """
     move_seconds = robot.cell_size / robot.speed
     turn_seconds = robot.turn_seconds
-    passable = bytearray((flat.initial.ravel() != BLOCKED).tobytes())
+    passable = flat.initial != BLOCKED
     precovered = (flat.initial == COVERED).ravel()
-    near_start = _Distances(passable, flat.pw)
-    near_end = _Distances(passable, flat.pw)
-    bridges = _Distances(passable, flat.pw)
+    near = _NearPasses(passable, flat.pw)
+    bridges = _Distances(bytearray(passable.tobytes()), flat.pw)
     for _ in range(IMPROVE_ROUNDS):
-        improved = _improve_once(
-            path, precovered, (near_start, near_end, bridges), move_seconds, turn_seconds
-        )
+        improved = _improve_once(path, precovered, near, bridges, move_seconds, turn_seconds)
         if improved is None:
             break
         path = improved
@@ -329,14 +468,14 @@ def improve(flat: FlatMap, path: list[int], robot: RobotModel) -> list[int]:
 def _improve_once(
     path: list[int],
     precovered: np.ndarray,
-    searches: tuple[_Distances, _Distances, _Distances],
+    near: _NearPasses,
+    bridges: _Distances,
     move_seconds: float,
     turn_seconds: float,
 ) -> list[int] | None:
     """One round of :func:`improve`; ``None`` when nothing was worth moving."""
     cost = partial(drive_cost, move_seconds=move_seconds, turn_seconds=turn_seconds)
-    near_start, near_end, bridges = searches
-    pw = near_start.pw
+    pw = bridges.pw
     flat_path = np.asarray(path, dtype=np.intp)
     codes = np.frombuffer(move_codes(flat_path, precovered), dtype=np.uint8)
     revisit = codes == BACK_REVISIT
@@ -344,7 +483,6 @@ def _improve_once(
     arrivals = np.flatnonzero(codes == BACK_ARRIVE).tolist()
     first_pass = np.full(len(precovered), -1, dtype=np.intp)
     first_pass[flat_path[::-1]] = np.arange(len(path) - 1, -1, -1)
-    passed_at = first_pass.tolist()
     # turned[k]: the turns made at or before cell k of the path, so that the
     # drive time of path[i..j] is (j - i) moves and turned[j - 1] - turned[i] turns.
     step = np.diff(flat_path)
@@ -357,54 +495,52 @@ def _improve_once(
         return (j - i) * move_seconds + (turned[j - 1] - turned[i]) * turn_seconds if j > i else 0.0
 
     last = len(path) - 1
-    moves = []
-    # The searches may reach IMPROVE_WORK cells per move of the path in a round;
-    # on a cluttered map with a trip every few moves that bounds the round's time.
-    budget = sum(search.reached for search in searches) + IMPROVE_WORK * len(path)
+    # First the trips whose sweep could gain by moving, from the path alone:
+    # (before, arrive, end, rejoin, outer, old cost, bridge floor, reach).
+    trips = []
     for number, (begin, arrive) in enumerate(zip(trip_starts, arrivals, strict=True)):
-        if sum(search.reached for search in searches) > budget:
-            break
         before = begin - 1  # where the sweep before the trip ends
         has_next = number + 1 < len(trip_starts)
         end = trip_starts[number + 1] - 1 if has_next else last  # the sweep is path[arrive..end]
         rejoin = arrivals[number + 1] if has_next else last + 1
         outer = max(before - 1, 0)
         old_cost = stretch(outer, min(rejoin + 1, last))
-        sweep_cost = stretch(arrive, end)
         # A bridge is at least as long as the grid distance: the most the move can save.
         bridge_floor = 0
         if has_next:
             y0, x0 = divmod(path[before], pw)
             y1, x1 = divmod(path[rejoin], pw)
             bridge_floor = abs(x1 - x0) + abs(y1 - y0)
-        reach = int((old_cost - bridge_floor * move_seconds - sweep_cost) / move_seconds)
-        if reach <= 0:
-            continue
-        reach = min(reach, INSERT_RADIUS)
-        sweep = path[arrive : end + 1]
-        start_base, around_start = near_start.search(sweep[0], reach)
-        latest = before - 1
-        passes = [cell for cell in around_start if 0 < passed_at[cell] < latest]
+        reach = int((old_cost - bridge_floor * move_seconds - stretch(arrive, end)) / move_seconds)
+        if reach > 0:
+            trips.append(
+                (before, arrive, end, rejoin, outer, old_cost, bridge_floor, min(reach, INSERT_RADIUS))
+            )
+    if not trips:
+        return None
+    starts = np.array([path[trip[1]] for trip in trips], dtype=np.intp)
+    ends = np.array([path[trip[2]] for trip in trips], dtype=np.intp)
+    reaches = np.array([trip[7] for trip in trips], dtype=np.intp)
+    latest = np.array([trip[0] - 1 for trip in trips], dtype=np.intp)
+    moves = []
+    # The bridges' searches may reach IMPROVE_WORK cells per move of the path in a
+    # round; on a cluttered map with a trip every few moves that bounds the round's time.
+    budget = bridges.reached + IMPROVE_WORK * len(path)
+    for number, (passes, start_routes, end_routes) in enumerate(
+        near.passes(starts, ends, reaches, latest, first_pass)
+    ):
+        if bridges.reached > budget:
+            break
         if not passes:
             continue
-        # A sweep of one cell (a pocket) ends where it starts: one search serves both ends.
-        end_search = near_start if len(sweep) == 1 else near_end
-        end_base = start_base if len(sweep) == 1 else near_end.search(sweep[-1], reach)[0]
-        start_stamp = near_start.stamp
-        end_stamp = end_search.stamp
-        options = []
-        for cell in passes:
-            back = end_stamp[cell] - end_base - 1
-            if back >= 0:
-                options.append((start_stamp[cell] - start_base - 1 + back, passed_at[cell]))
-        if not options:
-            continue
-        options.sort()
+        before, arrive, end, rejoin, outer, old_cost, bridge_floor, _ = trips[number]
+        has_next = rejoin <= last
+        sweep = path[arrive : end + 1]
         best = None
-        for _, when in options[:INSERT_TRIES]:
+        for when in passes:
             cell = path[when]
-            out_to_start = near_start.route(start_base, cell)[::-1]
-            end_to_back = end_search.route(end_base, cell)
+            out_to_start = start_routes(cell)[::-1]
+            end_to_back = end_routes(cell)
             for detour in (
                 out_to_start[1:] + sweep[1:] + end_to_back[1:],
                 end_to_back[::-1][1:] + sweep[::-1][1:] + out_to_start[::-1][1:],
