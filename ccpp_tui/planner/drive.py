@@ -190,11 +190,19 @@ def _closed(state: list[int], cell: int, ring: tuple[int, ...]) -> int:
     return sum(1 for offset in ring if state[cell + offset])
 
 
-class _Distances:
-    """Breadth-first distances over every passable cell, from one origin at a time.
+class _Bridges:
+    """Shortest paths between two cells over every passable cell, one search at a time.
 
-    A reached cell's stamp is the search's base plus its level, so one list
-    serves every search without clearing (as in :func:`_back_to_nearest`).
+    A* (Hart, Nilsson and Raphael, 1968) with the grid distance to the goal as
+    its estimate: every move changes the estimated length ``f`` (moves so far
+    plus grid distance left) by 0 or 2, so the open cells sit in two buckets,
+    ``f`` and ``f + 2``, and no heap is needed.  The search finishes the
+    bucket of the goal's distance, so that every cell on a shortest path holds
+    its exact distance from the origin and :meth:`route` walks back the same
+    path as after a breadth-first search, in O(cells within the bounding
+    region of the shortest paths) instead of O(distance squared).  A reached
+    cell's stamp is the search's base plus 1 plus its distance so far, so one
+    list serves every search without clearing.
     """
 
     def __init__(self, passable: bytearray, pw: int) -> None:
@@ -202,57 +210,59 @@ class _Distances:
         self.pw = pw
         self.stamp = [0] * len(passable)
         self.next_base = 0
-        #: cells reached by the searches so far (the improvement pass's work)
+        #: cells expanded by the searches so far (the improvement pass's work)
         self.reached = 0
 
-    def search(self, origin: int, radius: int, goal: int = -1) -> tuple[int, list[int]]:
-        """Reach every cell within ``radius`` moves (or until ``goal``).
+    def search(self, origin: int, longest: int, goal: int) -> int:
+        """Search from ``origin`` to ``goal`` for a path of at most ``longest`` moves.
 
-        Returns this search's base and the cells reached, nearest first.
+        Returns the search's base (for :meth:`route`), or -1 when there is no such path.
         """
         base = self.next_base
-        self.next_base = base + radius + 3
+        self.next_base = base + longest + 4
         stamp = self.stamp
         passable = self.passable
-        n, s, e, w = self.pw, -self.pw, 1, -1
+        pw = self.pw
+        goal_row, goal_col = divmod(goal, pw)
+        row, col = divmod(origin, pw)
+        estimate = abs(row - goal_row) + abs(col - goal_col)
         stamp[origin] = base + 1
-        frontier = [origin]
-        reached = [origin]
-        mark = base + 1
-        limit = base + radius + 1
-        while frontier and mark < limit:
-            mark += 1
-            following: list[int] = []
-            push = following.append
-            # Unrolled by direction, as in FlatMap.nearest_uncovered.
-            for cell in frontier:
-                c = cell + n
-                if passable[c] and stamp[c] <= base:
+        current = [origin]
+        later: list[int] = []
+        expanded = 0
+        while current and estimate <= longest:
+            while current:
+                cell = current.pop()
+                moves = stamp[cell] - base
+                row, col = divmod(cell, pw)
+                if moves + abs(row - goal_row) + abs(col - goal_col) - 1 != estimate:
+                    continue  # reached again by a shorter way, and expanded then
+                expanded += 1
+                mark = base + moves + 1
+                # Unrolled by direction; a move towards the goal keeps the estimate.
+                c = cell + pw
+                if passable[c] and (stamp[c] <= base or stamp[c] > mark):
                     stamp[c] = mark
-                    push(c)
-                c = cell + s
-                if passable[c] and stamp[c] <= base:
+                    (current if row < goal_row else later).append(c)
+                c = cell - pw
+                if passable[c] and (stamp[c] <= base or stamp[c] > mark):
                     stamp[c] = mark
-                    push(c)
-                c = cell + e
-                if passable[c] and stamp[c] <= base:
+                    (current if row > goal_row else later).append(c)
+                c = cell + 1
+                if passable[c] and (stamp[c] <= base or stamp[c] > mark):
                     stamp[c] = mark
-                    push(c)
-                c = cell + w
-                if passable[c] and stamp[c] <= base:
+                    (current if col < goal_col else later).append(c)
+                c = cell - 1
+                if passable[c] and (stamp[c] <= base or stamp[c] > mark):
                     stamp[c] = mark
-                    push(c)
-            reached += following
-            self.reached += len(following)
-            if goal >= 0 and stamp[goal] > base:
-                break
-            frontier = following
-        return base, reached
-
-    def distance(self, base: int, cell: int) -> int:
-        """Moves from the origin of the search ``base`` to ``cell``; -1 if not reached."""
-        value = self.stamp[cell]
-        return value - base - 1 if value > base else -1
+                    (current if col > goal_col else later).append(c)
+            if base < stamp[goal] <= base + 1 + estimate:
+                self.reached += expanded
+                return base
+            estimate += 2
+            current, later = later, []
+        self.reached += expanded
+        return -1
 
     def route(self, base: int, cell: int) -> list[int]:
         """A shortest path from the search's origin to ``cell``, both included, few turns."""
@@ -456,7 +466,7 @@ def improve(flat: FlatMap, path: list[int], robot: RobotModel) -> list[int]:
     passable = flat.initial != BLOCKED
     precovered = (flat.initial == COVERED).ravel()
     near = _NearPasses(passable, flat.pw)
-    bridges = _Distances(bytearray(passable.tobytes()), flat.pw)
+    bridges = _Bridges(bytearray(passable.tobytes()), flat.pw)
     for _ in range(IMPROVE_ROUNDS):
         improved = _improve_once(path, precovered, near, bridges, move_seconds, turn_seconds)
         if improved is None:
@@ -469,7 +479,7 @@ def _improve_once(
     path: list[int],
     precovered: np.ndarray,
     near: _NearPasses,
-    bridges: _Distances,
+    bridges: _Bridges,
     move_seconds: float,
     turn_seconds: float,
 ) -> list[int] | None:
@@ -557,8 +567,8 @@ def _improve_once(
             longest = int((old_cost - extra) / move_seconds)
             if longest < bridge_floor:
                 continue
-            base, _ = bridges.search(path[before], longest, path[rejoin])
-            if bridges.distance(base, path[rejoin]) < 0:
+            base = bridges.search(path[before], longest, path[rejoin])
+            if base < 0:
                 continue
             bridge = bridges.route(base, path[rejoin])
             tail = path[rejoin + 1 : rejoin + 2]
