@@ -30,12 +30,10 @@ Time O(cells + cells searched) per orientation, both in one flat Python list.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
 from functools import partial
 from itertools import pairwise
 
 import numpy as np
-from numpy.lib.stride_tricks import sliding_window_view
 
 from ccpp_tui.planner.flat import BLOCKED, COVERED, FREE, FlatMap
 from ccpp_tui.planner.metrics import RobotModel, count_turns
@@ -190,7 +188,88 @@ def _closed(state: list[int], cell: int, ring: tuple[int, ...]) -> int:
     return sum(1 for offset in ring if state[cell + offset])
 
 
-class _Bridges:
+class _Stamps:
+    """Searches over every passable cell, one origin at a time, and the paths back.
+
+    A reached cell's stamp is the search's base plus 1 plus its distance from
+    the origin, so one list serves every search without clearing (as in
+    :meth:`FlatMap.nearest_uncovered`).
+    """
+
+    def __init__(self, passable: bytearray, pw: int) -> None:
+        self.passable = passable
+        self.pw = pw
+        self.stamp = [0] * len(passable)
+        self.next_base = 0
+        #: cells reached by the searches so far (the improvement pass's work)
+        self.reached = 0
+
+    def route(self, base: int, cell: int) -> list[int]:
+        """A shortest path from the search's origin to ``cell``, both included, few turns."""
+        stamp = self.stamp
+        pw = self.pw
+        path = [cell]
+        step = 0
+        for down in range(stamp[cell] - 1, base, -1):
+            if step and stamp[cell - step] == down:
+                cell -= step
+            else:
+                for step in (pw, -pw, 1, -1):
+                    if stamp[cell - step] == down:
+                        cell -= step
+                        break
+            path.append(cell)
+        path.reverse()
+        return path
+
+
+class _Distances(_Stamps):
+    """Breadth-first distances from one origin at a time, within a radius."""
+
+    def search(self, origin: int, radius: int) -> tuple[int, list[int]]:
+        """Reach every cell within ``radius`` moves.
+
+        Returns this search's base and the cells reached, nearest first.
+        """
+        base = self.next_base
+        self.next_base = base + radius + 3
+        stamp = self.stamp
+        passable = self.passable
+        n, s, e, w = self.pw, -self.pw, 1, -1
+        stamp[origin] = base + 1
+        frontier = [origin]
+        reached = [origin]
+        mark = base + 1
+        limit = base + radius + 1
+        while frontier and mark < limit:
+            mark += 1
+            following: list[int] = []
+            push = following.append
+            # Unrolled by direction, as in FlatMap.nearest_uncovered.
+            for cell in frontier:
+                c = cell + n
+                if passable[c] and stamp[c] <= base:
+                    stamp[c] = mark
+                    push(c)
+                c = cell + s
+                if passable[c] and stamp[c] <= base:
+                    stamp[c] = mark
+                    push(c)
+                c = cell + e
+                if passable[c] and stamp[c] <= base:
+                    stamp[c] = mark
+                    push(c)
+                c = cell + w
+                if passable[c] and stamp[c] <= base:
+                    stamp[c] = mark
+                    push(c)
+            reached += following
+            self.reached += len(following)
+            frontier = following
+        return base, reached
+
+
+class _Bridges(_Stamps):
     """Shortest paths between two cells over every passable cell, one search at a time.
 
     A* (Hart, Nilsson and Raphael, 1968) with the grid distance to the goal as
@@ -200,18 +279,8 @@ class _Bridges:
     bucket of the goal's distance, so that every cell on a shortest path holds
     its exact distance from the origin and :meth:`route` walks back the same
     path as after a breadth-first search, in O(cells within the bounding
-    region of the shortest paths) instead of O(distance squared).  A reached
-    cell's stamp is the search's base plus 1 plus its distance so far, so one
-    list serves every search without clearing.
+    region of the shortest paths) instead of O(distance squared).
     """
-
-    def __init__(self, passable: bytearray, pw: int) -> None:
-        self.passable = passable
-        self.pw = pw
-        self.stamp = [0] * len(passable)
-        self.next_base = 0
-        #: cells expanded by the searches so far (the improvement pass's work)
-        self.reached = 0
 
     def search(self, origin: int, longest: int, goal: int) -> int:
         """Search from ``origin`` to ``goal`` for a path of at most ``longest`` moves.
@@ -264,29 +333,11 @@ class _Bridges:
         self.reached += expanded
         return -1
 
-    def route(self, base: int, cell: int) -> list[int]:
-        """A shortest path from the search's origin to ``cell``, both included, few turns."""
-        stamp = self.stamp
-        pw = self.pw
-        path = [cell]
-        step = 0
-        for down in range(stamp[cell] - 1, base, -1):
-            if step and stamp[cell - step] == down:
-                cell -= step
-            else:
-                for step in (pw, -pw, 1, -1):
-                    if stamp[cell - step] == down:
-                        cell -= step
-                        break
-            path.append(cell)
-        path.reverse()
-        return path
-
 
 #: improvement rounds over a finished path; later rounds find little
 IMPROVE_ROUNDS = 3
 
-#: cells the improvement pass's bridge searches may reach per move of the path, each round
+#: cells the improvement pass's searches may reach per move of the path, each round
 IMPROVE_WORK = 20
 
 #: how far (in moves) from a sweep's ends an earlier pass of the path is looked for
@@ -294,146 +345,6 @@ INSERT_RADIUS = 10
 
 #: earlier passes, nearest first, tried as insertion points per sweep
 INSERT_TRIES = 4
-
-#: sweeps whose neighbourhoods are searched in one go (bounds the arrays to a few MB)
-NEAR_CHUNK = 1024
-
-#: a window cell no search reached
-_UNREACHED = 255
-
-
-class _NearPasses:
-    """Breadth-first distances within :data:`INSERT_RADIUS` of many cells at once, in numpy.
-
-    A cell within ``R`` moves of an origin lies in the square of side ``2R + 1``
-    round it, so each search runs on its own window of the map, and all the
-    windows of a round's sweeps run level by level as one array: ``R`` levels of
-    four shifted ORs instead of a Python loop per reached cell.  The windows
-    have one more ring that no search reaches, so a walk back through a window
-    never steps off it.
-    """
-
-    def __init__(self, passable: np.ndarray, pw: int) -> None:
-        """``passable``: the padded map as a (rows, pw) bool array."""
-        self.pw = pw
-        self.half = INSERT_RADIUS + 1
-        self.side = 2 * self.half + 1
-        self._open = sliding_window_view(
-            np.pad(passable, self.half, constant_values=False), (self.side, self.side)
-        )
-
-    def distances(self, origins: np.ndarray) -> np.ndarray:
-        """(len(origins), side, side) moves from each origin (window centre); 255 beyond ``R``."""
-        rows, cols = np.divmod(origins, self.pw)
-        passable = self._open[rows, cols]
-        h = self.half
-        distance = np.full(passable.shape, _UNREACHED, dtype=np.uint8)
-        distance[:, h, h] = 0
-        reached = np.zeros_like(passable)
-        reached[:, h, h] = True
-        grow = np.empty_like(passable)
-        for level in range(1, INSERT_RADIUS + 1):
-            grow[:] = False
-            grow[:, 1:] |= reached[:, :-1]
-            grow[:, :-1] |= reached[:, 1:]
-            grow[:, :, 1:] |= reached[:, :, :-1]
-            grow[:, :, :-1] |= reached[:, :, 1:]
-            grow &= passable
-            grow &= ~reached
-            distance[grow] = level
-            reached |= grow
-        return distance
-
-    def passes(
-        self,
-        starts: np.ndarray,
-        ends: np.ndarray,
-        reaches: np.ndarray,
-        latest: np.ndarray,
-        first_pass: np.ndarray,
-    ) -> Iterator[tuple[list[int], Callable[[int], list[int]], Callable[[int], list[int]]]]:
-        """Per sweep (first cell ``starts[k]``, last ``ends[k]``): its insertion points.
-
-        The earlier passes of the path (indices below ``latest[k]``, from
-        ``first_pass``) within ``reaches[k]`` moves of both ends, fewest moves
-        out and back first, then earliest; at most :data:`INSERT_TRIES`.  With
-        them come two functions that give a shortest path with few turns from
-        the sweep's first cell, and from its last, to a cell of the map.
-        """
-        h = self.half
-        side = self.side
-        padded_pass = np.pad(first_pass.reshape(-1, self.pw), h, constant_values=-1)
-        passed_windows = sliding_window_view(padded_pass, (side, side))
-        order = int(first_pass.max()) + 1  # above every path index: keys sort by moves first
-        no_option = np.iinfo(np.int64).max
-        span = np.arange(side)
-        for chunk in range(0, len(starts), NEAR_CHUNK):
-            part = slice(chunk, chunk + NEAR_CHUNK)
-            chunk_starts = starts[part]
-            chunk_ends = ends[part]
-            from_start = self.distances(chunk_starts)
-            from_end = self.distances(chunk_ends)
-            start_rows, start_cols = np.divmod(chunk_starts, self.pw)
-            end_rows, end_cols = np.divmod(chunk_ends, self.pw)
-            # The end's distances on the start's window.
-            rows = span[None, :, None] + (start_rows - end_rows)[:, None, None]
-            cols = span[None, None, :] + (start_cols - end_cols)[:, None, None]
-            inside = (rows >= 0) & (rows < side) & (cols >= 0) & (cols < side)
-            back = from_end[
-                np.arange(len(chunk_starts))[:, None, None],
-                np.clip(rows, 0, side - 1),
-                np.clip(cols, 0, side - 1),
-            ]
-            back[~inside] = _UNREACHED
-            passed = passed_windows[start_rows, start_cols]
-            reach = reaches[part][:, None, None]
-            usable = (
-                (from_start <= reach)
-                & (back <= reach)
-                & (passed > 0)
-                & (passed < latest[part][:, None, None])
-            )
-            key = (from_start.astype(np.int64) + back) * order + passed
-            key[~usable] = no_option
-            key = key.reshape(len(chunk_starts), -1)
-            best = np.sort(np.partition(key, INSERT_TRIES - 1, axis=1)[:, :INSERT_TRIES], axis=1)
-            for number, keys in enumerate(best.tolist()):
-                whens = [key % order for key in keys if key != no_option]
-                yield (
-                    whens,
-                    partial(self.route, from_start[number], int(chunk_starts[number])),
-                    partial(self.route, from_end[number], int(chunk_ends[number])),
-                )
-
-    def route(self, distance: np.ndarray, origin: int, cell: int) -> list[int]:
-        """A shortest path from ``origin`` to ``cell``, both included, few turns.
-
-        Walked back from ``cell`` a level lower at each step, straight on where
-        it can be, then in the order south, north, west, east (as
-        :meth:`FlatMap.nearest_uncovered`).
-        """
-        levels = distance.ravel().tolist()
-        pw = self.pw
-        side = self.side
-        origin_row, origin_col = divmod(origin, pw)
-        row, col = divmod(cell, pw)
-        at = (row - origin_row + self.half) * side + col - origin_col + self.half
-        path = [cell]
-        step = 0
-        move = 0
-        for down in range(levels[at] - 1, -1, -1):
-            if step and levels[at - step] == down:
-                at -= step
-                cell -= move
-            else:
-                for step, move in ((side, pw), (-side, -pw), (1, 1), (-1, -1)):
-                    if levels[at - step] == down:
-                        at -= step
-                        cell -= move
-                        break
-            path.append(cell)
-        path.reverse()
-        return path
 
 
 def drive_cost(cells: list[int], move_seconds: float, turn_seconds: float) -> float:
@@ -463,12 +374,15 @@ def improve(flat: FlatMap, path: list[int], robot: RobotModel) -> list[int]:
     """
     move_seconds = robot.cell_size / robot.speed
     turn_seconds = robot.turn_seconds
-    passable = flat.initial != BLOCKED
+    passable = bytearray((flat.initial.ravel() != BLOCKED).tobytes())
     precovered = (flat.initial == COVERED).ravel()
-    near = _NearPasses(passable, flat.pw)
-    bridges = _Bridges(bytearray(passable.tobytes()), flat.pw)
+    near_start = _Distances(passable, flat.pw)
+    near_end = _Distances(passable, flat.pw)
+    bridges = _Bridges(passable, flat.pw)
     for _ in range(IMPROVE_ROUNDS):
-        improved = _improve_once(path, precovered, near, bridges, move_seconds, turn_seconds)
+        improved = _improve_once(
+            path, precovered, (near_start, near_end, bridges), move_seconds, turn_seconds
+        )
         if improved is None:
             break
         path = improved
@@ -478,14 +392,14 @@ def improve(flat: FlatMap, path: list[int], robot: RobotModel) -> list[int]:
 def _improve_once(
     path: list[int],
     precovered: np.ndarray,
-    near: _NearPasses,
-    bridges: _Bridges,
+    searches: tuple[_Distances, _Distances, _Bridges],
     move_seconds: float,
     turn_seconds: float,
 ) -> list[int] | None:
     """One round of :func:`improve`; ``None`` when nothing was worth moving."""
     cost = partial(drive_cost, move_seconds=move_seconds, turn_seconds=turn_seconds)
-    pw = bridges.pw
+    near_start, near_end, bridges = searches
+    pw = near_start.pw
     flat_path = np.asarray(path, dtype=np.intp)
     codes = np.frombuffer(move_codes(flat_path, precovered), dtype=np.uint8)
     revisit = codes == BACK_REVISIT
@@ -493,6 +407,7 @@ def _improve_once(
     arrivals = np.flatnonzero(codes == BACK_ARRIVE).tolist()
     first_pass = np.full(len(precovered), -1, dtype=np.intp)
     first_pass[flat_path[::-1]] = np.arange(len(path) - 1, -1, -1)
+    passed_at = first_pass.tolist()
     # turned[k]: the turns made at or before cell k of the path, so that the
     # drive time of path[i..j] is (j - i) moves and turned[j - 1] - turned[i] turns.
     step = np.diff(flat_path)
@@ -505,52 +420,54 @@ def _improve_once(
         return (j - i) * move_seconds + (turned[j - 1] - turned[i]) * turn_seconds if j > i else 0.0
 
     last = len(path) - 1
-    # First the trips whose sweep could gain by moving, from the path alone:
-    # (before, arrive, end, rejoin, outer, old cost, bridge floor, reach).
-    trips = []
+    moves = []
+    # The searches may reach IMPROVE_WORK cells per move of the path in a round;
+    # on a cluttered map with a trip every few moves that bounds the round's time.
+    budget = sum(search.reached for search in searches) + IMPROVE_WORK * len(path)
     for number, (begin, arrive) in enumerate(zip(trip_starts, arrivals, strict=True)):
+        if sum(search.reached for search in searches) > budget:
+            break
         before = begin - 1  # where the sweep before the trip ends
         has_next = number + 1 < len(trip_starts)
         end = trip_starts[number + 1] - 1 if has_next else last  # the sweep is path[arrive..end]
         rejoin = arrivals[number + 1] if has_next else last + 1
         outer = max(before - 1, 0)
         old_cost = stretch(outer, min(rejoin + 1, last))
+        sweep_cost = stretch(arrive, end)
         # A bridge is at least as long as the grid distance: the most the move can save.
         bridge_floor = 0
         if has_next:
             y0, x0 = divmod(path[before], pw)
             y1, x1 = divmod(path[rejoin], pw)
             bridge_floor = abs(x1 - x0) + abs(y1 - y0)
-        reach = int((old_cost - bridge_floor * move_seconds - stretch(arrive, end)) / move_seconds)
-        if reach > 0:
-            trips.append(
-                (before, arrive, end, rejoin, outer, old_cost, bridge_floor, min(reach, INSERT_RADIUS))
-            )
-    if not trips:
-        return None
-    starts = np.array([path[trip[1]] for trip in trips], dtype=np.intp)
-    ends = np.array([path[trip[2]] for trip in trips], dtype=np.intp)
-    reaches = np.array([trip[7] for trip in trips], dtype=np.intp)
-    latest = np.array([trip[0] - 1 for trip in trips], dtype=np.intp)
-    moves = []
-    # The bridges' searches may reach IMPROVE_WORK cells per move of the path in a
-    # round; on a cluttered map with a trip every few moves that bounds the round's time.
-    budget = bridges.reached + IMPROVE_WORK * len(path)
-    for number, (passes, start_routes, end_routes) in enumerate(
-        near.passes(starts, ends, reaches, latest, first_pass)
-    ):
-        if bridges.reached > budget:
-            break
+        reach = int((old_cost - bridge_floor * move_seconds - sweep_cost) / move_seconds)
+        if reach <= 0:
+            continue
+        reach = min(reach, INSERT_RADIUS)
+        sweep = path[arrive : end + 1]
+        start_base, around_start = near_start.search(sweep[0], reach)
+        latest = before - 1
+        passes = [cell for cell in around_start if 0 < passed_at[cell] < latest]
         if not passes:
             continue
-        before, arrive, end, rejoin, outer, old_cost, bridge_floor, _ = trips[number]
-        has_next = rejoin <= last
-        sweep = path[arrive : end + 1]
+        # A sweep of one cell (a pocket) ends where it starts: one search serves both ends.
+        end_search = near_start if len(sweep) == 1 else near_end
+        end_base = start_base if len(sweep) == 1 else near_end.search(sweep[-1], reach)[0]
+        start_stamp = near_start.stamp
+        end_stamp = end_search.stamp
+        options = []
+        for cell in passes:
+            back = end_stamp[cell] - end_base - 1
+            if back >= 0:
+                options.append((start_stamp[cell] - start_base - 1 + back, passed_at[cell]))
+        if not options:
+            continue
+        options.sort()
         best = None
-        for when in passes:
+        for _, when in options[:INSERT_TRIES]:
             cell = path[when]
-            out_to_start = start_routes(cell)[::-1]
-            end_to_back = end_routes(cell)
+            out_to_start = near_start.route(start_base, cell)[::-1]
+            end_to_back = end_search.route(end_base, cell)
             for detour in (
                 out_to_start[1:] + sweep[1:] + end_to_back[1:],
                 end_to_back[::-1][1:] + sweep[::-1][1:] + out_to_start[::-1][1:],
