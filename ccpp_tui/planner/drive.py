@@ -444,6 +444,11 @@ def _improve_once(
         if reach <= 0:
             continue
         reach = min(reach, INSERT_RADIUS)
+        # An insertion point is within ``reach`` of both ends: none if they are far apart.
+        y0, x0 = divmod(path[arrive], pw)
+        y1, x1 = divmod(path[end], pw)
+        if abs(x1 - x0) + abs(y1 - y0) > 2 * reach:
+            continue
         sweep = path[arrive : end + 1]
         start_base, around_start = near_start.search(sweep[0], reach)
         latest = before - 1
