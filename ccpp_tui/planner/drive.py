@@ -359,6 +359,37 @@ def drive_cost(cells: list[int], move_seconds: float, turn_seconds: float) -> fl
     return (len(cells) - 1) * move_seconds + turns * turn_seconds
 
 
+def _turns(before: int, after: int) -> int:
+    """Quarter turns from the step ``before`` to the step ``after`` (0: no step before)."""
+    if not before or before == after:
+        return 0
+    return 2 if after == -before else 1
+
+
+def _leg(cells: list[int]) -> tuple[int, int, int, int]:
+    """Moves, turns, first step and last step along ``cells`` (at least two)."""
+    turns = 0
+    heading = 0
+    for before, after in pairwise(cells):
+        step = after - before
+        turns += _turns(heading, step)
+        heading = step
+    return len(cells) - 1, turns, cells[1] - cells[0], heading
+
+
+def _joined(
+    out: tuple[int, int, int, int],
+    back: tuple[int, int, int, int],
+    sweep_moves: int,
+    first_step: int,
+    last_step: int,
+) -> int:
+    """The turns where a leg out meets a sweep (of ``sweep_moves``) and the sweep a leg back."""
+    if not sweep_moves:
+        return _turns(out[3], back[2])
+    return _turns(out[3], first_step) + _turns(last_step, back[2])
+
+
 def improve(flat: FlatMap, path: list[int], robot: RobotModel) -> list[int]:
     """The local improvement pass: move sweeps reached by a trip to where the path passed by.
 
@@ -468,22 +499,36 @@ def _improve_once(
         if not options:
             continue
         options.sort()
+        # The sweep's own moves and turns, and its first and last steps, are
+        # the same in every detour: only the legs out and back are counted.
+        sweep_moves = end - arrive
+        sweep_turns = turned[end - 1] - turned[arrive] if sweep_moves else 0
+        first_step = sweep[1] - sweep[0] if sweep_moves else 0
+        last_step = sweep[-1] - sweep[-2] if sweep_moves else 0
         best = None
         for _, when in options[:INSERT_TRIES]:
             cell = path[when]
             out_to_start = near_start.route(start_base, cell)[::-1]
             end_to_back = end_search.route(end_base, cell)
-            for detour in (
-                out_to_start[1:] + sweep[1:] + end_to_back[1:],
-                end_to_back[::-1][1:] + sweep[::-1][1:] + out_to_start[::-1][1:],
+            here = stretch(when - 1, when + 1)
+            for forward, out, back in (
+                (True, out_to_start, end_to_back),
+                (False, end_to_back[::-1], out_to_start[::-1]),
             ):
-                extra = cost([path[when - 1], cell, *detour, path[when + 1]]) - stretch(
-                    when - 1, when + 1
-                )
+                out_leg = _leg([path[when - 1], *out])
+                back_leg = _leg([*back, path[when + 1]])
+                if forward:
+                    joined = _joined(out_leg, back_leg, sweep_moves, first_step, last_step)
+                else:
+                    joined = _joined(out_leg, back_leg, sweep_moves, -last_step, -first_step)
+                driven = out_leg[0] + sweep_moves + back_leg[0]
+                turns = out_leg[1] + sweep_turns + back_leg[1] + joined
+                extra = driven * move_seconds + turns * turn_seconds - here
                 if best is None or extra < best[0]:
-                    best = (extra, when, detour)
+                    best = (extra, when, forward, out, back)
         assert best is not None
-        extra, when, detour = best
+        extra, when, forward, out, back = best
+        detour = out[1:] + (sweep[1:] if forward else sweep[::-1][1:]) + back[1:]
         if has_next:
             # The bridge may be no longer than what leaves the move a saving.
             longest = int((old_cost - extra) / move_seconds)
@@ -515,15 +560,18 @@ def _improve_once(
         locked[around] = b"\x01\x01\x01"
         insert_at.setdefault(when, []).append(detour)
         replace_at[before + 1] = (rejoin, bridge)
+    # The path again, a slice at a time between the places that change.
     improved: list[int] = []
     index = 0
-    while index <= last:
-        if index in replace_at:
-            index, bridge = replace_at[index]
+    for at in sorted([*replace_at, *insert_at]):
+        if at in replace_at:
+            improved += path[index:at]
+            index, bridge = replace_at[at]
             improved += bridge
-            continue
-        improved.append(path[index])
-        for detour in insert_at.get(index, ()):
-            improved += detour
-        index += 1
+        else:
+            improved += path[index : at + 1]
+            for detour in insert_at[at]:
+                improved += detour
+            index = at + 1
+    improved += path[index:]
     return improved
