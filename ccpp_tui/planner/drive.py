@@ -511,12 +511,12 @@ def _improve_once(
             out_to_start = near_start.route(start_base, cell)[::-1]
             end_to_back = end_search.route(end_base, cell)
             here = stretch(when - 1, when + 1)
-            for forward, out, back in (
+            for forward, leg_out, leg_back in (
                 (True, out_to_start, end_to_back),
                 (False, end_to_back[::-1], out_to_start[::-1]),
             ):
-                out_leg = _leg([path[when - 1], *out])
-                back_leg = _leg([*back, path[when + 1]])
+                out_leg = _leg([path[when - 1], *leg_out])
+                back_leg = _leg([*leg_back, path[when + 1]])
                 if forward:
                     joined = _joined(out_leg, back_leg, sweep_moves, first_step, last_step)
                 else:
@@ -525,10 +525,10 @@ def _improve_once(
                 turns = out_leg[1] + sweep_turns + back_leg[1] + joined
                 extra = driven * move_seconds + turns * turn_seconds - here
                 if best is None or extra < best[0]:
-                    best = (extra, when, forward, out, back)
+                    best = (extra, when, forward, leg_out, leg_back)
         assert best is not None
-        extra, when, forward, out, back = best
-        detour = out[1:] + (sweep[1:] if forward else sweep[::-1][1:]) + back[1:]
+        extra, when, forward, leg_out, leg_back = best
+        detour = leg_out[1:] + (sweep[1:] if forward else sweep[::-1][1:]) + leg_back[1:]
         if has_next:
             # The bridge may be no longer than what leaves the move a saving.
             longest = int((old_cost - extra) / move_seconds)
