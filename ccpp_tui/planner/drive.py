@@ -47,9 +47,12 @@ class DrivePlanner(PathPlanner):
     def compute_path(self, flat: FlatMap, origin: int) -> list[int]:
         best: list[int] = []
         best_seconds = float("inf")
+        # The first sweep learns how many cells there are to cover; the others
+        # stop when they have, without a last search through the whole map.
+        to_cover = -1
         for sweep in SWEEPS:
             flat.restore()
-            path = lane_sweep(flat, origin, sweep)
+            path, to_cover = lane_sweep(flat, origin, sweep, to_cover)
             seconds = self.robot.drive_seconds(len(path) - 1, count_turns(flat.path_xy(path)))
             if seconds < best_seconds:
                 best, best_seconds = path, seconds
@@ -69,8 +72,14 @@ SWEEPS = (
 )
 
 
-def lane_sweep(flat: FlatMap, origin: int, sweep: tuple[str, str, bool]) -> list[int]:
-    """One complete coverage path from ``origin`` with the lanes of ``sweep`` (see the module)."""
+def lane_sweep(
+    flat: FlatMap, origin: int, sweep: tuple[str, str, bool], to_cover: int = -1
+) -> tuple[list[int], int]:
+    """One complete coverage path from ``origin`` with the lanes of ``sweep`` (see the module).
+
+    ``to_cover``: the cells the path will have covered beside the origin once
+    it is complete, if known (-1 if not); returns the path and that number.
+    """
     state = flat.state
     mirror = flat.mirror
     pw = flat.pw
@@ -84,6 +93,7 @@ def lane_sweep(flat: FlatMap, origin: int, sweep: tuple[str, str, bool]) -> list
     path = [origin]
     add = path.append
     cur = origin
+    covered = 0
     heading = 0
     while True:
         # Pockets first: a free neighbour walled in on all four sides (states
@@ -159,9 +169,11 @@ def lane_sweep(flat: FlatMap, origin: int, sweep: tuple[str, str, bool]) -> list
                         elif open1:
                             nxt = p1
                         else:
+                            if covered == to_cover:
+                                return path, covered
                             back = flat.nearest_uncovered(cur)
                             if not back:
-                                return path
+                                return path, covered
                             path.extend(back[:-1])
                             target = back[-1]
                             cur = back[-2] if len(back) > 1 else cur
@@ -171,6 +183,7 @@ def lane_sweep(flat: FlatMap, origin: int, sweep: tuple[str, str, bool]) -> list
         state[cur] = COVERED
         mirror[cur] = COVERED
         add(cur)
+        covered += 1
 
 
 def _run(state: list[int], cell: int, step: int) -> int:
