@@ -39,7 +39,6 @@ from textual import on, work
 from textual.app import ComposeResult
 from textual.binding import Binding, BindingType
 from textual.containers import Horizontal, Vertical
-from textual.markup import escape
 from textual.message import Message
 from textual.widgets import Log, Static
 from textual.worker import Worker, WorkerCancelled, WorkerFailed, WorkerState
@@ -517,10 +516,10 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
     def say(self, text: str, error: bool = False) -> None:
         """Ask the screen to show ``text`` on its status line.
 
-        Shown as text: a status may quote a device or a recording, whose
-        ``[/b]`` must not be read as markup nor its control characters sent raw.
+        A status may quote a device or a recording: its control characters
+        are made visible here, and the status line shows it as plain text.
         """
-        self.post_message(self.Notice(escape(visible(text)), error))
+        self.post_message(self.Notice(visible(text), error))
 
     def action_command(self, command: str) -> None:
         if self.link is None or not self.link.send(command):

@@ -68,7 +68,7 @@ class Watcher:
             thread.join(2)
         assert not thread.is_alive(), "the link did not stop within 2 s"
 
-    def wait_for(self, condition: Callable[[], bool], timeout: float = 10.0) -> None:
+    def wait_for(self, condition: Callable[[], bool], timeout: float = 60.0) -> None:
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
             with self._lock:

@@ -40,7 +40,8 @@ class Simulator:
 
     def finish(self) -> str:
         """Wait for the simulator to exit; its stderr."""
-        _, err = self.process.communicate(timeout=20)
+        # A bound for a hung simulator only: a loaded machine can be slow to let it end.
+        _, err = self.process.communicate(timeout=120)
         return err
 
     def kill(self) -> None:

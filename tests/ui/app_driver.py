@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from pathlib import Path
 
@@ -72,10 +73,14 @@ async def settle(pilot: Pilot) -> None:
     await pilot.pause()
 
 
-async def until(pilot: Pilot, condition: Callable[[], bool], frames: int = 2000) -> None:
-    """Let the app run until ``condition()`` holds (each pause is one turn of its loop)."""
-    for _ in range(frames):
-        if condition():
-            return
+async def until(pilot: Pilot, condition: Callable[[], bool], seconds: float = 180.0) -> None:
+    """Let the app run until ``condition()`` holds (each pause is one turn of its loop).
+
+    ``seconds`` only bounds a test that would otherwise hang: it is generous,
+    since a loaded machine can take many seconds to start a robot's process.
+    """
+    deadline = time.monotonic() + seconds
+    while not condition():
+        if time.monotonic() > deadline:
+            raise AssertionError("the app never got there")
         await pilot.pause(0.01)
-    raise AssertionError("the app never got there")

@@ -152,3 +152,19 @@ def test_a_bad_file_is_one_line_and_exit_2_before_the_app_starts(
     assert err == f"ccpp-tui: {bad}:2:3: found 'x', expected '.', '#' or 'S'\n"
     assert main([str(tmp_path / "no-folder" / "m.txt")]) == 2
     assert "no folder" in capsys.readouterr().err
+
+
+async def test_a_file_name_that_looks_like_markup_is_shown_as_it_is(tmp_path: Path) -> None:
+    # The status line used to read its messages as markup: "Saved ...[/b].txt"
+    # raised a MarkupError and closed the app.
+    (tmp_path / "maps[").mkdir()
+    target = tmp_path / "maps[" / "b]room[dim].txt"  # its path holds "[/b]" and "[dim]"
+    target.write_bytes((MAPS_DIR / "room.txt").read_bytes())
+    app = app_on(target)
+    async with app.run_test(size=SIZE) as pilot:
+        view_of(pilot).cursor = (5, 5)
+        await pilot.press("space", "ctrl+s")
+        await pilot.pause()
+        assert app.is_running
+        assert "b]room[dim].txt" in status_text(pilot)
+    assert load_map(target).blocked[5, 5]

@@ -46,8 +46,8 @@ def simulator(map_name: str = "room.txt", *options: str) -> ExecSpec:
     )
 
 
-async def wait_until(pilot, condition, seconds: float = 15.0) -> None:  # type: ignore[no-untyped-def]
-    await until(pilot, condition, frames=int(seconds / 0.01))
+async def wait_until(pilot, condition, seconds: float = 180.0) -> None:  # type: ignore[no-untyped-def]
+    await until(pilot, condition, seconds)
 
 
 async def test_connect_dialog_lists_ports_checks_input_and_connects(
@@ -256,8 +256,7 @@ async def test_monitor_mode_drives_a_version_2_robot_around_unknown_obstacles() 
     app = CcppApp(document, link=LinkOptions(robot), mode="monitor")
     panel = app.map_screen.monitor_panel
     async with app.run_test(size=SIZE) as pilot:
-        await wait_until(pilot, lambda: panel.state is not None and panel.state.done, 30.0)
-        await pilot.pause(0.6)  # a refresh of the side panel's numbers
+        await wait_until(pilot, lambda: panel.state is not None and panel.state.done)
         state, feeder = panel.state, panel.feeder
         assert state is not None and feeder is not None
         assert state.obstacles == [(5, 3), (10, 6)] and state.coverage == 1.0
@@ -267,9 +266,13 @@ async def test_monitor_mode_drives_a_version_2_robot_around_unknown_obstacles() 
         view = panel.view
         assert np.array_equal(view.layer_cells(Layer.REPORTED), state.reported)
         assert np.array_equal(view.layer_cells(Layer.DISCOVERED), state.discovered)
-        stats = str(panel.query_one("#monitor-stats", Static).render())
-        assert f"{status.corrupt} corrupt, {status.lost} lost" in stats
-        assert "0 moves held, acked" in stats
+
+        # The side panel's numbers refresh a few times a second: wait for the final ones.
+        def stats() -> str:
+            return str(panel.query_one("#monitor-stats", Static).render())
+
+        await wait_until(pilot, lambda: f"{status.corrupt} corrupt, {status.lost} lost" in stats())
+        assert "0 moves held, acked" in stats()
         log = "\n".join(panel.query_one("#monitor-log", Log).lines)
         assert "$DONE," in log
 

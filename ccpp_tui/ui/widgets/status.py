@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from rich.text import Text
 from textual.app import ComposeResult
 from textual.containers import Horizontal
 from textual.widgets import Label
@@ -18,6 +19,8 @@ class StatusBar(Horizontal):
         self.query_one("#status-cursor", Label).update(text)
 
     def show_message(self, text: str, error: bool = False) -> None:
+        """Show ``text`` as it is: a message may quote a file name or a robot's line,
+        whose ``[/b]`` must be neither read as markup nor able to crash the app."""
         label = self.query_one("#status-message", Label)
-        label.update(text)
+        label.update(Text(text))
         label.set_class(error, "-error")
