@@ -64,7 +64,7 @@ from ccpp_tui.ui.widgets.key_bar import KeyBar
 from ccpp_tui.ui.widgets.legend import EDIT_KEYS as EDIT_LEGEND
 from ccpp_tui.ui.widgets.legend import PLAN_KEYS as PLAN_LEGEND
 from ccpp_tui.ui.widgets.legend import Legend
-from ccpp_tui.ui.widgets.map_view import COST_ZOOM, MapView
+from ccpp_tui.ui.widgets.map_view import COST_ZOOM, OVERVIEW_ZOOM, ZOOM_WIDTHS, MapView
 from ccpp_tui.ui.widgets.side_panel import EditPanel, PlanPanel
 from ccpp_tui.ui.widgets.status import StatusBar
 
@@ -275,10 +275,12 @@ class MapScreen(EditMode, PlanMode):
 
     def action_zoom(self, direction: int) -> None:
         view = self.view
-        levels = COST_ZOOM + 1
-        view.zoom = (view.zoom + direction) % levels
-        names = {0: "compact", 1: "normal", COST_ZOOM: "C-costs"}
-        self.status(f"Zoom: {names.get(view.zoom, view.zoom)}")
+        view.zoom = (view.zoom + direction) % len(ZOOM_WIDTHS)
+        names = {0: "compact", 1: "normal", COST_ZOOM: "C-costs", OVERVIEW_ZOOM: "overview"}
+        zoom = names.get(view.zoom, str(view.zoom))
+        if view.zoom == OVERVIEW_ZOOM:
+            zoom += f" (a glyph shows {view.block}x{view.block} cells)"
+        self.status(f"Zoom: {zoom}")
         self.post_message(PreferencesChanged())
 
     def preferences(self, theme: str | None) -> Preferences:

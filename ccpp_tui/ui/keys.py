@@ -49,7 +49,7 @@ MAP_KEYS: list[BindingType] = [
     Binding(
         "s", "set_start", "Start", tooltip="Make the cursor's cell the start (and plan from it)"
     ),
-    Binding("z", "zoom(1)", "Zoom", tooltip="Next zoom level (the widest shows C-costs)"),
+    Binding("z", "zoom(1)", "Zoom", tooltip="Next zoom level (C-costs, then the whole map)"),
     Binding("Z", "zoom(-1)", "Zoom out", show=False),
     Binding("g,ctrl+g", "go_to", "Go to", tooltip="Move the cursor to a cell x,y"),
     Binding("pageup", "page(1)", "Page up", show=False, tooltip="The cursor a screenful up"),

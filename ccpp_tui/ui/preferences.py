@@ -23,8 +23,8 @@ from ccpp_tui.ui.planning import DEFAULT_SPEED, SPEEDS
 
 #: the file's name in the config folder
 FILE_NAME = "preferences.json"
-#: the zoom levels the map view has (compact, normal, C-costs)
-ZOOMS = (0, 1, 2)
+#: the zoom levels the map view has (compact, normal, C-costs, overview)
+ZOOMS = (0, 1, 2, 3)
 
 
 @dataclass

@@ -11,7 +11,9 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable
 
 import numpy as np
+from rich.segment import Segment
 from rich.style import Style
+from textual.strip import Strip
 
 from ccpp_tui.grid import Cell, Grid
 from ccpp_tui.planner.registry import Planner
@@ -21,7 +23,9 @@ from ccpp_tui.ui.widgets.map_look import (
     COVERED,
     CURSOR,
     EXIT_SHIFT,
+    INFINITE,
     LAYER_SHIFT,
+    NO_COST,
     ON_PLAN,
     PLANNED_SHIFT,
     REVISIT,
@@ -76,6 +80,63 @@ def row_codes(
     if cy == y and x0 <= cx < x1:
         codes[cx - x0] |= CURSOR
     return codes
+
+
+def codes_strip(
+    codes: np.ndarray,
+    looks: dict[int, tuple[str, Style]],
+    look: Callable[[int], tuple[str, Style]],
+    cell_width: int,
+) -> Strip:
+    """A strip of look codes (``looks``: a cache that ``look`` fills), runs of one style merged."""
+    segments: list[Segment] = []
+    texts: list[str] = []
+    run_style: Style | None = None
+    for code in codes.tolist():
+        text, style = looks.get(code) or look(code)
+        if style is not run_style:
+            if texts:
+                segments.append(Segment("".join(texts), run_style))
+            texts = []
+            run_style = style
+        texts.append(text)
+    segments.append(Segment("".join(texts), run_style))
+    return Strip(segments, len(codes) * cell_width)
+
+
+def line_runs(lines: list[int]) -> list[tuple[int, int]]:
+    """Sorted line numbers as runs of consecutive lines: (first, count) each."""
+    runs: list[tuple[int, int]] = []
+    for line in lines:
+        if runs and runs[-1][0] + runs[-1][1] == line:
+            runs[-1] = (runs[-1][0], runs[-1][1] + 1)
+        else:
+            runs.append((line, 1))
+    return runs
+
+
+def row_costs(
+    grid: Grid,
+    y: int,
+    x0: int,
+    x1: int,
+    planner: Planner | None,
+    planner_costs: bool,
+    initial: np.ndarray | None,
+) -> np.ndarray:
+    """The C-cost codes the cost zoom shows on row ``y``: ``initial``, the planner's, or none.
+
+    ``initial``: the map's initial costs, shown when there is no planner (if given).
+    """
+    blocked = grid.blocked[y, x0:x1]
+    if planner is None and initial is not None:
+        costs = initial[y, x0:x1].astype(np.uint32)
+    elif planner is None or not planner_costs:
+        return np.where(blocked, INFINITE, NO_COST).astype(np.uint32)
+    else:
+        costs = np.array(planner.row_costs(y, x0, x1), dtype=np.uint32)
+    costs[blocked] = INFINITE
+    return costs
 
 
 def layered_style(names: tuple[str, ...], style_of: Callable[..., Style]) -> Style:

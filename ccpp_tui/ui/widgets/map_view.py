@@ -1,10 +1,8 @@
 """The map view: a scrollable, zoomable grid drawn with Textual's Line API.
 
-It draws a :class:`~ccpp_tui.grid.Grid` and, optionally, a
-:class:`~ccpp_tui.planner.CoveragePlanner` (C-costs, covered cells, the robot
-and the trail of moves as arrows, as in the paper's Figure 5), a cursor, a
-preview of cells (shape tools), and Monitor overlays.  Screen rows map to map
-rows with y up: the top line of the map is ``y = height - 1``.
+It draws a :class:`~ccpp_tui.grid.Grid` and, optionally, a planner (C-costs,
+covered cells, the robot and the trail as arrows, as in the paper's Figure 5), a
+cursor, a shape preview and Monitor overlays; y is up (top line: ``height - 1``).
 
 Public API::
 
@@ -20,7 +18,8 @@ Public API::
     view.add_to_layer(Layer.REPORTED, c)  #   DISCOVERED (or PREVIEW); cells or a bool mask
     view.set_planned(path)                # a plan drawn as an overlay of arrows; None clears
     view.set_robot(cell, heading="N")     # the robot's reported cell; set_robot(None) clears
-    view.zoom, view.zoom_in(), view.zoom_out()   # 0: 1 char, 1: 2 chars, 2 (COST_ZOOM): C-costs
+    view.zoom, view.zoom_in(), view.zoom_out()   # 0: 1 char, 1: 2 chars, 2 (COST_ZOOM): C-costs,
+                                          # 3 (OVERVIEW_ZOOM): the whole map, a glyph a block
     view.cursor, view.move_cursor(dx, dy), view.cursor = (x, y)   # scrolls it into view
     view.scroll_to_cell(cell, jump=True)  # follow the robot: centre it when it leaves the view
     view.cell_at(offset)                  # a content offset -> the cell under it, or None
@@ -37,12 +36,9 @@ Every setter refreshes only the rows it changed.  Messages (all carry
 * :class:`MapView.DragEnded` ``(cell, button)``: the button went up (after every
   ``CellClicked``, dragged or not), so one press-drag-release can be one undo step.
 
-The widget has no key bindings of its own (the modes bind keys differently);
-the app binds keys to :meth:`move_cursor`, :meth:`zoom_in` and friends.
-
-Colours come from the component classes below (``map-view--free`` and so on),
-so an app's ``.tcss`` and themes restyle it; :class:`~ccpp_tui.ui.widgets.legend.Legend`
-shows what they mean.
+The widget has no key bindings (the app binds keys to :meth:`move_cursor` and
+friends).  Colours come from component classes (``map-view--free``, ...), so
+``.tcss`` and themes restyle it; :class:`~ccpp_tui.ui.widgets.legend.Legend` explains them.
 """
 
 from __future__ import annotations
@@ -52,7 +48,6 @@ from collections.abc import Iterable, Sequence
 from typing import ClassVar
 
 import numpy as np
-from rich.segment import Segment
 from rich.style import Style
 from textual import events
 from textual.cache import LRUCache
@@ -63,27 +58,28 @@ from textual.strip import Strip
 from ccpp_tui.grid import Cell, Grid
 from ccpp_tui.planner import Move, initial_costs
 from ccpp_tui.planner.registry import Planner
+from ccpp_tui.ui.widgets import map_overview as overview
+from ccpp_tui.ui.widgets import map_picture as picture
 from ccpp_tui.ui.widgets.cell_mouse import CellMouse
 from ccpp_tui.ui.widgets.map_look import (
     COMPONENT_CLASSES,
     HEADINGS,
-    INFINITE,
     MAP_VIEW_CSS,
-    NO_COST,
     SWATCHES,
     Layer,
     Swatch,
     look_of,
 )
-from ccpp_tui.ui.widgets.map_picture import layered_style, mask_of, row_codes
 from ccpp_tui.ui.widgets.trail import NONE, Trail
 
-__all__ = ["COST_ZOOM", "SWATCHES", "ZOOM_WIDTHS", "Layer", "MapView", "Swatch"]
+__all__ = ["COST_ZOOM", "OVERVIEW_ZOOM", "SWATCHES", "ZOOM_WIDTHS", "Layer", "MapView", "Swatch"]
 
-#: characters per cell at each zoom level
-ZOOM_WIDTHS = (1, 2, 3)
+#: characters per cell (per block, at the overview) at each zoom level
+ZOOM_WIDTHS = (1, 2, 3, 1)
 #: the zoom level that shows each cell's C-cost
 COST_ZOOM = 2
+#: the zoom level that fits the whole map: one glyph per block (``map_overview``)
+OVERVIEW_ZOOM = 3
 
 
 class MapView(CellMouse, can_focus=True, inherit_bindings=False):
@@ -128,6 +124,7 @@ class MapView(CellMouse, can_focus=True, inherit_bindings=False):
         self._looks: dict[int, tuple[str, Style]] = {}
         self._styles: dict[tuple[str, ...], Style] = {}
         self._drag: tuple[int, Cell] | None = None
+        self._block = 1  # at the overview: the side of the block of cells a glyph shows
         self._pending_rows: set[int] = set()
         self._flush_scheduled = False
         if grid is not None:
@@ -149,16 +146,18 @@ class MapView(CellMouse, can_focus=True, inherit_bindings=False):
         return self._trail
 
     @property
+    def block(self) -> int:
+        """Cells per glyph side: the overview's block, else 1."""
+        return self._block if self.zoom == OVERVIEW_ZOOM else 1
+
+    @property
     def cell_width(self) -> int:
         """Characters per cell at the current zoom."""
         return ZOOM_WIDTHS[self.zoom]
 
     def show_grid(self, grid: Grid) -> None:
-        """Draw ``grid``; drops the planner, overlays and robot if its size changed.
-
-        The first map puts the cursor on its start cell; a resize keeps the
-        cursor where it was, or moves it onto the map's edge.
-        """
+        """Draw ``grid``; drops the planner, overlays and robot if its size changed.  The
+        first map puts the cursor on its start; a resize keeps it (or puts it on the edge)."""
         old = self._grid
         self._grid = grid
         self._initial_costs = None
@@ -289,9 +288,10 @@ class MapView(CellMouse, can_focus=True, inherit_bindings=False):
     # -- cursor and zoom ---------------------------------------------------
 
     def move_cursor(self, dx: int, dy: int) -> None:
-        """Move the cursor by (dx, dy) cells, y up; it stops at the map's edge."""
+        """Move the cursor by (dx, dy) cells (blocks at the overview), y up; stops at the edge."""
         x, y = self.cursor
-        self.cursor = (x + dx, y + dy)
+        b = self.block
+        self.cursor = (x + dx * b, y + dy * b)
 
     def page(self, direction: int) -> None:
         """Move the cursor a screenful of rows up (``direction`` 1) or down (-1)."""
@@ -315,7 +315,10 @@ class MapView(CellMouse, can_focus=True, inherit_bindings=False):
         self.call_after_refresh(self._scroll_to_cursor)
 
     def on_resize(self, event: events.Resize) -> None:
+        block = self._block
         self._update_virtual_size()
+        if self._block != block and self.zoom == OVERVIEW_ZOOM:
+            self._refresh_all()
         self._scroll_to_cursor()
 
     def _scroll_to_cursor(self) -> None:
@@ -363,17 +366,15 @@ class MapView(CellMouse, can_focus=True, inherit_bindings=False):
         self.scroll_to_cell(self.cursor)
 
     def scroll_to_cell(self, cell: Cell, *, jump: bool = False) -> None:
-        """Scroll so that ``cell`` is on screen with a margin around it.
-
-        By default this scrolls the least needed (as the cursor keys expect).
-        With ``jump``, a cell off screen is centred instead, so a view that
-        follows a moving robot scrolls (and redraws in full) only now and then.
-        """
+        """Scroll so that ``cell`` is on screen with a margin, scrolling the least needed;
+        with ``jump`` a cell off screen is centred (a view following a robot)."""
         grid = self._grid
         if grid is None or not self.is_mounted:
             return
         cw = self.cell_width
         region = Region(cell[0] * cw, grid.height - 1 - cell[1], cw, 1)
+        if self.zoom == OVERVIEW_ZOOM:
+            region = Region(*overview.block_of(grid, self._block, cell), 1, 1)
         margin = Spacing(1, cw, 1, cw)
         if jump:
             visible = Region(*self.scroll_offset, *self.scrollable_content_region.size)
@@ -383,15 +384,16 @@ class MapView(CellMouse, can_focus=True, inherit_bindings=False):
         self.scroll_to_region(region, spacing=margin, animate=False, immediate=True)
 
     def cell_at(self, offset: Offset, clamp: bool = False) -> Cell | None:
-        """The cell under a content offset (as ``event.get_content_offset(view)``).
-
-        Off the map that is ``None``, or with ``clamp`` the nearest cell.
-        """
+        """The cell under a content offset (``event.get_content_offset(view)``); off the
+        map ``None``, or with ``clamp`` the nearest cell (at the overview: a block's top left)."""
         grid = self._grid
         if grid is None:
             return None
         x = (offset.x + self.scroll_offset.x) // self.cell_width
         y = grid.height - 1 - (offset.y + self.scroll_offset.y)
+        if self.zoom == OVERVIEW_ZOOM:
+            b = self._block
+            x, y = x * b, grid.height - 1 - (grid.height - 1 - y) * b
         if clamp:
             return self.validate_cursor((x, y))
         return (x, y) if grid.in_bounds(x, y) else None
@@ -413,6 +415,8 @@ class MapView(CellMouse, can_focus=True, inherit_bindings=False):
         scroll_x, scroll_y = self.scroll_offset
         width = self.size.width
         map_y = -1 if grid is None else grid.height - 1 - (y + scroll_y)
+        if grid is not None and self.zoom == OVERVIEW_ZOOM:
+            return self._overview_line(grid, y + scroll_y, scroll_x, width)
         if grid is None or map_y < 0:
             return Strip.blank(width, self.visual_style.rich_style)
         cw = ZOOM_WIDTHS[self.zoom]
@@ -427,6 +431,21 @@ class MapView(CellMouse, can_focus=True, inherit_bindings=False):
                 strip = strip.crop(crop, crop + width)
             if strip.cell_length < width:
                 strip = strip.extend_cell_length(width, self.visual_style.rich_style)
+            self._strips[key] = strip
+        return strip
+
+    def _overview_line(self, grid: Grid, r: int, scroll_x: int, width: int) -> Strip:
+        """Block row ``r`` of the overview, cached on its rows' versions."""
+        b, blank = self._block, self.visual_style.rich_style
+        y0, y1 = overview.block_rows(grid, b, r)
+        key = (-1 - r, b, scroll_x, width, self._epoch, sum(self._row_version[y0:y1]))
+        strip = self._strips.get(key)
+        if strip is None and y1 <= 0:
+            strip = Strip.blank(width, blank)
+        elif strip is None:
+            shown = (self._trail, self._planned, self._layers, self._robot_shown(), self.cursor)
+            codes = overview.block_row_codes(grid, b, r, *shown)[scroll_x : scroll_x + width]
+            strip = self._codes_strip(codes).extend_cell_length(width, blank).crop(0, width)
             self._strips[key] = strip
         return strip
 
@@ -449,30 +468,17 @@ class MapView(CellMouse, can_focus=True, inherit_bindings=False):
         """Row ``y``, cells ``x0`` to ``x1``, with runs of one style merged."""
         if x1 <= x0:
             return Strip([], 0)
-        looks = self._looks
-        look = self._look
-        segments: list[Segment] = []
-        texts: list[str] = []
-        run_style: Style | None = None
-        for code in self._row_codes(y, x0, x1).tolist():
-            text, style = looks.get(code) or look(code)
-            if style is not run_style:
-                if texts:
-                    segments.append(Segment("".join(texts), run_style))
-                texts = []
-                run_style = style
-            texts.append(text)
-        segments.append(Segment("".join(texts), run_style))
-        return Strip(segments, (x1 - x0) * ZOOM_WIDTHS[self.zoom])
+        return self._codes_strip(self._row_codes(y, x0, x1))
+
+    def _codes_strip(self, codes: np.ndarray) -> Strip:
+        return picture.codes_strip(codes, self._looks, self._look, ZOOM_WIDTHS[self.zoom])
 
     def _row_codes(self, y: int, x0: int, x1: int) -> np.ndarray:
         """The look codes of row ``y`` from ``x0`` to ``x1``, vectorised."""
         grid = self._require_grid()
         costs = self._row_costs(y, x0, x1) if self.zoom == COST_ZOOM else None
-        robot = self._robot
-        if robot is None and self._trail is not None and self._trail.position is not None:
-            robot = self._trail.position, self._trail.heading
-        return row_codes(
+        robot = self._robot_shown()
+        return picture.row_codes(
             grid,
             y,
             x0,
@@ -486,21 +492,20 @@ class MapView(CellMouse, can_focus=True, inherit_bindings=False):
             self.cursor,
         )
 
+    def _robot_shown(self) -> tuple[Cell, int] | None:
+        """The robot drawn: the reported one, else the planner's position."""
+        trail = self._trail
+        if self._robot is None and trail is not None and trail.position is not None:
+            return trail.position, trail.heading
+        return self._robot
+
     def _row_costs(self, y: int, x0: int, x1: int) -> np.ndarray:
         """The C-cost codes the cost zoom shows on row ``y``: initial, the planner's, or none."""
         grid = self._require_grid()
-        blocked = grid.blocked[y, x0:x1]
-        planner = self._planner
-        if planner is None and self._map_costs:
-            if self._initial_costs is None:
-                self._initial_costs = initial_costs(grid.blocked)
-            costs = self._initial_costs[y, x0:x1].astype(np.uint32)
-        elif planner is None or not self._planner_costs:
-            return np.where(blocked, INFINITE, NO_COST).astype(np.uint32)
-        else:
-            costs = np.array(planner.row_costs(y, x0, x1), dtype=np.uint32)
-        costs[blocked] = INFINITE
-        return costs
+        if self._planner is None and self._map_costs and self._initial_costs is None:
+            self._initial_costs = initial_costs(grid.blocked)
+        initial = self._initial_costs if self._map_costs else None
+        return picture.row_costs(grid, y, x0, x1, self._planner, self._planner_costs, initial)
 
     def _look(self, code: int) -> tuple[str, Style]:
         look = self._make_look(code, ZOOM_WIDTHS[self.zoom])
@@ -515,7 +520,9 @@ class MapView(CellMouse, can_focus=True, inherit_bindings=False):
     def _layered_style(self, names: tuple[str, ...]) -> Style:
         style = self._styles.get(names)
         if style is None:
-            style = self._styles[names] = layered_style(names, self.get_component_rich_style)
+            style = self._styles[names] = picture.layered_style(
+                names, self.get_component_rich_style
+            )
         return style
 
     # -- refreshing --------------------------------------------------------
@@ -529,9 +536,13 @@ class MapView(CellMouse, can_focus=True, inherit_bindings=False):
         grid = self._grid
         if grid is None:
             return
+        window = self.scrollable_content_region.width
+        if self.zoom == OVERVIEW_ZOOM:
+            self._block = overview.block_size(grid.width, grid.height, *self.size)
+            self.virtual_size = Size(*overview.blocks_of(grid, self._block))
+            return
         cw = ZOOM_WIDTHS[self.zoom]
         width = grid.width * cw
-        window = self.scrollable_content_region.width
         if width > window:
             # A blank margin on the right, so that scrolled fully right the
             # offset is still a whole number of cells.
@@ -553,12 +564,8 @@ class MapView(CellMouse, can_focus=True, inherit_bindings=False):
         return rows
 
     def _touch_rows(self, rows: Iterable[int]) -> None:
-        """Mark map rows changed; their visible lines are repainted before the next frame.
-
-        The repaint is batched: at 500 steps a second a frame holds several
-        moves, and asking Textual once for the union of their rows is much
-        cheaper than once per move.
-        """
+        """Mark map rows changed; their visible lines are repainted before the next frame
+        (batched: at 500 steps a second a frame holds several moves)."""
         grid = self._grid
         if grid is None:
             return
@@ -580,18 +587,14 @@ class MapView(CellMouse, can_focus=True, inherit_bindings=False):
         rows, self._pending_rows = self._pending_rows, set()
         if grid is None or not rows:
             return
+        if self.zoom == OVERVIEW_ZOOM:
+            self.refresh()  # a small view: every line is a cached strip
+            return
         width, height = self.size
         top = grid.height - 1 - self.scroll_offset.y
         lines = sorted(line for line in (top - row for row in rows) if 0 <= line < height)
-        if not lines:
-            return
-        first = previous = lines[0]
-        for line in lines[1:]:
-            if line != previous + 1:
-                self.refresh(Region(0, first, width, previous - first + 1))
-                first = line
-            previous = line
-        self.refresh(Region(0, first, width, previous - first + 1))
+        for first, count in picture.line_runs(lines):
+            self.refresh(Region(0, first, width, count))
 
     def _mask_of(self, cells: Iterable[Cell] | np.ndarray) -> np.ndarray:
-        return mask_of(self._require_grid(), cells)
+        return picture.mask_of(self._require_grid(), cells)

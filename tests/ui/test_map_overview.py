@@ -1,0 +1,116 @@
+"""Pilot tests of the overview zoom: the whole map in the view, a glyph per block."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ccpp_tui.grid import Grid
+from ccpp_tui.ui.widgets.map_look import Layer
+from ccpp_tui.ui.widgets.map_view import OVERVIEW_ZOOM, ZOOM_WIDTHS, MapView
+from tests.ui.app_driver import SIZE, app_on, settle, status_text, view_of
+from tests.ui.test_map_view import MapApp, screen_lines
+
+
+def glyph(view: MapView, cell: tuple[int, int]) -> str:
+    """The character the overview shows for the block that holds ``cell``."""
+    grid = view.grid
+    assert grid is not None
+    b = view.block
+    column, line = cell[0] // b, (grid.height - 1 - cell[1]) // b
+    return view.render_line(line - view.scroll_offset.y).text[column - view.scroll_offset.x]
+
+
+async def test_the_overview_fits_a_4096_map_and_shows_an_obstacles_block() -> None:
+    grid = Grid.blank(4096, 4096)
+    grid.blocked[1000, 3000] = True  # cell (3000, 1000)
+    grid.start = (0, 0)
+    async with app_on(grid).run_test(size=SIZE) as pilot:
+        view = view_of(pilot)
+        while view.zoom != OVERVIEW_ZOOM:
+            await pilot.press("z")
+        await pilot.pause()
+        assert "overview" in status_text(pilot)
+        width, height = view.scrollable_content_region.size
+        assert view.virtual_size.width <= width and view.virtual_size.height <= height
+        assert view.block * view.virtual_size.width >= 4096
+        assert view.block * view.virtual_size.height >= 4096
+        assert view.scroll_offset == (0, 0)
+        assert glyph(view, (3000, 1000)) == " "  # the obstacle's solid block
+        assert glyph(view, (2000, 2000)) == "·"  # free
+        assert glyph(view, (0, 0)) == "S"
+        # A frame of the whole overview, no strip cached.
+        view.notify_style_update()
+        began = time.perf_counter()
+        screen_lines(view)
+        assert time.perf_counter() - began < 1.0  # generous for CI; about 0.03 s here
+        # The cursor moves by blocks; a click puts it on the block clicked.
+        view.cursor = (2048, 2048)
+        await pilot.press("right")
+        assert view.cursor == (2048 + view.block, 2048)
+        line = (4095 - 1000) // view.block
+        gutter = view.styles.gutter
+        offset = (gutter.left + 3000 // view.block, gutter.top + line)
+        await pilot.click(MapView, offset=offset)
+        await pilot.pause()
+        assert view.cursor[0] // view.block == 3000 // view.block
+        assert (4095 - view.cursor[1]) // view.block == line
+
+
+async def test_the_overview_follows_edits_and_the_resize() -> None:
+    grid = Grid.blank(487, 969)
+    async with MapApp(grid).run_test(size=(60, 20)) as pilot:
+        view = pilot.app.query_one(MapView)
+        view.zoom = OVERVIEW_ZOOM
+        await pilot.pause()
+        block = view.block
+        assert view.virtual_size.width <= view.size.width
+        assert view.virtual_size.height <= view.size.height
+        assert glyph(view, (100, 500)) == "·"
+        grid.blocked[500, 100] = True
+        view.refresh_cells([(100, 500)])
+        await pilot.pause()
+        assert glyph(view, (100, 500)) == " "
+        await pilot.resize_terminal(120, 40)
+        await pilot.pause()
+        assert view.block < block
+        assert view.virtual_size.height <= view.size.height
+        assert glyph(view, (100, 500)) == " "
+
+
+async def test_the_robots_block_shows_the_robot_over_everything() -> None:
+    grid = Grid.blank(4096, 4096)
+    grid.blocked[2000:2100, 1000:1100] = True
+    async with MapApp(grid).run_test(size=(100, 40)) as pilot:
+        view = pilot.app.query_one(MapView)
+        view.zoom = OVERVIEW_ZOOM
+        view.cursor = (0, 0)
+        reported = np.zeros((4096, 4096), dtype=bool)
+        reported[2000:2100, 1000:1100] = True
+        view.set_layer(Layer.REPORTED, reported)
+        view.set_robot((1050, 2050), "E")
+        await pilot.pause()
+        assert glyph(view, (1050, 2050)) == "►"
+        text = view.cell_look((1050, 2050))[0]  # the cell itself, as at other zooms
+        assert text == "►"
+        view.set_robot((10, 10), "N")
+        await pilot.pause()
+        assert glyph(view, (10, 10)) == "▲"
+        assert glyph(view, (1050, 2050)) != "►"
+
+
+async def test_plan_mode_runs_at_the_overview() -> None:
+    grid = Grid.blank(300, 200)
+    grid.start = (0, 0)
+    async with app_on(grid).run_test(size=SIZE) as pilot:
+        view = view_of(pilot)
+        view.zoom = OVERVIEW_ZOOM
+        await pilot.press("f3")
+        await settle(pilot)
+        await pilot.press("end")
+        await settle(pilot)
+        trail = view.trail
+        assert trail is not None and trail.position is not None
+        assert glyph(view, trail.position) in "●▲▼►◄"
+        assert len(ZOOM_WIDTHS) == OVERVIEW_ZOOM + 1
