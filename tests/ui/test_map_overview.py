@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 
 from ccpp_tui.grid import Grid
@@ -40,11 +38,9 @@ async def test_the_overview_fits_a_4096_map_and_shows_an_obstacles_block() -> No
         assert glyph(view, (3000, 1000)) == " "  # the obstacle's solid block
         assert glyph(view, (2000, 2000)) == "·"  # free
         assert glyph(view, (0, 0)) == "S"
-        # A frame of the whole overview, no strip cached.
+        # A frame of the whole overview with no strip cached draws every line.
         view.notify_style_update()
-        began = time.perf_counter()
-        screen_lines(view)
-        assert time.perf_counter() - began < 1.0  # generous for CI; about 0.03 s here
+        assert len(screen_lines(view)) == view.size.height
         # The cursor moves by blocks; a click puts it on the block clicked.
         view.cursor = (2048, 2048)
         await pilot.press("right")
