@@ -35,6 +35,9 @@ def test_monitor_mode_after_an_obstacle_on_the_room(snap_compare) -> None:  # ty
         panel._deliver(batch)
         await until(pilot, lambda: panel.state is not None and panel.state.lines == len(lines))
         await until(pilot, lambda: not panel._applying)
+        # The numbers refresh on a timer; draw them now, so a slow machine's
+        # snapshot never catches the previous refresh.
+        panel._show_stats()
         await pilot.pause()
 
     assert snap_compare(app, terminal_size=TERMINAL, run_before=half_a_run)
