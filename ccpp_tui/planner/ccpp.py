@@ -167,7 +167,36 @@ def check_order(order: str) -> str:
     return normal
 
 
-class CoveragePlanner:
+class GridViews:
+    """Whole-map views of a planner's flat cell entries, shared by every stepping planner.
+
+    A subclass keeps ``grid`` and provides ``_entries()`` (the inner block of
+    its ``cost + 16 * state`` entries) and ``path_xy()``.
+    """
+
+    grid: Grid
+
+    def _entries(self) -> np.ndarray:
+        raise NotImplementedError
+
+    def path_xy(self) -> np.ndarray:
+        raise NotImplementedError
+
+    def cost_grid(self) -> np.ndarray:
+        """All C-costs as an (height, width) int array, ``-1`` for obstacles (infinite)."""
+        cost = self._entries() & _COST_MASK
+        return np.where(self.grid.blocked, -1, cost.astype(np.int64))
+
+    def covered_grid(self) -> np.ndarray:
+        """The covered mask as an (height, width) bool array."""
+        covered: np.ndarray = self._entries() >> 4 == COVERED
+        return covered
+
+    def path_cells(self) -> list[Cell]:
+        return cells_along(self.path_xy(), max(self.grid.size))
+
+
+class CoveragePlanner(GridViews):
     """The paper's planner as a state machine over one map.
 
     The start cell is covered on construction (move 0).  Then :meth:`step`
@@ -313,19 +342,6 @@ class CoveragePlanner:
         base = (y + 1) * self._pw + 1
         row = self._cells[base + x0 : base + (self.grid.width if x1 is None else x1)]
         return bytes(row).translate(_STATE_OF_ENTRY)
-
-    def cost_grid(self) -> np.ndarray:
-        """All C-costs as an (height, width) int array, ``-1`` for obstacles (infinite)."""
-        cost = self._entries() & _COST_MASK
-        return np.where(self.grid.blocked, -1, cost.astype(np.int64))
-
-    def covered_grid(self) -> np.ndarray:
-        """The covered mask as an (height, width) bool array."""
-        covered: np.ndarray = self._entries() >> 4 == COVERED
-        return covered
-
-    def path_cells(self) -> list[Cell]:
-        return cells_along(self.path_xy(), max(self.grid.size))
 
     def path_kinds(self) -> list[MoveKind]:
         return kinds_of(bytes(self._kinds))

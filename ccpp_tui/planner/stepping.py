@@ -28,7 +28,7 @@ from abc import ABC, abstractmethod
 import numpy as np
 
 from ccpp_tui.grid import Cell, Grid
-from ccpp_tui.planner.ccpp import DEFAULT_ORDER, check_order, initial_costs
+from ccpp_tui.planner.ccpp import DEFAULT_ORDER, GridViews, check_order, initial_costs
 from ccpp_tui.planner.flat import BLOCKED, COVERED, FlatMap
 from ccpp_tui.planner.metrics import PlanStats, RobotModel, count_turns
 from ccpp_tui.planner.plan import (
@@ -41,7 +41,6 @@ from ccpp_tui.planner.plan import (
     MoveKind,
     Plan,
     PlannerState,
-    cells_along,
     kinds_of,
 )
 
@@ -65,7 +64,7 @@ def move_codes(flat_path: np.ndarray, precovered: np.ndarray) -> bytes:
     return codes.tobytes()
 
 
-class PathPlanner(ABC):
+class PathPlanner(GridViews, ABC):
     """A planner that computes its whole path, then steps through it like the paper's."""
 
     def __init__(
@@ -201,17 +200,6 @@ class PathPlanner(ABC):
         base = (y + 1) * self._pw + 1
         row = self._stepping_state()[base + x0 : base + (self.grid.width if x1 is None else x1)]
         return bytes(row).translate(_STATE_OF_ENTRY)
-
-    def cost_grid(self) -> np.ndarray:
-        cost = self._entries() & _COST_MASK
-        return np.where(self.grid.blocked, -1, cost.astype(np.int64))
-
-    def covered_grid(self) -> np.ndarray:
-        covered: np.ndarray = self._entries() >> 4 == COVERED
-        return covered
-
-    def path_cells(self) -> list[Cell]:
-        return cells_along(self.path_xy(), max(self.grid.size))
 
     def path_kinds(self) -> list[MoveKind]:
         return kinds_of(self._codes[: self._at + 1])
