@@ -48,6 +48,16 @@ def ended(panel: MonitorPanel) -> bool:
     return panel.status is not None and panel.status.state is LinkState.ENDED
 
 
+def all_applied(panel: MonitorPanel, lines: int) -> bool:
+    """The link has ended and the panel has applied all ``lines`` the links read.
+
+    The ending and the last lines travel separately (the lines through the
+    thread that applies them), so the ending alone does not mean the count is
+    final.
+    """
+    return ended(panel) and panel.state is not None and panel.state.lines == lines
+
+
 @pytest.mark.parametrize("source", ["replay", "exec"])
 async def test_r_after_the_source_ended_reads_it_again(tmp_path: Path, source: str) -> None:
     spec: SourceSpec = replay_of_fig11(tmp_path) if source == "replay" else command_on_fig11()
@@ -55,16 +65,14 @@ async def test_r_after_the_source_ended_reads_it_again(tmp_path: Path, source: s
     panel = app.map_screen.monitor_panel
     async with app.run_test(size=SIZE) as pilot:
         await until(pilot, lambda: ended(panel))
-        assert panel.state is not None
-        first = panel.state.lines
+        assert panel.link is not None
+        first = panel.link.lines  # what the link read, final once it has ended
+        assert first > 0
+        await until(pilot, lambda: all_applied(panel, first))
         for runs in (2, 3):  # after the first ending, and after the ending of a reconnection
             await pilot.press("r")
             # The same source again, from its beginning: the lines add up.
-            await until(
-                pilot,
-                lambda: panel.state is not None and panel.state.lines == runs * first,  # noqa: B023
-            )
-            await until(pilot, lambda: ended(panel))
+            await until(pilot, lambda: all_applied(panel, runs * first))  # noqa: B023
         assert app.is_running and app.screen is app.map_screen
 
 
