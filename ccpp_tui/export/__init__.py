@@ -5,6 +5,7 @@ Every export is written atomically (:func:`ccpp_tui.files.write_atomic`).
 
 from ccpp_tui.export.arduino import (
     HEADER_NAME,
+    HOOKS_HEADER_NAME,
     MEGA2560_SKETCH_FLASH,
     PATH_FLASH_LIMIT,
     SKETCH_NAME,
@@ -14,6 +15,7 @@ from ccpp_tui.export.arduino import (
     check_path_fits,
     format_arduino_header,
     path_flash_bytes,
+    shipped_hooks_header,
     shipped_sketch,
     write_arduino_header,
     write_sketch_folder,
@@ -29,6 +31,7 @@ from ccpp_tui.export.plan_csv import (
 
 __all__ = [
     "HEADER_NAME",
+    "HOOKS_HEADER_NAME",
     "MEGA2560_SKETCH_FLASH",
     "PATH_FLASH_LIMIT",
     "SKETCH_NAME",
@@ -42,6 +45,7 @@ __all__ = [
     "parse_plan_csv",
     "path_flash_bytes",
     "read_plan_csv",
+    "shipped_hooks_header",
     "shipped_sketch",
     "write_arduino_header",
     "write_plan_csv",

@@ -3,7 +3,8 @@
 :func:`format_arduino_header` writes the path as arrays in flash for
 ``ccpp_follower.ino``, refusing a path that would not leave room for the
 sketch in the Mega 2560's flash.  :func:`write_sketch_folder` writes the whole
-sketch folder (the shipped sketch, an arduino-mk ``Makefile`` and ``path.h``)
+sketch folder (the shipped sketch, the motor hooks header both sketches include,
+an arduino-mk ``Makefile`` and ``path.h``)
 as ``ccpp-tui firmware`` does.  Documented in ``docs/robot.md``.
 """
 
@@ -27,6 +28,10 @@ HEADER_NAME = "path.h"
 #: The version-2 sketch, which holds no path (``firmware --stream``), and its settings header.
 STREAM_SKETCH_NAME = "ccpp_stream"
 ROBOT_HEADER_NAME = "robot.h"
+#: The motor hooks, bump switch and grid types that both sketches include; shipped once, in
+#: ``ccpp_tui/firmware/``, and written into every sketch folder, where the Arduino IDE and
+#: arduino-mk look for a sketch's own headers.
+HOOKS_HEADER_NAME = "motor_hooks.h"
 #: The streaming sketch sends cells as 16-bit numbers.
 STREAM_MAX_SIDE = 65536
 
@@ -215,6 +220,11 @@ def shipped_sketch(name: str = SKETCH_NAME) -> bytes:
     return (resources.files("ccpp_tui") / "firmware" / name / f"{name}.ino").read_bytes()
 
 
+def shipped_hooks_header() -> bytes:
+    """``motor_hooks.h`` as the package ships it: the motor hooks both sketches include."""
+    return (resources.files("ccpp_tui") / "firmware" / HOOKS_HEADER_NAME).read_bytes()
+
+
 def _sketch_folder(outdir: str | Path, name: str) -> Path:
     if not str(outdir):
         raise InputError("OUTDIR", "an empty folder name", "a folder (. for this one)")
@@ -222,13 +232,19 @@ def _sketch_folder(outdir: str | Path, name: str) -> Path:
 
 
 def _write_sketch_files(folder: Path, name: str, replace: bool, header: Path) -> list[str]:
-    """Write the sketch ``name`` and its Makefile into ``folder``, keeping edited copies.
+    """Write the sketch ``name``, the motor hooks header and the Makefile into ``folder``.
+
+    An edited copy of any of them is kept unless ``replace``.
 
     Refuses (before writing anything) a sketch file or ``header`` that is not a
     regular file: reading a FIFO there would block for ever.
     """
     makefile = MAKEFILE_TEMPLATE.format(target=name).encode()
-    files = ((f"{name}.ino", shipped_sketch(name)), ("Makefile", makefile))
+    files = (
+        (f"{name}.ino", shipped_sketch(name)),
+        (HOOKS_HEADER_NAME, shipped_hooks_header()),
+        ("Makefile", makefile),
+    )
     for target in [folder / file_name for file_name, _ in files] + [header]:
         check_regular_file(target, "a regular file (the sketch folder's own)")
     with writing(folder, "a folder that can be made"):
@@ -279,7 +295,7 @@ def write_stream_sketch_folder(
 ) -> tuple[Path, list[str]]:
     """Write ``OUTDIR/ccpp_stream/``, the version-2 sketch, for a map of ``size`` cells.
 
-    As with :func:`write_sketch_folder`, an edited sketch or Makefile is kept
+    As with :func:`write_sketch_folder`, an edited sketch, hooks header or Makefile is kept
     unless ``replace``; ``robot.h`` is always rewritten.
     """
     folder = _sketch_folder(outdir, STREAM_SKETCH_NAME)
@@ -306,9 +322,10 @@ def write_sketch_folder(
 ) -> tuple[Path, list[str]]:
     """Write ``OUTDIR/ccpp_follower/``; returns the folder and a line per file saying what happened.
 
-    The sketch and Makefile are the user's to edit (the motor hooks live in
-    the sketch), so an existing copy that differs from the shipped one is
-    kept unless ``replace``; ``path.h`` is always rewritten.
+    The sketch, ``motor_hooks.h`` and the Makefile are the user's to edit (the
+    motor hooks live in ``motor_hooks.h``), so an existing copy that differs
+    from the shipped one is kept unless ``replace``; ``path.h`` is always
+    rewritten.
     """
     folder = _sketch_folder(outdir, SKETCH_NAME)
     header = folder / HEADER_NAME

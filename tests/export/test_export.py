@@ -16,10 +16,12 @@ from ccpp_tui.cli import main
 from ccpp_tui.errors import InputError
 from ccpp_tui.export.arduino import (
     CHUNK_STEPS,
+    HOOKS_HEADER_NAME,
     MEGA2560_SKETCH_FLASH,
     PATH_FLASH_LIMIT,
     PathTooLarge,
     format_arduino_header,
+    shipped_hooks_header,
     shipped_sketch,
     write_stream_sketch_folder,
 )
@@ -289,19 +291,31 @@ def test_firmware_command_writes_the_sketch_folder_and_keeps_edits(
     assert main(["firmware", str(MAPS_DIR / "paper-fig11.txt"), str(tmp_path)]) == 0
     folder = tmp_path / "ccpp_follower"
     sketch = folder / "ccpp_follower.ino"
-    assert {p.name for p in folder.iterdir()} == {"ccpp_follower.ino", "path.h", "Makefile"}
+    hooks = folder / HOOKS_HEADER_NAME
+    assert {p.name for p in folder.iterdir()} == {
+        "ccpp_follower.ino",
+        HOOKS_HEADER_NAME,
+        "path.h",
+        "Makefile",
+    }
     assert '#include "path.h"' in sketch.read_text()
+    assert f'#include "{HOOKS_HEADER_NAME}"' in sketch.read_text()
+    assert hooks.read_bytes() == shipped_hooks_header()
     assert "BOARD_TAG = mega" in (folder / "Makefile").read_text()
 
-    edited = sketch.read_text().replace("void setupMotors() {", "void setupMotors() { /* mine */")
-    sketch.write_text(edited)
+    # The motor hooks live in the shared header: an edited one is kept, as the sketch is.
+    edited = hooks.read_text().replace("void setupMotors() {", "void setupMotors() { /* mine */")
+    hooks.write_text(edited)
+    sketch.write_text(sketch.read_text() + "// my sketch\n")
     assert main(["firmware", str(MAPS_DIR / "room.txt"), str(tmp_path)]) == 0
-    assert sketch.read_text() == edited
-    assert "kept" in capsys.readouterr().out
+    assert hooks.read_text() == edited
+    assert sketch.read_text().endswith("// my sketch\n")
+    assert capsys.readouterr().out.count("kept") == 2
     assert "room.txt" in (folder / "path.h").read_text()
 
     assert main(["firmware", str(MAPS_DIR / "room.txt"), str(tmp_path), "--replace-sketch"]) == 0
-    assert "/* mine */" not in sketch.read_text()
+    assert "/* mine */" not in hooks.read_text()
+    assert sketch.read_bytes() == shipped_sketch()
 
 
 def test_firmware_stream_writes_the_protocol_2_sketch_with_no_path(
@@ -310,8 +324,14 @@ def test_firmware_stream_writes_the_protocol_2_sketch_with_no_path(
     room = str(MAPS_DIR / "room.txt")
     assert main(["firmware", room, str(tmp_path), "--stream", "--speed", "0.5"]) == 0
     folder = tmp_path / "ccpp_stream"
-    assert sorted(p.name for p in folder.iterdir()) == ["Makefile", "ccpp_stream.ino", "robot.h"]
+    assert sorted(p.name for p in folder.iterdir()) == [
+        "Makefile",
+        "ccpp_stream.ino",
+        HOOKS_HEADER_NAME,
+        "robot.h",
+    ]
     assert (folder / "ccpp_stream.ino").read_bytes() == shipped_sketch("ccpp_stream")
+    assert (folder / HOOKS_HEADER_NAME).read_bytes() == shipped_hooks_header()
     assert "TARGET = ccpp_stream" in (folder / "Makefile").read_text()
     robot_h = (folder / "robot.h").read_text()
     assert "#define CCPP_DRIVE_MS 500UL" in robot_h  # 0.25 m at 0.5 m/s

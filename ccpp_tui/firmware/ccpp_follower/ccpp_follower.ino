@@ -14,8 +14,9 @@
  *                 cell is done, so a POS line always tells where the robot really is.  STOP is final;
  *                 reset the board to start the path again.
  *
- * To drive a real robot, fill in the three MOTOR HOOKS below: setupMotors(), turnTo() and
- * driveOneCell().  As shipped they only wait, so the sketch runs on a bare board or in simavr.
+ * The motor hooks (setupMotors(), turnTo(), driveOneCell()) and the bump switch are in
+ * motor_hooks.h beside this sketch, which ccpp_stream.ino shares: fill the hooks in to drive a
+ * real robot.  As shipped they only wait, so the sketch runs on a bare board or in simavr.
  */
 
 #include <avr/pgmspace.h>
@@ -28,26 +29,9 @@
 #ifndef CCPP_BAUD
 #define CCPP_BAUD 115200UL
 #endif
-/* How long the default hooks take for one cell and for a 90 degree turn.  path.h sets them from
-   the planner's robot model (cell size / speed, turn time); these are fallbacks. */
-#ifndef CCPP_DRIVE_MS
-#define CCPP_DRIVE_MS 1250UL
-#endif
-#ifndef CCPP_TURN_MS
-#define CCPP_TURN_MS 1000UL
-#endif
 /* Time between READY and the first move: put the robot down, let the host connect. */
 #ifndef CCPP_START_DELAY_MS
 #define CCPP_START_DELAY_MS 3000UL
-#endif
-/* Bump sensor: a switch from this pin to GND, read with the internal pull-up, so LOW means
-   pressed.  -1: no bump sensor. */
-#ifndef CCPP_BUMP_PIN
-#define CCPP_BUMP_PIN -1
-#endif
-/* The way the robot faces on the start cell: 0 north (+y), 1 east (+x), 2 south, 3 west. */
-#ifndef CCPP_START_HEADING
-#define CCPP_START_HEADING 0
 #endif
 /* Start part-way along the path, at this step (put the robot on that cell, facing
    CCPP_START_HEADING), to finish a run that was cut short. */
@@ -61,16 +45,11 @@
    simavr ends the emulation when the CPU halts, which is how the tests run it. */
 /* #define CCPP_HALT_WHEN_FINISHED */
 
-/* ---- Headings and the path in flash ---- */
+/* The motor hooks, the bump switch, their settings (CCPP_DRIVE_MS, CCPP_TURN_MS, CCPP_BUMP_PIN,
+   CCPP_START_HEADING) and the Heading and Cell types. */
+#include "motor_hooks.h"
 
-enum Heading : uint8_t { NORTH = 0, EAST = 1, SOUTH = 2, WEST = 3 };
-
-static const char HEADING_NAMES[] = "NESW";
-
-struct Cell {
-  uint16_t x;
-  uint16_t y;
-};
+/* ---- The path in flash ---- */
 
 /* Path step `step` (0 is the start).  The path may exceed 64 KiB of flash, so it is read
    through far addresses. */
@@ -105,50 +84,6 @@ static bool pauseRequested = false;
 static bool stopRequested = false;
 static uint32_t nextStep = CCPP_FIRST_STEP + 1;
 static Cell position;
-static Heading heading = (Heading)CCPP_START_HEADING;
-
-/* True while the bump sensor is pressed. */
-bool bumpPressed() {
-#if CCPP_BUMP_PIN >= 0
-  return digitalRead(CCPP_BUMP_PIN) == LOW;
-#else
-  return false;
-#endif
-}
-
-static void serviceSerial();
-
-/* Wait `ms` milliseconds while reading host commands; false as soon as the bumper fires. */
-bool waitWatchingBumper(unsigned long ms) {
-  unsigned long began = millis();
-  do {
-    serviceSerial();
-    if (bumpPressed()) return false;
-  } while (millis() - began < ms);
-  return true;
-}
-
-/* ==== MOTOR HOOKS: put the robot's motor code here ========================================= */
-
-/* Called once at boot: set the motor driver pins up. */
-void setupMotors() {
-}
-
-/* Turn on the spot from `heading` (the current one) to `target`.  quarterTurns is 1 for 90
-   degrees clockwise, 3 for 90 degrees anticlockwise, 2 for a half turn. */
-void turnTo(Heading target) {
-  uint8_t quarterTurns = (uint8_t)(target - heading + 4) % 4;
-  unsigned long ms = (quarterTurns == 2 ? 2 : 1) * CCPP_TURN_MS;
-  waitWatchingBumper(ms);  // a real robot: spin the wheels in opposite directions for `ms`
-}
-
-/* Drive forward one cell.  Return false if the bumper fired on the way (then back up to the cell
-   you came from): the sketch reports the cell ahead as an obstacle and stops. */
-bool driveOneCell() {
-  return waitWatchingBumper(CCPP_DRIVE_MS);  // a real robot: drive both wheels, count encoder ticks
-}
-
-/* ==== end of the motor hooks ================================================================ */
 
 static void printCellMessage(const __FlashStringHelper *keyword, Cell cell) {
   Serial.print(keyword);
@@ -217,10 +152,7 @@ static void serviceSerial() {
 
 void setup() {
   Serial.begin(CCPP_BAUD);
-#if CCPP_BUMP_PIN >= 0
-  pinMode(CCPP_BUMP_PIN, INPUT_PULLUP);
-#endif
-  setupMotors();
+  setupHardware();
   Serial.println(F("READY"));
   Serial.print(F("ccpp_follower: "));
   Serial.print(CCPP_STEPS);

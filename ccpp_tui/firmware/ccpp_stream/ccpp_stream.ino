@@ -37,16 +37,17 @@
  * with a CRC), so after a reset (the reset button, or the host opening the port) it says HERE with
  * them and the run goes on; after a power-on it does not know, and the host tells it with AT.
  *
- * To drive a real robot, fill in the three MOTOR HOOKS below: setupMotors(), turnTo() and
- * driveOneCell().  As shipped they only wait, so the sketch runs on a bare board or in simavr.
- * A fourth hook, movedByHand(), lets a robot that knows when it was carried to another cell (a
- * button, a position fix) say so; the host then replans from there.
+ * The motor hooks (setupMotors(), turnTo(), driveOneCell()) and the bump switch are in
+ * motor_hooks.h beside this sketch, which ccpp_follower.ino shares: fill the hooks in to drive a
+ * real robot.  As shipped they only wait, so the sketch runs on a bare board or in simavr.
+ * A fourth hook, movedByHand() below, lets a robot that knows when it was carried to another
+ * cell (a button, a position fix) say so; the host then replans from there.
  */
 
 #include <avr/sleep.h>
 
 /* robot.h, written beside this sketch by `ccpp-tui firmware --stream`, sets the hooks' timings
-   from the robot model; without it the defaults below apply. */
+   from the robot model; without it the defaults in motor_hooks.h apply. */
 #if defined(__has_include)
 #if __has_include("robot.h")
 #include "robot.h"
@@ -57,22 +58,6 @@
 
 #ifndef CCPP_BAUD
 #define CCPP_BAUD 115200UL
-#endif
-/* How long the default hooks take for one cell and for a 90 degree turn. */
-#ifndef CCPP_DRIVE_MS
-#define CCPP_DRIVE_MS 1250UL
-#endif
-#ifndef CCPP_TURN_MS
-#define CCPP_TURN_MS 1000UL
-#endif
-/* Bump sensor: a switch from this pin to GND, read with the internal pull-up, so LOW means
-   pressed.  -1: no bump sensor. */
-#ifndef CCPP_BUMP_PIN
-#define CCPP_BUMP_PIN -1
-#endif
-/* The way the robot faces when it is put down: 0 north (+y), 1 east (+x), 2 south, 3 west. */
-#ifndef CCPP_START_HEADING
-#define CCPP_START_HEADING 0
 #endif
 /* Moves held at once (one byte each).  The host sends more as these are driven. */
 #ifndef CCPP_CAPACITY
@@ -90,15 +75,11 @@
 #error "CCPP_CAPACITY must be from 1 to 4096 moves"
 #endif
 
+/* The motor hooks, the bump switch, their settings (CCPP_DRIVE_MS, CCPP_TURN_MS, CCPP_BUMP_PIN,
+   CCPP_START_HEADING) and the Heading and Cell types. */
+#include "motor_hooks.h"
+
 static const uint8_t PROTOCOL_VERSION = 2;
-static const char HEADING_NAMES[] = "NESW";
-
-enum Heading : uint8_t { NORTH = 0, EAST = 1, SOUTH = 2, WEST = 3 };
-
-struct Cell {
-  uint16_t x;
-  uint16_t y;
-};
 
 /* ---- What survives a reset ---- */
 
@@ -126,7 +107,6 @@ static uint8_t keptCheck() { return crc8((const uint8_t *)&kept, sizeof kept - 1
 
 static bool located = false;
 static Cell position;
-static Heading heading = (Heading)CCPP_START_HEADING;
 static uint32_t step = 0;
 static uint16_t route = 0;
 static uint8_t moves[CCPP_CAPACITY];
@@ -236,46 +216,7 @@ static void finish() {
 #endif
 }
 
-/* True while the bump sensor is pressed. */
-bool bumpPressed() {
-#if CCPP_BUMP_PIN >= 0
-  return digitalRead(CCPP_BUMP_PIN) == LOW;
-#else
-  return false;
-#endif
-}
-
-static void serviceSerial();
-
-/* Wait `ms` milliseconds while reading the host's lines; false as soon as the bumper fires. */
-bool waitWatchingBumper(unsigned long ms) {
-  unsigned long began = millis();
-  do {
-    serviceSerial();
-    if (bumpPressed()) return false;
-  } while (millis() - began < ms);
-  return true;
-}
-
-/* ==== MOTOR HOOKS: put the robot's motor code here ========================================= */
-
-/* Called once at boot: set the motor driver pins up. */
-void setupMotors() {
-}
-
-/* Turn on the spot from `heading` (the current one) to `target`.  quarterTurns is 1 for 90
-   degrees clockwise, 3 for 90 degrees anticlockwise, 2 for a half turn. */
-void turnTo(Heading target) {
-  uint8_t quarterTurns = (uint8_t)(target - heading + 4) % 4;
-  unsigned long ms = (quarterTurns == 2 ? 2 : 1) * CCPP_TURN_MS;
-  waitWatchingBumper(ms);  // a real robot: spin the wheels in opposite directions for `ms`
-}
-
-/* Drive forward one cell.  Return false if the bumper fired on the way (then back up to the cell
-   you came from): the sketch reports the cell ahead as an obstacle and waits for a new route. */
-bool driveOneCell() {
-  return waitWatchingBumper(CCPP_DRIVE_MS);  // a real robot: drive both wheels, count encoder ticks
-}
+/* ==== The fourth hook (the motor hooks are in motor_hooks.h) ================================ */
 
 /* Return true, with `where` set, when the robot has been put down on another cell by hand (say a
    "here" button pressed with the cell from a position fix).  The sketch drops its moves, says
@@ -285,7 +226,7 @@ bool movedByHand(Cell &where) {
   return false;
 }
 
-/* ==== end of the motor hooks ================================================================ */
+/* ==== end of the fourth hook =============================================================== */
 
 /* ---- Checked lines in ---- */
 
@@ -521,10 +462,7 @@ static void heartbeat() {
 
 void setup() {
   Serial.begin(CCPP_BAUD);
-#if CCPP_BUMP_PIN >= 0
-  pinMode(CCPP_BUMP_PIN, INPUT_PULLUP);
-#endif
-  setupMotors();
+  setupHardware();
   if (kept.magic == KEPT_MAGIC && kept.check == keptCheck() && kept.heading < 4) {
     located = true;
     step = kept.step;
