@@ -157,7 +157,8 @@ def load_map(
             text = data.decode("utf-8").removeprefix("\ufeff")
         except UnicodeDecodeError:
             text = ""
-        if text and occupancy.looks_like_map_yaml(p, text):
+        # An empty file is a text map, unless its name says it is a map YAML.
+        if (text or not data) and occupancy.looks_like_map_yaml(p, text):
             return occupancy.import_ros_map(p, settings, warn, text).grid
     return parse_map_bytes(data, source)
 

@@ -91,6 +91,8 @@ _IMAGE_MAGIC = (
     b"MM\x00*",
 )
 _NETPBM = re.compile(rb"P[1-7]\s")
+#: A RIFF container holding a WebP image.
+_WEBP = re.compile(rb"RIFF.{4}WEBP", re.DOTALL)
 #: A YAML line with a key only a ROS map YAML has (text maps never hold a colon).
 _MAP_YAML_KEY = re.compile(
     r"^\s*(image|resolution|origin|occupied_thresh|free_thresh|negate|mode)\s*:", re.MULTILINE
@@ -157,7 +159,11 @@ class ImportedMap:
 
 def looks_like_image(head: bytes) -> bool:
     """True when ``head`` (a file's first bytes) starts like an image file."""
-    return head.startswith(_IMAGE_MAGIC) or _NETPBM.match(head) is not None
+    return (
+        head.startswith(_IMAGE_MAGIC)
+        or _NETPBM.match(head) is not None
+        or _WEBP.match(head) is not None
+    )
 
 
 def looks_like_map_yaml(path: Path, text: str) -> bool:
@@ -215,7 +221,7 @@ def read_map_yaml(path: Path, text: str | None = None) -> MapYaml:
             raise fail(key, repr(values[key]), "a number from 0 to 1")
         thresholds[key] = value
     negate = values.get("negate", 0)
-    if not isinstance(negate, (bool, int)):
+    if not isinstance(negate, (bool, int)) or negate not in (0, 1):
         raise fail("negate", repr(negate), "0, 1, true or false")
     mode = values.get("mode", TRINARY)
     if not isinstance(mode, str) or mode.lower() not in MODES:
@@ -302,6 +308,11 @@ def read_grey(path: Path, named_by: str | None = None) -> tuple[np.ndarray, np.n
         except OSError as error:
             found = (error.strerror or str(error)).lower()
             raise MapError(source, found, "a readable PNG, PGM or BMP image") from None
+        except (ValueError, SyntaxError) as error:
+            # Pillow's PGM reader raises ValueError for a header cut short or not numbers.
+            raise MapError(
+                source, f"a damaged image ({error})", "a readable PNG, PGM or BMP image"
+            ) from None
         with image:
             width, height = image.size
             if width * height > MAX_IMAGE_PIXELS:

@@ -390,3 +390,40 @@ def test_an_imported_map_starts_in_its_largest_region(tmp_path: Path) -> None:
     assert grid.start == (3, 0)  # the room's lowest, leftmost cell
     plan = plan_coverage(grid, grid.effective_start)
     assert plan.stats.covered == 7 * 5 and plan.stats.unreachable == 2 * 5
+
+
+@pytest.mark.parametrize(
+    "data",
+    [
+        b"P5\n6",  # the header ends before the height
+        b"P5\n6 4\n",  # ... before the largest grey value
+        b"P5\n6 4\n2x5\n",  # a largest grey value that is not a number
+        b"P5\n6\xfc 4\n255\n",  # a width that is not a number
+    ],
+)
+def test_a_pgm_with_a_damaged_header_is_one_clear_error(tmp_path: Path, data: bytes) -> None:
+    (tmp_path / "cut.pgm").write_bytes(data)
+    for path in (write_map_yaml(tmp_path, "cut.pgm"), tmp_path / "cut.pgm"):
+        with pytest.raises(MapError, match=r"cut.pgm: found a damaged image \(.+\), expected"):
+            load_map(path, ImportSettings(resolution=0.1))
+
+
+@pytest.mark.parametrize("negate", [2, -1])
+def test_negate_is_0_or_1_as_the_docs_say(tmp_path: Path, negate: int) -> None:
+    write_pgm(tmp_path / "paper.pgm", PAPER)
+    path = write_map_yaml(tmp_path, "paper.pgm", negate=negate)
+    with pytest.raises(MapError, match=rf"map.yaml:\d+:9: found negate {negate}, expected 0, 1"):
+        load_map(path, ImportSettings(cell_size=0.2))
+
+
+def test_an_empty_yaml_is_a_yaml_without_a_mapping_not_a_text_map(tmp_path: Path) -> None:
+    (tmp_path / "empty.yaml").write_bytes(b"")
+    with pytest.raises(MapError, match="empty.yaml:1:1: found no YAML mapping, expected a ROS map"):
+        load_map(tmp_path / "empty.yaml")
+
+
+def test_a_webp_image_is_read_as_an_image(tmp_path: Path) -> None:
+    Image.fromarray(PAPER).save(tmp_path / "paper.webp", lossless=True)
+    grid = load_map(tmp_path / "paper.webp", ImportSettings(cell_size=0.2, resolution=0.1))
+    assert grid.size == (3, 2)
+    assert grid.blocked.tolist() == [[True, False, False], [False, False, True]]
