@@ -69,7 +69,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "ratio of each to the best on that map (the best among the planners that cover "
         "every reachable cell). The best value in each column is highlighted."
     )
-    parser.add_argument("maps", nargs="+", metavar="MAP", help="map files (text or MovingAI .map)")
+    parser.add_argument(
+        "maps",
+        nargs="+",
+        metavar="MAP",
+        help="map files: text, MovingAI .map, ROS map YAML, or images with --resolution",
+    )
     parser.add_argument(
         "--planners",
         type=planner_list,

@@ -88,7 +88,7 @@ def add_import_arguments(parser: argparse.ArgumentParser) -> None:
     """``--cell-size`` and the options that turn an occupancy map or image into cells."""
     group = parser.add_argument_group(
         "occupancy maps (ROS map YAML, images)",
-        "How an occupancy map becomes coverage cells; see docs/maps.md.",
+        "How an occupancy map becomes coverage cells; see docs/occupancy.md.",
     )
     cell = ROBOT_LIMITS["cell_size"]
     group.add_argument(
@@ -444,7 +444,7 @@ def write_exports(args: argparse.Namespace, plan: Plan, grid: Grid, robot: Robot
 def add_path_export_arguments(parser: argparse.ArgumentParser) -> None:
     """``--waypoints``, ``--ros-path``, ``--geojson`` and ``--png``, as ``plan`` takes them."""
     group = parser.add_argument_group(
-        "paths in metres and pictures", "Written atomically; see docs/maps.md for the formats."
+        "paths in metres and pictures", "Written atomically; see docs/occupancy.md for the formats."
     )
     group.add_argument(
         "--waypoints",
@@ -550,6 +550,18 @@ def _yaml_image(path: Path) -> Path | None:
         return None
 
 
+def check_picture_size(args: argparse.Namespace, grid: Grid) -> None:
+    """Refuse a ``--px-per-cell`` too large for the map, before anything is planned or written."""
+    from ccpp_tui.export import picture
+
+    if not getattr(args, "png", None):
+        return
+    try:
+        picture.check_px_per_cell(grid, args.px_per_cell or 1)
+    except ValueError as error:
+        raise InputError("--px-per-cell", str(args.px_per_cell), str(error)) from None
+
+
 def write_path_exports(args: argparse.Namespace, plan: Plan, grid: Grid, robot: RobotModel) -> None:
     """Write the files asked for with --waypoints, --ros-path, --geojson and --png."""
     from ccpp_tui.export import metric, picture
@@ -574,10 +586,6 @@ def write_path_exports(args: argparse.Namespace, plan: Plan, grid: Grid, robot: 
         with writing(args.geojson):
             metric.write_geojson(plan, frame, args.geojson, frame_id)
     if args.png:
-        try:
-            picture.check_px_per_cell(grid, args.px_per_cell or 1)
-        except ValueError as error:
-            raise InputError("--px-per-cell", str(args.px_per_cell), str(error)) from None
         with writing(args.png):
             picture.write_plan_png(
                 plan,

@@ -15,6 +15,7 @@ from ccpp_tui.commands.options import (
     add_planner_argument,
     add_robot_arguments,
     check_export_targets,
+    check_picture_size,
     exports_to_stdout,
     load_with_start,
     robot_from,
@@ -38,6 +39,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     check_export_targets(args)
     grid, start = load_with_start(args)
+    check_picture_size(args, grid)
     robot = robot_from(args)
     plan = plan_with(args.planner, grid, start, args.order, robot)
     write_exports(args, plan, grid, robot)

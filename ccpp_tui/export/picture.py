@@ -58,13 +58,16 @@ def auto_px_per_cell(width: int, height: int) -> int:
 
 
 def check_px_per_cell(grid: Grid, px_per_cell: int) -> None:
-    """Raise ``ValueError`` when the picture would be wider or taller than allowed."""
+    """Raise ``ValueError`` when the picture would be wider or taller than allowed.
+
+    Its message says what is expected: 1 to N pixels a cell for this map.
+    """
     side = max(grid.size) * px_per_cell
     if px_per_cell < 1 or side > MAX_PICTURE_SIDE:
         most = max(1, MAX_PICTURE_SIDE // max(grid.size))
         raise ValueError(
-            f"expected 1 to {most} pixels a cell for a {grid.width}x{grid.height} map"
-            f" (pictures up to {MAX_PICTURE_SIDE} pixels a side), got {px_per_cell}"
+            f"1 to {most} pixels a cell for a {grid.width}x{grid.height} map"
+            f" (pictures up to {MAX_PICTURE_SIDE} pixels a side)"
         )
 
 

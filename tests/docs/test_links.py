@@ -203,3 +203,21 @@ def test_mkdocs_builds_the_manual_strictly(tmp_path: Path) -> None:
         check=False,
     )
     assert result.returncode == 0, result.stderr
+
+
+@pytest.mark.parametrize("command", ["plan", "compare", "firmware", "monitor", "simulate"])
+def test_the_help_sends_each_option_group_to_the_page_that_explains_it(
+    command: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from ccpp_tui.cli import main
+
+    with pytest.raises(SystemExit):
+        main([command, "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    for page in re.findall(r"docs/[a-z-]+\.md", text):
+        assert (ROOT / page).is_file(), page
+    # The occupancy options and the metric exports are explained in occupancy.md.
+    if "--cell-size M" in text and "occupancy maps" in text:
+        assert "How an occupancy map becomes coverage cells; see docs/occupancy.md." in text
+    if "--waypoints" in text:
+        assert "see docs/occupancy.md for the formats" in text

@@ -6,6 +6,7 @@ import io
 from pathlib import Path
 
 import numpy as np
+import pytest
 from PIL import Image
 
 from ccpp_tui.export.picture import (
@@ -18,6 +19,7 @@ from ccpp_tui.export.picture import (
     picture_bytes,
     render_plan,
 )
+from ccpp_tui.cli import main
 from ccpp_tui.grid import Grid
 from ccpp_tui.maps import load_map
 from ccpp_tui.planner import plan_coverage
@@ -72,3 +74,17 @@ def test_a_4096_map_draws_a_pixel_a_cell(tmp_path: Path) -> None:
     image = Image.open(io.BytesIO(data))
     assert image.width >= 4096 and image.height > 4096
     assert data[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_a_picture_too_large_is_one_line_that_says_expected_once_and_writes_nothing(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "room.png"
+    csv = tmp_path / "room.csv"
+    room = str(MAPS_DIR / "room.txt")
+    assert main(["plan", room, "--csv", str(csv), "--png", str(out), "--px-per-cell", "500"]) == 2
+    assert capsys.readouterr().err == (
+        "ccpp-tui: --px-per-cell: found 500, expected 1 to 409 pixels a cell for a 40x20 map"
+        " (pictures up to 16384 pixels a side)\n"
+    )
+    assert not out.exists() and not csv.exists()
