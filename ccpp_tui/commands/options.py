@@ -33,7 +33,13 @@ from ccpp_tui.planner import DEFAULT_ORDER, Plan, RobotModel, check_order
 from ccpp_tui.planner.metrics import ROBOT_LIMITS
 from ccpp_tui.planner.registry import DEFAULT_PLANNER, planner_info, planner_names
 from ccpp_tui.robot.link import LINE_DECODERS, LineDecoder, LinkOptions, load_decoder
-from ccpp_tui.robot.recording import Recorder, RecordingError, check_target, iter_recording
+from ccpp_tui.robot.recording import (
+    BadRecording,
+    Recorder,
+    RecordingError,
+    check_target,
+    iter_recording,
+)
 from ccpp_tui.robot.sources import (
     DEFAULT_BAUD,
     PORT_KINDS,
@@ -373,8 +379,8 @@ def link_spec_from(args: argparse.Namespace) -> SourceSpec | None:
         try:
             for _record in iter_recording(args.replay):
                 pass
-        except RecordingError as error:
-            raise InputError("--replay", str(error), "a recording made with --record") from None
+        except BadRecording as error:
+            raise InputError(error.source, error.found, error.expected, error.line) from None
         return ReplaySpec(args.replay, args.replay_speed)
     return None
 

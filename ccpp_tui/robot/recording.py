@@ -44,7 +44,7 @@ from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
 
-from ccpp_tui.errors import InputError
+from ccpp_tui.errors import InputError, printable
 from ccpp_tui.robot.protocol import MAX_LINE_BYTES, visible
 
 FORMAT = "ccpp-tui recording"
@@ -60,6 +60,26 @@ MAX_SECONDS = 1e9
 
 class RecordingError(Exception):
     """A recording that cannot be read or written; the message says where and why."""
+
+
+#: What a recording that cannot be replayed was expected to be.
+EXPECTED_RECORDING = "a recording made with --record"
+
+
+class BadRecording(RecordingError):
+    """A recording that cannot be read: its file, the line (``None`` for the whole file), what
+    was found and what was expected, said as every bad input is (``FILE:LINE: found ...,
+    expected ...``)."""
+
+    def __init__(
+        self, source: Path, line: int | None, found: str, expected: str = EXPECTED_RECORDING
+    ) -> None:
+        self.source = str(source)
+        self.line = line
+        self.found = found
+        self.expected = expected
+        where = self.source if line is None else f"{self.source}:{line}"
+        super().__init__(printable(f"{where}: found {found}, expected {expected}"))
 
 
 @dataclass(frozen=True, slots=True)
@@ -251,7 +271,7 @@ def _record_json(record: Record) -> str:
 def iter_recording(path: str | os.PathLike[str]) -> Generator[Record, None, None]:
     """The records of a recording, read a line at a time.
 
-    Raises :class:`RecordingError` naming the file and the line at the first
+    Raises :class:`BadRecording` naming the file and the line at the first
     problem: not a regular file, a line longer than :data:`MAX_RECORD_BYTES`,
     not UTF-8, not a record, a time that is not a finite number of seconds
     or that goes back.
@@ -260,54 +280,63 @@ def iter_recording(path: str | os.PathLike[str]) -> Generator[Record, None, None
     try:
         file = open(source, "rb")  # noqa: SIM115 (closed below, also when abandoned)
         kind = os.fstat(file.fileno()).st_mode
+    except FileNotFoundError:
+        raise BadRecording(source, None, "no such file") from None
+    except IsADirectoryError:
+        raise BadRecording(source, None, "a directory") from None
     except OSError as error:
-        raise RecordingError(f"cannot read recording {source}: {error.strerror}") from None
+        raise BadRecording(source, None, (error.strerror or str(error)).lower()) from None
     with file:
         if not stat.S_ISREG(kind):
-            raise RecordingError(f"cannot read recording {source}: it is not a regular file")
+            raise BadRecording(source, None, "a special file (not a regular file)")
         last_t = 0.0
         number = 0
         while True:
             try:
                 raw = file.readline(MAX_RECORD_BYTES + 1)
             except OSError as error:
-                raise RecordingError(f"cannot read recording {source}: {error.strerror}") from None
+                found = f"a read error ({(error.strerror or str(error)).lower()})"
+                raise BadRecording(source, number + 1, found) from None
             if not raw:
                 return
             number += 1
-            where = f"{source}:{number}"
             if len(raw) > MAX_RECORD_BYTES:
-                raise RecordingError(
-                    f"{where}: a line longer than {MAX_RECORD_BYTES} bytes; not a recording"
-                )
-            record = _parse_record(raw, where, number == 1)
+                raise BadRecording(source, number, f"a line longer than {MAX_RECORD_BYTES} bytes")
+            record = _parse_record(raw, source, number)
             if record is None:
                 continue
             if record.t < last_t:
-                raise RecordingError(f"{where}: time {record.t} goes back from {last_t}")
+                raise BadRecording(
+                    source,
+                    number,
+                    f"time {record.t} going back from {last_t}",
+                    "times that never go back, as in a recording made with --record",
+                )
             last_t = record.t
             yield record
 
 
-def _parse_record(raw: bytes, where: str, first: bool) -> Record | None:
-    """One line's record; ``None`` for a blank line or the header."""
+def _parse_record(raw: bytes, source: Path, number: int) -> Record | None:
+    """Line ``number``'s record; ``None`` for a blank line or the header."""
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError:
-        raise RecordingError(f"{where}: not UTF-8 text") from None
+        raise BadRecording(source, number, "bytes that are not UTF-8 text") from None
     if not text.strip():
         return None
     try:
         item = json.loads(text)
     except (ValueError, RecursionError):  # ValueError: also a number of 5,000 digits
-        raise RecordingError(f"{where}: not a JSON object") from None
+        raise BadRecording(source, number, "a line that is not a JSON object") from None
     if not isinstance(item, dict):
-        raise RecordingError(f"{where}: not a JSON object")
-    if first and item.get("format") == FORMAT:
+        raise BadRecording(source, number, "a line that is not a JSON object")
+    if number == 1 and item.get("format") == FORMAT:
         if item.get("version") != VERSION:
-            raise RecordingError(
-                f"{where}: recording version {visible(repr(item.get('version')))[:60]}, "
-                f"expected {VERSION}"
+            raise BadRecording(
+                source,
+                number,
+                f"recording version {visible(repr(item.get('version')))[:60]}",
+                f"version {VERSION}, {EXPECTED_RECORDING}",
             )
         return None
     t = item.get("t")
@@ -319,14 +348,19 @@ def _parse_record(raw: bytes, where: str, first: bool) -> Record | None:
         or not isinstance(line, str)
         or not isinstance(cut, bool)
     ):
-        raise RecordingError(
-            f'{where}: expected {{"t": seconds, "line": text}}, got {visible(text.strip()[:60])}'
+        raise BadRecording(
+            source,
+            number,
+            visible(text.strip()[:60]),
+            '{"t": seconds, "line": text}, a record of ' + EXPECTED_RECORDING,
         )
     # json reads NaN, Infinity and 1e999 (inf); a replay would spin or wait for ever on them.
     seconds = float(t) if abs(t) <= MAX_SECONDS else math.inf
     if not (math.isfinite(seconds) and seconds >= 0):
-        raise RecordingError(
-            f"{where}: time {json.dumps(t)[:30]} is not a number of seconds "
-            f"from 0 to {MAX_SECONDS:g}"
+        raise BadRecording(
+            source,
+            number,
+            f"time {json.dumps(t)[:30]}",
+            f"a number of seconds from 0 to {MAX_SECONDS:g}",
         )
     return Record(seconds, line, cut)

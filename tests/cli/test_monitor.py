@@ -208,8 +208,8 @@ def test_a_replay_of_endless_or_huge_input_is_one_line(tmp_path: Path) -> None:
     with open(huge, "wb") as file:
         file.truncate(2 << 30)  # 2 GB of zeros, sparse: twice the memory cap
     for source, complaint in [
-        ("/dev/zero", b"it is not a regular file"),
-        (str(huge), b":1: a line longer than"),
+        ("/dev/zero", b"found a special file (not a regular file)"),
+        (str(huge), b":1: found a line longer than"),
     ]:
         process = monitor("--replay", source, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
         _, err = finish(process)
@@ -347,7 +347,51 @@ def test_a_time_that_is_not_a_finite_number_of_seconds_is_refused(
     recording.write_text(f'{{"t": 0, "line": "READY"}}\n{{"t": {t}, "line": "DONE"}}\n')
     assert main(["monitor", str(ROOM), "--no-ui", "--replay", str(recording)]) == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and ":2: time" in err
+    assert err.count("\n") == 1 and ":2: found time" in err
+
+
+RECORDING = "a recording made with --record"
+HEADER = '{"format": "ccpp-tui recording", "version": 1, "started": 0, "source": "x"}\n'
+
+
+@pytest.mark.parametrize(
+    ("data", "where", "found", "expected"),
+    [
+        (b"\xff\xfe random", ":1", "bytes that are not UTF-8 text", RECORDING),
+        (b"[1, 2]\n", ":1", "a line that is not a JSON object", RECORDING),
+        (
+            b'{"format": "ccpp-tui recording", "version": 99}\n',
+            ":1",
+            "recording version 99",
+            "version 1, a recording made with --record",
+        ),
+        (
+            HEADER.encode() + b'{"t": "a", "line": 3}\n',
+            ":2",
+            '{"t": "a", "line": 3}',
+            '{"t": seconds, "line": text}, a record of a recording made with --record',
+        ),
+        (None, "", "a directory", RECORDING),
+    ],
+    ids=["bytes", "json-list", "version", "record", "folder"],
+)
+def test_a_bad_recording_is_one_line_naming_the_file_the_line_and_what_was_expected(
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    data: bytes | None,
+    where: str,
+    found: str,
+    expected: str,
+) -> None:
+    recording = tmp_path / "bad.jsonl"
+    if data is None:
+        recording.mkdir()
+    else:
+        recording.write_bytes(data)
+    assert main(["monitor", str(ROOM), "--no-ui", "--replay", str(recording)]) == 2
+    assert capsys.readouterr().err == (
+        f"ccpp-tui: {recording}{where}: found {found}, expected {expected}\n"
+    )
 
 
 def test_a_recording_error_shows_what_it_quotes_safely(

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from ccpp_tui.cli import main
 from ccpp_tui.export.picture import (
     BACKTRACK,
     GREEDY,
@@ -19,7 +20,6 @@ from ccpp_tui.export.picture import (
     picture_bytes,
     render_plan,
 )
-from ccpp_tui.cli import main
 from ccpp_tui.grid import Grid
 from ccpp_tui.maps import load_map
 from ccpp_tui.planner import plan_coverage

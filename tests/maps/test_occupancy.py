@@ -418,7 +418,7 @@ def test_negate_is_0_or_1_as_the_docs_say(tmp_path: Path, negate: int) -> None:
 
 def test_an_empty_yaml_is_a_yaml_without_a_mapping_not_a_text_map(tmp_path: Path) -> None:
     (tmp_path / "empty.yaml").write_bytes(b"")
-    with pytest.raises(MapError, match="empty.yaml:1:1: found no YAML mapping, expected a ROS map"):
+    with pytest.raises(MapError, match=r"empty\.yaml:1:1: found no YAML mapping, expected a ROS"):
         load_map(tmp_path / "empty.yaml")
 
 

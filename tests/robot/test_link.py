@@ -199,9 +199,9 @@ def test_replay_honours_pause_resume_and_stop(tmp_path: Path, fig11: tuple[Grid,
 @pytest.mark.parametrize(
     ("text", "complaint"),
     [
-        ('{"t": 0, "line": "READY"}\nnot json\n', ":2: not a JSON object"),
-        ('{"t": 1, "line": "A"}\n{"t": 0.5, "line": "B"}\n', ":2: time 0.5 goes back"),
-        ('{"t": "soon", "line": "A"}\n', ':1: expected {"t": seconds'),
+        ('{"t": 0, "line": "READY"}\nnot json\n', ":2: found a line that is not a JSON object"),
+        ('{"t": 1, "line": "A"}\n{"t": 0.5, "line": "B"}\n', ":2: found time 0.5 going back"),
+        ('{"t": "soon", "line": "A"}\n', ', expected {"t": seconds, "line": text}'),
         ('{"format": "ccpp-tui recording", "version": 9}\n', "version 9"),
     ],
 )

@@ -261,7 +261,10 @@ def test_bad_options_are_one_line_errors(
     assert main(["monitor", room, "--no-ui", "--port", "loop://", "--record", str(folder)]) == 2
     assert "cannot write recording" in capsys.readouterr().err
     assert main(["monitor", room, "--no-ui", "--replay", str(tmp_path / "none.jsonl")]) == 2
-    assert "cannot read recording" in capsys.readouterr().err
+    assert capsys.readouterr().err == (
+        f"ccpp-tui: {tmp_path / 'none.jsonl'}: found no such file,"
+        " expected a recording made with --record\n"
+    )
     assert main([room, "--record", str(tmp_path / "r.jsonl")]) == 2
     assert "--record: found no robot link" in capsys.readouterr().err
     # A URL of a kind the docs do not list is refused before anything starts.

@@ -142,13 +142,16 @@ def test_a_recording_with_lines_replaces_the_old_file(tmp_path: Path) -> None:
 @pytest.mark.parametrize(
     ("text", "complaint"),
     [
-        ('{"t": NaN, "line": "A"}\n', ":1: time NaN is not a number of seconds"),
-        ('{"t": 0, "line": "A"}\n{"t": Infinity, "line": "B"}\n', ":2: time Infinity is not"),
-        ('{"t": 1e999, "line": "A"}\n', ":1: time Infinity is not"),
-        ('{"t": 0, "line": "A", "cut": "yes"}\n', ':1: expected {"t": seconds'),
-        ('{"t": ' + "9" * 5000 + ', "line": "A"}\n', ":1: not a JSON object"),
-        ("[" * 20_000 + "\n", ":1: not a JSON object"),
-        ('{"t": 0, "line": "' + "x" * 100_000 + '"}\n', ":1: a line longer than"),
+        ('{"t": NaN, "line": "A"}\n', ":1: found time NaN, expected a number of seconds"),
+        (
+            '{"t": 0, "line": "A"}\n{"t": Infinity, "line": "B"}\n',
+            ":2: found time Infinity, expected",
+        ),
+        ('{"t": 1e999, "line": "A"}\n', ":1: found time Infinity, expected"),
+        ('{"t": 0, "line": "A", "cut": "yes"}\n', ', expected {"t": seconds, "line": text}'),
+        ('{"t": ' + "9" * 5000 + ', "line": "A"}\n', ":1: found a line that is not a JSON object"),
+        ("[" * 20_000 + "\n", ":1: found a line that is not a JSON object"),
+        ('{"t": 0, "line": "' + "x" * 100_000 + '"}\n', ":1: found a line longer than"),
     ],
     ids=["nan", "infinity", "overflow", "cut", "digits", "nesting", "long"],
 )
@@ -163,7 +166,7 @@ def test_bad_records_are_refused_with_the_line(tmp_path: Path, text: str, compla
 def test_not_utf8_is_refused_with_the_line(tmp_path: Path) -> None:
     path = tmp_path / "bad.jsonl"
     path.write_bytes(b'{"t": 0, "line": "A"}\n{"t": 1, "line": "\xff"}\n')
-    with pytest.raises(RecordingError, match=":2: not UTF-8 text"):
+    with pytest.raises(RecordingError, match=":2: found bytes that are not UTF-8 text"):
         list(iter_recording(path))
 
 
@@ -173,7 +176,7 @@ def test_a_recording_streams_a_record_at_a_time(tmp_path: Path) -> None:
     records = iter_recording(path)
     assert next(records) == Record(0.0, "A")  # read before the bad line is reached
     assert next(records) == Record(1.0, "B")
-    with pytest.raises(RecordingError, match=":3: not a JSON object"):
+    with pytest.raises(RecordingError, match=":3: found a line that is not a JSON object"):
         next(records)
 
 
