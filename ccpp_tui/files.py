@@ -98,7 +98,7 @@ def check_output(target: str, option: str | None = None) -> None:
     except FileNotFoundError:
         return  # a new file (or a dangling link, whose target is created)
     except OSError as error:
-        raise InputError(source, _what_failed(error), "a file that can be written") from None
+        raise InputError(source, what_failed(error), "a file that can be written") from None
     if stat.S_ISDIR(mode):
         raise InputError(source, f"{quoted(target)}, a directory", "a file name")
     if not (stat.S_ISREG(mode) or stat.S_ISCHR(mode)):
@@ -145,7 +145,7 @@ def check_regular_file(path: str | os.PathLike[str], expected: str) -> None:
     except (FileNotFoundError, NotADirectoryError):
         return  # nothing there yet: writing it says what is wrong with its folder
     except OSError as error:
-        raise InputError(str(path), _what_failed(error), expected) from None
+        raise InputError(str(path), what_failed(error), expected) from None
     if not stat.S_ISREG(mode):
         raise InputError(str(path), special_kind(mode), expected)
 
@@ -313,10 +313,11 @@ def writing(
     except BrokenPipeError:
         raise
     except OSError as error:
-        raise InputError(str(target), _what_failed(error), expected) from None
+        raise InputError(str(target), what_failed(error), expected) from None
 
 
-def _what_failed(error: OSError) -> str:
+def what_failed(error: OSError) -> str:
+    """What went wrong writing a file, said as an error's ``found`` (``no such folder``)."""
     if isinstance(error, IsADirectoryError):
         return "a directory"
     if isinstance(error, NotADirectoryError):

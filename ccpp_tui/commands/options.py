@@ -415,7 +415,7 @@ def recorder_from(args: argparse.Namespace, spec: SourceSpec) -> Recorder | None
     try:
         return Recorder(args.record, spec.description)
     except RecordingError as error:
-        raise InputError("--record", str(error), "a file that can be written") from None
+        raise InputError(str(args.record), error.found, "a file that can be written") from None
 
 
 # -- exports -------------------------------------------------------------------

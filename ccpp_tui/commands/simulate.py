@@ -18,7 +18,7 @@ from ccpp_tui.commands.options import (
     load_with_start,
 )
 from ccpp_tui.errors import InputError
-from ccpp_tui.grid import Cell
+from ccpp_tui.grid import Cell, Grid
 from ccpp_tui.robot.simulator import LineNoise, PtyPort, SimulatedRobot, StreamPort, drive
 from ccpp_tui.robot.stream_robot import BitNoise, StreamRobot, drive_stream
 
@@ -119,6 +119,18 @@ def _hand_move(text: str) -> tuple[int, Cell]:
     return int(step), cell_argument(cell)
 
 
+def _check_obstacles(grid: Grid, start: Cell, obstacles: list[Cell]) -> None:
+    """Refuse a hidden obstacle that is not a free cell of the map, or is the start."""
+    for cell in obstacles:
+        if cell == start or not grid.is_free(*cell):
+            raise InputError(
+                "--obstacle",
+                f"{cell[0]},{cell[1]}",
+                f"a free cell of the {grid.width}x{grid.height} map other than the start"
+                f" {start[0]},{start[1]}",
+            )
+
+
 def run(args: argparse.Namespace) -> int:
     if args.stream:
         return _run_stream(args)
@@ -133,14 +145,8 @@ def run(args: argparse.Namespace) -> int:
     grid, start = load_with_start(args)
     if args.drop + args.garble > 1.0:
         raise InputError("--drop/--garble", f"{args.drop} + {args.garble}", "a sum of at most 1")
-    try:
-        robot = SimulatedRobot(
-            grid, start, args.order, frozenset(args.obstacle), planner=args.planner
-        )
-    except ValueError as error:
-        raise InputError(
-            "--obstacle", str(error), "a free cell of the map other than the start"
-        ) from None
+    _check_obstacles(grid, start, args.obstacle)
+    robot = SimulatedRobot(grid, start, args.order, frozenset(args.obstacle), planner=args.planner)
     noise = LineNoise(args.drop, args.garble, args.seed)
 
     port = _open_port(args)
@@ -163,17 +169,13 @@ def _run_stream(args: argparse.Namespace) -> int:
     if args.drop + args.corrupt > 1.0:
         raise InputError("--drop/--corrupt", f"{args.drop} + {args.corrupt}", "a sum of at most 1")
     grid, start = load_with_start(args)
-    if start in args.obstacle:
-        raise InputError("--obstacle", str(start), "a free cell of the map other than the start")
+    _check_obstacles(grid, start, args.obstacle)
     if args.moved_at is not None and not grid.is_free(*args.moved_at[1]):
         cell = args.moved_at[1]
         raise InputError("--moved-at", f"{cell[0]},{cell[1]}", "a free cell of the map")
-    try:
-        robot = StreamRobot(
-            grid, frozenset(args.obstacle), reset_at=args.reset_at, moved_at=args.moved_at
-        )
-    except ValueError as error:
-        raise InputError("--obstacle", str(error), "a free cell of the map") from None
+    robot = StreamRobot(
+        grid, frozenset(args.obstacle), reset_at=args.reset_at, moved_at=args.moved_at
+    )
     seed = args.seed
     outward = BitNoise(args.drop, args.corrupt, seed)
     inward = BitNoise(args.drop, args.corrupt, None if seed is None else seed + 1)

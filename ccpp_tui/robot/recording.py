@@ -45,6 +45,7 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 from ccpp_tui.errors import InputError, printable
+from ccpp_tui.files import what_failed
 from ccpp_tui.robot.protocol import MAX_LINE_BYTES, visible
 
 FORMAT = "ccpp-tui recording"
@@ -59,7 +60,14 @@ MAX_SECONDS = 1e9
 
 
 class RecordingError(Exception):
-    """A recording that cannot be read or written; the message says where and why."""
+    """A recording that cannot be read or written; the message says where and why.
+
+    ``found`` is the why alone (``no such folder``), for a one-line error naming the file.
+    """
+
+    def __init__(self, message: str, found: str | None = None) -> None:
+        super().__init__(message)
+        self.found = message if found is None else found
 
 
 #: What a recording that cannot be replayed was expected to be.
@@ -74,12 +82,11 @@ class BadRecording(RecordingError):
     def __init__(
         self, source: Path, line: int | None, found: str, expected: str = EXPECTED_RECORDING
     ) -> None:
+        where = str(source) if line is None else f"{source}:{line}"
+        super().__init__(printable(f"{where}: found {found}, expected {expected}"), found)
         self.source = str(source)
         self.line = line
-        self.found = found
         self.expected = expected
-        where = self.source if line is None else f"{self.source}:{line}"
-        super().__init__(printable(f"{where}: found {found}, expected {expected}"))
 
 
 @dataclass(frozen=True, slots=True)
@@ -162,7 +169,8 @@ class Recorder:
                 self._partial, os.O_WRONLY | os.O_CREAT | os.O_TRUNC | os.O_NOFOLLOW, 0o666
             )
         except OSError as error:
-            raise RecordingError(f"cannot write recording {self.path}: {error.strerror}") from None
+            found = what_failed(error)
+            raise RecordingError(f"cannot write recording {self.path}: {found}", found) from None
         self._fd: int | None = fd
         #: bytes written to the file so far
         self._written = 0
@@ -173,7 +181,7 @@ class Recorder:
         self._append((json.dumps(header) + "\n").encode())
         if self.error is not None:
             self._abandon()
-            raise RecordingError(f"cannot write recording {self.path}: {self.error}")
+            raise RecordingError(f"cannot write recording {self.path}: {self.error}", self.error)
 
     def write(self, records: list[Record]) -> str | None:
         """Append ``records``; ``None``, or (once) the message saying why recording stopped.

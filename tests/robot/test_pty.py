@@ -256,10 +256,18 @@ def test_bad_options_are_one_line_errors(
     assert main(["monitor", room, "--no-ui"]) == 2
     assert "--port URL, --exec COMMAND or --replay FILE" in capsys.readouterr().err
     assert main(["simulate", room, "--obstacle", "0,0"]) == 2  # a wall
-    assert "not a free cell" in capsys.readouterr().err
+    assert capsys.readouterr().err == (
+        "ccpp-tui: --obstacle: found 0,0, expected a free cell of the 40x20 map other than"
+        " the start 1,2\n"
+    )
+    for cell in ("999,1", "1,2"):  # outside the map; the start
+        assert main(["simulate", room, "--obstacle", cell]) == 2
+        assert f"ccpp-tui: --obstacle: found {cell}, expected a free" in capsys.readouterr().err
     folder = tmp_path / "missing" / "run.jsonl"
     assert main(["monitor", room, "--no-ui", "--port", "loop://", "--record", str(folder)]) == 2
-    assert "cannot write recording" in capsys.readouterr().err
+    assert capsys.readouterr().err == (
+        f"ccpp-tui: {folder}: found no such folder, expected a file that can be written\n"
+    )
     assert main(["monitor", room, "--no-ui", "--replay", str(tmp_path / "none.jsonl")]) == 2
     assert capsys.readouterr().err == (
         f"ccpp-tui: {tmp_path / 'none.jsonl'}: found no such file,"
