@@ -51,3 +51,23 @@ async def test_below_60x16_one_line_says_so_and_the_layout_comes_back() -> None:
         await pilot.pause()
         assert not note.display and modes.display
         assert screen.view.size.width >= 40
+
+
+async def test_at_80x24_the_key_list_shows_every_section_title_whole() -> None:
+    from textual.geometry import Region
+
+    from ccpp_tui.ui.screens.help import HelpScreen
+
+    async with app_on(MAPS_DIR / "room.txt").run_test(size=(80, 24)) as pilot:
+        await pilot.press("question_mark")
+        await settle(pilot)
+        help_screen = pilot.app.screen
+        assert isinstance(help_screen, HelpScreen)
+        keys = help_screen.query_one("#help-keys", Static)
+        width, height = keys.size
+        text = "\n".join(strip.text for strip in keys.render_lines(Region(0, 0, width, height)))
+        rows = help_screen.rows + help_screen.mouse
+        sections = list(dict.fromkeys(group for group, _, _ in rows))
+        titles = [line.strip() for line in text.splitlines() if line.strip() in sections]
+        assert titles == sections  # each on a line of its own, whole, once, in order
+        assert "…" not in text

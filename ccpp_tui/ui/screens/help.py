@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 from collections.abc import Iterable
+from itertools import chain
 from typing import ClassVar
 
+from rich.cells import cell_len
+from rich.console import Group, RenderableType
 from rich.table import Table
 from rich.text import Text
 from textual.app import ComposeResult
@@ -30,18 +33,24 @@ class HelpScreen(ModalScreen[None]):
         self.mouse = list(mouse)
 
     def compose(self) -> ComposeResult:
-        table = Table.grid(padding=(0, 2))
-        table.add_column(style="bold", no_wrap=True)
-        table.add_column(no_wrap=True)
-        section = None
+        # Rows by section, each section once (in the order it first comes), its title on a line
+        # of its own: a title in the narrow key column was cut to "Ever…" at 80 columns.
+        sections: dict[str, list[tuple[str, str]]] = {}
         for group, keys, text in [*self.rows, *self.mouse]:
-            if group != section:
-                if section is not None:
-                    table.add_row("", "")
-                table.add_row(Text(group, style="bold underline"), "")
-                section = group
-            table.add_row(keys, text)
+            sections.setdefault(group, []).append((keys, text))
+        key_width = max((cell_len(keys) for keys, _ in chain(*sections.values())), default=1)
+        parts: list[RenderableType] = []
+        for group, rows in sections.items():
+            if parts:
+                parts.append(Text(""))
+            parts.append(Text(group, style="bold underline"))
+            table = Table.grid(padding=(0, 2))
+            table.add_column(style="bold", no_wrap=True, width=key_width)
+            table.add_column()  # a long description wraps rather than being cut
+            for keys, text in rows:
+                table.add_row(keys, text)
+            parts.append(table)
         with VerticalScroll(classes="dialog help"):
             yield Label("Keys", classes="dialog-title")
-            yield Static(table)
+            yield Static(Group(*parts), id="help-keys")
             yield Label("escape closes this", classes="dialog-note")
