@@ -71,3 +71,22 @@ async def test_at_80x24_the_key_list_shows_every_section_title_whole() -> None:
         titles = [line.strip() for line in text.splitlines() if line.strip() in sections]
         assert titles == sections  # each on a line of its own, whole, once, in order
         assert "…" not in text
+
+
+async def test_at_80x24_a_dialog_note_wraps_rather_than_being_cut() -> None:
+    from textual.geometry import Region
+    from textual.widgets import Label
+
+    async with app_on(MAPS_DIR / "room.txt").run_test(size=(80, 24)) as pilot:
+        await pilot.press("ctrl+o")
+        await settle(pilot)
+        note = pilot.app.screen.query_one(".dialog-note", Label)
+        assert note.parent is not None
+        # Wider than the dialog, the note's end would be cut off at the dialog's edge.
+        assert note.region.right <= note.parent.content_region.right
+        width, height = note.size
+        shown = " ".join(
+            strip.text.strip() for strip in note.render_lines(Region(0, 0, width, height))
+        )
+        assert " ".join(shown.split()) == " ".join(str(note.content).split())
+        assert "the completion" in shown
