@@ -124,7 +124,14 @@ def test_bench_bad_folders_are_one_line_errors(
     assert main(["bench", "--maps", str(tmp_path / "a.txt")]) == 2
     assert "found a file, expected a folder" in capsys.readouterr().err
     assert main(["bench", "--quick", "--save", str(tmp_path / "a.txt")]) == 2
-    assert "expected a writable folder" in capsys.readouterr().err
+    assert capsys.readouterr().err == (
+        f"ccpp-tui: {tmp_path / 'a.txt'}: found a file, expected a folder to save the maps in\n"
+    )
+    assert main(["bench", "--quick", "--save", str(tmp_path / "a.txt" / "maps")]) == 2
+    assert capsys.readouterr().err == (
+        f"ccpp-tui: {tmp_path / 'a.txt' / 'maps'}: found a file where a folder should be,"
+        " expected a folder to save the maps in\n"
+    )
 
 
 def test_full_suite_has_the_cluttered_rows_up_to_2000x2000() -> None:

@@ -29,6 +29,7 @@ from ccpp_tui.commands.options import (
     import_settings_from,
 )
 from ccpp_tui.errors import InputError
+from ccpp_tui.files import writing
 from ccpp_tui.planner_bench import SUBJECT, PlannerTargets, measure_planner_targets
 
 #: runs per measurement, by default and with --quick
@@ -108,14 +109,11 @@ def run(args: argparse.Namespace) -> int:
     else:
         maps = standard_suite(args.seed, args.quick)
         if args.save is not None:
-            try:
+            expected = "a folder to save the maps in"
+            if args.save.exists() and not args.save.is_dir():
+                raise InputError(str(args.save), "a file", expected)
+            with writing(args.save, expected):
                 written = save_suite(maps, args.save)
-            except OSError as error:
-                raise InputError(
-                    str(args.save),
-                    f"a write error ({error.strerror or error})",
-                    "a writable folder",
-                ) from None
             errors.print(f"saved {len(written)} maps in {args.save}", highlight=False)
     with errors.status("benchmarking") as status:
         report = run_bench(
