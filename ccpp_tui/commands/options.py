@@ -370,6 +370,9 @@ def link_spec_from(args: argparse.Namespace) -> SourceSpec | None:
         except ValueError:
             raise InputError("--port", repr(args.port), PORT_KINDS) from None
     if args.exec_command is not None:
+        if not args.exec_command.strip():
+            # sh -c "" exits at once, which would look like a robot that said nothing.
+            raise InputError("--exec", "an empty command", "a shell command that runs the robot")
         return ExecSpec(
             args.exec_command, stderr_is_feed=args.feed_stderr or decoder_name(args) == "simavr"
         )

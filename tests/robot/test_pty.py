@@ -255,6 +255,12 @@ def test_bad_options_are_one_line_errors(
     room = str(MAPS_DIR / "room.txt")
     assert main(["monitor", room, "--no-ui"]) == 2
     assert "--port URL, --exec COMMAND or --replay FILE" in capsys.readouterr().err
+    for empty in ("", "  "):
+        assert main(["monitor", room, "--no-ui", "--exec", empty]) == 2
+        assert capsys.readouterr().err == (
+            "ccpp-tui: --exec: found an empty command, expected a shell command that runs"
+            " the robot\n"
+        )
     assert main(["simulate", room, "--obstacle", "0,0"]) == 2  # a wall
     assert capsys.readouterr().err == (
         "ccpp-tui: --obstacle: found 0,0, expected a free cell of the 40x20 map other than"
