@@ -321,6 +321,9 @@ def read_grey(path: Path, named_by: str | None = None) -> tuple[np.ndarray, np.n
                     f"an image of {width}x{height} pixels",
                     f"at most {MAX_IMAGE_PIXELS:,} pixels",
                 )
+            if image.mode == "F":
+                # Not damaged: readable, but samples map_io.cpp has no grey rule for.
+                raise MapError(source, "a floating-point image", "an image of 8- or 16-bit samples")
             try:
                 return _grey_and_alpha(image)
             except (OSError, ValueError, SyntaxError) as error:
@@ -335,8 +338,6 @@ def _grey_and_alpha(image: Any) -> tuple[np.ndarray, np.ndarray | None]:
         # 16-bit grey: GraphicsMagick scales a 16-bit sample to 8 bits by rounding v / 257.
         wide = np.asarray(image, dtype=np.int64).clip(0, 65535)
         return ((wide + 128) // 257).astype(np.uint8), None
-    if mode == "F":
-        raise ValueError("a floating-point image, not 8- or 16-bit samples")
     has_alpha = mode in ("LA", "La", "PA", "RGBA", "RGBa") or "transparency" in image.info
     if mode in ("1", "L", "LA", "La") or (mode == "P" and _grey_palette(image)):
         grey = image.convert("LA" if has_alpha else "L")

@@ -427,3 +427,13 @@ def test_a_webp_image_is_read_as_an_image(tmp_path: Path) -> None:
     grid = load_map(tmp_path / "paper.webp", ImportSettings(cell_size=0.2, resolution=0.1))
     assert grid.size == (3, 2)
     assert grid.blocked.tolist() == [[True, False, False], [False, False, True]]
+
+
+def test_a_floating_point_image_is_refused_as_such_not_as_damaged(tmp_path: Path) -> None:
+    Image.fromarray(PAPER.astype(np.float32)).save(tmp_path / "float.tif")
+    with pytest.raises(MapError) as caught:
+        load_map(tmp_path / "float.tif", ImportSettings(cell_size=0.2, resolution=0.1))
+    assert str(caught.value) == (
+        f"{tmp_path / 'float.tif'}: found a floating-point image,"
+        " expected an image of 8- or 16-bit samples"
+    )
