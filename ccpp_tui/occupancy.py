@@ -665,12 +665,6 @@ def _to_grid(
     classes, kept = classify_pixels(
         grey, alpha, meta.mode, meta.negate, occupied_thresh, free_thresh
     )
-    if kept:
-        warn(
-            f"{source}: {kept:,} pixels of grey {SAVER_UNKNOWN_GREY} (the map saver's unknown)"
-            f" are taken as unknown, although free_thresh {free_thresh:g} would make them free"
-            " (as Nav2 reads them)"
-        )
     bottom_up = classes[::-1]
     blocking = bottom_up == OCCUPIED
     if not settings.unknown_free:
@@ -685,6 +679,13 @@ def _to_grid(
             source,
             f"no {cell_size:g} m cell where a robot of radius {radius:g} m fits",
             "free space: a smaller --robot-radius or --cell-size, or --unknown free",
+        )
+    # Said only for a map that is read: a refused one is its one line of error alone.
+    if kept:
+        warn(
+            f"{source}: {kept:,} pixels of grey {SAVER_UNKNOWN_GREY} (the map saver's unknown)"
+            f" are taken as unknown, although free_thresh {free_thresh:g} would make them free"
+            " (as Nav2 reads them)"
         )
     covered = free_area_covered(~blocking, free, cell_px)
     x, y, yaw = meta.origin

@@ -437,3 +437,19 @@ def test_a_floating_point_image_is_refused_as_such_not_as_damaged(tmp_path: Path
         f"{tmp_path / 'float.tif'}: found a floating-point image,"
         " expected an image of 8- or 16-bit samples"
     )
+
+
+def test_a_refused_import_is_its_error_alone_without_the_saver_unknown_warning(
+    tmp_path: Path,
+) -> None:
+    grey = PAPER.copy()
+    grey[1, 1] = SAVER_UNKNOWN  # with the saver's free_thresh 0.25, a warning on a good import
+    write_pgm(tmp_path / "paper.pgm", grey)
+    path = write_map_yaml(tmp_path, "paper.pgm")
+    seen, warn = collect()
+    load_map(path, ImportSettings(cell_size=0.2), warn)  # type: ignore[arg-type]
+    assert len(seen) == 1 and "grey 205" in seen[0]
+    seen.clear()
+    with pytest.raises(MapError, match=r"found no 0\.2 m cell where a robot of radius 5 m fits"):
+        load_map(path, ImportSettings(cell_size=0.2, robot_radius=5), warn)  # type: ignore[arg-type]
+    assert seen == []
