@@ -119,3 +119,32 @@ def test_the_start_is_the_lowest_left_cell_of_the_largest_region(
     winner = next(region for region in found if len(region) == largest)
     assert start in winner
     assert start == min(winner, key=lambda cell: (cell[1], cell[0]))
+
+
+#: A whole 4 x 2 binary PGM, cut and damaged at random below.
+GOOD_PGM = b"P5\n4 2\n255\n" + bytes([0, 255, 254, 205, 255, 0, 100, 255])
+
+
+@given(
+    st.integers(0, len(GOOD_PGM)),
+    st.lists(st.tuples(st.integers(0, len(GOOD_PGM) - 1), st.integers(0, 255)), max_size=4),
+)
+def test_a_cut_or_damaged_image_is_a_grid_or_one_map_error(
+    cut: int, changes: list[tuple[int, int]]
+) -> None:
+    import tempfile
+    from pathlib import Path
+
+    from ccpp_tui.maps import MapError, load_map
+    from ccpp_tui.occupancy import ImportSettings
+
+    data = bytearray(GOOD_PGM)
+    for index, value in changes:
+        data[index] = value
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "damaged.pgm"
+        path.write_bytes(bytes(data[:cut]))
+        try:
+            load_map(path, ImportSettings(cell_size=0.1, resolution=0.1, unknown_free=True))
+        except MapError as error:
+            assert "\n" not in str(error) and str(error).startswith(str(path))
