@@ -205,10 +205,20 @@ class PlanMode(ModeScreen):
 
     # -- stepping and playing ------------------------------------------------
 
+    def _sync_view(self, trail: Trail | None = None) -> None:
+        """Redraw the planner's whole state; the session keeps the view's new trail.
+
+        (A session holding an older trail would show it on coming back to
+        Plan mode, and keep a long path's arrays alive for nothing.)
+        """
+        self.view.sync_planner(trail)
+        if self.session is not None:
+            self.session.trail = self.view.trail
+
     def _draw_moves(self, moves: Sequence[Move], forward: bool) -> None:
         view = self.view
         if len(moves) > MOVES_DRAWN_SINGLY:
-            view.sync_planner()
+            self._sync_view()
         elif forward:
             for move in moves:
                 view.follow_move(move)
@@ -236,7 +246,7 @@ class PlanMode(ModeScreen):
             return
         self.pause()
         self.session.home()
-        self.view.sync_planner()
+        self._sync_view()
         self._request_panel()
         self.status("Back at move 0")
 
@@ -297,7 +307,7 @@ class PlanMode(ModeScreen):
             return
         if session.at_end:
             session.home()
-            self.view.sync_planner()
+            self._sync_view()
         self.playing = True
         self.playback.start(self.clock())
         assert self._play_timer is not None

@@ -24,6 +24,24 @@ async def test_end_runs_in_the_background_and_hands_the_view_a_finished_trail() 
         assert screen.session.plan.path == plan_coverage(grid, (0, 0)).path
 
 
+async def test_back_in_plan_mode_after_home_the_view_shows_move_0_not_the_end() -> None:
+    async with app_on(Grid.blank(60, 40)).run_test(size=SIZE) as pilot:
+        await enter_plan_mode(pilot)
+        screen = screen_of(pilot)
+        session = screen.session
+        assert session is not None
+        screen.action_end()
+        await until(pilot, lambda: screen.job is None)
+        await pilot.press("home")
+        assert session.step == 0
+        await pilot.press("f2")
+        await pilot.press("f3")
+        await until(pilot, lambda: screen.mode == "plan")
+        trail = view_of(pilot).trail
+        assert trail is not None and len(trail) == 1  # the start, not the whole run
+        assert session.trail is trail
+
+
 async def test_escape_cancels_a_jump_where_it_got_to() -> None:
     async with app_on(Grid.blank(700, 700)).run_test(size=SIZE) as pilot:
         await enter_plan_mode(pilot)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import gc
+
 import numpy as np
 from hypothesis import given
 
@@ -61,3 +63,31 @@ def test_pushes_and_pops_match_the_trail_built_from_the_path(case) -> None:
         trail.pop()
         built = Trail.from_path(grid.width, grid.height, path[:length], kinds[:length])
         assert same(trail, built), length
+
+
+def test_a_long_trail_keeps_its_moves_in_numpy_not_in_python_containers() -> None:
+    # A 4096x4096 run has 16.5 million moves: in Python lists, every full
+    # garbage collection walks them all (a stall of seconds) and freeing the
+    # trail frees millions of objects one by one.
+    side = 300
+    snake = [(x if y % 2 == 0 else side - 1 - x, y) for y in range(side) for x in range(side)]
+    trail = Trail.from_path(side, side, snake)
+    for _ in range(5):
+        trail.pop()
+    trail.push(snake[-5])
+    held = gc.get_referents(trail.__dict__)
+    containers = [item for item in held if isinstance(item, (list, tuple, dict, set))]
+    assert all(len(item) < 100 for item in containers), [type(c) for c in containers]
+    assert len(trail) == side * side - 4 and trail.position == snake[-5]
+
+
+def test_pushes_past_the_first_room_grow_the_arrays() -> None:
+    trail = Trail(5000, 1)
+    for x in range(5000):
+        trail.push((x, 0))
+    assert len(trail) == 5000 and trail.position == (4999, 0) and trail.heading == EAST
+    assert trail.exits[0, :4999].tolist() == [EAST] * 4999
+    while len(trail) > 1:
+        trail.pop()
+    assert trail.position == (0, 0) and not trail.exits.any()
+    assert trail.pop() == ((0, 0),) and trail.position is None and trail.pop() == ()

@@ -42,8 +42,21 @@ def direction(source: Cell, target: Cell) -> int:
     return _DIRECTION_OF_STEP.get((target[0] - source[0], target[1] - source[1]), NONE)
 
 
+#: an undo record's backtrack flag, beside the exit code (0 to 4) in the low bits
+_UNDO_BACKTRACK = 8
+#: moves a new trail has room for before its arrays grow (doubling)
+_FIRST_ROOM = 1024
+
+
 class Trail:
-    """Per-cell arrows, visit counts and backtrack marks of a path, with exact undo."""
+    """Per-cell arrows, visit counts and backtrack marks of a path, with exact undo.
+
+    The path and its undo records are numpy arrays (flat cell indices, one
+    byte a move), grown by doubling: a 4096x4096 run's 16.5 million moves
+    are some 80 MB of plain numbers, where Python lists of tuples would be
+    gigabytes of objects for the cyclic garbage collector to walk (a stall of
+    seconds on whichever thread it interrupts) and to free one by one.
+    """
 
     def __init__(self, width: int, height: int) -> None:
         self.width = width
@@ -51,10 +64,14 @@ class Trail:
         self.exits = np.zeros((height, width), dtype=np.uint8)
         self.visits = np.zeros((height, width), dtype=np.uint32)
         self.backtrack = np.zeros((height, width), dtype=bool)
-        self._path: list[Cell] = []
-        # For each move, the (exit, backtrack) the cell it left had before it,
+        index = np.int32 if width * height < 2**31 else np.int64
+        #: ``_cells[:_length]``: the path's cells as flat indices ``y * width + x``
+        self._cells = np.zeros(_FIRST_ROOM, dtype=index)
+        self._length = 0
+        # For each move k (from _cells[k] to _cells[k + 1]), the exit and
+        # backtrack mark the cell it left had before it (exit | 8 * backtrack),
         # so that pop() restores an older exit of a revisited cell exactly.
-        self._undo: list[tuple[int, bool]] = []
+        self._undo = np.zeros(_FIRST_ROOM, dtype=np.uint8)
 
     @classmethod
     def of_planner(cls, planner: Planner) -> Trail:
@@ -80,8 +97,14 @@ class Trail:
         if len(xy) == 0:
             return trail
         flat = xy[:, 1] * width + xy[:, 0]
-        trail.visits.ravel()[:] = np.bincount(flat, minlength=width * height)
-        trail._path = list(zip(xy[:, 0].tolist(), xy[:, 1].tolist(), strict=True))
+        trail._cells = flat.astype(trail._cells.dtype)
+        trail._length = len(flat)
+        if len(flat) * 8 < width * height:
+            # A short path on a big map (move 0 of a 4096x4096 one): counting
+            # into a whole map's worth of int64 would cost more than the path.
+            np.add.at(trail.visits.ravel(), flat, 1)
+        else:
+            trail.visits.ravel()[:] = np.bincount(flat, minlength=width * height)
         if len(xy) == 1:
             return trail
         step = xy[1:] - xy[:-1]
@@ -110,52 +133,65 @@ class Trail:
         previous = np.full(len(order), -1, dtype=np.int64)
         previous[order[1:][same[1:]]] = order[:-1][same[1:]]
         had = previous >= 0
-        undo_exit = np.where(had, dirs[previous], NONE)
-        undo_back = np.where(had, back[previous], False)
-        trail._undo = list(zip(undo_exit.tolist(), undo_back.tolist(), strict=True))
+        undo = dirs[previous] | (back[previous].astype(np.uint8) * np.uint8(_UNDO_BACKTRACK))
+        trail._undo = np.where(had, undo, np.uint8(NONE)).astype(np.uint8)
         return trail
 
     def __len__(self) -> int:
         """Cells on the path so far (moves + 1, or 0 when empty)."""
-        return len(self._path)
+        return self._length
+
+    def _cell(self, k: int) -> Cell:
+        y, x = divmod(int(self._cells[k]), self.width)
+        return (x, y)
 
     @property
     def position(self) -> Cell | None:
         """The last cell of the path."""
-        return self._path[-1] if self._path else None
+        return self._cell(self._length - 1) if self._length else None
 
     @property
     def heading(self) -> int:
         """The direction of the last move (:data:`NONE` before the first)."""
-        if len(self._path) < 2:
+        if self._length < 2:
             return NONE
-        return direction(self._path[-2], self._path[-1])
+        return direction(self._cell(self._length - 2), self._cell(self._length - 1))
 
     def push(self, cell: Cell, kind: MoveKind = MoveKind.GREEDY) -> tuple[Cell, ...]:
         """Add a move onto ``cell``; return the cells whose look changed."""
         x, y = cell
         self.visits[y, x] += 1
-        if not self._path:
-            self._path.append(cell)
+        n = self._length
+        if n == len(self._cells):
+            self._cells = np.concatenate([self._cells, np.zeros_like(self._cells)])
+        self._cells[n] = y * self.width + x
+        self._length = n + 1
+        if n == 0:
             return (cell,)
-        left = self._path[-1]
+        left = self._cell(n - 1)
         lx, ly = left
-        self._undo.append((int(self.exits[ly, lx]), bool(self.backtrack[ly, lx])))
+        if n - 1 == len(self._undo):
+            self._undo = np.concatenate([self._undo, np.zeros_like(self._undo)])
+        backtrack = bool(self.backtrack[ly, lx])
+        self._undo[n - 1] = int(self.exits[ly, lx]) | (_UNDO_BACKTRACK if backtrack else 0)
         self.exits[ly, lx] = direction(left, cell)
         self.backtrack[ly, lx] = kind is MoveKind.BACKTRACK
-        self._path.append(cell)
         return (left, cell)
 
     def pop(self) -> tuple[Cell, ...]:
         """Undo the last move; return the cells whose look changed."""
-        if not self._path:
+        n = self._length
+        if n == 0:
             return ()
-        cell = self._path.pop()
+        cell = self._cell(n - 1)
         x, y = cell
         self.visits[y, x] -= 1
-        if not self._path:
+        self._length = n - 1
+        if n == 1:
             return (cell,)
-        left = self._path[-1]
+        left = self._cell(n - 2)
         lx, ly = left
-        self.exits[ly, lx], self.backtrack[ly, lx] = self._undo.pop()
+        undo = int(self._undo[n - 2])
+        self.exits[ly, lx] = undo & (_UNDO_BACKTRACK - 1)
+        self.backtrack[ly, lx] = bool(undo & _UNDO_BACKTRACK)
         return (left, cell)
