@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gc
 import os
 from collections.abc import Iterator
 from pathlib import Path
@@ -37,6 +38,14 @@ def movingai_dir() -> Path | None:
 def _private_config_folder(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """The app keeps preferences in the user's config folder: the test's own, not the real one."""
     monkeypatch.setenv("XDG_CONFIG_HOME", str(tmp_path / "config"))
+
+
+@pytest.fixture(autouse=True)
+def _unfrozen_objects() -> Iterator[None]:
+    """The app freezes big results out of the garbage collector (``ui/long_lived.py``):
+    a test's leftovers go back to it, so reference cycles among them are still collected."""
+    yield
+    gc.unfreeze()
 
 
 @pytest.fixture

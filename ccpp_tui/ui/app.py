@@ -26,6 +26,7 @@ panel's requests::
 from __future__ import annotations
 
 import sys
+from collections.abc import Callable
 from pathlib import Path
 from typing import ClassVar
 
@@ -333,8 +334,8 @@ class MapScreen(EditMode, PlanMode):
         panel = self.monitor_panel
         order, planner = self.order, self.planner_name
 
-        def prepare(grid: Grid, plan: Plan) -> PreparedRun:
-            return prepare_run(grid, plan, order, planner)  # in the job's thread
+        def prepare(grid: Grid, plan: Plan, cancelled: Callable[[], bool]) -> PreparedRun | None:
+            return prepare_run(grid, plan, order, planner, cancelled)  # in the job's thread
 
         def prepared(run: PreparedRun | None) -> None:
             if run is None:

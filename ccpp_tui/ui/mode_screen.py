@@ -43,6 +43,7 @@ from ccpp_tui.grid import Grid
 from ccpp_tui.planner import DEFAULT_ORDER, Plan, RobotModel
 from ccpp_tui.planner.registry import DEFAULT_PLANNER
 from ccpp_tui.ui.keys import Mode
+from ccpp_tui.ui.long_lived import freeze_long_lived
 from ccpp_tui.ui.navigation import MapNavigation
 from ccpp_tui.ui.screens.confirm import UnsavedChangesDialog
 from ccpp_tui.ui.screens.save_as import PathDialog
@@ -84,6 +85,8 @@ class Job:
     #: set by escape; the work asks it.  (Textual's own cancel of a thread
     #: worker can drop the work before it starts, and then no result comes.)
     cancel: threading.Event = field(default_factory=threading.Event)
+    #: the work shares nothing with the app: escape ends the job at once
+    detached: bool = False
 
 
 class ModeScreen(MapNavigation, Screen[None]):
@@ -288,17 +291,24 @@ class ModeScreen(MapNavigation, Screen[None]):
         label: str,
         work: Callable[[Callable[[], bool]], Result],
         done: Callable[[Result, bool], None],
+        *,
+        detached: bool = False,
     ) -> bool:
         """Run ``work(cancelled)`` in a thread; then ``done(result, cancelled)`` on the UI thread.
 
         ``work`` must not touch widgets; it asks ``cancelled()`` now and then
         and returns early when it says True.  Refused (False) while another
         job runs.
+
+        ``detached``: the work reads only a snapshot and makes a new result,
+        so escape need not wait for its next look at ``cancelled()``: the job
+        ends at once with ``done(None, True)``, and the result the thread
+        hands back later is dropped.
         """
         if self.job is not None:
             self.refuse(f"Busy: {self.job.label} (escape cancels it)")
             return False
-        job = Job(next(_job_ids), label, done)
+        job = Job(next(_job_ids), label, done, detached=detached)
 
         def body() -> None:
             result = work(job.cancel.is_set)
@@ -316,9 +326,15 @@ class ModeScreen(MapNavigation, Screen[None]):
 
     def action_cancel_job(self) -> None:
         job = self.job
-        if job is not None:
-            job.cancel.set()
-            self.status(f"Cancelling: {job.label}…")
+        if job is None:
+            return
+        job.cancel.set()
+        if job.detached:
+            self._end_job(job.id)  # its JobDone, when it comes, is for no job
+            self.status(f"Cancelled: {job.label}")
+            job.done(None, True)
+            return
+        self.status(f"Cancelling: {job.label}…")
 
     def _show_job(self) -> None:
         job = self.job
@@ -345,6 +361,7 @@ class ModeScreen(MapNavigation, Screen[None]):
         job = self._end_job(message.job)
         if job is not None:
             job.done(message.result, message.cancelled)
+            freeze_long_lived()  # a trail or a run of millions of items, kept from now on
 
     @on(Worker.StateChanged)
     def _worker_changed(self, event: Worker.StateChanged) -> None:

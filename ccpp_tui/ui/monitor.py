@@ -52,6 +52,7 @@ from ccpp_tui.robot.protocol import Diagnostic, FeedLine, Rerouted, log_line, vi
 from ccpp_tui.robot.recording import Recorder
 from ccpp_tui.robot.sources import DEFAULT_BAUD, SerialSpec, SourceSpec
 from ccpp_tui.robot.stream import StreamFeeder
+from ccpp_tui.ui.long_lived import freeze_long_lived
 from ccpp_tui.ui.monitor_run import PreparedRun, prepare_run
 from ccpp_tui.ui.navigation import MapNavigation
 from ccpp_tui.ui.screens.connect import ConnectDialog
@@ -271,7 +272,9 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
         A connection asked for before there was a run opens now.  On a big map,
         make the run with :func:`prepare_run` in a worker and call :meth:`begin_run`.
         """
-        self.begin_run(prepare_run(grid, plan, order, planner))
+        run = prepare_run(grid, plan, order, planner)
+        assert run is not None  # (nothing cancels it)
+        self.begin_run(run)
 
     def begin_run(self, run: PreparedRun) -> None:
         """Start over with a run :func:`prepare_run` made (this draws it)."""
@@ -398,6 +401,8 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
         if state is None or message.state is not state:
             return  # a run since replaced by a new one
         change = message.change
+        if change.replanned is not None:
+            freeze_long_lived()  # the new plan, its planner's lists and arrows
         self._draw(change, message.planned)
         self.query_one("#monitor-log", Log).write_lines(
             log_line(item) for item in message.lines[-LOG_LINES:]

@@ -3,11 +3,13 @@
 On a 4096x4096 map the coverage state, the feeder and the planned path's
 arrows take seconds to build (a list of every planned cell, masks of the
 map), so the map screen builds them in a background job and the panel only
-draws them (:meth:`~ccpp_tui.ui.monitor.MonitorPanel.begin_run`).
+draws them (:meth:`~ccpp_tui.ui.monitor.MonitorPanel.begin_run`).  The job
+looks at whether it was cancelled between the pieces.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from ccpp_tui.grid import Grid
@@ -27,10 +29,21 @@ class PreparedRun:
     planned: Trail
 
 
-def prepare_run(grid: Grid, plan: Plan, order: str, planner: str = DEFAULT_PLANNER) -> PreparedRun:
-    """What a run over ``grid`` following ``plan`` starts from (seconds on a 4096x4096 map)."""
-    return PreparedRun(
-        CoverageState(grid, plan, order, planner),
-        StreamFeeder(grid, plan, order, planner=planner),
-        Trail.from_path(grid.width, grid.height, plan.xy),
-    )
+def prepare_run(
+    grid: Grid,
+    plan: Plan,
+    order: str,
+    planner: str = DEFAULT_PLANNER,
+    cancelled: Callable[[], bool] = lambda: False,
+) -> PreparedRun | None:
+    """What a run over ``grid`` following ``plan`` starts from (seconds on a 4096x4096 map).
+
+    ``None`` if ``cancelled()`` says so between its pieces (each some seconds there).
+    """
+    state = CoverageState(grid, plan, order, planner)
+    if cancelled():
+        return None
+    feeder = StreamFeeder(grid, plan, order, planner=planner)
+    if cancelled():
+        return None
+    return PreparedRun(state, feeder, Trail.from_path(grid.width, grid.height, plan.xy))

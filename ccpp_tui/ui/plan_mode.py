@@ -22,6 +22,7 @@ from ccpp_tui.editing import EditRefused, MapDocument
 from ccpp_tui.grid import Cell, Grid
 from ccpp_tui.planner import Move, Plan
 from ccpp_tui.planner.registry import create, planner_info, planner_names
+from ccpp_tui.ui.long_lived import freeze_long_lived
 from ccpp_tui.ui.messages import ComparisonReady, PlanFailed, PlanReady
 from ccpp_tui.ui.mode_screen import ModeScreen, PreferencesChanged, Result
 from ccpp_tui.ui.planning import (
@@ -170,14 +171,22 @@ class PlanMode(ModeScreen):
         self.show_cursor()
 
     def plan_for_monitor(
-        self, prepare: Callable[[Grid, Plan], Result], done: Callable[[Result | None], None]
+        self,
+        prepare: Callable[[Grid, Plan, Callable[[], bool]], Result | None],
+        done: Callable[[Result | None], None],
     ) -> None:
         """Plan the map as it is now for the monitor, in a background job.
 
-        In the job's thread ``prepare(grid, plan)`` gets a snapshot of the map
-        and its complete plan (Plan mode's, when it has it) and makes what the
-        monitor needs of them; then ``done(prepared)`` runs on the UI thread
-        (``None`` if it was cancelled).  ``ValueError`` if the map has no free cell.
+        In the job's thread ``prepare(grid, plan, cancelled)`` gets a snapshot
+        of the map and its complete plan (Plan mode's, when it has it) and
+        makes what the monitor needs of them (``None`` when ``cancelled()``
+        says so); then ``done(prepared)`` runs on the UI thread (``None`` if
+        it was cancelled).  ``ValueError`` if the map has no free cell.
+
+        The job shares nothing with the app, so escape ends it at once: the
+        pieces it cannot stop in the middle (making a planner, its plan, the
+        run's state: seconds each on a 4096x4096 map) are left to finish in
+        their thread, which then stops, and their result is dropped.
         """
         key = self.plan_key()
         if key is None:
@@ -191,16 +200,20 @@ class PlanMode(ModeScreen):
             result = known
             if result is None:
                 planner = create(key.planner, grid, key.start, key.order)
+                freeze_long_lived()  # its lists of millions of items
                 while planner.advance(CANCEL_CHECK_MOVES):
                     if cancelled():
                         return None
                 result = planner.plan()
-            return prepare(grid, result)
+            if cancelled():
+                return None
+            return prepare(grid, result, cancelled)
 
         self.run_job(
             f"Planning {grid.width}x{grid.height} for the monitor",
             plan,
             lambda prepared, cancelled: done(None if cancelled else prepared),
+            detached=True,
         )
 
     # -- stepping and playing ------------------------------------------------

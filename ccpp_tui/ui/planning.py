@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from ccpp_tui.grid import Cell, Grid
 from ccpp_tui.planner import Move, Plan, PlanStats, RobotModel
 from ccpp_tui.planner.registry import DEFAULT_PLANNER, create
+from ccpp_tui.ui.long_lived import freeze_long_lived
 from ccpp_tui.ui.widgets.trail import Trail
 
 #: play speeds in steps a second, from the slowest; ``+`` and ``-`` move along it
@@ -80,6 +81,7 @@ class PlanSession:
         self.robot = robot or RobotModel()
         began = time.perf_counter()
         self.planner = planner = create(planner_name, grid, start, order, self.robot)
+        freeze_long_lived()  # its lists of millions of items, skipped by full collections
         # Advanced in slices rather than run(), so that quitting while a huge
         # map is being planned in the background stops it within milliseconds.
         while planner.advance(CANCEL_CHECK_MOVES):
@@ -93,6 +95,7 @@ class PlanSession:
         #: move numbers at which a backtracking episode begins, in order
         self.backtrack_starts = self.planner.backtrack_starts()
         self.planner.reset()
+        freeze_long_lived()  # the lists reset() made anew
         #: the view's trail of the planner as it is now, kept while another mode
         #: shows, so coming back draws it without rebuilding it (None: build it)
         self.trail: Trail | None = None
@@ -144,6 +147,7 @@ class PlanSession:
     def home(self) -> None:
         """Back to move 0 (the caller redraws everything)."""
         self.planner.reset()
+        freeze_long_lived()
 
     def next_backtrack(self) -> int | None:
         """The move number where the next backtrack after the current move begins."""

@@ -2,9 +2,23 @@
 
 from __future__ import annotations
 
+import threading
+
+import pytest
+
 from ccpp_tui.grid import Grid
 from ccpp_tui.planner import plan_coverage
-from tests.ui.app_driver import SIZE, app_on, enter_plan_mode, screen_of, settle, until, view_of
+from ccpp_tui.ui import app as app_module
+from tests.ui.app_driver import (
+    SIZE,
+    app_on,
+    enter_plan_mode,
+    screen_of,
+    settle,
+    status_text,
+    until,
+    view_of,
+)
 
 
 async def test_end_runs_in_the_background_and_hands_the_view_a_finished_trail() -> None:
@@ -75,3 +89,39 @@ async def test_a_failing_job_is_a_notification_and_the_app_lives_on() -> None:
         assert pilot.app.is_running and screen.job is None
         messages = [n.message for n in pilot.app._notifications]
         assert any("Checking the disk failed: disk on fire" in m for m in messages)
+
+
+async def test_escape_ends_monitor_planning_at_once_and_leaves_the_app_usable(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # Making the run's state is one piece that cannot stop half-way (seconds
+    # on a 4096x4096 map): here it waits until the test lets it go on.
+    going_on = threading.Event()
+    real_prepare = app_module.prepare_run
+
+    def slow_prepare(*args, **kwargs):  # type: ignore[no-untyped-def]
+        going_on.wait(timeout=60)
+        return real_prepare(*args, **kwargs)
+
+    monkeypatch.setattr(app_module, "prepare_run", slow_prepare)
+    async with app_on(Grid.blank(30, 20)).run_test(size=SIZE) as pilot:
+        screen = screen_of(pilot)
+        panel = screen.monitor_panel
+        try:
+            await pilot.press("f4")
+            await until(pilot, lambda: screen.job is not None)
+            await pilot.press("escape")
+            await until(pilot, lambda: screen.job is None, seconds=30)
+            assert panel.state is None and screen.mode == "monitor"
+            assert "planning was cancelled" in str(panel.query_one("#monitor-link").render())
+            assert "Cancelled: Planning 30x20 for the monitor" in status_text(pilot)
+        finally:
+            going_on.set()
+        await pilot.app.workers.wait_for_complete()
+        await pilot.pause()
+        assert panel.state is None  # the dropped job's run never arrives
+        panel.focus()
+        await pilot.press("n")  # plans again: a new job, which runs to the end
+        await until(pilot, lambda: panel.state is not None)
+        assert panel.state.plan.start == (0, 0) and screen.job is None
+    assert pilot.app.return_code is None
