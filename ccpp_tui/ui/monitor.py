@@ -13,7 +13,12 @@ It reads through one :class:`~ccpp_tui.robot.link.RobotLink` run in a thread
 worker, whose callbacks only queue batches and post a message (at most one
 outstanding).  A second thread applies the queue to the coverage state (an
 ``OBS`` line replans, seconds on a big map) and posts what changed, which the
-UI thread draws with numpy.  The coverage state lives in the panel, not the
+UI thread draws with numpy.  The queue holds at most :data:`INBOX_LINES`
+lines, as the headless monitor's does: when it is full the link waits, so a
+flood waits in the pipe or the port, not in memory, and every line is still
+applied.  Lines that no one can take (the link is closing, or there is no
+run) are thrown away, counted, and shown as ``dropped``; lines a batch holds
+beyond what the log keeps are counted in the log.  The coverage state lives in the panel, not the
 link: a lost device, a reconnect, or a new connection all keep it.
 
 Data goes down, requests come up.  The panel never looks at its screen: the
@@ -63,6 +68,10 @@ from ccpp_tui.ui.widgets.trail import Trail
 
 #: lines the log keeps
 LOG_LINES = 1000
+#: lines waiting to be applied (as ``ccpp-tui monitor --no-ui`` holds); the link waits when full
+INBOX_LINES = 50_000
+#: how often a link waiting for room in the inbox looks whether it should stop (seconds)
+ROOM_LOOK = 0.05
 #: seconds between refreshes of the progress numbers (elapsed, rate, last line)
 STATS_INTERVAL = 0.25
 
@@ -224,6 +233,11 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
         self._pending: SourceSpec | None = None
         self._inbox: list[list[FeedLine]] = []
         self._inbox_lock = threading.Lock()
+        #: lines in the inbox; notified when the applying thread empties it
+        self._inbox_lines = 0
+        self._inbox_room = threading.Condition(self._inbox_lock)
+        #: lines thrown away since the panel was made: no one could take them
+        self.dropped = 0
         self._posted = False
         #: a thread is applying the inbox to the state (guarded by the inbox lock)
         self._applying = False
@@ -292,6 +306,9 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
         self.query_one("#monitor-log", Log).clear()
         self._show_stats()
         self.refresh_bindings()
+        # Lines that came while there was no run waited for one: apply them now.
+        if self._inbox:
+            self._take_lines()
         pending, self._pending = self._pending, None
         if pending is not None:
             self._start_link(pending)
@@ -353,8 +370,20 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
 
     # Called on the link's thread: queue and post, never touch a widget.
     def _deliver(self, batch: list[FeedLine]) -> None:
-        with self._inbox_lock:
+        """Queue ``batch``; while :data:`INBOX_LINES` lines wait, wait for room first.
+
+        An empty inbox takes any one batch, however big.  A batch that no one
+        can take (the link is closing, or there is no run to apply it to) is
+        counted in :attr:`dropped` instead of waiting.
+        """
+        with self._inbox_room:
+            while self._inbox and self._inbox_lines + len(batch) > INBOX_LINES:
+                if self.link is None or self.state is None:
+                    self.dropped += len(batch)
+                    return
+                self._inbox_room.wait(ROOM_LOOK)
             self._inbox.append(batch)
+            self._inbox_lines += len(batch)
             if self._posted:
                 return
             self._posted = True
@@ -380,8 +409,10 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
         the UI thread only draws what changed.
         """
         while True:
-            with self._inbox_lock:
+            with self._inbox_room:
                 batches, self._inbox = self._inbox, []
+                self._inbox_lines = 0
+                self._inbox_room.notify_all()  # a link waiting for room goes on
                 self._posted = False
                 if not batches:
                     self._applying = False
@@ -404,9 +435,11 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
         if change.replanned is not None:
             freeze_long_lived()  # the new plan, its planner's lists and arrows
         self._draw(change, message.planned)
-        self.query_one("#monitor-log", Log).write_lines(
-            log_line(item) for item in message.lines[-LOG_LINES:]
-        )
+        log = self.query_one("#monitor-log", Log)
+        unshown = len(message.lines) - LOG_LINES
+        if unshown > 0:
+            log.write_line(f"[{unshown:,} lines not shown: more came at once than the log keeps]")
+        log.write_lines(log_line(item) for item in message.lines[-LOG_LINES:])
         rerouted = [item.line for item in message.lines if isinstance(item.event, Rerouted)]
         if rerouted:
             self.say(rerouted[-1].capitalize())  # a version-2 robot, rerouted by the feeder
@@ -471,6 +504,8 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
         link = self.link
         now = link.now() if link is not None else state.last_t or 0.0
         rows = stats_rows(state, now, self.feeder.status if self.feeder else None)
+        if self.dropped:
+            rows.append(("dropped", f"{self.dropped:,} lines"))
         text = Text()
         for name, value in rows:
             text.append(f"{name:<10}", style="dim")

@@ -1,0 +1,95 @@
+"""The Monitor panel's inbox is bounded: a flood waits in the pipe, not in memory, no line lost."""
+
+from __future__ import annotations
+
+import sys
+import threading
+
+import pytest
+from textual.widgets import Log, Static
+
+from ccpp_tui.grid import Grid
+from ccpp_tui.planner import Plan
+from ccpp_tui.robot.protocol import FeedLine
+from ccpp_tui.robot.sources import ExecSpec
+from ccpp_tui.ui import monitor
+from ccpp_tui.ui.monitor import MonitorPanel
+from tests.ui.app_driver import until
+from tests.ui.test_monitor_ui import SIZE, Host
+
+FLOOD = 60_000
+BOUND = 2_000
+
+
+class Watched:
+    """Wraps the panel's delivery: the most lines ever waiting, and the calls inside it now."""
+
+    def __init__(self, panel: MonitorPanel) -> None:
+        self.panel = panel
+        self.peak = 0
+        self.biggest_batch = 0
+        self.inside = 0
+        self._deliver = panel._deliver
+        self._lock = threading.Lock()
+        panel._deliver = self.deliver  # type: ignore[method-assign]
+
+    def deliver(self, batch: list[FeedLine]) -> None:
+        with self._lock:
+            self.inside += 1
+            self.biggest_batch = max(self.biggest_batch, len(batch))
+        self._deliver(batch)
+        with self.panel._inbox_lock:
+            waiting = sum(len(queued) for queued in self.panel._inbox)
+        with self._lock:
+            self.inside -= 1
+            self.peak = max(self.peak, waiting)
+
+
+async def test_a_flood_waits_for_room_and_every_line_is_applied(
+    fig11: tuple[Grid, Plan], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr(monitor, "INBOX_LINES", BOUND, raising=False)
+    grid, plan = fig11
+    x, y = plan.start
+    command = f"{sys.executable} -c \"print('READY'); print('POS,{x},{y}\\n' * {FLOOD}, end='')\""
+    panel = MonitorPanel(grid=grid, plan=plan)
+    async with Host(panel).run_test(size=SIZE) as pilot:
+        watched = Watched(panel)
+        # Applying stalls (as while an OBS line replans a big map) until the test lets go.
+        panel._state_lock.acquire()
+        try:
+            panel.connect(ExecSpec(command))
+            # The inbox fills up, then the link waits inside the delivery for room.
+            bound = BOUND + watched.biggest_batch
+            await until(pilot, lambda: watched.peak >= BOUND // 2 and watched.inside > 0)
+            await until(pilot, lambda: watched.peak > bound or panel._inbox_lines >= BOUND // 2)
+            assert watched.peak <= BOUND + watched.biggest_batch
+        finally:
+            panel._state_lock.release()
+        await until(pilot, lambda: panel.state is not None and panel.state.lines == FLOOD + 1)
+        assert watched.peak <= BOUND + watched.biggest_batch
+        assert panel.dropped == 0
+        await until(pilot, lambda: not panel._applying)
+        await pilot.pause()
+        log = panel.query_one("#monitor-log", Log)
+        assert len(log.lines) <= monitor.LOG_LINES + 50
+
+
+async def test_lines_no_run_can_take_are_dropped_counted_and_shown(
+    fig11: tuple[Grid, Plan],
+) -> None:
+    grid, plan = fig11
+    panel = MonitorPanel(grid=grid, plan=plan)
+    async with Host(panel).run_test(size=SIZE) as pilot:
+        line = FeedLine(0.0, "POS,0,0", None)
+        # A full inbox and no link to wait for: the batch is thrown away, and counted.
+        with panel._inbox_lock:
+            panel._inbox.append([line] * monitor.INBOX_LINES)
+            panel._inbox_lines = monitor.INBOX_LINES
+            panel._posted = True  # as if its message were on the way
+        panel._deliver([line] * 3)
+        assert panel.dropped == 3
+        panel._show_stats()
+        await pilot.pause()
+        stats = str(panel.query_one("#monitor-stats", Static).render())
+        assert "dropped   3 lines" in stats
