@@ -13,7 +13,9 @@ it starts the action and, while it runs, presses a key again and again (the
 cursor keys; ``f`` in Monitor mode while it plans), measuring each press's
 latency: from the key event to the first frame the app composes after the
 key's effect (the cursor moved, the status line changed).  Target: median
-<= 100 ms, p95 <= 250 ms.  Usage::
+<= 100 ms, p95 <= 250 ms.  The maximum shows single stalls; beside it, the
+longest pass of the cyclic garbage collector while the action ran (it holds
+the interpreter, whichever thread it runs on).  Usage::
 
     python benchmarks/app_latency_bench.py [--sizes 1000 4096] [--seed 7]
 """
@@ -22,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import asyncio
+import gc
 import statistics
 import tempfile
 import time
@@ -55,6 +58,27 @@ class Frames:
             original(screen, renderable)
 
         app._display = display  # type: ignore[method-assign]
+
+
+class CollectorPasses:
+    """The durations of the cyclic garbage collector's passes (``gc.callbacks``)."""
+
+    def __init__(self) -> None:
+        self.seconds: list[float] = []
+        self._began = 0.0
+        gc.callbacks.append(self._timed)
+
+    def _timed(self, phase: str, info: dict[str, int]) -> None:
+        if phase == "start":
+            self._began = time.perf_counter()
+        else:
+            self.seconds.append(time.perf_counter() - self._began)
+
+    def longest_since(self, count: int) -> float:
+        return max(self.seconds[count:], default=0.0)
+
+    def close(self) -> None:
+        gc.callbacks.remove(self._timed)
 
 
 async def answered(frames: Frames, pressed: float, changed: Callable[[], bool]) -> float:
@@ -110,11 +134,16 @@ async def settle(pilot: Pilot, screen: MapScreen) -> None:
     await pilot.pause()
 
 
-async def measure(size: int, seed: int, folder: Path) -> dict[str, list[float]]:
+async def measure(
+    size: int, seed: int, folder: Path
+) -> tuple[dict[str, list[float]], dict[str, float]]:
+    """Each action's key latencies, and the longest collector pass while it ran."""
     grid = sparse_rectangles(size, size, 0.05, seed)
     app = CcppApp(MapDocument(grid, folder / "bench.txt"))
     screen = app.map_screen
     results: dict[str, list[float]] = {}
+    passes = CollectorPasses()
+    collector: dict[str, float] = {}
     async with app.run_test(size=WINDOW) as pilot:
         frames = Frames(app)
         began = time.perf_counter()
@@ -130,7 +159,9 @@ async def measure(size: int, seed: int, folder: Path) -> dict[str, list[float]]:
             return screen.job is not None
 
         screen.action_end()
+        count = len(passes.seconds)
         results["end"] = await presses_while(pilot, frames, job_running, cursor_key(view))
+        collector["end"] = passes.longest_since(count)
         await settle(pilot, screen)
 
         screen.action_home()
@@ -139,14 +170,18 @@ async def measure(size: int, seed: int, folder: Path) -> dict[str, list[float]]:
         if far is not None:
             session.backtrack_starts = [far]  # so that t jumps this far from move 0
             screen.action_next_backtrack()
+            count = len(passes.seconds)
             results["t"] = await presses_while(pilot, frames, job_running, cursor_key(view))
+            collector["t"] = passes.longest_since(count)
             await settle(pilot, screen)
 
         await pilot.press("ctrl+e")
         await pilot.pause()
         app.screen.query_one("#path", Input).value = str(folder / "plan.csv")
         await pilot.press("enter")
+        count = len(passes.seconds)
         results["export"] = await presses_while(pilot, frames, job_running, cursor_key(view))
+        collector["export"] = passes.longest_since(count)
         await settle(pilot, screen)
 
         # An edit makes the plan stale: Monitor mode must plan the map again.
@@ -154,7 +189,9 @@ async def measure(size: int, seed: int, folder: Path) -> dict[str, list[float]]:
         view.cursor = (size - 1, size - 1)
         await pilot.press("space")
         await pilot.press("f4")
+        count = len(passes.seconds)
         results["monitor"] = await presses_while(pilot, frames, job_running, status_key(screen))
+        collector["monitor"] = passes.longest_since(count)
         await settle(pilot, screen)
 
         panel = screen.monitor_panel
@@ -171,8 +208,11 @@ async def measure(size: int, seed: int, folder: Path) -> dict[str, list[float]]:
         def replanning() -> bool:
             return panel.state is not None and not panel.state.replans
 
+        count = len(passes.seconds)
         results["obs"] = await presses_while(pilot, frames, replanning, cursor_key(panel.view))
-    return results
+        collector["obs"] = passes.longest_since(count)
+    passes.close()
+    return results, collector
 
 
 def percentile(values: list[float], fraction: float) -> float:
@@ -188,7 +228,7 @@ def main() -> None:
     print(f"window {WINDOW[0]}x{WINDOW[1]}; key-press latency while each action runs")
     for size in args.sizes:
         with tempfile.TemporaryDirectory() as folder:
-            results = asyncio.run(measure(size, args.seed, Path(folder)))
+            results, collector = asyncio.run(measure(size, args.seed, Path(folder)))
         for action, latencies in results.items():
             if not latencies:
                 print(f"  {size}x{size} {action:>8}: done before a key could be pressed")
@@ -198,7 +238,8 @@ def main() -> None:
             verdict = "ok" if median <= 100 and p95 <= 250 else "SLOW"
             print(
                 f"  {size}x{size} {action:>8}: {len(latencies):4} keys, median {median:6.1f} ms, "
-                f"p95 {p95:6.1f} ms, max {max(latencies) * 1000:7.1f} ms  {verdict}"
+                f"p95 {p95:6.1f} ms, max {max(latencies) * 1000:7.1f} ms, "
+                f"longest gc pass {collector[action] * 1000:6.1f} ms  {verdict}"
             )
 
 
