@@ -361,7 +361,8 @@ class ModeScreen(MapNavigation, Screen[None]):
         job = self._end_job(message.job)
         if job is not None:
             job.done(message.result, message.cancelled)
-            freeze_long_lived()  # a trail or a run of millions of items, kept from now on
+            # A trail or a run of millions of items, kept from now on.
+            freeze_long_lived(self.document.grid.width * self.document.grid.height)
 
     @on(Worker.StateChanged)
     def _worker_changed(self, event: Worker.StateChanged) -> None:

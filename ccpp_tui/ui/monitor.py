@@ -433,7 +433,7 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
             return  # a run since replaced by a new one
         change = message.change
         if change.replanned is not None:
-            freeze_long_lived()  # the new plan, its planner's lists and arrows
+            freeze_long_lived(state.grid.width * state.grid.height)  # the new plan, its arrows
         self._draw(change, message.planned)
         log = self.query_one("#monitor-log", Log)
         unshown = len(message.lines) - LOG_LINES

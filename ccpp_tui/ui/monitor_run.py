@@ -17,6 +17,7 @@ from ccpp_tui.planner import Plan
 from ccpp_tui.planner.registry import DEFAULT_PLANNER
 from ccpp_tui.robot.coverage import CoverageState
 from ccpp_tui.robot.stream import StreamFeeder
+from ccpp_tui.ui.long_lived import freeze_long_lived
 from ccpp_tui.ui.widgets.trail import Trail
 
 
@@ -40,10 +41,13 @@ def prepare_run(
 
     ``None`` if ``cancelled()`` says so between its pieces (each some seconds there).
     """
+    cells = grid.width * grid.height
     state = CoverageState(grid, plan, order, planner)
+    freeze_long_lived(cells)  # its list of every planned cell, walked by no more collections
     if cancelled():
         return None
     feeder = StreamFeeder(grid, plan, order, planner=planner)
+    freeze_long_lived(cells)
     if cancelled():
         return None
     return PreparedRun(state, feeder, Trail.from_path(grid.width, grid.height, plan.xy))

@@ -200,7 +200,7 @@ class PlanMode(ModeScreen):
             result = known
             if result is None:
                 planner = create(key.planner, grid, key.start, key.order)
-                freeze_long_lived()  # its lists of millions of items
+                freeze_long_lived(grid.width * grid.height)  # its lists of millions of items
                 while planner.advance(CANCEL_CHECK_MOVES):
                     if cancelled():
                         return None

@@ -81,7 +81,8 @@ class PlanSession:
         self.robot = robot or RobotModel()
         began = time.perf_counter()
         self.planner = planner = create(planner_name, grid, start, order, self.robot)
-        freeze_long_lived()  # its lists of millions of items, skipped by full collections
+        cells = grid.width * grid.height
+        freeze_long_lived(cells)  # its lists of millions of items, skipped by full collections
         # Advanced in slices rather than run(), so that quitting while a huge
         # map is being planned in the background stops it within milliseconds.
         while planner.advance(CANCEL_CHECK_MOVES):
@@ -95,7 +96,7 @@ class PlanSession:
         #: move numbers at which a backtracking episode begins, in order
         self.backtrack_starts = self.planner.backtrack_starts()
         self.planner.reset()
-        freeze_long_lived()  # the lists reset() made anew
+        freeze_long_lived(cells)  # the lists reset() made anew
         #: the view's trail of the planner as it is now, kept while another mode
         #: shows, so coming back draws it without rebuilding it (None: build it)
         self.trail: Trail | None = None
@@ -147,7 +148,7 @@ class PlanSession:
     def home(self) -> None:
         """Back to move 0 (the caller redraws everything)."""
         self.planner.reset()
-        freeze_long_lived()
+        freeze_long_lived(self.grid.width * self.grid.height)
 
     def next_backtrack(self) -> int | None:
         """The move number where the next backtrack after the current move begins."""

@@ -10,6 +10,7 @@ import pytest
 
 from ccpp_tui.bench import sparse_rectangles
 from ccpp_tui.planner.registry import planner_names
+from ccpp_tui.ui import long_lived
 from ccpp_tui.ui.monitor_run import prepare_run
 from ccpp_tui.ui.planning import PlanSession
 from tests.ui.app_driver import SIZE, app_on, enter_plan_mode, screen_of, until
@@ -39,9 +40,13 @@ def test_the_results_the_app_freezes_are_freed_by_reference_counting(
     assert [ref() for ref in refs] == [None] * len(refs)
 
 
-async def test_the_planners_lists_are_out_of_full_collections() -> None:
+async def test_the_planners_lists_are_out_of_full_collections(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
     # A 4096x4096 planner's lists hold 16.8 million items each: a full
-    # collection that walks them stalls the app for a second or more.
+    # collection that walks them stalls the app for a second or more.  (Here a
+    # small map stands for a big one.)
+    monkeypatch.setattr(long_lived, "FREEZE_FROM_CELLS", 1000)
     async with app_on(sparse_rectangles(200, 150, 0.05, 7)).run_test(size=SIZE) as pilot:
         await enter_plan_mode(pilot)
         session = screen_of(pilot).session
@@ -59,3 +64,10 @@ async def test_the_planners_lists_are_out_of_full_collections() -> None:
         await until(pilot, lambda: screen_of(pilot).job is None)
         await pilot.press("home")  # the planner makes its lists anew
         assert session.step == 0 and big_lists_collected() == []
+
+
+def test_small_maps_are_never_frozen() -> None:
+    # Freezing keeps the cyclic garbage of the moment: not worth it for quick collections.
+    before = gc.get_freeze_count()
+    PlanSession(sparse_rectangles(100, 100, 0.05, 7), (0, 0), "NESW", 1)
+    assert gc.get_freeze_count() == before
