@@ -9,7 +9,7 @@ Robot to host, one ASCII line per message, ending in ``\\n`` or ``\\r\\n``:
 * Any other line is free text, shown in the log.
 
 Case and the spaces around a line and around its fields are ignored.  A line
-that starts with one of the four keywords but does not fit it (``POS,3``,
+whose first field is one of the four keywords but does not fit it (``POS,3``,
 ``POS,a,b``, ``DONE,7``, a cell outside the map) is *malformed*: counted and
 logged, never fatal.  Host to robot: :data:`COMMANDS`.
 

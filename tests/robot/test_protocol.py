@@ -79,6 +79,11 @@ def test_malformed(line: str) -> None:
     assert event.reason
 
 
+@pytest.mark.parametrize("line", ["POSX,1,1", "READY!", "DONE.", "OBSTACLE AHEAD", "POSITION 3"])
+def test_a_keyword_is_the_whole_first_field_so_longer_words_are_free_text(line: str) -> None:
+    assert isinstance(parse_line(line, SIZE), Text)
+
+
 def test_without_a_map_any_cell_is_accepted() -> None:
     assert parse_line("POS,100,200") == Position((100, 200))
 
