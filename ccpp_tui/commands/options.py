@@ -44,6 +44,7 @@ from ccpp_tui.robot.sources import (
     DEFAULT_BAUD,
     PORT_KINDS,
     ExecSpec,
+    PortError,
     ReplaySpec,
     SerialSpec,
     SourceSpec,
@@ -367,8 +368,8 @@ def link_spec_from(args: argparse.Namespace) -> SourceSpec | None:
     if args.port is not None:
         try:
             return SerialSpec(args.port, args.baud)
-        except ValueError:
-            raise InputError("--port", repr(args.port), PORT_KINDS) from None
+        except PortError as error:
+            raise InputError("--port", f"{args.port!r} ({error.found})", PORT_KINDS) from None
     if args.exec_command is not None:
         if not args.exec_command.strip():
             # sh -c "" exits at once, which would look like a robot that said nothing.

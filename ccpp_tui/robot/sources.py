@@ -36,6 +36,7 @@ import select
 import signal
 import subprocess
 import time
+import urllib.parse
 from collections.abc import Generator
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
@@ -189,18 +190,42 @@ PORT_SCHEMES = ("loop", "socket", "rfc2217", "hwgrep")
 PORT_KINDS = "a device path, loop://, socket://HOST:PORT, rfc2217://HOST:PORT or hwgrep://PATTERN"
 
 
+class PortError(ValueError):
+    """A ``--port`` that can never be opened; ``found`` says what it is."""
+
+    def __init__(self, found: str) -> None:
+        super().__init__(f"{found}; expected {PORT_KINDS}")
+        self.found = found
+
+
 def check_port(port: str) -> str:
     """``port`` if it is a device path or a URL of a kind in :data:`PORT_SCHEMES`.
 
-    Raises ``ValueError`` saying what is accepted.  pyserial takes anything
+    Raises :class:`PortError` (a ``ValueError``) saying what is accepted.  pyserial takes anything
     with ``://`` as a URL, its scheme in any case, so this does too.
     """
     if not port.strip():
-        raise ValueError(f"an empty port; expected {PORT_KINDS}")
+        raise PortError("an empty port")
     scheme, is_url, _ = port.partition("://")
     if is_url and scheme.lower() not in PORT_SCHEMES:
-        raise ValueError(f"a {scheme[:20]!r} URL; expected {PORT_KINDS}")
+        raise PortError(f"a {scheme[:20]!r} URL")
+    if is_url and scheme.lower() in ("socket", "rfc2217") and not _has_host_and_port(port):
+        # pyserial would fail on every retry, once with a TypeError of its own.
+        raise PortError(f"a {scheme.lower()}:// URL without HOST:PORT")
+    if not is_url and (os.path.isdir(port) or os.path.isfile(port)):
+        # A device may appear later, so a missing path is waited for; these never become one.
+        kind = "a directory" if os.path.isdir(port) else "a regular file"
+        raise PortError(f"{kind}, not a serial device")
     return port
+
+
+def _has_host_and_port(url: str) -> bool:
+    """Whether ``url`` names a host and a port number from 0 to 65535."""
+    try:
+        parts = urllib.parse.urlsplit(url)
+        return bool(parts.hostname) and parts.port is not None
+    except ValueError:  # an invalid IPv6 address, a port out of range or not a number
+        return False
 
 
 @dataclass(frozen=True)

@@ -254,7 +254,41 @@ def test_only_the_documented_url_kinds_are_taken(url: str) -> None:
 
 
 @pytest.mark.parametrize(
-    "url", ["/dev/ttyACM0", "COM3", "loop://", "LOOP://", "socket://h:1", "rfc2217://h:2"]
+    "url",
+    [
+        "socket://nohost",  # pyserial: "'<=' not supported between 'int' and 'NoneType'"
+        "socket://:4000",
+        "socket://[::1",
+        "socket://h:99999",
+        "rfc2217://h",
+        "rfc2217://h:port",
+    ],
+)
+def test_a_socket_or_rfc2217_url_needs_host_and_port(url: str) -> None:
+    with pytest.raises(ValueError, match="without HOST:PORT; expected a device path, loop://"):
+        SerialSpec(url)
+
+
+def test_a_folder_or_a_regular_file_is_not_a_port(tmp_path: Path) -> None:
+    (tmp_path / "notes.txt").write_text("not a device\n")
+    with pytest.raises(ValueError, match=r"^a directory, not a serial device; expected a device"):
+        SerialSpec(str(tmp_path))
+    with pytest.raises(ValueError, match=r"^a regular file, not a serial device; expected"):
+        SerialSpec(str(tmp_path / "notes.txt"))
+
+
+@pytest.mark.parametrize(
+    "url",
+    [
+        "/dev/ttyACM0",
+        "COM3",
+        "loop://",
+        "LOOP://",
+        "socket://h:1",
+        "rfc2217://h:2",
+        "socket://[::1]:4000",
+        "rfc2217://h:2?ign_set_control",
+    ],
 )
 def test_device_paths_and_the_documented_urls_are_taken(url: str) -> None:
     assert SerialSpec(url).url == url

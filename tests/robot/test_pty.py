@@ -285,8 +285,16 @@ def test_bad_options_are_one_line_errors(
     for port in ("warp://x", "spy://loop://?file=" + str(tmp_path / "spied")):
         assert main(["monitor", room, "--no-ui", "--port", port]) == 2
         err = capsys.readouterr().err
-        assert err.count("\n") == 1 and f"--port: found {port!r}, expected a device path" in err
+        assert err.count("\n") == 1 and f"--port: found {port!r} (a " in err
+        assert "URL), expected a device path" in err
     assert not (tmp_path / "spied").exists()
+    # A folder never becomes a port: refused at once (exit 2), not retried until --retry-for.
+    assert main(["monitor", room, "--no-ui", "--port", str(tmp_path)]) == 2
+    assert capsys.readouterr().err == (
+        f"ccpp-tui: --port: found {str(tmp_path)!r} (a directory, not a serial device),"
+        " expected a device path, loop://, socket://HOST:PORT, rfc2217://HOST:PORT or"
+        " hwgrep://PATTERN\n"
+    )
     # The app's --port takes the same.
     assert main([room, "--port", "spy://loop://"]) == 2
     assert "expected a device path, loop://" in capsys.readouterr().err
