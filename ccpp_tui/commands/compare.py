@@ -192,7 +192,10 @@ def _caption(rows: Sequence[Comparison], planners: Sequence[str]) -> str:
         mean = geometric_mean_ratio(rows, planner, "drive_seconds")
         if mean is not None:
             parts.append(f"{planner} {mean:.3f}")
+    caption = "×best: over the best planner covering every reachable cell on that map."
+    if not parts:  # one planner alone, or drive times of 0 (a one-cell map): no ratio
+        return caption
     return (
-        "×best: over the best planner covering every reachable cell on that map. "
-        "Drive time over the best other complete planner, geometric mean: " + ", ".join(parts)
+        f"{caption} Drive time over the best other complete planner, geometric mean: "
+        + ", ".join(parts)
     )

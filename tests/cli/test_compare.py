@@ -84,3 +84,15 @@ def test_bench_planners_checks_the_drive_targets(tmp_path: Path) -> None:
         assert row["complete"] and row["drive_ratio"] < 1
     assert report["targets"]["covers every reachable cell"]
     assert report["targets"]["below every other complete planner on every map"]
+
+
+def test_the_caption_names_no_geometric_mean_when_there_is_none(tmp_path: Path) -> None:
+    # One planner has no other to be compared with; on a one-cell map every drive time is 0.
+    one = tmp_path / "one.txt"
+    one.write_text("S\n")
+    for args in (("--planners", "ccost", ROOM), (str(one),)):
+        result = ccpp("compare", *args)
+        assert result.returncode == 0, result.stderr
+        assert "ccost" in result.stdout
+        assert "geometric mean" not in result.stdout
+        assert "×best: over the best planner" in result.stdout
