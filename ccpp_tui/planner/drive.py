@@ -30,6 +30,7 @@ Time O(cells + cells searched) per orientation, both in one flat Python list.
 
 from __future__ import annotations
 
+import math
 from functools import partial
 from itertools import pairwise
 
@@ -390,6 +391,28 @@ def _leg(cells: list[int]) -> tuple[int, int, int, int]:
     return len(cells) - 1, turns, cells[1] - cells[0], heading
 
 
+def _fewest_turns(entry: int, origin: int, goal: int, leave: int, pw: int) -> int:
+    """A lower bound on the quarter turns of any path from ``origin`` to ``goal``.
+
+    The path is entered with the step ``entry`` and left with ``leave``
+    (flat offsets; 0 for none), and it must step in the direction of each
+    axis the displacement has: every heading it takes beside the first costs
+    a turn, and leaving in the entry's heading after another costs one more.
+    """
+    row, col = divmod(goal, pw)
+    origin_row, origin_col = divmod(origin, pw)
+    row -= origin_row
+    col -= origin_col
+    headings = {heading for heading in (entry, leave) if heading}
+    if row:
+        headings.add(pw if row > 0 else -pw)
+    if col:
+        headings.add(1 if col > 0 else -1)
+    if not headings:
+        return 0
+    return len(headings) - 1 + (1 if entry and entry == leave and len(headings) > 1 else 0)
+
+
 def _joined(
     out: tuple[int, int, int, int],
     back: tuple[int, int, int, int],
@@ -518,8 +541,20 @@ def _improve_once(
         sweep_turns = turned[end - 1] - turned[arrive] if sweep_moves else 0
         first_step = sweep[1] - sweep[0] if sweep_moves else 0
         last_step = sweep[-1] - sweep[-2] if sweep_moves else 0
+        # No detour costs less than its moves and the sweep's turns, less the
+        # turns it saves at the insertion point: options that cannot beat the
+        # best so far, or leave a bridge too short to reach, are not routed.
+        sweep_floor = sweep_moves * move_seconds + sweep_turns * turn_seconds
+        floors = [
+            distance * move_seconds + sweep_floor - (turned[when] - turned[when - 1]) * turn_seconds
+            for distance, when in options[:INSERT_TRIES]
+        ]
+        if has_next and int((old_cost - min(floors)) / move_seconds) < bridge_floor:
+            continue
         best = None
-        for _, when in options[:INSERT_TRIES]:
+        for floor, (_, when) in zip(floors, options[:INSERT_TRIES], strict=True):
+            if best is not None and floor >= best[0]:
+                continue
             cell = path[when]
             out_to_start = near_start.route(start_base, cell)[::-1]
             end_to_back = end_search.route(end_base, cell)
@@ -543,15 +578,20 @@ def _improve_once(
         extra, when, forward, leg_out, leg_back = best
         detour = leg_out[1:] + (sweep[1:] if forward else sweep[::-1][1:]) + leg_back[1:]
         if has_next:
-            # The bridge may be no longer than what leaves the move a saving.
-            longest = int((old_cost - extra) / move_seconds)
+            # The bridge may be no longer than what leaves the move a saving,
+            # counting the moves and the fewest turns the stretch round it takes.
+            tail = path[rejoin + 1 : rejoin + 2]
+            entry = path[before] - path[outer]
+            leave = tail[0] - path[rejoin] if tail else 0
+            joins = before - outer + len(tail)
+            fewest = _fewest_turns(entry, path[before], path[rejoin], leave, pw)
+            longest = math.floor((old_cost - extra - fewest * turn_seconds) / move_seconds - joins)
             if longest < bridge_floor:
                 continue
             base = bridges.search(path[before], longest, path[rejoin])
             if base < 0:
                 continue
             bridge = bridges.route(base, path[rejoin])
-            tail = path[rejoin + 1 : rejoin + 2]
         else:
             bridge = [path[before]]
             tail = []
