@@ -446,14 +446,40 @@ def improve(flat: FlatMap, path: list[int], robot: RobotModel) -> list[int]:
     near_start = _Distances(passable, flat.pw)
     near_end = _Distances(passable, flat.pw)
     bridges = _Bridges(passable, flat.pw)
+    changed: list[Box] | None = None
     for _ in range(IMPROVE_ROUNDS):
         improved = _improve_once(
-            path, precovered, (near_start, near_end, bridges), move_seconds, turn_seconds
+            path, precovered, (near_start, near_end, bridges), move_seconds, turn_seconds, changed
         )
         if improved is None:
             break
-        path = improved
+        path, changed = improved
     return path
+
+
+#: a region of the map, rows ``low`` to ``high`` and columns ``left`` to ``right`` (inclusive)
+Box = tuple[int, int, int, int]
+
+
+def _box_round(cells: list[int], pw: int, margin: int) -> Box:
+    """The box of ``cells`` (flat indices) grown by ``margin`` on every side."""
+    rows, cols = np.divmod(np.asarray(cells, dtype=np.intp), pw)
+    return (
+        int(rows.min()) - margin,
+        int(rows.max()) + margin,
+        int(cols.min()) - margin,
+        int(cols.max()) + margin,
+    )
+
+
+def _trips_near(ends: list[np.ndarray], boxes: list[Box], pw: int) -> list[bool]:
+    """For each trip, whether any of its ``ends`` (arrays of cells, one per trip) is in a box."""
+    near = np.zeros(len(ends[0]), dtype=bool)
+    for cells in ends:
+        rows, cols = np.divmod(cells, pw)
+        for low, high, left, right in boxes:
+            near |= (rows >= low) & (rows <= high) & (cols >= left) & (cols <= right)
+    return near.tolist()
 
 
 def _improve_once(
@@ -462,8 +488,16 @@ def _improve_once(
     searches: tuple[_Distances, _Distances, _Bridges],
     move_seconds: float,
     turn_seconds: float,
-) -> list[int] | None:
-    """One round of :func:`improve`; ``None`` when nothing was worth moving."""
+    near: list[Box] | None = None,
+) -> tuple[list[int], list[Box]] | None:
+    """One round of :func:`improve`; ``None`` when nothing was worth moving.
+
+    ``near``: the regions the round before changed (``None`` in the first
+    round): a trip with none of its ends in them is looked at no more, since
+    what decides its move (the path round its sweep's ends, the earlier passes
+    within :data:`INSERT_RADIUS`) is as it was when it was last looked at.
+    Returns the new path and the regions this round changed.
+    """
     cost = partial(drive_cost, move_seconds=move_seconds, turn_seconds=turn_seconds)
     near_start, near_end, bridges = searches
     pw = near_start.pw
@@ -491,7 +525,20 @@ def _improve_once(
     # The searches may reach IMPROVE_WORK cells per move of the path in a round;
     # on a cluttered map with a trip every few moves that bounds the round's time.
     budget = sum(search.reached for search in searches) + IMPROVE_WORK * len(path)
+    if near is None:
+        examine = [True] * len(trip_starts)
+    else:
+        starts = np.asarray(trip_starts, dtype=np.intp)
+        ends = np.r_[starts[1:] - 1, last]
+        rejoins = np.r_[np.asarray(arrivals[1:], dtype=np.intp), last]
+        examine = _trips_near(
+            [flat_path[starts - 1], flat_path[arrivals], flat_path[ends], flat_path[rejoins]],
+            near,
+            pw,
+        )
     for number, (begin, arrive) in enumerate(zip(trip_starts, arrivals, strict=True)):
+        if not examine[number]:
+            continue
         if sum(search.reached for search in searches) > budget:
             break
         before = begin - 1  # where the sweep before the trip ends
@@ -507,24 +554,39 @@ def _improve_once(
             y0, x0 = divmod(path[before], pw)
             y1, x1 = divmod(path[rejoin], pw)
             bridge_floor = abs(x1 - x0) + abs(y1 - y0)
+            # The stretch round the bridge costs at least its moves and fewest turns.
+            tail = path[rejoin + 1 : rejoin + 2]
+            entry = path[before] - path[outer]
+            leave = tail[0] - path[rejoin] if tail else 0
+            joins = before - outer + len(tail)
+            fewest = _fewest_turns(entry, path[before], path[rejoin], leave, pw)
+            least_after = (bridge_floor + joins) * move_seconds + fewest * turn_seconds
+        else:
+            least_after = stretch(outer, before)  # the path ends where the sweep before did
         reach = int((old_cost - bridge_floor * move_seconds - sweep_cost) / move_seconds)
         if reach <= 0:
             continue
         reach = min(reach, INSERT_RADIUS)
+        # A detour's legs (a move each at least) cost less than what the move
+        # can save, beside the sweep and the turns (two at most) saved where
+        # the detour leaves the path: a leg is shorter than ``legs - 1``.
+        legs = (old_cost - least_after - sweep_cost + 2 * turn_seconds) / move_seconds
+        radius = min(reach, math.ceil(legs) - 2)
         # An insertion point is within ``reach`` of both ends: none if they are far apart.
         y0, x0 = divmod(path[arrive], pw)
         y1, x1 = divmod(path[end], pw)
-        if abs(x1 - x0) + abs(y1 - y0) > 2 * reach:
+        ends_apart = abs(x1 - x0) + abs(y1 - y0)
+        if ends_apart > 2 * reach or ends_apart >= legs or radius <= 0:
             continue
         sweep = path[arrive : end + 1]
-        start_base, around_start = near_start.search(sweep[0], reach)
+        start_base, around_start = near_start.search(sweep[0], radius)
         latest = before - 1
         passes = [cell for cell in around_start if 0 < passed_at[cell] < latest]
         if not passes:
             continue
         # A sweep of one cell (a pocket) ends where it starts: one search serves both ends.
         end_search = near_start if len(sweep) == 1 else near_end
-        end_base = start_base if len(sweep) == 1 else near_end.search(sweep[-1], reach)[0]
+        end_base = start_base if len(sweep) == 1 else near_end.search(sweep[-1], radius)[0]
         start_stamp = near_start.stamp
         end_stamp = end_search.stamp
         options = []
@@ -549,7 +611,7 @@ def _improve_once(
             distance * move_seconds + sweep_floor - (turned[when] - turned[when - 1]) * turn_seconds
             for distance, when in options[:INSERT_TRIES]
         ]
-        if has_next and int((old_cost - min(floors)) / move_seconds) < bridge_floor:
+        if min(floors) >= old_cost - least_after:
             continue
         best = None
         for floor, (_, when) in zip(floors, options[:INSERT_TRIES], strict=True):
@@ -578,13 +640,7 @@ def _improve_once(
         extra, when, forward, leg_out, leg_back = best
         detour = leg_out[1:] + (sweep[1:] if forward else sweep[::-1][1:]) + leg_back[1:]
         if has_next:
-            # The bridge may be no longer than what leaves the move a saving,
-            # counting the moves and the fewest turns the stretch round it takes.
-            tail = path[rejoin + 1 : rejoin + 2]
-            entry = path[before] - path[outer]
-            leave = tail[0] - path[rejoin] if tail else 0
-            joins = before - outer + len(tail)
-            fewest = _fewest_turns(entry, path[before], path[rejoin], leave, pw)
+            # The bridge may be no longer than what leaves the move a saving.
             longest = math.floor((old_cost - extra - fewest * turn_seconds) / move_seconds - joins)
             if longest < bridge_floor:
                 continue
@@ -604,6 +660,13 @@ def _improve_once(
     locked = bytearray(len(path) + 2)
     insert_at: dict[int, list[list[int]]] = {}
     replace_at: dict[int, tuple[int, list[int]]] = {}
+    # Where the next round looks: round every move found, made or not (one
+    # not made may be worth making once its neighbour has been).
+    margin = INSERT_RADIUS + 1
+    changed = [
+        _box_round([*path[max(before - 1, 0) : rejoin + 2], *path[when - 1 : when + 2]], pw, margin)
+        for _, before, rejoin, _, when, _ in moves
+    ]
     for _, before, rejoin, bridge, when, detour in moves:
         span = slice(max(before - 1, 0), rejoin + 2)
         around = slice(when - 1, when + 2)
@@ -627,4 +690,4 @@ def _improve_once(
                 improved += detour
             index = at + 1
     improved += path[index:]
-    return improved
+    return improved, changed
