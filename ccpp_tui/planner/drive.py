@@ -446,40 +446,53 @@ def improve(flat: FlatMap, path: list[int], robot: RobotModel) -> list[int]:
     near_start = _Distances(passable, flat.pw)
     near_end = _Distances(passable, flat.pw)
     bridges = _Bridges(passable, flat.pw)
-    changed: list[Box] | None = None
+    near: np.ndarray | None = None
+    rows = len(passable) // flat.pw
     for _ in range(IMPROVE_ROUNDS):
         improved = _improve_once(
-            path, precovered, (near_start, near_end, bridges), move_seconds, turn_seconds, changed
+            path, precovered, (near_start, near_end, bridges), move_seconds, turn_seconds, near
         )
         if improved is None:
             break
         path, changed = improved
+        near = _blocks_near(changed, flat.pw, rows, INSERT_RADIUS + 1)
     return path
 
 
-#: a region of the map, rows ``low`` to ``high`` and columns ``left`` to ``right`` (inclusive)
-Box = tuple[int, int, int, int]
+#: the side of the blocks in which :func:`improve` remembers where a round changed the path
+CHANGE_BLOCK = 4
 
 
-def _box_round(cells: list[int], pw: int, margin: int) -> Box:
-    """The box of ``cells`` (flat indices) grown by ``margin`` on every side."""
-    rows, cols = np.divmod(np.asarray(cells, dtype=np.intp), pw)
-    return (
-        int(rows.min()) - margin,
-        int(rows.max()) + margin,
-        int(cols.min()) - margin,
-        int(cols.max()) + margin,
-    )
+def _blocks_near(cells: list[int], pw: int, rows: int, margin: int) -> np.ndarray:
+    """How far each block of :data:`CHANGE_BLOCK` cells a side is from ``cells``, in blocks.
+
+    Returns an array over the map's blocks (a cell's block is its row and
+    column // the side) of the block distance (the larger of the row and
+    column differences) to the nearest block holding one of ``cells``, up to
+    the blocks ``margin`` moves span; farther blocks hold one more.
+    """
+    side = CHANGE_BLOCK
+    farthest = _blocks_spanned(margin)
+    hot = np.zeros((rows // side + 1, pw // side + 1), dtype=bool)
+    y, x = np.divmod(np.asarray(cells, dtype=np.intp), pw)
+    hot[y // side, x // side] = True
+    level = np.full(hot.shape, farthest + 1, dtype=np.int8)
+    level[hot] = 0
+    for distance in range(1, farthest + 1):
+        # Grown by one block on every side, one axis at a time.
+        grown = hot.copy()
+        grown[1:] |= hot[:-1]
+        grown[:-1] |= hot[1:]
+        hot = grown.copy()
+        hot[:, 1:] |= grown[:, :-1]
+        hot[:, :-1] |= grown[:, 1:]
+        level[hot & (level > distance)] = distance
+    return level
 
 
-def _trips_near(ends: list[np.ndarray], boxes: list[Box], pw: int) -> list[bool]:
-    """For each trip, whether any of its ``ends`` (arrays of cells, one per trip) is in a box."""
-    near = np.zeros(len(ends[0]), dtype=bool)
-    for cells in ends:
-        rows, cols = np.divmod(cells, pw)
-        for low, high, left, right in boxes:
-            near |= (rows >= low) & (rows <= high) & (cols >= left) & (cols <= right)
-    return near.tolist()
+def _blocks_spanned(moves: int) -> int:
+    """The most blocks apart two cells ``moves`` apart can be."""
+    return (moves + CHANGE_BLOCK - 1) // CHANGE_BLOCK
 
 
 def _improve_once(
@@ -488,15 +501,16 @@ def _improve_once(
     searches: tuple[_Distances, _Distances, _Bridges],
     move_seconds: float,
     turn_seconds: float,
-    near: list[Box] | None = None,
-) -> tuple[list[int], list[Box]] | None:
+    near: np.ndarray | None = None,
+) -> tuple[list[int], list[int]] | None:
     """One round of :func:`improve`; ``None`` when nothing was worth moving.
 
-    ``near``: the regions the round before changed (``None`` in the first
-    round): a trip with none of its ends in them is looked at no more, since
-    what decides its move (the path round its sweep's ends, the earlier passes
-    within :data:`INSERT_RADIUS`) is as it was when it was last looked at.
-    Returns the new path and the regions this round changed.
+    ``near``: the blocks near the round before's changes (see
+    :func:`_blocks_near`; ``None`` in the first round): a trip with none of
+    its ends in them is looked at no more, since what decides its move (the
+    path round its ends, the earlier passes within :data:`INSERT_RADIUS`) is
+    as it was when it was last looked at.  Returns the new path and the cells
+    this round changed or found a move for.
     """
     cost = partial(drive_cost, move_seconds=move_seconds, turn_seconds=turn_seconds)
     near_start, near_end, bridges = searches
@@ -525,20 +539,19 @@ def _improve_once(
     # The searches may reach IMPROVE_WORK cells per move of the path in a round;
     # on a cluttered map with a trip every few moves that bounds the round's time.
     budget = sum(search.reached for search in searches) + IMPROVE_WORK * len(path)
+    # How far (in blocks) each trip's ends are from the round before's changes.
     if near is None:
-        examine = [True] * len(trip_starts)
+        apart = [0] * len(trip_starts)
     else:
         starts = np.asarray(trip_starts, dtype=np.intp)
         ends = np.r_[starts[1:] - 1, last]
         rejoins = np.r_[np.asarray(arrivals[1:], dtype=np.intp), last]
-        examine = _trips_near(
-            [flat_path[starts - 1], flat_path[arrivals], flat_path[ends], flat_path[rejoins]],
-            near,
-            pw,
+        cells = np.concatenate(
+            [flat_path[starts - 1], flat_path[arrivals], flat_path[ends], flat_path[rejoins]]
         )
+        y, x = np.divmod(cells, pw)
+        apart = near[y // CHANGE_BLOCK, x // CHANGE_BLOCK].reshape(4, -1).min(axis=0).tolist()
     for number, (begin, arrive) in enumerate(zip(trip_starts, arrivals, strict=True)):
-        if not examine[number]:
-            continue
         if sum(search.reached for search in searches) > budget:
             break
         before = begin - 1  # where the sweep before the trip ends
@@ -578,6 +591,8 @@ def _improve_once(
         ends_apart = abs(x1 - x0) + abs(y1 - y0)
         if ends_apart > 2 * reach or ends_apart >= legs or radius <= 0:
             continue
+        if apart[number] > _blocks_spanned(radius):
+            continue  # nothing it depends on changed since it was last looked at
         sweep = path[arrive : end + 1]
         start_base, around_start = near_start.search(sweep[0], radius)
         latest = before - 1
@@ -662,11 +677,8 @@ def _improve_once(
     replace_at: dict[int, tuple[int, list[int]]] = {}
     # Where the next round looks: round every move found, made or not (one
     # not made may be worth making once its neighbour has been).
-    margin = INSERT_RADIUS + 1
-    changed = [
-        _box_round([*path[max(before - 1, 0) : rejoin + 2], *path[when - 1 : when + 2]], pw, margin)
-        for _, before, rejoin, _, when, _ in moves
-    ]
+    changed = [path[move[1]] for move in moves] + [path[min(move[2], last)] for move in moves]
+    changed += [cell for move in moves for cell in move[5]]
     for _, before, rejoin, bridge, when, detour in moves:
         span = slice(max(before - 1, 0), rejoin + 2)
         around = slice(when - 1, when + 2)
@@ -676,6 +688,8 @@ def _improve_once(
         locked[around] = b"\x01\x01\x01"
         insert_at.setdefault(when, []).append(detour)
         replace_at[before + 1] = (rejoin, bridge)
+        changed += path[when - 1 : when + 2]
+        changed += bridge
     # The path again, a slice at a time between the places that change.
     improved: list[int] = []
     index = 0
