@@ -50,7 +50,9 @@ class DrivePlanner(PathPlanner):
         best_seconds = float("inf")
         # The first sweep learns how many cells there are to cover; the others
         # stop when they have, without a last search through the whole map.
-        to_cover = -1
+        # The first stops so too when every free cell is reachable (most maps).
+        free = flat.initial == FREE
+        to_cover = int(np.count_nonzero(free)) - int(free.flat[origin])
         for sweep in SWEEPS:
             flat.restore()
             path, to_cover = lane_sweep(flat, origin, sweep, to_cover)
@@ -74,12 +76,14 @@ SWEEPS = (
 
 
 def lane_sweep(
-    flat: FlatMap, origin: int, sweep: tuple[str, str, bool], to_cover: int = -1
+    flat: FlatMap, origin: int, sweep: tuple[str, str, bool], to_cover: int
 ) -> tuple[list[int], int]:
     """One complete coverage path from ``origin`` with the lanes of ``sweep`` (see the module).
 
     ``to_cover``: the cells the path will have covered beside the origin once
-    it is complete, if known (-1 if not); returns the path and that number.
+    it is complete if known, or more (the free cells: then the sweep searches
+    for one more when it has covered all it can reach); returns the path and
+    the cells it covered beside the origin.
     """
     state = flat.state
     mirror = flat.mirror
@@ -97,6 +101,25 @@ def lane_sweep(
     covered = 0
     heading = 0
     while True:
+        if heading in (a0, a1):
+            # Along a lane, straight on while no side cell is a pocket, as the
+            # rules below would (the cell ahead is the heading, the one behind
+            # covered, so neither is a pocket; a side cell's fourth neighbour
+            # is the current cell).  Most moves are made here.
+            ahead = cur + heading
+            while state[ahead] == FREE:
+                c = cur + p0
+                if state[c] == FREE and state[c + p0] and state[c + a0] and state[c + a1]:
+                    break
+                c = cur + p1
+                if state[c] == FREE and state[c + p1] and state[c + a0] and state[c + a1]:
+                    break
+                cur = ahead
+                state[cur] = COVERED
+                mirror[cur] = COVERED
+                add(cur)
+                covered += 1
+                ahead = cur + heading
         # Pockets first: a free neighbour walled in on all four sides (states
         # other than FREE are truthy).  Unrolled: this runs once per move.
         c = cur + a0
