@@ -622,9 +622,18 @@ def _improve_once(
         passes = [cell for cell in around_start if 0 < passed_at[cell] < latest]
         if not passes:
             continue
-        # A sweep of one cell (a pocket) ends where it starts: one search serves both ends.
+        # A sweep of one cell (a pocket) ends where it starts: one search
+        # serves both ends.  Else the leg back is shorter than ``legs`` less
+        # the shortest leg out.
         end_search = near_start if len(sweep) == 1 else near_end
-        end_base = start_base if len(sweep) == 1 else near_end.search(sweep[-1], radius)[0]
+        if len(sweep) == 1:
+            end_base = start_base
+        else:
+            nearest = near_start.stamp[passes[0]] - start_base - 1
+            back_radius = min(radius, math.ceil(legs) - 1 - nearest)
+            if back_radius <= 0:
+                continue
+            end_base = near_end.search(sweep[-1], back_radius)[0]
         start_stamp = near_start.stamp
         end_stamp = end_search.stamp
         options = []
