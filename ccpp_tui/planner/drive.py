@@ -37,7 +37,7 @@ from itertools import pairwise
 import numpy as np
 
 from ccpp_tui.planner.flat import BLOCKED, COVERED, FREE, FlatMap
-from ccpp_tui.planner.metrics import RobotModel, count_turns
+from ccpp_tui.planner.metrics import RobotModel
 from ccpp_tui.planner.plan import BACK_ARRIVE, BACK_REVISIT
 from ccpp_tui.planner.stepping import PathPlanner, move_codes
 
@@ -56,10 +56,17 @@ class DrivePlanner(PathPlanner):
         for sweep in SWEEPS:
             flat.restore()
             path, to_cover = lane_sweep(flat, origin, sweep, to_cover)
-            seconds = self.robot.drive_seconds(len(path) - 1, count_turns(flat.path_xy(path)))
+            seconds = path_seconds(path, self.robot)
             if seconds < best_seconds:
                 best, best_seconds = path, seconds
         return improve(flat, best, self.robot)
+
+
+def path_seconds(path: list[int], robot: RobotModel) -> float:
+    """Seconds ``robot`` takes along ``path`` (flat indices), turns counted as count_turns does."""
+    step = np.diff(np.asarray(path, dtype=np.intp))
+    turns = np.count_nonzero(step[1:] != step[:-1]) + np.count_nonzero(step[1:] == -step[:-1])
+    return robot.drive_seconds(len(path) - 1, int(turns))
 
 
 #: the sweeps tried, as (lane directions, crossing directions, lanes per
