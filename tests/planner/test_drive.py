@@ -1,0 +1,120 @@
+"""The drive planner's parts that make it quick: each bound and shortcut holds.
+
+The improvement pass skips detours and bridges by lower bounds on their cost
+(:func:`_fewest_turns`), and looks again only at trips near the last round's
+changes (:func:`_blocks_near`); the sweeps are compared by
+:func:`path_seconds`.  Each is checked here against a count from scratch,
+and the pass itself on random maps: every cell stays on the path, which stays
+4-connected and never takes longer to drive.
+"""
+
+from __future__ import annotations
+
+from itertools import pairwise
+
+import numpy as np
+from hypothesis import given
+from hypothesis import strategies as st
+
+from ccpp_tui.planner.drive import (
+    SWEEPS,
+    _blocks_near,
+    _blocks_spanned,
+    _fewest_turns,
+    drive_cost,
+    improve,
+    lane_sweep,
+    path_seconds,
+)
+from ccpp_tui.planner.flat import FREE, FlatMap
+from ccpp_tui.planner.metrics import RobotModel, count_turns
+from tests.strategies import grids_with_start
+
+#: a padded width wide enough that the walks below never wrap a row
+PW = 1000
+ORIGIN = 500 * PW + 500
+HEADINGS = (PW, -PW, 1, -1)
+
+walks = st.lists(st.sampled_from(HEADINGS), min_size=1, max_size=30)
+
+
+def walk_cells(steps: list[int], origin: int = ORIGIN) -> list[int]:
+    cells = [origin]
+    for step in steps:
+        cells.append(cells[-1] + step)
+    return cells
+
+
+def turns_along(cells: list[int]) -> int:
+    """Quarter turns along ``cells``, counted from scratch (a reversal is two)."""
+    turns = 0
+    for (a, b), (_, c) in pairwise(pairwise(cells)):
+        before, after = b - a, c - b
+        turns += 0 if before == after else 2 if before == -after else 1
+    return turns
+
+
+@given(
+    steps=walks,
+    entry=st.sampled_from((0, *HEADINGS)),
+    leave=st.sampled_from((0, *HEADINGS)),
+)
+def test_fewest_turns_is_at_most_the_turns_of_any_path(steps, entry, leave) -> None:
+    cells = walk_cells(steps)
+    goal = cells[-1]
+    driven = ([ORIGIN - entry] if entry else []) + cells + ([goal + leave] if leave else [])
+    assert _fewest_turns(entry, ORIGIN, goal, leave, PW) <= turns_along(driven)
+
+
+def test_fewest_turns_counts_the_turns_a_bridge_cannot_avoid() -> None:
+    # North-east with no heading given: one turn; entered and left heading
+    # east, with a row to climb: two (up and back to east).
+    assert _fewest_turns(0, ORIGIN, ORIGIN + 3 * PW + 2, 0, PW) == 1
+    assert _fewest_turns(1, ORIGIN, ORIGIN + 3 * PW + 2, 1, PW) == 2
+    assert _fewest_turns(1, ORIGIN, ORIGIN + 5, 1, PW) == 0
+
+
+@given(steps=walks, turn_seconds=st.sampled_from((0.0, 0.5, 1.0, 4.0)))
+def test_path_seconds_counts_turns_as_the_robot_model_does(steps, turn_seconds) -> None:
+    robot = RobotModel(turn_seconds=turn_seconds)
+    cells = walk_cells(steps)
+    y, x = np.divmod(np.asarray(cells), PW)
+    xy = np.stack([x, y], axis=1)
+    expected = robot.drive_seconds(len(cells) - 1, count_turns(xy))
+    assert path_seconds(cells, robot) == expected
+    assert drive_cost(cells, robot.cell_size / robot.speed, turn_seconds) == expected
+
+
+@given(
+    changed=st.lists(st.tuples(st.integers(1, 60), st.integers(1, 60)), min_size=1, max_size=8),
+    offset=st.tuples(st.integers(-12, 12), st.integers(-12, 12)),
+    margin=st.integers(1, 12),
+)
+def test_every_cell_within_the_margin_of_a_change_is_in_a_near_block(
+    changed, offset, margin
+) -> None:
+    pw, rows = 64, 64
+    near = _blocks_near([y * pw + x for y, x in changed], pw, rows, margin)
+    y, x = changed[0][0] + offset[0], changed[0][1] + offset[1]
+    moves = abs(offset[0]) + abs(offset[1])
+    if 0 <= y < rows and 0 <= x < pw and moves <= margin:
+        assert near[y // 4, x // 4] <= _blocks_spanned(moves)
+
+
+@given(case=grids_with_start(max_side=14), turn_seconds=st.sampled_from((0.2, 1.0, 4.0)))
+def test_the_improvement_pass_keeps_every_cell_and_never_drives_longer(case, turn_seconds) -> None:
+    grid, start, _ = case
+    robot = RobotModel(turn_seconds=turn_seconds)
+    flat = FlatMap(grid)
+    origin = flat.index(start)
+    free = flat.initial == FREE
+    to_cover = int(np.count_nonzero(free)) - 1
+    for sweep in SWEEPS:
+        flat.restore()
+        path, covered = lane_sweep(flat, origin, sweep, to_cover)
+        assert covered == len(set(path)) - 1
+        improved = improve(flat, path, robot)
+        assert improved[0] == origin
+        assert set(improved) == set(path)
+        assert all(abs(b - a) in (1, flat.pw) for a, b in pairwise(improved))
+        assert path_seconds(improved, robot) <= path_seconds(path, robot)
