@@ -324,7 +324,34 @@ class _Bridges(_Stamps):
     its exact distance from the origin and :meth:`route` walks back the same
     path as after a breadth-first search, in O(cells within the bounding
     region of the shortest paths) instead of O(distance squared).
+
+    The passable cells never change, so :meth:`connect` remembers each
+    answer: a later round of the improvement pass asks for many of the same
+    bridges again.
     """
+
+    def __init__(self, passable: bytearray, pw: int) -> None:
+        super().__init__(passable, pw)
+        #: (origin, goal) -> the bridge found, or the longest length searched in vain
+        self.known: dict[tuple[int, int], list[int] | int] = {}
+
+    def connect(self, origin: int, longest: int, goal: int) -> list[int] | None:
+        """A shortest path from ``origin`` to ``goal`` (both included) of at most ``longest`` moves.
+
+        ``None`` when there is none.
+        """
+        known = self.known.get((origin, goal))
+        if isinstance(known, list):
+            return known if len(known) <= longest + 1 else None
+        if known is not None and known >= longest:
+            return None
+        base = self.search(origin, longest, goal)
+        if base < 0:
+            self.known[origin, goal] = longest
+            return None
+        bridge = self.route(base, goal)
+        self.known[origin, goal] = bridge
+        return bridge
 
     def search(self, origin: int, longest: int, goal: int) -> int:
         """Search from ``origin`` to ``goal`` for a path of at most ``longest`` moves.
@@ -698,10 +725,10 @@ def _improve_once(
             longest = math.floor((old_cost - extra - fewest * turn_seconds) / move_seconds - joins)
             if longest < bridge_floor:
                 continue
-            base = bridges.search(path[before], longest, path[rejoin])
-            if base < 0:
+            found = bridges.connect(path[before], longest, path[rejoin])
+            if found is None:
                 continue
-            bridge = bridges.route(base, path[rejoin])
+            bridge = found
         else:
             bridge = [path[before]]
             tail = []
