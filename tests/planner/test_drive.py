@@ -20,6 +20,7 @@ from ccpp_tui.planner.drive import (
     SWEEPS,
     _blocks_near,
     _blocks_spanned,
+    _Bridges,
     _fewest_turns,
     drive_cost,
     improve,
@@ -118,3 +119,24 @@ def test_the_improvement_pass_keeps_every_cell_and_never_drives_longer(case, tur
         assert set(improved) == set(path)
         assert all(abs(b - a) in (1, flat.pw) for a, b in pairwise(improved))
         assert path_seconds(improved, robot) <= path_seconds(path, robot)
+
+
+def test_a_remembered_bridge_is_given_only_within_the_length_asked_for() -> None:
+    # A 6x3 room (padded to 8x5) with a wall across the middle row but at its east end.
+    pw = 8
+    passable = bytearray(pw * 5)
+    for y in (1, 2, 3):
+        for x in range(1, 7):
+            passable[y * pw + x] = 1
+    for x in range(1, 6):
+        passable[2 * pw + x] = 0
+    bridges = _Bridges(passable, pw)
+    origin, goal = 1 * pw + 1, 3 * pw + 1  # the west ends of the bottom and top rows
+    assert bridges.connect(origin, 11, goal) is None  # the way round is 12 moves
+    assert bridges.connect(origin, 11, goal) is None
+    bridge = bridges.connect(origin, 12, goal)
+    assert bridge is not None and len(bridge) == 13
+    assert bridge[0] == origin and bridge[-1] == goal
+    assert all(passable[cell] for cell in bridge)
+    assert bridges.connect(origin, 20, goal) == bridge
+    assert bridges.connect(origin, 11, goal) is None
