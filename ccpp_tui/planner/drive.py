@@ -595,7 +595,7 @@ def _improve_once(
     moves = []
     # The searches may reach IMPROVE_WORK cells per move of the path in a round;
     # on a cluttered map with a trip every few moves that bounds the round's time.
-    budget = sum(search.reached for search in searches) + IMPROVE_WORK * len(path)
+    budget = near_start.reached + near_end.reached + bridges.reached + IMPROVE_WORK * len(path)
     # How far (in blocks) each trip's ends are from the round before's changes.
     if near is None:
         apart = [0] * len(trip_starts)
@@ -608,8 +608,11 @@ def _improve_once(
         )
         y, x = np.divmod(cells, pw)
         apart = near[y // CHANGE_BLOCK, x // CHANGE_BLOCK].reshape(4, -1).min(axis=0).tolist()
+    farthest = _blocks_spanned(INSERT_RADIUS)
     for number, (begin, arrive) in enumerate(zip(trip_starts, arrivals, strict=True)):
-        if sum(search.reached for search in searches) > budget:
+        if apart[number] > farthest:
+            continue  # as below, for the largest radius
+        if near_start.reached + near_end.reached + bridges.reached > budget:
             break
         before = begin - 1  # where the sweep before the trip ends
         has_next = number + 1 < len(trip_starts)
