@@ -495,6 +495,10 @@ def improve(flat: FlatMap, path: list[int], robot: RobotModel) -> list[int]:
     plan stays complete; a move is made only when it saves drive time under
     ``robot``, and moves that touch the same stretch of path are not combined.
     A few rounds, each O(moves) plus small searches round the moved sweeps.
+    Lower bounds on a detour's and a bridge's cost skip, before any routing,
+    the moves that cannot pay; a later round looks only at the trips near
+    what the round before changed; bridges, over cells that never change,
+    are remembered from round to round.
     """
     move_seconds = robot.cell_size / robot.speed
     turn_seconds = robot.turn_seconds
