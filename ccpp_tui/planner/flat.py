@@ -155,8 +155,12 @@ class FlatMap:
         :attr:`mirror` of the states, with the stamps in a numpy array.
         """
         state = self.state
-        base = self._next_base
         n, s, e, w = self.pw, -self.pw, 1, -1
+        if choose is None:
+            near = self._near_uncovered(origin)
+            if near:
+                return near
+        base = self._next_base
         state[origin] = base + 1
         frontier = [origin]
         levels = [frontier]
@@ -218,6 +222,33 @@ class FlatMap:
             return []
         target = found[0] if choose is None else choose(found)
         return self._walk_back(target, base, level, wide)
+
+    def _near_uncovered(self, origin: int) -> list[int]:
+        """:meth:`nearest_uncovered` when an uncovered cell is one or two moves away, else ``[]``.
+
+        Most dead ends have one two moves away.  The same target and path as
+        the breadth-first search, without marks: the first uncovered cell in
+        the search's order (the origin's neighbours in ``NSEW`` order, then
+        theirs), reached from the first of its neighbours next to the origin
+        that the walk back tries.
+        """
+        state = self.state
+        pw = self.pw
+        around = (origin + pw, origin - pw, origin + 1, origin - 1)
+        for cell in around:
+            if state[cell] == FREE:
+                self.searched += 1
+                return [cell]
+        for step in around:
+            if state[step] > 0:
+                for cell in (step + pw, step - pw, step + 1, step - 1):
+                    if state[cell] == FREE:
+                        # As the search counts: the origin, then its covered neighbours.
+                        self.searched += 1 + sum(1 for c in around if state[c] > 0)
+                        for via in (cell - pw, cell + pw, cell - 1, cell + 1):
+                            if via in around and state[via] > 0:
+                                return [via, cell]
+        return []
 
     def _search_wide(
         self, levels: list[list[int]], base: int, whole_level: bool
