@@ -150,7 +150,8 @@ class FlatMap:
         A reached covered cell's state becomes the search's base number plus
         its level, so one write marks it and the next search's higher base
         forgets it.  Most
-        searches are a few short levels, quickest in Python; once a level is
+        searches are a few short levels, quickest in Python (one or two,
+        the commonest, without levels: :meth:`_near_uncovered`); once a level is
         :data:`WIDE_LEVEL` cells wide the rest runs in numpy on the
         :attr:`mirror` of the states, with the stamps in a numpy array.
         """
