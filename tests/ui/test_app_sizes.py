@@ -90,3 +90,29 @@ async def test_at_80x24_a_dialog_note_wraps_rather_than_being_cut() -> None:
         )
         assert " ".join(shown.split()) == " ".join(str(note.content).split())
         assert "the completion" in shown
+
+
+async def test_at_80x24_a_long_status_message_wraps_rather_than_being_cut(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    from textual.geometry import Region
+    from textual.widgets import Label
+
+    from ccpp_tui.ui.widgets.status import StatusBar
+
+    one = tmp_path / "one.txt"
+    one.write_text("S\n")
+    async with app_on(one).run_test(size=(80, 24)) as pilot:
+        await pilot.press("space", "ctrl+s")  # all obstacles: refused, with the reason
+        await settle(pilot)
+        bar = screen_of(pilot).query_one("#status", StatusBar)
+        message = bar.query_one("#status-message", Label)
+        full = " ".join(str(message.render()).split())
+        assert full.startswith("Not saved") and len(full) > 60  # longer than the line has room for
+        assert message.region.right <= bar.content_region.right
+        assert message.region.bottom <= bar.content_region.bottom
+        width, height = message.size
+        shown = " ".join(
+            strip.text.strip() for strip in message.render_lines(Region(0, 0, width, height))
+        )
+        assert " ".join(shown.split()) == full
+        view = map_of(pilot, "f2")
+        assert view.scrollable_content_region.height >= 12
