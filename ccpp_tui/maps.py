@@ -319,7 +319,7 @@ def parse_movingai(text: str, source: str = "<map>") -> Grid:
     if len(body) + extra != height:
         raise MapError(
             source,
-            f"{len(body) + extra} map rows",
+            f"{len(body) + extra} map row{'' if len(body) + extra == 1 else 's'}",
             f"{height}, as 'height' on line {height_line} says",
             number + min(len(body), height) + 1,
             1,

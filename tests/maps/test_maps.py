@@ -108,6 +108,7 @@ def test_movingai_is_detected_by_header_not_name(tmp_path: Path) -> None:
     [
         ("type octile\nheight 3\nwidth 3\nmap\n...\n...\n", 7, "2 map rows"),
         ("type octile\nheight 1\nwidth 3\nmap\n...\n...\n", 6, "2 map rows"),
+        ("type octile\nheight 2\nwidth 3\nmap\n...\n", 6, "1 map row"),
         ("type octile\nheight 2\nwidth 3\nmap\n...\n....\n", 6, "a row of 4 cells"),
         ("type octile\nheight 1\nwidth 3\nmap\n.x.\n", 5, "'x'"),
         ("type octile\nheight two\nwidth 3\nmap\n...\n", 2, "'height two'"),
