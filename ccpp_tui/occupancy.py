@@ -580,7 +580,7 @@ def import_ros_map(
     """Read a ROS map_server YAML and its image into a grid; raises :class:`MapError`."""
     meta = read_map_yaml(path, text)
     grey, alpha = read_grey(meta.image, named_by=str(path))
-    return _to_grid(
+    imported = _to_grid(
         str(path),
         grey,
         alpha,
@@ -588,6 +588,12 @@ def import_ros_map(
         settings,
         warn,
     )
+    if settings.resolution is not None and settings.resolution != meta.resolution:
+        warn(
+            f"{path}: --resolution {settings.resolution:g} is for an image without a map YAML;"
+            f" the YAML's resolution, {meta.resolution:g} m a pixel, applies"
+        )
+    return imported
 
 
 def import_image(path: Path, settings: ImportSettings, warn: Warn = warn_on_stderr) -> ImportedMap:

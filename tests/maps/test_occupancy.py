@@ -453,3 +453,18 @@ def test_a_refused_import_is_its_error_alone_without_the_saver_unknown_warning(
     with pytest.raises(MapError, match=r"found no 0\.2 m cell where a robot of radius 5 m fits"):
         load_map(path, ImportSettings(cell_size=0.2, robot_radius=5), warn)  # type: ignore[arg-type]
     assert seen == []
+
+
+def test_a_resolution_given_with_a_yaml_is_said_to_be_ignored(tmp_path: Path) -> None:
+    write_pgm(tmp_path / "paper.pgm", PAPER)
+    path = write_map_yaml(tmp_path, "paper.pgm")  # 0.1 m a pixel
+    seen, warn = collect()
+    grid = load_map(path, ImportSettings(cell_size=0.2, resolution=0.05), warn)  # type: ignore[arg-type]
+    assert grid.size == (3, 2)  # the YAML's 0.1 m pixels
+    assert seen == [
+        f"{path}: --resolution 0.05 is for an image without a map YAML;"
+        " the YAML's resolution, 0.1 m a pixel, applies"
+    ]
+    seen.clear()
+    load_map(path, ImportSettings(cell_size=0.2, resolution=0.1), warn)  # type: ignore[arg-type]
+    assert seen == []  # the same value: nothing to say
