@@ -174,15 +174,26 @@ def path_arrays(path: list[Cell], kinds: list[MoveKind]) -> tuple[np.ndarray, by
     return xy, bytes(codes)
 
 
+#: cells :func:`cells_along` makes in one C loop (some milliseconds): other threads run between
+CELLS_AT_ONCE = 1 << 16
+
+
 def cells_along(xy: np.ndarray, side: int) -> list[Cell]:
     """``xy`` as a list of ``(x, y)`` tuples, built in C loops.
 
     The coordinates come from one shared int object per value (an object
     array of ``0 .. side - 1``), not two fresh ints per cell: a third faster,
-    and 64 MB less for a million moves.
+    and 64 MB less for a million moves.  The loops take :data:`CELLS_AT_ONCE`
+    cells at a time: one C loop over a 4096x4096 map's 16.5 million holds the
+    interpreter for seconds, and a thread that builds the list would freeze
+    the app's screen that long.
     """
     numbers = np.arange(side).astype(object)
-    return list(zip(numbers[xy[:, 0]].tolist(), numbers[xy[:, 1]].tolist(), strict=True))
+    cells: list[Cell] = []
+    for begin in range(0, len(xy), CELLS_AT_ONCE):
+        part = xy[begin : begin + CELLS_AT_ONCE]
+        cells += zip(numbers[part[:, 0]].tolist(), numbers[part[:, 1]].tolist(), strict=True)
+    return cells
 
 
 def kinds_of(codes: bytes) -> list[MoveKind]:

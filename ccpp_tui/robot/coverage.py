@@ -63,7 +63,12 @@ _HEADINGS = {(0, 1): "N", (1, 0): "E", (0, -1): "S", (-1, 0): "W"}
 
 @dataclass
 class CoverageChange:
-    """What one :meth:`CoverageState.apply` changed, so a view redraws only that."""
+    """What one :meth:`CoverageState.apply` changed, so a view redraws only that.
+
+    ``cells`` are the cells reported, passed, found blocked or stood on; a
+    replan's new path is ``replanned`` alone (a view redraws it whole), not
+    millions of cells added to ``cells`` on a big map.
+    """
 
     cells: set[Cell] = field(default_factory=set)
     replanned: Plan | None = None
@@ -107,7 +112,7 @@ class CoverageState:
         self.passed = np.zeros(shape, dtype=bool)
         #: discovered obstacles, in the order the robot reported them
         self.obstacles: list[Cell] = []
-        self._mark_planned(self.path)
+        self._mark_planned(plan.xy)
         self.planned_count = int(np.count_nonzero(self.planned))
         self.reached = 0  # planned cells reported
         self.covered = 0  # distinct cells reported
@@ -253,7 +258,6 @@ class CoverageState:
         plan = self.replan()
         if plan is not None:
             change.replanned = plan
-            change.cells.update(plan.path)
 
     def _rerouted(self, event: Rerouted, change: CoverageChange) -> None:
         """A version-2 link's new route: take the host's replan rather than planning again."""
@@ -274,7 +278,6 @@ class CoverageState:
         self._follow_plan(event.plan)
         self._visit(start, change)  # it stands there: after a hand move, a cell not reported
         change.replanned = event.plan
-        change.cells.update(event.plan.path)
 
     # -- replanning --------------------------------------------------------------
 
@@ -306,7 +309,7 @@ class CoverageState:
         passed = (self.reported | self.passed) & ~grid.blocked
         before = self.planned.copy()
         self.planned &= passed
-        self._mark_planned(plan.path)
+        self._mark_planned(plan.xy)
         # Cells that were to be covered and now cannot be (obstacles aside).
         self.cut_off += int(np.count_nonzero(before & ~self.planned & ~grid.blocked))
         self.planned_count = int(np.count_nonzero(self.planned))
@@ -331,8 +334,9 @@ class CoverageState:
         self.grid.blocked |= self.discovered
         return self.discard_obstacles()
 
-    def _mark_planned(self, path: Iterable[Cell]) -> None:
-        cells = np.array(list(path), dtype=np.int64).reshape(-1, 2)
+    def _mark_planned(self, xy: np.ndarray) -> None:
+        """Mark a plan's cells (its ``xy`` array: no list of millions of tuples to convert)."""
+        cells = np.asarray(xy, dtype=np.int64).reshape(-1, 2)
         self.planned[cells[:, 1], cells[:, 0]] = True
 
     # -- numbers -----------------------------------------------------------------

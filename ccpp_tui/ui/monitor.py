@@ -423,6 +423,7 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
             planned = None
             if change.replanned is not None:
                 grid = state.grid
+                freeze_long_lived(grid.width * grid.height)  # the new plan and its path's cells
                 planned = Trail.from_path(grid.width, grid.height, change.replanned.xy)
             self.post_message(self._Applied(state, lines, change, planned))
 
@@ -432,8 +433,6 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
         if state is None or message.state is not state:
             return  # a run since replaced by a new one
         change = message.change
-        if change.replanned is not None:
-            freeze_long_lived(state.grid.width * state.grid.height)  # the new plan, its arrows
         self._draw(change, message.planned)
         log = self.query_one("#monitor-log", Log)
         unshown = len(message.lines) - LOG_LINES

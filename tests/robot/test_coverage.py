@@ -140,6 +140,28 @@ def test_obstacle_replans_around_it_over_every_cell_still_reachable(
     assert state.planned_count == len(still)
 
 
+def test_a_replan_changes_the_cells_it_touched_not_the_whole_new_path(
+    room: tuple[Grid, Plan],
+) -> None:
+    # On a 4096x4096 map the new path has 16 million cells: a change listing
+    # them all took seconds to build, and seconds more to draw from.
+    grid, plan = room
+    state = CoverageState(grid, plan)
+    half = len(plan.path) // 2
+    feed(state, ["READY", *(f"POS,{x},{y}" for x, y in plan.path[:half])])
+    ahead = plan.path[half]
+    size = state.grid.size
+    change = state.apply(
+        [
+            FeedLine(
+                9.0, f"OBS,{ahead[0]},{ahead[1]}", parse_line(f"OBS,{ahead[0]},{ahead[1]}", size)
+            )
+        ]
+    )
+    assert change.replanned is not None and len(change.replanned.path) > 100
+    assert change.cells == {ahead}  # the robot already stood before it
+
+
 def test_an_obstacle_that_cuts_off_cells_drops_them_from_the_plan() -> None:
     grid = Grid.from_rows(["...", ".#.", "S.."])
     # A ring round the middle: blocking both neighbours of the start cuts it off.
