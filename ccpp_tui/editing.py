@@ -28,7 +28,7 @@ import numpy as np
 
 from ccpp_tui.files import same_file
 from ccpp_tui.grid import MAX_SIDE, Cell, Grid
-from ccpp_tui.maps import IMAGE_SUFFIXES, MapError, load_map, save_map
+from ccpp_tui.maps import IMAGE_SUFFIXES, MapError, check_map_name, load_map, save_map
 
 if TYPE_CHECKING:
     from ccpp_tui.occupancy import ImportSettings
@@ -234,6 +234,7 @@ class MapDocument:
         """
         if path is None:
             return cls.blank(*DEFAULT_SIZE)
+        check_map_name(str(path))
         target = Path(path)
         try:
             missing = not target.exists() and not target.is_symlink()

@@ -107,6 +107,12 @@ IMAGE_SUFFIXES = frozenset(
 )
 
 
+def check_map_name(name: str) -> None:
+    """Refuse an empty map name: ``Path("")`` is the current folder, "found a directory"."""
+    if not name:
+        raise MapError("MAP", "an empty file name", "a map file")
+
+
 def load_map(
     path: str | os.PathLike[str],
     settings: ImportSettings | None = None,
@@ -121,6 +127,7 @@ def load_map(
     ``None``); ``warn`` receives the import's warnings (default: stderr).
     """
     source = str(path)
+    check_map_name(source)
     p = Path(path)
     # Imported lazily: text maps need neither Pillow nor PyYAML.
     from ccpp_tui import occupancy

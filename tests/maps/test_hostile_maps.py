@@ -122,3 +122,16 @@ def test_a_large_header_number_is_still_named_with_its_limit() -> None:
     error = error_of("type octile\nheight 123456789\nwidth 3\nmap\n")
     assert error.found == "height 123456789"
     assert error.expected == "a height from 1 to 4096 (the size limit)"
+
+
+def test_an_empty_map_name_is_said_to_be_empty_not_a_directory(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    with pytest.raises(MapError) as caught:
+        load_map("")
+    assert str(caught.value) == "MAP: found an empty file name, expected a map file"
+    for command in (["plan", ""], ["compare", ""], [""]):  # the app entry too
+        assert main(command) == 2
+        assert capsys.readouterr().err == (
+            "ccpp-tui: MAP: found an empty file name, expected a map file\n"
+        )
