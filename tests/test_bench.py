@@ -127,6 +127,12 @@ def test_bench_bad_folders_are_one_line_errors(
     assert capsys.readouterr().err == (
         f"ccpp-tui: {tmp_path / 'a.txt'}: found a file, expected a folder to save the maps in\n"
     )
+    # An empty name is not the current folder (Path("") is "."): --save "" wrote the maps there.
+    for option in ("--maps", "--save", "--planners"):
+        with pytest.raises(SystemExit) as exited:
+            main(["bench", "--quick", option, ""])
+        assert exited.value.code == 2
+        assert "expected a folder name (. for this one), got ''" in capsys.readouterr().err
     assert main(["bench", "--quick", "--save", str(tmp_path / "a.txt" / "maps")]) == 2
     assert capsys.readouterr().err == (
         f"ccpp-tui: {tmp_path / 'a.txt' / 'maps'}: found a file where a folder should be,"
@@ -140,3 +146,16 @@ def test_full_suite_has_the_cluttered_rows_up_to_2000x2000() -> None:
         grid = suite[f"cluttered-{side}x{side}"]
         assert grid.size == (side, side) and grid.effective_start == (0, 0)
         assert 0.09 < np.count_nonzero(grid.blocked) / side**2 < 0.11
+
+
+def test_a_skipped_map_is_one_line_however_narrow_the_terminal(
+    tmp_path: Path, capfd: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv("COLUMNS", "40")
+    (tmp_path / "room.txt").write_text("#####\n#S..#\n#####\n")
+    (tmp_path / "junk.txt").write_text("#####\n#S..#\n#..x#\n#####\n")
+    assert main(["bench", "--maps", str(tmp_path), "--runs", "1", "--json"]) == 0
+    skipped = [line for line in capfd.readouterr().err.splitlines() if "junk.txt" in line]
+    assert skipped == [
+        f"ccpp-tui: skipping {tmp_path / 'junk.txt'}:3:4: found 'x', expected '.', '#' or 'S'"
+    ]

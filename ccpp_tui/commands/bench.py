@@ -41,6 +41,18 @@ QUICK_RUNS = 3
 RUNS = bounded_number(int, 1, 1000)
 
 
+def say_skipped(errors: Console, failure: object) -> None:
+    """One line for a map left out, never broken at the terminal's width."""
+    errors.print(f"ccpp-tui: skipping {failure}", markup=False, highlight=False, soft_wrap=True)
+
+
+def folder_name(text: str) -> Path:
+    """A ``DIR`` option's folder; an empty name (``Path("")`` is ``.``) is refused."""
+    if not text:
+        raise argparse.ArgumentTypeError("expected a folder name (. for this one), got ''")
+    return Path(text)
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.description = (
         "Time the planner on the paper's Table II sizes (5x5 to 100x100, against its "
@@ -51,14 +63,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     source = parser.add_mutually_exclusive_group()
     source.add_argument(
         "--maps",
-        type=Path,
+        type=folder_name,
         metavar="DIR",
         help="benchmark every map in DIR (.txt, .map, ROS map .yaml, images with --resolution)"
         " instead of the generated suite",
     )
     source.add_argument(
         "--planners",
-        type=Path,
+        type=folder_name,
         nargs="+",
         metavar="DIR",
         help="instead: compare every planner on every map in each DIR and check the drive "
@@ -66,7 +78,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     source.add_argument(
         "--save",
-        type=Path,
+        type=folder_name,
         metavar="DIR",
         help="also write the benchmark maps as text files into DIR (created if needed)",
     )
@@ -102,7 +114,7 @@ def run(args: argparse.Namespace) -> int:
     if args.maps is not None:
         maps, failures = folder_maps(args.maps, import_settings_from(args))
         for failure in failures:
-            errors.print(f"ccpp-tui: skipping {failure}", markup=False, highlight=False)
+            say_skipped(errors, failure)
             skipped.append(str(failure))
         if not maps:
             raise InputError(str(args.maps), "no readable map file", "a folder of maps")
@@ -263,7 +275,7 @@ def run_planner_targets(folders: list[Path], runs: int, errors: Console, as_json
     for folder in folders:
         found, failures = folder_maps(folder)
         for failure in failures:
-            errors.print(f"ccpp-tui: skipping {failure}", markup=False, highlight=False)
+            say_skipped(errors, failure)
         if not found:
             raise InputError(str(folder), "no readable .txt or .map file", "a folder of maps")
         maps += found

@@ -378,6 +378,8 @@ def link_spec_from(args: argparse.Namespace) -> SourceSpec | None:
             args.exec_command, stderr_is_feed=args.feed_stderr or decoder_name(args) == "simavr"
         )
     if args.replay is not None:
+        if not args.replay:
+            raise InputError("--replay", "an empty file name", "a recording made with --record")
         # Read it through now (a line at a time), so a bad recording is a
         # one-line error before anything starts.
         try:
@@ -415,6 +417,8 @@ def recorder_from(args: argparse.Namespace, spec: SourceSpec) -> Recorder | None
     """The recorder ``--record`` asks for; its target is checked before the run starts."""
     if args.record is None:
         return None
+    if not args.record:
+        raise InputError("--record", "an empty file name", "a file to record to")
     check_target(args.record, force=args.force, keep=[args.map] if args.map else [])
     try:
         return Recorder(args.record, spec.description)

@@ -255,6 +255,14 @@ def test_bad_options_are_one_line_errors(
     room = str(MAPS_DIR / "room.txt")
     assert main(["monitor", room, "--no-ui"]) == 2
     assert "--port URL, --exec COMMAND or --replay FILE" in capsys.readouterr().err
+    assert main(["monitor", room, "--no-ui", "--replay", ""]) == 2  # not ".", a folder
+    assert capsys.readouterr().err == (
+        "ccpp-tui: --replay: found an empty file name, expected a recording made with --record\n"
+    )
+    assert main(["monitor", room, "--no-ui", "--exec", "true", "--record", ""]) == 2
+    assert capsys.readouterr().err == (
+        "ccpp-tui: --record: found an empty file name, expected a file to record to\n"
+    )
     for empty in ("", "  "):
         assert main(["monitor", room, "--no-ui", "--exec", empty]) == 2
         assert capsys.readouterr().err == (
