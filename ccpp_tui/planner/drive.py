@@ -566,12 +566,13 @@ def _improve_once(
 ) -> tuple[list[int], list[int]] | None:
     """One round of :func:`improve`; ``None`` when nothing was worth moving.
 
-    ``near``: the blocks near the round before's changes (see
-    :func:`_blocks_near`; ``None`` in the first round): a trip with none of
-    its ends in them is looked at no more, since what decides its move (the
-    path round its ends, the earlier passes within :data:`INSERT_RADIUS`) is
-    as it was when it was last looked at.  Returns the new path and the cells
-    this round changed or found a move for.
+    ``near``: each block's distance from the round before's changes (see
+    :func:`_blocks_near`; ``None`` in the first round): a trip whose ends
+    are all farther from them than its searches reach is not looked at
+    again, since what decides its move (the path round its ends, the earlier
+    passes within its search radius) is as it was when it was last looked
+    at.  Returns the new path and the cells this round changed or found a
+    move for.
     """
     cost = partial(drive_cost, move_seconds=move_seconds, turn_seconds=turn_seconds)
     near_start, near_end, bridges = searches
