@@ -63,10 +63,14 @@ class FlatMap:
         self._mirror_array: np.ndarray | None = None
         #: cells reached by searches so far
         self.searched = 0
+        # The states before planning, kept from the first restore() on.
+        self._before: list[int] | None = None
 
     def restore(self) -> None:
         """Every cell back to its state before planning (for a planner that tries several paths)."""
-        self.state[:] = self._state_list()
+        if self._before is None:
+            self._before = self._state_list()
+        self.state[:] = self._before
         self.mirror[:] = self.initial.tobytes()
 
     def _state_list(self) -> list[int]:

@@ -14,7 +14,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from ccpp_tui.grid import Grid
-from ccpp_tui.planner.flat import FlatMap
+from ccpp_tui.planner.flat import COVERED, FlatMap
 from tests.strategies import grids
 
 
@@ -46,3 +46,21 @@ def test_an_uncovered_cell_two_moves_away_is_reached_by_the_first_way_walked_bac
     origin = flat.index((1, 0))
     path = flat.nearest_uncovered(origin)
     assert [flat.cell(cell) for cell in path] == [(2, 0), (2, 1)]
+
+
+@given(grid=grids(max_side=10), seed=st.integers(0, 2**32 - 1))
+def test_restore_brings_back_the_states_before_planning_every_time(grid, seed) -> None:
+    rng = np.random.default_rng(seed)
+    covered = (rng.random(grid.blocked.shape) < 0.3) & ~grid.blocked
+    flat = FlatMap(grid, covered)
+    before, mirror = list(flat.state), bytes(flat.mirror)
+    free = [index for index, state in enumerate(before) if state == 0]
+    for _ in range(2):
+        for index in free[::2]:
+            flat.state[index] = COVERED
+            flat.mirror[index] = COVERED
+        if free:
+            flat.nearest_uncovered(free[0])
+        flat.restore()
+        assert flat.state == before
+        assert bytes(flat.mirror) == mirror
