@@ -516,8 +516,24 @@ def improve(flat: FlatMap, path: list[int], robot: RobotModel) -> list[int]:
         if improved is None:
             break
         path, changed = improved
+        path = _without_trailing_revisits(path, precovered)
         near = _blocks_near(changed, flat.pw, rows, INSERT_RADIUS + 1)
     return path
+
+
+def _without_trailing_revisits(path: list[int], precovered: np.ndarray) -> list[int]:
+    """``path`` without the revisits it ends with, which cover nothing.
+
+    A round can leave some: a bridge or a detour may pass over the cells of
+    the last sweep before the sweep comes to them.
+    """
+    if path.index(path[-1]) == len(path) - 1 and not precovered[path[-1]]:
+        return path  # the last move covers a cell: the usual case, found without numpy
+    codes = move_codes(np.asarray(path, dtype=np.intp), precovered)
+    end = len(path)
+    while end > 1 and codes[end - 1] == BACK_REVISIT:
+        end -= 1
+    return path[:end]
 
 
 #: the side of the blocks in which :func:`improve` remembers where a round changed the path

@@ -16,6 +16,7 @@ import numpy as np
 from hypothesis import given
 from hypothesis import strategies as st
 
+from ccpp_tui.grid import Grid
 from ccpp_tui.planner.drive import (
     SWEEPS,
     _blocks_near,
@@ -29,6 +30,7 @@ from ccpp_tui.planner.drive import (
 )
 from ccpp_tui.planner.flat import FREE, FlatMap
 from ccpp_tui.planner.metrics import RobotModel, count_turns
+from ccpp_tui.planner.registry import plan_with
 from tests.strategies import grids_with_start
 
 #: a padded width wide enough that the walks below never wrap a row
@@ -140,3 +142,15 @@ def test_a_remembered_bridge_is_given_only_within_the_length_asked_for() -> None
     assert all(passable[cell] for cell in bridge)
     assert bridges.connect(origin, 20, goal) == bridge
     assert bridges.connect(origin, 11, goal) is None
+
+
+def test_a_path_the_improvement_pass_leaves_ending_in_revisits_is_cut_short() -> None:
+    # Found by the property tests: a round's bridge runs over the last
+    # sweep's cells, so the path ended in revisits and the next round failed.
+    rows = ["....#..", ".......", ".......", "..##.#.", ".......", ".......", "....#.."]
+    grid = Grid(np.array([[c == "#" for c in row] for row in rows]))
+    plan = plan_with("drive", grid, (2, 4), "NSEW")
+    assert set(plan.path) == {
+        (x, y) for y, row in enumerate(rows) for x, c in enumerate(row) if c == "."
+    }
+    assert plan.path.index(plan.path[-1]) == len(plan.path) - 1  # the last move covers a cell
