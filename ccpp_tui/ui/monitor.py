@@ -193,12 +193,15 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
             lines: list[FeedLine],
             change: CoverageChange,
             planned: Trail | None,
+            counted: int,
         ) -> None:
             super().__init__()
             self.state = state
             self.lines = lines
             self.change = change
             self.planned = planned
+            #: the state's count of robot lines once this batch was applied
+            self.counted = counted
 
     class _StatusArrived(Message):
         def __init__(self, status: LinkStatus) -> None:
@@ -238,6 +241,9 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
         self._inbox_room = threading.Condition(self._inbox_lock)
         #: lines thrown away since the panel was made: no one could take them
         self.dropped = 0
+        #: the run's count of robot lines as of the last batch drawn; the
+        #: state's own count runs ahead of it while a batch is on its way here
+        self.drawn_lines = 0
         self._posted = False
         #: a thread is applying the inbox to the state (guarded by the inbox lock)
         self._applying = False
@@ -293,6 +299,7 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
     def begin_run(self, run: PreparedRun) -> None:
         """Start over with a run :func:`prepare_run` made (this draws it)."""
         self.state = run.state
+        self.drawn_lines = run.state.lines
         self.feeder = run.feeder
         grid, plan = run.state.grid, run.state.plan
         if self.link is not None:
@@ -420,12 +427,13 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
             lines = [item for batch in batches for item in batch]
             with self._state_lock:
                 change = state.apply(lines)
+                counted = state.lines
             planned = None
             if change.replanned is not None:
                 grid = state.grid
                 freeze_long_lived(grid.width * grid.height)  # the new plan and its path's cells
                 planned = Trail.from_path(grid.width, grid.height, change.replanned.xy)
-            self.post_message(self._Applied(state, lines, change, planned))
+            self.post_message(self._Applied(state, lines, change, planned, counted))
 
     @on(_Applied)
     def _applied(self, message: _Applied) -> None:
@@ -433,6 +441,7 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
         if state is None or message.state is not state:
             return  # a run since replaced by a new one
         change = message.change
+        self.drawn_lines = message.counted
         self._draw(change, message.planned)
         log = self.query_one("#monitor-log", Log)
         unshown = len(message.lines) - LOG_LINES

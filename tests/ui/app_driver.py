@@ -12,7 +12,9 @@ from textual.widgets import Static
 
 from ccpp_tui.editing import MapDocument
 from ccpp_tui.grid import Grid
+from ccpp_tui.robot.coverage import CoverageState
 from ccpp_tui.ui.app import CcppApp, MapScreen
+from ccpp_tui.ui.monitor import MonitorPanel
 from ccpp_tui.ui.widgets.map_view import MapView
 from ccpp_tui.ui.widgets.status import StatusBar
 
@@ -84,3 +86,14 @@ async def until(pilot: Pilot, condition: Callable[[], bool], seconds: float = 18
         if time.monotonic() > deadline:
             raise AssertionError("the app never got there")
         await pilot.pause(0.01)
+
+
+def drawn(panel: MonitorPanel, check: Callable[[CoverageState], bool]) -> bool:
+    """``check`` holds for the panel's run, and the panel has drawn every line counted so far.
+
+    The applying thread changes the state before the panel draws the batch
+    (the map, the log, the status line), so a test that waits on the state
+    alone can look at the screen a batch too early.
+    """
+    state = panel.state
+    return state is not None and panel.drawn_lines == state.lines and check(state)

@@ -14,7 +14,7 @@ from ccpp_tui.robot.protocol import FeedLine
 from ccpp_tui.robot.sources import ExecSpec
 from ccpp_tui.ui import monitor
 from ccpp_tui.ui.monitor import MonitorPanel
-from tests.ui.app_driver import until
+from tests.ui.app_driver import drawn, until
 from tests.ui.test_monitor_ui import SIZE, Host
 
 FLOOD = 60_000
@@ -66,7 +66,7 @@ async def test_a_flood_waits_for_room_and_every_line_is_applied(
             assert watched.peak <= BOUND + watched.biggest_batch
         finally:
             panel._state_lock.release()
-        await until(pilot, lambda: panel.state is not None and panel.state.lines == FLOOD + 1)
+        await until(pilot, lambda: drawn(panel, lambda state: state.lines == FLOOD + 1))
         assert watched.peak <= BOUND + watched.biggest_batch
         assert panel.dropped == 0
         await until(pilot, lambda: not panel._applying)

@@ -25,7 +25,7 @@ from ccpp_tui.ui.monitor import MonitorPanel
 from ccpp_tui.ui.screens.connect import ConnectDialog
 from tests.helpers import MAPS_DIR
 from tests.robot.helpers import plan_lines
-from tests.ui.app_driver import until
+from tests.ui.app_driver import drawn, until
 
 SIZE = (120, 40)
 FIG11 = MAPS_DIR / "paper-fig11.txt"
@@ -48,14 +48,14 @@ def ended(panel: MonitorPanel) -> bool:
     return panel.status is not None and panel.status.state is LinkState.ENDED
 
 
-def all_applied(panel: MonitorPanel, lines: int) -> bool:
-    """The link has ended and the panel has applied all ``lines`` the links read.
+def all_drawn(panel: MonitorPanel, lines: int) -> bool:
+    """The link has ended and the panel has drawn all ``lines`` the links read.
 
     The ending and the last lines travel separately (the lines through the
     thread that applies them), so the ending alone does not mean the count is
     final.
     """
-    return ended(panel) and panel.state is not None and panel.state.lines == lines
+    return ended(panel) and drawn(panel, lambda state: state.lines == lines)
 
 
 @pytest.mark.parametrize("source", ["replay", "exec"])
@@ -68,11 +68,11 @@ async def test_r_after_the_source_ended_reads_it_again(tmp_path: Path, source: s
         assert panel.link is not None
         first = panel.link.lines  # what the link read, final once it has ended
         assert first > 0
-        await until(pilot, lambda: all_applied(panel, first))
+        await until(pilot, lambda: all_drawn(panel, first))
         for runs in (2, 3):  # after the first ending, and after the ending of a reconnection
             await pilot.press("r")
             # The same source again, from its beginning: the lines add up.
-            await until(pilot, lambda: all_applied(panel, runs * first))  # noqa: B023
+            await until(pilot, lambda: all_drawn(panel, runs * first))  # noqa: B023
         assert app.is_running and app.screen is app.map_screen
 
 

@@ -9,7 +9,7 @@ from ccpp_tui.robot.protocol import FeedLine, parse_line
 from ccpp_tui.robot.simulator import SimulatedRobot
 from ccpp_tui.ui.app import CcppApp
 from tests.helpers import MAPS_DIR
-from tests.ui.app_driver import until
+from tests.ui.app_driver import drawn, until
 
 #: the size the app's own snapshots use
 TERMINAL = (120, 36)
@@ -33,7 +33,7 @@ def test_monitor_mode_after_an_obstacle_on_the_room(snap_compare) -> None:  # ty
         # Fixed times, and no link: the numbers shown are the same every run.
         batch = [FeedLine(i * 0.05, line, parse_line(line, size)) for i, line in enumerate(lines)]
         panel._deliver(batch)
-        await until(pilot, lambda: panel.state is not None and panel.state.lines == len(lines))
+        await until(pilot, lambda: drawn(panel, lambda state: state.lines == len(lines)))
         await until(pilot, lambda: not panel._applying)
         # The numbers refresh on a timer; draw them now, so a slow machine's
         # snapshot never catches the previous refresh.

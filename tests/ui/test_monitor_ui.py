@@ -23,7 +23,7 @@ from ccpp_tui.ui.screens.connect import ConnectDialog
 from ccpp_tui.ui.widgets.map_view import Layer
 from tests.helpers import MAPS_DIR
 from tests.robot.helpers import FakeArduino, fill_the_disk_under, plan_lines
-from tests.ui.app_driver import until
+from tests.ui.app_driver import drawn, until
 
 SIZE = (150, 45)
 
@@ -93,10 +93,12 @@ async def test_connect_dialog_lists_ports_checks_input_and_connects(
         )
         # loop:// hands back what is sent: PAUSE comes back as the robot's text.
         await pilot.press("p")
-        await wait_until(pilot, lambda: panel.state is not None and panel.state.texts == 1)
+        # The log, not the state: the applying thread counts the echo before
+        # the panel has written it to the log.
         log = app.query_one("#monitor-log", Log)
+        await wait_until(pilot, lambda: any(line.endswith("  PAUSE") for line in log.lines))
         assert any("> PAUSE" in line for line in log.lines)
-        assert any(line.endswith("  PAUSE") for line in log.lines)
+        assert panel.state is not None and panel.state.texts == 1
 
 
 async def test_cancelling_the_dialog_changes_nothing(fig11: tuple[Grid, Plan]) -> None:
@@ -119,7 +121,7 @@ async def test_live_run_in_the_app_with_an_obstacle_keep_and_export(tmp_path: Pa
     )
     panel = app.map_screen.monitor_panel
     async with app.run_test(size=SIZE) as pilot:
-        await wait_until(pilot, lambda: panel.state is not None and panel.state.done)
+        await wait_until(pilot, lambda: drawn(panel, lambda state: state.done))
         await wait_until(pilot, lambda: not panel._applying)
         await pilot.pause()
         assert app.map_screen.mode == "monitor"
@@ -159,7 +161,7 @@ async def test_discarding_obstacles_leaves_the_map_alone() -> None:
     )
     panel = app.map_screen.monitor_panel
     async with app.run_test(size=SIZE) as pilot:
-        await wait_until(pilot, lambda: panel.state is not None and panel.state.done)
+        await wait_until(pilot, lambda: drawn(panel, lambda state: state.done))
         await wait_until(pilot, lambda: not panel._applying)
         await pilot.press("x")
         await pilot.pause()
@@ -179,7 +181,7 @@ async def test_unplugged_robot_shows_disconnected_keeps_state_and_continues(
     panel = MonitorPanel(SerialSpec(str(arduino.path)), grid=grid, plan=plan)
     async with Host(panel).run_test(size=SIZE) as pilot:
         arduino.send(lines[:half])
-        await wait_until(pilot, lambda: panel.state is not None and panel.state.lines == half)
+        await wait_until(pilot, lambda: drawn(panel, lambda state: state.lines == half))
         reported = panel.view.layer_cells(Layer.REPORTED).copy()
         arduino.unplug()
         await wait_until(
@@ -190,7 +192,7 @@ async def test_unplugged_robot_shows_disconnected_keeps_state_and_continues(
         assert np.array_equal(panel.view.layer_cells(Layer.REPORTED), reported)
         arduino.plug()
         arduino.send(lines[half:])
-        await wait_until(pilot, lambda: panel.state is not None and panel.state.done)
+        await wait_until(pilot, lambda: drawn(panel, lambda state: state.done))
         assert panel.state.coverage == 1.0  # type: ignore[union-attr]
         # By hand: disconnect, then reconnect.
         panel.focus()
@@ -256,7 +258,7 @@ async def test_monitor_mode_drives_a_version_2_robot_around_unknown_obstacles() 
     app = CcppApp(document, link=LinkOptions(robot), mode="monitor")
     panel = app.map_screen.monitor_panel
     async with app.run_test(size=SIZE) as pilot:
-        await wait_until(pilot, lambda: panel.state is not None and panel.state.done)
+        await wait_until(pilot, lambda: drawn(panel, lambda state: state.done))
         state, feeder = panel.state, panel.feeder
         assert state is not None and feeder is not None
         assert state.obstacles == [(5, 3), (10, 6)] and state.coverage == 1.0
@@ -312,7 +314,7 @@ async def test_escape_sequences_and_markup_from_the_robot_are_shown_as_text(
     panel = MonitorPanel(SerialSpec(str(arduino.path)), grid=grid, plan=plan)
     async with Host(panel).run_test(size=SIZE) as pilot:
         arduino.send(hostile)
-        await wait_until(pilot, lambda: panel.state is not None and panel.state.done)
+        await wait_until(pilot, lambda: drawn(panel, lambda state: state.done))
         await wait_until(pilot, lambda: not panel._applying)
         await pilot.pause()
         log = "\n".join(panel.query_one("#monitor-log", Log).lines)
@@ -344,7 +346,7 @@ async def test_a_new_run_on_a_resized_map_and_the_running_link_agree(tmp_path: P
             pilot, lambda: panel.status is not None and panel.status.state is LinkState.CONNECTED
         )
         arduino.send(["READY", "POS,1,1"])
-        await wait_until(pilot, lambda: panel.state is not None and panel.state.lines == 2)
+        await wait_until(pilot, lambda: drawn(panel, lambda state: state.lines == 2))
         # Shrink the map in Edit mode, while the robot stays connected.
         await pilot.press("f2")
         await pilot.press("ctrl+r")
@@ -361,7 +363,7 @@ async def test_a_new_run_on_a_resized_map_and_the_running_link_agree(tmp_path: P
         assert panel.state is not None and panel.state.grid.size == (10, 8)
         # Inside the old map, outside the new one: malformed, not a crash.
         arduino.send(["POS,30,15", "POS,2,1"])
-        await wait_until(pilot, lambda: panel.state is not None and panel.state.lines == 2)
+        await wait_until(pilot, lambda: drawn(panel, lambda state: state.lines == 2))
         await wait_until(pilot, lambda: not panel._applying)
         await pilot.pause()
         assert panel.state.malformed == 1 and panel.state.positions == 1
@@ -388,9 +390,9 @@ async def test_a_full_disk_stops_the_recording_not_the_app(
     app = Host(panel)
     async with app.run_test(size=SIZE) as pilot:
         arduino.send(lines[:half])
-        await wait_until(pilot, lambda: panel.state is not None and panel.state.lines == half)
+        await wait_until(pilot, lambda: drawn(panel, lambda state: state.lines == half))
         arduino.send(lines[half:])
-        await wait_until(pilot, lambda: panel.state is not None and panel.state.done)
+        await wait_until(pilot, lambda: drawn(panel, lambda state: state.done))
         await wait_until(pilot, lambda: not panel._applying)
         await pilot.pause()
         assert panel.state is not None and panel.state.coverage == 1.0
