@@ -64,7 +64,17 @@ RESEND_SECONDS = 0.5
 #: The heading letters of a move, and the step each one takes.
 HEADINGS = "NESW"
 STEP_OF = {"N": (0, 1), "E": (1, 0), "S": (0, -1), "W": (-1, 0)}
-_HEADING_OF = {step: letter for letter, step in STEP_OF.items()}
+
+
+def _letters_by_step() -> np.ndarray:
+    """Heading letters as bytes indexed by ``3 * (dx + 1) + (dy + 1)`` of a unit step."""
+    letters = np.zeros(9, dtype=np.uint8)
+    for letter, (dx, dy) in STEP_OF.items():
+        letters[3 * (dx + 1) + (dy + 1)] = ord(letter)
+    return letters
+
+
+_LETTER_OF_STEP = _letters_by_step()
 
 # -- robot messages ------------------------------------------------------------------
 
@@ -121,19 +131,23 @@ def whole(field: str) -> int:
     return int(field)
 
 
-def headings(path: Iterable[Cell]) -> str:
-    """The moves along ``path`` as heading letters; raises ``ValueError`` on a non-unit step."""
-    letters = []
-    cells = iter(path)
-    previous = next(cells, None)
-    for cell in cells:
-        assert previous is not None
-        letter = _HEADING_OF.get((cell[0] - previous[0], cell[1] - previous[1]))
-        if letter is None:
-            raise ValueError(f"{previous} to {cell} is not a move to a 4-neighbour")
-        letters.append(letter)
-        previous = cell
-    return "".join(letters)
+def headings(path: Iterable[Cell] | np.ndarray) -> str:
+    """The moves along ``path`` as heading letters; raises ``ValueError`` on a non-unit step.
+
+    ``path`` is cells or an ``(n, 2)`` array of them (a plan's ``xy``).  Done in
+    whole-array steps: a 4096x4096 map's path has 16 million cells.
+    """
+    xy = path if isinstance(path, np.ndarray) else np.array(list(path), dtype=np.int64)
+    xy = xy.reshape(-1, 2)
+    dx, dy = np.diff(xy[:, 0]), np.diff(xy[:, 1])
+    jumps = np.flatnonzero(np.abs(dx) + np.abs(dy) != 1)
+    if len(jumps):
+        first = int(jumps[0])
+        previous, cell = tuple(xy[first].tolist()), tuple(xy[first + 1].tolist())
+        raise ValueError(f"{previous} to {cell} is not a move to a 4-neighbour")
+    # A unit step (dx, dy) as 3 * (dx + 1) + (dy + 1): W is 1, S 3, N 5, E 7.
+    letters: bytes = _LETTER_OF_STEP[3 * dx + dy + 4].tobytes()
+    return letters.decode("ascii")
 
 
 # -- the host's side -----------------------------------------------------------------
@@ -237,7 +251,7 @@ class StreamFeeder:
         # The route being fed: its cells, route[0] being where the robot was at step route_base.
         self.route_id = 0
         self._route: list[Cell] = list(plan.path)
-        self._moves = headings(self._route)
+        self._moves = headings(plan.xy)
         self._route_base = 0
         self._route_closed = False  # the robot has the route's last window
         self._started = False  # the first route has been given

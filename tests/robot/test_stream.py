@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from ccpp_tui.grid import Grid
+from ccpp_tui.grid import Cell, Grid
 from ccpp_tui.maps import load_map
 from ccpp_tui.planner import Plan, plan_coverage
 from ccpp_tui.robot.checked import checksum, frame, unframe
@@ -23,7 +23,7 @@ from ccpp_tui.robot.protocol import (
     Rerouted,
     Text,
 )
-from ccpp_tui.robot.stream import Phase, StreamFeeder, headings
+from ccpp_tui.robot.stream import STEP_OF, Phase, StreamFeeder, headings
 from ccpp_tui.robot.stream_robot import BitNoise, StreamRobot
 from tests.helpers import MAPS_DIR
 from tests.robot.helpers import ClosedLoop, reachable
@@ -176,6 +176,47 @@ def test_headings_spell_a_path() -> None:
     assert headings([(0, 0), (0, 1), (1, 1), (1, 0), (0, 0)]) == "NESW"
     with pytest.raises(ValueError):
         headings([(0, 0), (2, 0)])
+
+
+def headings_cell_by_cell(path: list[Cell]) -> str:
+    """The heading letters one cell at a time: what the whole-array ``headings`` must equal."""
+    letter_of = {step: letter for letter, step in STEP_OF.items()}
+    letters = []
+    for previous, cell in pairwise(path):
+        letter = letter_of.get((cell[0] - previous[0], cell[1] - previous[1]))
+        if letter is None:
+            raise ValueError(f"{previous} to {cell} is not a move to a 4-neighbour")
+        letters.append(letter)
+    return "".join(letters)
+
+
+#: Steps a random path takes: mostly moves to a 4-neighbour, now and then a jump or a stay.
+PATH_STEPS = st.one_of(
+    st.sampled_from(list(STEP_OF.values())),
+    st.tuples(st.integers(-3, 3), st.integers(-3, 3)),
+)
+
+
+@given(
+    start=st.tuples(st.integers(0, 4095), st.integers(0, 4095)),
+    steps=st.lists(PATH_STEPS, max_size=60),
+    as_array=st.booleans(),
+)
+def test_headings_equal_the_cell_by_cell_loop(
+    start: Cell, steps: list[tuple[int, int]], as_array: bool
+) -> None:
+    path = [start]
+    for dx, dy in steps:
+        path.append((path[-1][0] + dx, path[-1][1] + dy))
+    given_path = np.array(path, dtype=np.intp) if as_array else path
+    try:
+        expected = headings_cell_by_cell(path)
+    except ValueError as error:
+        with pytest.raises(ValueError) as raised:
+            headings(given_path)
+        assert str(raised.value) == str(error)
+    else:
+        assert headings(given_path) == expected
 
 
 # -- version 1 is untouched ----------------------------------------------------------
