@@ -443,8 +443,11 @@ class StreamFeeder:
         self._robot_cell = cell
         self._heading = heading
         if on_route:
-            remaining = self._route[step - self._route_base :]
-            found.append(self._new_route(remaining, f"resumed at step {step} on {cell}", None, t))
+            offset = step - self._route_base
+            resumed = f"resumed at step {step} on {cell}"
+            found.append(
+                self._new_route(self._route[offset:], self._moves[offset:], resumed, None, t)
+            )
             return found
         # Moved by hand, or a count the host cannot place: replan from the robot's cell.
         if not self._known.is_free(*cell):
@@ -477,14 +480,14 @@ class StreamFeeder:
         """The robot took the cell the host told it: start the run, or carry it on."""
         if not self._started:
             self._started = True
-            self._start_route(self._route, 0, t)
+            self._start_route(self._route, self._moves, 0, t)
             start = self._route[0]
             return [(f"placed on {start}", Drove((start,)))]
-        cell = self._route_cell(self.robot_step)
-        remaining = self._route[self.robot_step - self._route_base :] if cell else []
-        if not remaining:
+        if self._route_cell(self.robot_step) is None:
             return [self._replan(self._robot_cell, "resumed after a cold boot", None, t)]
-        return [self._new_route(remaining, "resumed after a cold boot", None, t)]
+        offset = self.robot_step - self._route_base
+        rest = self._route[offset:]
+        return [self._new_route(rest, self._moves[offset:], "resumed after a cold boot", None, t)]
 
     def _position(self, step: int, cell: Cell, t: float) -> _Found:
         if self._route_cell(step) != cell:
@@ -561,25 +564,27 @@ class StreamFeeder:
         plan = replan_rest(self._known, start, self._order, self._visited, self._planner)
         self.longest_replan = max(self.longest_replan, time.perf_counter() - began)
         self.replans += 1
-        return self._new_route(plan.path, reason, obstacle, t, plan)
+        return self._new_route(plan.path, headings(plan.xy), reason, obstacle, t, plan)
 
     def _new_route(
         self,
         cells: list[Cell],
+        moves: str,
         reason: str,
         obstacle: Cell | None,
         t: float,
         plan: Plan | None = None,
     ) -> tuple[str, Event]:
         base = self.robot_step
-        self._start_route(cells, base, t)
+        self._start_route(cells, moves, base, t)
         text = f"route {self.route_id}: {len(cells) - 1} moves from {cells[0]} at step {base}"
         return (f"{text} ({reason})", Rerouted(self.route_id, base, reason, obstacle, plan))
 
-    def _start_route(self, cells: list[Cell], base: int, t: float) -> None:
+    def _start_route(self, cells: list[Cell], moves: str, base: int, t: float) -> None:
+        """Feed the route ``cells`` (``moves``, their headings) from step ``base``."""
         self.route_id += 1
         self._route = list(cells)
-        self._moves = headings(self._route)
+        self._moves = moves
         self._route_base = base
         self.robot_step = base
         self._robot_cell = self._route[0]
