@@ -41,7 +41,7 @@ from ccpp_tui.editing import MapDocument
 from ccpp_tui.grid import Grid
 from ccpp_tui.planner import DEFAULT_ORDER, Plan
 from ccpp_tui.planner.registry import DEFAULT_PLANNER
-from ccpp_tui.robot.link import LinkOptions
+from ccpp_tui.robot.link import LinkOptions, LinkState
 from ccpp_tui.ui.edit_mode import EditMode
 from ccpp_tui.ui.keys import (
     ACTION_MODES,
@@ -84,11 +84,11 @@ MOUSE_HELP: list[HelpRow] = [
     ("Mouse", "click", "move the cursor; click a tab to switch modes"),
 ]
 
-#: what the status line says on entering each mode
+#: what the status line says on entering each mode (Monitor mode's follows its link:
+#: :meth:`MonitorPanel.hint`)
 MODE_HINTS: dict[Mode, str] = {
     "edit": "Edit mode: space toggles a cell, s sets the start, ? lists every key",
     "plan": "Plan mode: → steps, space plays, ? lists every key",
-    "monitor": "Monitor mode: c connects to the robot, ? lists every key",
 }
 
 
@@ -198,7 +198,7 @@ class MapScreen(EditMode, PlanMode):
         self.query_one("#modes", ContentSwitcher).current = (
             "monitor" if new == "monitor" else "workspace"
         )
-        self.status(MODE_HINTS[new])
+        self.status(self.monitor_panel.hint() if new == "monitor" else MODE_HINTS[new])
         self.focus_mode()
         if new != "monitor":
             panel = "plan-panel" if new == "plan" else "edit-panel"
@@ -366,6 +366,15 @@ class MapScreen(EditMode, PlanMode):
             name=".rest.csv",
             note="from the robot's cell, around the discovered obstacles",
         )
+
+    @on(MonitorPanel.LinkChanged)
+    def _monitor_link_changed(self, message: MonitorPanel.LinkChanged) -> None:
+        # Connecting (or disconnecting) ends the hint's action: say what the keys do now.
+        if self.mode == "monitor" and message.status.state in (
+            LinkState.CONNECTED,
+            LinkState.DISCONNECTED,
+        ):
+            self.status(self.monitor_panel.hint())
 
     @on(MonitorPanel.Notice)
     def _monitor_notice(self, message: MonitorPanel.Notice) -> None:

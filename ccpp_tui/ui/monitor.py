@@ -76,6 +76,10 @@ ROOM_LOOK = 0.05
 STATS_INTERVAL = 0.25
 
 NOT_CONNECTED = "not connected: press c to connect"
+#: the status line's hint in Monitor mode: with no link, while connected, once disconnected
+HINT = "Monitor mode: c connects to the robot, ? lists every key"
+CONNECTED_HINT = "Monitor mode: connected; p pauses, g resumes, S stops, d disconnects"
+DISCONNECTED_HINT = "Monitor mode: disconnected; r reconnects, c connects to another port"
 
 
 class MonitorPanel(MapNavigation, Vertical, can_focus=True):
@@ -504,6 +508,15 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
             self.say(status.message, error=status.state is LinkState.FAILED)
         self.refresh_bindings()
         self.post_message(self.LinkChanged(self, status))
+
+    def hint(self) -> str:
+        """What the status line says in Monitor mode: what the keys do in the link's state."""
+        state = self.status.state if self.link is not None and self.status else None
+        if state is LinkState.CONNECTED:
+            return CONNECTED_HINT
+        if state is LinkState.DISCONNECTED:
+            return DISCONNECTED_HINT
+        return HINT
 
     def _show_stats(self) -> None:
         state = self.state

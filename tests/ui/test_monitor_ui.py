@@ -18,12 +18,12 @@ from ccpp_tui.robot.link import LinkOptions, LinkState
 from ccpp_tui.robot.recording import Recorder
 from ccpp_tui.robot.sources import ExecSpec, ReplaySpec, SerialSpec
 from ccpp_tui.ui.app import CcppApp
-from ccpp_tui.ui.monitor import MonitorPanel
+from ccpp_tui.ui.monitor import CONNECTED_HINT, DISCONNECTED_HINT, MonitorPanel
 from ccpp_tui.ui.screens.connect import ConnectDialog
 from ccpp_tui.ui.widgets.map_view import Layer
 from tests.helpers import MAPS_DIR
 from tests.robot.helpers import FakeArduino, fill_the_disk_under, plan_lines
-from tests.ui.app_driver import drawn, until
+from tests.ui.app_driver import drawn, status_text, until
 
 SIZE = (150, 45)
 
@@ -222,6 +222,36 @@ async def test_starting_on_a_port_opens_monitor_mode_and_stays(fig11: tuple[Grid
         await wait_until(
             pilot, lambda: panel.status is not None and panel.status.state is LinkState.CONNECTED
         )
+
+
+async def test_the_status_line_says_what_the_keys_do_once_the_link_connects() -> None:
+    document = MapDocument.open(MAPS_DIR / "room.txt")
+    app = CcppApp(document, link=LinkOptions(SerialSpec("loop://", 9600)), mode="monitor")
+    panel = app.map_screen.monitor_panel
+
+    def link_is(state: LinkState) -> bool:
+        return panel.status is not None and panel.status.state is state
+
+    async with app.run_test(size=(80, 24)) as pilot:
+        await wait_until(pilot, lambda: link_is(LinkState.CONNECTED))
+        await pilot.pause()
+        # "c connects to the robot" was the prompt; connecting ended it.
+        assert status_text(pilot) == CONNECTED_HINT
+        await pilot.press("d")
+        await wait_until(pilot, lambda: link_is(LinkState.DISCONNECTED))
+        await pilot.pause()
+        assert status_text(pilot) == DISCONNECTED_HINT
+        await pilot.press("r")
+        await wait_until(pilot, lambda: link_is(LinkState.CONNECTED))
+        await pilot.pause()
+        assert status_text(pilot) == CONNECTED_HINT
+        # Back in Monitor mode from another mode, the hint is the connected one too.
+        await pilot.press("f2")
+        await pilot.pause()
+        assert status_text(pilot).startswith("Edit mode")
+        await pilot.press("f4")
+        await pilot.pause()
+        assert status_text(pilot) == CONNECTED_HINT
 
 
 @pytest.mark.parametrize("keys", [["p"], ["S"]])
