@@ -343,8 +343,12 @@ class CoveragePlanner(GridViews):
         row = self._cells[base + x0 : base + (self.grid.width if x1 is None else x1)]
         return bytes(row).translate(_STATE_OF_ENTRY)
 
+    def path_codes(self) -> bytes:
+        """How each cell of the path so far was reached, as plan.py's move codes."""
+        return bytes(self._kinds)
+
     def path_kinds(self) -> list[MoveKind]:
-        return kinds_of(bytes(self._kinds))
+        return kinds_of(self.path_codes())
 
     def reachable_count(self) -> int:
         """Free cells reachable from the start (flood fill, cached)."""
@@ -448,7 +452,7 @@ class CoveragePlanner(GridViews):
             start=self.start,
             order=self.order,
             xy=xy,
-            codes=bytes(self._kinds),
+            codes=self.path_codes(),
             unreachable=self._unreachable_cells() if self._done else [],
             stats=self._stats(xy, seconds, robot),
             searched=self.searched,

@@ -201,8 +201,11 @@ class PathPlanner(GridViews, ABC):
         row = self._stepping_state()[base + x0 : base + (self.grid.width if x1 is None else x1)]
         return bytes(row).translate(_STATE_OF_ENTRY)
 
+    def path_codes(self) -> bytes:
+        return self._codes[: self._at + 1]
+
     def path_kinds(self) -> list[MoveKind]:
-        return kinds_of(self._codes[: self._at + 1])
+        return kinds_of(self.path_codes())
 
     def reachable_count(self) -> int:
         """Free cells reachable from the start (a flood fill for an incomplete planner, cached)."""
@@ -262,7 +265,7 @@ class PathPlanner(GridViews, ABC):
 
     def plan(self, seconds: float | None = None, robot: RobotModel | None = None) -> Plan:
         xy = self.path_xy()
-        codes = self._codes[: self._at + 1]
+        codes = self.path_codes()
         return Plan(
             width=self.grid.width,
             height=self.grid.height,
@@ -315,7 +318,7 @@ class PathPlanner(GridViews, ABC):
         robot = robot or self.robot
         moves = len(xy) - 1
         turns = count_turns(xy)
-        codes = self._codes[: self._at + 1]
+        codes = self.path_codes()
         covered = self.covered_count
         reachable = self.reachable_count()
         return PlanStats(

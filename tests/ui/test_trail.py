@@ -6,8 +6,10 @@ import gc
 
 import numpy as np
 from hypothesis import given
+from hypothesis import strategies as st
 
 from ccpp_tui.planner import CoveragePlanner, MoveKind
+from ccpp_tui.planner.registry import PLANNERS, create
 from ccpp_tui.ui.widgets.trail import EAST, NONE, NORTH, SOUTH, WEST, Trail, direction
 from tests.strategies import grids_with_start
 
@@ -91,3 +93,27 @@ def test_pushes_past_the_first_room_grow_the_arrays() -> None:
         trail.pop()
     assert trail.position == (0, 0) and not trail.exits.any()
     assert trail.pop() == ((0, 0),) and trail.position is None and trail.pop() == ()
+
+
+@given(grids_with_start(max_side=8), st.sampled_from(sorted(PLANNERS)), st.integers(0, 80))
+def test_the_trail_of_a_planner_is_that_of_its_plan(case, name: str, moves: int) -> None:
+    # of_planner reads the packed path and codes, not plan(): they must say the same.
+    grid, start, order = case
+    planner = create(name, grid, start, order)
+    planner.advance(moves)
+    plan = planner.plan()
+    built = Trail.from_path(grid.width, grid.height, plan.xy, plan.codes)
+    assert same(Trail.of_planner(planner), built)
+
+
+@given(grids_with_start(max_side=8))
+def test_a_built_trail_pops_back_to_the_trail_of_every_shorter_path(case) -> None:
+    # The undo records from_path makes, not only those push makes, restore older exits.
+    grid, start, order = case
+    planner = CoveragePlanner(grid, start, order)
+    planner.run()
+    xy, codes = planner.path_xy(), planner.path_codes()
+    trail = Trail.from_path(grid.width, grid.height, xy, codes)
+    for length in range(len(xy) - 1, 0, -1):
+        trail.pop()
+        assert same(trail, Trail.from_path(grid.width, grid.height, xy[:length], codes[:length]))

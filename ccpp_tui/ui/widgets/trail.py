@@ -37,6 +37,17 @@ WEST = 4
 _DIRECTION_OF_STEP = {(0, 1): NORTH, (0, -1): SOUTH, (1, 0): EAST, (-1, 0): WEST}
 
 
+def _directions_by_step() -> np.ndarray:
+    """Direction codes indexed by ``3 * (dx + 1) + (dy + 1)`` of a step of at most one cell."""
+    codes = np.full(9, NONE, dtype=np.uint8)
+    for (dx, dy), code in _DIRECTION_OF_STEP.items():
+        codes[3 * (dx + 1) + (dy + 1)] = code
+    return codes
+
+
+_DIRECTION_BY_STEP = _directions_by_step()
+
+
 def direction(source: Cell, target: Cell) -> int:
     """The direction code of a move; :data:`NONE` unless it is one orthogonal step."""
     return _DIRECTION_OF_STEP.get((target[0] - source[0], target[1] - source[1]), NONE)
@@ -77,9 +88,9 @@ class Trail:
     def of_planner(cls, planner: Planner) -> Trail:
         """The trail of ``planner``'s path so far (O(moves): a long one is built in a worker)."""
         grid = planner.grid
-        # The move codes as bytes (plan.py's code table), not a million MoveKinds.
-        plan = planner.plan()
-        return cls.from_path(grid.width, grid.height, plan.xy, plan.codes)
+        # The packed path and move codes (plan.py's code table), not a million MoveKinds,
+        # and not plan(): its metrics take seconds on a 4096x4096 map and go unused here.
+        return cls.from_path(grid.width, grid.height, planner.path_xy(), planner.path_codes())
 
     @classmethod
     def from_path(
@@ -107,34 +118,38 @@ class Trail:
             trail.visits.ravel()[:] = np.bincount(flat, minlength=width * height)
         if len(xy) == 1:
             return trail
-        step = xy[1:] - xy[:-1]
-        dirs = np.zeros(len(step), dtype=np.uint8)
-        for (dx, dy), code in _DIRECTION_OF_STEP.items():
-            dirs[(step[:, 0] == dx) & (step[:, 1] == dy)] = code
-        back = np.zeros(len(step), dtype=bool)
+        dx, dy = np.diff(xy[:, 0]), np.diff(xy[:, 1])
+        unit = np.abs(dx) + np.abs(dy) == 1
+        # A unit step (dx, dy) as 3 * (dx + 1) + (dy + 1); any other step as 0, NONE.
+        dirs = _DIRECTION_BY_STEP[np.where(unit, 3 * dx + dy + 4, 0)]
+        back = np.zeros(len(dirs), dtype=bool)
         if isinstance(kinds, bytes):
             codes = np.frombuffer(kinds, dtype=np.uint8)[1:]
             back = (codes == BACK_REVISIT) | (codes == BACK_ARRIVE)
         elif kinds is not None:
             back = np.array([kind is MoveKind.BACKTRACK for kind in kinds[1:]], dtype=bool)
         left = flat[:-1]
-        # Each cell shows its latest exit: the last occurrence of it among the
-        # cells left (unique over the reversed array finds last occurrences).
-        cells, last_from_end = np.unique(left[::-1], return_index=True)
-        last = len(left) - 1 - last_from_end
-        trail.exits.ravel()[cells] = dirs[last]
-        trail.backtrack.ravel()[cells] = back[last]
-        # The undo record of move k is the exit its cell had from the previous
-        # move that left the same cell: a stable sort groups the moves by cell.
-        order = np.argsort(left, kind="stable")
+        exits, backtrack = trail.exits.ravel(), trail.backtrack.ravel()
+        # Most cells are left once: their exit is that move's and their undo record NONE.
+        # Only the moves out of cells left again need grouping by cell (a sort of those).
+        once = (trail.visits.ravel()[left] - (left == flat[-1])) == 1
+        exits[left[once]] = dirs[once]
+        backtrack[left[once]] = back[once]
+        again = np.flatnonzero(~once)
+        order = again[np.argsort(left[again], kind="stable")]
         grouped = left[order]
-        same = np.zeros(len(order), dtype=bool)
-        same[1:] = grouped[1:] == grouped[:-1]
-        previous = np.full(len(order), -1, dtype=np.int64)
-        previous[order[1:][same[1:]]] = order[:-1][same[1:]]
-        had = previous >= 0
-        undo = dirs[previous] | (back[previous].astype(np.uint8) * np.uint8(_UNDO_BACKTRACK))
-        trail._undo = np.where(had, undo, np.uint8(NONE)).astype(np.uint8)
+        same = grouped[1:] == grouped[:-1]
+        # Each cell shows its latest exit: the last move of its group.
+        last_of_group = np.ones(len(order), dtype=bool)
+        last_of_group[:-1] = ~same
+        latest = order[last_of_group]
+        exits[left[latest]] = dirs[latest]
+        backtrack[left[latest]] = back[latest]
+        # The undo record of move k is the exit its cell had from the previous
+        # move that left the same cell (the one before it in its group).
+        later, earlier = order[1:][same], order[:-1][same]
+        trail._undo = np.zeros(len(left), dtype=np.uint8)
+        trail._undo[later] = dirs[earlier] | (back[earlier] * np.uint8(_UNDO_BACKTRACK))
         return trail
 
     def __len__(self) -> int:
