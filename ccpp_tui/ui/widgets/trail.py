@@ -46,6 +46,22 @@ def _directions_by_step() -> np.ndarray:
 
 
 _DIRECTION_BY_STEP = _directions_by_step()
+#: moves whose directions are worked out at a time: a few MB of temporaries, reused,
+#: where whole-path ones are gigabytes of fresh memory on a 4096x4096 map (seconds)
+_DIRECTIONS_AT_ONCE = 1 << 18
+
+
+def _directions_along(xy: np.ndarray) -> np.ndarray:
+    """The direction code of each move of path ``xy`` (:data:`NONE` unless one cell)."""
+    dirs = np.empty(len(xy) - 1, dtype=np.uint8)
+    for begin in range(0, len(dirs), _DIRECTIONS_AT_ONCE):
+        part = xy[begin : begin + _DIRECTIONS_AT_ONCE + 1]
+        dx, dy = np.diff(part[:, 0]), np.diff(part[:, 1])
+        # A unit step (dx, dy) as 3 * (dx + 1) + (dy + 1); any other step as 0, NONE.
+        index = 3 * dx + dy + 4
+        index[np.abs(dx) + np.abs(dy) != 1] = 0
+        dirs[begin : begin + len(index)] = _DIRECTION_BY_STEP[index]
+    return dirs
 
 
 def direction(source: Cell, target: Cell) -> int:
@@ -118,10 +134,7 @@ class Trail:
             trail.visits.ravel()[:] = np.bincount(flat, minlength=width * height)
         if len(xy) == 1:
             return trail
-        dx, dy = np.diff(xy[:, 0]), np.diff(xy[:, 1])
-        unit = np.abs(dx) + np.abs(dy) == 1
-        # A unit step (dx, dy) as 3 * (dx + 1) + (dy + 1); any other step as 0, NONE.
-        dirs = _DIRECTION_BY_STEP[np.where(unit, 3 * dx + dy + 4, 0)]
+        dirs = _directions_along(xy)
         back = np.zeros(len(dirs), dtype=bool)
         if isinstance(kinds, bytes):
             codes = np.frombuffer(kinds, dtype=np.uint8)[1:]
