@@ -50,6 +50,8 @@ PROGRESS_INTERVAL = 1.0
 INBOX_LINES = 50_000
 #: lines waiting to be printed; more are skipped (and counted) until the output catches up
 OUTPUT_BACKLOG = 5000
+#: lines the output thread writes at once
+WRITE_LINES = 100
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -106,11 +108,12 @@ def run(args: argparse.Namespace) -> int:
         session=feeder,
     )
 
-    def take(item: list[FeedLine] | LinkStatus) -> LinkStatus | None:
-        """Apply a batch or show a status; the status if it is the link's last."""
+    def take(item: list[FeedLine] | LinkStatus, report: bool = True) -> LinkStatus | None:
+        """Apply a batch (``report``: and print it) or show a status; the status if final."""
         if isinstance(item, list):
             change = state.apply(item)
-            _report(state, item, change, args.echo, out)
+            if report:
+                _report(state, item, change, args.echo, out)
             if args.until_done and state.done:
                 link.stop()
             return None
@@ -135,10 +138,14 @@ def run(args: argparse.Namespace) -> int:
     except KeyboardInterrupt:
         interrupted = True
         link.stop()
+        # Whoever pressed ctrl+C wants out, not the backlog: on a slow output
+        # (a pager, a slow pipe) printing it could take minutes.
+        out.drop_waiting()
     # Until the link's thread ends, it may be waiting to hand over a batch.
     while thread.is_alive() or inbox.waiting:
         with contextlib.suppress(queue.Empty):
-            take(inbox.get(timeout=0.1))
+            # After ctrl+C the lines still count, but are not printed.
+            take(inbox.get(timeout=0.1), report=not interrupted)
     thread.join()
     if recorder is not None:
         note = recorder.close()
@@ -241,6 +248,12 @@ class OutputLines:
             self._skipped += max(0, len(lines) - room)
             self._ready.notify()
 
+    def drop_waiting(self) -> None:
+        """Skip (and count) the lines not yet handed to the output; later ones print."""
+        with self._ready:
+            self._skipped += len(self._lines)
+            self._lines.clear()
+
     def close(self) -> None:
         """Print what is waiting, then stop."""
         with self._ready:
@@ -258,7 +271,9 @@ class OutputLines:
                     self._ready.wait()
                 if not self._lines:
                     return
-                lines, self._lines = self._lines, deque()
+                # A chunk at a time: what waits can still be dropped while a
+                # slow output takes this one.
+                lines = [self._lines.popleft() for _ in range(min(WRITE_LINES, len(self._lines)))]
             try:
                 self.stream.write("".join(line + "\n" for line in lines))
                 self.stream.flush()

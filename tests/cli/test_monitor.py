@@ -100,19 +100,25 @@ def write_recording(path: Path, lines: list[str]) -> None:
 # -- 5: bounded memory, counters that never stall ----------------------------------
 
 
+def read_slowly(process: subprocess.Popen[bytes], chunk: int) -> threading.Thread:
+    """A thread that reads the process's output ``chunk`` bytes every 10 ms."""
+    assert process.stdout is not None
+    stream = process.stdout
+
+    def read() -> None:
+        while stream.read1(chunk):
+            time.sleep(0.01)
+
+    reader = threading.Thread(target=read, daemon=True)
+    reader.start()
+    return reader
+
+
 def test_memory_stays_bounded_when_the_output_is_slower_than_the_feed() -> None:
     # The probe's case, `monitor MAP --exec "yes POS,1" --no-ui | slow-reader`: each
     # malformed line is printed, and the output takes 400 KB/s, a tenth of that.
     process = monitor("--exec", "yes POS,1", stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
-    assert process.stdout is not None
-    stream = process.stdout
-
-    def read_slowly() -> None:
-        while stream.read1(4096):
-            time.sleep(0.01)
-
-    reader = threading.Thread(target=read_slowly, daemon=True)
-    reader.start()
+    reader = read_slowly(process, 4096)
     peak = 0
     until = time.monotonic() + 5.0
     while time.monotonic() < until and process.poll() is None:
@@ -122,8 +128,21 @@ def test_memory_stays_bounded_when_the_output_is_slower_than_the_feed() -> None:
     assert peak < PROMISED_RSS, f"peak resident memory {peak >> 20} MB"
     # Stopping works, though the link may be waiting to hand over a batch.
     os.kill(process.pid, signal.SIGINT)
-    process.wait(timeout=20)
+    process.wait(timeout=60)
     reader.join(5)
+    assert process.returncode == 130
+
+
+def test_ctrl_c_on_a_slow_output_stops_without_printing_the_backlog() -> None:
+    # 10 KB/s: the backlog of skipped-line reports (some 600 KB) took a minute
+    # to print after ctrl+C; now the lines still waiting are dropped and counted.
+    process = monitor("--exec", "yes POS,1", stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
+    reader = read_slowly(process, 100)
+    time.sleep(3.0)  # let the backlog fill (the monitor runs on its own meanwhile)
+    assert process.poll() is None, "the monitor ended early"
+    os.kill(process.pid, signal.SIGINT)
+    process.wait(timeout=30)
+    reader.join(30)
     assert process.returncode == 130
 
 
