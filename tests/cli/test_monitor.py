@@ -43,10 +43,14 @@ def monitor(
     """``ccpp-tui monitor room.txt ARGS --no-ui`` in a memory-capped subprocess.
 
     ``file_size`` caps the files it writes (RLIMIT_FSIZE, with SIGXFSZ
-    ignored, so a write past it fails as on a full disk).
+    ignored, so a write past it fails as on a full disk).  SIGINT is given
+    its default action: the tests send it as ctrl+C, and a suite started in
+    the background by a shell (``pytest &``, ``nohup``) would otherwise hand
+    the monitor an ignored SIGINT, which Python then leaves ignored.
     """
 
     def limits() -> None:
+        signal.signal(signal.SIGINT, signal.SIG_DFL)
         resource.setrlimit(resource.RLIMIT_AS, (MEMORY_CAP, MEMORY_CAP))
         if file_size is not None:
             signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
