@@ -196,6 +196,32 @@ def cells_along(xy: np.ndarray, side: int) -> list[Cell]:
     return cells
 
 
+def step_table(values: dict[tuple[int, int], int], other: int) -> np.ndarray:
+    """``values`` by step ``(dx, dy)``, indexed as :func:`step_indices` numbers steps.
+
+    The steps not in ``values``, and every step :func:`step_indices` does not
+    number, look up ``other``.
+    """
+    table = np.full(9, other, dtype=np.uint8)
+    for (dx, dy), value in values.items():
+        table[3 * (dx + 1) + (dy + 1)] = value
+    return table
+
+
+def step_indices(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Each move of path ``xy`` as ``3 * (dx + 1) + (dy + 1)``, and which are one orthogonal step.
+
+    A move that is not (a jump, a stay) gets 0, the index of the step
+    (-1, -1), which no 4-connected path takes: with :func:`step_table` every
+    move, as whole arrays, looks up a value.
+    """
+    dx, dy = np.diff(xy[:, 0]), np.diff(xy[:, 1])
+    unit = np.abs(dx) + np.abs(dy) == 1
+    index = 3 * dx + dy + 4
+    index[~unit] = 0
+    return index, unit
+
+
 def kinds_of(codes: bytes) -> list[MoveKind]:
     """The :class:`MoveKind` of each move code."""
     kinds: list[MoveKind] = _KIND_ARRAY[np.frombuffer(codes, dtype=np.uint8)].tolist()

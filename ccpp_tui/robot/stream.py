@@ -39,6 +39,7 @@ import numpy as np
 
 from ccpp_tui.grid import Cell, Grid
 from ccpp_tui.planner import Plan
+from ccpp_tui.planner.plan import step_indices, step_table
 from ccpp_tui.planner.registry import DEFAULT_PLANNER
 from ccpp_tui.robot.checked import frame, looks_checked, unframe
 from ccpp_tui.robot.coverage import replan_rest
@@ -66,15 +67,7 @@ HEADINGS = "NESW"
 STEP_OF = {"N": (0, 1), "E": (1, 0), "S": (0, -1), "W": (-1, 0)}
 
 
-def _letters_by_step() -> np.ndarray:
-    """Heading letters as bytes indexed by ``3 * (dx + 1) + (dy + 1)`` of a unit step."""
-    letters = np.zeros(9, dtype=np.uint8)
-    for letter, (dx, dy) in STEP_OF.items():
-        letters[3 * (dx + 1) + (dy + 1)] = ord(letter)
-    return letters
-
-
-_LETTER_OF_STEP = _letters_by_step()
+_LETTER_OF_STEP = step_table({step: ord(letter) for letter, step in STEP_OF.items()}, 0)
 
 # -- robot messages ------------------------------------------------------------------
 
@@ -139,14 +132,13 @@ def headings(path: Iterable[Cell] | np.ndarray) -> str:
     """
     xy = path if isinstance(path, np.ndarray) else np.array(list(path), dtype=np.int64)
     xy = xy.reshape(-1, 2)
-    dx, dy = np.diff(xy[:, 0]), np.diff(xy[:, 1])
-    jumps = np.flatnonzero(np.abs(dx) + np.abs(dy) != 1)
+    index, unit = step_indices(xy)
+    jumps = np.flatnonzero(~unit)
     if len(jumps):
         first = int(jumps[0])
         previous, cell = tuple(xy[first].tolist()), tuple(xy[first + 1].tolist())
         raise ValueError(f"{previous} to {cell} is not a move to a 4-neighbour")
-    # A unit step (dx, dy) as 3 * (dx + 1) + (dy + 1): W is 1, S 3, N 5, E 7.
-    letters: bytes = _LETTER_OF_STEP[3 * dx + dy + 4].tobytes()
+    letters: bytes = _LETTER_OF_STEP[index].tobytes()
     return letters.decode("ascii")
 
 

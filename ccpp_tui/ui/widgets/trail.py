@@ -24,7 +24,7 @@ import numpy as np
 
 from ccpp_tui.grid import Cell
 from ccpp_tui.planner import MoveKind
-from ccpp_tui.planner.plan import BACK_ARRIVE, BACK_REVISIT
+from ccpp_tui.planner.plan import BACK_ARRIVE, BACK_REVISIT, step_indices, step_table
 from ccpp_tui.planner.registry import Planner
 
 NONE = 0
@@ -37,15 +37,7 @@ WEST = 4
 _DIRECTION_OF_STEP = {(0, 1): NORTH, (0, -1): SOUTH, (1, 0): EAST, (-1, 0): WEST}
 
 
-def _directions_by_step() -> np.ndarray:
-    """Direction codes indexed by ``3 * (dx + 1) + (dy + 1)`` of a step of at most one cell."""
-    codes = np.full(9, NONE, dtype=np.uint8)
-    for (dx, dy), code in _DIRECTION_OF_STEP.items():
-        codes[3 * (dx + 1) + (dy + 1)] = code
-    return codes
-
-
-_DIRECTION_BY_STEP = _directions_by_step()
+_DIRECTION_BY_STEP = step_table(_DIRECTION_OF_STEP, NONE)
 #: moves whose directions are worked out at a time: a few MB of temporaries, reused,
 #: where whole-path ones are gigabytes of fresh memory on a 4096x4096 map (seconds)
 _DIRECTIONS_AT_ONCE = 1 << 18
@@ -55,11 +47,7 @@ def _directions_along(xy: np.ndarray) -> np.ndarray:
     """The direction code of each move of path ``xy`` (:data:`NONE` unless one cell)."""
     dirs = np.empty(len(xy) - 1, dtype=np.uint8)
     for begin in range(0, len(dirs), _DIRECTIONS_AT_ONCE):
-        part = xy[begin : begin + _DIRECTIONS_AT_ONCE + 1]
-        dx, dy = np.diff(part[:, 0]), np.diff(part[:, 1])
-        # A unit step (dx, dy) as 3 * (dx + 1) + (dy + 1); any other step as 0, NONE.
-        index = 3 * dx + dy + 4
-        index[np.abs(dx) + np.abs(dy) != 1] = 0
+        index, _ = step_indices(xy[begin : begin + _DIRECTIONS_AT_ONCE + 1])
         dirs[begin : begin + len(index)] = _DIRECTION_BY_STEP[index]
     return dirs
 
