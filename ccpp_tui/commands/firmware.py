@@ -17,7 +17,7 @@ from ccpp_tui.commands.options import (
 )
 from ccpp_tui.export import (
     HEADER_NAME,
-    HOOKS_HEADER_NAME,
+    SHARED_HEADER_NAMES,
     SKETCH_NAME,
     STREAM_SKETCH_NAME,
     write_sketch_folder,
@@ -37,8 +37,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--replace-sketch",
         action="store_true",
-        help=f"overwrite an edited {SKETCH_NAME}.ino, {HOOKS_HEADER_NAME} and Makefile (by"
-        f" default they are kept and only {HEADER_NAME} is rewritten)",
+        help=f"overwrite an edited {SKETCH_NAME}.ino, {', '.join(SHARED_HEADER_NAMES)} and"
+        f" Makefile (by default they are kept and only {HEADER_NAME} is rewritten)",
     )
     parser.add_argument(
         "--stream",

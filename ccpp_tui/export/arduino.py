@@ -3,9 +3,9 @@
 :func:`format_arduino_header` writes the path as arrays in flash for
 ``ccpp_follower.ino``, refusing a path that would not leave room for the
 sketch in the Mega 2560's flash.  :func:`write_sketch_folder` writes the whole
-sketch folder (the shipped sketch, the motor hooks header both sketches include,
-an arduino-mk ``Makefile`` and ``path.h``)
-as ``ccpp-tui firmware`` does.  Documented in ``docs/robot.md``.
+sketch folder (the shipped sketch, the two headers both sketches include, an
+arduino-mk ``Makefile`` and ``path.h``) as ``ccpp-tui firmware`` does.
+Documented in ``docs/robot.md``.
 """
 
 from __future__ import annotations
@@ -32,6 +32,11 @@ ROBOT_HEADER_NAME = "robot.h"
 #: ``ccpp_tui/firmware/``, and written into every sketch folder, where the Arduino IDE and
 #: arduino-mk look for a sketch's own headers.
 HOOKS_HEADER_NAME = "motor_hooks.h"
+#: Reading the host's lines (``serviceSerial()``), which both sketches include; shipped and
+#: written like :data:`HOOKS_HEADER_NAME`.
+SERIAL_HEADER_NAME = "serial_lines.h"
+#: The headers every sketch folder gets a copy of, in the order they are written.
+SHARED_HEADER_NAMES = (HOOKS_HEADER_NAME, SERIAL_HEADER_NAME)
 #: The streaming sketch sends cells as 16-bit numbers.
 STREAM_MAX_SIDE = 65536
 
@@ -220,9 +225,9 @@ def shipped_sketch(name: str = SKETCH_NAME) -> bytes:
     return (resources.files("ccpp_tui") / "firmware" / name / f"{name}.ino").read_bytes()
 
 
-def shipped_hooks_header() -> bytes:
-    """``motor_hooks.h`` as the package ships it: the motor hooks both sketches include."""
-    return (resources.files("ccpp_tui") / "firmware" / HOOKS_HEADER_NAME).read_bytes()
+def shipped_header(name: str) -> bytes:
+    """A header both sketches include (of :data:`SHARED_HEADER_NAMES`), as the package ships it."""
+    return (resources.files("ccpp_tui") / "firmware" / name).read_bytes()
 
 
 def _sketch_folder(outdir: str | Path, name: str) -> Path:
@@ -232,7 +237,7 @@ def _sketch_folder(outdir: str | Path, name: str) -> Path:
 
 
 def _write_sketch_files(folder: Path, name: str, replace: bool, header: Path) -> list[str]:
-    """Write the sketch ``name``, the motor hooks header and the Makefile into ``folder``.
+    """Write the sketch ``name``, the shared headers and the Makefile into ``folder``.
 
     An edited copy of any of them is kept unless ``replace``.
 
@@ -242,7 +247,7 @@ def _write_sketch_files(folder: Path, name: str, replace: bool, header: Path) ->
     makefile = MAKEFILE_TEMPLATE.format(target=name).encode()
     files = (
         (f"{name}.ino", shipped_sketch(name)),
-        (HOOKS_HEADER_NAME, shipped_hooks_header()),
+        *((header_name, shipped_header(header_name)) for header_name in SHARED_HEADER_NAMES),
         ("Makefile", makefile),
     )
     for target in [folder / file_name for file_name, _ in files] + [header]:
@@ -295,7 +300,7 @@ def write_stream_sketch_folder(
 ) -> tuple[Path, list[str]]:
     """Write ``OUTDIR/ccpp_stream/``, the version-2 sketch, for a map of ``size`` cells.
 
-    As with :func:`write_sketch_folder`, an edited sketch, hooks header or Makefile is kept
+    As with :func:`write_sketch_folder`, an edited sketch, shared header or Makefile is kept
     unless ``replace``; ``robot.h`` is always rewritten.
     """
     folder = _sketch_folder(outdir, STREAM_SKETCH_NAME)
@@ -322,10 +327,10 @@ def write_sketch_folder(
 ) -> tuple[Path, list[str]]:
     """Write ``OUTDIR/ccpp_follower/``; returns the folder and a line per file saying what happened.
 
-    The sketch, ``motor_hooks.h`` and the Makefile are the user's to edit (the
-    motor hooks live in ``motor_hooks.h``), so an existing copy that differs
-    from the shipped one is kept unless ``replace``; ``path.h`` is always
-    rewritten.
+    The sketch, the shared headers (``motor_hooks.h``, ``serial_lines.h``) and
+    the Makefile are the user's to edit (the motor hooks live in
+    ``motor_hooks.h``), so an existing copy that differs from the shipped one
+    is kept unless ``replace``; ``path.h`` is always rewritten.
     """
     folder = _sketch_folder(outdir, SKETCH_NAME)
     header = folder / HEADER_NAME

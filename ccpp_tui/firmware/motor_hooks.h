@@ -6,8 +6,8 @@
  * To drive a real robot, fill in the three MOTOR HOOKS below: setupMotors(), turnTo() and
  * driveOneCell().  As shipped they only wait, so the sketch runs on a bare board or in simavr.
  *
- * The sketch includes this after its own settings and defines serviceSerial(), which reads the
- * host's lines while the hooks wait.
+ * The sketch includes this after its own settings, and serial_lines.h (the other header both
+ * sketches share) beside it: its serviceSerial() reads the host's lines while the hooks wait.
  */
 #ifndef CCPP_MOTOR_HOOKS_H
 #define CCPP_MOTOR_HOOKS_H
@@ -61,7 +61,7 @@ bool bumpPressed() {
 #endif
 }
 
-/* The sketch's: reads the host's lines and acts on them. */
+/* serial_lines.h's: reads the host's lines and hands them to the sketch. */
 static void serviceSerial();
 
 /* Wait `ms` milliseconds while reading the host's lines; false as soon as the bumper fires. */

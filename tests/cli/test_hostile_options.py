@@ -197,7 +197,9 @@ def test_csv_dash_into_head_stops_quietly(tmp_path: Path) -> None:
 # -- firmware and special files (defect 20) --------------------------------------
 
 
-@pytest.mark.parametrize("name", ["Makefile", "ccpp_follower.ino", "motor_hooks.h", "path.h"])
+@pytest.mark.parametrize(
+    "name", ["Makefile", "ccpp_follower.ino", "motor_hooks.h", "serial_lines.h", "path.h"]
+)
 def test_firmware_refuses_a_fifo_in_the_sketch_folder_instead_of_blocking(
     tmp_path: Path, name: str
 ) -> None:

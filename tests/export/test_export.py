@@ -19,9 +19,11 @@ from ccpp_tui.export.arduino import (
     HOOKS_HEADER_NAME,
     MEGA2560_SKETCH_FLASH,
     PATH_FLASH_LIMIT,
+    SERIAL_HEADER_NAME,
+    SHARED_HEADER_NAMES,
     PathTooLarge,
     format_arduino_header,
-    shipped_hooks_header,
+    shipped_header,
     shipped_sketch,
     write_stream_sketch_folder,
 )
@@ -295,12 +297,14 @@ def test_firmware_command_writes_the_sketch_folder_and_keeps_edits(
     assert {p.name for p in folder.iterdir()} == {
         "ccpp_follower.ino",
         HOOKS_HEADER_NAME,
+        SERIAL_HEADER_NAME,
         "path.h",
         "Makefile",
     }
     assert '#include "path.h"' in sketch.read_text()
-    assert f'#include "{HOOKS_HEADER_NAME}"' in sketch.read_text()
-    assert hooks.read_bytes() == shipped_hooks_header()
+    for name in SHARED_HEADER_NAMES:
+        assert f'#include "{name}"' in sketch.read_text()
+        assert (folder / name).read_bytes() == shipped_header(name)
     assert "BOARD_TAG = mega" in (folder / "Makefile").read_text()
 
     # The motor hooks live in the shared header: an edited one is kept, as the sketch is.
@@ -329,9 +333,12 @@ def test_firmware_stream_writes_the_protocol_2_sketch_with_no_path(
         "ccpp_stream.ino",
         HOOKS_HEADER_NAME,
         "robot.h",
+        SERIAL_HEADER_NAME,
     ]
     assert (folder / "ccpp_stream.ino").read_bytes() == shipped_sketch("ccpp_stream")
-    assert (folder / HOOKS_HEADER_NAME).read_bytes() == shipped_hooks_header()
+    for name in SHARED_HEADER_NAMES:
+        assert f'#include "{name}"' in (folder / "ccpp_stream.ino").read_text()
+        assert (folder / name).read_bytes() == shipped_header(name)
     assert "TARGET = ccpp_stream" in (folder / "Makefile").read_text()
     robot_h = (folder / "robot.h").read_text()
     assert "#define CCPP_DRIVE_MS 500UL" in robot_h  # 0.25 m at 0.5 m/s
@@ -342,6 +349,32 @@ def test_firmware_stream_writes_the_protocol_2_sketch_with_no_path(
     assert main(["firmware", room, str(tmp_path), "--stream"]) == 0
     assert (folder / "ccpp_stream.ino").read_text() == "// my motors\n"
     assert "#define CCPP_DRIVE_MS 1250UL" in (folder / "robot.h").read_text()
+
+
+@pytest.mark.parametrize("stream", [False, True], ids=["follower", "stream"])
+@pytest.mark.parametrize("name", SHARED_HEADER_NAMES)
+def test_an_edited_shared_header_is_kept_until_replace_sketch(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], name: str, stream: bool
+) -> None:
+    command = ["firmware", str(MAPS_DIR / "paper-fig11.txt"), str(tmp_path)]
+    command += ["--stream"] if stream else []
+    folder = tmp_path / ("ccpp_stream" if stream else "ccpp_follower")
+    assert main(command) == 0
+    header = folder / name
+    edited = header.read_text() + "/* mine */\n"
+    header.write_text(edited)
+    capsys.readouterr()
+
+    assert main(command) == 0
+    assert header.read_text() == edited
+    kept = [line for line in capsys.readouterr().out.splitlines() if line.startswith("kept")]
+    assert kept == [f"kept     {header} (edited; --replace-sketch overwrites it)"]
+    other = next(other for other in SHARED_HEADER_NAMES if other != name)
+    assert (folder / other).read_bytes() == shipped_header(other)
+
+    assert main([*command, "--replace-sketch"]) == 0
+    assert header.read_bytes() == shipped_header(name)
+    assert "kept" not in capsys.readouterr().out
 
 
 def test_firmware_stream_refuses_a_map_past_the_links_cells(tmp_path: Path) -> None:

@@ -7,12 +7,11 @@ import sys
 import zipfile
 from pathlib import Path
 
-from ccpp_tui.export import shipped_hooks_header, shipped_sketch
+from ccpp_tui.export import SHARED_HEADER_NAMES, shipped_header, shipped_sketch
 
 REPO = Path(__file__).resolve().parents[2]
 SKETCH = "ccpp_tui/firmware/ccpp_follower/ccpp_follower.ino"
 STREAM_SKETCH = "ccpp_tui/firmware/ccpp_stream/ccpp_stream.ino"
-HOOKS_HEADER = "ccpp_tui/firmware/motor_hooks.h"
 
 
 def test_the_sketch_is_in_the_wheel(tmp_path: Path) -> None:
@@ -31,4 +30,5 @@ def test_the_sketch_is_in_the_wheel(tmp_path: Path) -> None:
         assert "ccpp_tui/export/arduino.py" in names
         assert archive.read(SKETCH) == shipped_sketch()
         assert archive.read(STREAM_SKETCH) == shipped_sketch("ccpp_stream")
-        assert archive.read(HOOKS_HEADER) == shipped_hooks_header()
+        for name in SHARED_HEADER_NAMES:
+            assert archive.read(f"ccpp_tui/firmware/{name}") == shipped_header(name)

@@ -17,6 +17,7 @@
  * The motor hooks (setupMotors(), turnTo(), driveOneCell()) and the bump switch are in
  * motor_hooks.h beside this sketch, which ccpp_stream.ino shares: fill the hooks in to drive a
  * real robot.  As shipped they only wait, so the sketch runs on a bare board or in simavr.
+ * serial_lines.h, shared the same way, reads the host's lines.
  */
 
 #include <avr/pgmspace.h>
@@ -48,6 +49,11 @@
 /* The motor hooks, the bump switch, their settings (CCPP_DRIVE_MS, CCPP_TURN_MS, CCPP_BUMP_PIN,
    CCPP_START_HEADING) and the Heading and Cell types. */
 #include "motor_hooks.h"
+
+/* The host's lines: serviceSerial() hands each to lineFromHost() below.  Commands are short; a
+   longer line is answered "unknown command". */
+#define CCPP_LINE_CHARS 11
+#include "serial_lines.h"
 
 /* ---- The path in flash ---- */
 
@@ -105,17 +111,11 @@ static void finish(const __FlashStringHelper *message) {
 
 /* ---- Host commands ---- */
 
-static char commandLine[12];
-static uint8_t commandLength = 0;
-static bool commandTooLong = false;
-
-static void runCommand() {
-  commandLine[commandLength] = '\0';
-  char *text = commandLine;
-  while (*text == ' ') text++;
-  for (char *end = text + strlen(text); end > text && end[-1] == ' ';) *--end = '\0';
+/* A line from the host (serviceSerial() in serial_lines.h hands it over): PAUSE, RESUME, STOP. */
+static void lineFromHost(char *line, uint8_t, bool tooLong) {
+  char *text = trimSpaces(line);
   if (*text == '\0') return;
-  if (commandTooLong) {
+  if (tooLong) {
     Serial.println(F("unknown command"));
   } else if (strcasecmp_P(text, PSTR("PAUSE")) == 0) {
     pauseRequested = true;
@@ -130,21 +130,6 @@ static void runCommand() {
   } else {
     Serial.print(F("unknown command: "));
     Serial.println(text);
-  }
-}
-
-static void serviceSerial() {
-  while (Serial.available() > 0) {
-    char c = (char)Serial.read();
-    if (c == '\n' || c == '\r') {
-      runCommand();
-      commandLength = 0;
-      commandTooLong = false;
-    } else if (commandLength < sizeof commandLine - 1) {
-      commandLine[commandLength++] = c;
-    } else {
-      commandTooLong = true;
-    }
   }
 }
 

@@ -40,8 +40,9 @@
  * The motor hooks (setupMotors(), turnTo(), driveOneCell()) and the bump switch are in
  * motor_hooks.h beside this sketch, which ccpp_follower.ino shares: fill the hooks in to drive a
  * real robot.  As shipped they only wait, so the sketch runs on a bare board or in simavr.
- * A fourth hook, movedByHand() below, lets a robot that knows when it was carried to another
- * cell (a button, a position fix) say so; the host then replans from there.
+ * serial_lines.h, shared the same way, reads the host's lines.  A fourth hook, movedByHand()
+ * below, lets a robot that knows when it was carried to another cell (a button, a position fix)
+ * say so; the host then replans from there.
  */
 
 #include <avr/sleep.h>
@@ -78,6 +79,11 @@
 /* The motor hooks, the bump switch, their settings (CCPP_DRIVE_MS, CCPP_TURN_MS, CCPP_BUMP_PIN,
    CCPP_START_HEADING) and the Heading and Cell types. */
 #include "motor_hooks.h"
+
+/* The host's lines: serviceSerial() hands each to lineFromHost() below.  The longest is a window
+   of MOVES; a longer line is dropped. */
+#define CCPP_LINE_CHARS 79
+#include "serial_lines.h"
 
 static const uint8_t PROTOCOL_VERSION = 2;
 
@@ -230,10 +236,6 @@ bool movedByHand(Cell &where) {
 
 /* ---- Checked lines in ---- */
 
-static char inLine[80];
-static uint8_t inLength = 0;
-static bool inTooLong = false;
-
 static int8_t hexValue(char c) {
   if (c >= '0' && c <= '9') return c - '0';
   if (c >= 'A' && c <= 'F') return c - 'A' + 10;
@@ -370,39 +372,22 @@ static void hostLine(char *body) {
   sayAck(hseq);
 }
 
-static void lineIn() {
-  inLine[inLength] = '\0';
-  if (inTooLong || inLength == 0) return;
-  if (inLine[0] != '$') {
-    char *text = inLine;
-    while (*text == ' ') text++;
-    for (char *end = text + strlen(text); end > text && end[-1] == ' ';) *--end = '\0';
-    command(text); /* PAUSE, RESUME, STOP typed by hand */
+/* A line from the host (serviceSerial() in serial_lines.h hands it over): a checked line, or a
+   command typed by hand. */
+static void lineFromHost(char *line, uint8_t length, bool tooLong) {
+  if (tooLong || length == 0) return;
+  if (line[0] != '$') {
+    command(trimSpaces(line)); /* PAUSE, RESUME, STOP typed by hand */
     return;
   }
-  if (inLength < 4 || inLine[inLength - 3] != '*') return;
-  int8_t high = hexValue(inLine[inLength - 2]), low = hexValue(inLine[inLength - 1]);
+  if (length < 4 || line[length - 3] != '*') return;
+  int8_t high = hexValue(line[length - 2]), low = hexValue(line[length - 1]);
   if (high < 0 || low < 0) return;
-  inLine[inLength - 3] = '\0';
-  char *body = inLine + 1;
+  line[length - 3] = '\0';
+  char *body = line + 1;
   if (strchr(body, '$') || strchr(body, '*')) return;
-  if (crc8((const uint8_t *)body, inLength - 4) != (uint8_t)(high << 4 | low)) return;
+  if (crc8((const uint8_t *)body, length - 4) != (uint8_t)(high << 4 | low)) return;
   hostLine(body);
-}
-
-static void serviceSerial() {
-  while (Serial.available() > 0) {
-    char c = (char)Serial.read();
-    if (c == '\n' || c == '\r') {
-      lineIn();
-      inLength = 0;
-      inTooLong = false;
-    } else if (inLength < sizeof inLine - 1) {
-      inLine[inLength++] = c;
-    } else {
-      inTooLong = true;
-    }
-  }
 }
 
 /* ---- Driving ---- */
