@@ -131,6 +131,14 @@ static bool paused = false;
 static bool finished = false;
 static unsigned long lastHeartbeat = 0;
 
+/* Drop the moves in hand and the OBS or DONE said of them: for a new route, or on a new cell. */
+static void dropMoves() {
+  movesCount = 0;
+  routeEnds = false;
+  blocked = false;
+  doneSaid = false;
+}
+
 static void keep() {
   kept.magic = KEPT_MAGIC;
   kept.step = step;
@@ -297,10 +305,7 @@ static void takeMoves(uint32_t newRoute, uint32_t start, bool last, const char *
     if (start != step) return; /* a new route starts where the robot is */
     route = (uint16_t)newRoute;
     carried = false;
-    movesCount = 0;
-    routeEnds = false;
-    blocked = false;
-    doneSaid = false;
+    dropMoves();
   }
   uint32_t end = step + movesCount;
   if (start > end) return; /* a window before this one was lost: the host sends it again */
@@ -357,10 +362,7 @@ static void hostLine(char *body) {
     located = true;
     carried = false;
     route = 0;
-    movesCount = 0;
-    routeEnds = false;
-    blocked = false;
-    doneSaid = false;
+    dropMoves();
     keep();
   } else if (strcmp_P(kind, PSTR("PAUSE")) == 0 || strcmp_P(kind, PSTR("RESUME")) == 0 ||
              strcmp_P(kind, PSTR("STOP")) == 0) {
@@ -479,10 +481,7 @@ void loop() {
   if (located && movedByHand(carriedTo)) {
     position = carriedTo;
     carried = true;
-    movesCount = 0;
-    routeEnds = false;
-    blocked = false;
-    doneSaid = false;
+    dropMoves();
     keep();
     sayHere();
     lastHeartbeat = millis();
