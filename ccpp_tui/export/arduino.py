@@ -161,12 +161,7 @@ def format_arduino_header(
         f"typedef {ctype} ccpp_coord_t;",
         "",
         "/* Default-hook timing from the robot model; a -D at build time overrides it. */",
-        "#ifndef CCPP_DRIVE_MS",
-        f"#define CCPP_DRIVE_MS {round(1000 * robot.cell_size / robot.speed)}UL",
-        "#endif",
-        "#ifndef CCPP_TURN_MS",
-        f"#define CCPP_TURN_MS {round(1000 * robot.turn_seconds)}UL",
-        "#endif",
+        *_timing_defines(robot),
         "",
     ]
     lines += [
@@ -201,6 +196,19 @@ def write_arduino_header(
 ) -> None:
     """Write :func:`format_arduino_header` to ``path`` atomically."""
     write_atomic(path, format_arduino_header(plan, source, robot).encode("ascii"))
+
+
+def _timing_defines(robot: RobotModel) -> list[str]:
+    """``CCPP_DRIVE_MS`` (one cell at the robot's speed) and ``CCPP_TURN_MS`` (a 90 degree turn),
+    each unless a ``-D`` at build time set it."""
+    return [
+        "#ifndef CCPP_DRIVE_MS",
+        f"#define CCPP_DRIVE_MS {round(1000 * robot.cell_size / robot.speed)}UL",
+        "#endif",
+        "#ifndef CCPP_TURN_MS",
+        f"#define CCPP_TURN_MS {round(1000 * robot.turn_seconds)}UL",
+        "#endif",
+    ]
 
 
 def _check_unit_steps(path: Sequence[Cell]) -> None:
@@ -279,12 +287,7 @@ def format_robot_header(size: tuple[int, int], source: str, robot: RobotModel) -
             " */",
             "#ifndef CCPP_ROBOT_H",
             "#define CCPP_ROBOT_H",
-            "#ifndef CCPP_DRIVE_MS",
-            f"#define CCPP_DRIVE_MS {round(1000 * robot.cell_size / robot.speed)}UL",
-            "#endif",
-            "#ifndef CCPP_TURN_MS",
-            f"#define CCPP_TURN_MS {round(1000 * robot.turn_seconds)}UL",
-            "#endif",
+            *_timing_defines(robot),
             "#endif",
             "",
         ]
