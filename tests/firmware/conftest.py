@@ -19,21 +19,30 @@ from tests.firmware.helpers import (
 )
 
 
-@pytest.fixture(scope="session")
-def build_firmware(
+def cached_builds(
     tmp_path_factory: pytest.TempPathFactory,
+    folder: str,
+    build_in: Callable[[Path, str, tuple[str, ...]], Firmware],
 ) -> Callable[..., Firmware]:
-    """``build_firmware(map_name, *flags)``: export, build with arduino-mk, cache per session."""
+    """``build(map_name, *flags)``: ``build_in`` a new temporary ``folder``, once per arguments."""
     built: dict[tuple[str, tuple[str, ...]], Firmware] = {}
 
     def build(map_name: str, *flags: str) -> Firmware:
         key = (map_name, flags)
         if key not in built:
             require_tools(emulator=False)
-            built[key] = build_sketch(tmp_path_factory.mktemp("firmware"), map_name, flags)
+            built[key] = build_in(tmp_path_factory.mktemp(folder), map_name, flags)
         return built[key]
 
     return build
+
+
+@pytest.fixture(scope="session")
+def build_firmware(
+    tmp_path_factory: pytest.TempPathFactory,
+) -> Callable[..., Firmware]:
+    """``build_firmware(map_name, *flags)``: export, build with arduino-mk, cache per session."""
+    return cached_builds(tmp_path_factory, "firmware", build_sketch)
 
 
 @pytest.fixture(scope="session")
@@ -41,17 +50,7 @@ def build_stream_firmware(
     tmp_path_factory: pytest.TempPathFactory,
 ) -> Callable[..., Firmware]:
     """``build_stream_firmware(map_name, *flags)``: the protocol-2 sketch, cached per session."""
-    built: dict[tuple[str, tuple[str, ...]], Firmware] = {}
-
-    def build(map_name: str, *flags: str) -> Firmware:
-        key = (map_name, flags)
-        if key not in built:
-            require_tools(emulator=False)
-            root = tmp_path_factory.mktemp("stream-firmware")
-            built[key] = build_stream_sketch(root, map_name, flags)
-        return built[key]
-
-    return build
+    return cached_builds(tmp_path_factory, "stream-firmware", build_stream_sketch)
 
 
 @pytest.fixture(scope="session")
