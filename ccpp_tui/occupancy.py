@@ -41,6 +41,7 @@ count).  Space outside the image is unknown.
 
 from __future__ import annotations
 
+import functools
 import math
 import re
 import sys
@@ -53,7 +54,7 @@ from typing import Any
 
 import numpy as np
 
-from ccpp_tui.errors import InputError
+from ccpp_tui.errors import InputError, quoted
 from ccpp_tui.grid import MAX_SIDE, Grid, MapFrame
 from ccpp_tui.maps import MapError
 
@@ -181,14 +182,19 @@ def read_map_yaml(path: Path, text: str | None = None) -> MapYaml:
     source = str(path)
     if text is None:
         text = _read_text(path)
+    loader = _unique_key_loader()(text)
     try:
-        document = yaml.compose(text, Loader=yaml.SafeLoader)
-        values = yaml.safe_load(text)
+        document = loader.get_single_node()
+        values = None if document is None else loader.construct_document(document)
+    except _DuplicateKey as duplicate:
+        raise MapError(source, duplicate.found, "each key once", *duplicate.second) from None
     except yaml.YAMLError as error:
         mark = getattr(error, "problem_mark", None)
         problem = getattr(error, "problem", None) or "malformed YAML"
         line, column = (mark.line + 1, mark.column + 1) if mark is not None else (None, None)
         raise MapError(source, f"invalid YAML ({problem})", _YAML_EXPECTED, line, column) from None
+    finally:
+        loader.dispose()
     if not isinstance(values, dict) or not isinstance(document, yaml.MappingNode):
         raise MapError(source, "no YAML mapping", _YAML_EXPECTED, 1, 1)
     marks = {
@@ -240,6 +246,48 @@ def read_map_yaml(path: Path, text: str | None = None) -> MapYaml:
         bool(negate),
         mode,
     )
+
+
+class _DuplicateKey(Exception):
+    """A mapping gives ``key`` twice: first at ``first``, again at ``second`` (line, column)."""
+
+    def __init__(self, key: object, first: tuple[int, int], second: tuple[int, int]) -> None:
+        line, column = first
+        name = quoted(key) if isinstance(key, str) else quoted(repr(key))
+        self.found = f"a second {name} key (the first is on line {line}, column {column})"
+        self.second = second
+        super().__init__(self.found)
+
+
+@functools.cache
+def _unique_key_loader() -> type[Any]:
+    """PyYAML's safe loader, but a key given twice in one mapping raises :class:`_DuplicateKey`.
+
+    PyYAML keeps the last of two equal keys without a word, so ``resolution:``
+    written twice would silently take the second.  A key that a merge
+    (``<<: *base``) brings in may be given again: overriding it is what the
+    merge is for.  Defined on first use: text maps never import PyYAML.
+    """
+    import yaml
+
+    class UniqueKeyLoader(yaml.SafeLoader):
+        def construct_mapping(self, node: Any, deep: bool = False) -> dict[Any, Any]:
+            if isinstance(node, yaml.MappingNode):
+                seen: dict[Any, tuple[int, int]] = {}
+                for key_node, _ in node.value:
+                    if key_node.tag == "tag:yaml.org,2002:merge":
+                        continue
+                    key = self.construct_object(key_node, deep=True)
+                    place = (key_node.start_mark.line + 1, key_node.start_mark.column + 1)
+                    try:
+                        if key in seen:
+                            raise _DuplicateKey(key, seen[key], place)
+                        seen[key] = place
+                    except TypeError:  # an unhashable key: the base class refuses it
+                        continue
+            return super().construct_mapping(node, deep)
+
+    return UniqueKeyLoader
 
 
 def _number(value: Any) -> float | None:

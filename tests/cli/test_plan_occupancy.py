@@ -107,6 +107,18 @@ def test_bad_values_are_one_line_and_exit_2(
     assert "Traceback" not in result.stderr
 
 
+def test_a_duplicate_yaml_key_is_one_line_and_exit_2(tmp_path: Path) -> None:
+    write_pgm(tmp_path / "room.pgm", np.full((20, 20), 254, dtype=np.uint8))
+    path = write_map_yaml(tmp_path, "room.pgm")
+    path.write_text(path.read_text() + "resolution: 0.2\n")  # resolution: 0.1 is on line 3
+    result = ccpp("plan", str(path))
+    assert result.returncode == 2
+    assert result.stderr == (
+        f"ccpp-tui: {path}:8:1: found a second 'resolution' key (the first is on line 3, column 1),"
+        " expected each key once\n"
+    )
+
+
 def test_no_export_overwrites_the_map_or_its_image(tmp_path: Path) -> None:
     write_pgm(tmp_path / "room.pgm", np.full((20, 20), 254, dtype=np.uint8))
     yaml_path = write_map_yaml(tmp_path, "room.pgm", name="room.yaml")

@@ -268,6 +268,52 @@ def test_a_yaml_syntax_error_names_the_line(tmp_path: Path) -> None:
         load_map(path)
 
 
+DUPLICATED = """\
+image: paper.pgm
+resolution: 0.1
+origin: [0.0, 0.0, 0.0]
+occupied_thresh: 0.65
+free_thresh: 0.25
+  # a second resolution, as an edit by hand leaves one
+resolution: 0.05
+"""
+
+
+def test_a_duplicate_key_names_its_second_place_instead_of_taking_the_last(
+    tmp_path: Path,
+) -> None:
+    write_pgm(tmp_path / "paper.pgm", PAPER)
+    path = tmp_path / "map.yaml"
+    path.write_text(DUPLICATED)
+    with pytest.raises(MapError) as caught:
+        load_map(path, ImportSettings(cell_size=0.2))
+    assert str(caught.value) == (
+        f"{path}:7:1: found a second 'resolution' key (the first is on line 2, column 1),"
+        " expected each key once"
+    )
+    # A flow mapping, a quoted key: the same key all the same.
+    path.write_text(
+        "{image: paper.pgm, resolution: 0.1, origin: [0, 0, 0], occupied_thresh: 0.65,"
+        ' free_thresh: 0.25, "free_thresh": 0.3}\n'
+    )
+    with pytest.raises(MapError) as caught:
+        load_map(path, ImportSettings(cell_size=0.2))
+    assert str(caught.value).endswith(
+        "map.yaml:1:98: found a second 'free_thresh' key (the first is on line 1, column 79),"
+        " expected each key once"
+    )
+
+
+def test_a_merge_key_and_the_key_it_overrides_are_not_duplicates(tmp_path: Path) -> None:
+    write_pgm(tmp_path / "paper.pgm", PAPER)
+    path = tmp_path / "map.yaml"
+    path.write_text(
+        "saver: &saver {occupied_thresh: 0.65, free_thresh: 0.25, resolution: 0.05}\n"
+        "<<: *saver\nimage: paper.pgm\nresolution: 0.1\norigin: [0, 0, 0]\n"
+    )
+    assert load_map(path, ImportSettings(cell_size=0.2)).size == (3, 2)  # 0.1 m pixels
+
+
 def test_a_bad_value_names_its_line(tmp_path: Path) -> None:
     write_pgm(tmp_path / "paper.pgm", PAPER)
     path = write_map_yaml(tmp_path, "paper.pgm", resolution="fast")

@@ -2,11 +2,17 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
+import numpy as np
+import pytest
 from textual.widgets import Input
 
 from ccpp_tui.grid import Grid
+from ccpp_tui.maps import MapError, load_map
 from ccpp_tui.ui.screens.go_to import GoToDialog
 from tests.helpers import MAPS_DIR
+from tests.occupancy_files import write_map_yaml, write_pgm
 from tests.ui.app_driver import SIZE, app_on, enter_plan_mode, screen_of, settle, view_of
 
 
@@ -104,6 +110,30 @@ async def test_ctrl_o_asks_about_unsaved_edits_then_opens_another_map(tmp_path) 
         assert screen.view.grid is screen.document.grid and screen.session is None
         await enter_plan_mode(pilot)
         assert screen.session.grid.size == (40, 20)  # type: ignore[union-attr]
+
+
+async def test_the_open_dialog_shows_a_bad_map_yaml_as_the_command_line_does(
+    tmp_path: Path,
+) -> None:
+    from ccpp_tui.ui.screens.open_map import OpenMapDialog
+
+    write_pgm(tmp_path / "room.pgm", np.full((20, 20), 254, dtype=np.uint8))
+    path = write_map_yaml(tmp_path, "room.pgm")
+    path.write_text(path.read_text() + "resolution: 0.2\n")
+    with pytest.raises(MapError) as caught:
+        load_map(path)
+    async with app_on(MAPS_DIR / "room.txt").run_test(size=SIZE) as pilot:
+        await pilot.press("ctrl+o")
+        await pilot.pause()
+        dialog = pilot.app.screen
+        assert isinstance(dialog, OpenMapDialog)
+        dialog.query_one("#path", Input).value = str(path)
+        await pilot.press("enter")
+        await pilot.pause()
+        assert pilot.app.screen is dialog
+        shown = str(dialog.query_one(".dialog-error").render())
+        assert " ".join(shown.split()) == str(caught.value)
+        assert "found a second 'resolution' key" in shown
 
 
 async def test_the_path_completes_from_the_files() -> None:
