@@ -11,8 +11,9 @@ Reading follows Nav2's ``nav2_map_server/src/map_io.cpp`` (``loadMapYaml`` and
   ``trinary``.  Image row 0 is the top of the map.
 * The image is turned to greyscale as GraphicsMagick, which Nav2 links,
   does: Rec. 601 luma ``0.299 R + 0.587 G + 0.114 B`` at 16 bits a sample,
-  then back to 8 bits.  In ``trinary`` and ``scale`` mode the grey value
-  ``g`` gives ``occ = negate ? g / 255 : 1 - g / 255`` (in single precision,
+  then back to 8 bits; a grey sample of more than 8 bits is scaled by its
+  file's own depth (:func:`sample_depth`).  In ``trinary`` and ``scale``
+  mode the grey value ``g`` gives ``occ = negate ? g / 255 : 1 - g / 255`` (in single precision,
   as Nav2 computes it); ``occ >= occupied_thresh`` is occupied,
   ``occ <= free_thresh`` is free, anything between is unknown (``scale``
   mode would scale it; a coverage grid has no use for a probability, so it
@@ -50,7 +51,7 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -334,8 +335,17 @@ def _pixel_limit() -> Iterator[None]:
         Image.MAX_IMAGE_PIXELS = saved
 
 
-def read_grey(path: Path, named_by: str | None = None) -> tuple[np.ndarray, np.ndarray | None]:
-    """The image's 8-bit grey values and its alpha (``None`` if it has none), row 0 on top.
+class GreyImage(NamedTuple):
+    """An image as the import sees it: 8-bit grey and alpha (``None`` if none), row 0 on top."""
+
+    grey: np.ndarray
+    alpha: np.ndarray | None
+    #: What the user should hear about how the image reads (said once the map is read), or None.
+    note: str | None = None
+
+
+def read_grey(path: Path, named_by: str | None = None) -> GreyImage:
+    """The image's 8-bit grey values and its alpha, as :class:`GreyImage`.
 
     Raises :class:`MapError` for a missing file, one that is not an image,
     or one larger than :data:`MAX_IMAGE_PIXELS`.
@@ -371,7 +381,11 @@ def read_grey(path: Path, named_by: str | None = None) -> tuple[np.ndarray, np.n
                 )
             if image.mode == "F":
                 # Not damaged: readable, but samples map_io.cpp has no grey rule for.
-                raise MapError(source, "a floating-point image", "an image of 8- or 16-bit samples")
+                raise MapError(
+                    source,
+                    "a floating-point image",
+                    "an image of 8-, 16- or 32-bit integer samples",
+                )
             try:
                 return _grey_and_alpha(image)
             except (OSError, ValueError, SyntaxError) as error:
@@ -380,21 +394,80 @@ def read_grey(path: Path, named_by: str | None = None) -> tuple[np.ndarray, np.n
                 ) from None
 
 
-def _grey_and_alpha(image: Any) -> tuple[np.ndarray, np.ndarray | None]:
+#: Pillow's modes of grey samples wider than 8 bits.
+_WIDE_MODES = ("I", "I;16", "I;16B", "I;16L", "I;16N")
+#: Formats Pillow opens in a wide mode only from 16-bit samples: a PNG holds at most 16 bits
+#: a sample, and Pillow scales a PGM of any maxval above 255 to 0..65535.
+_SIXTEEN_BIT_FORMATS = ("PNG", "PPM")
+_TIFF_BITS_PER_SAMPLE = 258
+_TIFF_SAMPLE_FORMAT = 339
+_TIFF_SIGNED = 2
+
+
+def sample_depth(image: Any) -> tuple[int, bool]:
+    """``(bits, signed)`` of a wide grey image's samples (a mode in :data:`_WIDE_MODES`).
+
+    A TIFF says both in its BitsPerSample and SampleFormat tags; a PNG or PGM
+    in these modes is 16-bit, as is any ``I;16`` image.  Any other format in
+    mode ``I`` is taken at the mode's own range, signed 32-bit: the file's
+    depth is not read (docs/occupancy.md says so).
+    """
+    if image.format == "TIFF":
+        tags = image.tag_v2
+        bits = _first(tags.get(_TIFF_BITS_PER_SAMPLE, 32))
+        signed = _first(tags.get(_TIFF_SAMPLE_FORMAT, 1)) == _TIFF_SIGNED
+        if 1 < bits <= (16 if image.mode.startswith("I;16") else 32):
+            return bits, signed
+    if image.mode != "I" or image.format in _SIXTEEN_BIT_FORMATS:
+        return 16, False
+    return 32, True
+
+
+def _first(value: Any) -> int:
+    """A TIFF tag's value: Pillow gives a tuple (one item a sample) or a number."""
+    return int(value[0] if isinstance(value, tuple) else value)
+
+
+def _wide_grey(image: Any) -> GreyImage:
+    """8-bit grey from samples of more than 8 bits, each scaled by its file's own bit depth.
+
+    GraphicsMagick normalises a sample by the largest value of the file's
+    depth (``2**bits - 1``; a signed one's positive range, below 0 black),
+    and map_io.cpp takes the 8-bit grey of that: ``round(v * 255 / full)``.
+    """
+    bits, signed = sample_depth(image)
+    samples = np.asarray(image)
+    if not signed and samples.dtype == np.int32:
+        samples = samples.view(np.uint32)  # mode "I" is signed: an unsigned TIFF's top bit
+    full = (1 << (bits - 1)) - 1 if signed else (1 << bits) - 1
+    wide = samples.astype(np.int64).clip(0, full)
+    grey = ((wide * 510 + full) // (2 * full)).astype(np.uint8)
+    top = int(wide.max()) if wide.size else 0
+    note = None
+    if top <= 255:
+        note = (
+            f"a {bits}-bit image whose samples are all at most {top} of {full:,}, so it reads"
+            " black as in Nav2; were they 8-bit grey values? Save them as an 8-bit image"
+        )
+    return GreyImage(grey, None, note)
+
+
+def _grey_and_alpha(image: Any) -> GreyImage:
     mode = image.mode
-    if mode in ("I;16", "I;16B", "I;16L", "I;16N", "I"):
-        # 16-bit grey: GraphicsMagick scales a 16-bit sample to 8 bits by rounding v / 257.
-        wide = np.asarray(image, dtype=np.int64).clip(0, 65535)
-        return ((wide + 128) // 257).astype(np.uint8), None
+    if mode in _WIDE_MODES:
+        return _wide_grey(image)
     has_alpha = mode in ("LA", "La", "PA", "RGBA", "RGBa") or "transparency" in image.info
     if mode in ("1", "L", "LA", "La") or (mode == "P" and _grey_palette(image)):
         grey = image.convert("LA" if has_alpha else "L")
         pixels = np.asarray(grey)
         if has_alpha:
-            return np.ascontiguousarray(pixels[..., 0]), np.ascontiguousarray(pixels[..., 1])
-        return pixels, None
+            return GreyImage(
+                np.ascontiguousarray(pixels[..., 0]), np.ascontiguousarray(pixels[..., 1])
+            )
+        return GreyImage(pixels, None)
     rgb = np.asarray(image.convert("RGBA" if has_alpha else "RGB"))
-    return _luma(rgb[..., :3]), (np.ascontiguousarray(rgb[..., 3]) if has_alpha else None)
+    alpha = np.ascontiguousarray(rgb[..., 3]) if has_alpha else None
+    return GreyImage(_luma(rgb[..., :3]), alpha)
 
 
 def _grey_palette(image: Any) -> bool:
@@ -627,15 +700,8 @@ def import_ros_map(
 ) -> ImportedMap:
     """Read a ROS map_server YAML and its image into a grid; raises :class:`MapError`."""
     meta = read_map_yaml(path, text)
-    grey, alpha = read_grey(meta.image, named_by=str(path))
-    imported = _to_grid(
-        str(path),
-        grey,
-        alpha,
-        meta,
-        settings,
-        warn,
-    )
+    image = read_grey(meta.image, named_by=str(path))
+    imported = _to_grid(str(path), image, meta, settings, warn)
     if settings.resolution is not None and settings.resolution != meta.resolution:
         warn(
             f"{path}: --resolution {settings.resolution:g} is for an image without a map YAML;"
@@ -647,7 +713,7 @@ def import_ros_map(
 def import_image(path: Path, settings: ImportSettings, warn: Warn = warn_on_stderr) -> ImportedMap:
     """Read a plain image (black obstacle, white free); needs ``settings.resolution``."""
     source = str(path)
-    grey, alpha = read_grey(path)
+    image = read_grey(path)
     if settings.resolution is None:
         raise MapError(
             source, "an image without a map YAML", "--resolution M, the metres a pixel spans"
@@ -655,7 +721,7 @@ def import_image(path: Path, settings: ImportSettings, warn: Warn = warn_on_stde
     meta = MapYaml(
         path, settings.resolution, (0.0, 0.0, 0.0), SAVER_OCCUPIED_THRESH, SAVER_FREE_THRESH
     )
-    return _to_grid(source, grey, alpha, meta, settings, warn)
+    return _to_grid(source, image, meta, settings, warn)
 
 
 def check_settings(settings: ImportSettings) -> None:
@@ -678,8 +744,7 @@ def check_settings(settings: ImportSettings) -> None:
 
 def _to_grid(
     source: str,
-    grey: np.ndarray,
-    alpha: np.ndarray | None,
+    image: GreyImage,
     meta: MapYaml,
     settings: ImportSettings,
     warn: Warn,
@@ -701,6 +766,7 @@ def _to_grid(
             f"a cell size of {cell_size:g} m, smaller than its {resolution:g} m pixels",
             f"--cell-size of at least {resolution:g} m",
         )
+    grey, alpha = image.grey, image.alpha
     height, width = grey.shape
     columns, rows = grid_shape((width, height), resolution / cell_size)
     if columns < 1 or rows < 1:
@@ -735,6 +801,8 @@ def _to_grid(
             "free space: a smaller --robot-radius or --cell-size, or --unknown free",
         )
     # Said only for a map that is read: a refused one is its one line of error alone.
+    if image.note is not None:
+        warn(f"{source}: {image.note}")
     if kept:
         warn(
             f"{source}: {kept:,} pixels of grey {SAVER_UNKNOWN_GREY} (the map saver's unknown)"

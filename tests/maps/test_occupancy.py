@@ -405,7 +405,7 @@ def test_footprint_matches_a_direct_distance_check_on_depot() -> None:
     folder = ros_maps_dir()
     from ccpp_tui.occupancy import read_grey
 
-    grey, _ = read_grey(folder / "depot.pgm")
+    grey = read_grey(folder / "depot.pgm").grey
     classes, _ = classify_pixels(grey[-80:, :120], None, "trinary", False, 0.65, 0.25)
     blocking = classes[::-1] != FREE
     cell_px, radius_px = 6.0, 3.5
@@ -481,7 +481,7 @@ def test_a_floating_point_image_is_refused_as_such_not_as_damaged(tmp_path: Path
         load_map(tmp_path / "float.tif", ImportSettings(cell_size=0.2, resolution=0.1))
     assert str(caught.value) == (
         f"{tmp_path / 'float.tif'}: found a floating-point image,"
-        " expected an image of 8- or 16-bit samples"
+        " expected an image of 8-, 16- or 32-bit integer samples"
     )
 
 
