@@ -167,7 +167,10 @@ def load_map(
         # An empty file is a text map, unless its name says it is a map YAML.
         if (text or not data) and occupancy.looks_like_map_yaml(p, text):
             return occupancy.import_ros_map(p, settings, warn, text).grid
-    return parse_map_bytes(data, source)
+    grid = parse_map_bytes(data, source)
+    # Said only for a map that is read: a refused one is its one line of error alone.
+    occupancy.ignored_for_cells(source, settings, warn)
+    return grid
 
 
 def parse_map_bytes(data: bytes, source: str = "<map>") -> Grid:

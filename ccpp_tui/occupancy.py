@@ -133,6 +133,38 @@ class ImportSettings:
     def radius(self) -> float:
         return self.cell_size / 2 if self.robot_radius is None else self.robot_radius
 
+    def occupancy_only(self) -> list[str]:
+        """The options given away from their defaults that only an occupancy map uses.
+
+        As the command line spells them (``--robot-radius 0.3``); ``cell_size``
+        is the robot model's too, so it is never among them.
+        """
+        values = (
+            ("--robot-radius", self.robot_radius),
+            ("--resolution", self.resolution),
+            ("--occupied-thresh", self.occupied_thresh),
+            ("--free-thresh", self.free_thresh),
+        )
+        given = [f"{option} {value:g}" for option, value in values if value is not None]
+        return given + (["--unknown free"] if self.unknown_free else [])
+
+
+def ignored_for_cells(source: str, settings: ImportSettings, warn: Warn) -> None:
+    """Say, in one line, which occupancy-only options a map already made of cells ignores.
+
+    A warning, not an error: one command line run over a folder of mixed maps
+    keeps going, with the same exit status as without the options.
+    """
+    given = settings.occupancy_only()
+    if not given:
+        return
+    options = ", ".join(given[:-1]) + " and " + given[-1] if len(given) > 1 else given[0]
+    verb = "are" if len(given) > 1 else "is"
+    warn(
+        f"{source}: {options} {verb} for occupancy maps (a ROS map YAML or an image)"
+        f" and {verb} ignored for this text or MovingAI map"
+    )
+
 
 @dataclass(frozen=True)
 class MapYaml:

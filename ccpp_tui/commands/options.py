@@ -95,7 +95,8 @@ def add_import_arguments(parser: argparse.ArgumentParser) -> None:
     """``--cell-size`` and the options that turn an occupancy map or image into cells."""
     group = parser.add_argument_group(
         "occupancy maps (ROS map YAML, images)",
-        "How an occupancy map becomes coverage cells; see docs/occupancy.md.",
+        "How an occupancy map becomes coverage cells; see docs/occupancy.md. A text or"
+        " MovingAI map ignores all but --cell-size, with a warning.",
     )
     cell = ROBOT_LIMITS["cell_size"]
     group.add_argument(
