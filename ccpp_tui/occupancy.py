@@ -282,12 +282,16 @@ def read_map_yaml(path: Path, text: str | None = None) -> MapYaml:
 
 
 class _DuplicateKey(Exception):
-    """A mapping gives ``key`` twice: first at ``first``, again at ``second`` (line, column)."""
+    """A mapping gives a key twice: first at ``first``, again at ``second`` (line, column).
 
-    def __init__(self, key: object, first: tuple[int, int], second: tuple[int, int]) -> None:
+    ``written`` is the second key as the file spells it.
+    """
+
+    def __init__(self, written: str, first: tuple[int, int], second: tuple[int, int]) -> None:
         line, column = first
-        name = quoted(key) if isinstance(key, str) else quoted(repr(key))
-        self.found = f"a second {name} key (the first is on line {line}, column {column})"
+        self.found = (
+            f"a second {quoted(written)} key (the first is on line {line}, column {column})"
+        )
         self.second = second
         super().__init__(self.found)
 
@@ -314,7 +318,12 @@ def _unique_key_loader() -> type[Any]:
                     place = (key_node.start_mark.line + 1, key_node.start_mark.column + 1)
                     try:
                         if key in seen:
-                            raise _DuplicateKey(key, seen[key], place)
+                            written = (
+                                key_node.value
+                                if isinstance(key_node, yaml.ScalarNode)
+                                else repr(key)
+                            )
+                            raise _DuplicateKey(written, seen[key], place)
                         seen[key] = place
                     except TypeError:  # an unhashable key: the base class refuses it
                         continue
