@@ -22,33 +22,38 @@ class BoustrophedonPlanner(PathPlanner):
     """First uncovered neighbour in direction order; BFS to the nearest at a dead end."""
 
     def compute_path(self, flat: FlatMap, origin: int) -> list[int]:
-        state = flat.state
-        mirror = flat.mirror
-        o0, o1, o2, o3 = flat.offsets(self.order)
-        state[origin] = COVERED
-        mirror[origin] = COVERED
-        path = [origin]
-        add = path.append
-        cur = origin
-        while True:
-            # Unrolled: this runs once per covered cell.
-            if state[cur + o0] == FREE:
-                cur += o0
-            elif state[cur + o1] == FREE:
-                cur += o1
-            elif state[cur + o2] == FREE:
-                cur += o2
-            elif state[cur + o3] == FREE:
-                cur += o3
-            else:
-                back = flat.nearest_uncovered(cur)
-                if not back:
-                    return path
-                path.extend(back)
-                cur = back[-1]
-                state[cur] = COVERED
-                mirror[cur] = COVERED
-                continue
+        return boustrophedon_path(flat, origin, self.order)
+
+
+def boustrophedon_path(flat: FlatMap, origin: int, order: str) -> list[int]:
+    """The boustrophedon's complete path from ``origin``, neighbours tried in ``order``."""
+    state = flat.state
+    mirror = flat.mirror
+    o0, o1, o2, o3 = flat.offsets(order)
+    state[origin] = COVERED
+    mirror[origin] = COVERED
+    path = [origin]
+    add = path.append
+    cur = origin
+    while True:
+        # Unrolled: this runs once per covered cell.
+        if state[cur + o0] == FREE:
+            cur += o0
+        elif state[cur + o1] == FREE:
+            cur += o1
+        elif state[cur + o2] == FREE:
+            cur += o2
+        elif state[cur + o3] == FREE:
+            cur += o3
+        else:
+            back = flat.nearest_uncovered(cur)
+            if not back:
+                return path
+            path.extend(back)
+            cur = back[-1]
             state[cur] = COVERED
             mirror[cur] = COVERED
-            add(cur)
+            continue
+        state[cur] = COVERED
+        mirror[cur] = COVERED
+        add(cur)

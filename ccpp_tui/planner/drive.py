@@ -36,30 +36,61 @@ from itertools import pairwise
 
 import numpy as np
 
+from ccpp_tui.planner.boustrophedon import boustrophedon_path
 from ccpp_tui.planner.flat import BLOCKED, COVERED, FREE, FlatMap
 from ccpp_tui.planner.metrics import RobotModel
 from ccpp_tui.planner.plan import BACK_ARRIVE, BACK_REVISIT
 from ccpp_tui.planner.stepping import PathPlanner, move_codes
+from ccpp_tui.planner.wavefront import wavefront_path
 
 
 class DrivePlanner(PathPlanner):
     """Lane sweeps that take pockets first; the orientation with the least drive time."""
 
     def compute_path(self, flat: FlatMap, origin: int) -> list[int]:
-        best: list[int] = []
-        best_seconds = float("inf")
+        robot = self.robot
         # The first sweep learns how many cells there are to cover; the others
         # stop when they have, without a last search through the whole map.
         # The first stops so too when every free cell is reachable (most maps).
         free = flat.initial == FREE
         to_cover = int(np.count_nonzero(free)) - int(free.flat[origin])
+        sweeps = []
         for sweep in SWEEPS:
             flat.restore()
             path, to_cover = lane_sweep(flat, origin, sweep, to_cover)
-            seconds = path_seconds(path, self.robot)
-            if seconds < best_seconds:
-                best, best_seconds = path, seconds
-        return improve(flat, best, self.robot)
+            sweeps.append(path)
+        # The baselines' own paths: on a robot that turns quickly (or a map
+        # where lanes do not pay) a path with fewer moves wins.
+        others = []
+        for baseline in (boustrophedon_path, wavefront_path):
+            flat.restore()
+            others.append(baseline(flat, origin, self.order))
+        best_sweep = min(sweeps, key=partial(path_seconds, robot=robot))
+        best_other = min(others, key=partial(path_seconds, robot=robot))
+        # The improvement pass gains more on lanes than on the others: when
+        # another path is ahead before it, both are improved.
+        finalists = [best_sweep]
+        if path_seconds(best_other, robot) < path_seconds(best_sweep, robot):
+            finalists.append(best_other)
+        return min(
+            (polish(flat, path, robot) for path in finalists),
+            key=partial(path_seconds, robot=robot),
+        )
+
+
+def polish(flat: FlatMap, path: list[int], robot: RobotModel) -> list[int]:
+    """``path`` through the improvement pass, then with stretches reversed where that saves turns."""
+    path = improve(flat, path, robot)
+    for _ in range(REVERSE_ROUNDS):
+        reversed_path = reverse_for_turns(path, flat.pw, flat.size)
+        if reversed_path is path:
+            break
+        path = reversed_path
+    return path
+
+
+#: rounds of :func:`reverse_for_turns`; each takes the reversals that do not overlap
+REVERSE_ROUNDS = 4
 
 
 def path_seconds(path: list[int], robot: RobotModel) -> float:
@@ -795,3 +826,79 @@ def _improve_once(
             index = at + 1
     improved += path[index:]
     return improved, changed
+
+
+
+def _quarter_turns(before: np.ndarray, after: np.ndarray) -> np.ndarray:
+    """Quarter turns between steps, element by element (flat offsets; 0: no step)."""
+    turned = (before != after) & (before != 0) & (after != 0)
+    return turned.astype(np.int8) + (turned & (after == -before))
+
+
+def reverse_for_turns(path: list[int], pw: int, size: int) -> list[int]:
+    """``path`` with stretches driven backwards where that saves turns (2-opt on the walk).
+
+    Driving ``path[i+1..j]`` backwards keeps every move and every turn
+    inside the stretch, and is possible when ``path[j]`` is next to
+    ``path[i]`` and ``path[i+1]`` next to ``path[j+1]`` (or ``j`` ends the
+    path): only the turns at the four cells round its ends change.  One
+    round in numpy over every ``i`` and each neighbour's first and last pass
+    (``size``: the flat map's);
+    of the reversals that save turns, the shortest are taken first, where
+    they do not overlap.  Returns ``path`` itself when none saves a turn.
+    """
+    cells = np.asarray(path, dtype=np.intp)
+    count = len(cells)
+    last = count - 1
+    if count < 5:
+        return path
+    # step[k]: the move onto path[k] (0 before the start and after the end).
+    step = np.zeros(count + 2, dtype=np.intp)
+    step[1:count] = np.diff(cells)
+    # Where the path first and last passes each cell (-1: never).
+    first_pass = np.full(size, -1, dtype=np.intp)
+    first_pass[cells[::-1]] = np.arange(last, -1, -1)
+    last_pass = np.full(size, -1, dtype=np.intp)
+    last_pass[cells] = np.arange(count)
+    i = np.arange(last - 2)
+    a = cells[i]
+    b = cells[i + 1]
+    found_i, found_j, saved = [], [], []
+    for offset in (pw, -pw, 1, -1):
+        for passes in (first_pass, last_pass):
+            j = passes[a + offset]
+            ok = j > i + 2
+            after = np.where(j < last, cells[np.minimum(j + 1, last)], b)
+            ok &= (j == last) | (np.abs(after - b) == 1) | (np.abs(after - b) == pw)
+            ci, cj = i[ok], j[ok]
+            out_b = np.where(cj < last, cells[np.minimum(cj + 1, last)] - cells[ci + 1], 0)
+            old = (
+                _quarter_turns(step[ci], step[ci + 1])
+                + _quarter_turns(step[ci + 1], step[ci + 2])
+                + _quarter_turns(step[cj], step[cj + 1])
+                + _quarter_turns(step[cj + 1], step[cj + 2])
+            )
+            new = (
+                _quarter_turns(step[ci], cells[cj] - cells[ci])
+                + _quarter_turns(cells[cj] - cells[ci], -step[cj])
+                + _quarter_turns(-step[ci + 2], out_b)
+                + _quarter_turns(out_b, np.where(cj + 1 < last, step[cj + 2], 0))
+            )
+            gain = old - new
+            keep = gain > 0
+            found_i.append(ci[keep])
+            found_j.append(cj[keep])
+            saved.append(gain[keep])
+    starts = np.concatenate(found_i)
+    if not starts.size:
+        return path
+    ends = np.concatenate(found_j)
+    shortest = np.lexsort((-np.concatenate(saved), ends - starts))
+    locked = bytearray(count + 1)
+    reversed_path = path[:]
+    for before, end in zip(starts[shortest].tolist(), ends[shortest].tolist(), strict=True):
+        if locked[before : end + 2].count(1):
+            continue
+        locked[before : end + 2] = b"\x01" * (end + 2 - before)
+        reversed_path[before + 1 : end + 1] = path[before + 1 : end + 1][::-1]
+    return reversed_path

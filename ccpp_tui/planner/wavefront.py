@@ -34,41 +34,46 @@ class WavefrontPlanner(PathPlanner):
     """Descend the goal's distance transform; backtrack to the nearest uncovered cell."""
 
     def compute_path(self, flat: FlatMap, origin: int) -> list[int]:
-        state = flat.state
-        mirror = flat.mirror
-        from_start = flat.distances(origin)
-        uncovered = [d if v == FREE else -1 for d, v in zip(from_start, state, strict=True)]
-        goal = max(range(flat.size), key=uncovered.__getitem__)
-        distance = flat.distances(goal)
-        o0, o1, o2, o3 = flat.offsets(self.order)
-        state[origin] = COVERED
-        mirror[origin] = COVERED
-        path = [origin]
-        if uncovered[goal] <= 0:
-            return path
-        # Held back as a wall until the rest is covered.
-        state[goal] = WALL
-        mirror[goal] = BLOCKED
-        cur = origin
-        highest = distance.__getitem__
-        while True:
-            nxt = -1
-            best = -1
-            for c in (cur + o0, cur + o1, cur + o2, cur + o3):
-                if state[c] == FREE and distance[c] > best:
-                    nxt = c
-                    best = distance[c]
-            if nxt < 0:
-                back = flat.nearest_uncovered(cur, lambda found: max(found, key=highest))
-                if not back:
-                    break
-                path.extend(back[:-1])
-                nxt = back[-1]
-            state[nxt] = COVERED
-            mirror[nxt] = COVERED
-            path.append(nxt)
-            cur = nxt
-        state[goal] = FREE
-        mirror[goal] = FREE
-        path.extend(flat.nearest_uncovered(cur))
+        return wavefront_path(flat, origin, self.order)
+
+
+def wavefront_path(flat: FlatMap, origin: int, order: str) -> list[int]:
+    """The wavefront's complete path from ``origin``, neighbours tried in ``order`` on a tie."""
+    state = flat.state
+    mirror = flat.mirror
+    from_start = flat.distances(origin)
+    uncovered = [d if v == FREE else -1 for d, v in zip(from_start, state, strict=True)]
+    goal = max(range(flat.size), key=uncovered.__getitem__)
+    distance = flat.distances(goal)
+    o0, o1, o2, o3 = flat.offsets(order)
+    state[origin] = COVERED
+    mirror[origin] = COVERED
+    path = [origin]
+    if uncovered[goal] <= 0:
         return path
+    # Held back as a wall until the rest is covered.
+    state[goal] = WALL
+    mirror[goal] = BLOCKED
+    cur = origin
+    highest = distance.__getitem__
+    while True:
+        nxt = -1
+        best = -1
+        for c in (cur + o0, cur + o1, cur + o2, cur + o3):
+            if state[c] == FREE and distance[c] > best:
+                nxt = c
+                best = distance[c]
+        if nxt < 0:
+            back = flat.nearest_uncovered(cur, lambda found: max(found, key=highest))
+            if not back:
+                break
+            path.extend(back[:-1])
+            nxt = back[-1]
+        state[nxt] = COVERED
+        mirror[nxt] = COVERED
+        path.append(nxt)
+        cur = nxt
+    state[goal] = FREE
+    mirror[goal] = FREE
+    path.extend(flat.nearest_uncovered(cur))
+    return path

@@ -27,6 +27,7 @@ from ccpp_tui.planner.drive import (
     improve,
     lane_sweep,
     path_seconds,
+    reverse_for_turns,
 )
 from ccpp_tui.planner.flat import FREE, FlatMap
 from ccpp_tui.planner.metrics import RobotModel, count_turns
@@ -154,3 +155,48 @@ def test_a_path_the_improvement_pass_leaves_ending_in_revisits_is_cut_short() ->
         (x, y) for y, row in enumerate(rows) for x, c in enumerate(row) if c == "."
     }
     assert plan.path.index(plan.path[-1]) == len(plan.path) - 1  # the last move covers a cell
+
+
+@given(
+    case=grids_with_start(max_side=16),
+    turn_seconds=st.sampled_from((0.0, 0.2, 1.0, 4.0)),
+    speed=st.sampled_from((0.1, 0.2, 1.0)),
+)
+def test_the_drive_planner_never_drives_longer_than_a_baseline(case, turn_seconds, speed) -> None:
+    """On any map, for any robot and direction order: at most the baselines' drive time, complete."""
+    grid, start, order = case
+    robot = RobotModel(speed=speed, turn_seconds=turn_seconds)
+    drive = plan_with("drive", grid, start, order, robot).stats
+    assert drive.coverage == 1.0
+    for baseline in ("boustrophedon", "wavefront"):
+        assert drive.drive_seconds <= plan_with(baseline, grid, start, order, robot).stats.drive_seconds
+
+
+def test_on_a_narrow_cluttered_strip_the_drive_planner_beats_the_wavefront() -> None:
+    """A 5x76 strip, 16% of it small obstacles: lane sweeps alone drove 8% longer than the wavefront."""
+    from ccpp_tui.bench import small_obstacles
+
+    grid = small_obstacles(5, 76, 0.155, 1)
+    reachable = FlatMap(grid).reachable_mask(FlatMap(grid).index((0, 0)))
+    assert int(np.count_nonzero(reachable)) > 200
+    robot = RobotModel()
+    drive = plan_with("drive", grid, robot=robot).stats
+    wavefront = plan_with("wavefront", grid, robot=robot).stats
+    assert drive.drive_seconds < wavefront.drive_seconds
+
+
+@given(case=grids_with_start(max_side=14), turn_seconds=st.sampled_from((0.2, 1.0, 4.0)))
+def test_driving_stretches_backwards_keeps_every_move_and_saves_turns(case, turn_seconds) -> None:
+    grid, start, _ = case
+    flat = FlatMap(grid)
+    origin = flat.index(start)
+    for baseline in ("boustrophedon", "wavefront", "ccost"):
+        path = [flat.index(cell) for cell in plan_with(baseline, grid, start).path]
+        reversed_path = reverse_for_turns(path, flat.pw, flat.size)
+        assert reversed_path[0] == origin
+        assert sorted(reversed_path) == sorted(path)
+        assert all(abs(b - a) in (1, flat.pw) for a, b in pairwise(reversed_path))
+        if reversed_path is not path:
+            assert turns_along(reversed_path) < turns_along(path)
+        else:
+            assert reversed_path == path
