@@ -105,10 +105,8 @@ def path_seconds(path: list[int], robot: RobotModel) -> float:
 #: corridor turns its lanes, at each lane's end, along the longer of the two
 #: uncovered runs through the cell
 SWEEPS = (
-    ("NS", "EW", False),
     ("SN", "WE", False),
     ("EW", "NS", False),
-    ("WE", "SN", False),
     ("NS", "EW", True),
 )
 
