@@ -21,11 +21,19 @@ pockets behind that cost a backtrack each.  This planner takes from both:
   nearest uncovered cell, first found on the nearest level; the path back is
   walked from the target preferring to keep the direction, so of all the
   shortest paths it takes one with few turns.
-* **Sweep direction.** The lanes run north-south in one plan and east-west in
-  another; the robot model decides which one is returned, so a robot that
-  turns fast and one that turns slowly get the plan that suits each.
+* **Sweep direction.** The lanes run south-north in one plan, east-west in
+  another, and turn with the corridor in a third.
+* **The baselines in the running.** The boustrophedon and wavefront paths
+  (with the same direction order) are planned too: on a robot that turns
+  quickly, or a narrow cluttered map, a path with fewer moves beats lanes.
+  The robot model picks the best sweep and the best baseline; the
+  improvement pass works on the better of the two (on both when the
+  baseline leads, as the pass gains more on lanes), so the plan never takes
+  longer to drive than either baseline's.
+* **Stretches driven backwards** where that saves turns (a 2-opt move on the
+  walk, :func:`reverse_for_turns`), after the improvement pass.
 
-Time O(cells + cells searched) per orientation, both in one flat Python list.
+Time O(cells + cells searched) per path tried, all on one flat Python list.
 """
 
 from __future__ import annotations
@@ -45,7 +53,7 @@ from ccpp_tui.planner.wavefront import wavefront_path
 
 
 class DrivePlanner(PathPlanner):
-    """Lane sweeps that take pockets first; the orientation with the least drive time."""
+    """Lane sweeps with pockets first, and the baselines' paths: the least drive time, improved."""
 
     def compute_path(self, flat: FlatMap, origin: int) -> list[int]:
         robot = self.robot
@@ -79,7 +87,7 @@ class DrivePlanner(PathPlanner):
 
 
 def polish(flat: FlatMap, path: list[int], robot: RobotModel) -> list[int]:
-    """``path`` through the improvement pass, then with stretches reversed where that saves turns."""
+    """``path`` through the improvement pass, then stretches reversed where that saves turns."""
     path = improve(flat, path, robot)
     for _ in range(REVERSE_ROUNDS):
         reversed_path = reverse_for_turns(path, flat.pw, flat.size)
@@ -90,7 +98,7 @@ def polish(flat: FlatMap, path: list[int], robot: RobotModel) -> list[int]:
 
 
 #: rounds of :func:`reverse_for_turns`; each takes the reversals that do not overlap
-REVERSE_ROUNDS = 4
+REVERSE_ROUNDS = 2
 
 
 def path_seconds(path: list[int], robot: RobotModel) -> float:
@@ -826,7 +834,6 @@ def _improve_once(
     return improved, changed
 
 
-
 def _quarter_turns(before: np.ndarray, after: np.ndarray) -> np.ndarray:
     """Quarter turns between steps, element by element (flat offsets; 0: no step)."""
     turned = (before != after) & (before != 0) & (after != 0)
@@ -858,43 +865,41 @@ def reverse_for_turns(path: list[int], pw: int, size: int) -> list[int]:
     first_pass[cells[::-1]] = np.arange(last, -1, -1)
     last_pass = np.full(size, -1, dtype=np.intp)
     last_pass[cells] = np.arange(count)
+    # Every (i, j): j the first or the last pass of each neighbour of path[i].
     i = np.arange(last - 2)
-    a = cells[i]
+    around = cells[i] + np.array([pw, -pw, 1, -1], dtype=np.intp)[:, None]
+    j = np.concatenate([first_pass[around].ravel(), last_pass[around].ravel()])
+    i = np.tile(i, 8)
+    ok = j > i + 2
+    i, j = i[ok], j[ok]
     b = cells[i + 1]
-    found_i, found_j, saved = [], [], []
-    for offset in (pw, -pw, 1, -1):
-        for passes in (first_pass, last_pass):
-            j = passes[a + offset]
-            ok = j > i + 2
-            after = np.where(j < last, cells[np.minimum(j + 1, last)], b)
-            ok &= (j == last) | (np.abs(after - b) == 1) | (np.abs(after - b) == pw)
-            ci, cj = i[ok], j[ok]
-            out_b = np.where(cj < last, cells[np.minimum(cj + 1, last)] - cells[ci + 1], 0)
-            old = (
-                _quarter_turns(step[ci], step[ci + 1])
-                + _quarter_turns(step[ci + 1], step[ci + 2])
-                + _quarter_turns(step[cj], step[cj + 1])
-                + _quarter_turns(step[cj + 1], step[cj + 2])
-            )
-            new = (
-                _quarter_turns(step[ci], cells[cj] - cells[ci])
-                + _quarter_turns(cells[cj] - cells[ci], -step[cj])
-                + _quarter_turns(-step[ci + 2], out_b)
-                + _quarter_turns(out_b, np.where(cj + 1 < last, step[cj + 2], 0))
-            )
-            gain = old - new
-            keep = gain > 0
-            found_i.append(ci[keep])
-            found_j.append(cj[keep])
-            saved.append(gain[keep])
-    starts = np.concatenate(found_i)
-    if not starts.size:
+    after = cells[np.minimum(j + 1, last)]
+    ends = j == last
+    ok = ends | (np.abs(after - b) == 1) | (np.abs(after - b) == pw)
+    i, j, b, after, ends = i[ok], j[ok], b[ok], after[ok], ends[ok]
+    out_b = np.where(ends, 0, after - b)
+    into_j = cells[j] - cells[i]
+    old = (
+        _quarter_turns(step[i], step[i + 1])
+        + _quarter_turns(step[i + 1], step[i + 2])
+        + _quarter_turns(step[j], step[j + 1])
+        + _quarter_turns(step[j + 1], step[j + 2])
+    )
+    new = (
+        _quarter_turns(step[i], into_j)
+        + _quarter_turns(into_j, -step[j])
+        + _quarter_turns(-step[i + 2], out_b)
+        + _quarter_turns(out_b, np.where(j + 1 < last, step[j + 2], 0))
+    )
+    gain = old - new
+    keep = gain > 0
+    if not keep.any():
         return path
-    ends = np.concatenate(found_j)
-    shortest = np.lexsort((-np.concatenate(saved), ends - starts))
+    starts, ends_at, saved = i[keep], j[keep], gain[keep]
+    shortest = np.lexsort((-saved, ends_at - starts))
     locked = bytearray(count + 1)
     reversed_path = path[:]
-    for before, end in zip(starts[shortest].tolist(), ends[shortest].tolist(), strict=True):
+    for before, end in zip(starts[shortest].tolist(), ends_at[shortest].tolist(), strict=True):
         if locked[before : end + 2].count(1):
             continue
         locked[before : end + 2] = b"\x01" * (end + 2 - before)

@@ -119,13 +119,18 @@ class FlatMap:
 
     def distances(self, origin: int) -> list[int]:
         """4-connected breadth-first distance of every cell from ``origin``; -1 if not reached."""
+        distance: list[int] = self.distance_array(origin).tolist()
+        return distance
+
+    def distance_array(self, origin: int) -> np.ndarray:
+        """:meth:`distances` as a numpy array: Python levels while they are narrow, then numpy."""
         state = self.state
         distance = [-1] * self.size
         distance[origin] = 0
         frontier = [origin]
         pw = self.pw
         level = 0
-        while frontier:
+        while frontier and len(frontier) < WIDE_LEVEL:
             level += 1
             following: list[int] = []
             push = following.append
@@ -135,7 +140,18 @@ class FlatMap:
                         distance[n] = level
                         push(n)
             frontier = following
-        return distance
+        reached = np.array(distance, dtype=np.int64)
+        if not frontier:
+            return reached
+        passable = np.frombuffer(self.mirror, dtype=np.uint8) != BLOCKED
+        offsets = np.array([pw, -pw, 1, -1], dtype=np.intp)
+        front = np.array(frontier, dtype=np.intp)
+        while front.size:
+            level += 1
+            around = (front[:, None] + offsets).ravel()
+            front = np.unique(around[(reached[around] < 0) & passable[around]])
+            reached[front] = level
+        return reached
 
     def nearest_uncovered(
         self, origin: int, choose: Callable[[list[int]], int] | None = None

@@ -26,6 +26,8 @@ Time O(cells + cells searched by the backtracking).
 
 from __future__ import annotations
 
+import numpy as np
+
 from ccpp_tui.planner.flat import BLOCKED, COVERED, FREE, WALL, FlatMap
 from ccpp_tui.planner.stepping import PathPlanner
 
@@ -41,9 +43,9 @@ def wavefront_path(flat: FlatMap, origin: int, order: str) -> list[int]:
     """The wavefront's complete path from ``origin``, neighbours tried in ``order`` on a tie."""
     state = flat.state
     mirror = flat.mirror
-    from_start = flat.distances(origin)
-    uncovered = [d if v == FREE else -1 for d, v in zip(from_start, state, strict=True)]
-    goal = max(range(flat.size), key=uncovered.__getitem__)
+    from_start = flat.distance_array(origin)
+    uncovered = np.where(np.frombuffer(mirror, dtype=np.uint8) == FREE, from_start, -1)
+    goal = int(np.argmax(uncovered))  # the first farthest in row order
     distance = flat.distances(goal)
     o0, o1, o2, o3 = flat.offsets(order)
     state[origin] = COVERED

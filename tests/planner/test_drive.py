@@ -163,17 +163,18 @@ def test_a_path_the_improvement_pass_leaves_ending_in_revisits_is_cut_short() ->
     speed=st.sampled_from((0.1, 0.2, 1.0)),
 )
 def test_the_drive_planner_never_drives_longer_than_a_baseline(case, turn_seconds, speed) -> None:
-    """On any map, for any robot and direction order: at most the baselines' drive time, complete."""
+    """On any map, for any robot and direction order: complete, and no longer than a baseline."""
     grid, start, order = case
     robot = RobotModel(speed=speed, turn_seconds=turn_seconds)
     drive = plan_with("drive", grid, start, order, robot).stats
     assert drive.coverage == 1.0
     for baseline in ("boustrophedon", "wavefront"):
-        assert drive.drive_seconds <= plan_with(baseline, grid, start, order, robot).stats.drive_seconds
+        other = plan_with(baseline, grid, start, order, robot).stats
+        assert drive.drive_seconds <= other.drive_seconds
 
 
 def test_on_a_narrow_cluttered_strip_the_drive_planner_beats_the_wavefront() -> None:
-    """A 5x76 strip, 16% of it small obstacles: lane sweeps alone drove 8% longer than the wavefront."""
+    """A 5x76 strip, 16% of it small obstacles: lanes alone drove 8% longer than the wavefront."""
     from ccpp_tui.bench import small_obstacles
 
     grid = small_obstacles(5, 76, 0.155, 1)

@@ -9,12 +9,15 @@ count of searched cells must agree.
 
 from __future__ import annotations
 
+from collections import Counter
+
 import numpy as np
+import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
 from ccpp_tui.grid import Grid
-from ccpp_tui.planner.flat import COVERED, FlatMap
+from ccpp_tui.planner.flat import COVERED, WALL, WIDE_LEVEL, FlatMap
 from tests.strategies import grids
 
 
@@ -64,3 +67,45 @@ def test_restore_brings_back_the_states_before_planning_every_time(grid, seed) -
         flat.restore()
         assert flat.state == before
         assert bytes(flat.mirror) == mirror
+
+
+def plain_distances(flat: FlatMap, origin: int) -> list[int]:
+    """Breadth-first distances from ``origin`` over every cell that is not a wall, one queue."""
+    from collections import deque
+
+    distance = [-1] * flat.size
+    distance[origin] = 0
+    queue = deque([origin])
+    while queue:
+        cell = queue.popleft()
+        for n in (cell + flat.pw, cell - flat.pw, cell + 1, cell - 1):
+            if distance[n] < 0 and flat.state[n] != WALL:
+                distance[n] = distance[cell] + 1
+                queue.append(n)
+    return distance
+
+
+@given(grid=grids(max_side=12), pick=st.integers(0, 10**6))
+def test_distances_are_the_breadth_first_distances(grid, pick) -> None:
+    flat = FlatMap(grid)
+    free = list(grid.free_cells())
+    origin = flat.index(free[pick % len(free)])
+    assert flat.distances(origin) == plain_distances(flat, origin)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_distances_over_wide_levels_are_the_breadth_first_distances(seed) -> None:
+    """Maps large enough that the levels grow past WIDE_LEVEL and go on in numpy."""
+    rng = np.random.default_rng(seed)
+    side = 120 + 30 * seed
+    blocked = rng.random((side, side + 7)) < (0.0, 0.1, 0.2, 0.3)[seed]
+    blocked[side // 4, :] = True  # a wall across with one gap
+    blocked[side // 4, side // 3] = False
+    middle = side // 2
+    blocked[middle - 1 : middle + 2, middle - 1 : middle + 2] = False
+    flat = FlatMap(Grid(blocked, (middle, middle)))
+    origin = flat.index((middle, middle))
+    expected = plain_distances(flat, origin)
+    # Some level is WIDE_LEVEL cells wide: the search went on in numpy.
+    assert max(Counter(d for d in expected if d > 0).values()) >= WIDE_LEVEL
+    assert flat.distances(origin) == expected
