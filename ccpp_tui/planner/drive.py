@@ -837,7 +837,8 @@ def _improve_once(
 def _quarter_turns(before: np.ndarray, after: np.ndarray) -> np.ndarray:
     """Quarter turns between steps, element by element (flat offsets; 0: no step)."""
     turned = (before != after) & (before != 0) & (after != 0)
-    return turned.astype(np.int8) + (turned & (after == -before))
+    quarters: np.ndarray = turned.astype(np.int8) + (turned & (after == -before))
+    return quarters
 
 
 def reverse_for_turns(path: list[int], pw: int, size: int) -> list[int]:
