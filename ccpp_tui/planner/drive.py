@@ -834,7 +834,7 @@ def _improve_once(
     return improved, changed
 
 
-def _quarter_turns(before: np.ndarray, after: np.ndarray) -> np.ndarray:
+def _quarter_turns(before: np.ndarray, after: np.ndarray | int) -> np.ndarray:
     """Quarter turns between steps, element by element (flat offsets; 0: no step)."""
     turned = (before != after) & (before != 0) & (after != 0)
     quarters: np.ndarray = turned.astype(np.int8) + (turned & (after == -before))
@@ -853,50 +853,56 @@ def reverse_for_turns(path: list[int], pw: int, size: int) -> list[int]:
     of the reversals that save turns, the shortest are taken first, where
     they do not overlap.  Returns ``path`` itself when none saves a turn.
     """
-    cells = np.asarray(path, dtype=np.intp)
-    count = len(cells)
+    count = len(path)
     last = count - 1
     if count < 5:
         return path
+    # int32 (a flat map holds under 2**31 cells): the arrays below are a few
+    # times the path's length, and half the bytes make them quicker.
+    cells = np.asarray(path, dtype=np.int32)
     # step[k]: the move onto path[k] (0 before the start and after the end).
-    step = np.zeros(count + 2, dtype=np.intp)
+    step = np.zeros(count + 2, dtype=np.int32)
     step[1:count] = np.diff(cells)
     # Where the path first and last passes each cell (-1: never).
-    first_pass = np.full(size, -1, dtype=np.intp)
-    first_pass[cells[::-1]] = np.arange(last, -1, -1)
-    last_pass = np.full(size, -1, dtype=np.intp)
-    last_pass[cells] = np.arange(count)
-    # Every (i, j): j the first or the last pass of each neighbour of path[i].
-    i = np.arange(last - 2)
-    around = cells[i] + np.array([pw, -pw, 1, -1], dtype=np.intp)[:, None]
-    j = np.concatenate([first_pass[around].ravel(), last_pass[around].ravel()])
-    i = np.tile(i, 8)
-    ok = j > i + 2
-    i, j = i[ok], j[ok]
-    b = cells[i + 1]
-    after = cells[np.minimum(j + 1, last)]
-    ends = j == last
-    ok = ends | (np.abs(after - b) == 1) | (np.abs(after - b) == pw)
-    i, j, b, after, ends = i[ok], j[ok], b[ok], after[ok], ends[ok]
-    out_b = np.where(ends, 0, after - b)
-    into_j = cells[j] - cells[i]
-    old = (
-        _quarter_turns(step[i], step[i + 1])
-        + _quarter_turns(step[i + 1], step[i + 2])
-        + _quarter_turns(step[j], step[j + 1])
-        + _quarter_turns(step[j + 1], step[j + 2])
-    )
-    new = (
-        _quarter_turns(step[i], into_j)
-        + _quarter_turns(into_j, -step[j])
-        + _quarter_turns(-step[i + 2], out_b)
-        + _quarter_turns(out_b, np.where(j + 1 < last, step[j + 2], 0))
-    )
-    gain = old - new
-    keep = gain > 0
-    if not keep.any():
+    first_pass = np.full(size, -1, dtype=np.int32)
+    first_pass[cells[::-1]] = np.arange(last, -1, -1, dtype=np.int32)
+    last_pass = np.full(size, -1, dtype=np.int32)
+    last_pass[cells] = np.arange(count, dtype=np.int32)
+    everywhere = np.arange(last - 2, dtype=np.int32)
+    found: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+    # Every (i, j): j the first or the last pass of a neighbour of path[i].
+    for offset in (pw, -pw, 1, -1):
+        neighbour = cells[:-3] + offset
+        for passes in (first_pass, last_pass):
+            j = passes[neighbour]
+            ok = j > everywhere + 2
+            i, j = everywhere[ok], j[ok]
+            b = cells[i + 1]
+            after = cells[np.minimum(j + 1, last)]
+            ends = j == last
+            distance = np.abs(after - b)
+            ok = ends | (distance == 1) | (distance == pw)
+            i, j, b, after, ends = i[ok], j[ok], b[ok], after[ok], ends[ok]
+            out_b = np.where(ends, 0, after - b)
+            old = (
+                _quarter_turns(step[i], step[i + 1])
+                + _quarter_turns(step[i + 1], step[i + 2])
+                + _quarter_turns(step[j], step[j + 1])
+                + _quarter_turns(step[j + 1], step[j + 2])
+            )
+            new = (
+                _quarter_turns(step[i], offset)
+                + _quarter_turns(offset, -step[j])
+                + _quarter_turns(-step[i + 2], out_b)
+                + _quarter_turns(out_b, np.where(j + 1 < last, step[j + 2], 0))
+            )
+            keep = old > new
+            found.append((i[keep], j[keep], (old - new)[keep]))
+    starts = np.concatenate([starts for starts, _, _ in found])
+    if not starts.size:
         return path
-    starts, ends_at, saved = i[keep], j[keep], gain[keep]
+    ends_at = np.concatenate([ends for _, ends, _ in found])
+    saved = np.concatenate([gains for _, _, gains in found])
     shortest = np.lexsort((-saved, ends_at - starts))
     locked = bytearray(count + 1)
     reversed_path = path[:]
