@@ -836,7 +836,7 @@ def _improve_once(
 
 def _quarter_turns(before: np.ndarray | int, after: np.ndarray | int) -> np.ndarray:
     """Quarter turns between steps, element by element (flat offsets; 0: no step)."""
-    turned = (before != after) & (before != 0) & (after != 0)
+    turned = np.asarray((before != after) & (before != 0) & (after != 0))
     quarters: np.ndarray = turned.astype(np.int8) + (turned & (after == -before))
     return quarters
 
