@@ -97,6 +97,9 @@ def polish(flat: FlatMap, path: list[int], robot: RobotModel) -> list[int]:
     return path
 
 
+#: the most (i, j) pairs :func:`reverse_for_turns` weighs in one set of array operations
+REVERSE_BLOCK = 1 << 20
+
 #: rounds of :func:`reverse_for_turns`; each takes the reversals that do not overlap
 REVERSE_ROUNDS = 2
 
@@ -834,7 +837,7 @@ def _improve_once(
     return improved, changed
 
 
-def _quarter_turns(before: np.ndarray | int, after: np.ndarray | int) -> np.ndarray:
+def _quarter_turns(before: np.ndarray, after: np.ndarray) -> np.ndarray:
     """Quarter turns between steps, element by element (flat offsets; 0: no step)."""
     turned = np.asarray((before != after) & (before != 0) & (after != 0))
     quarters: np.ndarray = turned.astype(np.int8) + (turned & (after == -before))
@@ -868,36 +871,42 @@ def reverse_for_turns(path: list[int], pw: int, size: int) -> list[int]:
     first_pass[cells[::-1]] = np.arange(last, -1, -1, dtype=np.int32)
     last_pass = np.full(size, -1, dtype=np.int32)
     last_pass[cells] = np.arange(count, dtype=np.int32)
+    # Every (i, j): j the first or the last pass of a neighbour of path[i],
+    # as many of the eight (neighbour, pass) cases at once as keep the arrays
+    # within REVERSE_BLOCK entries (numpy's cost per call rules short paths).
+    cases = [(offset, passes) for offset in (pw, -pw, 1, -1) for passes in (first_pass, last_pass)]
     everywhere = np.arange(last - 2, dtype=np.int32)
+    together = max(1, REVERSE_BLOCK // len(everywhere))
     found: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
-    # Every (i, j): j the first or the last pass of a neighbour of path[i].
-    for offset in (pw, -pw, 1, -1):
-        neighbour = cells[:-3] + offset
-        for passes in (first_pass, last_pass):
-            j = passes[neighbour]
-            ok = j > everywhere + 2
-            i, j = everywhere[ok], j[ok]
-            b = cells[i + 1]
-            after = cells[np.minimum(j + 1, last)]
-            ends = j == last
-            distance = np.abs(after - b)
-            ok = ends | (distance == 1) | (distance == pw)
-            i, j, b, after, ends = i[ok], j[ok], b[ok], after[ok], ends[ok]
-            out_b = np.where(ends, 0, after - b)
-            old = (
-                _quarter_turns(step[i], step[i + 1])
-                + _quarter_turns(step[i + 1], step[i + 2])
-                + _quarter_turns(step[j], step[j + 1])
-                + _quarter_turns(step[j + 1], step[j + 2])
-            )
-            new = (
-                _quarter_turns(step[i], offset)
-                + _quarter_turns(offset, -step[j])
-                + _quarter_turns(-step[i + 2], out_b)
-                + _quarter_turns(out_b, np.where(j + 1 < last, step[j + 2], 0))
-            )
-            keep = old > new
-            found.append((i[keep], j[keep], (old - new)[keep]))
+    for first in range(0, len(cases), together):
+        group = cases[first : first + together]
+        j = np.concatenate([passes[cells[:-3] + offset] for offset, passes in group])
+        i = np.tile(everywhere, len(group))
+        offsets = np.array([offset for offset, _ in group], dtype=np.int32)
+        into_j = np.repeat(offsets, len(everywhere))
+        ok = j > i + 2
+        i, j, into_j = i[ok], j[ok], into_j[ok]
+        b = cells[i + 1]
+        after = cells[np.minimum(j + 1, last)]
+        ends = j == last
+        distance = np.abs(after - b)
+        ok = ends | (distance == 1) | (distance == pw)
+        i, j, into_j, b, after, ends = i[ok], j[ok], into_j[ok], b[ok], after[ok], ends[ok]
+        out_b = np.where(ends, 0, after - b)
+        old = (
+            _quarter_turns(step[i], step[i + 1])
+            + _quarter_turns(step[i + 1], step[i + 2])
+            + _quarter_turns(step[j], step[j + 1])
+            + _quarter_turns(step[j + 1], step[j + 2])
+        )
+        new = (
+            _quarter_turns(step[i], into_j)
+            + _quarter_turns(into_j, -step[j])
+            + _quarter_turns(-step[i + 2], out_b)
+            + _quarter_turns(out_b, np.where(j + 1 < last, step[j + 2], 0))
+        )
+        keep = old > new
+        found.append((i[keep], j[keep], (old - new)[keep]))
     starts = np.concatenate([starts for starts, _, _ in found])
     if not starts.size:
         return path
