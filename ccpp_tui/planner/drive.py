@@ -638,6 +638,8 @@ def _improve_once(
     revisit = codes == BACK_REVISIT
     trip_starts = np.flatnonzero(revisit & ~np.r_[False, revisit[:-1]]).tolist()
     arrivals = np.flatnonzero(codes == BACK_ARRIVE).tolist()
+    if not trip_starts:
+        return None  # a round before moved the last trip away
     first_pass = np.full(len(precovered), -1, dtype=np.intp)
     first_pass[flat_path[::-1]] = np.arange(len(path) - 1, -1, -1)
     passed_at = first_pass.tolist()

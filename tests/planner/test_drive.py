@@ -201,3 +201,32 @@ def test_driving_stretches_backwards_keeps_every_move_and_saves_turns(case, turn
             assert turns_along(reversed_path) < turns_along(path)
         else:
             assert reversed_path == path
+
+
+def test_an_improvement_round_that_leaves_no_trip_ends_the_pass() -> None:
+    """On a 4x6 room the wavefront's path (order SENW) has one trip; the first
+    round folds it away, and the next round once failed on a path with none."""
+    grid = Grid(np.zeros((6, 4), dtype=bool), (0, 0))
+    flat = FlatMap(grid)
+    path = [flat.index(cell) for cell in plan_with("wavefront", grid, (0, 0), "SENW").path]
+    robot = RobotModel(turn_seconds=4.0)
+    improved = improve(flat, path, robot)
+    assert set(improved) == set(path)
+    assert path_seconds(improved, robot) < path_seconds(path, robot)
+
+
+@given(
+    case=grids_with_start(max_side=10),
+    baseline=st.sampled_from(("boustrophedon", "wavefront")),
+    turn_seconds=st.sampled_from((0.2, 1.0, 4.0)),
+)
+def test_the_improvement_pass_takes_any_baseline_path(case, baseline, turn_seconds) -> None:
+    grid, start, order = case
+    robot = RobotModel(turn_seconds=turn_seconds)
+    flat = FlatMap(grid)
+    path = [flat.index(cell) for cell in plan_with(baseline, grid, start, order).path]
+    improved = improve(flat, path, robot)
+    assert improved[0] == path[0]
+    assert set(improved) == set(path)
+    assert all(abs(b - a) in (1, flat.pw) for a, b in pairwise(improved))
+    assert path_seconds(improved, robot) <= path_seconds(path, robot)
