@@ -853,10 +853,10 @@ def reverse_for_turns(path: list[int], pw: int, size: int) -> list[int]:
     inside the stretch, and is possible when ``path[j]`` is next to
     ``path[i]`` and ``path[i+1]`` next to ``path[j+1]`` (or ``j`` ends the
     path): only the turns at the four cells round its ends change.  One
-    round in numpy over every ``i`` and each neighbour's first and last pass
-    (``size``: the flat map's);
-    of the reversals that save turns, the shortest are taken first, where
-    they do not overlap.  Returns ``path`` itself when none saves a turn.
+    round, in numpy, over every ``i`` with ``j`` the first and the last pass
+    of each neighbour of ``path[i]`` (``size``: the flat map's cells); of
+    the reversals that save turns, the shortest are taken first, where they
+    do not overlap.  Returns ``path`` itself when none saves a turn.
     """
     count = len(path)
     last = count - 1
@@ -865,7 +865,8 @@ def reverse_for_turns(path: list[int], pw: int, size: int) -> list[int]:
     # int32 (a flat map holds under 2**31 cells): the arrays below are a few
     # times the path's length, and half the bytes make them quicker.
     cells = np.asarray(path, dtype=np.int32)
-    # step[k]: the move onto path[k] (0 before the start and after the end).
+    # step[k]: the move onto path[k]; 0 before the start and after the end,
+    # so that the turns round a stretch that ends the path count none there.
     step = np.zeros(count + 2, dtype=np.int32)
     step[1:count] = np.diff(cells)
     # Where the path first and last passes each cell (-1: never).
@@ -905,7 +906,7 @@ def reverse_for_turns(path: list[int], pw: int, size: int) -> list[int]:
             _quarter_turns(step[i], into_j)
             + _quarter_turns(into_j, -step[j])
             + _quarter_turns(-step[i + 2], out_b)
-            + _quarter_turns(out_b, np.where(j + 1 < last, step[j + 2], 0))
+            + _quarter_turns(out_b, step[j + 2])
         )
         keep = old > new
         found.append((i[keep], j[keep], (old - new)[keep]))
