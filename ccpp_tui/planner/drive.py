@@ -23,13 +23,13 @@ pockets behind that cost a backtrack each.  This planner takes from both:
   shortest paths it takes one with few turns.
 * **Sweep direction.** The lanes run south-north in one plan, east-west in
   another, and turn with the corridor in a third.
-* **The baselines in the running.** The boustrophedon and wavefront paths
-  (with the same direction order) are planned too: on a robot that turns
-  quickly, or a narrow cluttered map, a path with fewer moves beats lanes.
-  The robot model picks the best sweep and the best baseline; the
-  improvement pass works on the better of the two (on both when the
-  baseline leads, as the pass gains more on lanes), so the plan never takes
-  longer to drive than either baseline's.
+* **The other planners in the running.** The boustrophedon, wavefront and
+  C-cost paths (with the same direction order) are planned too: on a robot
+  that turns quickly, or a narrow cluttered map, a path with fewer moves
+  beats lanes.  The robot model picks the best sweep and the best of those
+  three; the improvement pass works on the better of the two (on both when
+  the other leads, as the pass gains more on lanes), so the plan never
+  takes longer to drive than any other complete planner's.
 * **Stretches driven backwards** where that saves turns (a 2-opt move on the
   walk, :func:`reverse_for_turns`), after the improvement pass.
 
@@ -45,6 +45,7 @@ from itertools import pairwise
 import numpy as np
 
 from ccpp_tui.planner.boustrophedon import boustrophedon_path
+from ccpp_tui.planner.ccpp import CoveragePlanner
 from ccpp_tui.planner.flat import BLOCKED, COVERED, FREE, FlatMap
 from ccpp_tui.planner.metrics import RobotModel
 from ccpp_tui.planner.plan import BACK_ARRIVE, BACK_REVISIT
@@ -53,7 +54,7 @@ from ccpp_tui.planner.wavefront import wavefront_path
 
 
 class DrivePlanner(PathPlanner):
-    """Lane sweeps with pockets first, and the baselines' paths: the least drive time, improved."""
+    """Lane sweeps with pockets first, or another planner's path: the least drive time, improved."""
 
     def compute_path(self, flat: FlatMap, origin: int) -> list[int]:
         robot = self.robot
@@ -67,10 +68,10 @@ class DrivePlanner(PathPlanner):
             flat.restore()
             path, to_cover = lane_sweep(flat, origin, sweep, to_cover)
             sweeps.append(path)
-        # The baselines' own paths: on a robot that turns quickly (or a map
-        # where lanes do not pay) a path with fewer moves wins.
+        # The other complete planners' paths: on a robot that turns quickly
+        # (or a map where lanes do not pay) a path with fewer moves wins.
         others = []
-        for baseline in (boustrophedon_path, wavefront_path):
+        for baseline in (boustrophedon_path, wavefront_path, paper_path):
             flat.restore()
             others.append(baseline(flat, origin, self.order))
         best_sweep = min(sweeps, key=partial(path_seconds, robot=robot))
@@ -84,6 +85,18 @@ class DrivePlanner(PathPlanner):
             (polish(flat, path, robot) for path in finalists),
             key=partial(path_seconds, robot=robot),
         )
+
+
+def paper_path(flat: FlatMap, origin: int, order: str) -> list[int]:
+    """The paper's planner's path (``ccost``) from ``origin`` in ``order``, as flat indices."""
+    covered = (flat.initial == COVERED)[1:-1, 1:-1]
+    planner = CoveragePlanner(
+        flat.grid, flat.cell(origin), order, covered if covered.any() else None
+    )
+    planner.run()
+    xy = planner.path_xy()
+    flat_path: list[int] = ((xy[:, 1] + 1) * flat.pw + xy[:, 0] + 1).tolist()
+    return flat_path
 
 
 def polish(flat: FlatMap, path: list[int], robot: RobotModel) -> list[int]:

@@ -105,7 +105,7 @@ PLANNERS: dict[str, PlannerInfo] = {
         ),
         PlannerInfo(
             "drive",
-            "lane sweeps that take pockets first, orientation and detours by drive time",
+            "the least drive time of lane sweeps and the other planners' paths, improved",
             "this project; builds on Gajjar et al. and Choset's boustrophedon",
             DrivePlanner,
             complete=True,

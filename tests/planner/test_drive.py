@@ -162,14 +162,16 @@ def test_a_path_the_improvement_pass_leaves_ending_in_revisits_is_cut_short() ->
     turn_seconds=st.sampled_from((0.0, 0.2, 1.0, 4.0)),
     speed=st.sampled_from((0.1, 0.2, 1.0)),
 )
-def test_the_drive_planner_never_drives_longer_than_a_baseline(case, turn_seconds, speed) -> None:
-    """On any map, for any robot and direction order: complete, and no longer than a baseline."""
+def test_the_drive_planner_never_drives_longer_than_a_complete_peer(
+    case, turn_seconds, speed
+) -> None:
+    """On any map, for any robot and direction order: complete, and no longer than the others."""
     grid, start, order = case
     robot = RobotModel(speed=speed, turn_seconds=turn_seconds)
     drive = plan_with("drive", grid, start, order, robot).stats
     assert drive.coverage == 1.0
-    for baseline in ("boustrophedon", "wavefront"):
-        other = plan_with(baseline, grid, start, order, robot).stats
+    for peer in ("ccost", "boustrophedon", "wavefront"):
+        other = plan_with(peer, grid, start, order, robot).stats
         assert drive.drive_seconds <= other.drive_seconds
 
 
