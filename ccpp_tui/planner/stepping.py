@@ -57,10 +57,11 @@ def move_codes(flat_path: np.ndarray, precovered: np.ndarray) -> bytes:
     first[first_index] = True
     first &= ~precovered[flat_path]
     codes = np.where(first, GREEDY, BACK_REVISIT).astype(np.uint8)
+    # The start first: a replan starts on covered ground, which is no backtrack.
+    codes[0] = START
     after_revisit = np.zeros(count, dtype=bool)
     after_revisit[1:] = codes[:-1] == BACK_REVISIT
     codes[first & after_revisit] = BACK_ARRIVE
-    codes[0] = START
     return codes.tobytes()
 
 

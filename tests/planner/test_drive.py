@@ -232,3 +232,32 @@ def test_the_improvement_pass_takes_any_baseline_path(case, baseline, turn_secon
     assert set(improved) == set(path)
     assert all(abs(b - a) in (1, flat.pw) for a, b in pairwise(improved))
     assert path_seconds(improved, robot) <= path_seconds(path, robot)
+
+
+def test_replanning_from_a_covered_cell_with_the_drive_planner() -> None:
+    """A replan starts where the robot stands, on covered ground; its first move
+    onto an uncovered cell once read as the end of a backtrack, and the
+    improvement pass then failed on an arrival without a trip."""
+    from ccpp_tui.maps import load_map
+    from ccpp_tui.planner.registry import create
+    from tests.helpers import MAPS_DIR
+
+    grid = load_map(MAPS_DIR / "room.txt")
+    free = np.argwhere(~grid.blocked)
+    covered = np.zeros(grid.blocked.shape, dtype=bool)
+    covered[tuple(free[:300].T)] = True
+    start = (int(free[299][1]), int(free[299][0]))
+    planner = create("drive", grid, start, "NSEW", RobotModel(), covered)
+    planner.run()
+    assert planner.covered_count == planner.reachable_count() == len(free)
+
+
+def test_a_first_move_from_a_covered_origin_is_greedy() -> None:
+    from ccpp_tui.planner.plan import BACK_ARRIVE, BACK_REVISIT, GREEDY, START
+    from ccpp_tui.planner.stepping import move_codes
+
+    precovered = np.array([True, False, False, True])
+    codes = move_codes(np.array([0, 1, 2, 3, 2]), precovered)
+    assert list(codes) == [START, GREEDY, GREEDY, BACK_REVISIT, BACK_REVISIT]
+    codes = move_codes(np.array([0, 3, 1, 2]), np.array([True, False, False, True]))
+    assert list(codes) == [START, BACK_REVISIT, BACK_ARRIVE, GREEDY]

@@ -43,6 +43,28 @@ def test_every_planner_drives_a_4_connected_path_over_free_cells(name, case) -> 
 
 
 @pytest.mark.parametrize("name", [name for name in NAMES if PLANNERS[name].complete])
+@given(
+    case=grids_with_start(max_side=12),
+    seed=st.integers(0, 2**32 - 1),
+    share=st.sampled_from((0.2, 0.6, 0.95)),
+    turn_seconds=st.sampled_from((0.0, 1.0, 5.0)),
+)
+def test_a_complete_planner_replans_from_covered_ground(
+    name, case, seed, share, turn_seconds
+) -> None:
+    """A replan part-way through a run: the robot stands on covered ground, other
+    cells are covered too, and every uncovered reachable cell is still covered."""
+    grid, start, order = case
+    rng = np.random.default_rng(seed)
+    covered = (rng.random(grid.blocked.shape) < share) & ~grid.blocked
+    covered[start[1], start[0]] = True
+    planner = create(name, grid, start, order, RobotModel(turn_seconds=turn_seconds), covered)
+    planner.run()
+    assert planner.covered_count == planner.reachable_count()
+    assert planner.path_xy()[0].tolist() == list(start)
+
+
+@pytest.mark.parametrize("name", [name for name in NAMES if PLANNERS[name].complete])
 @given(case=grids_with_start(max_side=12))
 def test_a_complete_planner_covers_exactly_the_reachable_cells(name, case) -> None:
     grid, start, order = case
