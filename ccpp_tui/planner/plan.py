@@ -21,7 +21,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from ccpp_tui.grid import Cell
-from ccpp_tui.planner.metrics import PlanStats
+from ccpp_tui.planner.metrics import PlanStats, RobotModel, count_turns
 
 # Move codes (:attr:`Plan.codes`).  A backtracking episode is a run of
 # BACK_REVISIT moves over covered cells ending in one BACK_ARRIVE move onto the
@@ -155,6 +155,60 @@ class Plan:
         for key, value in extra.items():
             yield "," + encode(key) + ":" + encode(value)
         yield "}"
+
+
+#: moves between two of :class:`PlanPrefixes`' running counts
+PREFIX_CHUNK = 1 << 16
+
+
+class PlanPrefixes:
+    """The metrics of every prefix of a plan's path, each in O(:data:`PREFIX_CHUNK`) work.
+
+    A planner's ``stats()`` counts the turns of its path so far move by move,
+    which takes a second at 16 million moves: too long for a panel that shows
+    them after every step.  This keeps the running turns, revisits and
+    backtracks at every :data:`PREFIX_CHUNK`-th move of the whole path
+    (worked out once, a chunk at a time) and counts only the rest when asked.
+    A planner's path after ``k`` moves is the first ``k`` moves of its plan,
+    so these are its ``stats()`` at any move.
+    """
+
+    def __init__(self, plan: Plan, chunk: int | None = None) -> None:
+        self.plan = plan
+        #: moves between two running counts (:data:`PREFIX_CHUNK` unless given)
+        self.chunk = chunk or PREFIX_CHUNK
+        self._codes = np.frombuffer(plan.codes, dtype=np.uint8)
+        #: (turns, revisits, backtracks) of the first ``j * chunk`` moves
+        self._counts = [(0, 0, 0)]
+        for end in range(self.chunk, len(plan.xy), self.chunk):
+            self._counts.append(self._counted(end - self.chunk, end))
+
+    def _counted(self, begin: int, moves: int) -> tuple[int, int, int]:
+        """The counts of the first ``moves`` moves, from those of the first ``begin``."""
+        turns, revisits, backtracks = self._counts[begin // self.chunk]
+        # Moves begin - 1 .. moves - 1: the turns between each two of them from move begin on.
+        turns += count_turns(self.plan.xy[max(begin - 1, 0) : moves + 1])
+        codes = self._codes[begin + 1 : moves + 1]
+        revisits += int(np.count_nonzero(codes == BACK_REVISIT))
+        backtracks += int(np.count_nonzero(codes == BACK_ARRIVE))
+        return turns, revisits, backtracks
+
+    def stats(self, moves: int, covered: int, robot: RobotModel) -> PlanStats:
+        """The metrics after ``moves`` moves, ``covered`` cells covered then."""
+        whole = self.plan.stats
+        turns, revisits, backtracks = self._counted(moves - moves % self.chunk, moves)
+        return PlanStats(
+            moves=moves,
+            covered=covered,
+            reachable=whole.reachable,
+            unreachable=whole.unreachable,
+            coverage=covered / whole.reachable,
+            revisits=revisits,
+            turns=turns,
+            backtracks=backtracks,
+            seconds=whole.seconds,
+            drive_seconds=robot.drive_seconds(moves, turns),
+        )
 
 
 def path_arrays(path: list[Cell], kinds: list[MoveKind]) -> tuple[np.ndarray, bytes]:

@@ -287,17 +287,29 @@ class PlanMode(ModeScreen):
         self.status(arrived)
 
     def _jump(self, session: PlanSession, target: int, arrived: str) -> None:
-        """Move the planner to move ``target`` in a job that also builds the view's trail."""
+        """Move the planner to move ``target`` in a job that follows it with the view's trail."""
+        shown = session.trail  # the view's, at the planner's move
+        xy, codes = session.plan.xy, session.plan.codes
 
         def jump(cancelled: Callable[[], bool]) -> Trail:
             planner = session.planner
-            # A slice at a time, looking for escape after each.
-            while planner.steps < target:
-                if not planner.advance(min(CANCEL_CHECK_MOVES, target - planner.steps)):
+            at = planner.steps
+            if shown is not None and len(shown) == at + 1:
+                trail = shown.copy()  # the view keeps drawing its own meanwhile
+            else:
+                trail = Trail.of_planner(planner)
+            # A slice at a time, looking for escape after each.  The trail follows each
+            # slice (from the plan's path, which the planner makes again move for move),
+            # so that a stop finds it ready: built whole after the stop, it would hold
+            # escape up for seconds on a 4096x4096 map.
+            while at < target:
+                if not planner.advance(min(CANCEL_CHECK_MOVES, target - at)):
                     break
+                trail.extend(xy[at + 1 : planner.steps + 1], codes[at + 1 : planner.steps + 1])
+                at = planner.steps
                 if cancelled():
                     break
-            return Trail.of_planner(planner)
+            return trail
 
         def landed(trail: Trail, cancelled: bool) -> None:
             session.trail = trail

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 from ccpp_tui.grid import Cell, Grid
 from ccpp_tui.planner import Move, Plan, PlanStats, RobotModel
+from ccpp_tui.planner.plan import PlanPrefixes
 from ccpp_tui.planner.registry import DEFAULT_PLANNER, create
 from ccpp_tui.ui.long_lived import freeze_long_lived
 from ccpp_tui.ui.widgets.trail import Trail
@@ -93,6 +94,8 @@ class PlanSession:
         #: the whole plan, as ``ccpp-tui plan`` makes it (for export and the monitor)
         self.plan: Plan = self.planner.plan(self.seconds, self.robot)
         self.final_stats = self.plan.stats
+        #: the metrics at any move, without counting the path so far move by move
+        self.prefixes = PlanPrefixes(self.plan)
         #: move numbers at which a backtracking episode begins, in order
         self.backtrack_starts = self.planner.backtrack_starts()
         self.planner.reset()
@@ -114,10 +117,14 @@ class PlanSession:
         return self.planner.last_move
 
     def stats(self) -> PlanStats:
-        """Metrics of the path so far (O(moves) numpy work: call it a few times a second)."""
+        """Metrics of the path so far, as the planner's ``stats()`` says them, in milliseconds.
+
+        (That counts the turns of the whole path so far: a second's work on the UI
+        thread at 16 million moves, where the plan's running counts take a few ms.)
+        """
         if self.at_end:
             return self.final_stats
-        return self.planner.stats(self.seconds, self.robot)
+        return self.prefixes.stats(self.step, self.planner.covered_count, self.robot)
 
     def forward(self, count: int = 1) -> list[Move]:
         """Make up to ``count`` moves and return them (fewer at the end)."""

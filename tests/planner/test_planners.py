@@ -18,6 +18,7 @@ from hypothesis import strategies as st
 
 from ccpp_tui.grid import Grid
 from ccpp_tui.planner import RobotModel, initial_costs, plan_coverage
+from ccpp_tui.planner.plan import PlanPrefixes
 from ccpp_tui.planner.registry import PLANNERS, create, plan_with, planner_info, planner_names
 from tests.planner.test_planner_properties import reachable_from
 from tests.strategies import grids_with_start
@@ -196,3 +197,24 @@ def test_the_robot_model_changes_the_drive_plan(maps_dir) -> None:
     assert free_turns.drive_seconds(for_free.stats.moves, for_free.stats.turns) <= (
         free_turns.drive_seconds(for_slow.stats.moves, for_slow.stats.turns)
     )
+
+
+@pytest.mark.parametrize("name", NAMES)
+@given(case=grids_with_start(max_side=10), chunk=st.integers(1, 9), robot_turn=st.floats(0, 5))
+def test_the_running_counts_of_a_plan_give_the_planner_s_stats_at_every_move(
+    name, case, chunk: int, robot_turn: float
+) -> None:
+    # Plan mode's panel reads these at every step instead of the planner's stats(),
+    # which counts the turns of the whole path so far (a second at 16 million moves).
+    grid, start, order = case
+    robot = RobotModel(turn_seconds=robot_turn)
+    planner = create(name, grid, start, order, robot)
+    planner.run()
+    plan = planner.plan(1.5, robot)
+    prefixes = PlanPrefixes(plan, chunk)
+    planner.reset()
+    while True:
+        expected = planner.stats(1.5, robot)
+        assert prefixes.stats(planner.steps, planner.covered_count, robot) == expected
+        if planner.step() is None:
+            break

@@ -6,6 +6,7 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
+import numpy as np
 from rich.console import Console
 from textual.pilot import Pilot
 from textual.widgets import Static
@@ -17,6 +18,7 @@ from ccpp_tui.ui.app import CcppApp, MapScreen
 from ccpp_tui.ui.monitor import MonitorPanel
 from ccpp_tui.ui.widgets.map_view import MapView
 from ccpp_tui.ui.widgets.status import StatusBar
+from ccpp_tui.ui.widgets.trail import Trail
 
 #: the terminal size of every app test
 SIZE = (120, 40)
@@ -97,3 +99,16 @@ def drawn(panel: MonitorPanel, check: Callable[[CoverageState], bool]) -> bool:
     """
     state = panel.state
     return state is not None and panel.drawn_lines == state.lines and check(state)
+
+
+def same_trail(a: Trail, b: Trail) -> bool:
+    """The same arrows, visits and marks, and the same path and undo records (so every pop too)."""
+    moves = max(len(a) - 1, 0)
+    return (
+        len(a) == len(b)
+        and np.array_equal(a.exits, b.exits)
+        and np.array_equal(a.visits, b.visits)
+        and np.array_equal(a.backtrack, b.backtrack)
+        and np.array_equal(a._cells[: len(a)], b._cells[: len(b)])
+        and np.array_equal(a._undo[:moves], b._undo[:moves])
+    )

@@ -6,13 +6,20 @@ import threading
 
 import pytest
 
+from ccpp_tui.bench import random_obstacles
 from ccpp_tui.grid import Grid
-from ccpp_tui.planner import plan_coverage
+from ccpp_tui.planner import ccpp, plan, plan_coverage, stepping
 from ccpp_tui.ui import app as app_module
+from ccpp_tui.ui import plan_mode
+from ccpp_tui.ui.widgets import trail as trail_module
+from ccpp_tui.ui.widgets.side_panel import PlanPanel
+from ccpp_tui.ui.widgets.trail import Trail
 from tests.ui.app_driver import (
     SIZE,
     app_on,
     enter_plan_mode,
+    panel_text,
+    same_trail,
     screen_of,
     settle,
     status_text,
@@ -75,6 +82,84 @@ async def test_escape_cancels_a_jump_where_it_got_to() -> None:
         trail = view_of(pilot).trail
         assert trail is not None and len(trail) == session.step + 1
         assert screen.mode == "plan"  # escape stopped the job, it did not leave Plan mode
+
+
+#: planner moves between two looks at escape, and moves between two of the plan's
+#: running counts, in the test below: small, so that a small map has many of them
+SLICE, CHUNK = 100, 128
+
+
+async def test_escape_during_end_leaves_one_slice_of_work_and_shows_exactly_that_move(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # On a 4096x4096 map escape waited seconds after the job saw it: the job then
+    # built the trail of the whole path so far, and the panel counted the turns of
+    # the whole path on the UI thread.  What is left after escape must be one
+    # slice of moves and one chunk of counts, however far the jump got; here, the
+    # moves the trail's directions and the turn counts are worked out for.
+    monkeypatch.setattr(plan_mode, "CANCEL_CHECK_MOVES", SLICE)
+    monkeypatch.setattr(plan, "PREFIX_CHUNK", CHUNK)
+    worked = [0]
+
+    def counting(function):  # type: ignore[no-untyped-def]
+        def counted(xy, *args):  # type: ignore[no-untyped-def]
+            worked[0] += max(len(xy) - 1, 0)
+            return function(xy, *args)
+
+        return counted
+
+    monkeypatch.setattr(trail_module, "_directions_along", counting(trail_module._directions_along))
+    for module in (ccpp, stepping, plan):  # every caller of count_turns
+        monkeypatch.setattr(module, "count_turns", counting(module.count_turns))
+    async with app_on(random_obstacles(150, 120, 0.1, 3)).run_test(size=SIZE) as pilot:
+        await enter_plan_mode(pilot)
+        screen = screen_of(pilot)
+        session = screen.session
+        assert session is not None
+        planner = session.planner
+        # The job stops at three quarters of the way until escape has been pressed.
+        halt = session.total * 3 // 4
+        halted, going_on = threading.Event(), threading.Event()
+        advance = planner.advance
+
+        def advance_halting(moves: int) -> int:
+            if planner.steps >= halt and not halted.is_set():
+                halted.set()
+                going_on.wait(timeout=60)
+            return advance(moves)
+
+        monkeypatch.setattr(planner, "advance", advance_halting)
+        try:
+            await pilot.press("end")
+            await until(pilot, halted.is_set)
+            await pilot.press("escape")
+            assert "Cancelling: Jumping to move" in status_text(pilot)
+            stopped_from = planner.steps
+            worked[0] = 0
+        finally:
+            going_on.set()
+        await until(pilot, lambda: "Stopped at move" in status_text(pilot))
+        assert worked[0] <= SLICE + 2 * CHUNK, f"{worked[0]:,} moves of work after escape"
+        assert screen.job is None
+        step = session.step
+        assert stopped_from < step <= stopped_from + SLICE < session.total
+        # The map, the trail, the panel and the status line all show that move.
+        assert planner.steps == step and view_of(pilot).planner is planner
+        trail = view_of(pilot).trail
+        assert trail is not None and session.trail is trail
+        assert same_trail(trail, Trail.of_planner(planner))
+        assert status_text(pilot) == f"Stopped at move {step:,}"
+        assert session.stats() == planner.stats(session.seconds, session.robot)
+        shown = panel_text(screen.query_one("#plan-panel", PlanPanel))
+        assert f"{step:,} of {session.total:,}" in shown
+        assert f"Turns       {session.stats().turns:,} " in shown
+        # Home, then End to the end: the trail is the whole plan's.
+        await pilot.press("home")
+        assert session.step == 0 and len(view_of(pilot).trail) == 1
+        await pilot.press("end")
+        await until(pilot, lambda: screen.job is None)
+        assert session.at_end and status_text(pilot) == f"At the last move, {session.total:,}"
+        assert same_trail(view_of(pilot).trail, Trail.of_planner(planner))
 
 
 async def test_a_failing_job_is_a_notification_and_the_app_lives_on() -> None:

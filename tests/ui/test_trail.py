@@ -12,6 +12,7 @@ from ccpp_tui.planner import CoveragePlanner, MoveKind
 from ccpp_tui.planner.registry import PLANNERS, create
 from ccpp_tui.ui.widgets.trail import EAST, NONE, NORTH, SOUTH, WEST, Trail, direction
 from tests.strategies import grids_with_start
+from tests.ui.app_driver import same_trail
 
 
 def same(a: Trail, b: Trail) -> bool:
@@ -117,3 +118,55 @@ def test_a_built_trail_pops_back_to_the_trail_of_every_shorter_path(case) -> Non
     for length in range(len(xy) - 1, 0, -1):
         trail.pop()
         assert same(trail, Trail.from_path(grid.width, grid.height, xy[:length], codes[:length]))
+
+
+@given(
+    grids_with_start(max_side=8),
+    st.sampled_from(sorted(PLANNERS)),
+    st.lists(st.integers(1, 12), max_size=12),
+    st.integers(0, 6),
+)
+def test_a_trail_extended_a_slice_at_a_time_is_the_trail_pushed_move_by_move(
+    case, name: str, slices: list[int], popped: int
+) -> None:
+    # A jump follows the planner a slice at a time: each extend must leave exactly
+    # the trail that pushing the slice's moves one by one leaves, undo records included,
+    # also after pops left stale records in the arrays' spare room.
+    grid, start, order = case
+    planner = create(name, grid, start, order)
+    planner.run()
+    xy, codes = planner.path_xy(), planner.path_codes()
+    kinds = planner.path_kinds()
+    extended = Trail(grid.width, grid.height)
+    extended.extend(xy, codes)
+    pushed = Trail(grid.width, grid.height)
+    for k in range(len(xy)):
+        pushed.push((int(xy[k, 0]), int(xy[k, 1])), kinds[k])
+    assert same_trail(extended, pushed)
+    for _ in range(popped):
+        pushed.pop()
+        extended.pop()
+    at = len(extended)
+    for size in slices:
+        extended.extend(xy[at : at + size], codes[at : at + size])
+        for k in range(at, min(at + size, len(xy))):
+            pushed.push((int(xy[k, 0]), int(xy[k, 1])), kinds[k])
+        at = min(at + size, len(xy))
+        assert same_trail(extended, pushed), at
+    while len(extended) > 1:
+        extended.pop()
+        pushed.pop()
+        assert same_trail(extended, pushed)
+
+
+def test_a_copy_is_extended_and_popped_without_changing_the_original() -> None:
+    snake = [(x if y % 2 == 0 else 4 - x, y) for y in range(5) for x in range(5)]
+    original = Trail.from_path(5, 5, snake[:10])
+    before = Trail.from_path(5, 5, snake[:10])
+    twin = original.copy()
+    twin.extend(snake[10:])
+    assert same_trail(twin, Trail.from_path(5, 5, snake))
+    assert same_trail(original, before)
+    twin.pop()
+    original.pop()
+    assert same_trail(original, Trail.from_path(5, 5, snake[:9]))

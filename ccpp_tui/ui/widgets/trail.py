@@ -13,7 +13,9 @@ a row at a time:
 :meth:`Trail.push` and :meth:`Trail.pop` follow the planner's ``step()`` and
 ``step_back()`` in O(1) and return the cells whose look changed, so a view
 redraws only those.  :meth:`Trail.from_path` builds a whole trail with numpy
-in O(moves), for a jump to the end or a plan drawn as an overlay.
+in O(moves), for a plan drawn as an overlay, and :meth:`Trail.extend` adds a
+slice of moves in O(slice), for a jump that follows the planner a slice at a
+time.
 """
 
 from __future__ import annotations
@@ -50,6 +52,15 @@ def _directions_along(xy: np.ndarray) -> np.ndarray:
         index, _ = step_indices(xy[begin : begin + _DIRECTIONS_AT_ONCE + 1])
         dirs[begin : begin + len(index)] = _DIRECTION_BY_STEP[index]
     return dirs
+
+
+def _with_room(array: np.ndarray, needed: int) -> np.ndarray:
+    """``array``, or a copy doubled in length (at least ``needed``) when it is shorter."""
+    if needed <= len(array):
+        return array
+    grown = np.zeros(max(needed, 2 * len(array)), dtype=array.dtype)
+    grown[: len(array)] = array
+    return grown
 
 
 def direction(source: Cell, target: Cell) -> int:
@@ -108,50 +119,110 @@ class Trail:
 
         ``kinds`` may be the planner's move codes as bytes (``Plan.codes``)."""
         trail = cls(width, height)
+        trail.extend(path, kinds)
+        return trail
+
+    def copy(self) -> Trail:
+        """A trail of its own, equal to this one (for a worker to extend while this one shows)."""
+        twin = Trail.__new__(Trail)
+        twin.width, twin.height = self.width, self.height
+        twin.exits, twin.visits = self.exits.copy(), self.visits.copy()
+        twin.backtrack = self.backtrack.copy()
+        twin._cells, twin._length = self._cells.copy(), self._length
+        twin._undo = self._undo.copy()
+        return twin
+
+    def extend(
+        self, path: Sequence[Cell] | np.ndarray, kinds: Sequence[MoveKind] | bytes | None = None
+    ) -> None:
+        """Push the cells of ``path`` in order, as :meth:`push` one by one would, in numpy.
+
+        ``kinds[i]`` says how ``path[i]`` was reached (move codes as bytes, as
+        in ``Plan.codes``, or kinds); on an empty trail ``path[0]`` is the
+        start.  O(len(path)) work whatever the trail's length, so a long path
+        can be followed a slice at a time (a jump that may be stopped between
+        two slices has its trail ready at every one).
+        """
         xy = np.asarray(path, dtype=np.int64).reshape(-1, 2)
         if len(xy) == 0:
-            return trail
+            return
+        n, width = self._length, self.width
         flat = xy[:, 1] * width + xy[:, 0]
-        trail._cells = flat.astype(trail._cells.dtype)
-        trail._length = len(flat)
-        if len(flat) * 8 < width * height:
-            # A short path on a big map (move 0 of a 4096x4096 one): counting
-            # into a whole map's worth of int64 would cost more than the path.
-            np.add.at(trail.visits.ravel(), flat, 1)
+        self._cells = _with_room(self._cells, n + len(flat))
+        self._cells[n : n + len(flat)] = flat
+        self._length = n + len(flat)
+        visits = self.visits.ravel()
+        # A whole path over much of its map (a finished plan) is counted and grouped by
+        # cell with whole-map arrays; a shorter one (a slice of a jump, move 0 of a
+        # 4096x4096 plan) by sorting its own cells, where a whole map's worth of
+        # int64 would cost more than the path.
+        whole = n == 0 and len(flat) * 8 >= visits.size
+        if whole:
+            visits[:] = np.bincount(flat, minlength=visits.size)
+        if n == 0:
+            moved, left, arrivals = xy, flat[:-1], 1  # path[0] is the start: no move onto it
         else:
-            trail.visits.ravel()[:] = np.bincount(flat, minlength=width * height)
-        if len(xy) == 1:
-            return trail
-        dirs = _directions_along(xy)
+            last = int(self._cells[n - 1])
+            moved = np.concatenate([[(last % width, last // width)], xy])
+            left, arrivals = np.concatenate([[last], flat[:-1]]), 0
+        if len(left) == 0:  # the start alone
+            visits[flat[0]] = 1
+            return
+        dirs = _directions_along(moved)
         back = np.zeros(len(dirs), dtype=bool)
         if isinstance(kinds, bytes):
-            codes = np.frombuffer(kinds, dtype=np.uint8)[1:]
+            codes = np.frombuffer(kinds, dtype=np.uint8)[arrivals:]
             back = (codes == BACK_REVISIT) | (codes == BACK_ARRIVE)
         elif kinds is not None:
-            back = np.array([kind is MoveKind.BACKTRACK for kind in kinds[1:]], dtype=bool)
-        left = flat[:-1]
-        exits, backtrack = trail.exits.ravel(), trail.backtrack.ravel()
-        # Most cells are left once: their exit is that move's and their undo record NONE.
-        # Only the moves out of cells left again need grouping by cell (a sort of those).
-        once = (trail.visits.ravel()[left] - (left == flat[-1])) == 1
-        exits[left[once]] = dirs[once]
-        backtrack[left[once]] = back[once]
-        again = np.flatnonzero(~once)
+            back = np.array([kind is MoveKind.BACKTRACK for kind in kinds[arrivals:]], dtype=bool)
+        exits, backtrack = self.exits.ravel(), self.backtrack.ravel()
+        # The undo records of these moves (move k's is undo[k - first]).
+        first = n - 1 if n else 0
+        self._undo = _with_room(self._undo, first + len(left))
+        undo = self._undo[first : first + len(left)]
+
+        def state(moves: np.ndarray) -> np.ndarray | int:
+            """The exit and mark of the cells these moves leave, as they were before the path."""
+            if n == 0:
+                return 0  # an empty trail has none
+            cells = left[moves]
+            marks: np.ndarray = exits[cells] | (backtrack[cells] * np.uint8(_UNDO_BACKTRACK))
+            return marks
+
+        if whole:
+            # Every arrival is on this path: a cell's visits, less one for the
+            # path's last cell, count the moves out of it.  Most cells are left
+            # once: their exit is that move's and their undo record the older state.
+            left_once = (visits[left] - (left == flat[-1])) == 1
+            once, again = np.flatnonzero(left_once), np.flatnonzero(~left_once)
+        else:
+            once, again = np.zeros(0, dtype=np.intp), np.arange(len(left))
+        undo[once] = state(once)
+        # Only the moves out of cells left more than once need grouping by cell (a sort).
         order = again[np.argsort(left[again], kind="stable")]
         grouped = left[order]
         same = grouped[1:] == grouped[:-1]
+        # The first move out of a cell here finds the state the cell had before the path;
+        # each later one the exit of the move before it out of the same cell.
+        first_of_group = np.ones(len(order), dtype=bool)
+        first_of_group[1:] = ~same
+        undo[order[first_of_group]] = state(order[first_of_group])
+        if not whole:
+            # Each move out of a cell arrived on it first, on this path, but the move out of
+            # the trail's last cell; and the path's last cell is arrived on with no move out.
+            starts = np.flatnonzero(first_of_group)
+            visits[grouped[starts]] += np.diff(starts, append=len(order)).astype(visits.dtype)
+            visits[flat[-1]] += 1
+            if n:
+                visits[left[0]] -= 1
+        later, earlier = order[1:][same], order[:-1][same]
+        undo[later] = dirs[earlier] | (back[earlier] * np.uint8(_UNDO_BACKTRACK))
         # Each cell shows its latest exit: the last move of its group.
         last_of_group = np.ones(len(order), dtype=bool)
         last_of_group[:-1] = ~same
-        latest = order[last_of_group]
-        exits[left[latest]] = dirs[latest]
-        backtrack[left[latest]] = back[latest]
-        # The undo record of move k is the exit its cell had from the previous
-        # move that left the same cell (the one before it in its group).
-        later, earlier = order[1:][same], order[:-1][same]
-        trail._undo = np.zeros(len(left), dtype=np.uint8)
-        trail._undo[later] = dirs[earlier] | (back[earlier] * np.uint8(_UNDO_BACKTRACK))
-        return trail
+        for moves in (once, order[last_of_group]):
+            exits[left[moves]] = dirs[moves]
+            backtrack[left[moves]] = back[moves]
 
     def __len__(self) -> int:
         """Cells on the path so far (moves + 1, or 0 when empty)."""
