@@ -298,6 +298,7 @@ class PlanMode(ModeScreen):
                 trail = shown.copy()  # the view keeps drawing its own meanwhile
             else:
                 trail = Trail.of_planner(planner)
+            trail.reserve(target + 1)
             # A slice at a time, looking for escape after each.  The trail follows each
             # slice (from the plan's path, which the planner makes again move for move),
             # so that a stop finds it ready: built whole after the stop, it would hold

@@ -160,13 +160,18 @@ def test_a_trail_extended_a_slice_at_a_time_is_the_trail_pushed_move_by_move(
 
 
 def test_a_copy_is_extended_and_popped_without_changing_the_original() -> None:
-    snake = [(x if y % 2 == 0 else 4 - x, y) for y in range(5) for x in range(5)]
-    original = Trail.from_path(5, 5, snake[:10])
-    before = Trail.from_path(5, 5, snake[:10])
+    side = 50
+    snake = [(x if y % 2 == 0 else side - 1 - x, y) for y in range(side) for x in range(side)]
+    original = Trail.from_path(side, side, snake[:10])
+    before = Trail.from_path(side, side, snake[:10])
     twin = original.copy()
-    twin.extend(snake[10:])
-    assert same_trail(twin, Trail.from_path(5, 5, snake))
+    twin.reserve(len(snake))
+    cells, undo = twin._cells, twin._undo
+    for begin in range(10, len(snake), 100):
+        twin.extend(snake[begin : begin + 100])
+    assert twin._cells is cells and twin._undo is undo  # nothing copied on the way
+    assert same_trail(twin, Trail.from_path(side, side, snake))
     assert same_trail(original, before)
     twin.pop()
     original.pop()
-    assert same_trail(original, Trail.from_path(5, 5, snake[:9]))
+    assert same_trail(original, Trail.from_path(side, side, snake[:9]))

@@ -132,6 +132,15 @@ class Trail:
         twin._undo = self._undo.copy()
         return twin
 
+    def reserve(self, length: int) -> None:
+        """Make room for a path of ``length`` cells: extending it that far copies no array.
+
+        (Doubling a 4096x4096 path's arrays copies tens of megabytes into fresh
+        memory, which a jump would otherwise do in the middle of its slices.)
+        """
+        self._cells = _with_room(self._cells, length)
+        self._undo = _with_room(self._undo, length - 1)
+
     def extend(
         self, path: Sequence[Cell] | np.ndarray, kinds: Sequence[MoveKind] | bytes | None = None
     ) -> None:
