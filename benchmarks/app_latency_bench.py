@@ -3,7 +3,7 @@
 Runs the real app headless (120x40), on a sparse map of random rectangles
 (``ccpp_tui.bench.sparse_rectangles``, 5 % blocked), and for each slow action:
 
-* ``end``: End in Plan mode (the planner runs to the last move, the trail is rebuilt);
+* ``end``: End in Plan mode (the planner runs to the last move, its trail follows it);
 * ``t``: the next backtrack, far ahead (a far jump);
 * ``export``: ctrl+e, the plan written as the robot's CSV;
 * ``monitor``: F4 after an edit, when Monitor mode has to plan the map first;
@@ -15,9 +15,14 @@ latency: from the key event to the first frame the app composes after the
 key's effect (the cursor moved, the status line changed).  Target: median
 <= 100 ms, p95 <= 250 ms.  The maximum shows single stalls; beside it, the
 longest pass of the cyclic garbage collector while the action ran (it holds
-the interpreter, whichever thread it runs on).  Usage::
+the interpreter, whichever thread it runs on).
 
-    python benchmarks/app_latency_bench.py [--sizes 1000 4096] [--seed 7]
+Then ``escape`` during End, ``--escapes`` times (Home, End, escape once the
+planner is 20 % to 80 % of the way): from the key to the first frame that
+shows "Stopped at move N", against the same target.  ``--escape-only``
+measures only that.  Usage::
+
+    python benchmarks/app_latency_bench.py [--sizes 1000 4096] [--seed 7] [--escapes 5]
 """
 
 from __future__ import annotations
@@ -25,6 +30,7 @@ from __future__ import annotations
 import argparse
 import asyncio
 import gc
+import os
 import statistics
 import tempfile
 import time
@@ -134,10 +140,35 @@ async def settle(pilot: Pilot, screen: MapScreen) -> None:
     await pilot.pause()
 
 
+async def escapes_during_end(
+    pilot: Pilot, frames: Frames, screen: MapScreen, runs: int
+) -> list[tuple[int, float]]:
+    """Home, End, and escape part of the way, ``runs`` times: (the move it stopped at, seconds)."""
+    session = screen.session
+    assert session is not None
+    label = screen.status_bar.query_one("#status-message")
+    stops: list[tuple[int, float]] = []
+    for run in range(runs):
+        await pilot.press("home")
+        await pilot.pause()
+        screen.action_end()
+        share = 0.2 + 0.6 * run / max(runs - 1, 1)
+        while session.step < share * session.total and screen.job is not None:
+            await asyncio.sleep(0.01)
+        if screen.job is None:
+            continue  # the jump was over before the share: nothing to stop
+        pressed = time.perf_counter()
+        pilot.app.simulate_key("escape")
+        seconds = await answered(frames, pressed, lambda: "Stopped at" in str(label.render()))
+        stops.append((session.step, seconds))
+        await settle(pilot, screen)
+    return stops
+
+
 async def measure(
-    size: int, seed: int, folder: Path
-) -> tuple[dict[str, list[float]], dict[str, float]]:
-    """Each action's key latencies, and the longest collector pass while it ran."""
+    size: int, seed: int, folder: Path, escapes: int, escape_only: bool
+) -> tuple[dict[str, list[float]], dict[str, float], list[tuple[int, float]]]:
+    """Each action's key latencies, the longest collector pass while it ran, and the escapes."""
     grid = sparse_rectangles(size, size, 0.05, seed)
     app = CcppApp(MapDocument(grid, folder / "bench.txt"))
     screen = app.map_screen
@@ -153,6 +184,12 @@ async def measure(
         assert session is not None
         seconds = time.perf_counter() - began
         print(f"  {size}x{size}: planned {session.total:,} moves in {seconds:.0f} s")
+        stops = await escapes_during_end(pilot, frames, screen, escapes)
+        if escape_only:
+            passes.close()
+            return results, collector, stops
+        screen.action_home()  # End from move 0, as without the escapes
+        await pilot.pause()
         view = screen.view
 
         def job_running() -> bool:
@@ -212,7 +249,7 @@ async def measure(
         results["obs"] = await presses_while(pilot, frames, replanning, cursor_key(panel.view))
         collector["obs"] = passes.longest_since(count)
     passes.close()
-    return results, collector
+    return results, collector, stops
 
 
 def percentile(values: list[float], fraction: float) -> float:
@@ -224,11 +261,25 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[1000, 4096])
     parser.add_argument("--seed", type=int, default=7)
+    parser.add_argument("--escapes", type=int, default=5, help="escapes during End, per map")
+    parser.add_argument("--escape-only", action="store_true", help="measure only those")
     args = parser.parse_args()
     print(f"window {WINDOW[0]}x{WINDOW[1]}; key-press latency while each action runs")
+    print("load average at the start: {:.2f} {:.2f} {:.2f}".format(*os.getloadavg()))
     for size in args.sizes:
         with tempfile.TemporaryDirectory() as folder:
-            results, collector = asyncio.run(measure(size, args.seed, Path(folder)))
+            results, collector, stops = asyncio.run(
+                measure(size, args.seed, Path(folder), args.escapes, args.escape_only)
+            )
+        if stops:
+            times = [seconds * 1000 for _, seconds in stops]
+            moves = ", ".join(f"{step:,}" for step, _ in stops)
+            verdict = "ok" if statistics.median(times) <= 100 and max(times) <= 250 else "SLOW"
+            print(
+                f"  {size}x{size}   escape: {len(stops)} stops during End, escape to 'Stopped'"
+                f" median {statistics.median(times):6.1f} ms, max {max(times):7.1f} ms"
+                f" (at moves {moves})  {verdict}"
+            )
         for action, latencies in results.items():
             if not latencies:
                 print(f"  {size}x{size} {action:>8}: done before a key could be pressed")
@@ -241,6 +292,7 @@ def main() -> None:
                 f"p95 {p95:6.1f} ms, max {max(latencies) * 1000:7.1f} ms, "
                 f"longest gc pass {collector[action] * 1000:6.1f} ms  {verdict}"
             )
+    print("load average at the end: {:.2f} {:.2f} {:.2f}".format(*os.getloadavg()))
 
 
 if __name__ == "__main__":
