@@ -44,10 +44,12 @@ from __future__ import annotations
 import importlib
 import threading
 import time
+import traceback
 from collections import deque
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from enum import Enum
+from pathlib import Path
 from typing import Protocol
 
 from ccpp_tui.robot.protocol import (
@@ -269,9 +271,21 @@ class RobotLink:
     # -- the reader loop -----------------------------------------------------
 
     def run(self) -> LinkStatus:
-        """Read until stopped or the feed ends for good; return the final status."""
+        """Read until stopped or the feed ends for good; return the final status.
+
+        A defect below the link (a session's replanning, say) ends it FAILED
+        with the error and where it was raised: the thread would otherwise
+        die, and the monitor and the app wait on it for ever.
+        """
         try:
             return self._run()
+        except Exception as error:
+            where = traceback.extract_tb(error.__traceback__)[-1]
+            return self._status(
+                LinkState.FAILED,
+                f"internal error, link stopped ({type(error).__name__}: {error}, at "
+                f"{Path(where.filename).name}:{where.lineno}); please report it",
+            )
         finally:
             self._flush()
 

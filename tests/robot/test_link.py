@@ -357,3 +357,25 @@ def test_a_streamed_replay_pauses_and_stops_on_checked_commands(tmp_path: Path) 
         link.send("STOP")
         watcher.wait_for(lambda: link.state is LinkState.ENDED)
     assert not watcher.state.done
+
+
+class _FeederThatCannotReplan(StreamFeeder):
+    """A feeder with a defect in its replanning, to see what the link does with one."""
+
+    def _replan(self, *args: object) -> object:
+        raise RuntimeError("no route")
+
+
+def test_a_defect_below_the_link_ends_it_as_failed_with_the_error_named() -> None:
+    """The recorded run meets an obstacle, and the replan raises: the link must end,
+    FAILED and saying what went wrong, rather than leave its watcher waiting."""
+    grid = load_map(MAPS_DIR / "room.txt")
+    plan = plan_coverage(grid)
+    recording = REPO / "docs" / "recordings" / "room-emulated-obstacles.jsonl"
+    watcher = Watcher(grid, plan)
+    feeder = _FeederThatCannotReplan(grid, plan, plan.order)
+    with watcher.running(ReplaySpec(str(recording), 50), session=feeder) as link:
+        watcher.wait_for(lambda: link.state.final)
+    assert link.state is LinkState.FAILED
+    message = watcher.statuses[-1].message
+    assert "internal error" in message and "RuntimeError: no route" in message
