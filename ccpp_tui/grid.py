@@ -142,7 +142,13 @@ class Grid:
 
     def default_start(self) -> Cell | None:
         """The lowest, then leftmost, free cell; ``None`` if there is none."""
-        return next(self.free_cells(), None)
+        # The first False in C order, without listing every free cell (which
+        # took seconds on a 4096x4096 map at each mode change).
+        first = int(np.argmin(self.blocked, axis=None)) if self.blocked.size else 0
+        if not self.blocked.size or self.blocked.flat[first]:
+            return None
+        y, x = divmod(first, self.blocked.shape[1])
+        return (x, y)
 
     @property
     def effective_start(self) -> Cell | None:

@@ -46,6 +46,13 @@ def test_default_start_is_lowest_then_leftmost_free_cell() -> None:
     assert grid.effective_start == (1, 0)
 
 
+@given(grid=grids(max_side=12), fill=st.booleans())
+def test_the_default_start_is_the_first_free_cell(grid: Grid, fill: bool) -> None:
+    if fill:  # no free cell at all
+        grid = Grid(np.ones_like(grid.blocked))
+    assert grid.default_start() == next(grid.free_cells(), None)
+
+
 @pytest.mark.parametrize(
     ("text", "line", "column", "found", "expected"),
     [
