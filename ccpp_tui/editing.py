@@ -31,7 +31,7 @@ from ccpp_tui.grid import MAX_SIDE, Cell, Grid
 from ccpp_tui.maps import IMAGE_SUFFIXES, MapError, check_map_name, load_map, save_map
 
 if TYPE_CHECKING:
-    from ccpp_tui.occupancy import ImportSettings
+    from ccpp_tui.occupancy import ImportSettings, Warn
 
 #: undo levels kept; older steps are forgotten first
 UNDO_LEVELS = 500
@@ -211,6 +211,9 @@ class MapDocument:
         #: The occupancy map (ROS YAML or image) the grid was imported from; it is
         #: never saved over, so an imported document has no ``path`` until saved.
         self.imported_from: Path | None = None
+        #: How occupancy maps are cut into cells for this document (the
+        #: command line's options), kept for the next map the app opens.
+        self.import_settings: ImportSettings | None = None
         self._undo: deque[Edit] = deque(maxlen=undo_levels)
         self._redo: list[Edit] = []
         self._serial = 0
@@ -224,14 +227,28 @@ class MapDocument:
         return cls(Grid.blank(width, height), path)
 
     @classmethod
-    def open(cls, path: str | Path | None, settings: ImportSettings | None = None) -> MapDocument:
+    def open(
+        cls,
+        path: str | Path | None,
+        settings: ImportSettings | None = None,
+        warn: Warn | None = None,
+    ) -> MapDocument:
         """The map in ``path``; a blank map of :data:`DEFAULT_SIZE` if there is none yet.
 
         A path that does not exist gives a blank map that will be saved
         there, if its folder exists.  A bad file raises :class:`MapError`.
         An occupancy map is imported with ``settings`` and saved elsewhere:
         the document's ``path`` stays ``None`` and ``imported_from`` names it.
+        ``warn`` receives the import's warnings (default: stderr).
         """
+        document = cls._open(path, settings, warn)
+        document.import_settings = settings
+        return document
+
+    @classmethod
+    def _open(
+        cls, path: str | Path | None, settings: ImportSettings | None, warn: Warn | None
+    ) -> MapDocument:
         if path is None:
             return cls.blank(*DEFAULT_SIZE)
         check_map_name(str(path))
@@ -254,7 +271,7 @@ class MapDocument:
                     "a map file, or a new one in an existing folder",
                 )
             return cls.blank(*DEFAULT_SIZE, path=target)
-        grid = load_map(target, settings)
+        grid = load_map(target, settings, warn)
         if grid.frame is None:
             return cls(grid, target)
         document = cls(grid)

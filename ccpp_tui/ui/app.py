@@ -236,15 +236,19 @@ class MapScreen(EditMode, PlanMode):
     def action_open(self) -> None:
         """Open another map, after asking about unsaved edits."""
 
-        def opened(document: MapDocument | None) -> None:
-            if document is not None:
-                self.replace_document(document)
-                self.status(f"Opened {document.name}")
-
         def ask() -> None:
             path = self.document.path
             folder = "" if path is None else f"{path.parent}/"
-            self.app.push_screen(OpenMapDialog(folder), opened)
+            # The settings the map was imported with, for the next one too.
+            dialog = OpenMapDialog(folder, self.document.import_settings)
+
+            def opened(document: MapDocument | None) -> None:
+                if document is not None:
+                    self.replace_document(document)
+                    said = "; ".join(f"warning: {warning}" for warning in dialog.warnings)
+                    self.status(f"Opened {document.name}" + (f" ({said})" if said else ""))
+
+            self.app.push_screen(dialog, opened)
 
         self.confirm_unsaved("open another map", ask)
 

@@ -143,3 +143,38 @@ async def test_the_path_completes_from_the_files() -> None:
     folder = str(MAPS_DIR)
     assert await suggester.get_suggestion(f"{folder}/ro") == f"{folder}/room.txt"
     assert await suggester.get_suggestion(f"{folder}/nothing-like-this") is None
+
+
+async def test_the_open_dialog_imports_with_the_settings_the_app_was_started_with(
+    tmp_path: Path,
+) -> None:
+    """`ccpp-tui first.yaml --cell-size 0.5`, then ctrl+o on another YAML: 0.5 m cells
+    again (not the default 0.25 m), and an import warning shows in the status line."""
+    from ccpp_tui.editing import MapDocument
+    from ccpp_tui.occupancy import ImportSettings
+    from ccpp_tui.ui.app import CcppApp
+    from ccpp_tui.ui.screens.open_map import OpenMapDialog
+
+    grey = np.full((40, 60), 254, dtype=np.uint8)  # 6 x 4 m at 0.1 m a pixel
+    grey[:5, :5] = 205  # the saver's unknown: the trinary import warns of it
+    write_pgm(tmp_path / "first.pgm", grey)
+    write_pgm(tmp_path / "second.pgm", grey)
+    first = write_map_yaml(tmp_path, "first.pgm", "first.yaml")
+    second = write_map_yaml(tmp_path, "second.pgm", "second.yaml")
+    settings = ImportSettings(cell_size=0.5)
+    document = MapDocument.open(first, settings)
+    assert document.grid.size == (12, 8)
+    async with CcppApp(document).run_test(size=SIZE) as pilot:
+        await pilot.press("ctrl+o")
+        await pilot.pause()
+        dialog = pilot.app.screen
+        assert isinstance(dialog, OpenMapDialog)
+        dialog.query_one("#path", Input).value = str(second)
+        await pilot.press("enter")
+        await pilot.pause()
+        screen = screen_of(pilot)
+        assert screen.document.imported_from == second
+        assert screen.document.grid.size == (12, 8)
+        assert screen.document.import_settings == settings
+        status = str(screen.query_one("#status-message").render())
+        assert "Opened second.yaml" in status and "warning" in status

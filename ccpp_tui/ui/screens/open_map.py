@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from textual.app import ComposeResult
 from textual.suggester import Suggester
@@ -11,6 +12,9 @@ from textual.widgets import Input, Label
 
 from ccpp_tui.editing import MapDocument
 from ccpp_tui.errors import InputError
+
+if TYPE_CHECKING:
+    from ccpp_tui.occupancy import ImportSettings
 from ccpp_tui.ui.screens.form import FormDialog
 
 #: files worth offering first when completing a name
@@ -45,13 +49,20 @@ class PathSuggester(Suggester):
 
 
 class OpenMapDialog(FormDialog[MapDocument]):
-    """A map file to open; a bad one is reported here and the dialog stays."""
+    """A map file to open; a bad one is reported here and the dialog stays.
+
+    An occupancy map is imported with ``settings`` (the command line's, which
+    the open document keeps); the import's warnings are kept in
+    :attr:`warnings` for the status line, as stderr is the screen's.
+    """
 
     ok_label = "Open"
 
-    def __init__(self, suggestion: str = "") -> None:
+    def __init__(self, suggestion: str = "", settings: ImportSettings | None = None) -> None:
         super().__init__("Open a map")
         self.suggestion = suggestion
+        self.settings = settings
+        self.warnings: list[str] = []
 
     def compose_fields(self) -> ComposeResult:
         yield Input(
@@ -72,8 +83,9 @@ class OpenMapDialog(FormDialog[MapDocument]):
         path = Path(text).expanduser()
         if not path.is_file():
             raise ValueError(f"there is no file {path}")
+        self.warnings.clear()
         try:
-            return MapDocument.open(path)
+            return MapDocument.open(path, self.settings, self.warnings.append)
         except InputError as error:
             raise ValueError(str(error)) from None
         except OSError as error:
