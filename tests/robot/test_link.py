@@ -340,14 +340,21 @@ def test_decoders_are_made_fresh_per_feed_and_picked_for_simavr() -> None:
     assert not link_spec_from(args).stderr_is_feed  # type: ignore[union-attr]
 
 
-def test_a_streamed_replay_pauses_and_stops_on_checked_commands(tmp_path: Path) -> None:
-    # A version-2 recording is replayed through the feeder, which sends PAUSE and STOP checked.
+#: a version-2 run of the streaming sketch on maps/room.txt, two obstacles on the way
+OBSTACLE_RUN = REPO / "docs" / "recordings" / "room-emulated-obstacles.jsonl"
+
+
+def streamed_room(feeder: type[StreamFeeder] = StreamFeeder) -> tuple[Watcher, StreamFeeder]:
+    """A watcher on maps/room.txt and a feeder of the paper's plan, for OBSTACLE_RUN."""
     grid = load_map(MAPS_DIR / "room.txt")
     plan = plan_coverage(grid)
-    recording = REPO / "docs" / "recordings" / "room-emulated-obstacles.jsonl"
-    watcher = Watcher(grid, plan)
-    feeder = StreamFeeder(grid, plan, plan.order)
-    with watcher.running(ReplaySpec(str(recording), 0.5), session=feeder) as link:
+    return Watcher(grid, plan), feeder(grid, plan, plan.order)
+
+
+def test_a_streamed_replay_pauses_and_stops_on_checked_commands(tmp_path: Path) -> None:
+    # A version-2 recording is replayed through the feeder, which sends PAUSE and STOP checked.
+    watcher, feeder = streamed_room()
+    with watcher.running(ReplaySpec(str(OBSTACLE_RUN), 0.5), session=feeder) as link:
         watcher.wait_for(lambda: watcher.state.positions >= 2)
         link.send("PAUSE")
         watcher.wait_for(lambda: any(item.line.startswith("$PAUSE,") for item in watcher.lines))
@@ -369,12 +376,8 @@ class _FeederThatCannotReplan(StreamFeeder):
 def test_a_defect_below_the_link_ends_it_as_failed_with_the_error_named() -> None:
     """The recorded run meets an obstacle, and the replan raises: the link must end,
     FAILED and saying what went wrong, rather than leave its watcher waiting."""
-    grid = load_map(MAPS_DIR / "room.txt")
-    plan = plan_coverage(grid)
-    recording = REPO / "docs" / "recordings" / "room-emulated-obstacles.jsonl"
-    watcher = Watcher(grid, plan)
-    feeder = _FeederThatCannotReplan(grid, plan, plan.order)
-    with watcher.running(ReplaySpec(str(recording), 50), session=feeder) as link:
+    watcher, feeder = streamed_room(_FeederThatCannotReplan)
+    with watcher.running(ReplaySpec(str(OBSTACLE_RUN), 50), session=feeder) as link:
         watcher.wait_for(lambda: link.state.final)
     assert link.state is LinkState.FAILED
     message = watcher.statuses[-1].message

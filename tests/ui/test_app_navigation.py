@@ -6,11 +6,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from textual.pilot import Pilot
 from textual.widgets import Input
 
 from ccpp_tui.grid import Grid
 from ccpp_tui.maps import MapError, load_map
 from ccpp_tui.ui.screens.go_to import GoToDialog
+from ccpp_tui.ui.screens.open_map import OpenMapDialog
 from tests.helpers import MAPS_DIR
 from tests.occupancy_files import write_map_yaml, write_pgm
 from tests.ui.app_driver import SIZE, app_on, enter_plan_mode, screen_of, settle, view_of
@@ -82,7 +84,6 @@ async def test_start_from_the_command_line_is_where_plan_and_cursor_begin() -> N
 
 async def test_ctrl_o_asks_about_unsaved_edits_then_opens_another_map(tmp_path) -> None:  # type: ignore[no-untyped-def]
     from ccpp_tui.ui.screens.confirm import UnsavedChangesDialog
-    from ccpp_tui.ui.screens.open_map import OpenMapDialog
 
     bad = tmp_path / "bad.txt"
     bad.write_text("..x..\n")
@@ -112,24 +113,28 @@ async def test_ctrl_o_asks_about_unsaved_edits_then_opens_another_map(tmp_path) 
         assert screen.session.grid.size == (40, 20)  # type: ignore[union-attr]
 
 
+async def open_through_the_dialog(pilot: Pilot, path: Path) -> OpenMapDialog:
+    """ctrl+o, the path typed in, enter; the dialog (still open if the map was refused)."""
+    await pilot.press("ctrl+o")
+    await pilot.pause()
+    dialog = pilot.app.screen
+    assert isinstance(dialog, OpenMapDialog)
+    dialog.query_one("#path", Input).value = str(path)
+    await pilot.press("enter")
+    await pilot.pause()
+    return dialog
+
+
 async def test_the_open_dialog_shows_a_bad_map_yaml_as_the_command_line_does(
     tmp_path: Path,
 ) -> None:
-    from ccpp_tui.ui.screens.open_map import OpenMapDialog
-
     write_pgm(tmp_path / "room.pgm", np.full((20, 20), 254, dtype=np.uint8))
     path = write_map_yaml(tmp_path, "room.pgm")
     path.write_text(path.read_text() + "resolution: 0.2\n")
     with pytest.raises(MapError) as caught:
         load_map(path)
     async with app_on(MAPS_DIR / "room.txt").run_test(size=SIZE) as pilot:
-        await pilot.press("ctrl+o")
-        await pilot.pause()
-        dialog = pilot.app.screen
-        assert isinstance(dialog, OpenMapDialog)
-        dialog.query_one("#path", Input).value = str(path)
-        await pilot.press("enter")
-        await pilot.pause()
+        dialog = await open_through_the_dialog(pilot, path)
         assert pilot.app.screen is dialog
         shown = str(dialog.query_one(".dialog-error").render())
         assert " ".join(shown.split()) == str(caught.value)
@@ -153,7 +158,6 @@ async def test_the_open_dialog_imports_with_the_settings_the_app_was_started_wit
     from ccpp_tui.editing import MapDocument
     from ccpp_tui.occupancy import ImportSettings
     from ccpp_tui.ui.app import CcppApp
-    from ccpp_tui.ui.screens.open_map import OpenMapDialog
 
     grey = np.full((40, 60), 254, dtype=np.uint8)  # 6 x 4 m at 0.1 m a pixel
     grey[:5, :5] = 205  # the saver's unknown: the trinary import warns of it
@@ -165,13 +169,7 @@ async def test_the_open_dialog_imports_with_the_settings_the_app_was_started_wit
     document = MapDocument.open(first, settings)
     assert document.grid.size == (12, 8)
     async with CcppApp(document).run_test(size=SIZE) as pilot:
-        await pilot.press("ctrl+o")
-        await pilot.pause()
-        dialog = pilot.app.screen
-        assert isinstance(dialog, OpenMapDialog)
-        dialog.query_one("#path", Input).value = str(second)
-        await pilot.press("enter")
-        await pilot.pause()
+        await open_through_the_dialog(pilot, second)
         screen = screen_of(pilot)
         assert screen.document.imported_from == second
         assert screen.document.grid.size == (12, 8)
