@@ -56,12 +56,19 @@ def compare_map(
     start: Cell | None = None,
     order: str = DEFAULT_ORDER,
     robot: RobotModel | None = None,
+    cancelled: Callable[[], bool] = lambda: False,
 ) -> list[Comparison]:
-    """Plan ``grid`` with each of ``planners`` and rank them (see the module)."""
+    """Plan ``grid`` with each of ``planners`` and rank them (see the module).
+
+    ``cancelled`` is asked before each planner: once it says True the
+    comparison stops, with no rows.
+    """
     robot = robot or RobotModel()
-    results = [
-        (planner, plan_with(planner, grid, start, order, robot).stats) for planner in planners
-    ]
+    results = []
+    for planner in planners:
+        if cancelled():
+            return []
+        results.append((planner, plan_with(planner, grid, start, order, robot).stats))
     return rank(name, results)
 
 

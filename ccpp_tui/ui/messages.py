@@ -6,7 +6,6 @@ from dataclasses import dataclass
 
 from textual.message import Message
 
-from ccpp_tui.compare import Comparison
 from ccpp_tui.ui.planning import PlanKey, PlanSession
 
 
@@ -23,11 +22,3 @@ class PlanFailed(Message):
 
     key: PlanKey
     reason: str
-
-
-@dataclass
-class ComparisonReady(Message):
-    """Every planner has planned the map for the Compare view; ``rows`` as ``compare`` prints."""
-
-    key: PlanKey
-    rows: list[Comparison]

@@ -23,7 +23,7 @@ from ccpp_tui.grid import Cell, Grid
 from ccpp_tui.planner import Move, Plan
 from ccpp_tui.planner.registry import create, planner_info, planner_names
 from ccpp_tui.ui.long_lived import freeze_long_lived
-from ccpp_tui.ui.messages import ComparisonReady, PlanFailed, PlanReady
+from ccpp_tui.ui.messages import PlanFailed, PlanReady
 from ccpp_tui.ui.mode_screen import ModeScreen, PreferencesChanged, Result
 from ccpp_tui.ui.planning import (
     CANCEL_CHECK_MOVES,
@@ -397,35 +397,37 @@ class PlanMode(ModeScreen):
         )
 
     def action_compare(self) -> None:
-        """Plan the map with every planner (in a thread), then show the Compare view."""
+        """Plan the map with every planner in a background job, then show the Compare view.
+
+        Escape ends the job at once (it plans a snapshot); the planner it is
+        in the middle of finishes in its thread, and the rest are not planned.
+        """
         key = self.plan_key()
         if key is None:
             self.refuse("The map has no free cell to start from")
             return
         self.pause()
-        self.status("Comparing the planners…")
-        self._compare_in_thread(key)
-
-    @work(thread=True, exclusive=True, group="compare", exit_on_error=False)
-    def _compare_in_thread(self, key: PlanKey) -> None:
         grid = self.document.grid.copy()
-        rows = compare_map(self.document.name, grid, planner_names(), key.start, key.order)
-        self.post_message(ComparisonReady(key, rows))
+        name = self.document.name
+        planners = planner_names()
 
-    @on(ComparisonReady)
-    def _comparison_ready(self, message: ComparisonReady) -> None:
-        if message.key != self.plan_key() or self.mode != "plan":
-            return  # the map, start or order changed meanwhile: the table would be stale
-        rows: list[Comparison] = message.rows
+        def compare(cancelled: Callable[[], bool]) -> list[Comparison]:
+            return compare_map(name, grid, planners, key.start, key.order, cancelled=cancelled)
 
-        def picked(planner: str | None) -> None:
-            if planner is not None and planner != self.planner_name:
-                self.planner_name = planner
-                self.ensure_plan()
+        def compared(rows: list[Comparison] | None, cancelled: bool) -> None:
+            if cancelled or not rows or key != self.plan_key() or self.mode != "plan":
+                return  # cancelled, or the map, start or order changed: the table would be stale
 
-        self.status("Compared: pick a planner and press enter")
-        title = f"Planners on {rows[0].map} from {message.key.start}" if rows else "Planners"
-        self.app.push_screen(CompareScreen(title, rows, self.planner_name), picked)
+            def picked(planner: str | None) -> None:
+                if planner is not None and planner != self.planner_name:
+                    self.planner_name = planner
+                    self.ensure_plan()
+
+            self.status("Compared: pick a planner and press enter")
+            title = f"Planners on {rows[0].map} from {key.start}"
+            self.app.push_screen(CompareScreen(title, rows, self.planner_name), picked)
+
+        self.run_job("Comparing the planners", compare, compared, detached=True)
 
     def action_export(self) -> None:
         session = self.session

@@ -2,6 +2,11 @@
 
 from __future__ import annotations
 
+import threading
+
+import pytest
+
+from ccpp_tui import compare as compare_module
 from ccpp_tui.planner.registry import plan_with, planner_names
 from ccpp_tui.ui.screens.compare import CompareScreen
 from ccpp_tui.ui.widgets.map_view import COST_ZOOM
@@ -14,6 +19,7 @@ from tests.ui.app_driver import (
     settle,
     shown_costs,
     status_text,
+    until,
     view_of,
 )
 
@@ -81,3 +87,38 @@ async def test_escape_leaves_the_compare_view_and_keeps_the_planner() -> None:
         await settle(pilot)
         assert pilot.app.screen is screen
         assert screen.session is before and before.key.planner == "ccost"
+
+
+async def test_escape_cancels_the_comparison_and_plans_no_further_planner(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # The second planner waits until the test lets it go on, as a long plan
+    # of a 4096x4096 map would keep it.
+    going_on = threading.Event()
+    planned: list[str] = []
+
+    def held_plan_with(name, *args, **kwargs):  # type: ignore[no-untyped-def]
+        planned.append(name)
+        if len(planned) == 2:
+            going_on.wait(timeout=60)
+        return plan_with(name, *args, **kwargs)
+
+    monkeypatch.setattr(compare_module, "plan_with", held_plan_with)
+    async with app_on(MAPS_DIR / "room.txt").run_test(size=SIZE) as pilot:
+        await enter_plan_mode(pilot)
+        screen = screen_of(pilot)
+        try:
+            await pilot.press("c")
+            await until(pilot, lambda: len(planned) == 2)
+            assert screen.job is not None
+            await pilot.press("escape")
+            await until(pilot, lambda: screen.job is None)
+            assert "Cancelled: Comparing the planners" in status_text(pilot)
+        finally:
+            going_on.set()
+        await pilot.app.workers.wait_for_complete()
+        await pilot.pause()
+        assert pilot.app.screen is screen  # the dropped comparison's table never shows
+        assert planned == planner_names()[:2]  # and the planners after it were not planned
+        await pilot.press("right")  # Plan mode goes on as before
+        assert screen.session is not None and screen.session.step == 1
