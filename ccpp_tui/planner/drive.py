@@ -74,17 +74,15 @@ class DrivePlanner(PathPlanner):
         for baseline in (boustrophedon_path, wavefront_path, paper_path):
             flat.restore()
             others.append(baseline(flat, origin, self.order))
-        best_sweep = min(sweeps, key=partial(path_seconds, robot=robot))
-        best_other = min(others, key=partial(path_seconds, robot=robot))
+        seconds = partial(path_seconds, robot=robot)
+        best_sweep = min(sweeps, key=seconds)
+        best_other = min(others, key=seconds)
         # The improvement pass gains more on lanes than on the others: when
         # another path is ahead before it, both are improved.
         finalists = [best_sweep]
-        if path_seconds(best_other, robot) < path_seconds(best_sweep, robot):
+        if seconds(best_other) < seconds(best_sweep):
             finalists.append(best_other)
-        return min(
-            (polish(flat, path, robot) for path in finalists),
-            key=partial(path_seconds, robot=robot),
-        )
+        return min((polish(flat, path, robot) for path in finalists), key=seconds)
 
 
 def paper_path(flat: FlatMap, origin: int, order: str) -> list[int]:

@@ -119,11 +119,25 @@ class FlatMap:
 
     def distances(self, origin: int) -> list[int]:
         """4-connected breadth-first distance of every cell from ``origin``; -1 if not reached."""
-        distance: list[int] = self.distance_array(origin).tolist()
-        return distance
+        distance, frontier, level = self._narrow_distances(origin)
+        if not frontier:
+            return distance
+        wide: list[int] = self._wide_distances(distance, frontier, level).tolist()
+        return wide
 
     def distance_array(self, origin: int) -> np.ndarray:
-        """:meth:`distances` as a numpy array: Python levels while they are narrow, then numpy."""
+        """:meth:`distances` as a numpy array."""
+        distance, frontier, level = self._narrow_distances(origin)
+        if not frontier:
+            return np.array(distance, dtype=np.int64)
+        return self._wide_distances(distance, frontier, level)
+
+    def _narrow_distances(self, origin: int) -> tuple[list[int], list[int], int]:
+        """The distances' levels in Python while they are narrower than :data:`WIDE_LEVEL`.
+
+        Returns the distances so far, the last level (empty when the search
+        is over) and its number.
+        """
         state = self.state
         distance = [-1] * self.size
         distance[origin] = 0
@@ -140,11 +154,13 @@ class FlatMap:
                         distance[n] = level
                         push(n)
             frontier = following
+        return distance, frontier, level
+
+    def _wide_distances(self, distance: list[int], frontier: list[int], level: int) -> np.ndarray:
+        """The rest of the distances' levels in numpy, from ``frontier`` at ``level``."""
         reached = np.array(distance, dtype=np.int64)
-        if not frontier:
-            return reached
         passable = np.frombuffer(self.mirror, dtype=np.uint8) != BLOCKED
-        offsets = np.array([pw, -pw, 1, -1], dtype=np.intp)
+        offsets = np.array([self.pw, -self.pw, 1, -1], dtype=np.intp)
         front = np.array(frontier, dtype=np.intp)
         while front.size:
             level += 1
