@@ -114,14 +114,20 @@ def reachable(grid: Grid, start: Cell) -> set[Cell]:
     return seen
 
 
+def half_way(grid: Grid, plan: Plan) -> tuple[CoverageState, int, Cell]:
+    """A run that has reported the first half of ``plan``: its state, that half's length
+    and the planned cell ahead of the robot."""
+    state = CoverageState(grid, plan)
+    half = len(plan.path) // 2
+    feed(state, ["READY", *(f"POS,{x},{y}" for x, y in plan.path[:half])])
+    return state, half, plan.path[half]
+
+
 def test_obstacle_replans_around_it_over_every_cell_still_reachable(
     room: tuple[Grid, Plan],
 ) -> None:
     grid, plan = room
-    state = CoverageState(grid, plan)
-    half = len(plan.path) // 2
-    feed(state, ["READY", *(f"POS,{x},{y}" for x, y in plan.path[:half])])
-    ahead = plan.path[half]
+    state, half, ahead = half_way(grid, plan)
     before = reported_cells(state)
     feed(state, [f"OBS,{ahead[0]},{ahead[1]}"])
     assert state.obstacles == [ahead]
@@ -145,11 +151,7 @@ def test_a_replan_changes_the_cells_it_touched_not_the_whole_new_path(
 ) -> None:
     # On a 4096x4096 map the new path has 16 million cells: a change listing
     # them all took seconds to build, and seconds more to draw from.
-    grid, plan = room
-    state = CoverageState(grid, plan)
-    half = len(plan.path) // 2
-    feed(state, ["READY", *(f"POS,{x},{y}" for x, y in plan.path[:half])])
-    ahead = plan.path[half]
+    state, _, ahead = half_way(*room)
     size = state.grid.size
     change = state.apply(
         [

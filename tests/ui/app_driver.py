@@ -16,6 +16,7 @@ from ccpp_tui.grid import Grid
 from ccpp_tui.robot.coverage import CoverageState
 from ccpp_tui.ui.app import CcppApp, MapScreen
 from ccpp_tui.ui.monitor import MonitorPanel
+from ccpp_tui.ui.planning import PlanSession
 from ccpp_tui.ui.widgets.map_view import MapView
 from ccpp_tui.ui.widgets.status import StatusBar
 from ccpp_tui.ui.widgets.trail import Trail
@@ -46,11 +47,13 @@ def status_text(pilot: Pilot) -> str:
     return str(bar.query_one("#status-message").render())
 
 
-async def enter_plan_mode(pilot: Pilot) -> None:
-    """F3, then wait for the planning thread and its message."""
+async def enter_plan_mode(pilot: Pilot) -> tuple[MapScreen, PlanSession]:
+    """F3, then wait for the planning thread and its message; the screen and its session."""
     await pilot.press("f3")
     await settle(pilot)
-    assert screen_of(pilot).session is not None
+    screen = screen_of(pilot)
+    assert screen.session is not None
+    return screen, screen.session
 
 
 def shown_costs(view: MapView, grid: Grid) -> dict[tuple[int, int], str]:

@@ -31,10 +31,7 @@ from tests.ui.app_driver import (
 async def test_end_runs_in_the_background_and_hands_the_view_a_finished_trail() -> None:
     grid = Grid.blank(60, 40)
     async with app_on(grid).run_test(size=SIZE) as pilot:
-        await enter_plan_mode(pilot)
-        screen = screen_of(pilot)
-        session = screen.session
-        assert session is not None
+        screen, session = await enter_plan_mode(pilot)
         screen.action_end()
         assert screen.job is not None  # a job, not work done on the UI thread
         await settle(pilot)
@@ -47,10 +44,7 @@ async def test_end_runs_in_the_background_and_hands_the_view_a_finished_trail() 
 
 async def test_back_in_plan_mode_after_home_the_view_shows_move_0_not_the_end() -> None:
     async with app_on(Grid.blank(60, 40)).run_test(size=SIZE) as pilot:
-        await enter_plan_mode(pilot)
-        screen = screen_of(pilot)
-        session = screen.session
-        assert session is not None
+        screen, session = await enter_plan_mode(pilot)
         screen.action_end()
         await until(pilot, lambda: screen.job is None)
         await pilot.press("home")
@@ -65,10 +59,7 @@ async def test_back_in_plan_mode_after_home_the_view_shows_move_0_not_the_end() 
 
 async def test_escape_cancels_a_jump_where_it_got_to() -> None:
     async with app_on(Grid.blank(700, 700)).run_test(size=SIZE) as pilot:
-        await enter_plan_mode(pilot)
-        screen = screen_of(pilot)
-        session = screen.session
-        assert session is not None
+        screen, session = await enter_plan_mode(pilot)
         screen.action_end()
         assert screen.job is not None
         assert screen.check_action("step", (1,)) is None  # shown, but waits for the job
@@ -112,10 +103,7 @@ async def test_escape_during_end_leaves_one_slice_of_work_and_shows_exactly_that
     for module in (ccpp, stepping, plan):  # every caller of count_turns
         monkeypatch.setattr(module, "count_turns", counting(module.count_turns))
     async with app_on(random_obstacles(150, 120, 0.1, 3)).run_test(size=SIZE) as pilot:
-        await enter_plan_mode(pilot)
-        screen = screen_of(pilot)
-        session = screen.session
-        assert session is not None
+        screen, session = await enter_plan_mode(pilot)
         planner = session.planner
         # The job stops at three quarters of the way until escape has been pressed.
         halt = session.total * 3 // 4
