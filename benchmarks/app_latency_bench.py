@@ -1,7 +1,7 @@
 """Does the app answer a key at once while its slow actions run, on 1000x1000 and 4096x4096?
 
 Runs the real app headless (120x40), on a sparse map of random rectangles
-(``ccpp_tui.bench.sparse_rectangles``, 5 % blocked), and for each slow action:
+(``ccpp_tui.bench.suite.sparse_rectangles``, 5 % blocked), and for each slow action:
 
 * ``end``: End in Plan mode (the planner runs to the last move, its trail follows it);
 * ``t``: the next backtrack, far ahead (a far jump);
@@ -40,8 +40,8 @@ from pathlib import Path
 from textual.pilot import Pilot
 from textual.widgets import Input
 
-from ccpp_tui.bench import sparse_rectangles
-from ccpp_tui.editing import MapDocument
+from ccpp_tui.bench.suite import sparse_rectangles
+from ccpp_tui.maps.document import MapDocument
 from ccpp_tui.robot.protocol import FeedLine, parse_line
 from ccpp_tui.ui.app import CcppApp, MapScreen
 from ccpp_tui.ui.widgets.map_view import MapView

@@ -25,7 +25,7 @@ import statistics
 import time
 from pathlib import Path
 
-from ccpp_tui.editing import MapDocument
+from ccpp_tui.maps.document import MapDocument
 from ccpp_tui.ui.app import CcppApp, MapScreen
 from ccpp_tui.ui.planning import PlanSession
 

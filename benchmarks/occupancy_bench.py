@@ -24,11 +24,12 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
-from ccpp_tui.bench import sparse_rectangles
+from ccpp_tui.bench.suite import sparse_rectangles
 from ccpp_tui.export import metric, picture
-from ccpp_tui.grid import Grid
-from ccpp_tui.occupancy import ImportSettings, import_image, import_ros_map
-from ccpp_tui.planner import Plan, plan_coverage
+from ccpp_tui.maps.grid import Grid
+from ccpp_tui.maps.occupancy import ImportSettings, import_image, import_ros_map
+from ccpp_tui.planner import Plan
+from ccpp_tui.planner.ccost import plan_coverage
 
 ROS_DEFAULT = Path(__file__).resolve().parents[2] / "shared" / "bench-maps" / "ros"
 

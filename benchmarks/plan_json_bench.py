@@ -34,8 +34,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from ccpp_tui.bench import DEFAULT_SEED, random_obstacles
-from ccpp_tui.maps import save_map
+from ccpp_tui.bench.suite import DEFAULT_SEED, random_obstacles
+from ccpp_tui.maps.load import save_map
 
 #: The summary table's planning time row, e.g. ``planning time | 5,120.4 ms``.
 TABLE_PLANNING = re.compile(r"planning time\D*([\d,.]+) ms")

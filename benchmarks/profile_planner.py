@@ -23,10 +23,11 @@ import sys
 import time
 from pathlib import Path
 
-from ccpp_tui.bench import DEFAULT_SEED, scaling_suite, standard_suite
-from ccpp_tui.grid import Grid
-from ccpp_tui.maps import load_map
-from ccpp_tui.planner import CoveragePlanner, ccpp
+from ccpp_tui.bench.suite import DEFAULT_SEED, scaling_suite, standard_suite
+from ccpp_tui.maps.grid import Grid
+from ccpp_tui.maps.load import load_map
+from ccpp_tui.planner import ccost
+from ccpp_tui.planner.ccost import CCostPlanner
 
 
 def find_map(name: str, seed: int) -> Grid:
@@ -41,18 +42,18 @@ def find_map(name: str, seed: int) -> Grid:
 def phases(grid: Grid) -> dict[str, float]:
     """CPU seconds of each phase of one planning run."""
     # Search time is kept by the planner with perf_counter; count CPU time instead.
-    ccpp.time.perf_counter = time.process_time  # type: ignore[misc]
+    ccost.time.perf_counter = time.process_time  # type: ignore[misc]
     try:
         gc.collect()
         began = time.process_time()
-        planner = CoveragePlanner(grid)
+        planner = CCostPlanner(grid)
         built = time.process_time()
         planner.run()  # the walk, its searches, and the finished plan
         ran = time.process_time()
         planner.plan()  # the plan again, to tell its share
         planned = time.process_time()
     finally:
-        ccpp.time.perf_counter = time.perf_counter  # type: ignore[misc]
+        ccost.time.perf_counter = time.perf_counter  # type: ignore[misc]
     plan = planned - ran
     return {
         "init": built - began,
@@ -83,7 +84,7 @@ def main() -> None:
         print(f"  {key:7} {best[key] * 1000:9.1f}")
     print(f"  {best['total'] / best['moves'] * 1e6:.2f} µs per move")
     profile = cProfile.Profile()
-    profile.runcall(lambda: CoveragePlanner(grid).run())
+    profile.runcall(lambda: CCostPlanner(grid).run())
     pstats.Stats(profile).sort_stats("tottime").print_stats(args.top)
 
 

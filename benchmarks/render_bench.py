@@ -32,9 +32,9 @@ from pathlib import Path
 from textual.app import App, ComposeResult
 from textual.geometry import Region
 
-from ccpp_tui.grid import Grid
-from ccpp_tui.maps import load_map
-from ccpp_tui.planner import CoveragePlanner
+from ccpp_tui.maps.grid import Grid
+from ccpp_tui.maps.load import load_map
+from ccpp_tui.planner.ccost import CCostPlanner
 from ccpp_tui.ui.widgets.map_view import ZOOM_WIDTHS, MapView
 
 REPO = Path(__file__).resolve().parent.parent
@@ -87,7 +87,7 @@ def redraw_seconds(view: MapView) -> float:
 
 async def bench_full_redraw(grid: Grid, redraws: int) -> None:
     print(f"\nFull redraw of a {WINDOW[0]}x{WINDOW[1]} window onto {grid.width}x{grid.height}")
-    planner = CoveragePlanner(grid)
+    planner = CCostPlanner(grid)
     planner.run(max_moves=grid.free_count // 2)
     app = BenchApp(grid)
     async with app.run_test(size=WINDOW) as pilot:
@@ -133,7 +133,7 @@ class SteppingApp(BenchApp):
     def __init__(self, grid: Grid, full_refresh: bool) -> None:
         super().__init__(grid)
         self.full_refresh = full_refresh
-        self.planner = CoveragePlanner(grid)
+        self.planner = CCostPlanner(grid)
         self.steps = 0
         self.step_seconds = 0.0
         self.began = 0.0

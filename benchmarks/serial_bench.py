@@ -35,12 +35,12 @@ import threading
 import time
 from dataclasses import dataclass, field
 
-from ccpp_tui.grid import Grid
-from ccpp_tui.planner import plan_coverage
+from ccpp_tui.maps.grid import Grid
+from ccpp_tui.planner.ccost import plan_coverage
 from ccpp_tui.robot.coverage import CoverageState
 from ccpp_tui.robot.link import LinkState, LinkStatus, RobotLink
 from ccpp_tui.robot.protocol import FeedLine
-from ccpp_tui.robot.simulator import EOL, PtyPort
+from ccpp_tui.robot.sim.follower import EOL, PtyPort
 from ccpp_tui.robot.sources import SerialSpec
 
 
@@ -155,7 +155,7 @@ def run_ui(lines: list[str], grid: Grid, rate: float) -> Run:
     from textual import on
     from textual.app import App, ComposeResult
 
-    from ccpp_tui.ui.monitor import MonitorPanel
+    from ccpp_tui.ui.modes.monitor import MonitorPanel
 
     port = PtyPort()
     robot = Robot(port, lines, rate)

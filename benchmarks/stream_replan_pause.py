@@ -28,8 +28,8 @@ import sys
 import tempfile
 from pathlib import Path
 
-from ccpp_tui.maps import load_map
-from ccpp_tui.planner import plan_coverage
+from ccpp_tui.maps.load import load_map
+from ccpp_tui.planner.ccost import plan_coverage
 from ccpp_tui.robot.checked import unframe
 
 

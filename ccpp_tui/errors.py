@@ -2,7 +2,7 @@
 
 Every bad input (a map file, an option value, a recording, a file that cannot
 be written) raises :class:`InputError` or a kind of it, such as
-:class:`~ccpp_tui.maps.MapError`; ``cli.main`` prints it as one line and
+:class:`MapError`; ``cli.main`` prints it as one line and
 exits with status 2, never with a traceback.
 """
 
@@ -35,6 +35,10 @@ class InputError(Exception):
             if self.column is not None:
                 where += f":{self.column}"
         return printable(f"{where}: found {self.found}, expected {self.expected}")
+
+
+class MapError(InputError):
+    """A map that cannot be used, with where and why (an :class:`InputError` about a map)."""
 
 
 def printable(text: str) -> str:

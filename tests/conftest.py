@@ -10,9 +10,10 @@ from pathlib import Path
 import pytest
 from hypothesis import HealthCheck, settings
 
-from ccpp_tui.grid import Grid
-from ccpp_tui.maps import load_map
-from ccpp_tui.planner import Plan, plan_coverage
+from ccpp_tui.maps.grid import Grid
+from ccpp_tui.maps.load import load_map
+from ccpp_tui.planner import Plan
+from ccpp_tui.planner.ccost import plan_coverage
 from tests.helpers import MAPS_DIR, REPO
 from tests.robot.helpers import FakeArduino
 

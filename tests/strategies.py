@@ -7,7 +7,7 @@ from itertools import permutations
 import numpy as np
 from hypothesis import strategies as st
 
-from ccpp_tui.grid import Cell, Grid
+from ccpp_tui.maps.grid import Cell, Grid
 
 ORDERS = ["".join(p) for p in permutations("NSEW")]
 

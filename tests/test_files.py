@@ -19,7 +19,7 @@ import pytest
 
 from ccpp_tui.errors import InputError
 from ccpp_tui.files import check_output, write_atomic
-from ccpp_tui.maps import load_map, save_map
+from ccpp_tui.maps.load import load_map, save_map
 from tests.helpers import MAPS_DIR, REPO
 
 is_root = os.geteuid() == 0

@@ -12,7 +12,7 @@ from ccpp_tui.commands.options import (
     cell_argument,
     order_argument,
 )
-from ccpp_tui.editing import DEFAULT_SIZE
+from ccpp_tui.maps.document import DEFAULT_SIZE
 from ccpp_tui.planner import DEFAULT_ORDER
 
 

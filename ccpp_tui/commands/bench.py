@@ -12,15 +12,9 @@ from rich import box
 from rich.console import Console
 from rich.table import Table
 
-from ccpp_tui.bench import (
-    DEFAULT_SEED,
-    BenchReport,
-    folder_maps,
-    ns_per_searched_cell,
-    run_bench,
-    save_suite,
-    standard_suite,
-)
+from ccpp_tui.bench.measure import BenchReport, ns_per_searched_cell, run_bench
+from ccpp_tui.bench.planners import SUBJECT, PlannerTargets, measure_planner_targets
+from ccpp_tui.bench.suite import DEFAULT_SEED, folder_maps, save_suite, standard_suite
 from ccpp_tui.commands.options import (
     SEED,
     add_import_arguments,
@@ -30,7 +24,6 @@ from ccpp_tui.commands.options import (
 )
 from ccpp_tui.errors import InputError
 from ccpp_tui.files import writing
-from ccpp_tui.planner_bench import SUBJECT, PlannerTargets, measure_planner_targets
 
 #: runs per measurement, by default and with --quick
 DEFAULT_RUNS = 5

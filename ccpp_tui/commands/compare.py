@@ -22,9 +22,9 @@ from ccpp_tui.commands.options import (
     import_settings_from,
     robot_from,
 )
-from ccpp_tui.compare import Comparison, compare_maps, geometric_mean_ratio
 from ccpp_tui.files import write_atomic, writing
-from ccpp_tui.maps import load_map
+from ccpp_tui.maps.load import load_map
+from ccpp_tui.planner.compare import Comparison, compare_maps, geometric_mean_ratio
 from ccpp_tui.planner.registry import planner_info, planner_names
 
 #: with this many maps or more, a progress bar runs on stderr

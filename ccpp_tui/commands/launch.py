@@ -9,8 +9,8 @@ import argparse
 from typing import TYPE_CHECKING
 
 from ccpp_tui.commands.options import import_settings_from, link_options_from
-from ccpp_tui.editing import MapDocument
-from ccpp_tui.maps import check_start
+from ccpp_tui.maps.document import MapDocument
+from ccpp_tui.maps.load import check_start
 
 if TYPE_CHECKING:
     from ccpp_tui.ui.app import CcppApp

@@ -38,9 +38,9 @@ from ccpp_tui.commands.options import (
 from ccpp_tui.errors import InputError
 from ccpp_tui.planner.registry import plan_with
 from ccpp_tui.robot.coverage import CoverageChange, CoverageState
+from ccpp_tui.robot.feeder import VERSION, StreamFeeder, StreamStatus
 from ccpp_tui.robot.link import LinkState, LinkStatus, RobotLink
 from ccpp_tui.robot.protocol import Diagnostic, FeedLine, Malformed, Rerouted, log_line, visible
-from ccpp_tui.robot.stream import VERSION, StreamFeeder, StreamStatus
 
 #: exit status when the link is lost for good before DONE (with --until-done)
 EXIT_LOST = 1

@@ -26,9 +26,9 @@ from ccpp_tui.errors import InputError, quoted
 from ccpp_tui.export import write_arduino_header, write_plan_csv
 from ccpp_tui.export.picture import MAX_PICTURE_SIDE
 from ccpp_tui.files import STDOUT_NAMES, check_output, same_file, writing
-from ccpp_tui.grid import Cell, Grid
-from ccpp_tui.maps import check_start, load_map, parse_cell
-from ccpp_tui.occupancy import ImportSettings, check_settings
+from ccpp_tui.maps.grid import Cell, Grid
+from ccpp_tui.maps.load import check_start, load_map, parse_cell
+from ccpp_tui.maps.occupancy import ImportSettings, check_settings
 from ccpp_tui.planner import DEFAULT_ORDER, Plan, RobotModel, check_order
 from ccpp_tui.planner.metrics import ROBOT_LIMITS
 from ccpp_tui.planner.registry import DEFAULT_PLANNER, planner_info, planner_names
@@ -515,7 +515,7 @@ def check_export_targets(args: argparse.Namespace) -> None:
     an :class:`InputError` (one line, exit 2).  Several exports to the null
     device, or another character device, are fine.
     """
-    from ccpp_tui.export.metric import check_frame_id
+    from ccpp_tui.export.metres import check_frame_id
 
     try:
         check_frame_id(getattr(args, "frame_id", "map"))
@@ -555,7 +555,7 @@ def check_export_targets(args: argparse.Namespace) -> None:
 
 def _yaml_image(path: Path) -> Path | None:
     """The image a ROS map YAML names, or ``None`` for any other map (or an unreadable one)."""
-    from ccpp_tui.occupancy import YAML_SUFFIXES, read_map_yaml
+    from ccpp_tui.maps.ros_yaml import YAML_SUFFIXES, read_map_yaml
 
     if path.suffix.lower() not in YAML_SUFFIXES:
         return None
@@ -579,27 +579,27 @@ def check_picture_size(args: argparse.Namespace, grid: Grid) -> None:
 
 def write_path_exports(args: argparse.Namespace, plan: Plan, grid: Grid, robot: RobotModel) -> None:
     """Write the files asked for with --waypoints, --ros-path, --geojson and --png."""
-    from ccpp_tui.export import metric, picture
+    from ccpp_tui.export import metres, picture
 
-    frame = metric.frame_of(grid, robot.cell_size)
+    frame = metres.frame_of(grid, robot.cell_size)
     frame_id = args.frame_id
     if args.waypoints:
         with writing(args.waypoints):
-            metric.write_waypoints_csv(plan, frame, args.waypoints)
+            metres.write_waypoints_csv(plan, frame, args.waypoints)
     if args.ros_path:
         with writing(args.ros_path):
-            size = metric.write_ros_path(plan, frame, args.ros_path, frame_id)
-        if size > metric.ARGUMENT_LIMIT:
+            size = metres.write_ros_path(plan, frame, args.ros_path, frame_id)
+        if size > metres.ARGUMENT_LIMIT:
             print(
                 f"ccpp-tui: note: {args.ros_path} has {size:,} bytes, more than the"
-                f" {metric.ARGUMENT_LIMIT:,} Linux passes as one argument, so"
+                f" {metres.ARGUMENT_LIMIT:,} Linux passes as one argument, so"
                 ' `ros2 topic pub ... "$(cat FILE)"` cannot take it: publish it with'
                 " `ros2 topic pub --once /plan nav_msgs/msg/Path --yaml-file FILE`",
                 file=sys.stderr,
             )
     if args.geojson:
         with writing(args.geojson):
-            metric.write_geojson(plan, frame, args.geojson, frame_id)
+            metres.write_geojson(plan, frame, args.geojson, frame_id)
     if args.png:
         with writing(args.png):
             picture.write_plan_png(

@@ -22,7 +22,7 @@ from ccpp_tui.commands.options import (
     write_exports,
     write_path_exports,
 )
-from ccpp_tui.grid import Grid
+from ccpp_tui.maps.grid import Grid
 from ccpp_tui.planner import Plan
 from ccpp_tui.planner.registry import DEFAULT_PLANNER, plan_with
 

@@ -1,6 +1,6 @@
 """``ccpp-tui simulate MAP``: a simulated robot on a pseudo-terminal, for the monitor to watch.
 
-With ``--stream`` it is a version-2 robot (:mod:`ccpp_tui.robot.stream_robot`)
+With ``--stream`` it is a version-2 robot (:mod:`ccpp_tui.robot.sim.streaming`)
 that holds no path and drives what the monitor streams to it.
 """
 
@@ -18,9 +18,9 @@ from ccpp_tui.commands.options import (
     load_with_start,
 )
 from ccpp_tui.errors import InputError
-from ccpp_tui.grid import Cell, Grid
-from ccpp_tui.robot.simulator import LineNoise, PtyPort, SimulatedRobot, StreamPort, drive
-from ccpp_tui.robot.stream_robot import BitNoise, StreamRobot, drive_stream
+from ccpp_tui.maps.grid import Cell, Grid
+from ccpp_tui.robot.sim.follower import LineNoise, PtyPort, SimulatedRobot, StreamPort, drive
+from ccpp_tui.robot.sim.streaming import BitNoise, StreamRobot, drive_stream
 
 #: argparse types
 _PROBABILITY = bounded_number(float, 0, 1)

@@ -19,7 +19,7 @@ import numpy as np
 
 from ccpp_tui.errors import InputError
 from ccpp_tui.files import check_regular_file, write_atomic, writing
-from ccpp_tui.grid import Cell
+from ccpp_tui.maps.grid import Cell
 from ccpp_tui.planner import Plan, RobotModel
 
 SKETCH_NAME = "ccpp_follower"

@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from ccpp_tui.files import write_atomic
-from ccpp_tui.grid import Grid, MapFrame
+from ccpp_tui.maps.grid import Grid, MapFrame
 from ccpp_tui.planner import Plan
 from ccpp_tui.planner.plan import BACK_REVISIT
 

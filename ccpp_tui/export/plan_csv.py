@@ -20,7 +20,7 @@ import numpy as np
 
 from ccpp_tui.errors import InputError
 from ccpp_tui.files import write_atomic
-from ccpp_tui.grid import Cell, Grid
+from ccpp_tui.maps.grid import Cell, Grid
 from ccpp_tui.planner import MoveKind, Plan
 
 #: The header rows of the three sections, in file order.  Sections are

@@ -45,7 +45,7 @@ from itertools import pairwise
 import numpy as np
 
 from ccpp_tui.planner.boustrophedon import boustrophedon_path
-from ccpp_tui.planner.ccpp import CoveragePlanner
+from ccpp_tui.planner.ccost import CCostPlanner
 from ccpp_tui.planner.flat import BLOCKED, COVERED, FREE, FlatMap
 from ccpp_tui.planner.metrics import RobotModel
 from ccpp_tui.planner.plan import BACK_ARRIVE, BACK_REVISIT
@@ -88,9 +88,7 @@ class DrivePlanner(PathPlanner):
 def paper_path(flat: FlatMap, origin: int, order: str) -> list[int]:
     """The paper's planner's path (``ccost``) from ``origin`` in ``order``, as flat indices."""
     covered = (flat.initial == COVERED)[1:-1, 1:-1]
-    planner = CoveragePlanner(
-        flat.grid, flat.cell(origin), order, covered if covered.any() else None
-    )
+    planner = CCostPlanner(flat.grid, flat.cell(origin), order, covered if covered.any() else None)
     planner.run()
     xy = planner.path_xy()
     flat_path: list[int] = ((xy[:, 1] + 1) * flat.pw + xy[:, 0] + 1).tolist()

@@ -23,7 +23,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ccpp_tui.grid import Cell, Grid
+from ccpp_tui.maps.grid import Cell, Grid
 
 FREE = 0
 COVERED = 1

@@ -20,7 +20,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from ccpp_tui.grid import Cell
+from ccpp_tui.maps.grid import Cell
 from ccpp_tui.planner.metrics import PlanStats, RobotModel, count_turns
 
 # Move codes (:attr:`Plan.codes`).  A backtracking episode is a run of

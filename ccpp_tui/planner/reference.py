@@ -7,7 +7,7 @@ check on every neighbour, and a ``collections.deque`` breadth-first search
 with a parent dictionary for backtracking.
 
 It exists for two reasons.  It is the correctness oracle for the optimised
-:class:`ccpp_tui.planner.CoveragePlanner` (it shares none of its code, so the
+:class:`ccpp_tui.planner.CCostPlanner` (it shares none of its code, so the
 two agreeing on a path means something), and it is the honest baseline of
 ``ccpp-tui bench``'s "times faster than a straightforward loop" ratio.
 
@@ -24,8 +24,8 @@ from __future__ import annotations
 from collections import deque
 from dataclasses import dataclass
 
-from ccpp_tui.grid import Cell, Grid
-from ccpp_tui.planner.ccpp import DEFAULT_ORDER, check_order
+from ccpp_tui.maps.grid import Cell, Grid
+from ccpp_tui.planner.base import DEFAULT_ORDER, check_order
 from ccpp_tui.planner.plan import MoveKind
 
 #: (dx, dy) of each direction letter; north is y + 1.

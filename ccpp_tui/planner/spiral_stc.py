@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ccpp_tui.grid import Cell
+from ccpp_tui.maps.grid import Cell
 from ccpp_tui.planner.flat import FlatMap
 from ccpp_tui.planner.stepping import PathPlanner
 

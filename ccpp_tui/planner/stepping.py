@@ -1,6 +1,6 @@
 """The stepping API over a path planned in one batch: one adapter for every such planner.
 
-The paper's :class:`~ccpp_tui.planner.CoveragePlanner` is a state machine
+The paper's :class:`~ccpp_tui.planner.CCostPlanner` is a state machine
 that plans as it steps.  The other planners compute their whole path first
 (a spanning tree, a distance transform or an improvement pass needs the whole
 map); :class:`PathPlanner` then replays that path with the same interface:
@@ -27,9 +27,9 @@ from abc import ABC, abstractmethod
 
 import numpy as np
 
-from ccpp_tui.grid import Cell, Grid
-from ccpp_tui.planner.ccpp import DEFAULT_ORDER, GridViews, check_order, initial_costs
-from ccpp_tui.planner.flat import BLOCKED, COVERED, FlatMap
+from ccpp_tui.maps.grid import Cell, Grid
+from ccpp_tui.planner.base import COVER_TAG, DEFAULT_ORDER, GridViews, check_order, initial_costs
+from ccpp_tui.planner.flat import COVERED, FlatMap
 from ccpp_tui.planner.metrics import PlanStats, RobotModel, count_turns
 from ccpp_tui.planner.plan import (
     _KIND_OF_CODE,
@@ -38,15 +38,9 @@ from ccpp_tui.planner.plan import (
     GREEDY,
     START,
     Move,
-    MoveKind,
     Plan,
     PlannerState,
-    kinds_of,
 )
-
-_COST_MASK = 15
-_COVER_TAG = 16
-_STATE_OF_ENTRY = bytes(min(entry >> 4, 255) for entry in range(256))
 
 
 def move_codes(flat_path: np.ndarray, precovered: np.ndarray) -> bytes:
@@ -144,7 +138,7 @@ class PathPlanner(GridViews, ABC):
             cost = np.zeros(state.shape, dtype=np.intp)
             # Section II and equation 1: walls, the outside and covered cells count.
             cost[1:-1, 1:-1] = initial_costs(state[1:-1, 1:-1] != 0)
-            self._cells = (cost + _COVER_TAG * state.astype(np.intp)).ravel().tolist()
+            self._cells = (cost + COVER_TAG * state.astype(np.intp)).ravel().tolist()
             self._visits: list[int] = visits.tolist()
             self._covered = int(np.count_nonzero(state == COVERED))
         return self._cells
@@ -185,28 +179,11 @@ class PathPlanner(GridViews, ABC):
             raise IndexError(step)
         return self._move_at(step)
 
-    def cost(self, x: int, y: int) -> int | None:
-        entry = self._stepping_state()[(y + 1) * self._pw + x + 1]
-        return None if entry >> 4 == BLOCKED else entry & _COST_MASK
-
-    def is_covered(self, x: int, y: int) -> bool:
-        return self._stepping_state()[(y + 1) * self._pw + x + 1] >> 4 == COVERED
-
-    def row_costs(self, y: int, x0: int = 0, x1: int | None = None) -> list[int]:
-        base = (y + 1) * self._pw + 1
-        row = self._stepping_state()[base + x0 : base + (self.grid.width if x1 is None else x1)]
-        return [entry & _COST_MASK for entry in row]
-
-    def row_covered(self, y: int, x0: int = 0, x1: int | None = None) -> bytes:
-        base = (y + 1) * self._pw + 1
-        row = self._stepping_state()[base + x0 : base + (self.grid.width if x1 is None else x1)]
-        return bytes(row).translate(_STATE_OF_ENTRY)
+    def _cell_entries(self) -> list[int]:
+        return self._stepping_state()
 
     def path_codes(self) -> bytes:
         return self._codes[: self._at + 1]
-
-    def path_kinds(self) -> list[MoveKind]:
-        return kinds_of(self.path_codes())
 
     def reachable_count(self) -> int:
         """Free cells reachable from the start (a flood fill for an incomplete planner, cached)."""
@@ -305,15 +282,10 @@ class PathPlanner(GridViews, ABC):
     def _set_covered(self, index: int, covered: bool) -> None:
         change = 1 if covered else -1
         cells = self._stepping_state()
-        cells[index] += change * _COVER_TAG
+        cells[index] += change * COVER_TAG
         self._covered += change
         for offset in self._ring:
             cells[index + offset] += change
-
-    def _entries(self) -> np.ndarray:
-        height, width = self.grid.height, self.grid.width
-        entries = np.array(self._stepping_state(), dtype=np.intp)
-        return entries.reshape(height + 2, width + 2)[1:-1, 1:-1]
 
     def _stats(self, xy: np.ndarray, seconds: float | None, robot: RobotModel | None) -> PlanStats:
         robot = robot or self.robot

@@ -7,7 +7,7 @@ printable ASCII without ``$`` or ``*``.  The CRC rather than NMEA's XOR:
 it catches every error of an odd number of bits and every burst of up to 8
 bits, where the XOR misses two flips of the same bit in different bytes;
 other errors pass with a chance of 1 in 256.  Protocol version 2
-(:mod:`ccpp_tui.robot.stream`) sends every line this way.
+(:mod:`ccpp_tui.robot.feeder`) sends every line this way.
 """
 
 from __future__ import annotations

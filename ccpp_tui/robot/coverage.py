@@ -36,7 +36,7 @@ from typing import Any
 
 import numpy as np
 
-from ccpp_tui.grid import Cell, Grid
+from ccpp_tui.maps.grid import Cell, Grid
 from ccpp_tui.planner import DEFAULT_ORDER, Plan
 from ccpp_tui.planner.registry import DEFAULT_PLANNER, create
 from ccpp_tui.robot.protocol import (

@@ -27,7 +27,7 @@ every line instead of parsing it, logs what the session makes of it, writes
 the lines the session queues (after each line, and from its
 :meth:`LinkSession.poll` between reads), and passes ``PAUSE``, ``RESUME``
 and ``STOP`` through it.  Version 2's
-:class:`~ccpp_tui.robot.stream.StreamFeeder` is one: it answers the robot
+:class:`~ccpp_tui.robot.feeder.StreamFeeder` is one: it answers the robot
 and streams the path from the link's own thread, so a replan never waits
 on the UI, and it parses version-1 lines as the link would until a checked
 line arrives.  :attr:`RobotLink.session` may be replaced from another thread

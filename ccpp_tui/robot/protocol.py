@@ -25,7 +25,7 @@ import unicodedata
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from ccpp_tui.grid import Cell
+from ccpp_tui.maps.grid import Cell
 
 if TYPE_CHECKING:
     from ccpp_tui.planner import Plan
@@ -73,7 +73,7 @@ class Malformed:
 
 @dataclass(frozen=True, slots=True)
 class Corrupt:
-    """A line that failed the version-2 check (:mod:`ccpp_tui.robot.stream`): it changes nothing."""
+    """A line that failed the version-2 check (:mod:`ccpp_tui.robot.feeder`): it changes nothing."""
 
     reason: str
 

@@ -12,7 +12,7 @@ Layout of the one main screen, :class:`MapScreen`::
     KeyBar #keys           the keys of the current mode, help and quit
 
 Each mode is its own room: Edit mode in ``ui/edit_mode.py``, Plan mode in
-``ui/plan_mode.py`` (mixins of :class:`~ccpp_tui.ui.mode_screen.ModeScreen`,
+``ui/plan_mode.py`` (mixins of :class:`~ccpp_tui.ui.modes.base.ModeScreen`,
 which holds the document, the status line and files), Monitor mode in
 ``ui/monitor.py`` (a panel that binds its own keys).  The keys are tables in
 ``ui/keys.py``; :meth:`MapScreen.check_action` lets each mode run the actions
@@ -37,12 +37,11 @@ from textual.containers import Container, Horizontal, Vertical
 from textual.screen import Screen
 from textual.widgets import ContentSwitcher, Header, Static, Tab, Tabs
 
-from ccpp_tui.editing import MapDocument
-from ccpp_tui.grid import Grid
+from ccpp_tui.maps.document import MapDocument
+from ccpp_tui.maps.grid import Grid
 from ccpp_tui.planner import DEFAULT_ORDER, Plan
 from ccpp_tui.planner.registry import DEFAULT_PLANNER
 from ccpp_tui.robot.link import LinkOptions, LinkState
-from ccpp_tui.ui.edit_mode import EditMode
 from ccpp_tui.ui.keys import (
     ACTION_MODES,
     EDIT_KEYS,
@@ -53,11 +52,12 @@ from ccpp_tui.ui.keys import (
     SCREEN_KEYS,
     Mode,
 )
-from ccpp_tui.ui.mode_screen import PreferencesChanged
-from ccpp_tui.ui.monitor import MonitorPanel
+from ccpp_tui.ui.modes.base import PreferencesChanged
+from ccpp_tui.ui.modes.edit import EditMode
+from ccpp_tui.ui.modes.monitor import MonitorPanel
+from ccpp_tui.ui.modes.plan import PlanMode
 from ccpp_tui.ui.monitor_run import PreparedRun, prepare_run
 from ccpp_tui.ui.palette import ScreenActionsProvider
-from ccpp_tui.ui.plan_mode import PlanMode
 from ccpp_tui.ui.preferences import Preferences, load_preferences, save_preferences
 from ccpp_tui.ui.screens.help import HelpRow, HelpScreen
 from ccpp_tui.ui.screens.open_map import OpenMapDialog

@@ -3,7 +3,7 @@
 On a 4096x4096 map the coverage state, the feeder and the planned path's
 arrows take seconds to build (a list of every planned cell, masks of the
 map), so the map screen builds them in a background job and the panel only
-draws them (:meth:`~ccpp_tui.ui.monitor.MonitorPanel.begin_run`).  The job
+draws them (:meth:`~ccpp_tui.ui.modes.monitor.MonitorPanel.begin_run`).  The job
 looks at whether it was cancelled between the pieces.
 """
 
@@ -12,13 +12,13 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from ccpp_tui.grid import Grid
+from ccpp_tui.maps.grid import Grid
 from ccpp_tui.planner import Plan
 from ccpp_tui.planner.registry import DEFAULT_PLANNER
 from ccpp_tui.robot.coverage import CoverageState
-from ccpp_tui.robot.stream import StreamFeeder
+from ccpp_tui.robot.feeder import StreamFeeder
+from ccpp_tui.ui.drawing.trail import Trail
 from ccpp_tui.ui.long_lived import freeze_long_lived
-from ccpp_tui.ui.widgets.trail import Trail
 
 
 @dataclass

@@ -2,7 +2,7 @@
 
 The app never plans by itself: a :class:`PlanSession` owns one planner from
 the registry (:mod:`ccpp_tui.planner.registry`; the paper's
-:class:`~ccpp_tui.planner.CoveragePlanner` by default), the same object
+:class:`~ccpp_tui.planner.CCostPlanner` by default), the same object
 ``ccpp-tui plan --planner NAME`` runs.  It runs it once to the end to learn
 the plan's length and where its backtracks begin (for "step k of n" and the
 jump to the next backtrack), then resets it to move 0 and steps it for the
@@ -16,12 +16,12 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from ccpp_tui.grid import Cell, Grid
+from ccpp_tui.maps.grid import Cell, Grid
 from ccpp_tui.planner import Move, Plan, PlanStats, RobotModel
 from ccpp_tui.planner.plan import PlanPrefixes
 from ccpp_tui.planner.registry import DEFAULT_PLANNER, create
+from ccpp_tui.ui.drawing.trail import Trail
 from ccpp_tui.ui.long_lived import freeze_long_lived
-from ccpp_tui.ui.widgets.trail import Trail
 
 #: play speeds in steps a second, from the slowest; ``+`` and ``-`` move along it
 SPEEDS = (1, 2, 5, 10, 20, 50, 100, 200, 500, 1000, 2000)

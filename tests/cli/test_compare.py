@@ -8,7 +8,7 @@ import shutil
 from pathlib import Path
 
 from ccpp_tui.planner.registry import planner_names
-from tests.cli.test_plan import ccpp
+from tests.cli.helpers import ccpp
 from tests.helpers import MAPS_DIR
 
 ROOM = str(MAPS_DIR / "room.txt")

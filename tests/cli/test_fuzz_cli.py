@@ -40,7 +40,7 @@ from hypothesis import strategies as st
 
 from ccpp_tui.cli import COMMANDS, build_app_parser, build_command_parser, main
 from ccpp_tui.errors import InputError
-from tests.cli.hostile import TINY_MAP, tiny_recording
+from tests.cli.helpers import TINY_MAP, tiny_recording
 from tests.helpers import MAPS_DIR
 
 #: Values any option may get: nothing here may end in a traceback.

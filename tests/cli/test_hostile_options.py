@@ -17,7 +17,7 @@ from pathlib import Path
 import pytest
 
 from ccpp_tui.cli import main
-from tests.cli.hostile import tiny_recording
+from tests.cli.helpers import tiny_recording
 from tests.helpers import MAPS_DIR, REPO
 
 ROOM = str(MAPS_DIR / "room.txt")

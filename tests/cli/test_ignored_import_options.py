@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 
 from ccpp_tui.cli import build_app_parser, main
-from tests.cli.hostile import TINY_MAP, tiny_recording
-from tests.occupancy_files import write_map_yaml, write_pgm
+from tests.cli.helpers import TINY_MAP, tiny_recording
+from tests.maps.helpers import write_map_yaml, write_pgm
 
 #: The occupancy-only options, each away from its default.
 IGNORED = ["--robot-radius", "0.3", "--unknown", "free", "--resolution", "0.05",

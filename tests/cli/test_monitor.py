@@ -22,8 +22,8 @@ from pathlib import Path
 import pytest
 
 from ccpp_tui.cli import main
-from ccpp_tui.maps import load_map
-from ccpp_tui.planner import plan_coverage
+from ccpp_tui.maps.load import load_map
+from ccpp_tui.planner.ccost import plan_coverage
 from ccpp_tui.robot.recording import iter_recording
 from tests.helpers import MAPS_DIR, REPO
 

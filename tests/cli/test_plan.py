@@ -4,31 +4,20 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
-from ccpp_tui.bench import random_obstacles
-from ccpp_tui.maps import save_map
-from ccpp_tui.planner import plan_coverage
-from tests.helpers import MAPS_DIR, REPO
+from ccpp_tui.bench.suite import random_obstacles
+from ccpp_tui.maps.load import save_map
+from ccpp_tui.planner.ccost import plan_coverage
+from tests.cli.helpers import ccpp
+from tests.helpers import MAPS_DIR
 
 STATS_KEYS = {
     "moves", "covered", "reachable", "unreachable", "coverage", "revisits",
     "turns", "backtracks", "seconds", "drive_seconds",
 }  # fmt: skip
-
-
-def ccpp(*args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "ccpp_tui", *args],
-        capture_output=True,
-        text=True,
-        cwd=REPO,
-        timeout=120,
-    )
 
 
 def test_plan_json_is_one_object_with_the_contract() -> None:

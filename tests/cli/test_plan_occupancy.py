@@ -15,7 +15,7 @@ import yaml
 from PIL import Image
 
 from tests.helpers import MAPS_DIR, REPO
-from tests.occupancy_files import ros_maps_dir, write_map_yaml, write_pgm
+from tests.maps.helpers import ros_maps_dir, write_map_yaml, write_pgm
 
 
 def ccpp(*args: str, cwd: Path = REPO) -> subprocess.CompletedProcess[str]:

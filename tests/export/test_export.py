@@ -28,9 +28,10 @@ from ccpp_tui.export.arduino import (
     write_stream_sketch_folder,
 )
 from ccpp_tui.export.plan_csv import format_plan_csv, parse_plan_csv, read_plan_csv, write_plan_csv
-from ccpp_tui.grid import Grid
-from ccpp_tui.maps import load_map
-from ccpp_tui.planner import MoveKind, RobotModel, path_arrays, plan_coverage
+from ccpp_tui.maps.grid import Grid
+from ccpp_tui.maps.load import load_map
+from ccpp_tui.planner import MoveKind, RobotModel, path_arrays
+from ccpp_tui.planner.ccost import plan_coverage
 from tests.helpers import MAPS_DIR
 
 

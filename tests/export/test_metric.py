@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 import yaml
 
-from ccpp_tui.export import metric
-from ccpp_tui.export.metric import (
+from ccpp_tui.export import metres as metric
+from ccpp_tui.export.metres import (
     format_geojson,
     format_ros_path,
     format_waypoints_csv,
@@ -20,8 +20,8 @@ from ccpp_tui.export.metric import (
     outline,
     write_ros_path,
 )
-from ccpp_tui.grid import Grid, MapFrame
-from ccpp_tui.planner import plan_coverage
+from ccpp_tui.maps.grid import Grid, MapFrame
+from ccpp_tui.planner.ccost import plan_coverage
 
 # The paper's Figure 11 map: 5 x 5 with an L of obstacles.
 FIG11 = Grid.from_rows(["S....", ".##..", ".#...", ".....", "....."][::-1])

@@ -10,11 +10,12 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from ccpp_tui.export.metric import poses
-from ccpp_tui.maps import MapError, load_map
-from ccpp_tui.occupancy import ImportSettings
-from ccpp_tui.planner import plan_coverage
-from tests.occupancy_files import write_map_yaml, write_pgm
+from ccpp_tui.errors import MapError
+from ccpp_tui.export.metres import poses
+from ccpp_tui.maps.load import load_map
+from ccpp_tui.maps.occupancy import ImportSettings
+from ccpp_tui.planner.ccost import plan_coverage
+from tests.maps.helpers import write_map_yaml, write_pgm
 
 
 @st.composite

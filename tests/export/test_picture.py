@@ -20,9 +20,9 @@ from ccpp_tui.export.picture import (
     picture_bytes,
     render_plan,
 )
-from ccpp_tui.grid import Grid
-from ccpp_tui.maps import load_map
-from ccpp_tui.planner import plan_coverage
+from ccpp_tui.maps.grid import Grid
+from ccpp_tui.maps.load import load_map
+from ccpp_tui.planner.ccost import plan_coverage
 from tests.helpers import MAPS_DIR
 
 

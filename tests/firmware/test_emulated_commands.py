@@ -8,16 +8,12 @@ receiver, byte by byte, as over USB.
 
 from __future__ import annotations
 
-import queue
-import subprocess
-import threading
-import time
 from collections.abc import Callable
 from pathlib import Path
 
 import pytest
 
-from tests.firmware.helpers import Firmware
+from tests.firmware.helpers import Firmware, Robot
 
 #: 20 ms a cell, so the room's 645 steps take seconds and the commands arrive mid-path.
 COMMAND_TEST_FLAGS = (
@@ -26,66 +22,6 @@ COMMAND_TEST_FLAGS = (
     "-DCCPP_START_DELAY_MS=0",
     "-DCCPP_HALT_WHEN_FINISHED",
 )
-WAIT = 20.0
-
-
-class Robot:
-    """The emulated robot: lines it printed so far, and a way to send it commands."""
-
-    def __init__(self, harness: Path, elf: Path) -> None:
-        self.process = subprocess.Popen(
-            [str(harness), str(elf)], stdin=subprocess.PIPE, stdout=subprocess.PIPE
-        )
-        self.lines: list[str] = []
-        self._arrived: queue.Queue[str | None] = queue.Queue()
-        threading.Thread(target=self._read, daemon=True).start()
-
-    def _read(self) -> None:
-        assert self.process.stdout is not None
-        for raw in self.process.stdout:
-            self._arrived.put(raw.decode("ascii", errors="replace").rstrip("\r\n"))
-        self._arrived.put(None)
-
-    def wait_for(self, done: Callable[[list[str]], bool], timeout: float = WAIT) -> None:
-        deadline = time.monotonic() + timeout
-        while not done(self.lines):
-            line = self._arrived.get(timeout=max(0.0, deadline - time.monotonic()))
-            if line is None:
-                raise AssertionError(f"the firmware ended early: {self.lines[-5:]}")
-            self.lines.append(line)
-
-    def drain(self, seconds: float) -> None:
-        """Collect whatever arrives in the next ``seconds``."""
-        deadline = time.monotonic() + seconds
-        while (left := deadline - time.monotonic()) > 0:
-            try:
-                line = self._arrived.get(timeout=left)
-            except queue.Empty:
-                return
-            if line is None:
-                return
-            self.lines.append(line)
-
-    def send(self, text: str) -> None:
-        assert self.process.stdin is not None
-        self.process.stdin.write(text.encode() + b"\n")
-        self.process.stdin.flush()
-
-    def positions(self) -> list[tuple[int, int]]:
-        return [
-            (int(x), int(y))
-            for line in self.lines
-            if line.startswith("POS,")
-            for x, y in [line[4:].split(",")]
-        ]
-
-    def close(self) -> int:
-        try:
-            return self.process.wait(timeout=WAIT)
-        finally:
-            if self.process.poll() is None:
-                self.process.kill()
-                self.process.wait()
 
 
 def count(keyword: str) -> Callable[[list[str]], int]:

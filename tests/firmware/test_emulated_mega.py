@@ -22,8 +22,8 @@ from pathlib import Path
 
 import pytest
 
-from ccpp_tui.grid import Grid
-from ccpp_tui.maps import save_map
+from ccpp_tui.maps.grid import Grid
+from ccpp_tui.maps.load import save_map
 from ccpp_tui.robot.simavr import EMULATOR_PREFIX, UNDECODED_PREFIX
 from tests.firmware.helpers import EMULATOR_FLAGS, Firmware, monitor_exec, monitor_in_simavr
 

@@ -15,10 +15,9 @@ from pathlib import Path
 
 import pytest
 
-from ccpp_tui.maps import load_map
+from ccpp_tui.maps.load import load_map
 from ccpp_tui.robot.checked import frame, unframe
-from tests.firmware.helpers import Firmware, monitor_exec
-from tests.firmware.test_emulated_commands import Robot
+from tests.firmware.helpers import Firmware, Robot, monitor_exec
 from tests.helpers import MAPS_DIR
 from tests.robot.helpers import reachable
 

@@ -23,8 +23,8 @@ import subprocess
 import sys
 
 from ccpp_tui.robot.checked import unframe
+from ccpp_tui.robot.feeder import STEP_OF
 from ccpp_tui.robot.protocol import LineBuffer
-from ccpp_tui.robot.stream import STEP_OF
 
 
 def cell_argument(text: str) -> tuple[int, int]:

@@ -11,11 +11,10 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from ccpp_tui.editing import (
-    CellsEdit,
-    EditRefused,
-    GridEdit,
-    MapDocument,
+from ccpp_tui.maps.document import CellsEdit, EditRefused, GridEdit, MapDocument
+from ccpp_tui.maps.grid import Grid
+from ccpp_tui.maps.load import load_map
+from ccpp_tui.maps.shapes import (
     Tool,
     ellipse_cells,
     line_cells,
@@ -23,8 +22,6 @@ from ccpp_tui.editing import (
     shape_cells,
     square_corner,
 )
-from ccpp_tui.grid import Grid
-from ccpp_tui.maps import load_map
 
 
 def cells(xs: np.ndarray, ys: np.ndarray) -> set[tuple[int, int]]:

@@ -7,8 +7,10 @@ from pathlib import Path
 import pytest
 
 from ccpp_tui.cli import main
-from ccpp_tui.maps import MAX_MAP_BYTES, MapError, load_map, parse_map, save_map
-from tests.capped import run_capped
+from ccpp_tui.errors import MapError
+from ccpp_tui.maps.load import MAX_MAP_BYTES, load_map, save_map
+from ccpp_tui.maps.text import parse_map
+from tests.helpers import run_capped
 
 
 def error_of(text: str) -> MapError:

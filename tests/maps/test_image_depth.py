@@ -17,9 +17,10 @@ from hypothesis import given
 from hypothesis import strategies as st
 from PIL import Image
 
-from ccpp_tui.maps import load_map
-from ccpp_tui.occupancy import ImportSettings, read_grey
-from tests.occupancy_files import write_map_yaml, write_pgm
+from ccpp_tui.maps.image import read_grey
+from ccpp_tui.maps.load import load_map
+from ccpp_tui.maps.occupancy import ImportSettings
+from tests.maps.helpers import write_map_yaml, write_pgm
 
 #: The 8-bit greys the map saver writes: free, unknown, occupied.
 SAVER_GREYS = np.array([254, 205, 0])

@@ -10,16 +10,10 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from ccpp_tui.grid import MAX_SIDE, Grid
-from ccpp_tui.maps import (
-    MapError,
-    format_movingai,
-    format_text,
-    load_map,
-    parse_map,
-    parse_map_bytes,
-    save_map,
-)
+from ccpp_tui.errors import MapError
+from ccpp_tui.maps.grid import MAX_SIDE, Grid
+from ccpp_tui.maps.load import load_map, save_map
+from ccpp_tui.maps.text import format_movingai, format_text, parse_map, parse_map_bytes
 from tests.strategies import grids
 
 

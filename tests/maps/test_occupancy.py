@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from ccpp_tui.errors import InputError
-from ccpp_tui.maps import MapError, load_map
-from ccpp_tui.occupancy import (
+from ccpp_tui.errors import InputError, MapError
+from ccpp_tui.maps.load import load_map
+from ccpp_tui.maps.occupancy import (
     FREE,
     OCCUPIED,
     UNKNOWN,
@@ -21,9 +21,9 @@ from ccpp_tui.occupancy import (
     import_ros_map,
     threshold_table,
 )
-from ccpp_tui.planner import plan_coverage
+from ccpp_tui.planner.ccost import plan_coverage
 from tests.helpers import MAPS_DIR
-from tests.occupancy_files import ros_maps_dir, write_map_yaml, write_pgm
+from tests.maps.helpers import ros_maps_dir, write_map_yaml, write_pgm
 
 WHITE, BLACK, SAVER_FREE, SAVER_UNKNOWN = 255, 0, 254, 205
 
@@ -403,7 +403,7 @@ def test_ipa_floor_plans_with_a_resolution() -> None:
 def test_footprint_matches_a_direct_distance_check_on_depot() -> None:
     """The fast rule against the definition, pixel by pixel, on part of a real map."""
     folder = ros_maps_dir()
-    from ccpp_tui.occupancy import read_grey
+    from ccpp_tui.maps.image import read_grey
 
     grey = read_grey(folder / "depot.pgm").grey
     classes, _ = classify_pixels(grey[-80:, :120], None, "trinary", False, 0.65, 0.25)

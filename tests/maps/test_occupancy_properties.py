@@ -6,7 +6,12 @@ import numpy as np
 from hypothesis import given
 from hypothesis import strategies as st
 
-from ccpp_tui.occupancy import footprint_free, free_area_covered, grid_shape, largest_region_start
+from ccpp_tui.maps.occupancy import (
+    footprint_free,
+    free_area_covered,
+    grid_shape,
+    largest_region_start,
+)
 
 #: Slack for the float comparison at exactly the robot radius.
 EPSILON = 1e-9
@@ -135,8 +140,9 @@ def test_a_cut_or_damaged_image_is_a_grid_or_one_map_error(
     import tempfile
     from pathlib import Path
 
-    from ccpp_tui.maps import MapError, load_map
-    from ccpp_tui.occupancy import ImportSettings
+    from ccpp_tui.errors import MapError
+    from ccpp_tui.maps.load import load_map
+    from ccpp_tui.maps.occupancy import ImportSettings
 
     data = bytearray(GOOD_PGM)
     for index, value in changes:

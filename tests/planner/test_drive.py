@@ -16,7 +16,7 @@ import numpy as np
 from hypothesis import given
 from hypothesis import strategies as st
 
-from ccpp_tui.grid import Grid
+from ccpp_tui.maps.grid import Grid
 from ccpp_tui.planner.drive import (
     SWEEPS,
     _blocks_near,
@@ -177,7 +177,7 @@ def test_the_drive_planner_never_drives_longer_than_a_complete_peer(
 
 def test_on_a_narrow_cluttered_strip_the_drive_planner_beats_the_wavefront() -> None:
     """A 5x76 strip, 16% of it small obstacles: lanes alone drove 8% longer than the wavefront."""
-    from ccpp_tui.bench import small_obstacles
+    from ccpp_tui.bench.suite import small_obstacles
 
     grid = small_obstacles(5, 76, 0.155, 1)
     reachable = FlatMap(grid).reachable_mask(FlatMap(grid).index((0, 0)))
@@ -238,7 +238,7 @@ def test_replanning_from_a_covered_cell_with_the_drive_planner() -> None:
     """A replan starts where the robot stands, on covered ground; its first move
     onto an uncovered cell once read as the end of a backtrack, and the
     improvement pass then failed on an arrival without a trip."""
-    from ccpp_tui.maps import load_map
+    from ccpp_tui.maps.load import load_map
     from ccpp_tui.planner.registry import create
     from tests.helpers import MAPS_DIR
 

@@ -14,10 +14,11 @@ import numpy as np
 import pytest
 from hypothesis import given
 
-from ccpp_tui.bench import scattered_cells, small_obstacles, sparse_rectangles
-from ccpp_tui.grid import Cell, Grid
-from ccpp_tui.maps import load_map
-from ccpp_tui.planner import CoveragePlanner, MoveKind, ccpp, path_arrays, plan_coverage
+from ccpp_tui.bench.suite import scattered_cells, small_obstacles, sparse_rectangles
+from ccpp_tui.maps.grid import Cell, Grid
+from ccpp_tui.maps.load import load_map
+from ccpp_tui.planner import MoveKind, ccost, path_arrays
+from ccpp_tui.planner.ccost import CCostPlanner, plan_coverage
 from ccpp_tui.planner.reference import reference_plan
 from tests.helpers import MAPS_DIR
 from tests.strategies import ORDERS, grids_with_start
@@ -81,7 +82,7 @@ def test_fast_planner_matches_the_reference_on_movingai_maps(movingai: Path) -> 
 
 def test_step_back_after_a_full_run_restores_move_zero() -> None:
     grid = small_obstacles(40, 30, 0.1, seed=5)
-    planner = CoveragePlanner(grid)
+    planner = CCostPlanner(grid)
     costs, covered = planner.cost_grid(), planner.covered_grid()
     planner.run()
     while planner.step_back() is not None:
@@ -101,7 +102,7 @@ def test_numpy_search_levels_give_the_same_path(
 ) -> None:
     # Backtracking searches go on in numpy once a level is wide; forcing that
     # from the first levels on must not change a single move.
-    monkeypatch.setattr(ccpp, "_WIDE_LEVEL", wide_level)
+    monkeypatch.setattr(ccost, "_WIDE_LEVEL", wide_level)
     for grid in (
         load_map(MAPS_DIR / "room.txt"),
         load_map(MAPS_DIR / "arbitrary.txt"),
@@ -117,17 +118,17 @@ def test_numpy_search_levels_match_the_reference_on_random_maps(
     case: tuple[Grid, Cell, str],
 ) -> None:
     grid, start, order = case
-    wide_level = ccpp._WIDE_LEVEL
-    ccpp._WIDE_LEVEL = 1
+    wide_level = ccost._WIDE_LEVEL
+    ccost._WIDE_LEVEL = 1
     try:
         assert_same_as_reference(grid, start, order)
     finally:
-        ccpp._WIDE_LEVEL = wide_level
+        ccost._WIDE_LEVEL = wide_level
 
 
 def test_plan_lists_are_built_once_from_the_packed_arrays() -> None:
     grid = small_obstacles(30, 20, 0.1, seed=8)
-    planner = CoveragePlanner(grid)
+    planner = CCostPlanner(grid)
     plan = planner.run()
     assert plan.path == planner.path_cells() == reference_plan(grid).path
     assert plan.kinds == planner.path_kinds()

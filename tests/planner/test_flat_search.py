@@ -16,7 +16,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from ccpp_tui.grid import Grid
+from ccpp_tui.maps.grid import Grid
 from ccpp_tui.planner.flat import COVERED, WALL, WIDE_LEVEL, FlatMap
 from tests.strategies import grids
 

@@ -7,9 +7,10 @@ import json
 from hypothesis import given
 from hypothesis import strategies as st
 
-from ccpp_tui.bench import random_obstacles
-from ccpp_tui.grid import Cell, Grid
-from ccpp_tui.planner import CoveragePlanner, MoveKind, Plan, path_arrays
+from ccpp_tui.bench.suite import random_obstacles
+from ccpp_tui.maps.grid import Cell, Grid
+from ccpp_tui.planner import MoveKind, Plan, path_arrays
+from ccpp_tui.planner.ccost import CCostPlanner
 from ccpp_tui.planner.metrics import PlanStats
 from tests.strategies import grids_with_start
 
@@ -21,12 +22,12 @@ def dumped(plan: Plan) -> str:
 @given(grids_with_start(max_side=12), st.sampled_from([1, 2, 3, 7, 1 << 16]))
 def test_streamed_text_is_json_dumps_of_to_json(case: tuple[Grid, Cell, str], rows: int) -> None:
     # Chunks of 1 to 7 rows put chunk edges everywhere in the path and kinds.
-    plan = CoveragePlanner(*case).run()
+    plan = CCostPlanner(*case).run()
     assert "".join(plan.json_text(rows=rows)) == dumped(plan)
 
 
 def test_streamed_text_on_a_cluttered_map_with_walled_in_cells() -> None:
-    plan = CoveragePlanner(random_obstacles(90, 70, 0.3, seed=5)).run()
+    plan = CCostPlanner(random_obstacles(90, 70, 0.3, seed=5)).run()
     assert plan.unreachable and plan.stats.backtracks
     for rows in (1000, 4096, 1 << 16):
         assert "".join(plan.json_text(rows=rows)) == dumped(plan)
@@ -44,7 +45,7 @@ def test_streamed_text_of_a_plan_built_from_lists() -> None:
 
 def test_streamed_text_ends_with_the_extra_fields_in_order() -> None:
     # plan --json adds an imported map's metric frame after the stats.
-    plan = CoveragePlanner(random_obstacles(30, 20, 0.1, seed=2)).run()
+    plan = CCostPlanner(random_obstacles(30, 20, 0.1, seed=2)).run()
     extra = {"frame": {"origin": [-1.5, 2.0, 0.25], "cell_size": 0.05}, "free_area_covered": 0.93}
     expected = json.dumps(plan.to_json() | extra, separators=(",", ":"))
     assert "".join(plan.json_text(extra, rows=64)) == expected

@@ -5,9 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ccpp_tui.grid import Grid
-from ccpp_tui.maps import load_map
-from ccpp_tui.planner import CoveragePlanner, MoveKind, PlannerState, plan_coverage
+from ccpp_tui.maps.grid import Grid
+from ccpp_tui.maps.load import load_map
+from ccpp_tui.planner import MoveKind, PlannerState
+from ccpp_tui.planner.ccost import CCostPlanner, plan_coverage
 from tests.helpers import MAPS_DIR
 
 FIGURE_11_PREFIX = [
@@ -23,7 +24,7 @@ def figure11() -> Grid:
 
 def test_figure1_corner_start_costs_five() -> None:
     # Figure 1: a corner cell has 3 open neighbours, so 5 of its 8 are wall.
-    planner = CoveragePlanner(Grid.blank(5, 5), start=(0, 0))
+    planner = CCostPlanner(Grid.blank(5, 5), start=(0, 0))
     assert planner.cost(0, 0) == 5
     # The other corners, edges and the middle are untouched by covering (0, 0).
     assert planner.cost(4, 4) == 5
@@ -34,7 +35,7 @@ def test_figure1_corner_start_costs_five() -> None:
 def test_initial_costs_count_obstacles_and_walls(figure11: Grid) -> None:
     # Far from the start: (4, 3) touches the wall on the east (3 cells) and
     # the obstacle (3, 3) on the west.
-    planner = CoveragePlanner(figure11)
+    planner = CCostPlanner(figure11)
     assert planner.cost(4, 3) == 4
     assert planner.cost(2, 3) is None  # an obstacle's cost is infinite
     assert planner.cost_grid()[3, 2] == -1
@@ -42,7 +43,7 @@ def test_initial_costs_count_obstacles_and_walls(figure11: Grid) -> None:
 
 def test_covering_adds_one_to_each_of_eight_neighbours() -> None:
     grid = Grid.blank(5, 5)
-    planner = CoveragePlanner(grid, start=(2, 0))
+    planner = CCostPlanner(grid, start=(2, 0))
     before = planner.cost_grid()
     move = planner.step()
     assert move is not None
@@ -74,12 +75,12 @@ def test_greedy_prefers_highest_cost_then_direction_order() -> None:
     # cost 3 + 1, so the direction order alone decides.
     grid = Grid.blank(3, 3)
     for order, expected in [("NSEW", (1, 2)), ("SNEW", (1, 0)), ("EWNS", (2, 1)), ("WENS", (0, 1))]:
-        planner = CoveragePlanner(grid, start=(1, 1), order=order)
+        planner = CCostPlanner(grid, start=(1, 1), order=order)
         move = planner.step()
         assert move is not None and move.cell == expected, order
     # A higher cost beats the order: from (1, 0), north (1, 1) costs 0 + 1
     # while the corners east and west cost 5 + 1; east comes first in NSEW.
-    planner = CoveragePlanner(Grid.blank(3, 3), start=(1, 0), order="NSEW")
+    planner = CCostPlanner(Grid.blank(3, 3), start=(1, 0), order="NSEW")
     move = planner.step()
     assert move is not None and move.cell == (2, 0)  # E before W at equal cost; N is lower
 
@@ -106,7 +107,7 @@ def test_pocket_is_reached_by_the_shortest_backtrack() -> None:
     assert plan.stats.revisits == 2
     assert plan.stats.coverage == 1.0
     # The two episodes are back to back; each still has its own start.
-    planner = CoveragePlanner(grid)
+    planner = CCostPlanner(grid)
     planner.run()
     assert planner.backtrack_starts() == [4, 6]
 
@@ -115,7 +116,7 @@ def test_backtrack_episode_is_shortest_and_ends_on_uncovered() -> None:
     # Start in the middle of a corridor: the robot sweeps one way, then must
     # come back through covered cells to the other end.
     grid = Grid.from_rows(["..S..."])
-    planner = CoveragePlanner(grid, order="EWNS")
+    planner = CCostPlanner(grid, order="EWNS")
     plan = planner.run()
     # East first: (3..5, 0), then back west over (4,0)...(2,0) to (1, 0).
     assert plan.path == [(2, 0), (3, 0), (4, 0), (5, 0), (4, 0), (3, 0), (2, 0), (1, 0), (0, 0)]
@@ -153,7 +154,7 @@ def test_cost_eight_pocket_is_still_covered() -> None:
 
 
 def test_step_back_is_exact_at_every_step(figure11: Grid) -> None:
-    planner = CoveragePlanner(figure11)
+    planner = CCostPlanner(figure11)
     snapshots = [(planner.cost_grid(), planner.covered_grid(), planner.position)]
     while planner.step() is not None:
         snapshots.append((planner.cost_grid(), planner.covered_grid(), planner.position))
@@ -172,7 +173,7 @@ def test_step_back_is_exact_at_every_step(figure11: Grid) -> None:
 def test_step_back_mid_backtrack_resumes_the_same_path() -> None:
     grid = Grid.from_rows(["..S..."])
     full = plan_coverage(grid, order="EWNS").path
-    planner = CoveragePlanner(grid, order="EWNS")
+    planner = CCostPlanner(grid, order="EWNS")
     for _ in range(6):
         planner.step()
     assert planner.state is PlannerState.BACKTRACKING
@@ -183,7 +184,7 @@ def test_step_back_mid_backtrack_resumes_the_same_path() -> None:
 
 
 def test_advance_in_slices_equals_run(figure11: Grid) -> None:
-    sliced = CoveragePlanner(figure11)
+    sliced = CCostPlanner(figure11)
     made = []
     while count := sliced.advance(5):
         made.append(count)
@@ -193,7 +194,7 @@ def test_advance_in_slices_equals_run(figure11: Grid) -> None:
 
 
 def test_step_and_run_agree(figure11: Grid) -> None:
-    stepped = CoveragePlanner(figure11, order="WNES")
+    stepped = CCostPlanner(figure11, order="WNES")
     moves = []
     while (move := stepped.step()) is not None:
         moves.append(move)
@@ -208,10 +209,10 @@ def test_precovered_cells_replan_from_the_robot(figure11: Grid) -> None:
     covered = np.zeros((5, 5), dtype=bool)
     for x, y in full.path[:10]:
         covered[y, x] = True
-    fresh = CoveragePlanner(figure11)
+    fresh = CCostPlanner(figure11)
     for _ in range(9):
         fresh.step()
-    replan = CoveragePlanner(figure11, start=full.path[9], covered=covered)
+    replan = CCostPlanner(figure11, start=full.path[9], covered=covered)
     assert np.array_equal(replan.cost_grid(), fresh.cost_grid())
     rest = replan.run()
     assert rest.path == full.path[9:]
@@ -221,9 +222,9 @@ def test_precovered_cells_replan_from_the_robot(figure11: Grid) -> None:
 
 def test_bad_start_and_order_are_refused(figure11: Grid) -> None:
     with pytest.raises(ValueError, match="not a free cell"):
-        CoveragePlanner(figure11, start=(2, 2))
+        CCostPlanner(figure11, start=(2, 2))
     with pytest.raises(ValueError, match="permutation"):
-        CoveragePlanner(figure11, order="NNEW")
+        CCostPlanner(figure11, order="NNEW")
 
 
 @pytest.mark.parametrize("name", sorted(p.name for p in MAPS_DIR.iterdir() if p.suffix == ".txt"))

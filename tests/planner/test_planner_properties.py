@@ -6,25 +6,13 @@ from collections import deque
 
 from hypothesis import given
 
-from ccpp_tui.grid import Cell, Grid
-from ccpp_tui.planner import CoveragePlanner, MoveKind
+from ccpp_tui.maps.grid import Cell, Grid
+from ccpp_tui.planner import MoveKind
+from ccpp_tui.planner.ccost import CCostPlanner
+from tests.planner.helpers import ORTHOGONAL, reachable_from
 from tests.strategies import grids_with_start
 
-ORTHOGONAL = {"N": (0, 1), "S": (0, -1), "E": (1, 0), "W": (-1, 0)}
 RING = [(dx, dy) for dy in (-1, 0, 1) for dx in (-1, 0, 1) if dx or dy]
-
-
-def reachable_from(grid: Grid, start: Cell) -> set[Cell]:
-    seen = {start}
-    todo = [start]
-    while todo:
-        x, y = todo.pop()
-        for dx, dy in ORTHOGONAL.values():
-            cell = (x + dx, y + dy)
-            if cell not in seen and grid.is_free(*cell):
-                seen.add(cell)
-                todo.append(cell)
-    return seen
 
 
 def oracle_cost(grid: Grid, covered: set[Cell], cell: Cell) -> int:
@@ -56,7 +44,7 @@ def distance_to_uncovered(grid: Grid, covered: set[Cell], origin: Cell) -> int |
 @given(grids_with_start())
 def test_plan_is_a_complete_connected_walk(case: tuple[Grid, Cell, str]) -> None:
     grid, start, order = case
-    plan = CoveragePlanner(grid, start, order).run()
+    plan = CCostPlanner(grid, start, order).run()
     assert plan.path[0] == start
     for (x0, y0), (x1, y1) in zip(plan.path, plan.path[1:], strict=False):
         assert abs(x0 - x1) + abs(y0 - y1) == 1
@@ -74,7 +62,7 @@ def test_plan_is_a_complete_connected_walk(case: tuple[Grid, Cell, str]) -> None
 @given(grids_with_start(max_side=7))
 def test_every_step_follows_the_paper(case: tuple[Grid, Cell, str]) -> None:
     grid, start, order = case
-    planner = CoveragePlanner(grid, start, order)
+    planner = CCostPlanner(grid, start, order)
     covered = {start}
     free = list(grid.free_cells())
     while True:
@@ -115,7 +103,7 @@ def test_every_step_follows_the_paper(case: tuple[Grid, Cell, str]) -> None:
 @given(grids_with_start(max_side=8))
 def test_step_back_restores_every_earlier_state(case: tuple[Grid, Cell, str]) -> None:
     grid, start, order = case
-    planner = CoveragePlanner(grid, start, order)
+    planner = CCostPlanner(grid, start, order)
     history = [(planner.cost_grid(), planner.covered_grid(), planner.position)]
     while planner.step() is not None:
         history.append((planner.cost_grid(), planner.covered_grid(), planner.position))

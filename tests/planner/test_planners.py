@@ -16,11 +16,12 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from ccpp_tui.grid import Grid
-from ccpp_tui.planner import RobotModel, initial_costs, plan_coverage
+from ccpp_tui.maps.grid import Grid
+from ccpp_tui.planner import RobotModel, initial_costs
+from ccpp_tui.planner.ccost import plan_coverage
 from ccpp_tui.planner.plan import PlanPrefixes
 from ccpp_tui.planner.registry import PLANNERS, create, plan_with, planner_info, planner_names
-from tests.planner.test_planner_properties import reachable_from
+from tests.planner.helpers import reachable_from
 from tests.strategies import grids_with_start
 
 NAMES = planner_names()
@@ -132,7 +133,7 @@ def test_stepping_goes_through_the_run_path_and_back_exactly(name, case) -> None
 
 @pytest.mark.parametrize("name", NAMES)
 def test_run_after_steps_and_reset_gives_the_same_plan(name, maps_dir) -> None:
-    from ccpp_tui.maps import load_map
+    from ccpp_tui.maps.load import load_map
 
     grid = load_map(maps_dir / "room.txt")
     planner = create(name, grid)
@@ -149,7 +150,7 @@ def test_run_after_steps_and_reset_gives_the_same_plan(name, maps_dir) -> None:
 
 def test_the_paper_planner_through_the_registry_is_the_paper_planner(maps_dir) -> None:
     """``--planner ccost`` (the default) plans exactly what the C-cost planner plans."""
-    from ccpp_tui.maps import load_map
+    from ccpp_tui.maps.load import load_map
 
     grid = load_map(maps_dir / "paper-fig11.txt")
     assert plan_with("ccost", grid).path == plan_coverage(grid).path
@@ -183,7 +184,7 @@ def test_the_drive_planner_drives_less_than_boustrophedon(grid) -> None:
 
 def test_the_robot_model_changes_the_drive_plan(maps_dir) -> None:
     """A robot that turns for free wants fewer moves; one that turns slowly, fewer turns."""
-    from ccpp_tui.maps import load_map
+    from ccpp_tui.maps.load import load_map
 
     grid = load_map(maps_dir / "room.txt")
     free_turns = RobotModel(turn_seconds=0.0)

@@ -17,9 +17,10 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from ccpp_tui.bench import random_obstacles, small_obstacles
-from ccpp_tui.grid import Cell, Grid
-from ccpp_tui.planner import CoveragePlanner, ccpp
+from ccpp_tui.bench.suite import random_obstacles, small_obstacles
+from ccpp_tui.maps.grid import Cell, Grid
+from ccpp_tui.planner import ccost
+from ccpp_tui.planner.ccost import CCostPlanner
 from ccpp_tui.planner.reference import reference_plan
 from tests.strategies import ORDERS
 
@@ -28,14 +29,14 @@ from tests.strategies import ORDERS
 def search_settings(**values: int) -> Iterator[None]:
     """Set the planner's search constants (``near_levels=0`` is ``_NEAR_LEVELS = 0``)."""
     names = {f"_{name.upper()}": value for name, value in values.items()}
-    saved = {name: getattr(ccpp, name) for name in names}
+    saved = {name: getattr(ccost, name) for name in names}
     for name, value in names.items():
-        setattr(ccpp, name, value)
+        setattr(ccost, name, value)
     try:
         yield
     finally:
         for name, value in saved.items():
-            setattr(ccpp, name, value)
+            setattr(ccost, name, value)
 
 
 @st.composite
@@ -50,14 +51,14 @@ def cluttered_maps(draw: st.DrawFn, max_side: int = 48) -> tuple[Grid, Cell, str
     return grid, start, draw(st.sampled_from(ORDERS))
 
 
-def assert_reference_path(grid: Grid, start: Cell, order: str) -> CoveragePlanner:
-    planner = CoveragePlanner(grid, start, order)
+def assert_reference_path(grid: Grid, start: Cell, order: str) -> CCostPlanner:
+    planner = CCostPlanner(grid, start, order)
     plan = planner.run()
     oracle = reference_plan(grid, start, order)
     assert plan.path == oracle.path
     assert plan.kinds == oracle.kinds
     # No search left a mark or a fence behind (both lift an entry to 64 and more).
-    assert max(planner._cells) < 64 and max(planner._state) <= ccpp.BLOCKED
+    assert max(planner._cells) < 64 and max(planner._state) <= ccost.BLOCKED
     return planner
 
 
@@ -89,7 +90,7 @@ def test_fences_search_fewer_cells_on_a_cluttered_map() -> None:
     grid = random_obstacles(160, 160, 0.1, seed=11)
     fenced = assert_reference_path(grid, (0, 0), "NSEW")
     with search_settings(near_levels=-1):  # never fenced: the plain search
-        plain = CoveragePlanner(grid)
+        plain = CCostPlanner(grid)
         plain.run()
     assert plain.path_cells() == fenced.path_cells()
     assert fenced.searched < plain.searched / 2
@@ -104,11 +105,11 @@ def test_fences_keep_the_path_when_replanning_over_covered_cells(
     grid, start, order = case
     covered = np.random.default_rng(seed).random(grid.blocked.shape) < fraction
     with search_settings(near_levels=-1):
-        plain = CoveragePlanner(grid, start, order, covered=covered)
+        plain = CCostPlanner(grid, start, order, covered=covered)
         plain.run()
     for near_levels in (0, 3):
         with search_settings(near_levels=near_levels, bound_slack=0):
-            fenced = CoveragePlanner(grid, start, order, covered=covered)
+            fenced = CCostPlanner(grid, start, order, covered=covered)
             fenced.run()
         assert fenced.path_cells() == plain.path_cells()
         assert fenced.path_kinds() == plain.path_kinds()

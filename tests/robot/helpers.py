@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import json
 import os
+import subprocess
+import sys
 import threading
 import time
 from collections.abc import Callable, Iterable, Iterator
@@ -10,17 +13,20 @@ from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
+import pytest
 
-from ccpp_tui.grid import Grid
+from ccpp_tui.cli import main
+from ccpp_tui.maps.grid import Grid
 from ccpp_tui.planner import Plan
 from ccpp_tui.robot.coverage import CoverageState
+from ccpp_tui.robot.feeder import StreamFeeder
 from ccpp_tui.robot.link import LinkState, LinkStatus, RobotLink
 from ccpp_tui.robot.protocol import FeedLine
 from ccpp_tui.robot.recording import Recorder
-from ccpp_tui.robot.simulator import EOL, PtyPort
+from ccpp_tui.robot.sim.follower import EOL, PtyPort
+from ccpp_tui.robot.sim.streaming import BitNoise, StreamRobot
 from ccpp_tui.robot.sources import SourceSpec
-from ccpp_tui.robot.stream import StreamFeeder
-from ccpp_tui.robot.stream_robot import BitNoise, StreamRobot
+from tests.helpers import MAPS_DIR
 
 
 class Watcher:
@@ -196,3 +202,36 @@ def fill_the_disk_under(recorder: Recorder) -> None:
         os.dup2(full, recorder._fd)  # type: ignore[arg-type]
     finally:
         os.close(full)
+
+
+class Simulator:
+    """``ccpp-tui simulate`` in a subprocess, with its port."""
+
+    def __init__(self, *options: str, map_name: str = "room.txt") -> None:
+        self.process = subprocess.Popen(
+            [sys.executable, "-m", "ccpp_tui", "simulate", str(MAPS_DIR / map_name), *options],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        assert self.process.stdout is not None
+        first = self.process.stdout.readline()
+        assert first.startswith("port: /dev/"), first
+        self.port = first.split(": ", 1)[1].strip()
+
+    def finish(self) -> str:
+        """Wait for the simulator to exit; its stderr."""
+        # A bound for a hung simulator only: a loaded machine can be slow to let it end.
+        _, err = self.process.communicate(timeout=120)
+        return err
+
+    def kill(self) -> None:
+        if self.process.poll() is None:
+            self.process.kill()
+            self.process.communicate()
+
+
+def monitor_json(capsys: pytest.CaptureFixture[str], *args: str) -> tuple[int, dict[str, object]]:
+    status = main(["monitor", *args, "--no-ui", "--until-done", "--json"])
+    out = capsys.readouterr().out.strip().splitlines()
+    return status, json.loads(out[-1])

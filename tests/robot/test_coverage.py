@@ -7,11 +7,12 @@ from collections import deque
 import numpy as np
 import pytest
 
-from ccpp_tui.grid import Cell, Grid
-from ccpp_tui.planner import Plan, plan_coverage
+from ccpp_tui.maps.grid import Cell, Grid
+from ccpp_tui.planner import Plan
+from ccpp_tui.planner.ccost import plan_coverage
 from ccpp_tui.robot.coverage import CoverageState
 from ccpp_tui.robot.protocol import Diagnostic, FeedLine, Sent, parse_line
-from ccpp_tui.robot.simulator import SimulatedRobot
+from ccpp_tui.robot.sim.follower import SimulatedRobot
 from tests.robot.helpers import plan_lines
 
 

@@ -15,9 +15,11 @@ import numpy as np
 import pytest
 import serial
 
-from ccpp_tui.grid import Grid
-from ccpp_tui.maps import load_map
-from ccpp_tui.planner import Plan, plan_coverage
+from ccpp_tui.maps.grid import Grid
+from ccpp_tui.maps.load import load_map
+from ccpp_tui.planner import Plan
+from ccpp_tui.planner.ccost import plan_coverage
+from ccpp_tui.robot.feeder import StreamFeeder
 from ccpp_tui.robot.link import LinkState
 from ccpp_tui.robot.protocol import Diagnostic, Malformed, Position, Text
 from ccpp_tui.robot.recording import Recorder
@@ -28,7 +30,6 @@ from ccpp_tui.robot.sources import (
     SerialSpec,
     open_error_message,
 )
-from ccpp_tui.robot.stream import StreamFeeder
 from tests.helpers import MAPS_DIR, REPO
 from tests.robot.helpers import Watcher, plan_lines
 

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import json
 import re
-import subprocess
-import sys
 import threading
 import time
 from collections.abc import Iterator
@@ -15,39 +13,12 @@ import numpy as np
 import pytest
 
 from ccpp_tui.cli import main
-from ccpp_tui.grid import Grid
+from ccpp_tui.maps.grid import Grid
 from ccpp_tui.planner import Plan
 from ccpp_tui.robot.link import LinkState
 from ccpp_tui.robot.sources import SerialSpec
 from tests.helpers import MAPS_DIR
-from tests.robot.helpers import FakeArduino, Watcher, plan_lines
-
-
-class Simulator:
-    """``ccpp-tui simulate`` in a subprocess, with its port."""
-
-    def __init__(self, *options: str, map_name: str = "room.txt") -> None:
-        self.process = subprocess.Popen(
-            [sys.executable, "-m", "ccpp_tui", "simulate", str(MAPS_DIR / map_name), *options],
-            stdout=subprocess.PIPE,
-            stderr=subprocess.PIPE,
-            text=True,
-        )
-        assert self.process.stdout is not None
-        first = self.process.stdout.readline()
-        assert first.startswith("port: /dev/"), first
-        self.port = first.split(": ", 1)[1].strip()
-
-    def finish(self) -> str:
-        """Wait for the simulator to exit; its stderr."""
-        # A bound for a hung simulator only: a loaded machine can be slow to let it end.
-        _, err = self.process.communicate(timeout=120)
-        return err
-
-    def kill(self) -> None:
-        if self.process.poll() is None:
-            self.process.kill()
-            self.process.communicate()
+from tests.robot.helpers import FakeArduino, Simulator, Watcher, monitor_json, plan_lines
 
 
 @pytest.fixture
@@ -56,12 +27,6 @@ def simulator() -> Iterator[list[Simulator]]:
     yield started
     for sim in started:
         sim.kill()
-
-
-def monitor_json(capsys: pytest.CaptureFixture[str], *args: str) -> tuple[int, dict[str, object]]:
-    status = main(["monitor", *args, "--no-ui", "--until-done", "--json"])
-    out = capsys.readouterr().out.strip().splitlines()
-    return status, json.loads(out[-1])
 
 
 def test_simulated_run_over_a_pty_covers_the_plan(

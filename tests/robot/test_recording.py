@@ -12,8 +12,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from ccpp_tui.grid import Grid
-from ccpp_tui.planner import Plan, plan_coverage
+from ccpp_tui.maps.grid import Grid
+from ccpp_tui.planner import Plan
+from ccpp_tui.planner.ccost import plan_coverage
 from ccpp_tui.robot.link import LinkState
 from ccpp_tui.robot.protocol import MAX_LINE_BYTES, Diagnostic
 from ccpp_tui.robot.recording import Record, Recorder, RecordingError, iter_recording

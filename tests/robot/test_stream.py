@@ -9,10 +9,12 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from ccpp_tui.grid import Cell, Grid
-from ccpp_tui.maps import load_map
-from ccpp_tui.planner import Plan, plan_coverage
+from ccpp_tui.maps.grid import Cell, Grid
+from ccpp_tui.maps.load import load_map
+from ccpp_tui.planner import Plan
+from ccpp_tui.planner.ccost import plan_coverage
 from ccpp_tui.robot.checked import checksum, frame, unframe
+from ccpp_tui.robot.feeder import STEP_OF, Phase, StreamFeeder, headings
 from ccpp_tui.robot.protocol import (
     Control,
     Corrupt,
@@ -23,8 +25,7 @@ from ccpp_tui.robot.protocol import (
     Rerouted,
     Text,
 )
-from ccpp_tui.robot.stream import STEP_OF, Phase, StreamFeeder, headings
-from ccpp_tui.robot.stream_robot import BitNoise, StreamRobot
+from ccpp_tui.robot.sim.streaming import BitNoise, StreamRobot
 from tests.helpers import MAPS_DIR
 from tests.robot.helpers import ClosedLoop, reachable
 from tests.strategies import grids_with_start

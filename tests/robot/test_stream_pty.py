@@ -9,17 +9,16 @@ from pathlib import Path
 
 import pytest
 
-from ccpp_tui.maps import load_map
-from ccpp_tui.planner import plan_coverage
+from ccpp_tui.maps.load import load_map
+from ccpp_tui.planner.ccost import plan_coverage
 from ccpp_tui.robot.checked import unframe
+from ccpp_tui.robot.feeder import WINDOW_MOVES, StreamFeeder
 from ccpp_tui.robot.link import LinkState
 from ccpp_tui.robot.protocol import Corrupt, Position
 from ccpp_tui.robot.recording import iter_recording
 from ccpp_tui.robot.sources import SerialSpec
-from ccpp_tui.robot.stream import WINDOW_MOVES, StreamFeeder
 from tests.helpers import MAPS_DIR, REPO
-from tests.robot.helpers import Watcher, reachable
-from tests.robot.test_pty import Simulator, monitor_json
+from tests.robot.helpers import Simulator, Watcher, monitor_json, reachable
 
 ROOM = MAPS_DIR / "room.txt"
 HIDDEN = [(5, 3), (10, 6)]

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 from textual.widgets import OptionList
 
-from ccpp_tui.editing import ellipse_cells
-from ccpp_tui.grid import Grid
-from tests.ui.app_driver import SIZE, app_on, screen_of, status_text, until, view_of
+from ccpp_tui.maps.grid import Grid
+from ccpp_tui.maps.shapes import ellipse_cells
+from tests.ui.helpers import SIZE, app_on, screen_of, status_text, until, view_of
 
 
 def blocked_cells(grid: Grid) -> set[tuple[int, int]]:

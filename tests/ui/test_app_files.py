@@ -8,12 +8,12 @@ from pathlib import Path
 import pytest
 
 from ccpp_tui.cli import main
-from ccpp_tui.editing import DEFAULT_SIZE, MapDocument
-from ccpp_tui.grid import Grid
-from ccpp_tui.maps import load_map
+from ccpp_tui.maps.document import DEFAULT_SIZE, MapDocument
+from ccpp_tui.maps.grid import Grid
+from ccpp_tui.maps.load import load_map
 from ccpp_tui.ui.screens.confirm import UnsavedChangesDialog
 from tests.helpers import MAPS_DIR
-from tests.ui.app_driver import SIZE, app_on, screen_of, status_text, view_of
+from tests.ui.helpers import SIZE, app_on, screen_of, status_text, view_of
 
 
 async def test_save_and_reload_round_trip(tmp_path: Path) -> None:

@@ -6,15 +6,16 @@ import threading
 
 import pytest
 
-from ccpp_tui.bench import random_obstacles
-from ccpp_tui.grid import Grid
-from ccpp_tui.planner import ccpp, plan, plan_coverage, stepping
+from ccpp_tui.bench.suite import random_obstacles
+from ccpp_tui.maps.grid import Grid
+from ccpp_tui.planner import ccost, plan, stepping
+from ccpp_tui.planner.ccost import plan_coverage
 from ccpp_tui.ui import app as app_module
-from ccpp_tui.ui import plan_mode
-from ccpp_tui.ui.widgets import trail as trail_module
+from ccpp_tui.ui.drawing import trail as trail_module
+from ccpp_tui.ui.drawing.trail import Trail
+from ccpp_tui.ui.modes import plan as plan_mode
 from ccpp_tui.ui.widgets.side_panel import PlanPanel
-from ccpp_tui.ui.widgets.trail import Trail
-from tests.ui.app_driver import (
+from tests.ui.helpers import (
     SIZE,
     app_on,
     enter_plan_mode,
@@ -100,7 +101,7 @@ async def test_escape_during_end_leaves_one_slice_of_work_and_shows_exactly_that
         return counted
 
     monkeypatch.setattr(trail_module, "_directions_along", counting(trail_module._directions_along))
-    for module in (ccpp, stepping, plan):  # every caller of count_turns
+    for module in (ccost, stepping, plan):  # every caller of count_turns
         monkeypatch.setattr(module, "count_turns", counting(module.count_turns))
     async with app_on(random_obstacles(150, 120, 0.1, 3)).run_test(size=SIZE) as pilot:
         screen, session = await enter_plan_mode(pilot)

@@ -9,13 +9,14 @@ import pytest
 from textual.pilot import Pilot
 from textual.widgets import Input
 
-from ccpp_tui.grid import Grid
-from ccpp_tui.maps import MapError, load_map
+from ccpp_tui.errors import MapError
+from ccpp_tui.maps.grid import Grid
+from ccpp_tui.maps.load import load_map
 from ccpp_tui.ui.screens.go_to import GoToDialog
 from ccpp_tui.ui.screens.open_map import OpenMapDialog
 from tests.helpers import MAPS_DIR
-from tests.occupancy_files import write_map_yaml, write_pgm
-from tests.ui.app_driver import SIZE, app_on, enter_plan_mode, screen_of, settle, view_of
+from tests.maps.helpers import write_map_yaml, write_pgm
+from tests.ui.helpers import SIZE, app_on, enter_plan_mode, screen_of, settle, view_of
 
 
 async def test_pages_row_ends_and_go_to_in_edit_mode() -> None:
@@ -155,8 +156,8 @@ async def test_the_open_dialog_imports_with_the_settings_the_app_was_started_wit
 ) -> None:
     """`ccpp-tui first.yaml --cell-size 0.5`, then ctrl+o on another YAML: 0.5 m cells
     again (not the default 0.25 m), and an import warning shows in the status line."""
-    from ccpp_tui.editing import MapDocument
-    from ccpp_tui.occupancy import ImportSettings
+    from ccpp_tui.maps.document import MapDocument
+    from ccpp_tui.maps.occupancy import ImportSettings
     from ccpp_tui.ui.app import CcppApp
 
     grey = np.full((40, 60), 254, dtype=np.uint8)  # 6 x 4 m at 0.1 m a pixel

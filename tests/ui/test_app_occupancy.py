@@ -10,13 +10,14 @@ import pytest
 import yaml
 from PIL import Image
 
-from ccpp_tui.editing import EditRefused, MapDocument
-from ccpp_tui.grid import Grid
-from ccpp_tui.maps import MapError, load_map
-from ccpp_tui.occupancy import ImportSettings
+from ccpp_tui.errors import MapError
+from ccpp_tui.maps.document import EditRefused, MapDocument
+from ccpp_tui.maps.grid import Grid
+from ccpp_tui.maps.load import load_map
+from ccpp_tui.maps.occupancy import ImportSettings
 from ccpp_tui.ui.app import CcppApp
-from tests.occupancy_files import write_map_yaml, write_pgm
-from tests.ui.app_driver import SIZE, enter_plan_mode, screen_of, status_text
+from tests.maps.helpers import write_map_yaml, write_pgm
+from tests.ui.helpers import SIZE, enter_plan_mode, screen_of, status_text
 
 
 def imported(tmp_path: Path) -> tuple[Path, MapDocument]:

@@ -3,14 +3,14 @@
 from __future__ import annotations
 
 from ccpp_tui.export import read_plan_csv
-from ccpp_tui.grid import Grid
-from ccpp_tui.maps import load_map
-from ccpp_tui.planner import CoveragePlanner, plan_coverage
+from ccpp_tui.maps.grid import Grid
+from ccpp_tui.maps.load import load_map
+from ccpp_tui.planner.ccost import CCostPlanner, plan_coverage
 from ccpp_tui.ui.palette import allowed_bindings
 from ccpp_tui.ui.widgets.map_view import COST_ZOOM
 from ccpp_tui.ui.widgets.side_panel import PlanPanel
 from tests.helpers import MAPS_DIR
-from tests.ui.app_driver import (
+from tests.ui.helpers import (
     SIZE,
     app_on,
     enter_plan_mode,
@@ -24,7 +24,7 @@ from tests.ui.app_driver import (
 )
 
 
-def planner_costs(planner: CoveragePlanner, grid: Grid) -> dict[tuple[int, int], str]:
+def planner_costs(planner: CCostPlanner, grid: Grid) -> dict[tuple[int, int], str]:
     costs = {}
     for y in range(grid.height):
         for x in range(grid.width):
@@ -33,9 +33,9 @@ def planner_costs(planner: CoveragePlanner, grid: Grid) -> dict[tuple[int, int],
     return costs
 
 
-def fresh_at(grid: Grid, step: int) -> CoveragePlanner:
+def fresh_at(grid: Grid, step: int) -> CCostPlanner:
     """A new planner made to take ``step`` moves: the reference the view must match."""
-    planner = CoveragePlanner(grid)
+    planner = CCostPlanner(grid)
     for _ in range(step):
         planner.step()
     return planner

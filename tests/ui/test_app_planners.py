@@ -6,12 +6,12 @@ import threading
 
 import pytest
 
-from ccpp_tui import compare as compare_module
+from ccpp_tui.planner import compare as compare_module
 from ccpp_tui.planner.registry import plan_with, planner_names
 from ccpp_tui.ui.screens.compare import CompareScreen
 from ccpp_tui.ui.widgets.map_view import COST_ZOOM
 from tests.helpers import MAPS_DIR
-from tests.ui.app_driver import (
+from tests.ui.helpers import (
     SIZE,
     app_on,
     enter_plan_mode,

@@ -9,9 +9,9 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from ccpp_tui.maps import load_map
+from ccpp_tui.maps.load import load_map
 from ccpp_tui.ui.screens.confirm import UnsavedChangesDialog
-from tests.ui.app_driver import SIZE, app_on, screen_of, status_text
+from tests.ui.helpers import SIZE, app_on, screen_of, status_text
 
 CAFE = "; café ☕\n....\n.S..\n"
 

@@ -7,7 +7,7 @@ from textual.widgets import Static
 
 from ccpp_tui.ui.widgets.map_view import MapView
 from tests.helpers import MAPS_DIR
-from tests.ui.app_driver import app_on, screen_of, settle
+from tests.ui.helpers import app_on, screen_of, settle
 
 
 def map_of(pilot, mode: str) -> MapView:  # type: ignore[no-untyped-def]

@@ -9,10 +9,10 @@ from __future__ import annotations
 
 from textual.widgets import ContentSwitcher, Input
 
-from ccpp_tui.grid import Grid
+from ccpp_tui.maps.grid import Grid
 from ccpp_tui.ui.widgets.side_panel import PlanPanel
 from tests.helpers import MAPS_DIR
-from tests.ui.app_driver import (
+from tests.ui.helpers import (
     SIZE,
     app_on,
     enter_plan_mode,

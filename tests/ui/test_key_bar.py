@@ -8,7 +8,7 @@ import pytest
 from textual.pilot import Pilot
 
 from tests.helpers import MAPS_DIR
-from tests.ui.app_driver import app_on, settle
+from tests.ui.helpers import app_on, settle
 
 
 def screen_lines(pilot: Pilot) -> list[str]:

@@ -8,12 +8,12 @@ from collections.abc import Iterator
 
 import pytest
 
-from ccpp_tui.bench import sparse_rectangles
+from ccpp_tui.bench.suite import sparse_rectangles
 from ccpp_tui.planner.registry import planner_names
 from ccpp_tui.ui import long_lived
 from ccpp_tui.ui.monitor_run import prepare_run
 from ccpp_tui.ui.planning import PlanSession
-from tests.ui.app_driver import SIZE, app_on, enter_plan_mode, screen_of, until
+from tests.ui.helpers import SIZE, app_on, enter_plan_mode, screen_of, until
 
 
 @pytest.fixture

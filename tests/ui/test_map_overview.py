@@ -4,11 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ccpp_tui.grid import Grid
-from ccpp_tui.ui.widgets.map_look import Layer
+from ccpp_tui.maps.grid import Grid
+from ccpp_tui.ui.drawing.look import Layer
 from ccpp_tui.ui.widgets.map_view import OVERVIEW_ZOOM, ZOOM_WIDTHS, MapView
-from tests.ui.app_driver import SIZE, app_on, settle, status_text, view_of
-from tests.ui.test_map_view import MapApp, screen_lines
+from tests.ui.helpers import SIZE, MapApp, app_on, screen_lines, settle, status_text, view_of
 
 
 def glyph(view: MapView, cell: tuple[int, int]) -> str:

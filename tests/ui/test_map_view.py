@@ -4,42 +4,15 @@ from __future__ import annotations
 
 from itertools import pairwise
 
-from textual import on
 from textual.app import App, ComposeResult
-from textual.message import Message
 
-from ccpp_tui.grid import Grid
-from ccpp_tui.maps import load_map
-from ccpp_tui.planner import CoveragePlanner
+from ccpp_tui.maps.grid import Grid
+from ccpp_tui.maps.load import load_map
+from ccpp_tui.planner.ccost import CCostPlanner
 from ccpp_tui.ui.widgets.legend import PLAN_KEYS, Legend
 from ccpp_tui.ui.widgets.map_view import COST_ZOOM, ZOOM_WIDTHS, Layer, MapView
 from tests.helpers import MAPS_DIR
-
-
-class MapApp(App[None]):
-    """A tiny host for one map view filling the screen."""
-
-    CSS = "MapView { width: 1fr; height: 1fr; }"
-
-    def __init__(self, grid: Grid) -> None:
-        super().__init__()
-        self.grid = grid
-        self.received: list[Message] = []
-
-    def compose(self) -> ComposeResult:
-        yield MapView(self.grid)
-
-    @on(MapView.CursorMoved)
-    @on(MapView.CellClicked)
-    @on(MapView.CellDragged)
-    @on(MapView.DragEnded)
-    def record(self, message: Message) -> None:
-        self.received.append(message)
-
-
-def screen_lines(view: MapView) -> list[str]:
-    """The text of every line the view shows now."""
-    return [view.render_line(y).text for y in range(view.size.height)]
+from tests.ui.helpers import MapApp, screen_lines
 
 
 def fig11() -> Grid:
@@ -83,7 +56,7 @@ async def test_cost_zoom_shows_the_planners_costs_after_steps_and_back() -> None
     grid = fig11()
     async with MapApp(grid).run_test(size=(40, 8)) as pilot:
         view = pilot.app.query_one(MapView)
-        planner = CoveragePlanner(grid)
+        planner = CCostPlanner(grid)
         view.show_planner(planner)
         view.zoom = COST_ZOOM
         moves = [planner.step() for _ in range(12)]
@@ -226,7 +199,7 @@ def expected_arrows(path: list[tuple[int, int]]) -> dict[tuple[int, int], str]:
     return arrows
 
 
-def check_trail(view: MapView, planner: CoveragePlanner) -> None:
+def check_trail(view: MapView, planner: CCostPlanner) -> None:
     path = planner.path_cells()
     arrows = expected_arrows(path)
     grid = planner.grid
@@ -243,7 +216,7 @@ async def test_trail_arrows_and_revisit_marks_follow_steps_and_step_back() -> No
     grid = fig11()
     async with MapApp(grid).run_test(size=(30, 8)) as pilot:
         view = pilot.app.query_one(MapView)
-        planner = CoveragePlanner(grid)
+        planner = CCostPlanner(grid)
         view.show_planner(planner)
         view.zoom = 1
         kinds = []
@@ -296,7 +269,7 @@ async def test_a_step_repaints_only_the_rows_it_changed() -> None:
     grid = load_map(MAPS_DIR / "table2-100x100.txt")
     async with CountingApp(grid).run_test(size=(60, 40)) as pilot:
         view = pilot.app.query_one(CountingMapView)
-        planner = CoveragePlanner(grid)
+        planner = CCostPlanner(grid)
         view.show_planner(planner)
         view.scroll_to_cell(planner.position, jump=True)
         await pilot.pause()

@@ -8,14 +8,13 @@ import threading
 import pytest
 from textual.widgets import Log, Static
 
-from ccpp_tui.grid import Grid
+from ccpp_tui.maps.grid import Grid
 from ccpp_tui.planner import Plan
 from ccpp_tui.robot.protocol import FeedLine
 from ccpp_tui.robot.sources import ExecSpec
-from ccpp_tui.ui import monitor
-from ccpp_tui.ui.monitor import MonitorPanel
-from tests.ui.app_driver import drawn, until
-from tests.ui.test_monitor_ui import SIZE, Host
+from ccpp_tui.ui.modes import monitor
+from ccpp_tui.ui.modes.monitor import MonitorPanel
+from tests.ui.helpers import MONITOR_SIZE, Host, drawn, until
 
 FLOOD = 60_000
 BOUND = 2_000
@@ -53,7 +52,7 @@ async def test_a_flood_waits_for_room_and_every_line_is_applied(
     x, y = plan.start
     command = f"{sys.executable} -c \"print('READY'); print('POS,{x},{y}\\n' * {FLOOD}, end='')\""
     panel = MonitorPanel(grid=grid, plan=plan)
-    async with Host(panel).run_test(size=SIZE) as pilot:
+    async with Host(panel).run_test(size=MONITOR_SIZE) as pilot:
         watched = Watched(panel)
         # Applying stalls (as while an OBS line replans a big map) until the test lets go.
         panel._state_lock.acquire()
@@ -80,7 +79,7 @@ async def test_lines_no_run_can_take_are_dropped_counted_and_shown(
 ) -> None:
     grid, plan = fig11
     panel = MonitorPanel(grid=grid, plan=plan)
-    async with Host(panel).run_test(size=SIZE) as pilot:
+    async with Host(panel).run_test(size=MONITOR_SIZE) as pilot:
         line = FeedLine(0.0, "POS,0,0", None)
         # A full inbox and no link to wait for: the batch is thrown away, and counted.
         with panel._inbox_lock:

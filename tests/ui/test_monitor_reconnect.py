@@ -15,17 +15,17 @@ from pathlib import Path
 import pytest
 from textual.widgets import Input
 
-from ccpp_tui.editing import MapDocument
-from ccpp_tui.planner import plan_coverage
+from ccpp_tui.maps.document import MapDocument
+from ccpp_tui.planner.ccost import plan_coverage
 from ccpp_tui.robot.link import LinkOptions, LinkState
 from ccpp_tui.robot.recording import Record, Recorder
 from ccpp_tui.robot.sources import ExecSpec, ReplaySpec, SerialSpec, SourceSpec
 from ccpp_tui.ui.app import CcppApp
-from ccpp_tui.ui.monitor import MonitorPanel
+from ccpp_tui.ui.modes.monitor import MonitorPanel
 from ccpp_tui.ui.screens.connect import ConnectDialog
 from tests.helpers import MAPS_DIR
 from tests.robot.helpers import plan_lines
-from tests.ui.app_driver import drawn, until
+from tests.ui.helpers import drawn, until
 
 SIZE = (120, 40)
 FIG11 = MAPS_DIR / "paper-fig11.txt"

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 from textual.pilot import Pilot
 
-from ccpp_tui.editing import MapDocument
+from ccpp_tui.maps.document import MapDocument
 from ccpp_tui.robot.protocol import FeedLine, parse_line
-from ccpp_tui.robot.simulator import SimulatedRobot
+from ccpp_tui.robot.sim.follower import SimulatedRobot
 from ccpp_tui.ui.app import CcppApp
 from tests.helpers import MAPS_DIR
-from tests.ui.app_driver import drawn, until
+from tests.ui.helpers import drawn, until
 
 #: the size the app's own snapshots use
 TERMINAL = (120, 36)

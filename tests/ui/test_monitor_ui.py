@@ -7,36 +7,22 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from textual.app import App, ComposeResult
 from textual.widgets import Input, Log, OptionList, Static
 
-from ccpp_tui.editing import MapDocument
 from ccpp_tui.export import read_plan_csv
-from ccpp_tui.grid import Grid
+from ccpp_tui.maps.document import MapDocument
+from ccpp_tui.maps.grid import Grid
 from ccpp_tui.planner import Plan
 from ccpp_tui.robot.link import LinkOptions, LinkState
 from ccpp_tui.robot.recording import Recorder
 from ccpp_tui.robot.sources import ExecSpec, ReplaySpec, SerialSpec
 from ccpp_tui.ui.app import CcppApp
-from ccpp_tui.ui.monitor import CONNECTED_HINT, DISCONNECTED_HINT, MonitorPanel
+from ccpp_tui.ui.modes.monitor import CONNECTED_HINT, DISCONNECTED_HINT, MonitorPanel
 from ccpp_tui.ui.screens.connect import ConnectDialog
 from ccpp_tui.ui.widgets.map_view import Layer
 from tests.helpers import MAPS_DIR
 from tests.robot.helpers import FakeArduino, fill_the_disk_under, plan_lines
-from tests.ui.app_driver import drawn, status_text, until
-
-SIZE = (150, 45)
-
-
-class Host(App[None]):
-    """The panel alone, with its map and plan given."""
-
-    def __init__(self, panel: MonitorPanel) -> None:
-        super().__init__()
-        self.panel = panel
-
-    def compose(self) -> ComposeResult:
-        yield self.panel
+from tests.ui.helpers import MONITOR_SIZE, Host, drawn, status_text, until
 
 
 def simulator(map_name: str = "room.txt", *options: str) -> ExecSpec:
@@ -56,7 +42,7 @@ async def test_connect_dialog_lists_ports_checks_input_and_connects(
     grid, plan = fig11
     panel = MonitorPanel(grid=grid, plan=plan)
     app = Host(panel)
-    async with app.run_test(size=SIZE) as pilot:
+    async with app.run_test(size=MONITOR_SIZE) as pilot:
         assert "not connected" in str(app.query_one("#monitor-link", Static).render())
         panel.focus()
         await pilot.press("c")
@@ -104,7 +90,7 @@ async def test_connect_dialog_lists_ports_checks_input_and_connects(
 async def test_cancelling_the_dialog_changes_nothing(fig11: tuple[Grid, Plan]) -> None:
     grid, plan = fig11
     panel = MonitorPanel(grid=grid, plan=plan)
-    async with Host(panel).run_test(size=SIZE) as pilot:
+    async with Host(panel).run_test(size=MONITOR_SIZE) as pilot:
         panel.focus()
         await pilot.press("c")
         await pilot.press("escape")
@@ -120,7 +106,7 @@ async def test_live_run_in_the_app_with_an_obstacle_keep_and_export(tmp_path: Pa
         mode="monitor",
     )
     panel = app.map_screen.monitor_panel
-    async with app.run_test(size=SIZE) as pilot:
+    async with app.run_test(size=MONITOR_SIZE) as pilot:
         await wait_until(pilot, lambda: drawn(panel, lambda state: state.done))
         await wait_until(pilot, lambda: not panel._applying)
         await pilot.pause()
@@ -160,7 +146,7 @@ async def test_discarding_obstacles_leaves_the_map_alone() -> None:
         mode="monitor",
     )
     panel = app.map_screen.monitor_panel
-    async with app.run_test(size=SIZE) as pilot:
+    async with app.run_test(size=MONITOR_SIZE) as pilot:
         await wait_until(pilot, lambda: drawn(panel, lambda state: state.done))
         await wait_until(pilot, lambda: not panel._applying)
         await pilot.press("x")
@@ -179,7 +165,7 @@ async def test_unplugged_robot_shows_disconnected_keeps_state_and_continues(
     arduino = FakeArduino(tmp_path)
     arduino.plug()
     panel = MonitorPanel(SerialSpec(str(arduino.path)), grid=grid, plan=plan)
-    async with Host(panel).run_test(size=SIZE) as pilot:
+    async with Host(panel).run_test(size=MONITOR_SIZE) as pilot:
         arduino.send(lines[:half])
         await wait_until(pilot, lambda: drawn(panel, lambda state: state.lines == half))
         reported = panel.view.layer_cells(Layer.REPORTED).copy()
@@ -215,7 +201,7 @@ async def test_starting_on_a_port_opens_monitor_mode_and_stays(fig11: tuple[Grid
     args = build_app_parser().parse_args([str(MAPS_DIR / "paper-fig11.txt"), "--port", "loop://"])
     app = app_from(args)
     panel = app.map_screen.monitor_panel
-    async with app.run_test(size=SIZE) as pilot:
+    async with app.run_test(size=MONITOR_SIZE) as pilot:
         await pilot.pause()
         assert app.map_screen.mode == "monitor"
         assert app.focused is panel
@@ -258,7 +244,7 @@ async def test_the_status_line_says_what_the_keys_do_once_the_link_connects() ->
 async def test_commands_need_a_link(fig11: tuple[Grid, Plan], keys: list[str]) -> None:
     grid, plan = fig11
     panel = MonitorPanel(grid=grid, plan=plan)
-    async with Host(panel).run_test(size=SIZE) as pilot:
+    async with Host(panel).run_test(size=MONITOR_SIZE) as pilot:
         panel.focus()
         await pilot.press(*keys)
         await pilot.pause()
@@ -273,7 +259,7 @@ async def test_monitor_command_with_a_start_watches_that_plan() -> None:
     args = parser.parse_args([str(MAPS_DIR / "room.txt"), "--port", "loop://", "--start", "5,3"])
     app = app_from(args)
     panel = app.map_screen.monitor_panel
-    async with app.run_test(size=SIZE) as pilot:
+    async with app.run_test(size=MONITOR_SIZE) as pilot:
         await wait_until(pilot, lambda: panel.state is not None)  # planned in the background
         assert panel.state is not None and panel.state.plan.start == (5, 3)
         assert panel.state.plan.path[0] == (5, 3)
@@ -287,7 +273,7 @@ async def test_monitor_mode_drives_a_version_2_robot_around_unknown_obstacles() 
     )
     app = CcppApp(document, link=LinkOptions(robot), mode="monitor")
     panel = app.map_screen.monitor_panel
-    async with app.run_test(size=SIZE) as pilot:
+    async with app.run_test(size=MONITOR_SIZE) as pilot:
         await wait_until(pilot, lambda: drawn(panel, lambda state: state.done))
         state, feeder = panel.state, panel.feeder
         assert state is not None and feeder is not None
@@ -319,7 +305,7 @@ async def test_the_connect_dialog_takes_only_the_documented_url_kinds(
     panel = MonitorPanel(grid=grid, plan=plan)
     app = Host(panel)
     spied = tmp_path / "spied"
-    async with app.run_test(size=SIZE) as pilot:
+    async with app.run_test(size=MONITOR_SIZE) as pilot:
         panel.focus()
         await pilot.press("c")
         await pilot.pause()
@@ -342,7 +328,7 @@ async def test_escape_sequences_and_markup_from_the_robot_are_shown_as_text(
     arduino.plug()
     hostile = ["READY", "\x1b]2;owned\x07", "\x1b]52;c;aGk=\x07", "\x9b2J[/bold] [link=x]", "DONE"]
     panel = MonitorPanel(SerialSpec(str(arduino.path)), grid=grid, plan=plan)
-    async with Host(panel).run_test(size=SIZE) as pilot:
+    async with Host(panel).run_test(size=MONITOR_SIZE) as pilot:
         arduino.send(hostile)
         await wait_until(pilot, lambda: drawn(panel, lambda state: state.done))
         await wait_until(pilot, lambda: not panel._applying)
@@ -356,7 +342,7 @@ async def test_escape_sequences_and_markup_from_the_robot_are_shown_as_text(
     # JSON holds a raw C1 control (the 8-bit CSI) in a string; the error quotes it.
     recording.write_text('{"t": 0, "line": "READY"}\n{"t": "[/bold] \x9b2J", "line": "x"}\n')
     panel = MonitorPanel(ReplaySpec(str(recording)), grid=grid, plan=plan)
-    async with Host(panel).run_test(size=SIZE) as pilot:
+    async with Host(panel).run_test(size=MONITOR_SIZE) as pilot:
         await wait_until(
             pilot, lambda: panel.status is not None and panel.status.state is LinkState.FAILED
         )
@@ -371,7 +357,7 @@ async def test_a_new_run_on_a_resized_map_and_the_running_link_agree(tmp_path: P
     document = MapDocument.open(MAPS_DIR / "room.txt")  # 40x20
     app = CcppApp(document, link=LinkOptions(SerialSpec(str(arduino.path))), mode="monitor")
     panel = app.map_screen.monitor_panel
-    async with app.run_test(size=SIZE) as pilot:
+    async with app.run_test(size=MONITOR_SIZE) as pilot:
         await wait_until(
             pilot, lambda: panel.status is not None and panel.status.state is LinkState.CONNECTED
         )
@@ -418,7 +404,7 @@ async def test_a_full_disk_stops_the_recording_not_the_app(
     fill_the_disk_under(recorder)
     panel = MonitorPanel(SerialSpec(str(arduino.path)), grid=grid, plan=plan, recorder=recorder)
     app = Host(panel)
-    async with app.run_test(size=SIZE) as pilot:
+    async with app.run_test(size=MONITOR_SIZE) as pilot:
         arduino.send(lines[:half])
         await wait_until(pilot, lambda: drawn(panel, lambda state: state.lines == half))
         arduino.send(lines[half:])

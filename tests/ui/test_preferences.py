@@ -7,11 +7,11 @@ from pathlib import Path
 
 import pytest
 
-from ccpp_tui.editing import MapDocument
+from ccpp_tui.maps.document import MapDocument
 from ccpp_tui.ui.app import CcppApp
 from ccpp_tui.ui.preferences import Preferences, load_preferences, save_preferences
 from tests.helpers import MAPS_DIR
-from tests.ui.app_driver import SIZE, screen_of, view_of
+from tests.ui.helpers import SIZE, screen_of, view_of
 
 
 def test_a_saved_file_reads_back(tmp_path: Path) -> None:

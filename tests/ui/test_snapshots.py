@@ -7,7 +7,7 @@ from textual.pilot import Pilot
 from ccpp_tui.ui.widgets.map_view import COST_ZOOM
 from ccpp_tui.ui.widgets.side_panel import PlanPanel
 from tests.helpers import MAPS_DIR
-from tests.ui.app_driver import app_on, panel_text, screen_of, settle, until, view_of
+from tests.ui.helpers import app_on, panel_text, screen_of, settle, until, view_of
 
 #: one fixed size for every snapshot
 TERMINAL = (120, 36)

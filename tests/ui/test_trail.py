@@ -8,11 +8,12 @@ import numpy as np
 from hypothesis import given
 from hypothesis import strategies as st
 
-from ccpp_tui.planner import CoveragePlanner, MoveKind
+from ccpp_tui.planner import MoveKind
+from ccpp_tui.planner.ccost import CCostPlanner
 from ccpp_tui.planner.registry import PLANNERS, create
-from ccpp_tui.ui.widgets.trail import EAST, NONE, NORTH, SOUTH, WEST, Trail, direction
+from ccpp_tui.ui.drawing.trail import EAST, NONE, NORTH, SOUTH, WEST, Trail, direction
 from tests.strategies import grids_with_start
-from tests.ui.app_driver import same_trail
+from tests.ui.helpers import same_trail
 
 
 def same(a: Trail, b: Trail) -> bool:
@@ -52,7 +53,7 @@ def test_a_revisited_cell_shows_its_latest_exit_and_pop_restores_the_first() -> 
 @given(grids_with_start(max_side=8))
 def test_pushes_and_pops_match_the_trail_built_from_the_path(case) -> None:
     grid, start, order = case
-    planner = CoveragePlanner(grid, start, order)
+    planner = CCostPlanner(grid, start, order)
     planner.run()
     path = planner.path_cells()
     kinds = planner.path_kinds()
@@ -111,7 +112,7 @@ def test_the_trail_of_a_planner_is_that_of_its_plan(case, name: str, moves: int)
 def test_a_built_trail_pops_back_to_the_trail_of_every_shorter_path(case) -> None:
     # The undo records from_path makes, not only those push makes, restore older exits.
     grid, start, order = case
-    planner = CoveragePlanner(grid, start, order)
+    planner = CCostPlanner(grid, start, order)
     planner.run()
     xy, codes = planner.path_xy(), planner.path_codes()
     trail = Trail.from_path(grid.width, grid.height, xy, codes)

@@ -11,7 +11,7 @@ from textual.containers import Vertical
 from textual.screen import ModalScreen
 from textual.widgets import DataTable, Label
 
-from ccpp_tui.compare import Comparison
+from ccpp_tui.planner.compare import Comparison
 
 #: the table's columns: heading and the metric that marks the best (None: no mark)
 COLUMNS: tuple[tuple[str, str | None], ...] = (

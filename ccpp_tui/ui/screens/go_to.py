@@ -5,8 +5,8 @@ from __future__ import annotations
 from textual.app import ComposeResult
 from textual.widgets import Input, Label
 
-from ccpp_tui.grid import Cell
-from ccpp_tui.maps import parse_cell
+from ccpp_tui.maps.grid import Cell
+from ccpp_tui.maps.load import parse_cell
 from ccpp_tui.ui.screens.form import FormDialog
 from ccpp_tui.ui.widgets.map_view import MapView
 

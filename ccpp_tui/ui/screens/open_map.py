@@ -10,11 +10,11 @@ from textual.app import ComposeResult
 from textual.suggester import Suggester
 from textual.widgets import Input, Label
 
-from ccpp_tui.editing import MapDocument
 from ccpp_tui.errors import InputError
+from ccpp_tui.maps.document import MapDocument
 
 if TYPE_CHECKING:
-    from ccpp_tui.occupancy import ImportSettings
+    from ccpp_tui.maps.occupancy import ImportSettings
 from ccpp_tui.ui.screens.form import FormDialog
 
 #: files worth offering first when completing a name

@@ -9,8 +9,8 @@ from textual.app import ComposeResult
 from textual.containers import Horizontal
 from textual.widgets import Input, Label, Select
 
-from ccpp_tui.grid import Cell, Grid
-from ccpp_tui.maps import parse_cell
+from ccpp_tui.maps.grid import Cell, Grid
+from ccpp_tui.maps.load import parse_cell
 from ccpp_tui.planner import DEFAULT_ORDER
 from ccpp_tui.planner.registry import PLANNERS
 from ccpp_tui.ui.screens.form import FormDialog

@@ -6,8 +6,8 @@ from textual.app import ComposeResult
 from textual.containers import Horizontal
 from textual.widgets import Input, Label
 
-from ccpp_tui.editing import check_size
-from ccpp_tui.grid import MAX_SIDE
+from ccpp_tui.maps.document import check_size
+from ccpp_tui.maps.grid import MAX_SIDE
 from ccpp_tui.ui.screens.form import FormDialog
 
 

@@ -17,8 +17,8 @@ from textual.geometry import Offset
 from textual.message import Message
 from textual.scroll_view import ScrollView
 
-from ccpp_tui.grid import Cell
-from ccpp_tui.ui.widgets.map_picture import line_cells
+from ccpp_tui.maps.grid import Cell
+from ccpp_tui.ui.drawing.picture import line_cells
 
 
 @dataclass

@@ -1,6 +1,6 @@
 """The map view: a scrollable, zoomable grid drawn with Textual's Line API.
 
-It draws a :class:`~ccpp_tui.grid.Grid` and, optionally, a planner (C-costs,
+It draws a :class:`~ccpp_tui.maps.grid.Grid` and, optionally, a planner (C-costs,
 covered cells, the robot and the trail as arrows, as in the paper's Figure 5), a
 cursor, a shape preview and Monitor overlays; y is up (top line: ``height - 1``).
 
@@ -55,13 +55,11 @@ from textual.geometry import Offset, Region, Size, Spacing
 from textual.reactive import reactive
 from textual.strip import Strip
 
-from ccpp_tui.grid import Cell, Grid
+from ccpp_tui.maps.grid import Cell, Grid
 from ccpp_tui.planner import Move, initial_costs
-from ccpp_tui.planner.registry import Planner
-from ccpp_tui.ui.widgets import map_overview as overview
-from ccpp_tui.ui.widgets import map_picture as picture
-from ccpp_tui.ui.widgets.cell_mouse import CellMouse
-from ccpp_tui.ui.widgets.map_look import (
+from ccpp_tui.planner.base import Planner
+from ccpp_tui.ui.drawing import overview, picture
+from ccpp_tui.ui.drawing.look import (
     COMPONENT_CLASSES,
     HEADINGS,
     MAP_VIEW_CSS,
@@ -70,7 +68,8 @@ from ccpp_tui.ui.widgets.map_look import (
     Swatch,
     look_of,
 )
-from ccpp_tui.ui.widgets.trail import NONE, Trail
+from ccpp_tui.ui.drawing.trail import NONE, Trail
+from ccpp_tui.ui.widgets.cell_mouse import CellMouse
 
 __all__ = ["COST_ZOOM", "OVERVIEW_ZOOM", "SWATCHES", "ZOOM_WIDTHS", "Layer", "MapView", "Swatch"]
 

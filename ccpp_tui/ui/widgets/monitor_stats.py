@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from ccpp_tui.robot.coverage import CoverageState
-from ccpp_tui.robot.stream import VERSION, StreamStatus
+from ccpp_tui.robot.feeder import VERSION, StreamStatus
 
 
 def clock(seconds: float) -> str:

@@ -8,8 +8,8 @@ from rich.table import Table
 from rich.text import Text
 from textual.widgets import Static
 
-from ccpp_tui.editing import Tool
-from ccpp_tui.grid import Cell
+from ccpp_tui.maps.grid import Cell
+from ccpp_tui.maps.shapes import Tool
 from ccpp_tui.planner import Move, MoveKind, PlanStats
 
 

@@ -1,0 +1,493 @@
+"""Occupancy maps in: a ROS map_server YAML with its image, or a plain image, to a coverage grid.
+
+The YAML is read in :mod:`.ros_yaml`, the image in :mod:`.image`; this module classifies the
+pixels, applies the footprint rule and builds the grid.
+
+Reading follows Nav2's ``nav2_map_server/src/map_io.cpp`` (``loadMapYaml`` and
+``loadMapFromFile``):
+
+* The YAML names ``image`` (relative to the YAML's folder unless absolute),
+  ``resolution`` (metres per pixel), ``origin: [x, y, yaw]`` (the pose of the
+  lower-left corner of the lower-left pixel), ``occupied_thresh`` and
+  ``free_thresh``; ``negate`` (0/1 or a boolean) and ``mode``
+  (``trinary``, ``scale`` or ``raw``) are optional and default to 0 and
+  ``trinary``.  Image row 0 is the top of the map.
+* The image is turned to greyscale as GraphicsMagick, which Nav2 links,
+  does: Rec. 601 luma ``0.299 R + 0.587 G + 0.114 B`` at 16 bits a sample,
+  then back to 8 bits; a grey sample of more than 8 bits is scaled by its
+  file's own depth (:func:`sample_depth`).  In ``trinary`` and ``scale``
+  mode the grey value ``g`` gives ``occ = negate ? g / 255 : 1 - g / 255`` (in single precision,
+  as Nav2 computes it); ``occ >= occupied_thresh`` is occupied,
+  ``occ <= free_thresh`` is free, anything between is unknown (``scale``
+  mode would scale it; a coverage grid has no use for a probability, so it
+  stays unknown), and a pixel whose alpha is below 255 is unknown.  In
+  ``raw`` mode the grey value 0..100 is the occupancy in percent and any
+  other value is unknown; this module compares ``g / 100`` with the two
+  thresholds in the same way.
+* One deliberate difference: in ``trinary`` mode a pixel of grey 205, the
+  value Nav2's map saver writes for unknown space, is unknown whatever the
+  thresholds.  With the saver's own ``free_thresh: 0.25`` Nav2 reads it as
+  free (``occ`` is 0.196), which would send the robot into unexplored
+  space; the importer warns when the thresholds alone would have done so.
+
+A plain image (PNG, PGM, BMP, anything Pillow reads) is read the same way
+in ``trinary`` mode with the map saver's thresholds (0.65 and 0.25),
+``negate`` 0 and origin ``(0, 0, 0)``; its resolution must be given.
+
+From pixels to cells (:func:`footprint_free`): cells of ``cell_size`` metres
+are laid from the origin, so the grid has ``floor(width_px * resolution /
+cell_size)`` columns and as many rows by the same rule; a strip narrower
+than a cell at the right and top edges is left out.  A cell is free when no
+occupied or unknown pixel, taken as a square, comes closer than the robot
+radius to the cell's centre (one that only touches the disc does not
+count).  Space outside the image is unknown.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ccpp_tui.errors import InputError, MapError
+from ccpp_tui.maps.grid import MAX_SIDE, Grid, MapFrame
+from ccpp_tui.maps.image import GreyImage, read_grey
+from ccpp_tui.maps.ros_yaml import RAW, TRINARY, MapYaml, read_map_yaml
+
+#: The grey value Nav2's map saver writes for unknown cells (and 254 free, 0 occupied).
+SAVER_UNKNOWN_GREY = 205
+#: Nav2's map saver's thresholds, the defaults for plain images.
+SAVER_OCCUPIED_THRESH = 0.65
+SAVER_FREE_THRESH = 0.25
+
+# Pixel classes, as :func:`classify_pixels` returns them.
+FREE = 0
+OCCUPIED = 1
+UNKNOWN = 2
+
+#: Pixels of the classified image handled at a time by the footprint rule,
+#: which bounds its temporary arrays to a few tens of MB.
+_PIXELS_PER_CHUNK = 1 << 22
+
+
+Warn = Callable[[str], None]
+
+
+def warn_on_stderr(message: str) -> None:
+    print(f"ccpp-tui: warning: {message}", file=sys.stderr)
+
+
+@dataclass(frozen=True)
+class ImportSettings:
+    """How an occupancy map becomes a grid (the command-line options of the same names).
+
+    ``robot_radius`` ``None`` is half the cell size.  ``resolution`` is for
+    plain images only (a YAML gives its own).  ``occupied_thresh`` and
+    ``free_thresh``, when given, override the YAML's or the saver's.
+    """
+
+    cell_size: float = 0.25
+    robot_radius: float | None = None
+    resolution: float | None = None
+    occupied_thresh: float | None = None
+    free_thresh: float | None = None
+    unknown_free: bool = False
+
+    @property
+    def radius(self) -> float:
+        return self.cell_size / 2 if self.robot_radius is None else self.robot_radius
+
+    def occupancy_only(self) -> list[str]:
+        """The options given away from their defaults that only an occupancy map uses.
+
+        As the command line spells them (``--robot-radius 0.3``); ``cell_size``
+        is the robot model's too, so it is never among them.
+        """
+        values = (
+            ("--robot-radius", self.robot_radius),
+            ("--resolution", self.resolution),
+            ("--occupied-thresh", self.occupied_thresh),
+            ("--free-thresh", self.free_thresh),
+        )
+        given = [f"{option} {value:g}" for option, value in values if value is not None]
+        return given + (["--unknown free"] if self.unknown_free else [])
+
+
+def ignored_for_cells(source: str, settings: ImportSettings, warn: Warn) -> None:
+    """Say, in one line, which occupancy-only options a map already made of cells ignores.
+
+    A warning, not an error: one command line run over a folder of mixed maps
+    keeps going, with the same exit status as without the options.
+    """
+    given = settings.occupancy_only()
+    if not given:
+        return
+    options = ", ".join(given[:-1]) + " and " + given[-1] if len(given) > 1 else given[0]
+    verb = "are" if len(given) > 1 else "is"
+    warn(
+        f"{source}: {options} {verb} for occupancy maps (a ROS map YAML or an image)"
+        f" and {verb} ignored for this text or MovingAI map"
+    )
+
+
+@dataclass(frozen=True)
+class ImportedMap:
+    """An imported map: the grid (with its :class:`MapFrame`) and what the import saw."""
+
+    grid: Grid
+    pixels: tuple[int, int]
+    resolution: float
+    robot_radius: float
+    free_area_covered: float
+    saver_unknown_kept: int
+
+
+# -- pixel classes -----------------------------------------------------------
+
+
+def threshold_table(
+    mode: str, negate: bool, occupied_thresh: float, free_thresh: float
+) -> np.ndarray:
+    """The class (FREE, OCCUPIED or UNKNOWN) of each grey value 0..255 by the thresholds alone."""
+    grey = np.arange(256)
+    if mode == RAW:
+        occupancy = grey.astype(np.float64) / 100.0
+        known = grey <= 100
+    else:
+        # map_io.cpp computes in float: grey / 255.0f, then 1.0f - that unless negated,
+        # and compares the float with the double thresholds.
+        shade = grey.astype(np.float32) / np.float32(255.0)
+        occupancy = (shade if negate else np.float32(1.0) - shade).astype(np.float64)
+        known = np.ones(256, dtype=bool)
+    table = np.full(256, UNKNOWN, dtype=np.uint8)
+    table[known & (occupancy >= occupied_thresh)] = OCCUPIED
+    table[known & (occupancy <= free_thresh)] = FREE  # applied last, as in map_io.cpp
+    return table
+
+
+def classify_pixels(
+    grey: np.ndarray,
+    alpha: np.ndarray | None,
+    mode: str,
+    negate: bool,
+    occupied_thresh: float,
+    free_thresh: float,
+) -> tuple[np.ndarray, int]:
+    """Each pixel's class, and how many saver-unknown (205) pixels the thresholds called free.
+
+    Those pixels are UNKNOWN in the result (trinary mode only); Nav2 would read them free.
+    """
+    table = threshold_table(mode, negate, occupied_thresh, free_thresh)
+    classes = table[grey]
+    kept = 0
+    if mode != RAW and alpha is not None:
+        classes[alpha < 255] = UNKNOWN
+    if mode == TRINARY:
+        saver_unknown = grey == SAVER_UNKNOWN_GREY
+        if table[SAVER_UNKNOWN_GREY] == FREE:
+            opaque = saver_unknown if alpha is None else saver_unknown & (alpha == 255)
+            kept = int(np.count_nonzero(opaque))
+        classes[saver_unknown] = UNKNOWN
+    return classes, kept
+
+
+# -- the footprint rule ------------------------------------------------------
+
+
+def grid_shape(pixels: tuple[int, int], cells_per_pixel: float) -> tuple[int, int]:
+    """``(columns, rows)`` of whole cells laid from the image's lower-left corner."""
+    width, height = pixels
+    # A hair of slack so that 100 px of 0.05 m make 20 cells of 0.25 m, not 19.
+    columns = math.floor(width * cells_per_pixel + 1e-9)
+    rows = math.floor(height * cells_per_pixel + 1e-9)
+    return columns, rows
+
+
+def footprint_free(
+    blocking: np.ndarray,
+    cell_px: float,
+    radius_px: float,
+    outside_blocks: bool,
+    shape: tuple[int, int],
+) -> np.ndarray:
+    """Which cells the robot fits in: ``(rows, columns)`` bools, row 0 at the bottom.
+
+    ``blocking`` is the ``(height, width)`` mask of pixels the robot must not
+    touch, row 0 at the *bottom*.  Lengths are in pixels: cells are
+    ``cell_px`` wide and laid from the lower-left corner, the robot is a disc
+    of radius ``radius_px`` on a cell's centre.  A cell is free when no
+    blocking pixel's square is closer than ``radius_px`` to its centre
+    (``outside_blocks``: nor the space around the image).
+
+    For each cell column the horizontal gap from the centre to the nearest
+    blocking pixel of a pixel row comes from running maxima and minima of
+    the blocking columns (O(pixels)); a cell then takes the least
+    ``gap ** 2 + dy ** 2`` over the rows within reach, one row offset at a
+    time across all cells at once.
+    """
+    columns, rows = shape
+    width = blocking.shape[1]
+    cx = (np.arange(columns) + 0.5) * cell_px
+    cy = (np.arange(rows) + 0.5) * cell_px
+    pixel_column = np.minimum(np.floor(cx).astype(np.intp), width - 1)
+    lowest = np.floor(cy - radius_px).astype(np.intp)
+    highest = np.floor(cy + radius_px).astype(np.intp)
+    reach = int((highest - lowest).max()) + 1
+    limit = radius_px * radius_px
+    free = np.ones((rows, columns), dtype=bool)
+    rows_per_chunk = max(1, int(_PIXELS_PER_CHUNK // (width * (cell_px + 2 * radius_px + 2))))
+    for first in range(0, rows, rows_per_chunk):
+        chunk = slice(first, min(rows, first + rows_per_chunk))
+        base = int(lowest[chunk][0])
+        stop = int(lowest[chunk][-1]) + reach
+        gaps = _row_gaps(blocking, base, stop, pixel_column, cx, outside_blocks)
+        centre_y = cy[chunk]
+        for offset in range(reach):
+            pixel_row = lowest[chunk] + offset
+            dy = np.maximum(0.0, np.maximum(pixel_row - centre_y, centre_y - (pixel_row + 1)))
+            reached = gaps[pixel_row - base] ** 2 + (dy * dy)[:, None] < limit
+            free[chunk] &= ~reached
+    return free
+
+
+def _row_gaps(
+    blocking: np.ndarray,
+    start: int,
+    stop: int,
+    pixel_column: np.ndarray,
+    cx: np.ndarray,
+    outside_blocks: bool,
+) -> np.ndarray:
+    """For pixel rows ``start..stop-1`` (any may lie outside the image) and each cell column,
+    the horizontal distance from the cell centre ``cx`` to the nearest blocking pixel square."""
+    height, width = blocking.shape
+    outside = 0.0 if outside_blocks else np.inf
+    gaps = np.full((stop - start, len(cx)), outside)
+    inside = slice(max(start, 0), min(stop, height))
+    if inside.start >= inside.stop:
+        return gaps
+    band = blocking[inside]
+    index = np.arange(width)
+    # Last blocking column at or left of each column (-1: none), first at or right of it (width).
+    left = np.maximum.accumulate(np.where(band, index, -1), axis=1)[:, pixel_column]
+    right = np.minimum.accumulate(np.where(band, index, width)[:, ::-1], axis=1)[:, ::-1]
+    right = right[:, pixel_column]
+    # Without a blocking pixel, the gap runs to the image's edge (beyond it: outside).
+    to_left = cx - (left + 1)
+    to_right = right - cx
+    if not outside_blocks:
+        to_left = np.where(left < 0, np.inf, to_left)
+        to_right = np.where(right >= width, np.inf, to_right)
+    gaps[inside.start - start : inside.stop - start] = np.maximum(
+        0.0, np.minimum(to_left, to_right)
+    )
+    return gaps
+
+
+def free_area_covered(passable: np.ndarray, free: np.ndarray, cell_px: float) -> float:
+    """The fraction of passable pixels whose centre lies in a free cell (both row 0 at the bottom).
+
+    1.0 when the image has no passable pixel.
+    """
+    total = int(np.count_nonzero(passable))
+    if total == 0:
+        return 1.0
+    rows, columns = free.shape
+    height, width = passable.shape
+    # The cell row and column each pixel centre falls in; the strips past the grid fall in none.
+    row_of = np.floor((np.arange(height) + 0.5) / cell_px).astype(np.intp)
+    column_of = np.floor((np.arange(width) + 0.5) / cell_px).astype(np.intp)
+    row_of, column_of = row_of[row_of < rows], column_of[column_of < columns]
+    covered = 0
+    step = max(1, _PIXELS_PER_CHUNK // max(1, len(column_of)))
+    for first in range(0, len(row_of), step):
+        band = slice(first, min(len(row_of), first + step))
+        in_free_cell = free[row_of[band]][:, column_of]
+        covered += int(np.count_nonzero(in_free_cell & passable[band, : len(column_of)]))
+    return covered / total
+
+
+def largest_region_start(free: np.ndarray) -> tuple[int, int]:
+    """The lowest, then leftmost cell ``(x, y)`` of the largest 4-connected region of ``free``.
+
+    ``free`` is ``(rows, columns)``, row 0 at the bottom, with at least one
+    free cell.  Ties go to the region whose lowest cell comes first.  The
+    regions are found over horizontal runs of free cells (numpy per row),
+    joined where runs of neighbouring rows overlap, with a union-find whose
+    hooking and pointer jumping are array operations: O(cells) numpy work
+    and O(runs log runs) for the joins, no Python loop per cell.
+    """
+    columns = free.shape[1]
+    edges = np.diff(np.pad(free.astype(np.int8), ((0, 0), (1, 1))), axis=1)
+    run_row, run_start = np.nonzero(edges == 1)
+    run_end = np.nonzero(edges == -1)[1]  # exclusive; the same row-major order as the starts
+    stride = columns + 1
+    start_key = run_row * stride + run_start
+    end_key = run_row * stride + run_end
+    # Each run of row r + 1 touches the runs of row r that start before its end and end after
+    # its start: a contiguous index range, found by binary search on the row-major keys.
+    upper = np.flatnonzero(run_row > 0)
+    below = (run_row[upper] - 1) * stride
+    first = np.searchsorted(end_key, below + run_start[upper], side="right")
+    last = np.searchsorted(start_key, below + run_end[upper], side="left")
+    counts = np.maximum(last - first, 0)
+    a = np.repeat(upper, counts)
+    b = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
+    b = b + np.repeat(first, counts)
+    parent = np.arange(len(run_row))
+    while True:
+        low = np.minimum(parent[a], parent[b])
+        np.minimum.at(parent, parent[a], low)
+        np.minimum.at(parent, parent[b], low)
+        while True:
+            grand = parent[parent]
+            if np.array_equal(grand, parent):
+                break
+            parent = grand
+        if np.array_equal(parent[a], parent[b]):
+            break
+    size = np.bincount(parent, weights=run_end - run_start)
+    root = int(np.argmax(size))  # a region's root is its first run: the lowest, leftmost
+    return int(run_start[root]), int(run_row[root])
+
+
+# -- the import --------------------------------------------------------------
+
+
+def import_ros_map(
+    path: Path, settings: ImportSettings, warn: Warn = warn_on_stderr, text: str | None = None
+) -> ImportedMap:
+    """Read a ROS map_server YAML and its image into a grid; raises :class:`MapError`."""
+    meta = read_map_yaml(path, text)
+    image = read_grey(meta.image, named_by=str(path))
+    imported = _to_grid(str(path), image, meta, settings, warn)
+    if settings.resolution is not None and settings.resolution != meta.resolution:
+        warn(
+            f"{path}: --resolution {settings.resolution:g} is for an image without a map YAML;"
+            f" the YAML's resolution, {meta.resolution:g} m a pixel, applies"
+        )
+    return imported
+
+
+def import_image(path: Path, settings: ImportSettings, warn: Warn = warn_on_stderr) -> ImportedMap:
+    """Read a plain image (black obstacle, white free); needs ``settings.resolution``."""
+    source = str(path)
+    image = read_grey(path)
+    if settings.resolution is None:
+        raise MapError(
+            source, "an image without a map YAML", "--resolution M, the metres a pixel spans"
+        )
+    meta = MapYaml(
+        path, settings.resolution, (0.0, 0.0, 0.0), SAVER_OCCUPIED_THRESH, SAVER_FREE_THRESH
+    )
+    return _to_grid(source, image, meta, settings, warn)
+
+
+def check_settings(settings: ImportSettings) -> None:
+    """Refuse option values no import can use (raises :class:`InputError` naming the option)."""
+    checks = (
+        ("--cell-size", settings.cell_size, "a positive number"),
+        ("--robot-radius", settings.robot_radius, "a positive number"),
+        ("--resolution", settings.resolution, "a positive number of metres a pixel"),
+    )
+    for option, value, expected in checks:
+        if value is not None and not (math.isfinite(value) and value > 0):
+            raise InputError(option, str(value), expected)
+    for option, value in (
+        ("--occupied-thresh", settings.occupied_thresh),
+        ("--free-thresh", settings.free_thresh),
+    ):
+        if value is not None and not 0 <= value <= 1:
+            raise InputError(option, str(value), "a number from 0 to 1")
+
+
+def _to_grid(
+    source: str,
+    image: GreyImage,
+    meta: MapYaml,
+    settings: ImportSettings,
+    warn: Warn,
+) -> ImportedMap:
+    check_settings(settings)
+    occupied_thresh = _pick(settings.occupied_thresh, meta.occupied_thresh)
+    free_thresh = _pick(settings.free_thresh, meta.free_thresh)
+    if free_thresh > occupied_thresh:
+        raise MapError(
+            source,
+            f"free_thresh {free_thresh:g} above occupied_thresh {occupied_thresh:g}",
+            "free_thresh at most occupied_thresh",
+        )
+    resolution = meta.resolution
+    cell_size = settings.cell_size
+    if cell_size < resolution * (1 - 1e-9):
+        raise MapError(
+            source,
+            f"a cell size of {cell_size:g} m, smaller than its {resolution:g} m pixels",
+            f"--cell-size of at least {resolution:g} m",
+        )
+    grey, alpha = image.grey, image.alpha
+    height, width = grey.shape
+    columns, rows = grid_shape((width, height), resolution / cell_size)
+    if columns < 1 or rows < 1:
+        raise MapError(
+            source,
+            f"an image of {width * resolution:g} x {height * resolution:g} m",
+            f"at least one {cell_size:g} m cell each way: a smaller --cell-size",
+        )
+    if max(columns, rows) > MAX_SIDE:
+        least = max(width, height) * resolution / MAX_SIDE
+        raise MapError(
+            source,
+            f"a grid of {columns}x{rows} cells of {cell_size:g} m",
+            f"at most {MAX_SIDE} cells a side (the size limit): --cell-size {least:.4g} or more",
+        )
+    classes, kept = classify_pixels(
+        grey, alpha, meta.mode, meta.negate, occupied_thresh, free_thresh
+    )
+    bottom_up = classes[::-1]
+    blocking = bottom_up == OCCUPIED
+    if not settings.unknown_free:
+        blocking |= bottom_up == UNKNOWN
+    cell_px = cell_size / resolution
+    radius = settings.radius
+    free = footprint_free(
+        blocking, cell_px, radius / resolution, not settings.unknown_free, (columns, rows)
+    )
+    if not free.any():
+        raise MapError(
+            source,
+            f"no {cell_size:g} m cell where a robot of radius {radius:g} m fits",
+            "free space: a smaller --robot-radius or --cell-size, or --unknown free",
+        )
+    # Said only for a map that is read: a refused one is its one line of error alone.
+    if image.note is not None:
+        warn(f"{source}: {image.note}")
+    if kept:
+        warn(
+            f"{source}: {kept:,} pixels of grey {SAVER_UNKNOWN_GREY} (the map saver's unknown)"
+            f" are taken as unknown, although free_thresh {free_thresh:g} would make them free"
+            " (as Nav2 reads them)"
+        )
+    covered = free_area_covered(~blocking, free, cell_px)
+    x, y, yaw = meta.origin
+    frame = MapFrame(x, y, yaw, cell_size, covered)
+    negated = ", negate" if meta.negate else ""
+    comments = [
+        f" Imported from {Path(source).name}: {width}x{height} px at {resolution:g} m,"
+        f" {meta.mode}{negated}, occupied_thresh {occupied_thresh:g},"
+        f" free_thresh {free_thresh:g}, origin ({x:g}, {y:g}, {yaw:g}).",
+        f" Cells {cell_size:g} m, robot radius {radius:g} m, unknown space"
+        f" {'free' if settings.unknown_free else 'blocked'}; the free cells cover"
+        f" {covered:.1%} of the image's free area.",
+    ]
+    # A stray pocket of free cells must not strand the plan: start in the largest region.
+    grid = Grid(~free, largest_region_start(free), comments, frame)
+    return ImportedMap(grid, (width, height), resolution, radius, covered, kept)
+
+
+def _pick(override: float | None, value: float) -> float:
+    return value if override is None else override

@@ -1,0 +1,647 @@
+"""Monitor mode: watch a robot cover the map live, over serial, a command or a replay.
+
+:class:`MonitorPanel` is the panel the app shows in Monitor mode::
+
+    MonitorPanel (Vertical)
+      Horizontal #monitor-top
+        MapView #monitor-map      the map, the planned path, reported, off-plan,
+                                  discovered cells, and the robot with its heading
+        Vertical #monitor-side    the link's state, progress numbers, the legend
+      Log #monitor-log            the last lines received (and sent)
+
+It reads through one :class:`~ccpp_tui.robot.link.RobotLink` run in a thread
+worker, whose callbacks only queue batches and post a message (at most one
+outstanding).  A second thread applies the queue to the coverage state (an
+``OBS`` line replans, seconds on a big map) and posts what changed, which the
+UI thread draws with numpy.  The queue holds at most :data:`INBOX_LINES`
+lines, as the headless monitor's does: when it is full the link waits, so a
+flood waits in the pipe or the port, not in memory, and every line is still
+applied.  Lines that no one can take (the link is closing, or there is no
+run) are thrown away, counted, and shown as ``dropped``; lines a batch holds
+beyond what the log keeps are counted in the log.  The coverage state lives in the panel, not the
+link: a lost device, a reconnect, or a new connection all keep it.
+
+Data goes down, requests come up.  The panel never looks at its screen: the
+map and plan are handed to it, either when it is made (``grid=``, ``plan=``)
+or by :meth:`MonitorPanel.begin_run` (the map screen prepares the run in a job
+when the panel posts :class:`MonitorPanel.RunWanted`: no run yet, or ``n``).
+Requests for the screen: :class:`MonitorPanel.KeepObstacles` (add them to the
+edited map), :class:`MonitorPanel.ExportRest` (write the replanned rest) and
+:class:`MonitorPanel.Notice` (a message for the status line).  News:
+:class:`MonitorPanel.Updated` after each batch is drawn and
+:class:`MonitorPanel.LinkChanged` when the link's state changes.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import threading
+from typing import ClassVar
+
+import numpy as np
+from rich.text import Text
+from textual import on, work
+from textual.app import ComposeResult
+from textual.binding import Binding, BindingType
+from textual.containers import Horizontal, Vertical
+from textual.message import Message
+from textual.widgets import Log, Static
+from textual.worker import Worker, WorkerCancelled, WorkerFailed, WorkerState
+
+from ccpp_tui.maps.grid import Cell, Grid
+from ccpp_tui.planner import Plan
+from ccpp_tui.planner.registry import DEFAULT_PLANNER
+from ccpp_tui.robot.coverage import CoverageChange, CoverageState
+from ccpp_tui.robot.feeder import StreamFeeder
+from ccpp_tui.robot.link import LineDecoder, LinkState, LinkStatus, RobotLink
+from ccpp_tui.robot.protocol import Diagnostic, FeedLine, Rerouted, log_line, visible
+from ccpp_tui.robot.recording import Recorder
+from ccpp_tui.robot.sources import DEFAULT_BAUD, SerialSpec, SourceSpec
+from ccpp_tui.ui.drawing.trail import Trail
+from ccpp_tui.ui.long_lived import freeze_long_lived
+from ccpp_tui.ui.monitor_run import PreparedRun, prepare_run
+from ccpp_tui.ui.navigation import MapNavigation
+from ccpp_tui.ui.screens.connect import ConnectDialog
+from ccpp_tui.ui.widgets.legend import MONITOR_KEYS, Legend
+from ccpp_tui.ui.widgets.map_view import Layer, MapView
+from ccpp_tui.ui.widgets.monitor_stats import stats_rows
+
+#: lines the log keeps
+LOG_LINES = 1000
+#: lines waiting to be applied (as ``ccpp-tui monitor --no-ui`` holds); the link waits when full
+INBOX_LINES = 50_000
+#: how often a link waiting for room in the inbox looks whether it should stop (seconds)
+ROOM_LOOK = 0.05
+#: seconds between refreshes of the progress numbers (elapsed, rate, last line)
+STATS_INTERVAL = 0.25
+
+NOT_CONNECTED = "not connected: press c to connect"
+#: the status line's hint in Monitor mode: with no link, while connected, once disconnected
+HINT = "Monitor mode: c connects to the robot, ? lists every key"
+CONNECTED_HINT = "Monitor mode: connected; p pauses, g resumes, S stops, d disconnects"
+DISCONNECTED_HINT = "Monitor mode: disconnected; r reconnects, c connects to another port"
+
+
+class MonitorPanel(MapNavigation, Vertical, can_focus=True):
+    """Monitor mode: a robot's live coverage of the map; see the module docstring."""
+
+    DEFAULT_CSS = """
+    MonitorPanel {
+        height: 1fr;
+        width: 1fr;
+    }
+    MonitorPanel #monitor-top { height: 1fr; }
+    MonitorPanel #monitor-map {
+        width: 1fr;
+        height: 1fr;
+        border: round $primary 50%;
+    }
+    MonitorPanel:focus-within #monitor-map { border: round $primary; }
+    MonitorPanel #monitor-side {
+        width: 42;
+        padding: 0 1;
+        overflow-y: auto;
+    }
+    MonitorPanel #monitor-link {
+        height: 3;
+        text-style: bold;
+    }
+    MonitorPanel #monitor-link.-connected { color: $success; }
+    MonitorPanel #monitor-link.-trouble { color: $warning; }
+    MonitorPanel #monitor-link.-failed { color: $error; }
+    MonitorPanel #monitor-stats { height: 13; }
+    MonitorPanel #monitor-log {
+        height: 9;
+        border-top: hkey $foreground 20%;
+    }
+    """
+
+    BINDINGS: ClassVar[list[BindingType]] = [
+        Binding("c", "connect", "Connect", tooltip="Pick a port or type a URL, and connect"),
+        Binding("r", "reconnect", "Reconnect", tooltip="Drop the link and open it again now"),
+        Binding("d", "disconnect", "Disconnect", tooltip="Close the link; the coverage stays"),
+        Binding("p", "command('PAUSE')", "Pause", tooltip="Send PAUSE to the robot"),
+        Binding("g", "command('RESUME')", "Resume", tooltip="Send RESUME to the robot"),
+        Binding("S", "command('STOP')", "Stop", tooltip="Send STOP to the robot (shift+s)"),
+        Binding("e", "export", "Export rest", tooltip="Write the replanned rest of the path (CSV)"),
+        Binding("k", "keep_obstacles", "Keep obstacles", tooltip="Add found obstacles to the map"),
+        Binding("x", "discard_obstacles", "Drop obstacles", tooltip="Forget the found obstacles"),
+        Binding("f", "follow", "Follow", tooltip="Keep the robot in view, or stop following"),
+        Binding("L", "toggle_log", "Log", tooltip="Hide or show the log of lines (shift+l)"),
+        Binding("n", "new_run", "New run", tooltip="Forget this run's coverage; plan the map anew"),
+        Binding("z", "zoom(1)", "Zoom", tooltip="Next zoom level"),
+        Binding("Z", "zoom(-1)", "Zoom out", show=False),
+        Binding("up", "cursor(0, 1)", "Cursor up", show=False),
+        Binding("down", "cursor(0, -1)", "Cursor down", show=False),
+        Binding("left", "cursor(-1, 0)", "Cursor left", show=False),
+        Binding("right", "cursor(1, 0)", "Cursor right", show=False),
+        # g is RESUME here: ctrl+g goes to a cell, as it does in the other modes.
+        Binding("ctrl+g", "go_to", "Go to", tooltip="Move the cursor to a cell x,y"),
+        Binding("pageup", "page(1)", "Page up", show=False),
+        Binding("pagedown", "page(-1)", "Page down", show=False),
+        Binding("home", "row_end(-1)", "Row start", show=False),
+        Binding("end", "row_end(1)", "Row end", show=False),
+    ]
+
+    class Updated(Message):
+        """A batch of lines was applied and drawn."""
+
+        def __init__(self, panel: MonitorPanel, change: CoverageChange) -> None:
+            super().__init__()
+            self.panel = panel
+            self.change = change
+
+    class LinkChanged(Message):
+        """The link's state changed (connected, retrying, ended, ...)."""
+
+        def __init__(self, panel: MonitorPanel, status: LinkStatus) -> None:
+            super().__init__()
+            self.panel = panel
+            self.status = status
+
+    class RunWanted(Message):
+        """The panel needs a map and plan: answer with :meth:`MonitorPanel.start_run`."""
+
+    class KeepObstacles(Message):
+        """The user kept the discovered obstacles: add ``cells`` to the edited map."""
+
+        def __init__(self, cells: list[Cell]) -> None:
+            super().__init__()
+            self.cells = cells
+
+    class ExportRest(Message):
+        """The user asked to export the replanned rest of the path, over ``grid``."""
+
+        def __init__(self, plan: Plan, grid: Grid) -> None:
+            super().__init__()
+            self.plan = plan
+            self.grid = grid
+
+    class Notice(Message):
+        """Something to tell the user on the status line (``error``: it went wrong)."""
+
+        def __init__(self, text: str, error: bool = False) -> None:
+            super().__init__()
+            self.text = text
+            self.error = error
+
+    class _LinesArrived(Message):
+        """Batches are waiting in the inbox (posted from the link's thread)."""
+
+    class _Applied(Message):
+        """A batch was applied to ``state`` in the applying thread: draw ``change``."""
+
+        def __init__(
+            self,
+            state: CoverageState,
+            lines: list[FeedLine],
+            change: CoverageChange,
+            planned: Trail | None,
+            counted: int,
+        ) -> None:
+            super().__init__()
+            self.state = state
+            self.lines = lines
+            self.change = change
+            self.planned = planned
+            #: the state's count of robot lines once this batch was applied
+            self.counted = counted
+
+    class _StatusArrived(Message):
+        def __init__(self, status: LinkStatus) -> None:
+            super().__init__()
+            self.status = status
+
+    def __init__(
+        self,
+        spec: SourceSpec | None = None,
+        *,
+        grid: Grid | None = None,
+        plan: Plan | None = None,
+        order: str | None = None,
+        decoder: LineDecoder | None = None,
+        recorder: Recorder | None = None,
+        id: str | None = "monitor-panel",
+    ) -> None:
+        super().__init__(id=id)
+        self.spec = spec
+        #: the run given when made (a panel outside the app), started when mounted
+        self._given = None if grid is None or plan is None else (grid, plan, order or plan.order)
+        self._decoder = decoder
+        self._recorder = recorder
+        self.state: CoverageState | None = None
+        #: feeds a version-2 robot its path, on the link's thread; one per run, kept across links
+        self.feeder: StreamFeeder | None = None
+        self.link: RobotLink | None = None
+        self.status: LinkStatus | None = None
+        self.follow = True
+        self._link_worker: Worker[LinkStatus] | None = None
+        #: a connection asked for before there was a run: opened when it starts
+        self._pending: SourceSpec | None = None
+        self._inbox: list[list[FeedLine]] = []
+        self._inbox_lock = threading.Lock()
+        #: lines in the inbox; notified when the applying thread empties it
+        self._inbox_lines = 0
+        self._inbox_room = threading.Condition(self._inbox_lock)
+        #: lines thrown away since the panel was made: no one could take them
+        self.dropped = 0
+        #: the run's count of robot lines as of the last batch drawn; the
+        #: state's own count runs ahead of it while a batch is on its way here
+        self.drawn_lines = 0
+        self._posted = False
+        #: a thread is applying the inbox to the state (guarded by the inbox lock)
+        self._applying = False
+        #: held while the state changes: by the applying thread, and by keep/discard
+        self._state_lock = threading.Lock()
+
+    # -- layout ------------------------------------------------------------
+
+    def compose(self) -> ComposeResult:
+        view = MapView(id="monitor-map")
+        with Horizontal(id="monitor-top"):
+            yield view
+            with Vertical(id="monitor-side"):
+                yield Static(NOT_CONNECTED, id="monitor-link")
+                yield Static("", id="monitor-stats")
+                yield Legend(view, MONITOR_KEYS, id="monitor-legend")
+        yield Log(max_lines=LOG_LINES, id="monitor-log")
+
+    @property
+    def view(self) -> MapView:
+        return self.query_one("#monitor-map", MapView)
+
+    def on_mount(self) -> None:
+        self.set_interval(STATS_INTERVAL, self._show_stats)
+        if self._given is not None:
+            self.start_run(*self._given)
+        if self.spec is not None:
+            self.connect(self.spec)
+
+    def on_show(self) -> None:
+        # Asked for when first shown, not at start-up: Edit mode may change the map first.
+        if self.state is None:
+            self.post_message(self.RunWanted())
+
+    async def on_unmount(self) -> None:
+        await self._stop_link()
+        if self._recorder is not None:
+            self._recorder.close()
+
+    # -- the run -----------------------------------------------------------
+
+    def start_run(self, grid: Grid, plan: Plan, order: str, planner: str = DEFAULT_PLANNER) -> None:
+        """Start over on ``grid`` following ``plan``: nothing reported yet.
+
+        The panel keeps ``grid`` (a snapshot: the caller must not change it).
+        A connection asked for before there was a run opens now.  On a big map,
+        make the run with :func:`prepare_run` in a worker and call :meth:`begin_run`.
+        """
+        run = prepare_run(grid, plan, order, planner)
+        assert run is not None  # (nothing cancels it)
+        self.begin_run(run)
+
+    def begin_run(self, run: PreparedRun) -> None:
+        """Start over with a run :func:`prepare_run` made (this draws it)."""
+        self.state = run.state
+        self.drawn_lines = run.state.lines
+        self.feeder = run.feeder
+        grid, plan = run.state.grid, run.state.plan
+        if self.link is not None:
+            self.link.session = self.feeder  # the link carries on, feeding the new run
+            self.link.size = grid.size  # the map may have been resized since it connected
+        view = self.view
+        view.show_grid(grid)
+        view.set_planned(run.planned)
+        view.set_robot(None)
+        view.cursor = plan.start
+        self.query_one("#monitor-log", Log).clear()
+        self._show_stats()
+        self.refresh_bindings()
+        # Lines that came while there was no run waited for one: apply them now.
+        if self._inbox:
+            self._take_lines()
+        pending, self._pending = self._pending, None
+        if pending is not None:
+            self._start_link(pending)
+
+    def forget_run(self) -> None:
+        """The map changed under the run (another map was opened): plan a new run for it."""
+        self.state = None
+        self.refresh_bindings()
+        if self.display and self.is_on_screen:
+            self.post_message(self.RunWanted())
+
+    def cannot_run(self, reason: str) -> None:
+        """Say why there is no run (the map has nothing to plan, say)."""
+        self.query_one("#monitor-link", Static).update(f"cannot monitor: {reason}")
+
+    def connect(self, spec: SourceSpec) -> None:
+        """Read from ``spec`` from now on (after closing any link); the coverage stays.
+
+        With no run yet, the link opens when :meth:`start_run` is called.
+        """
+        self.spec = spec
+        if self.state is None:
+            self._pending = spec
+            return
+        self._start_link(spec)
+
+    @work(exclusive=True, group="monitor-connect", exit_on_error=False)
+    async def _start_link(self, spec: SourceSpec) -> None:
+        await self._stop_link()
+        assert self.state is not None
+        link = RobotLink(
+            spec,
+            self.state.grid.size,
+            self._deliver,
+            self._status_from_thread,
+            decoder=self._decoder,
+            recorder=self._recorder,
+            session=self.feeder,
+        )
+        self.link = link
+        self._link_worker = self.run_worker(
+            link.run, thread=True, group="robot-link", name=spec.description, exit_on_error=False
+        )
+        self.refresh_bindings()
+
+    async def _stop_link(self) -> None:
+        """Stop the link and wait for its thread, whether it is running or ended by itself."""
+        link, self.link = self.link, None
+        worker, self._link_worker = self._link_worker, None
+        if link is not None:
+            link.stop()
+        if worker is None or worker.is_finished:
+            # A source that ended by itself (a replay's end, an exited command)
+            # has no thread left to wait for.
+            return
+        # Over either way; a failure was reported through the link's status.
+        with contextlib.suppress(WorkerCancelled, WorkerFailed):
+            await worker.wait()
+
+    # Called on the link's thread: queue and post, never touch a widget.
+    def _deliver(self, batch: list[FeedLine]) -> None:
+        """Queue ``batch``; while :data:`INBOX_LINES` lines wait, wait for room first.
+
+        An empty inbox takes any one batch, however big.  A batch that no one
+        can take (the link is closing, or there is no run to apply it to) is
+        counted in :attr:`dropped` instead of waiting.
+        """
+        with self._inbox_room:
+            while self._inbox and self._inbox_lines + len(batch) > INBOX_LINES:
+                if self.link is None or self.state is None:
+                    self.dropped += len(batch)
+                    return
+                self._inbox_room.wait(ROOM_LOOK)
+            self._inbox.append(batch)
+            self._inbox_lines += len(batch)
+            if self._posted:
+                return
+            self._posted = True
+        self.post_message(self._LinesArrived())
+
+    def _status_from_thread(self, status: LinkStatus) -> None:
+        self.post_message(self._StatusArrived(status))
+
+    @on(_LinesArrived)
+    def _take_lines(self) -> None:
+        state = self.state
+        with self._inbox_lock:
+            if self._applying or state is None:
+                return  # the applying thread takes these too when it looks again
+            self._applying = True
+        self._apply_in_thread(state)
+
+    @work(thread=True, group="monitor-apply", exit_on_error=False)
+    def _apply_in_thread(self, state: CoverageState) -> None:
+        """Apply what is queued to ``state`` (an OBS line replans: seconds on a big map).
+
+        Runs until the inbox is empty, posting one ``_Applied`` per batch taken;
+        the UI thread only draws what changed.
+        """
+        while True:
+            with self._inbox_room:
+                batches, self._inbox = self._inbox, []
+                self._inbox_lines = 0
+                self._inbox_room.notify_all()  # a link waiting for room goes on
+                self._posted = False
+                if not batches:
+                    self._applying = False
+                    return
+            lines = [item for batch in batches for item in batch]
+            with self._state_lock:
+                change = state.apply(lines)
+                counted = state.lines
+            planned = None
+            if change.replanned is not None:
+                grid = state.grid
+                freeze_long_lived(grid.width * grid.height)  # the new plan and its path's cells
+                planned = Trail.from_path(grid.width, grid.height, change.replanned.xy)
+            self.post_message(self._Applied(state, lines, change, planned, counted))
+
+    @on(_Applied)
+    def _applied(self, message: _Applied) -> None:
+        state = self.state
+        if state is None or message.state is not state:
+            return  # a run since replaced by a new one
+        change = message.change
+        self.drawn_lines = message.counted
+        self._draw(change, message.planned)
+        log = self.query_one("#monitor-log", Log)
+        unshown = len(message.lines) - LOG_LINES
+        if unshown > 0:
+            log.write_line(f"[{unshown:,} lines not shown: more came at once than the log keeps]")
+        log.write_lines(log_line(item) for item in message.lines[-LOG_LINES:])
+        rerouted = [item.line for item in message.lines if isinstance(item.event, Rerouted)]
+        if rerouted:
+            self.say(rerouted[-1].capitalize())  # a version-2 robot, rerouted by the feeder
+            self.refresh_bindings()
+        elif change.replanned is not None:
+            plan = change.replanned
+            self.say(
+                f"Obstacle at {state.obstacles[-1]}: replanned {len(plan.xy) - 1:,} moves "
+                f"from {plan.start}; e exports them, k keeps the obstacle in the map"
+            )
+            self.refresh_bindings()
+        for item in message.lines:
+            if isinstance(item.event, Diagnostic) and item.event.warning:
+                # A failure of background work: on the status line and as a notification.
+                self.say(item.line, error=True)
+                self.notify(visible(item.line), severity="warning", timeout=10, markup=False)
+        if change.done:
+            self.say(f"DONE: {state.coverage:.1%} of the planned cells reached")
+        self.post_message(self.Updated(self, change))
+
+    def _draw(self, change: CoverageChange, planned: Trail | None) -> None:
+        state = self.state
+        assert state is not None
+        view = self.view
+        if change.cells:
+            # Whole arrays: the changed cells picked out of each of the state's masks.
+            xy = np.array(list(change.cells), dtype=np.intp).reshape(-1, 2)
+            xs, ys = xy[:, 0], xy[:, 1]
+            for layer, mask in (
+                (Layer.REPORTED, state.reported),
+                (Layer.OFF_PLAN, state.off_plan),
+                (Layer.DISCOVERED, state.discovered),
+            ):
+                view.add_to_layer(layer, xy[mask[ys, xs]])
+        if planned is not None:
+            view.set_planned(planned)
+        if state.robot is not None:
+            view.set_robot(state.robot, state.heading)
+            if self.follow:
+                view.scroll_to_cell(state.robot, jump=True)
+
+    @on(_StatusArrived)
+    def _take_status(self, message: _StatusArrived) -> None:
+        status = message.status
+        self.status = status
+        label = self.query_one("#monitor-link", Static)
+        # Text, not markup: a message may quote a recording or a device ("[/b]").
+        # A fixed height: no relayout.
+        label.update(Text(visible(status.message)), layout=False)
+        label.set_class(status.state is LinkState.CONNECTED, "-connected")
+        label.set_class(status.state in (LinkState.RETRYING, LinkState.DISCONNECTED), "-trouble")
+        label.set_class(status.state is LinkState.FAILED, "-failed")
+        if status.state in (LinkState.FAILED, LinkState.ENDED):
+            self.say(status.message, error=status.state is LinkState.FAILED)
+        self.refresh_bindings()
+        self.post_message(self.LinkChanged(self, status))
+
+    def hint(self) -> str:
+        """What the status line says in Monitor mode: what the keys do in the link's state."""
+        state = self.status.state if self.link is not None and self.status else None
+        if state is LinkState.CONNECTED:
+            return CONNECTED_HINT
+        if state is LinkState.DISCONNECTED:
+            return DISCONNECTED_HINT
+        return HINT
+
+    def _show_stats(self) -> None:
+        state = self.state
+        if state is None:
+            return
+        link = self.link
+        now = link.now() if link is not None else state.last_t or 0.0
+        rows = stats_rows(state, now, self.feeder.status if self.feeder else None)
+        if self.dropped:
+            rows.append(("dropped", f"{self.dropped:,} lines"))
+        text = Text()
+        for name, value in rows:
+            text.append(f"{name:<10}", style="dim")
+            text.append(f"{value}\n")
+        # A fixed height, so refreshing the numbers never relayouts the screen.
+        self.query_one("#monitor-stats", Static).update(text, layout=False)
+
+    # -- actions -----------------------------------------------------------
+
+    def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
+        state = self.state
+        linked = self.link is not None
+        if action in ("reconnect", "disconnect", "command"):
+            return linked or None
+        if action == "export":
+            return (state is not None and state.remaining is not None) or None
+        if action in ("keep_obstacles", "discard_obstacles"):
+            return (state is not None and bool(state.obstacles)) or None
+        return True
+
+    def action_connect(self) -> None:
+        url = self.spec.url if isinstance(self.spec, SerialSpec) else ""
+        baud = self.spec.baudrate if isinstance(self.spec, SerialSpec) else DEFAULT_BAUD
+
+        def chosen(spec: SerialSpec | None) -> None:
+            if spec is not None:
+                self.connect(spec)
+
+        self.app.push_screen(ConnectDialog(url, baud), chosen)
+
+    def action_reconnect(self) -> None:
+        if self.link is not None:
+            if self.link.state.final and self.spec is not None:
+                self.connect(self.spec)
+            else:
+                self.link.reconnect()
+
+    def action_disconnect(self) -> None:
+        if self.link is not None:
+            self.link.disconnect()
+
+    @on(Worker.StateChanged)
+    def _worker_changed(self, event: Worker.StateChanged) -> None:
+        """The panel's workers never close the app: a failure becomes a message."""
+        if event.state is WorkerState.ERROR:
+            self.say(f"{event.worker.name or 'Monitor'} failed: {event.worker.error}", error=True)
+
+    def say(self, text: str, error: bool = False) -> None:
+        """Ask the screen to show ``text`` on its status line.
+
+        A status may quote a device or a recording: its control characters
+        are made visible here, and the status line shows it as plain text.
+        """
+        self.post_message(self.Notice(visible(text), error))
+
+    def action_command(self, command: str) -> None:
+        if self.link is None or not self.link.send(command):
+            self.say(f"{command} not sent: the robot is not connected", error=True)
+
+    def action_follow(self) -> None:
+        self.follow = not self.follow
+        if self.follow and self.state is not None and self.state.robot is not None:
+            self.view.scroll_to_cell(self.state.robot, jump=True)
+        self.say("Following the robot" if self.follow else "Not following the robot")
+
+    def action_toggle_log(self) -> None:
+        log = self.query_one("#monitor-log", Log)
+        log.display = not log.display
+
+    def action_zoom(self, direction: int) -> None:
+        if direction > 0:
+            self.view.zoom_in()
+        else:
+            self.view.zoom_out()
+
+    def action_new_run(self) -> None:
+        if self._given is not None:
+            self.start_run(*self._given)
+        else:
+            self.post_message(self.RunWanted())
+        self.say("New run: the map planned anew, nothing reported yet")
+
+    def action_keep_obstacles(self) -> None:
+        state = self.state
+        if state is None or not state.obstacles:
+            return
+        if not self._state_lock.acquire(blocking=False):
+            self.say("Still applying the robot's lines: press k again in a moment", error=True)
+            return
+        try:
+            cells = state.keep_obstacles()
+        finally:
+            self._state_lock.release()
+        view = self.view
+        view.set_layer(Layer.DISCOVERED, state.discovered)
+        view.refresh_cells(cells)
+        self.refresh_bindings()
+        self.post_message(self.KeepObstacles(cells))
+
+    def action_discard_obstacles(self) -> None:
+        state = self.state
+        if state is None or not state.obstacles:
+            return
+        if not self._state_lock.acquire(blocking=False):
+            self.say("Still applying the robot's lines: press x again in a moment", error=True)
+            return
+        try:
+            cells = state.discard_obstacles()
+        finally:
+            self._state_lock.release()
+        self.view.set_layer(Layer.DISCOVERED, state.discovered)
+        self.say(f"{len(cells)} discovered obstacles thrown away; the map is unchanged")
+        self.refresh_bindings()
+
+    def action_export(self) -> None:
+        state = self.state
+        if state is not None and state.remaining is not None:
+            self.post_message(self.ExportRest(state.remaining, state.map_with_obstacles()))
