@@ -89,7 +89,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    check_export_targets(args)
+    check_export_targets(args)  # --csv: the table's file, checked as the exports' are
     robot = robot_from(args)
     settings = import_settings_from(args)
     grids = [(path, load_map(path, settings)) for path in args.maps]

@@ -7,8 +7,9 @@
   (:func:`link_options_from`);
 * the import of occupancy maps: ``--cell-size``, ``--robot-radius``, ``--resolution``,
   ``--occupied-thresh``, ``--free-thresh``, ``--unknown`` (:func:`import_settings_from`);
-* the exports: ``--csv``, ``--arduino-header`` (:func:`write_exports`), ``--waypoints``,
-  ``--ros-path``, ``--geojson``, ``--png`` (:func:`write_path_exports`).
+* the exports, one option a format of :mod:`ccpp_tui.export.targets`: ``--csv``,
+  ``--arduino-header``, ``--waypoints``, ``--ros-path``, ``--geojson``, ``--png``
+  (:func:`check_export_targets`, :func:`write_exports`).
 
 A bad value raises :class:`~ccpp_tui.errors.InputError` (one line, exit status 2).
 """
@@ -23,9 +24,15 @@ from collections.abc import Callable
 from pathlib import Path
 
 from ccpp_tui.errors import InputError, quoted
-from ccpp_tui.export import write_arduino_header, write_plan_csv
 from ccpp_tui.export.picture import MAX_PICTURE_SIDE
-from ccpp_tui.files import STDOUT_NAMES, check_output, same_file, writing
+from ccpp_tui.export.targets import (
+    FORMATS,
+    ExportFormat,
+    PlanExport,
+    check_targets,
+    write_export,
+)
+from ccpp_tui.files import STDOUT_NAMES, writing
 from ccpp_tui.maps.grid import Cell, Grid
 from ccpp_tui.maps.load import check_start, load_map, parse_cell
 from ccpp_tui.maps.occupancy import ImportSettings, check_settings
@@ -431,58 +438,21 @@ def recorder_from(args: argparse.Namespace, spec: SourceSpec) -> Recorder | None
 
 
 def add_export_arguments(parser: argparse.ArgumentParser) -> None:
-    """``--csv`` and ``--arduino-header``, as ``ccpp-tui plan`` takes them."""
-    parser.add_argument(
-        "--csv",
-        metavar="FILE",
-        help="also write the paper's CSV: boundary, obstacle cells, path (step,x,y,kind);"
-        " - for standard output",
-    )
-    parser.add_argument(
-        "--arduino-header",
-        metavar="FILE",
-        help="also write the path as a C header (arrays in flash) for the follower sketch;"
-        " - for standard output",
-    )
-
-
-def write_exports(args: argparse.Namespace, plan: Plan, grid: Grid, robot: RobotModel) -> None:
-    """Write the files asked for with ``--csv`` and ``--arduino-header``."""
-    if args.csv is not None:
-        with writing(args.csv):
-            write_plan_csv(plan, grid, args.csv, robot.cell_size)
-    if args.arduino_header is not None:
-        with writing(args.arduino_header):
-            write_arduino_header(plan, args.arduino_header, args.map, robot)
-
-
-def add_path_export_arguments(parser: argparse.ArgumentParser) -> None:
-    """``--waypoints``, ``--ros-path``, ``--geojson`` and ``--png``, as ``plan`` takes them."""
+    """An option for every export of :data:`~ccpp_tui.export.targets.FORMATS`, as ``plan`` has."""
+    cells, metric = FORMATS[:2], FORMATS[2:]
+    for fmt in cells:
+        parser.add_argument(fmt.option, metavar=fmt.metavar, help=fmt.help)
     group = parser.add_argument_group(
         "paths in metres and pictures", "Written atomically; see docs/occupancy.md for the formats."
     )
-    group.add_argument(
-        "--waypoints",
-        metavar="FILE.csv",
-        help="write the path as x,y,yaw,kind rows in metres and radians, one per cell",
-    )
-    group.add_argument(
-        "--ros-path",
-        metavar="FILE.yaml",
-        help="write the path as a nav_msgs/Path message in YAML (for ros2 topic pub)",
-    )
-    group.add_argument(
-        "--geojson",
-        metavar="FILE.geojson",
-        help="write the path and the covered cells' outline as GeoJSON in map-frame metres",
-    )
+    for fmt in metric:
+        group.add_argument(fmt.option, metavar=fmt.metavar, help=fmt.help)
     group.add_argument(
         "--frame-id",
         default="map",
         metavar="NAME",
         help="the frame_id of --ros-path and --geojson (default %(default)s)",
     )
-    group.add_argument("--png", metavar="FILE.png", help="draw the plan as a PNG picture")
     group.add_argument(
         "--px-per-cell",
         type=bounded_number(int, 1, MAX_PICTURE_SIDE),
@@ -491,29 +461,27 @@ def add_path_export_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def export_targets(args: argparse.Namespace) -> list[tuple[str, str]]:
-    """``(option, file)`` of every export the options ask for (an empty name included)."""
-    names = ("csv", "arduino_header", "waypoints", "ros_path", "geojson", "png")
+def asked_exports(args: argparse.Namespace) -> list[tuple[ExportFormat, str]]:
+    """Every export the options ask for, with its file (an empty name included)."""
     return [
-        (f"--{name.replace('_', '-')}", getattr(args, name))
-        for name in names
-        if getattr(args, name, None) is not None
+        (fmt, getattr(args, fmt.name))
+        for fmt in FORMATS
+        if getattr(args, fmt.name, None) is not None
     ]
 
 
 def exports_to_stdout(args: argparse.Namespace) -> bool:
     """Whether an export writes to standard output (``--csv -``)."""
-    return any(target in STDOUT_NAMES for _, target in export_targets(args))
+    return any(target in STDOUT_NAMES for _, target in asked_exports(args))
 
 
 def check_export_targets(args: argparse.Namespace) -> None:
     """Refuse export targets that cannot work, before anything is planned or written.
 
-    An empty name, a folder name (``new/``), a folder, a FIFO, the map being
-    read or its image (``--csv MAP`` would destroy the input), two exports
-    onto one file, or an export to standard output beside ``--json``: each is
-    an :class:`InputError` (one line, exit 2).  Several exports to the null
-    device, or another character device, are fine.
+    The targets of every export option (``compare --csv``, its table's file, too) through
+    :func:`~ccpp_tui.export.targets.check_targets`: no folder, FIFO or empty
+    name, not the map being read or its image, not two exports onto one file,
+    and none on standard output beside ``--json``.
     """
     from ccpp_tui.export.metres import check_frame_id
 
@@ -527,30 +495,8 @@ def check_export_targets(args: argparse.Namespace) -> None:
         image = _yaml_image(Path(name))
         if image is not None:
             inputs.append(image)
-    seen: dict[Path, str] = {}
-    for option, target in export_targets(args):
-        check_output(target, option)
-        if target in STDOUT_NAMES:
-            key = Path("/dev/stdout")
-        else:
-            path = Path(target)
-            for source in inputs:
-                if same_file(path, source):
-                    raise InputError(
-                        option,
-                        f"{quoted(target)}, the map being planned ({source})",
-                        "a file other than the map read",
-                    )
-            if path.is_char_device():
-                continue
-            key = path.resolve()
-        if key in seen:
-            raise InputError(option, f"the same file as {seen[key]}", "one export a file")
-        seen[key] = option
-    if getattr(args, "json", False) and exports_to_stdout(args):
-        raise InputError(
-            "--json", "an export on standard output too", "one of them on standard output"
-        )
+    targets = [(fmt.option, target) for fmt, target in asked_exports(args)]
+    check_targets(targets, inputs, json_on_stdout=getattr(args, "json", False))
 
 
 def _yaml_image(path: Path) -> Path | None:
@@ -577,36 +523,18 @@ def check_picture_size(args: argparse.Namespace, grid: Grid) -> None:
         raise InputError("--px-per-cell", str(args.px_per_cell), str(error)) from None
 
 
-def write_path_exports(args: argparse.Namespace, plan: Plan, grid: Grid, robot: RobotModel) -> None:
-    """Write the files asked for with --waypoints, --ros-path, --geojson and --png."""
-    from ccpp_tui.export import metres, picture
-
-    frame = metres.frame_of(grid, robot.cell_size)
-    frame_id = args.frame_id
-    if args.waypoints:
-        with writing(args.waypoints):
-            metres.write_waypoints_csv(plan, frame, args.waypoints)
-    if args.ros_path:
-        with writing(args.ros_path):
-            size = metres.write_ros_path(plan, frame, args.ros_path, frame_id)
-        if size > metres.ARGUMENT_LIMIT:
-            print(
-                f"ccpp-tui: note: {args.ros_path} has {size:,} bytes, more than the"
-                f" {metres.ARGUMENT_LIMIT:,} Linux passes as one argument, so"
-                ' `ros2 topic pub ... "$(cat FILE)"` cannot take it: publish it with'
-                " `ros2 topic pub --once /plan nav_msgs/msg/Path --yaml-file FILE`",
-                file=sys.stderr,
-            )
-    if args.geojson:
-        with writing(args.geojson):
-            metres.write_geojson(plan, frame, args.geojson, frame_id)
-    if args.png:
-        with writing(args.png):
-            picture.write_plan_png(
-                plan,
-                grid,
-                args.png,
-                title=Path(args.map).name,
-                px_per_cell=args.px_per_cell,
-                frame=frame if grid.frame is not None else None,
-            )
+def write_exports(args: argparse.Namespace, plan: Plan, grid: Grid, robot: RobotModel) -> None:
+    """Write every file the export options ask for; notes go to stderr."""
+    export = PlanExport(
+        plan,
+        grid,
+        robot,
+        source=Path(args.map).name,
+        frame_id=getattr(args, "frame_id", "map"),
+        px_per_cell=getattr(args, "px_per_cell", None),
+    )
+    for fmt, target in asked_exports(args):
+        with writing(target):
+            note = write_export(fmt, export, target)
+        if note is not None:
+            print(f"ccpp-tui: note: {note}", file=sys.stderr)

@@ -11,7 +11,6 @@ from rich.table import Table
 from ccpp_tui.commands.options import (
     add_export_arguments,
     add_map_arguments,
-    add_path_export_arguments,
     add_planner_argument,
     add_robot_arguments,
     check_export_targets,
@@ -20,7 +19,6 @@ from ccpp_tui.commands.options import (
     load_with_start,
     robot_from,
     write_exports,
-    write_path_exports,
 )
 from ccpp_tui.maps.grid import Grid
 from ccpp_tui.planner import Plan
@@ -33,7 +31,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_robot_arguments(parser)
     parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     add_export_arguments(parser)
-    add_path_export_arguments(parser)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -43,7 +40,6 @@ def run(args: argparse.Namespace) -> int:
     robot = robot_from(args)
     plan = plan_with(args.planner, grid, start, args.order, robot)
     write_exports(args, plan, grid, robot)
-    write_path_exports(args, plan, grid, robot)
     if args.json:
         sys.stdout.writelines(plan.json_text(frame_fields(grid)))
         sys.stdout.write("\n")

@@ -1,4 +1,9 @@
-"""Exports of a plan: the paper's CSV (:mod:`.plan_csv`) and the Arduino sketch (:mod:`.arduino`).
+"""Exports of a plan, one module per format and one table that dispatches them.
+
+* :mod:`.targets`: every export in one table (:data:`FORMATS`): its option, its file-name
+  ending, its writer, and the one check of a target (:func:`check_targets`).
+* :mod:`.plan_csv`: the paper's CSV; :mod:`.arduino`: the ``path.h`` header and the sketch
+  folders; :mod:`.metres`: waypoints, a ROS path and GeoJSON in metres; :mod:`.picture`: PNG.
 
 Every export is written atomically (:func:`ccpp_tui.files.write_atomic`).
 """
@@ -30,8 +35,18 @@ from ccpp_tui.export.plan_csv import (
     read_plan_csv,
     write_plan_csv,
 )
+from ccpp_tui.export.targets import (
+    FORMATS,
+    ExportFormat,
+    PlanExport,
+    check_target,
+    check_targets,
+    format_for_name,
+    write_export,
+)
 
 __all__ = [
+    "FORMATS",
     "HEADER_NAME",
     "HOOKS_HEADER_NAME",
     "MEGA2560_SKETCH_FLASH",
@@ -41,10 +56,15 @@ __all__ = [
     "SKETCH_NAME",
     "SKETCH_RESERVE",
     "STREAM_SKETCH_NAME",
+    "ExportFormat",
     "ExportedPlan",
     "PathTooLarge",
+    "PlanExport",
     "check_path_fits",
+    "check_target",
+    "check_targets",
     "format_arduino_header",
+    "format_for_name",
     "format_plan_csv",
     "parse_plan_csv",
     "path_flash_bytes",
@@ -52,6 +72,7 @@ __all__ = [
     "shipped_header",
     "shipped_sketch",
     "write_arduino_header",
+    "write_export",
     "write_plan_csv",
     "write_sketch_folder",
     "write_stream_sketch_folder",

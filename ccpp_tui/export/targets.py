@@ -1,79 +1,250 @@
-"""One export chosen by the file's name, as the app's export keys write them.
+"""Every export of a plan in one table: its option, its file-name ending, its writer, one check.
 
-``*.csv`` is the paper's CSV and ``*.waypoints.csv`` the metric waypoints,
-``*.h`` the Arduino header, ``*.yaml``/``*.yml`` a ``nav_msgs/Path``,
-``*.geojson`` the GeoJSON and ``*.png`` the picture (``docs/occupancy.md``,
-"Export formats").  Every file is written atomically.
+``ccpp-tui plan`` takes each export as an option (``--csv FILE``), the app's
+export dialog and Monitor mode's "export the rest" by the file's name
+(``room.waypoints.csv``); both look the format up in :data:`FORMATS`, check the
+target with :func:`check_target` and write it with :func:`write_export`, so a
+format, its name and the guard that keeps an export off the map being read are
+each written once.  ``ccpp-tui compare --csv`` checks its table's file the same way.
+
+=================  ===================  =========================================
+option             name ends with       writes
+=================  ===================  =========================================
+``--csv``          ``.csv``             the paper's CSV (:mod:`.plan_csv`)
+``--arduino-header`` ``.h``             the Arduino header (:mod:`.arduino`)
+``--waypoints``    ``.waypoints.csv``   metric waypoints (:mod:`.metres`)
+``--ros-path``     ``.yaml``, ``.yml``  a ``nav_msgs/Path`` (:mod:`.metres`)
+``--geojson``      ``.geojson``         GeoJSON (:mod:`.metres`)
+``--png``          ``.png``             a picture (:mod:`.picture`)
+=================  ===================  =========================================
+
+Every file is written atomically (:func:`ccpp_tui.files.write_atomic`).
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import os
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
+from ccpp_tui.errors import InputError, quoted
 from ccpp_tui.export import arduino, metres, picture, plan_csv
-from ccpp_tui.files import same_file
-from ccpp_tui.maps.grid import Grid
+from ccpp_tui.files import STDOUT_NAMES, check_output, same_file
+from ccpp_tui.maps.grid import Grid, MapFrame
 from ccpp_tui.planner import Plan, RobotModel
 
-#: File name endings and what they export, longest ending first.
-KINDS = (
-    ("waypoints.csv", "metric waypoints"),
-    (".csv", "the paper's CSV"),
-    (".h", "an Arduino header"),
-    (".yaml", "a nav_msgs/Path"),
-    (".yml", "a nav_msgs/Path"),
-    (".geojson", "GeoJSON"),
-    (".png", "a picture"),
+
+@dataclass(frozen=True)
+class PlanExport:
+    """What an export writes: the plan over its map, for a robot, with the options that shape it.
+
+    ``source`` names the map in headers and pictures; ``frame_id`` is the frame
+    of the ROS path and GeoJSON; ``px_per_cell`` the picture's scale (``None``:
+    from the map's size).
+    """
+
+    plan: Plan
+    grid: Grid
+    robot: RobotModel
+    source: str
+    frame_id: str = "map"
+    px_per_cell: int | None = None
+
+
+#: A writer: writes ``export`` to the target and returns a note for the user, or ``None``.
+Writer = Callable[[PlanExport, str], "str | None"]
+
+
+@dataclass(frozen=True)
+class ExportFormat:
+    """One export: how the command line asks for it, which names choose it, how it is written."""
+
+    #: the option's name as argparse keeps it (``arduino_header``)
+    name: str
+    #: file-name endings that choose it by name, checked longest first over the whole table
+    endings: tuple[str, ...]
+    #: what it writes, as messages say it ("the paper's CSV")
+    kind: str
+    help: str
+    metavar: str
+    write: Writer
+
+    @property
+    def option(self) -> str:
+        return f"--{self.name.replace('_', '-')}"
+
+
+def _write_csv(export: PlanExport, target: str) -> None:
+    plan_csv.write_plan_csv(export.plan, export.grid, target, export.robot.cell_size)
+    return None
+
+
+def _write_header(export: PlanExport, target: str) -> None:
+    try:
+        arduino.write_arduino_header(export.plan, target, export.source, export.robot)
+    except arduino.PathTooLarge as error:
+        raise InputError(target, str(error), "a path that fits the Mega's flash") from None
+    return None
+
+
+def _frame(export: PlanExport) -> MapFrame:
+    return metres.frame_of(export.grid, export.robot.cell_size)
+
+
+def _write_waypoints(export: PlanExport, target: str) -> None:
+    metres.write_waypoints_csv(export.plan, _frame(export), target)
+    return None
+
+
+def _write_ros_path(export: PlanExport, target: str) -> str | None:
+    size = metres.write_ros_path(export.plan, _frame(export), target, export.frame_id)
+    if size <= metres.ARGUMENT_LIMIT:
+        return None
+    return (
+        f"{target} has {size:,} bytes, more than the {metres.ARGUMENT_LIMIT:,} Linux passes"
+        ' as one argument, so `ros2 topic pub ... "$(cat FILE)"` cannot take it: publish it'
+        " with `ros2 topic pub --once /plan nav_msgs/msg/Path --yaml-file FILE`"
+    )
+
+
+def _write_geojson(export: PlanExport, target: str) -> None:
+    metres.write_geojson(export.plan, _frame(export), target, export.frame_id)
+    return None
+
+
+def _write_png(export: PlanExport, target: str) -> None:
+    picture.write_plan_png(
+        export.plan,
+        export.grid,
+        target,
+        title=export.source,
+        px_per_cell=export.px_per_cell,
+        frame=export.grid.frame,
+    )
+    return None
+
+
+FORMATS: tuple[ExportFormat, ...] = (
+    ExportFormat(
+        "csv",
+        (".csv",),
+        "the paper's CSV",
+        "also write the paper's CSV: boundary, obstacle cells, path (step,x,y,kind);"
+        " - for standard output",
+        "FILE",
+        _write_csv,
+    ),
+    ExportFormat(
+        "arduino_header",
+        (".h",),
+        "an Arduino header",
+        "also write the path as a C header (arrays in flash) for the follower sketch;"
+        " - for standard output",
+        "FILE",
+        _write_header,
+    ),
+    ExportFormat(
+        "waypoints",
+        (".waypoints.csv",),
+        "metric waypoints",
+        "write the path as x,y,yaw,kind rows in metres and radians, one per cell",
+        "FILE.csv",
+        _write_waypoints,
+    ),
+    ExportFormat(
+        "ros_path",
+        (".yaml", ".yml"),
+        "a nav_msgs/Path",
+        "write the path as a nav_msgs/Path message in YAML (for ros2 topic pub)",
+        "FILE.yaml",
+        _write_ros_path,
+    ),
+    ExportFormat(
+        "geojson",
+        (".geojson",),
+        "GeoJSON",
+        "write the path and the covered cells' outline as GeoJSON in map-frame metres",
+        "FILE.geojson",
+        _write_geojson,
+    ),
+    ExportFormat(
+        "png", (".png",), "a picture", "draw the plan as a PNG picture", "FILE.png", _write_png
+    ),
+)
+
+#: Endings, longest first, so ``room.waypoints.csv`` is waypoints and not the paper's CSV.
+_BY_ENDING = sorted(
+    ((ending, fmt) for fmt in FORMATS for ending in fmt.endings), key=lambda item: -len(item[0])
 )
 NAMES_EXPECTED = "a name ending in .csv, .waypoints.csv, .h, .yaml, .geojson or .png"
 #: For export dialogs: which ending writes what.
 NAMES_NOTE = ".csv .waypoints.csv .yaml .geojson .png .h"
 
 
-def export_kind(path: Path) -> str:
-    """What ``path``'s name exports; ``ValueError`` for a name no export has."""
+def format_for_name(path: Path) -> ExportFormat:
+    """The export ``path``'s name asks for; ``ValueError`` for a name no export has."""
     name = path.name.lower()
-    for ending, kind in KINDS:
+    for ending, fmt in _BY_ENDING:
         if name.endswith(ending) and len(name) > len(ending):
-            return kind
+            return fmt
     raise ValueError(f"expected {NAMES_EXPECTED}, got {path.name!r}")
 
 
-def write_named_export(
-    path: Path,
-    plan: Plan,
-    grid: Grid,
-    robot: RobotModel,
-    *,
-    source: str,
-    keep: Sequence[Path] = (),
-) -> str:
-    """Write the export ``path``'s name asks for; returns what it wrote.
+def check_target(target: str, asked_by: str, inputs: Iterable[Path] = ()) -> None:
+    """Refuse a target no export can be written to, before anything is planned or written.
 
-    ``source`` names the map in headers and pictures; ``keep`` are files no
-    export may replace (the map being edited, an imported map and its image).
-    Raises ``ValueError`` for such a file or a name no export has, and
-    ``OSError`` when the file cannot be written.
+    An empty name, a folder name (``new/``), a folder or a FIFO
+    (:func:`~ccpp_tui.files.check_output`), or one of ``inputs``: the map
+    being read and the files it was made from (``--csv MAP`` would destroy the
+    input).  ``asked_by`` names who asked for it (an option, a dialog) in the
+    :class:`InputError`.
     """
-    kind = export_kind(path)
-    for protected in keep:
-        if same_file(path, protected):
-            raise ValueError(f"{path.name} is the map itself; choose another name")
-    frame = metres.frame_of(grid, robot.cell_size)
-    if kind == "metric waypoints":
-        metres.write_waypoints_csv(plan, frame, path)
-    elif kind == "the paper's CSV":
-        plan_csv.write_plan_csv(plan, grid, path, robot.cell_size)
-    elif kind == "an Arduino header":
-        try:
-            arduino.write_arduino_header(plan, path, source, robot)
-        except arduino.PathTooLarge as error:
-            raise ValueError(str(error)) from None
-    elif kind == "a nav_msgs/Path":
-        metres.write_ros_path(plan, frame, path)
-    elif kind == "GeoJSON":
-        metres.write_geojson(plan, frame, path)
-    else:
-        picture.write_plan_png(plan, grid, path, title=source, frame=grid.frame)
-    return kind
+    check_output(target, asked_by)
+    if target in STDOUT_NAMES:
+        return
+    path = Path(target)
+    for source in inputs:
+        if same_file(path, source):
+            raise InputError(
+                asked_by,
+                f"{quoted(target)}, the map being planned ({source})",
+                "a file other than the map read",
+            )
+
+
+def check_targets(
+    targets: Sequence[tuple[str, str]], inputs: Sequence[Path], *, json_on_stdout: bool = False
+) -> None:
+    """:func:`check_target` each ``(asked_by, target)``, and refuse two exports onto one file.
+
+    Several exports to the null device, or another character device, are
+    fine; one on standard output beside ``--json`` (``json_on_stdout``) is not.
+    """
+    seen: dict[Path, str] = {}
+    for asked_by, target in targets:
+        check_target(target, asked_by, inputs)
+        if target in STDOUT_NAMES:
+            key = Path("/dev/stdout")
+        elif Path(target).is_char_device():
+            continue
+        else:
+            key = Path(target).resolve()
+        if key in seen:
+            raise InputError(asked_by, f"the same file as {seen[key]}", "one export a file")
+        seen[key] = asked_by
+    if json_on_stdout and any(target in STDOUT_NAMES for _, target in targets):
+        raise InputError(
+            "--json", "an export on standard output too", "one of them on standard output"
+        )
+
+
+def write_export(
+    fmt: ExportFormat, export: PlanExport, target: str | os.PathLike[str]
+) -> str | None:
+    """Write ``export`` to ``target`` as ``fmt``; a note for the user, or ``None``.
+
+    Raises :class:`InputError` for a plan the format cannot hold (a path too big
+    for the Mega's flash) and ``OSError`` when the file cannot be written.
+    """
+    return fmt.write(export, os.fspath(target))

@@ -70,7 +70,7 @@ async def test_plan_mode_exports_the_new_formats_by_name(tmp_path: Path) -> None
         pilot.app.screen.query_one("#path").value = str(yaml_path)
         await pilot.press("enter", "enter")  # it exists: enter again to replace it
         await pilot.pause()
-        assert "is the map itself" in status_text(pilot)
+        assert "the map being planned" in status_text(pilot)
     rows = list(csv.reader((tmp_path / "lab.waypoints.csv").open()))
     assert len(rows) == moves + 1
     assert float(rows[1][0]) == 1.0 + (document.grid.effective_start[0] + 0.5) * 0.2  # type: ignore[index]

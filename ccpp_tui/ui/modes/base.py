@@ -38,6 +38,7 @@ from textual.screen import Screen
 from textual.timer import Timer
 from textual.worker import Worker, WorkerState
 
+from ccpp_tui.errors import InputError
 from ccpp_tui.maps.document import CellsEdit, EditRefused, GridEdit, MapDocument
 from ccpp_tui.maps.grid import Grid
 from ccpp_tui.planner import DEFAULT_ORDER, Plan, RobotModel
@@ -236,7 +237,13 @@ class ModeScreen(MapNavigation, Screen[None]):
         ``.waypoints.csv``, ``.yaml``, ``.geojson``, ``.png`` and ``.h`` names
         write the other exports (:mod:`ccpp_tui.export.targets`).
         """
-        from ccpp_tui.export.targets import NAMES_NOTE, write_named_export
+        from ccpp_tui.export.targets import (
+            NAMES_NOTE,
+            PlanExport,
+            check_target,
+            format_for_name,
+            write_export,
+        )
 
         doc = self.document
         base = doc.save_suggestion
@@ -253,15 +260,19 @@ class ModeScreen(MapNavigation, Screen[None]):
             def write(cancelled: Callable[[], bool]) -> str | Exception:
                 # An atomic write: cancelling it only stops waiting for it.
                 try:
-                    kind = write_named_export(
-                        path, plan, grid, RobotModel(), source=doc.name, keep=keep
-                    )
+                    fmt = format_for_name(path)
+                    check_target(str(path), path.name, keep)
+                    export = PlanExport(plan, grid, RobotModel(), source=doc.name)
+                    note = write_export(fmt, export, path)
                 except Exception as error:  # a refused target (a FIFO...): a message
                     return error
-                return f"Exported {len(plan.xy) - 1:,} moves to {path} ({kind})"
+                done = f"Exported {len(plan.xy) - 1:,} moves to {path} ({fmt.kind})"
+                return done if note is None else f"{done}; {note}"
 
             def written(outcome: str | Exception, cancelled: bool) -> None:
-                if isinstance(outcome, ValueError):
+                if isinstance(outcome, InputError):
+                    self.refuse(f"Not exported: found {outcome.found}, expected {outcome.expected}")
+                elif isinstance(outcome, ValueError):
                     self.refuse(f"Not exported: {outcome}")
                 elif isinstance(outcome, OSError):
                     reason = outcome.strerror or outcome
