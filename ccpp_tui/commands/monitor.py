@@ -2,11 +2,14 @@
 
 Without ``--no-ui`` it opens the app in Monitor mode, as ``ccpp-tui MAP --port URL`` does.
 
-**Bounded memory under any feed.**  The link hands its batches over through
-an :class:`Inbox` that holds at most :data:`INBOX_LINES` lines; when it is
-full the link waits, so the feed waits in the pipe or the port, not in memory
-(at ordinary rates it is never full, so a version-2 robot is answered at once).  Every batch is
-applied to the coverage state as it arrives, however slow the output is:
+**Bounded memory under any feed.**  The run is the app's
+(:class:`~ccpp_tui.robot.run.MonitorRun`), and the link hands its batches and
+statuses over through the same :class:`~ccpp_tui.robot.run.LineInbox`, which
+holds at most :data:`~ccpp_tui.robot.run.INBOX_LINES` lines; when it is full
+the link waits, so the feed waits in the pipe or the port, not in memory (at
+ordinary rates it is never full, so a version-2 robot is answered at once).
+Every batch is applied to the coverage state as it arrives, however slow the
+output is:
 printing is done by an :class:`OutputLines` thread that holds at most
 :data:`OUTPUT_BACKLOG` lines; lines beyond that (``--echo`` lines, malformed
 lines, progress) are skipped and counted, and a line saying how many goes out
@@ -38,16 +41,15 @@ from ccpp_tui.commands.options import (
 from ccpp_tui.errors import InputError
 from ccpp_tui.planner.registry import plan_with
 from ccpp_tui.robot.coverage import CoverageChange, CoverageState
-from ccpp_tui.robot.feeder import VERSION, StreamFeeder, StreamStatus
-from ccpp_tui.robot.link import LinkState, LinkStatus, RobotLink
+from ccpp_tui.robot.feeder import VERSION, StreamStatus
+from ccpp_tui.robot.link import LinkState, LinkStatus
 from ccpp_tui.robot.protocol import Diagnostic, FeedLine, Malformed, Rerouted, log_line, visible
+from ccpp_tui.robot.run import LineInbox, MonitorRun
 
 #: exit status when the link is lost for good before DONE (with --until-done)
 EXIT_LOST = 1
 #: seconds between progress lines
 PROGRESS_INTERVAL = 1.0
-#: lines waiting to be applied (some 12 MB); the link waits when there are more
-INBOX_LINES = 50_000
 #: lines waiting to be printed; more are skipped (and counted) until the output catches up
 OUTPUT_BACKLOG = 5000
 #: lines the output thread writes at once
@@ -91,27 +93,26 @@ def run(args: argparse.Namespace) -> int:
         )
     grid, start = load_with_start(args)
     plan = plan_with(args.planner, grid, start, args.order)
-    state = CoverageState(grid, plan, args.order, planner=args.planner)
-    # Version 2 robots are fed the path from the link's thread; version 1 ones only read.
-    feeder = StreamFeeder(grid, plan, args.order, planner=args.planner)
+    monitor = MonitorRun.prepare(grid, plan, args.order, args.planner)
+    assert monitor is not None  # (nothing cancels it)
+    state, feeder = monitor.state, monitor.feeder
     recorder = link_options.recorder
     out = OutputLines(sys.stderr if args.json else sys.stdout)
-    inbox = Inbox(INBOX_LINES)
-    link = RobotLink(
+    inbox = LineInbox()
+    # Version 2 robots are fed the path from the link's thread; version 1 ones only read.
+    link = monitor.link(
         link_options.spec,
-        grid.size,
         inbox.put,
         inbox.put,
         decoder=link_options.decoder,
         recorder=recorder,
         retry_for=args.retry_for,
-        session=feeder,
     )
 
     def take(item: list[FeedLine] | LinkStatus, report: bool = True) -> LinkStatus | None:
         """Apply a batch (``report``: and print it) or show a status; the status if final."""
         if isinstance(item, list):
-            change = state.apply(item)
+            change = monitor.apply(item)
             if report:
                 _report(state, item, change, args.echo, out)
             if args.until_done and state.done:
@@ -156,10 +157,7 @@ def run(args: argparse.Namespace) -> int:
     if out.broken:
         raise BrokenPipeError  # cli.main ends quietly, with the status a SIGPIPE gives
     if args.json:
-        summary = state.summary()
-        if feeder.status.version == VERSION:
-            summary.update(feeder.status.summary())
-        json.dump(summary, sys.stdout, separators=(",", ":"))
+        json.dump(monitor.summary(), sys.stdout, separators=(",", ":"))
         sys.stdout.write("\n")
         sys.stdout.flush()
     if interrupted:
@@ -167,43 +165,6 @@ def run(args: argparse.Namespace) -> int:
     if args.until_done:
         return 0 if state.done else EXIT_LOST
     return EXIT_LOST if final is not None and final.state is LinkState.FAILED else 0
-
-
-class Inbox:
-    """Batches and statuses from the link's thread, holding at most ``limit`` lines.
-
-    :meth:`put` waits while that many are waiting (a status counts as one), and
-    takes any one batch, however big, when the inbox is empty.
-    """
-
-    def __init__(self, limit: int) -> None:
-        self._limit = limit
-        self._items: deque[tuple[list[FeedLine] | LinkStatus, int]] = deque()
-        self._lines = 0
-        self._changed = threading.Condition()
-
-    @property
-    def waiting(self) -> bool:
-        return bool(self._items)
-
-    def put(self, item: list[FeedLine] | LinkStatus) -> None:
-        size = len(item) if isinstance(item, list) else 1
-        with self._changed:
-            while self._items and self._lines + size > self._limit:
-                self._changed.wait()
-            self._items.append((item, size))
-            self._lines += size
-            self._changed.notify_all()
-
-    def get(self, timeout: float) -> list[FeedLine] | LinkStatus:
-        """The oldest item; raises ``queue.Empty`` if none comes within ``timeout`` s."""
-        with self._changed:
-            if not self._items and not self._changed.wait_for(lambda: self._items, timeout):
-                raise queue.Empty
-            item, size = self._items.popleft()
-            self._lines -= size
-            self._changed.notify_all()
-        return item
 
 
 class OutputLines:

@@ -15,18 +15,16 @@ from dataclasses import dataclass
 from ccpp_tui.maps.grid import Grid
 from ccpp_tui.planner import Plan
 from ccpp_tui.planner.registry import DEFAULT_PLANNER
-from ccpp_tui.robot.coverage import CoverageState
-from ccpp_tui.robot.feeder import StreamFeeder
+from ccpp_tui.robot.run import MonitorRun
 from ccpp_tui.ui.drawing.trail import Trail
 from ccpp_tui.ui.long_lived import freeze_long_lived
 
 
 @dataclass
 class PreparedRun:
-    """A run's state, its feeder and the planned path's arrows, made off the UI thread."""
+    """A run (its state and feeder) and the planned path's arrows, made off the UI thread."""
 
-    state: CoverageState
-    feeder: StreamFeeder
+    run: MonitorRun
     planned: Trail
 
 
@@ -42,12 +40,10 @@ def prepare_run(
     ``None`` if ``cancelled()`` says so between its pieces (each some seconds there).
     """
     cells = grid.width * grid.height
-    state = CoverageState(grid, plan, order, planner)
-    freeze_long_lived(cells)  # its list of every planned cell, walked by no more collections
-    if cancelled():
+    # Each piece's list of every planned cell is walked by no more collections.
+    run = MonitorRun.prepare(
+        grid, plan, order, planner, cancelled, settle=lambda: freeze_long_lived(cells)
+    )
+    if run is None:
         return None
-    feeder = StreamFeeder(grid, plan, order, planner=planner)
-    freeze_long_lived(cells)
-    if cancelled():
-        return None
-    return PreparedRun(state, feeder, Trail.from_path(grid.width, grid.height, plan.xy))
+    return PreparedRun(run, Trail.from_path(grid.width, grid.height, plan.xy))

@@ -32,11 +32,12 @@ def test_the_results_the_app_freezes_are_freed_by_reference_counting(
     # gc.freeze() leaves reference cycles uncollected: the big results must have none.
     grid = sparse_rectangles(40, 30, 0.05, 7)
     session = PlanSession(grid.copy(), (0, 0), "NESW", 1, planner_name=name)
-    run = prepare_run(grid.copy(), session.plan, "NESW", name)
-    assert run is not None
-    held = [session, session.planner, session.plan, run, run.state, run.feeder, run.planned]
-    refs = [weakref.ref(item) for item in held]
-    del session, run, held
+    prepared = prepare_run(grid.copy(), session.plan, "NESW", name)
+    assert prepared is not None
+    run = prepared.run
+    held = [session, session.planner, session.plan, prepared, run, run.state, run.feeder]
+    refs = [weakref.ref(item) for item in [*held, prepared.planned]]
+    del session, prepared, run, held
     assert [ref() for ref in refs] == [None] * len(refs)
 
 

@@ -9,16 +9,18 @@
         Vertical #monitor-side    the link's state, progress numbers, the legend
       Log #monitor-log            the last lines received (and sent)
 
-It reads through one :class:`~ccpp_tui.robot.link.RobotLink` run in a thread
-worker, whose callbacks only queue batches and post a message (at most one
-outstanding).  A second thread applies the queue to the coverage state (an
-``OBS`` line replans, seconds on a big map) and posts what changed, which the
-UI thread draws with numpy.  The queue holds at most :data:`INBOX_LINES`
-lines, as the headless monitor's does: when it is full the link waits, so a
-flood waits in the pipe or the port, not in memory, and every line is still
-applied.  Lines that no one can take (the link is closing, or there is no
-run) are thrown away, counted, and shown as ``dropped``; lines a batch holds
-beyond what the log keeps are counted in the log.  The coverage state lives in the panel, not the
+It watches one :class:`~ccpp_tui.robot.run.MonitorRun`, the headless
+monitor's, through one :class:`~ccpp_tui.robot.link.RobotLink` run in a thread
+worker, whose callbacks only queue batches in the run's
+:class:`~ccpp_tui.robot.run.LineInbox` (which posts a message when something
+comes into an inbox nobody has looked at).  A second thread applies the queue
+to the coverage state (an ``OBS`` line replans, seconds on a big map) and posts
+what changed, which the UI thread draws with numpy.  The inbox is bounded as
+the headless monitor's is: when it is full the link waits, so a flood waits in
+the pipe or the port, not in memory, and every line is still applied.  Lines
+that no one can take (the link is closing, or there is no run) are thrown away,
+counted, and shown as ``dropped``; lines a batch holds beyond what the log
+keeps are counted in the log.  The coverage state lives in the panel, not the
 link: a lost device, a reconnect, or a new connection all keep it.
 
 Data goes down, requests come up.  The panel never looks at its screen: the
@@ -35,7 +37,8 @@ edited map), :class:`MonitorPanel.ExportRest` (write the replanned rest) and
 from __future__ import annotations
 
 import contextlib
-import threading
+from collections.abc import Callable
+from pathlib import Path
 from typing import ClassVar
 
 import numpy as np
@@ -56,6 +59,7 @@ from ccpp_tui.robot.feeder import StreamFeeder
 from ccpp_tui.robot.link import LineDecoder, LinkState, LinkStatus, RobotLink
 from ccpp_tui.robot.protocol import Diagnostic, FeedLine, Rerouted, log_line, visible
 from ccpp_tui.robot.recording import Recorder
+from ccpp_tui.robot.run import LineInbox, MonitorRun
 from ccpp_tui.robot.sources import DEFAULT_BAUD, SerialSpec, SourceSpec
 from ccpp_tui.ui.drawing.trail import Trail
 from ccpp_tui.ui.long_lived import freeze_long_lived
@@ -68,10 +72,6 @@ from ccpp_tui.ui.widgets.monitor_stats import stats_rows
 
 #: lines the log keeps
 LOG_LINES = 1000
-#: lines waiting to be applied (as ``ccpp-tui monitor --no-ui`` holds); the link waits when full
-INBOX_LINES = 50_000
-#: how often a link waiting for room in the inbox looks whether it should stop (seconds)
-ROOM_LOOK = 0.05
 #: seconds between refreshes of the progress numbers (elapsed, rate, last line)
 STATS_INTERVAL = 0.25
 
@@ -85,36 +85,7 @@ DISCONNECTED_HINT = "Monitor mode: disconnected; r reconnects, c connects to ano
 class MonitorPanel(MapNavigation, Vertical, can_focus=True):
     """Monitor mode: a robot's live coverage of the map; see the module docstring."""
 
-    DEFAULT_CSS = """
-    MonitorPanel {
-        height: 1fr;
-        width: 1fr;
-    }
-    MonitorPanel #monitor-top { height: 1fr; }
-    MonitorPanel #monitor-map {
-        width: 1fr;
-        height: 1fr;
-        border: round $primary 50%;
-    }
-    MonitorPanel:focus-within #monitor-map { border: round $primary; }
-    MonitorPanel #monitor-side {
-        width: 42;
-        padding: 0 1;
-        overflow-y: auto;
-    }
-    MonitorPanel #monitor-link {
-        height: 3;
-        text-style: bold;
-    }
-    MonitorPanel #monitor-link.-connected { color: $success; }
-    MonitorPanel #monitor-link.-trouble { color: $warning; }
-    MonitorPanel #monitor-link.-failed { color: $error; }
-    MonitorPanel #monitor-stats { height: 13; }
-    MonitorPanel #monitor-log {
-        height: 9;
-        border-top: hkey $foreground 20%;
-    }
-    """
+    DEFAULT_CSS = Path(__file__).with_name("monitor.tcss").read_text(encoding="utf-8")
 
     BINDINGS: ClassVar[list[BindingType]] = [
         Binding("c", "connect", "Connect", tooltip="Pick a port or type a URL, and connect"),
@@ -238,21 +209,14 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
         self._link_worker: Worker[LinkStatus] | None = None
         #: a connection asked for before there was a run: opened when it starts
         self._pending: SourceSpec | None = None
-        self._inbox: list[list[FeedLine]] = []
-        self._inbox_lock = threading.Lock()
-        #: lines in the inbox; notified when the applying thread empties it
-        self._inbox_lines = 0
-        self._inbox_room = threading.Condition(self._inbox_lock)
-        #: lines thrown away since the panel was made: no one could take them
-        self.dropped = 0
+        self.run: MonitorRun | None = None
+        #: the link's batches on their way to the run; kept across runs and links
+        self.inbox = LineInbox(arrived=self._lines_arrived)
         #: the run's count of robot lines as of the last batch drawn; the
         #: state's own count runs ahead of it while a batch is on its way here
         self.drawn_lines = 0
-        self._posted = False
-        #: a thread is applying the inbox to the state (guarded by the inbox lock)
+        #: a thread is applying the inbox to the state (guarded by the inbox's lock)
         self._applying = False
-        #: held while the state changes: by the applying thread, and by keep/discard
-        self._state_lock = threading.Lock()
 
     # -- layout ------------------------------------------------------------
 
@@ -300,8 +264,14 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
         assert run is not None  # (nothing cancels it)
         self.begin_run(run)
 
-    def begin_run(self, run: PreparedRun) -> None:
+    @property
+    def dropped(self) -> int:
+        """Lines thrown away since the panel was made: no one could take them."""
+        return self.inbox.dropped
+
+    def begin_run(self, prepared: PreparedRun) -> None:
         """Start over with a run :func:`prepare_run` made (this draws it)."""
+        self.run = run = prepared.run
         self.state = run.state
         self.drawn_lines = run.state.lines
         self.feeder = run.feeder
@@ -311,14 +281,14 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
             self.link.size = grid.size  # the map may have been resized since it connected
         view = self.view
         view.show_grid(grid)
-        view.set_planned(run.planned)
+        view.set_planned(prepared.planned)
         view.set_robot(None)
         view.cursor = plan.start
         self.query_one("#monitor-log", Log).clear()
         self._show_stats()
         self.refresh_bindings()
         # Lines that came while there was no run waited for one: apply them now.
-        if self._inbox:
+        if self.inbox.waiting:
             self._take_lines()
         pending, self._pending = self._pending, None
         if pending is not None:
@@ -326,7 +296,7 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
 
     def forget_run(self) -> None:
         """The map changed under the run (another map was opened): plan a new run for it."""
-        self.state = None
+        self.state = self.run = None
         self.refresh_bindings()
         if self.display and self.is_on_screen:
             self.post_message(self.RunWanted())
@@ -349,15 +319,13 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
     @work(exclusive=True, group="monitor-connect", exit_on_error=False)
     async def _start_link(self, spec: SourceSpec) -> None:
         await self._stop_link()
-        assert self.state is not None
-        link = RobotLink(
+        assert self.run is not None
+        link = self.run.link(
             spec,
-            self.state.grid.size,
             self._deliver,
             self._status_from_thread,
             decoder=self._decoder,
             recorder=self._recorder,
-            session=self.feeder,
         )
         self.link = link
         self._link_worker = self.run_worker(
@@ -379,25 +347,12 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
         with contextlib.suppress(WorkerCancelled, WorkerFailed):
             await worker.wait()
 
-    # Called on the link's thread: queue and post, never touch a widget.
+    # Called on the link's thread: queue (the inbox posts), never touch a widget.
     def _deliver(self, batch: list[FeedLine]) -> None:
-        """Queue ``batch``; while :data:`INBOX_LINES` lines wait, wait for room first.
+        """Queue ``batch``, waiting for room while a link and a run are there to take it."""
+        self.inbox.put(batch, may_wait=lambda: self.link is not None and self.state is not None)
 
-        An empty inbox takes any one batch, however big.  A batch that no one
-        can take (the link is closing, or there is no run to apply it to) is
-        counted in :attr:`dropped` instead of waiting.
-        """
-        with self._inbox_room:
-            while self._inbox and self._inbox_lines + len(batch) > INBOX_LINES:
-                if self.link is None or self.state is None:
-                    self.dropped += len(batch)
-                    return
-                self._inbox_room.wait(ROOM_LOOK)
-            self._inbox.append(batch)
-            self._inbox_lines += len(batch)
-            if self._posted:
-                return
-            self._posted = True
+    def _lines_arrived(self) -> None:
         self.post_message(self._LinesArrived())
 
     def _status_from_thread(self, status: LinkStatus) -> None:
@@ -405,39 +360,36 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
 
     @on(_LinesArrived)
     def _take_lines(self) -> None:
-        state = self.state
-        with self._inbox_lock:
-            if self._applying or state is None:
+        run = self.run
+        with self.inbox.guard:
+            if self._applying or run is None:
                 return  # the applying thread takes these too when it looks again
             self._applying = True
-        self._apply_in_thread(state)
+        self._apply_in_thread(run)
 
     @work(thread=True, group="monitor-apply", exit_on_error=False)
-    def _apply_in_thread(self, state: CoverageState) -> None:
-        """Apply what is queued to ``state`` (an OBS line replans: seconds on a big map).
+    def _apply_in_thread(self, run: MonitorRun) -> None:
+        """Apply what is queued to ``run`` (an OBS line replans: seconds on a big map).
 
         Runs until the inbox is empty, posting one ``_Applied`` per batch taken;
         the UI thread only draws what changed.
         """
         while True:
-            with self._inbox_room:
-                batches, self._inbox = self._inbox, []
-                self._inbox_lines = 0
-                self._inbox_room.notify_all()  # a link waiting for room goes on
-                self._posted = False
-                if not batches:
-                    self._applying = False
-                    return
-            lines = [item for batch in batches for item in batch]
-            with self._state_lock:
-                change = state.apply(lines)
-                counted = state.lines
+            batches = self.inbox.take_all(when_empty=self._stop_applying)
+            if not batches:
+                return
+            lines = [item for batch in batches if isinstance(batch, list) for item in batch]
+            change = run.apply(lines)
+            counted = run.state.lines
             planned = None
             if change.replanned is not None:
-                grid = state.grid
+                grid = run.state.grid
                 freeze_long_lived(grid.width * grid.height)  # the new plan and its path's cells
                 planned = Trail.from_path(grid.width, grid.height, change.replanned.xy)
-            self.post_message(self._Applied(state, lines, change, planned, counted))
+            self.post_message(self._Applied(run.state, lines, change, planned, counted))
+
+    def _stop_applying(self) -> None:
+        self._applying = False
 
     @on(_Applied)
     def _applied(self, message: _Applied) -> None:
@@ -610,36 +562,33 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
         self.say("New run: the map planned anew, nothing reported yet")
 
     def action_keep_obstacles(self) -> None:
-        state = self.state
-        if state is None or not state.obstacles:
-            return
-        if not self._state_lock.acquire(blocking=False):
-            self.say("Still applying the robot's lines: press k again in a moment", error=True)
-            return
-        try:
-            cells = state.keep_obstacles()
-        finally:
-            self._state_lock.release()
-        view = self.view
-        view.set_layer(Layer.DISCOVERED, state.discovered)
-        view.refresh_cells(cells)
-        self.refresh_bindings()
-        self.post_message(self.KeepObstacles(cells))
+        cells = self._change_obstacles("k", CoverageState.keep_obstacles)
+        if cells is not None:
+            self.view.refresh_cells(cells)
+            self.post_message(self.KeepObstacles(cells))
 
     def action_discard_obstacles(self) -> None:
-        state = self.state
-        if state is None or not state.obstacles:
-            return
-        if not self._state_lock.acquire(blocking=False):
-            self.say("Still applying the robot's lines: press x again in a moment", error=True)
-            return
+        cells = self._change_obstacles("x", CoverageState.discard_obstacles)
+        if cells is not None:
+            self.say(f"{len(cells)} discovered obstacles thrown away; the map is unchanged")
+
+    def _change_obstacles(
+        self, key: str, change: Callable[[CoverageState], list[Cell]]
+    ) -> list[Cell] | None:
+        """Keep or drop the found obstacles, unless a batch is being applied; the cells changed."""
+        state, run = self.state, self.run
+        if state is None or run is None or not state.obstacles:
+            return None
+        if not run.lock.acquire(blocking=False):
+            self.say(f"Still applying the robot's lines: press {key} again in a moment", error=True)
+            return None
         try:
-            cells = state.discard_obstacles()
+            cells = change(state)
         finally:
-            self._state_lock.release()
+            run.lock.release()
         self.view.set_layer(Layer.DISCOVERED, state.discovered)
-        self.say(f"{len(cells)} discovered obstacles thrown away; the map is unchanged")
         self.refresh_bindings()
+        return cells
 
     def action_export(self) -> None:
         state = self.state
