@@ -113,6 +113,21 @@ def test_nothing_loose_at_the_top() -> None:
             assert (folder / "__init__.py").is_file(), f"{folder.name}/ has no face"
 
 
+def test_each_folder_face_exports_what_callers_use() -> None:
+    from ccpp_tui.bench import run_bench
+    from ccpp_tui.export import FORMATS, write_export
+    from ccpp_tui.maps import Grid, load_map
+    from ccpp_tui.planner import Plan, create, plan_with, planner_names
+
+    grid = load_map(ROOT / "maps" / "paper-fig11.txt")
+    assert isinstance(grid, Grid) and callable(run_bench) and callable(write_export) and FORMATS
+    plans = {name: plan_with(name, grid) for name in planner_names()}
+    assert all(isinstance(plan, Plan) for plan in plans.values())
+    # The paper's planner is one planner among the others, under one name.
+    assert type(create("ccost", grid)).__name__ == "CCostPlanner"
+    assert "ccost" in planner_names() and "CCostPlanner" not in dir(sys.modules["ccpp_tui.planner"])
+
+
 def test_the_core_never_imports_textual() -> None:
     for name, path in package_modules().items():
         if name.startswith(UI_LAYERS):
