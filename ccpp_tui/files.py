@@ -105,6 +105,37 @@ def check_output(target: str, option: str | None = None) -> None:
         raise InputError(source, f"{quoted(target)}, {special_kind(mode)}", "a regular file")
 
 
+def check_writable(target: str, option: str | None = None) -> None:
+    """Raise :class:`InputError` unless a file can be made beside ``target`` (after links).
+
+    What :func:`check_output` cannot see from the name: a read-only file
+    system, a folder without write permission or one that does not exist.
+    Tried for real, with the temporary file a write would make (unnamed where
+    the system allows, else removed at once), so a long job learns it before
+    it starts.  Standard output, given pipes and character devices pass.
+    """
+    if target in STDOUT_NAMES or is_given_pipe(target):
+        return
+    path = Path(os.path.realpath(target))
+    try:
+        if stat.S_ISCHR(path.stat().st_mode):
+            return
+    except OSError:
+        pass  # a new file: its folder is what matters
+    try:
+        fd, temp = _create_temp(path)
+    except OSError as error:
+        found = what_failed(error)
+        if error.errno == errno.EROFS:
+            found = "a read-only file system"
+        expected = "a file that can be written" + (f" for {option}" if option else "")
+        raise InputError(target, found, expected) from None
+    os.close(fd)
+    if temp is not None:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(temp)
+
+
 def is_given_pipe(name: str) -> bool:
     """Whether ``name`` is ``/dev/fd/N`` of a pipe this process holds: ``--csv >(gzip > f.gz)``.
 
@@ -132,6 +163,21 @@ def special_kind(mode: int) -> str:
     if stat.S_ISDIR(mode):
         return "a directory"
     return "a special file"
+
+
+def mode_of(path: str | os.PathLike[str], expected: str) -> int | None:
+    """``path``'s ``st_mode`` (after links), or ``None`` when nothing is there.
+
+    Any other failure to look (a name over 255 bytes, a loop of links, no
+    permission on a folder on the way) is an :class:`InputError` naming
+    ``path``: ``Path.exists()`` and ``is_dir()`` raise those as ``OSError``.
+    """
+    try:
+        return os.stat(path).st_mode
+    except (FileNotFoundError, NotADirectoryError):
+        return None
+    except OSError as error:
+        raise InputError(str(path), what_failed(error), expected) from None
 
 
 def check_regular_file(path: str | os.PathLike[str], expected: str) -> None:
@@ -329,6 +375,24 @@ def what_failed(error: OSError) -> str:
     if error.errno == errno.ELOOP:
         return "a loop of symbolic links"
     return (error.strerror or str(error)).lower()
+
+
+#: What tells a file's content was replaced or changed: (mtime in ns, size, inode, device).
+FileStamp = tuple[int, int, int, int]
+
+
+def file_stamp(path: str | os.PathLike[str]) -> FileStamp | None:
+    """``path``'s :data:`FileStamp` (after links), or ``None`` when nothing can be seen there.
+
+    Another program's save changes the modification time (to the nanosecond
+    where the file system keeps it), the size, or, for an atomic save as
+    this project's, the inode.
+    """
+    try:
+        info = os.stat(path)
+    except OSError:
+        return None
+    return info.st_mtime_ns, info.st_size, info.st_ino, info.st_dev
 
 
 def same_file(a: str | os.PathLike[str], b: str | os.PathLike[str]) -> bool:

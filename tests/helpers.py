@@ -55,3 +55,12 @@ def run_capped(
         stdin=subprocess.DEVNULL,
         check=False,
     )
+
+
+def one_line_exit_2(result: subprocess.CompletedProcess[str]) -> str:
+    """Assert ``result`` is one line on stderr, no traceback, exit status 2; the line."""
+    assert result.returncode == 2, result.stderr[-2000:]
+    assert result.stderr.count("\n") == 1 and "Traceback" not in result.stderr, result.stderr[
+        -2000:
+    ]
+    return result.stderr

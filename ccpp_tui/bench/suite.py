@@ -20,7 +20,7 @@ They are measured by :mod:`ccpp_tui.bench.measure`.
 
 from __future__ import annotations
 
-import contextlib
+import stat
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
@@ -28,7 +28,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ccpp_tui.errors import MapError
+from ccpp_tui.errors import InputError, MapError
+from ccpp_tui.files import mode_of
 from ccpp_tui.maps.grid import Grid
 from ccpp_tui.maps.load import load_map
 
@@ -213,11 +214,15 @@ def folder_maps(
     in the folder names is read through that YAML only.  ``settings`` say how
     occupancy maps become cells.
     """
-    from ccpp_tui.maps.ros_yaml import YAML_SUFFIXES, read_map_yaml
+    from ccpp_tui.maps.ros_yaml import image_named_by
 
-    if not folder.is_dir():
-        found = "a file" if folder.exists() else "no such folder"
-        raise MapError(str(folder), found, "a folder of map files")
+    expected = "a folder of map files"
+    try:
+        mode = mode_of(folder, expected)
+    except InputError as error:
+        raise MapError(error.source, error.found, error.expected) from None
+    if mode is None or not stat.S_ISDIR(mode):
+        raise MapError(str(folder), "no such folder" if mode is None else "a file", expected)
     paths = [
         path
         for path in sorted(folder.iterdir())
@@ -225,9 +230,9 @@ def folder_maps(
     ]
     named = set()
     for path in paths:
-        if path.suffix.lower() in YAML_SUFFIXES:
-            with contextlib.suppress(MapError):
-                named.add(read_map_yaml(path).image.resolve())
+        image = image_named_by(path)
+        if image is not None:
+            named.add(image.resolve())
     maps, errors = [], []
     for path in paths:
         if path.resolve() in named:

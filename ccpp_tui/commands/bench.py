@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import stat
 import sys
 from pathlib import Path
 
@@ -23,7 +24,7 @@ from ccpp_tui.commands.options import (
     import_settings_from,
 )
 from ccpp_tui.errors import InputError
-from ccpp_tui.files import writing
+from ccpp_tui.files import mode_of, writing
 
 #: runs per measurement, by default and with --quick
 DEFAULT_RUNS = 5
@@ -112,11 +113,13 @@ def run(args: argparse.Namespace) -> int:
         if not maps:
             raise InputError(str(args.maps), "no readable map file", "a folder of maps")
     else:
+        expected = "a folder to save the maps in"
+        if args.save is not None:  # checked before the maps are made, which takes a while
+            mode = mode_of(args.save, expected)
+            if mode is not None and not stat.S_ISDIR(mode):
+                raise InputError(str(args.save), "a file", expected)
         maps = standard_suite(args.seed, args.quick)
         if args.save is not None:
-            expected = "a folder to save the maps in"
-            if args.save.exists() and not args.save.is_dir():
-                raise InputError(str(args.save), "a file", expected)
             with writing(args.save, expected):
                 written = save_suite(maps, args.save)
             errors.print(f"saved {len(written)} maps in {args.save}", highlight=False)

@@ -36,6 +36,7 @@ from ccpp_tui.files import STDOUT_NAMES, writing
 from ccpp_tui.maps.grid import Cell, Grid
 from ccpp_tui.maps.load import check_start, load_map, parse_cell
 from ccpp_tui.maps.occupancy import ImportSettings, check_settings
+from ccpp_tui.maps.ros_yaml import image_named_by
 from ccpp_tui.planner import DEFAULT_ORDER, Plan, RobotModel, check_order
 from ccpp_tui.planner.metrics import ROBOT_LIMITS
 from ccpp_tui.planner.registry import DEFAULT_PLANNER, planner_info, planner_names
@@ -492,23 +493,11 @@ def check_export_targets(args: argparse.Namespace) -> None:
     inputs = []
     for name in getattr(args, "maps", None) or [args.map]:  # compare reads several
         inputs.append(Path(name))
-        image = _yaml_image(Path(name))
+        image = image_named_by(Path(name))
         if image is not None:
             inputs.append(image)
     targets = [(fmt.option, target) for fmt, target in asked_exports(args)]
     check_targets(targets, inputs, json_on_stdout=getattr(args, "json", False))
-
-
-def _yaml_image(path: Path) -> Path | None:
-    """The image a ROS map YAML names, or ``None`` for any other map (or an unreadable one)."""
-    from ccpp_tui.maps.ros_yaml import YAML_SUFFIXES, read_map_yaml
-
-    if path.suffix.lower() not in YAML_SUFFIXES:
-        return None
-    try:
-        return read_map_yaml(path).image
-    except InputError:
-        return None
 
 
 def check_picture_size(args: argparse.Namespace, grid: Grid) -> None:

@@ -195,6 +195,7 @@ def write_arduino_header(
     plan: Plan, path: str | os.PathLike[str], source: str, robot: RobotModel | None = None
 ) -> None:
     """Write :func:`format_arduino_header` to ``path`` atomically."""
+    check_path_fits(plan, os.fspath(path))  # the error names this file, not path.h
     write_atomic(path, format_arduino_header(plan, source, robot).encode("ascii"))
 
 

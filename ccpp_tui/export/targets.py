@@ -30,7 +30,7 @@ from pathlib import Path
 
 from ccpp_tui.errors import InputError, quoted
 from ccpp_tui.export import arduino, metres, picture, plan_csv
-from ccpp_tui.files import STDOUT_NAMES, check_output, same_file
+from ccpp_tui.files import STDOUT_NAMES, check_output, check_writable, same_file
 from ccpp_tui.maps.grid import Grid, MapFrame
 from ccpp_tui.planner import Plan, RobotModel
 
@@ -81,10 +81,8 @@ def _write_csv(export: PlanExport, target: str) -> None:
 
 
 def _write_header(export: PlanExport, target: str) -> None:
-    try:
-        arduino.write_arduino_header(export.plan, target, export.source, export.robot)
-    except arduino.PathTooLarge as error:
-        raise InputError(target, str(error), "a path that fits the Mega's flash") from None
+    # A path too big for the flash is PathTooLarge, an InputError that names the target.
+    arduino.write_arduino_header(export.plan, target, export.source, export.robot)
     return None
 
 
@@ -220,10 +218,13 @@ def check_targets(
 
     Several exports to the null device, or another character device, are
     fine; one on standard output beside ``--json`` (``json_on_stdout``) is not.
+    Each is tried for writing (:func:`~ccpp_tui.files.check_writable`), so a
+    read-only file system is found before a long plan, not after it.
     """
     seen: dict[Path, str] = {}
     for asked_by, target in targets:
         check_target(target, asked_by, inputs)
+        check_writable(target, asked_by)
         if target in STDOUT_NAMES:
             key = Path("/dev/stdout")
         elif Path(target).is_char_device():

@@ -16,7 +16,6 @@ step however many cells it paints; a resize keeps the two whole grids.
 
 from __future__ import annotations
 
-import contextlib
 from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -26,7 +25,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ccpp_tui.errors import MapError
-from ccpp_tui.files import same_file
+from ccpp_tui.files import FileStamp, check_output, file_stamp, same_file
 from ccpp_tui.maps.grid import MAX_SIDE, Cell, Grid
 from ccpp_tui.maps.load import IMAGE_SUFFIXES, check_map_name, load_map, save_map
 from ccpp_tui.maps.shapes import Tool, clip_cells, line_cells, shape_cells
@@ -43,6 +42,17 @@ DEFAULT_SIZE = (40, 20)
 
 class EditRefused(ValueError):
     """An edit that would make the map invalid; the message says why, for the status line."""
+
+
+class ChangedOnDisk(Exception):
+    """A save would replace a file that changed since the document read (or last saved) it.
+
+    Another program wrote it meanwhile; ``save(replace_changed=True)`` replaces it anyway.
+    """
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        super().__init__(f"{path} changed on disk since it was opened")
 
 
 @dataclass(frozen=True)
@@ -119,6 +129,8 @@ class MapDocument:
         # The revision under the oldest step kept: the first edit's, once old steps drop off.
         self._base_revision = 0
         self._stroke: Stroke | None = None
+        #: ``path`` as this document last read or wrote it (``None``: nothing was there)
+        self._disk_stamp: FileStamp | None = None if self.path is None else file_stamp(self.path)
 
     @classmethod
     def blank(cls, width: int, height: int, path: str | Path | None = None) -> MapDocument:
@@ -169,9 +181,12 @@ class MapDocument:
                     "a map file, or a new one in an existing folder",
                 )
             return cls.blank(*DEFAULT_SIZE, path=target)
+        stamp = file_stamp(target)  # before the read: a change during it is a change too
         grid = load_map(target, settings, warn)
         if grid.frame is None:
-            return cls(grid, target)
+            document = cls(grid, target)
+            document._disk_stamp = stamp
+            return document
         document = cls(grid)
         document.imported_from = target
         return document
@@ -199,11 +214,11 @@ class MapDocument:
         """The files this map was read from, which no export may replace."""
         files = [p for p in (self.path, self.imported_from) if p is not None]
         if self.imported_from is not None:
-            from ccpp_tui.maps.ros_yaml import YAML_SUFFIXES, read_map_yaml
+            from ccpp_tui.maps.ros_yaml import image_named_by
 
-            if self.imported_from.suffix.lower() in YAML_SUFFIXES:
-                with contextlib.suppress(MapError):
-                    files.append(read_map_yaml(self.imported_from).image)
+            image = image_named_by(self.imported_from)
+            if image is not None:
+                files.append(image)
         return files
 
     @property
@@ -385,12 +400,25 @@ class MapDocument:
 
     # -- files -------------------------------------------------------------
 
-    def save(self, path: str | Path | None = None) -> Path:
+    def changed_on_disk(self, target: str | Path | None = None) -> bool:
+        """Whether ``target`` (default: the document's file) is the document's file and
+        another program changed, replaced or made it since this document read or last
+        saved it.  A file removed meanwhile holds nothing a save would lose: not changed."""
+        if self.path is None:
+            return False
+        if target is not None and Path(target) != self.path and not same_file(target, self.path):
+            return False
+        now = file_stamp(self.path)
+        return now is not None and now != self._disk_stamp
+
+    def save(self, path: str | Path | None = None, *, replace_changed: bool = False) -> Path:
         """Write the map atomically to ``path`` (default: its own file) and mark it saved.
 
         On any error (``OSError``) the old file is untouched and the document
         stays unsaved; the caller reports the error.  A map without a free cell
         is refused (:class:`EditRefused`): no map file may be all obstacles.
+        The document's own file, changed on disk by another program since it
+        was read, is refused with :class:`ChangedOnDisk` unless ``replace_changed``.
         """
         target = self.path if path is None else Path(path)
         if target is None:
@@ -407,8 +435,12 @@ class MapDocument:
             raise EditRefused(
                 f"{target.name} is the imported map; save the grid as a text (.txt) or .map file"
             )
+        check_output(str(target))  # a FIFO there now is refused, not asked about
+        if not replace_changed and self.changed_on_disk(target):
+            raise ChangedOnDisk(target)
         save_map(self.grid, target)
         self.path = target
+        self._disk_stamp = file_stamp(target)
         self._saved_revision = self.revision
         return target
 

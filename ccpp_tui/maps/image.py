@@ -6,20 +6,39 @@ so text maps never load it.
 
 from __future__ import annotations
 
+import io
+import os
 import re
+import stat
 import warnings
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any, BinaryIO, NamedTuple
 
 import numpy as np
 
 from ccpp_tui.errors import MapError
+from ccpp_tui.files import special_kind
 
 #: The largest image read, in pixels (16384 x 16384): beyond it the pixel
 #: arrays alone would take gigabytes.
 MAX_IMAGE_PIXELS = 1 << 28
+
+
+#: The most bytes an image may take decoded, as Pillow holds it: 1 a pixel for
+#: 8-bit grey or a palette, 2 for 16-bit grey, 4 for colour, grey with alpha and
+#: 32-bit grey.  That is 16384 x 16384 pixels of 8-bit grey, 8192 x 8192 in
+#: colour; a small PNG of zeros may ask for gigabytes, and is refused by its
+#: header alone.  Turning it to grey then goes a block of rows at a time.
+MAX_DECODED_BYTES = 1 << 28
+
+#: The largest image file read from a pipe, which is held in memory to be read:
+#: a PGM of the largest decoded image, with room for its header.
+MAX_IMAGE_FILE_BYTES = MAX_DECODED_BYTES + (1 << 20)
+
+#: Pixels turned to grey at a time, which bounds that step's temporary arrays to a few MB.
+_CONVERT_PIXELS = 1 << 18
 
 
 #: First bytes of the image formats recognised by content.
@@ -73,25 +92,47 @@ class GreyImage(NamedTuple):
 
     grey: np.ndarray
     alpha: np.ndarray | None
-    #: What the user should hear about how the image reads (said once the map is read), or None.
-    note: str | None = None
+    #: What the user should hear about how the image reads (said once the map is read).
+    notes: tuple[str, ...] = ()
 
 
-def read_grey(path: Path, named_by: str | None = None) -> GreyImage:
+def image_stream(handle: BinaryIO, head: bytes, source: str) -> BinaryIO:
+    """The image in ``handle``, whose first bytes ``head`` were read, to be read from the start.
+
+    A regular file is read where it is.  A pipe or a FIFO cannot be read
+    twice (``plan <(cat map.pgm)``), so what it holds is read now, once, up
+    to :data:`MAX_IMAGE_FILE_BYTES`.
+    """
+    if stat.S_ISREG(os.fstat(handle.fileno()).st_mode):
+        handle.seek(0)
+        return handle
+    data = head + handle.read(MAX_IMAGE_FILE_BYTES + 1 - len(head))
+    if len(data) > MAX_IMAGE_FILE_BYTES:
+        raise MapError(
+            source,
+            f"an image of more than {MAX_IMAGE_FILE_BYTES:,} bytes through a pipe",
+            "a smaller image, or the file itself",
+        )
+    return io.BytesIO(data)
+
+
+def read_grey(path: Path, named_by: str | None = None, opened: BinaryIO | None = None) -> GreyImage:
     """The image's 8-bit grey values and its alpha, as :class:`GreyImage`.
 
+    ``opened`` is the image already open (:func:`image_stream`); without it
+    ``path`` is opened, and must be a regular file: a FIFO would block.
     Raises :class:`MapError` for a missing file, one that is not an image,
-    or one larger than :data:`MAX_IMAGE_PIXELS`.
+    or one larger than :data:`MAX_IMAGE_PIXELS` or :data:`MAX_DECODED_BYTES`.
     """
     from PIL import Image, UnidentifiedImageError
 
     source = str(path)
     wanted = f"the image {named_by} names" if named_by else "an image file"
-    if path.is_dir():
-        raise MapError(source, "a directory", wanted)
+    if opened is None:
+        _check_image_file(path, wanted)
     with _pixel_limit():
         try:
-            image = Image.open(path)
+            image = Image.open(path if opened is None else opened)
         except FileNotFoundError:
             raise MapError(source, "no such file", wanted) from None
         except UnidentifiedImageError:
@@ -119,12 +160,55 @@ def read_grey(path: Path, named_by: str | None = None) -> GreyImage:
                     "a floating-point image",
                     "an image of 8-, 16- or 32-bit integer samples",
                 )
+            decoded = width * height * _bytes_per_pixel(image.mode)
+            if decoded > MAX_DECODED_BYTES:
+                raise MapError(
+                    source,
+                    f"a {width}x{height} image of {decoded:,} bytes decoded ({image.mode})",
+                    f"at most {MAX_DECODED_BYTES:,} bytes decoded"
+                    " (16384x16384 pixels of 8-bit grey, 8192x8192 in colour)",
+                )
             try:
-                return _grey_and_alpha(image)
+                read = _grey_and_alpha(image)
             except (OSError, ValueError, SyntaxError) as error:
                 raise MapError(
                     source, f"a damaged image ({error})", "a readable PNG, PGM or BMP image"
                 ) from None
+            if getattr(image, "is_animated", False):
+                frames = f"an animated {image.format} of {getattr(image, 'n_frames', 2)} frames"
+                return read._replace(notes=(f"{frames}: only the first is read", *read.notes))
+            return read
+
+
+def _check_image_file(path: Path, wanted: str) -> None:
+    """Refuse, as :class:`MapError`, an image path that is not a regular file."""
+    source = str(path)
+    try:
+        mode = path.stat().st_mode
+    except FileNotFoundError:
+        raise MapError(source, "no such file", wanted) from None
+    except OSError as error:  # a name too long, a loop of links, no permission
+        raise MapError(source, (error.strerror or str(error)).lower(), wanted) from None
+    if stat.S_ISDIR(mode):
+        raise MapError(source, "a directory", wanted)
+    if not stat.S_ISREG(mode):
+        raise MapError(source, special_kind(mode), "a regular image file")
+
+
+def _bytes_per_pixel(mode: str) -> int:
+    """Bytes a pixel takes in Pillow's memory: 8-bit grey and palettes 1, 16-bit grey 2, else 4."""
+    if mode in ("1", "L", "P"):
+        return 1
+    return 2 if mode.startswith("I;16") else 4
+
+
+def _row_blocks(image: Any) -> Iterator[tuple[slice, Any]]:
+    """The image a block of about :data:`_CONVERT_PIXELS` pixels at a time: (rows, block)."""
+    width, height = image.size
+    rows = max(1, _CONVERT_PIXELS // max(1, width))
+    for top in range(0, height, rows):
+        bottom = min(height, top + rows)
+        yield slice(top, bottom), image.crop((0, top, width, bottom))
 
 
 #: Pillow's modes of grey samples wider than 8 bits.
@@ -177,38 +261,46 @@ def _wide_grey(image: Any) -> GreyImage:
     and map_io.cpp takes the 8-bit grey of that: ``round(v * 255 / full)``.
     """
     bits, signed = sample_depth(image)
-    samples = np.asarray(image)
-    if not signed and samples.dtype == np.int32:
-        samples = samples.view(np.uint32)  # mode "I" is signed: an unsigned TIFF's top bit
     full = (1 << (bits - 1)) - 1 if signed else (1 << bits) - 1
-    wide = samples.astype(np.int64).clip(0, full)
-    grey = ((wide * 510 + full) // (2 * full)).astype(np.uint8)
-    top = int(wide.max()) if wide.size else 0
-    note = None
+    width, height = image.size
+    grey = np.empty((height, width), dtype=np.uint8)
+    top = 0
+    for rows, block in _row_blocks(image):
+        samples = np.asarray(block)
+        if not signed and samples.dtype == np.int32:
+            samples = samples.view(np.uint32)  # mode "I" is signed: an unsigned TIFF's top bit
+        wide = samples.astype(np.int64).clip(0, full)
+        grey[rows] = (wide * 510 + full) // (2 * full)
+        top = max(top, int(wide.max()) if wide.size else 0)
+    notes: tuple[str, ...] = ()
     if top <= 255:
-        note = (
+        notes = (
             f"a {bits}-bit image whose samples are all at most {top} of {full:,}, so it reads"
-            " black as in Nav2; were they 8-bit grey values? Save them as an 8-bit image"
+            " black as in Nav2; were they 8-bit grey values? Save them as an 8-bit image",
         )
-    return GreyImage(grey, None, note)
+    return GreyImage(grey, None, notes)
 
 
 def _grey_and_alpha(image: Any) -> GreyImage:
+    """The grey and alpha of any image, made a block of rows at a time (bounded temporaries)."""
     mode = image.mode
     if mode in _WIDE_MODES:
         return _wide_grey(image)
     has_alpha = mode in ("LA", "La", "PA", "RGBA", "RGBa") or "transparency" in image.info
-    if mode in ("1", "L", "LA", "La") or (mode == "P" and _grey_palette(image)):
-        grey = image.convert("LA" if has_alpha else "L")
-        pixels = np.asarray(grey)
-        if has_alpha:
-            return GreyImage(
-                np.ascontiguousarray(pixels[..., 0]), np.ascontiguousarray(pixels[..., 1])
-            )
-        return GreyImage(pixels, None)
-    rgb = np.asarray(image.convert("RGBA" if has_alpha else "RGB"))
-    alpha = np.ascontiguousarray(rgb[..., 3]) if has_alpha else None
-    return GreyImage(_luma(rgb[..., :3]), alpha)
+    width, height = image.size
+    grey = np.empty((height, width), dtype=np.uint8)
+    alpha = np.empty((height, width), dtype=np.uint8) if has_alpha else None
+    plain_grey = mode in ("1", "L", "LA", "La") or (mode == "P" and _grey_palette(image))
+    for rows, block in _row_blocks(image):
+        if plain_grey:
+            pixels = np.asarray(block.convert("LA" if has_alpha else "L"))
+            grey[rows] = pixels[..., 0] if has_alpha else pixels
+        else:
+            pixels = np.asarray(block.convert("RGBA" if has_alpha else "RGB"))
+            grey[rows] = _luma(pixels[..., :3])
+        if alpha is not None:
+            alpha[rows] = pixels[..., -1]
+    return GreyImage(grey, alpha)
 
 
 def _grey_palette(image: Any) -> bool:

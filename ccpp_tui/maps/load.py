@@ -7,9 +7,9 @@ from pathlib import Path
 
 from ccpp_tui.errors import InputError, MapError
 from ccpp_tui.files import STDOUT_NAMES, write_atomic
-from ccpp_tui.maps import occupancy
+from ccpp_tui.maps import occupancy, ros_yaml
 from ccpp_tui.maps.grid import MAX_SIDE, Cell, Grid
-from ccpp_tui.maps.image import looks_like_image
+from ccpp_tui.maps.image import image_stream, looks_like_image
 from ccpp_tui.maps.ros_yaml import looks_like_map_yaml
 from ccpp_tui.maps.text import format_movingai, format_text, parse_map_bytes
 
@@ -50,29 +50,31 @@ def load_map(
     p = Path(path)
     settings = settings or occupancy.ImportSettings()
     warn = warn or occupancy.warn_on_stderr
+    # A map YAML is read only up to its own, smaller limit (an endless one stops there).
+    is_yaml = p.suffix.lower() in ros_yaml.YAML_SUFFIXES
+    limit = ros_yaml.MAX_MAP_YAML_BYTES if is_yaml else MAX_MAP_BYTES
     try:
-        with p.open("rb") as handle:
+        handle = p.open("rb")
+    except OSError as error:
+        raise _read_error(source, error) from None
+    with handle:  # read once: a pipe (``plan <(make-map)``) cannot be opened again
+        try:
             head = handle.read(16)
             is_image = looks_like_image(head)
-            data = b"" if is_image else head + handle.read(MAX_MAP_BYTES + 1 - len(head))
-    except FileNotFoundError:
-        raise MapError(source, "no such file", "an existing map file") from None
-    except IsADirectoryError:
-        raise MapError(source, "a directory", "a map file") from None
-    except PermissionError:
-        raise MapError(source, "no permission to read it", "a readable map file") from None
-    except OSError as exc:
-        raise MapError(
-            source, f"a read error ({exc.strerror or exc})", "a readable map file"
-        ) from None
+            image = image_stream(handle, head, source) if is_image else None
+            data = b"" if is_image else head + handle.read(limit + 1 - len(head))
+        except OSError as error:
+            raise _read_error(source, error) from None
+        if image is not None:
+            return occupancy.import_image(p, settings, warn, image).grid
+    if is_yaml and len(data) > limit:
+        raise ros_yaml.yaml_too_large(source)
     if len(data) > MAX_MAP_BYTES:
         raise MapError(
             source,
             f"more than {MAX_MAP_BYTES:,} bytes",
             f"a map file of at most {MAX_SIDE}x{MAX_SIDE} cells (the size limit)",
         )
-    if is_image:
-        return occupancy.import_image(p, settings, warn).grid
     if p.suffix.lower() in IMAGE_SUFFIXES:
         raise MapError(source, "a file that is not an image", "a PNG, PGM or BMP image")
     if b"\0" not in data:
@@ -87,6 +89,17 @@ def load_map(
     # Said only for a map that is read: a refused one is its one line of error alone.
     occupancy.ignored_for_cells(source, settings, warn)
     return grid
+
+
+def _read_error(source: str, error: OSError) -> MapError:
+    """What went wrong opening or reading a map file, as its :class:`MapError`."""
+    if isinstance(error, FileNotFoundError):
+        return MapError(source, "no such file", "an existing map file")
+    if isinstance(error, IsADirectoryError):
+        return MapError(source, "a directory", "a map file")
+    if isinstance(error, PermissionError):
+        return MapError(source, "no permission to read it", "a readable map file")
+    return MapError(source, f"a read error ({error.strerror or error})", "a readable map file")
 
 
 def save_map(grid: Grid, path: str | os.PathLike[str]) -> None:

@@ -50,6 +50,7 @@ import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import BinaryIO
 
 import numpy as np
 
@@ -72,6 +73,12 @@ UNKNOWN = 2
 #: Pixels of the classified image handled at a time by the footprint rule,
 #: which bounds its temporary arrays to a few tens of MB.
 _PIXELS_PER_CHUNK = 1 << 22
+
+
+#: How far from (0, 0) a map's cells may lie, in metres: a million kilometres.
+#: Doubles there still hold the exports' six decimals (their spacing is 1.2e-7 m);
+#: an origin near the largest double made every waypoint ``inf``, which is not JSON.
+MAX_FRAME_METRES = 1e9
 
 
 Warn = Callable[[str], None]
@@ -373,10 +380,18 @@ def import_ros_map(
     return imported
 
 
-def import_image(path: Path, settings: ImportSettings, warn: Warn = warn_on_stderr) -> ImportedMap:
-    """Read a plain image (black obstacle, white free); needs ``settings.resolution``."""
+def import_image(
+    path: Path,
+    settings: ImportSettings,
+    warn: Warn = warn_on_stderr,
+    opened: BinaryIO | None = None,
+) -> ImportedMap:
+    """Read a plain image (black obstacle, white free); needs ``settings.resolution``.
+
+    ``opened``: the image already open, as :func:`image_stream` gives it.
+    """
     source = str(path)
-    image = read_grey(path)
+    image = read_grey(path, opened=opened)
     if settings.resolution is None:
         raise MapError(
             source, "an image without a map YAML", "--resolution M, the metres a pixel spans"
@@ -445,6 +460,7 @@ def _to_grid(
             f"a grid of {columns}x{rows} cells of {cell_size:g} m",
             f"at most {MAX_SIDE} cells a side (the size limit): --cell-size {least:.4g} or more",
         )
+    check_frame_extent(source, meta.origin, (columns * cell_size, rows * cell_size))
     classes, kept = classify_pixels(
         grey, alpha, meta.mode, meta.negate, occupied_thresh, free_thresh
     )
@@ -458,14 +474,18 @@ def _to_grid(
         blocking, cell_px, radius / resolution, not settings.unknown_free, (columns, rows)
     )
     if not free.any():
+        # --unknown free is a way out only when unknown space was blocking.
+        way_out = (
+            " or --cell-size" if settings.unknown_free else " or --cell-size, or --unknown free"
+        )
         raise MapError(
             source,
             f"no {cell_size:g} m cell where a robot of radius {radius:g} m fits",
-            "free space: a smaller --robot-radius or --cell-size, or --unknown free",
+            f"free space: a smaller --robot-radius{way_out}",
         )
     # Said only for a map that is read: a refused one is its one line of error alone.
-    if image.note is not None:
-        warn(f"{source}: {image.note}")
+    for note in image.notes:
+        warn(f"{source}: {note}")
     if kept:
         warn(
             f"{source}: {kept:,} pixels of grey {SAVER_UNKNOWN_GREY} (the map saver's unknown)"
@@ -487,6 +507,25 @@ def _to_grid(
     # A stray pocket of free cells must not strand the plan: start in the largest region.
     grid = Grid(~free, largest_region_start(free), comments, frame)
     return ImportedMap(grid, (width, height), resolution, radius, covered, kept)
+
+
+def check_frame_extent(
+    source: str, origin: tuple[float, float, float], size: tuple[float, float]
+) -> None:
+    """Refuse an origin that puts a corner of the grid (``size`` metres) beyond
+    :data:`MAX_FRAME_METRES`: the exports' coordinates would not be finite numbers."""
+    x, y, yaw = origin
+    cos, sin = math.cos(yaw), math.sin(yaw)
+    width, height = size
+    for u, v in ((0.0, 0.0), (width, 0.0), (0.0, height), (width, height)):
+        corner = (x + u * cos - v * sin, y + u * sin + v * cos)
+        if not all(abs(c) <= MAX_FRAME_METRES for c in corner):  # also False for inf, nan
+            raise MapError(
+                source,
+                f"origin [{x:g}, {y:g}, {yaw:g}], which puts a corner of the map at"
+                f" ({corner[0]:.6g}, {corner[1]:.6g}) m",
+                f"an origin whose cells lie within {MAX_FRAME_METRES:g} m of (0, 0)",
+            )
 
 
 def _pick(override: float | None, value: float) -> float:

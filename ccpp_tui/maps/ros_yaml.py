@@ -9,11 +9,13 @@ from __future__ import annotations
 import functools
 import math
 import re
+import reprlib
+import stat
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ccpp_tui.errors import MapError, quoted
+from ccpp_tui.errors import InputError, MapError, quoted
 
 TRINARY = "trinary"
 
@@ -34,6 +36,19 @@ _MAP_YAML_KEY = re.compile(
 
 
 YAML_SUFFIXES = (".yaml", ".yml")
+
+
+#: The largest map YAML read, in bytes.  A real one is under 1 KB; PyYAML, in
+#: pure Python, takes about a second for 64 KB of values.
+MAX_MAP_YAML_BYTES = 16 * 1024
+
+#: The most values (scalars, lists and mappings, each alias counted as all it
+#: stands for) a map YAML may hold: a real one holds about 20.  This bounds
+#: "billion laughs" aliases, which make a 1 KB file stand for a billion values.
+MAX_YAML_VALUES = 1000
+
+#: The deepest a map YAML's values may nest (a real one: 2, the origin's list).
+MAX_YAML_DEPTH = 20
 
 
 REQUIRED_KEYS = ("image", "resolution", "origin", "occupied_thresh", "free_thresh")
@@ -67,12 +82,16 @@ def read_map_yaml(path: Path, text: str | None = None) -> MapYaml:
     source = str(path)
     if text is None:
         text = _read_text(path)
+    if len(text) > MAX_MAP_YAML_BYTES or len(text.encode("utf-8")) > MAX_MAP_YAML_BYTES:
+        raise yaml_too_large(source)
     loader = _unique_key_loader()(text)
     try:
         document = loader.get_single_node()
         values = None if document is None else loader.construct_document(document)
     except _DuplicateKey as duplicate:
         raise MapError(source, duplicate.found, "each key once", *duplicate.second) from None
+    except _TooMuchYaml as too_much:
+        raise MapError(source, too_much.found, too_much.expected, *too_much.place) from None
     except yaml.YAMLError as error:
         mark = getattr(error, "problem_mark", None)
         problem = getattr(error, "problem", None) or "malformed YAML"
@@ -97,26 +116,28 @@ def read_map_yaml(path: Path, text: str | None = None) -> MapYaml:
 
     image = values["image"]
     if not isinstance(image, str) or not image:
-        raise fail("image", repr(image), "the image file's name")
+        raise fail("image", _shown(image), "the image file's name")
     resolution = _number(values["resolution"])
     if resolution is None or resolution <= 0:
-        raise fail("resolution", repr(values["resolution"]), "a positive number of metres a pixel")
+        raise fail(
+            "resolution", _shown(values["resolution"]), "a positive number of metres a pixel"
+        )
     origin = values["origin"]
     numbers = [_number(v) for v in origin] if isinstance(origin, list) else []
     if len(numbers) != 3 or any(v is None for v in numbers):
-        raise fail("origin", repr(origin), "[x, y, yaw], three numbers")
+        raise fail("origin", _shown(origin), "[x, y, yaw], three numbers")
     thresholds = {}
     for key in ("occupied_thresh", "free_thresh"):
         value = _number(values[key])
         if value is None or not 0 <= value <= 1:
-            raise fail(key, repr(values[key]), "a number from 0 to 1")
+            raise fail(key, _shown(values[key]), "a number from 0 to 1")
         thresholds[key] = value
     negate = values.get("negate", 0)
     if not isinstance(negate, (bool, int)) or negate not in (0, 1):
-        raise fail("negate", repr(negate), "0, 1, true or false")
+        raise fail("negate", _shown(negate), "0, 1, true or false")
     mode = values.get("mode", TRINARY)
     if not isinstance(mode, str) or mode.lower() not in MODES:
-        raise fail("mode", repr(mode), "trinary, scale or raw")
+        raise fail("mode", _shown(mode), "trinary, scale or raw")
     mode = mode.lower()  # as map_mode_from_string reads it
     image_path = Path(image)
     if not image_path.is_absolute():
@@ -131,6 +152,23 @@ def read_map_yaml(path: Path, text: str | None = None) -> MapYaml:
         bool(negate),
         mode,
     )
+
+
+def image_named_by(path: Path) -> Path | None:
+    """The image a ROS map YAML names, or ``None`` for any other file (or an unreadable one).
+
+    Only a regular ``.yaml``/``.yml`` file is read: a FIFO's content would be
+    eaten by this look and a device may never end; the map's own read, which
+    reads every map once, finds out what they hold.
+    """
+    if path.suffix.lower() not in YAML_SUFFIXES:
+        return None
+    try:
+        if not stat.S_ISREG(path.stat().st_mode):
+            return None
+        return read_map_yaml(path).image
+    except (OSError, InputError):
+        return None
 
 
 class _DuplicateKey(Exception):
@@ -148,6 +186,22 @@ class _DuplicateKey(Exception):
         super().__init__(self.found)
 
 
+class _TooMuchYaml(Exception):
+    """A map YAML past :data:`MAX_YAML_VALUES` or :data:`MAX_YAML_DEPTH`, found at ``place``."""
+
+    def __init__(self, found: str, expected: str, place: tuple[int, int]) -> None:
+        self.found, self.expected, self.place = found, expected, place
+        super().__init__(found)
+
+
+def _shown(value: Any) -> str:
+    """A YAML value as an error quotes it: short, however large or deep the value."""
+    short = reprlib.Repr()
+    short.maxlevel, short.maxlist, short.maxdict = 3, 6, 6
+    short.maxstring = short.maxother = 60
+    return short.repr(value)
+
+
 @functools.cache
 def _unique_key_loader() -> type[Any]:
     """PyYAML's safe loader, but a key given twice in one mapping raises :class:`_DuplicateKey`.
@@ -160,6 +214,53 @@ def _unique_key_loader() -> type[Any]:
     import yaml
 
     class UniqueKeyLoader(yaml.SafeLoader):
+        def __init__(self, stream: str) -> None:
+            super().__init__(stream)
+            self.values = 0  # composed so far, each alias counted as all it stands for
+            self.depth = 0
+            self.sizes: dict[int, int] = {}  # id(node) -> the values it stands for
+
+        def compose_node(self, parent: Any, index: Any) -> Any:
+            # PyYAML shares an aliased node, so composing a bomb is cheap; anything
+            # that walks the values (constructing, quoting one in an error) is not.
+            # Count what each alias stands for, and refuse past the limits.
+            event = self.peek_event()  # type: ignore[no-untyped-call]
+            mark = event.start_mark
+            place = (mark.line + 1, mark.column + 1)
+            if isinstance(event, yaml.AliasEvent):
+                node = super().compose_node(parent, index)
+                size = self.sizes.get(id(node))
+                if size is None:
+                    raise _TooMuchYaml(
+                        f"an alias *{event.anchor} inside the value it names",
+                        "values without recursive aliases",
+                        place,
+                    )
+                self._count(size, place)
+                return node
+            self.depth += 1
+            if self.depth > MAX_YAML_DEPTH:
+                raise _TooMuchYaml(
+                    f"values nested more than {MAX_YAML_DEPTH} deep",
+                    "a ROS map YAML (its values nest 2 deep)",
+                    place,
+                )
+            before = self.values
+            node = super().compose_node(parent, index)
+            self.depth -= 1
+            self._count(1, place)
+            self.sizes[id(node)] = self.values - before
+            return node
+
+        def _count(self, size: int, place: tuple[int, int]) -> None:
+            self.values += size
+            if self.values > MAX_YAML_VALUES:
+                raise _TooMuchYaml(
+                    f"more than {MAX_YAML_VALUES:,} values (aliases counted as what they name)",
+                    "a ROS map YAML (it holds about 20)",
+                    place,
+                )
+
         def construct_mapping(self, node: Any, deep: bool = False) -> dict[Any, Any]:
             if isinstance(node, yaml.MappingNode):
                 seen: dict[Any, tuple[int, int]] = {}
@@ -198,9 +299,23 @@ def _number(value: Any) -> float | None:
     return None
 
 
+def yaml_too_large(source: str) -> MapError:
+    """The error of a map YAML over :data:`MAX_MAP_YAML_BYTES`."""
+    return MapError(
+        source,
+        f"a map YAML of more than {MAX_MAP_YAML_BYTES:,} bytes",
+        "a ROS map YAML (a real one is under 1 KB)",
+    )
+
+
 def _read_text(path: Path) -> str:
+    """The file's text, read up to :data:`MAX_MAP_YAML_BYTES` (a longer file is refused)."""
     try:
-        return path.read_text(encoding="utf-8")
+        with path.open("rb") as handle:
+            data = handle.read(MAX_MAP_YAML_BYTES + 1)
+        if len(data) > MAX_MAP_YAML_BYTES:
+            raise yaml_too_large(str(path))
+        return data.decode("utf-8")
     except FileNotFoundError:
         raise MapError(str(path), "no such file", "an existing map file") from None
     except UnicodeDecodeError:

@@ -267,3 +267,25 @@ def test_an_argument_with_control_characters_is_refused_on_one_escaped_line(
     assert err == (
         "ccpp-tui plan: unrecognized arguments: --nope=a\\nb\\x1b[2J (see ccpp-tui plan --help)\n"
     )
+
+
+@pytest.mark.parametrize(
+    ("folder", "found"),
+    [("/no/such/folder", "no such folder"), ("/proc/sys", "no permission to write there")],
+)
+def test_compare_and_plan_find_an_unwritable_target_before_reading_or_planning(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], folder: str, found: str
+) -> None:
+    """`compare --csv` on a read-only place once failed only after planning every map:
+    here the second map does not exist, and the target is still what is refused."""
+    if found != "no such folder" and not Path(folder).is_dir():
+        pytest.skip(f"no {folder} here")
+    target = f"{folder}/rows.csv"
+    not_yet = str(tmp_path / "not-yet.txt")
+    for argv in (["compare", FIG11, not_yet, "--csv", target], ["plan", not_yet, "--csv", target]):
+        assert main(argv) == 2
+        err = capsys.readouterr().err
+        assert (
+            err
+            == f"ccpp-tui: {target}: found {found}, expected a file that can be written for --csv\n"
+        )

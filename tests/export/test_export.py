@@ -268,6 +268,20 @@ def test_plan_command_refuses_a_path_over_the_flash_limit(
     assert not target.exists()
 
 
+def test_the_flash_limit_error_names_the_header_asked_for(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """`--arduino-header /dir/robot.h` once named `path.h`, a file nobody asked for."""
+    big = tmp_path / "big.txt"
+    big.write_text("\n".join(["." * 300] * 200) + "\n")
+    target = tmp_path / "out" / "robot.h"
+    target.parent.mkdir()
+    assert main(["plan", str(big), "--arduino-header", str(target)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"ccpp-tui: {target}: found a path of ") and "path.h" not in err
+    assert not target.exists()
+
+
 def test_firmware_command_writes_nothing_for_a_path_too_big(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:

@@ -47,3 +47,9 @@ def write_map_yaml(folder: Path, image_name: str, name: str = "map.yaml", **fiel
     path = folder / name
     path.write_text("\n".join(lines) + "\n")
     return path
+
+
+def write_room(folder: Path) -> Path:
+    """A 2 x 2 m free room at 0.1 m a pixel: ``room.pgm`` and ``room.yaml``; the YAML's path."""
+    write_pgm(folder / "room.pgm", np.full((20, 20), 254, dtype=np.uint8))
+    return write_map_yaml(folder, "room.pgm", "room.yaml")

@@ -11,7 +11,13 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from ccpp_tui.maps.document import CellsEdit, EditRefused, GridEdit, MapDocument
+from ccpp_tui.maps.document import (
+    CellsEdit,
+    ChangedOnDisk,
+    EditRefused,
+    GridEdit,
+    MapDocument,
+)
 from ccpp_tui.maps.grid import Grid
 from ccpp_tui.maps.load import load_map
 from ccpp_tui.maps.shapes import (
@@ -313,3 +319,23 @@ def test_a_map_without_a_free_cell_is_not_saved(tmp_path: Path) -> None:
     with pytest.raises(EditRefused, match="no free cell"):
         doc.save()
     assert not target.exists() and doc.dirty
+
+
+def test_a_save_refuses_to_replace_what_another_program_wrote_unless_told(
+    tmp_path: Path,
+) -> None:
+    target = tmp_path / "m.txt"
+    target.write_text("....\n.S..\n")
+    document = MapDocument.open(target)
+    document.toggle((0, 0))
+    assert not document.changed_on_disk()
+    target.write_text("....\n..S.\n")  # the same size: the modification time tells
+    assert document.changed_on_disk() and document.changed_on_disk(tmp_path / "." / "m.txt")
+    assert not document.changed_on_disk(tmp_path / "other.txt")
+    with pytest.raises(ChangedOnDisk):
+        document.save()
+    assert target.read_text() == "....\n..S.\n" and document.dirty
+    document.save(replace_changed=True)
+    assert load_map(target).blocked[0, 0] and not document.changed_on_disk()
+    target.unlink()  # removed: nothing a save would lose
+    assert not document.changed_on_disk()

@@ -107,7 +107,7 @@ def test_each_depth_is_scaled_by_its_own_largest_value(tmp_path: Path, name: str
     DEPTHS[name](tmp_path / name, GREYS)
     image = read_grey(tmp_path / name)
     assert image[0].tolist() == GREYS.tolist() and image[1] is None
-    assert image.note is None
+    assert image.notes == ()
 
 
 def test_a_pgm_of_any_maxval_is_scaled_by_it(tmp_path: Path) -> None:
@@ -122,7 +122,7 @@ def test_a_wide_image_of_8_bit_values_reads_dark_as_in_nav2_and_says_why(tmp_pat
     write_signed_32_tiff(tmp_path / "small.tif", grey8)
     image = read_grey(tmp_path / "small.tif")
     assert image[0].tolist() == [[0, 0, 0, 0]]  # 254 of 2**31 - 1 is black
-    note = image.note
+    (note,) = image.notes
     assert note == (
         "a 32-bit image whose samples are all at most 254 of 2,147,483,647, so it reads"
         " black as in Nav2; were they 8-bit grey values? Save them as an 8-bit image"
@@ -133,7 +133,7 @@ def test_a_wide_image_of_8_bit_values_reads_dark_as_in_nav2_and_says_why(tmp_pat
     assert seen == [f"{yaml_path}: {note}"]
     # A full-range 16-bit image says nothing.
     Image.fromarray(widen(grey8, 65535).astype(np.uint16)).save(tmp_path / "full.png")
-    assert read_grey(tmp_path / "full.png").note is None
+    assert read_grey(tmp_path / "full.png").notes == ()
 
 
 @pytest.mark.filterwarnings("ignore:IM image format is deprecated:DeprecationWarning")

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -16,7 +18,15 @@ from ccpp_tui.ui.screens.go_to import GoToDialog
 from ccpp_tui.ui.screens.open_map import OpenMapDialog
 from tests.helpers import MAPS_DIR
 from tests.maps.helpers import write_map_yaml, write_pgm
-from tests.ui.helpers import SIZE, app_on, enter_plan_mode, screen_of, settle, view_of
+from tests.ui.helpers import (
+    SIZE,
+    app_on,
+    enter_plan_mode,
+    screen_of,
+    settle,
+    until,
+    view_of,
+)
 
 
 async def test_pages_row_ends_and_go_to_in_edit_mode() -> None:
@@ -103,25 +113,33 @@ async def test_ctrl_o_asks_about_unsaved_edits_then_opens_another_map(tmp_path) 
         field = dialog.query_one("#path", Input)
         field.value = str(bad)
         await pilot.press("enter")
+        await until(pilot, lambda: dialog.importing is None)
         assert pilot.app.screen is dialog  # a bad map is reported here
         assert "bad.txt" in str(dialog.query_one(".dialog-error").render())
         field.value = str(MAPS_DIR / "room.txt")
         await pilot.press("enter")
-        await pilot.pause()
+        await until(pilot, lambda: pilot.app.screen is not dialog)
         assert screen.document.name == "room.txt" and not screen.document.dirty
         assert screen.view.grid is screen.document.grid and screen.session is None
         await enter_plan_mode(pilot)
         assert screen.session.grid.size == (40, 20)  # type: ignore[union-attr]
 
 
-async def open_through_the_dialog(pilot: Pilot, path: Path) -> OpenMapDialog:
-    """ctrl+o, the path typed in, enter; the dialog (still open if the map was refused)."""
+async def ask_the_dialog_for(pilot: Pilot, path: Path) -> OpenMapDialog:
+    """ctrl+o, the path typed in, enter; the dialog, reading the map in its worker."""
     await pilot.press("ctrl+o")
     await pilot.pause()
     dialog = pilot.app.screen
     assert isinstance(dialog, OpenMapDialog)
     dialog.query_one("#path", Input).value = str(path)
     await pilot.press("enter")
+    return dialog
+
+
+async def open_through_the_dialog(pilot: Pilot, path: Path) -> OpenMapDialog:
+    """:func:`ask_the_dialog_for` ``path``, once read; the dialog (open if the map was refused)."""
+    dialog = await ask_the_dialog_for(pilot, path)
+    await until(pilot, lambda: dialog.importing is None)
     await pilot.pause()
     return dialog
 
@@ -132,6 +150,12 @@ async def test_the_open_dialog_shows_a_bad_map_yaml_as_the_command_line_does(
     write_pgm(tmp_path / "room.pgm", np.full((20, 20), 254, dtype=np.uint8))
     path = write_map_yaml(tmp_path, "room.pgm")
     path.write_text(path.read_text() + "resolution: 0.2\n")
+    shown = await the_dialog_shows_the_load_error(path)
+    assert "found a second 'resolution' key" in shown
+
+
+async def the_dialog_shows_the_load_error(path: Path) -> str:
+    """Open ``path`` through the dialog; assert it shows what ``load_map`` raises; that text."""
     with pytest.raises(MapError) as caught:
         load_map(path)
     async with app_on(MAPS_DIR / "room.txt").run_test(size=SIZE) as pilot:
@@ -139,7 +163,7 @@ async def test_the_open_dialog_shows_a_bad_map_yaml_as_the_command_line_does(
         assert pilot.app.screen is dialog
         shown = str(dialog.query_one(".dialog-error").render())
         assert " ".join(shown.split()) == str(caught.value)
-        assert "found a second 'resolution' key" in shown
+        return shown
 
 
 async def test_the_path_completes_from_the_files() -> None:
@@ -177,3 +201,51 @@ async def test_the_open_dialog_imports_with_the_settings_the_app_was_started_wit
         assert screen.document.import_settings == settings
         status = str(screen.query_one("#status-message").render())
         assert "Opened second.yaml" in status and "warning" in status
+
+
+async def test_the_open_dialog_reads_in_a_worker_and_escape_stops_waiting(tmp_path: Path) -> None:
+    """A FIFO waits for its writer (a large image takes seconds): the app keeps drawing,
+    says what it waits for, and escape gives up on it, keeping the map it had."""
+    fifo = tmp_path / "slow.txt"
+    os.mkfifo(fifo)
+    released = threading.Event()
+
+    def write_when_released() -> None:
+        released.wait(60)  # bounds a run where the app never came back to release it
+        with fifo.open("w") as pipe:
+            pipe.write("....\n.S..\n")
+
+    writer = threading.Thread(target=write_when_released, daemon=True)
+    writer.start()
+    async with app_on(MAPS_DIR / "room.txt").run_test(size=SIZE) as pilot:
+        screen = screen_of(pilot)
+        before = screen.document
+        dialog = await ask_the_dialog_for(pilot, fifo)
+
+        def says(text: str) -> bool:
+            return text in str(dialog.query_one(".dialog-error").render())
+
+        await until(pilot, lambda: says("Opening slow.txt… (escape cancels)"), seconds=30)
+        worker = dialog.importing
+        assert worker is not None and not worker.is_finished
+        await pilot.press("escape")
+        await until(pilot, lambda: pilot.app.screen is screen)
+        released.set()
+        writer.join(30)
+        await until(pilot, lambda: worker.is_finished)
+        await pilot.pause()
+        assert screen.document is before and screen.document.name == "room.txt"
+
+
+@pytest.mark.parametrize("bomb", ["aliases", "depth"])
+async def test_the_open_dialog_shows_a_yaml_bomb_in_one_line(tmp_path: Path, bomb: str) -> None:
+    """An alias bomb once froze the app (its import ran on the UI thread) and a value
+    500 deep crashed it with a RecursionError."""
+    write_pgm(tmp_path / "room.pgm", np.full((20, 20), 254, dtype=np.uint8))
+    lines = ['l0: &l0 ["lol","lol","lol","lol","lol","lol","lol","lol","lol"]']
+    lines += [f"l{n}: &l{n} [" + ", ".join([f"*l{n - 1}"] * 9) + "]" for n in range(1, 9)]
+    origin = "*l8" if bomb == "aliases" else "[" * 500 + "]" * 500
+    path = write_map_yaml(tmp_path, "room.pgm", origin=origin)
+    path.write_text("\n".join(lines) + "\n" + path.read_text())
+    shown = await the_dialog_shows_the_load_error(path)
+    assert "found values nested" in shown or "found more than 1,000 values" in shown

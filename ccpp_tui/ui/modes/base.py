@@ -39,14 +39,20 @@ from textual.timer import Timer
 from textual.worker import Worker, WorkerState
 
 from ccpp_tui.errors import InputError
-from ccpp_tui.maps.document import CellsEdit, EditRefused, GridEdit, MapDocument
+from ccpp_tui.maps.document import (
+    CellsEdit,
+    ChangedOnDisk,
+    EditRefused,
+    GridEdit,
+    MapDocument,
+)
 from ccpp_tui.maps.grid import Grid
 from ccpp_tui.planner import DEFAULT_ORDER, Plan, RobotModel
 from ccpp_tui.planner.registry import DEFAULT_PLANNER
 from ccpp_tui.ui.keys import Mode
 from ccpp_tui.ui.long_lived import freeze_long_lived
 from ccpp_tui.ui.navigation import MapNavigation
-from ccpp_tui.ui.screens.confirm import UnsavedChangesDialog
+from ccpp_tui.ui.screens.confirm import ChangedOnDiskDialog, UnsavedChangesDialog
 from ccpp_tui.ui.screens.save_as import PathDialog
 from ccpp_tui.ui.widgets.map_view import MapView
 from ccpp_tui.ui.widgets.status import StatusBar
@@ -180,27 +186,48 @@ class ModeScreen(MapNavigation, Screen[None]):
         doc = self.document
 
         def chosen(path: Path | None) -> None:
-            if path is not None and self.save_to(path) and then is not None:
-                then()
+            if path is not None:
+                self.save_to(path, then)
 
         self.app.push_screen(
             PathDialog("Save map as", doc.save_suggestion, current=doc.path), chosen
         )
 
-    def save_to(self, path: Path) -> bool:
+    def save_to(
+        self,
+        path: Path,
+        then: Callable[[], object] | None = None,
+        *,
+        replace_changed: bool = False,
+    ) -> None:
+        """Save to ``path``, then ``then()``; a failure is a message and ``then`` is not run.
+
+        When another program changed the file since it was opened, ask first:
+        Replace saves over it (then ``then()``), Cancel saves nothing.
+        """
         try:
-            saved = self.document.save(path)
+            saved = self.document.save(path, replace_changed=replace_changed)
+        except ChangedOnDisk:
+
+            def answered(replace: bool | None) -> None:
+                if replace:
+                    self.save_to(path, then, replace_changed=True)
+                else:
+                    self.status(f"Not saved: {path.name} changed on disk; it is left as it is")
+
+            self.app.push_screen(ChangedOnDiskDialog(path), answered)
+            return
         except EditRefused as refused:
             self.refuse(f"Not saved: {refused}")
-            return False
+            return
         except OSError as error:
             reason = error.strerror or str(error)
             self.fail(f"Not saved: {reason} ({path}); the old file is unchanged", "Not saved")
-            return False
+            return
         except Exception as error:  # any failure (a refused FIFO...) is a message, never an exit
             reason = str(error) or type(error).__name__
             self.fail(f"Not saved: {reason}; the old file is unchanged", "Not saved")
-            return False
+            return
         self.update_header()
         self.status(f"Saved {saved}")
         if self.document.grid.frame is not None:
@@ -209,7 +236,8 @@ class ModeScreen(MapNavigation, Screen[None]):
                 " has cells only. Exports in metres from this session still use the frame.",
                 title="Saved without the metric frame",
             )
-        return True
+        if then is not None:
+            then()
 
     def confirm_unsaved(self, doing: str, proceed: Callable[[], object]) -> None:
         """Run ``proceed()`` now if nothing would be lost, else after asking save/discard/cancel."""
@@ -223,8 +251,8 @@ class ModeScreen(MapNavigation, Screen[None]):
             elif choice == "save":
                 if self.document.path is None:
                     self.action_save_as(then=proceed)
-                elif self.save_to(self.document.path):
-                    proceed()
+                else:
+                    self.save_to(self.document.path, proceed)
 
         self.app.push_screen(UnsavedChangesDialog(self.document.name, doing), answered)
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import ClassVar, Literal
 
 from textual import on
@@ -47,3 +48,40 @@ class UnsavedChangesDialog(ModalScreen[UnsavedChoice]):
 
     def action_choose(self, choice: UnsavedChoice) -> None:
         self.dismiss(choice)
+
+
+class ChangedOnDiskDialog(ModalScreen[bool]):
+    """Replace a file another program changed since the map was opened, or keep it.
+
+    ``escape`` keeps it (answers False), so nobody's work is lost by accident.
+    """
+
+    BINDINGS: ClassVar[list[BindingType]] = [
+        Binding("escape", "choose(False)", "Cancel"),
+    ]
+
+    def __init__(self, path: Path) -> None:
+        super().__init__()
+        self.path = path
+
+    def compose(self) -> ComposeResult:
+        with Vertical(classes="dialog"):
+            yield Label(f"{self.path.name} changed on disk", classes="dialog-title")
+            yield Label(
+                f"Another program changed {self.path} since it was opened here."
+                " Replace it with this map, losing those changes?",
+                classes="dialog-note",
+            )
+            with Horizontal(classes="dialog-buttons"):
+                yield Button("Replace", variant="error", id="replace")
+                yield Button("Cancel", id="cancel")
+
+    def on_mount(self) -> None:
+        self.query_one("#cancel", Button).focus()
+
+    @on(Button.Pressed)
+    def pressed(self, event: Button.Pressed) -> None:
+        self.dismiss(event.button.id == "replace")
+
+    def action_choose(self, replace: bool) -> None:
+        self.dismiss(replace)

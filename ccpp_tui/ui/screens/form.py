@@ -54,6 +54,10 @@ class FormDialog(ModalScreen[Answer | None]):
     @on(Input.Submitted)
     @on(Button.Pressed, "#ok")
     def submit(self) -> None:
+        self.submit_answer()
+
+    def submit_answer(self) -> None:
+        """Close with :meth:`answer`; a dialog whose answer takes a while overrides this."""
         try:
             answer = self.answer()
         except ValueError as error:

@@ -6,9 +6,11 @@ import os
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from textual import on
 from textual.app import ComposeResult
 from textual.suggester import Suggester
 from textual.widgets import Input, Label
+from textual.worker import Worker, WorkerState
 
 from ccpp_tui.errors import InputError
 from ccpp_tui.maps.document import MapDocument
@@ -54,6 +56,11 @@ class OpenMapDialog(FormDialog[MapDocument]):
     An occupancy map is imported with ``settings`` (the command line's, which
     the open document keeps); the import's warnings are kept in
     :attr:`warnings` for the status line, as stderr is the screen's.
+
+    The file is read in a thread worker: a large image takes seconds and a
+    FIFO waits for its writer, and the app must keep drawing meanwhile.
+    Escape (or Cancel) then stops waiting and closes the dialog, keeping the
+    map the app had; the thread's late result is dropped.
     """
 
     ok_label = "Open"
@@ -63,6 +70,8 @@ class OpenMapDialog(FormDialog[MapDocument]):
         self.suggestion = suggestion
         self.settings = settings
         self.warnings: list[str] = []
+        #: the worker reading the map, while it runs
+        self.importing: Worker[MapDocument | str] | None = None
 
     def compose_fields(self) -> ComposeResult:
         yield Input(
@@ -76,17 +85,55 @@ class OpenMapDialog(FormDialog[MapDocument]):
     def on_mount(self) -> None:
         self.query_one("#path", Input).focus()
 
-    def answer(self) -> MapDocument:
+    def chosen_path(self) -> Path:
+        """The path typed in; ``ValueError`` for none or one with nothing there."""
         text = self.query_one("#path", Input).value.strip()
         if not text:
             raise ValueError("enter the map's file name")
         path = Path(text).expanduser()
-        if not path.is_file():
-            raise ValueError(f"there is no file {path}")
-        self.warnings.clear()
         try:
-            return MapDocument.open(path, self.settings, self.warnings.append)
-        except InputError as error:
-            raise ValueError(str(error)) from None
-        except OSError as error:
-            raise ValueError(f"{path}: {error.strerror or error}") from None
+            there = path.exists()
+        except OSError as error:  # a name over 255 bytes, say
+            raise ValueError(f"{path}: {(error.strerror or str(error)).lower()}") from None
+        if not there or path.is_dir():
+            raise ValueError(f"there is no file {path}")
+        return path
+
+    def submit_answer(self) -> None:
+        if self.importing is not None:
+            return  # one read at a time; escape gives up on it
+        try:
+            path = self.chosen_path()
+        except ValueError as error:
+            self.show_error(str(error))
+            return
+        self.show_error(f"Opening {path.name}… (escape cancels)")
+        settings = self.settings
+
+        def read() -> MapDocument | str:
+            warnings: list[str] = []
+            try:
+                document = MapDocument.open(path, settings, warnings.append)
+            except InputError as error:
+                return str(error)
+            except OSError as error:
+                return f"{path}: {error.strerror or error}"
+            self.warnings = warnings
+            return document
+
+        self.importing = self.run_worker(
+            read, name=f"Opening {path.name}", group="open", thread=True, exit_on_error=False
+        )
+
+    @on(Worker.StateChanged)
+    def _read(self, event: Worker.StateChanged) -> None:
+        if event.worker is not self.importing or not event.worker.is_finished:
+            return
+        self.importing = None
+        result = event.worker.result
+        if event.state is WorkerState.SUCCESS and isinstance(result, MapDocument):
+            self.dismiss(result)
+        elif event.state is WorkerState.SUCCESS:
+            self.show_error(str(result))
+        elif event.state is WorkerState.ERROR:
+            self.show_error(f"Not opened: {event.worker.error}")
