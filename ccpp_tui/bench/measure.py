@@ -388,18 +388,21 @@ def run_bench(
     extras: bool = True,
     progress: Callable[[str], None] = lambda _: None,
     planner: str = DEFAULT_PLANNER,
+    measured: Callable[[MapResult], None] = lambda _: None,
 ) -> BenchReport:
     """Measure ``maps``; with ``extras`` also the reference ratio, stepping and search scaling.
 
     The extras use the maps of :func:`standard_suite` by name: the reference
     loop runs on ``table2-100x100`` (and ``scattered-300x300`` unless
     ``quick``), stepping on ``table2-100x100`` and (unless ``quick``)
-    ``sparse-1000x1000``.
+    ``sparse-1000x1000``.  ``measured(row)`` gets each map's row as soon as
+    it is measured (a full run takes minutes).
     """
     report = BenchReport(runs, seed, quick, [])
     for bench_map in maps:
         progress(f"planning {bench_map.name} ({runs} runs)")
         report.maps.append(measure_map(bench_map, runs, planner))
+        measured(report.maps[-1])
     if not extras:
         return report
     by_name = {bench_map.name: bench_map for bench_map in maps}
@@ -414,11 +417,12 @@ def run_bench(
     for bench_map in stepped:
         progress(f"stepping through {bench_map.name}")
         report.stepping.append(measure_stepping(bench_map, runs, planner))
-    measured = {row.name: row for row in report.maps}
+    done = {row.name: row for row in report.maps}
     for bench_map in scaling_suite(seed, quick):
-        if bench_map.name in measured:  # the same recipe, seed and size: measured already
-            report.scaling.append(measured[bench_map.name])
+        if bench_map.name in done:  # the same recipe, seed and size: measured already
+            report.scaling.append(done[bench_map.name])
             continue
         progress(f"search scaling on {bench_map.name}")
         report.scaling.append(measure_map(bench_map, runs, planner))
+        measured(report.scaling[-1])
     return report

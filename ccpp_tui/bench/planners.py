@@ -147,10 +147,13 @@ def measure_planner_targets(
     runs: int,
     robot: RobotModel | None = None,
     progress: Callable[[str], None] = lambda _: None,
+    measured: Callable[[MapTargets], None] = lambda _: None,
 ) -> PlannerTargets:
+    """Every planner on each of ``maps``; ``measured(row)`` gets each map's row as it comes."""
     robot = robot or RobotModel()
     targets = PlannerTargets(runs, [])
     for bench_map in maps:
         progress(f"planners on {bench_map.name}")
         targets.maps.append(measure_map_targets(bench_map, runs, robot))
+        measured(targets.maps[-1])
     return targets

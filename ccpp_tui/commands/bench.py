@@ -4,15 +4,14 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
-from rich import box
 from rich.console import Console
 from rich.table import Table
 
-from ccpp_tui.bench.measure import BenchReport, ns_per_searched_cell, run_bench
+from ccpp_tui.bench.measure import BenchReport, MapResult, ns_per_searched_cell, run_bench
 from ccpp_tui.bench.planners import SUBJECT, PlannerTargets, measure_planner_targets
 from ccpp_tui.bench.suite import DEFAULT_SEED, folder_maps, save_suite, standard_suite
 from ccpp_tui.commands.options import (
@@ -22,6 +21,7 @@ from ccpp_tui.commands.options import (
     bounded_number,
     import_settings_from,
 )
+from ccpp_tui.commands.tables import Column, fitted_table, table_console
 from ccpp_tui.errors import InputError
 from ccpp_tui.files import writing
 
@@ -120,7 +120,9 @@ def run(args: argparse.Namespace) -> int:
             with writing(args.save, expected):
                 written = save_suite(maps, args.save)
             errors.print(f"saved {len(written)} maps in {args.save}", highlight=False)
+    console = table_console()
     with errors.status("benchmarking") as status:
+        say = row_printer(console, errors, args.json)
         report = run_bench(
             maps,
             runs,
@@ -129,55 +131,55 @@ def run(args: argparse.Namespace) -> int:
             extras=args.maps is None,
             progress=lambda text: status.update(text),
             planner=args.planner,
+            measured=lambda row: say(measured_line(row)),
         )
     report.skipped = skipped
     if args.json:
         json.dump(report.to_dict(), sys.stdout, separators=(",", ":"))
         sys.stdout.write("\n")
     else:
-        show(report, wide_console())
+        console.print()
+        show(report, console)
     return 0
 
 
-def wide_console() -> Console:
-    """A console for the tables: the terminal's width, or 120 columns into a file or pipe."""
-    console = Console()
-    if not console.is_terminal and "COLUMNS" not in os.environ:
-        console = Console(width=120)
-    return console
+def row_printer(console: Console, errors: Console, as_json: bool) -> Callable[[str], None]:
+    """Where a row goes as soon as it is measured: stdout (flushed), so that ``bench > log``
+    fills the log as it runs; through the spinner's console on a terminal (which it would
+    garble otherwise); nowhere with ``--json`` (stdout is one JSON object)."""
+    if as_json:
+        return lambda line: None
+    out = errors if console.is_terminal else console
+    return lambda line: out.print(line, highlight=False, markup=False)
 
 
 def _ms(seconds: float) -> str:
     return f"{seconds * 1000:,.1f}" if seconds < 0.1 else f"{seconds * 1000:,.0f}"
 
 
-def _table(title: str, columns: tuple[str, ...], caption: str | None = None) -> Table:
-    table = Table(title=title, caption=caption, box=box.SIMPLE_HEAD, collapse_padding=True)
-    for column in columns:
-        if column == "map":
-            table.add_column(column, no_wrap=True)
-        else:
-            table.add_column(column, justify="right")
-    return table
+def machine_line(machine: dict[str, object]) -> str:
+    return (
+        f"{machine['cpu']}, {machine['cores']} cores, load average {machine['load_average']} "
+        f"at the start; Python {machine['python']}, numpy {machine['numpy']}"
+    )
 
 
 def show(report: BenchReport, console: Console) -> None:
-    """Print the report as Rich tables."""
-    machine = report.machine
-    console.print(
-        f"{machine['cpu']}, {machine['cores']} cores, load average {machine['load_average']} "
-        f"at the start; Python {machine['python']}, numpy {machine['numpy']}",
-        highlight=False,
-    )
-    console.print(maps_table(report))
-    console.print(search_table(report))
+    """Print the report as Rich tables no wider than the console."""
+    console.print(machine_line(report.machine), highlight=False)
+    console.print(maps_table(report, console.width))
+    console.print(search_table(report, console.width))
     if report.reference:
-        table = _table(
-            "Against a straightforward per-cell Python loop, same run",
-            ("map", "moves", "same path", "fast ms", "loop ms", "faster"),
+        columns = (
+            Column("map", justify="left"),
+            Column("moves", keep=1),
+            Column("same path"),
+            Column("fast ms"),
+            Column("loop ms"),
+            Column("faster"),
         )
-        for row in report.reference:
-            table.add_row(
+        rows = [
+            (
                 row.name,
                 f"{row.moves:,}",
                 "yes" if row.same_path else "[red]NO[/]",
@@ -185,14 +187,21 @@ def show(report: BenchReport, console: Console) -> None:
                 _ms(row.reference.median),
                 f"{row.ratio:.1f}x",
             )
-        console.print(table)
+            for row in report.reference
+        ]
+        title = "Against a straightforward per-cell Python loop, same run"
+        console.print(fitted_table(title, columns, rows, console.width))
     if report.stepping:
-        table = _table(
-            "Stepping one move at a time (as the UI does) against run()",
-            ("map", "moves", "run() µs/move", "step() µs/move", "ratio", "step_back() µs"),
+        columns = (
+            Column("map", justify="left"),
+            Column("moves", keep=2),
+            Column("run() µs/move"),
+            Column("step() µs/move"),
+            Column("ratio"),
+            Column("step_back() µs", keep=1),
         )
-        for stepping in report.stepping:
-            table.add_row(
+        rows = [
+            (
                 stepping.name,
                 f"{stepping.moves:,}",
                 f"{stepping.batch_us_per_move:.2f}",
@@ -200,58 +209,81 @@ def show(report: BenchReport, console: Console) -> None:
                 f"{stepping.ratio:.2f}x",
                 f"{stepping.step_back_us:.2f}",
             )
-        console.print(table)
+            for stepping in report.stepping
+        ]
+        title = "Stepping one move at a time (as the UI does) against run()"
+        console.print(fitted_table(title, columns, rows, console.width))
 
 
-def maps_table(report: BenchReport) -> Table:
+#: the Table II columns; on a narrow terminal the least telling go first
+MAP_COLUMNS = (
+    Column("map", justify="left"),
+    Column("size", keep=9),
+    Column("obstacles", keep=3),
+    Column("reachable", keep=5),
+    Column("moves", keep=7),
+    Column("median ms"),
+    Column("min-max ms", keep=2),
+    Column("µs/cell", keep=8),
+    Column("CPU µs/cell", keep=1),
+    Column("peak MB", keep=4),
+    Column("paper s", keep=6),
+    Column("speed-up", keep=6),
+)
+
+
+def map_row(row: MapResult) -> tuple[str, ...]:
+    """One map's cells of the Table II table (also printed alone, as soon as it is measured)."""
+    return (
+        row.name,
+        f"{row.width}x{row.height}",
+        f"{row.obstacles:,}",
+        f"{row.reachable:,}",
+        f"{row.moves:,}",
+        _ms(row.seconds.median),
+        f"{_ms(row.seconds.min)}-{_ms(row.seconds.max)}",
+        f"{row.us_per_cell:.2f}",
+        f"{row.cpu_us_per_cell:.2f}",
+        f"{row.peak_rss_bytes / 1e6:,.0f}",
+        "" if row.paper_seconds is None else f"{row.paper_seconds:.3f}",
+        "" if row.speedup is None else f"{row.speedup:,.0f}x",
+    )
+
+
+def measured_line(row: MapResult) -> str:
+    """One line for a map as soon as it is measured: a long run shows its rows as they come."""
+    return (
+        f"measured {row.name} ({row.width}x{row.height}): {row.moves:,} moves,"
+        f" median {_ms(row.seconds.median)} ms, {row.us_per_cell:.2f} µs/cell"
+    )
+
+
+def maps_table(report: BenchReport, width: int) -> Table:
     """The shape of the paper's Table II, with its MATLAB times where it has them."""
-    table = _table(
+    return fitted_table(
         f"Planning time end to end, median of {report.runs} run{'s' if report.runs > 1 else ''}; "
         "paper = MATLAB on an "
         "Intel i5-5200 (other hardware: the speed-up is indicative)",
-        (
-            "map",
-            "size",
-            "obstacles",
-            "reachable",
-            "moves",
-            "median ms",
-            "min-max ms",
-            "µs/cell",
-            "CPU µs/cell",
-            "peak MB",
-            "paper s",
-            "speed-up",
-        ),
+        MAP_COLUMNS,
+        [map_row(row) for row in report.maps],
+        width,
         caption="µs/cell = median over covered cells (CPU: the process's CPU time, which a busy "
         "machine disturbs less); peak = process peak RSS over the runs",
     )
-    for row in report.maps:
-        table.add_row(
-            row.name,
-            f"{row.width}x{row.height}",
-            f"{row.obstacles:,}",
-            f"{row.reachable:,}",
-            f"{row.moves:,}",
-            _ms(row.seconds.median),
-            f"{_ms(row.seconds.min)}-{_ms(row.seconds.max)}",
-            f"{row.us_per_cell:.2f}",
-            f"{row.cpu_us_per_cell:.2f}",
-            f"{row.peak_rss_bytes / 1e6:,.0f}",
-            "" if row.paper_seconds is None else f"{row.paper_seconds:.3f}",
-            "" if row.speedup is None else f"{row.speedup:,.0f}x",
-        )
-    return table
 
 
-def search_table(report: BenchReport) -> Table:
+def search_table(report: BenchReport, width: int) -> Table:
     """Backtracking work per map; the scaling rows show it stays linear as maps grow."""
-    table = _table(
-        "Backtracking: breadth-first search work (cells expanded) and its time",
-        ("map", "size", "backtracks", "cells searched", "search ms", "ns/cell searched"),
+    columns = (
+        Column("map", justify="left"),
+        Column("size", keep=2),
+        Column("backtracks", keep=1),
+        Column("cells searched"),
+        Column("search ms"),
+        Column("ns/cell searched"),
     )
-    for row in report.maps + report.scaling:
-        table.add_row(
+    rows = [
+        (
             row.name,
             f"{row.width}x{row.height}",
             f"{row.backtracks:,}",
@@ -259,7 +291,10 @@ def search_table(report: BenchReport) -> Table:
             _ms(row.search_seconds),
             f"{ns_per_searched_cell(row):.0f}" if row.searched else "",
         )
-    return table
+        for row in report.maps + report.scaling
+    ]
+    title = "Backtracking: breadth-first search work (cells expanded) and its time"
+    return fitted_table(title, columns, rows, width)
 
 
 def run_planner_targets(folders: list[Path], runs: int, errors: Console, as_json: bool) -> int:
@@ -272,30 +307,41 @@ def run_planner_targets(folders: list[Path], runs: int, errors: Console, as_json
         if not found:
             raise InputError(str(folder), "no readable .txt or .map file", "a folder of maps")
         maps += found
+    console = table_console()
     with errors.status("comparing planners") as status:
-        targets = measure_planner_targets(maps, runs, progress=lambda text: status.update(text))
+        say = row_printer(console, errors, as_json)
+        targets = measure_planner_targets(
+            maps,
+            runs,
+            progress=lambda text: status.update(text),
+            measured=lambda row: say(
+                f"measured {row.map}: {SUBJECT} drive time {row.drive_ratio:.3f}x"
+                f" the best other ({row.best_peer})"
+            ),
+        )
     if as_json:
         json.dump(targets.to_dict(), sys.stdout, separators=(",", ":"))
         sys.stdout.write("\n")
     else:
-        show_planner_targets(targets, wide_console())
+        console.print()
+        show_planner_targets(targets, console)
     return 0
 
 
 def show_planner_targets(targets: PlannerTargets, console: Console) -> None:
-    machine = targets.machine
-    console.print(
-        f"{machine['cpu']}, {machine['cores']} cores, load average {machine['load_average']} "
-        f"at the start; Python {machine['python']}, numpy {machine['numpy']}",
-        highlight=False,
-    )
+    console.print(machine_line(targets.machine), highlight=False)
     names = [row.planner for row in targets.maps[0].rows] if targets.maps else []
-    table = _table(
-        f"Drive time (s) per planner; {SUBJECT} against the best other complete planner, "
-        f"and its planning time per cell against ccost (median of {targets.runs})",
-        ("map", "cells", *names, "best other", f"{SUBJECT} ×", "µs/cell", "ccost µs", "time ×"),
-        caption="a planner that leaves cells uncovered shows its coverage; it is not a peer",
+    columns = (
+        Column("map", justify="left"),
+        Column("cells", keep=1),
+        *(Column(name, keep=2 + (name == SUBJECT)) for name in names),
+        Column("best other"),
+        Column(f"{SUBJECT} ×"),
+        Column("µs/cell", keep=4),
+        Column("ccost µs", keep=4),
+        Column("time ×", keep=5),
     )
+    rows = []
     for row in targets.maps:
         cells = []
         for comparison in row.rows:
@@ -305,16 +351,26 @@ def show_planner_targets(targets: PlannerTargets, console: Console) -> None:
             if comparison.planner == SUBJECT and "drive_seconds" in comparison.best:
                 text = f"[bold green]{text}[/]"
             cells.append(text)
-        table.add_row(
-            row.map,
-            f"{row.rows[0].stats.reachable:,}",
-            *cells,
-            row.best_peer,
-            f"{row.drive_ratio:.3f}",
-            f"{row.subject_us_per_cell:.2f}",
-            f"{row.paper_us_per_cell:.2f}",
-            f"{row.time_ratio:.2f}",
+        rows.append(
+            (
+                row.map,
+                f"{row.rows[0].stats.reachable:,}",
+                *cells,
+                row.best_peer,
+                f"{row.drive_ratio:.3f}",
+                f"{row.subject_us_per_cell:.2f}",
+                f"{row.paper_us_per_cell:.2f}",
+                f"{row.time_ratio:.2f}",
+            )
         )
+    table = fitted_table(
+        f"Drive time (s) per planner; {SUBJECT} against the best other complete planner, "
+        f"and its planning time per cell against ccost (median of {targets.runs})",
+        columns,
+        rows,
+        console.width,
+        caption="a planner that leaves cells uncovered shows its coverage; it is not a peer",
+    )
     console.print(table)
     console.print(
         f"geometric mean of {SUBJECT}'s drive time over the best other complete planner: "

@@ -10,7 +10,6 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from rich import box
 from rich.console import Console
 from rich.progress import Progress
 from rich.table import Table
@@ -22,6 +21,7 @@ from ccpp_tui.commands.options import (
     import_settings_from,
     robot_from,
 )
+from ccpp_tui.commands.tables import Column, fitted_table, table_console
 from ccpp_tui.files import write_atomic, writing
 from ccpp_tui.maps.load import load_map
 from ccpp_tui.planner.compare import Comparison, compare_maps, geometric_mean_ratio
@@ -29,9 +29,6 @@ from ccpp_tui.planner.registry import planner_info, planner_names
 
 #: with this many maps or more, a progress bar runs on stderr
 PROGRESS_MAPS = 3
-
-#: the table's width when the output is not a terminal
-TABLE_WIDTH = 120
 
 CSV_FIELDS = (
     "map",
@@ -108,11 +105,8 @@ def run(args: argparse.Namespace) -> int:
         json.dump([row.to_dict() for row in rows], sys.stdout, separators=(",", ":"))
         sys.stdout.write("\n")
     else:
-        console = Console()
-        if not console.is_terminal:
-            # Piped into a file or a page: wide enough for every column.
-            console = Console(width=TABLE_WIDTH)
-        console.print(comparison_table(rows, args.planners))
+        console = table_console()
+        console.print(comparison_table(rows, args.planners, console.width))
     return 0
 
 
@@ -147,18 +141,26 @@ def _ratio(value: float | None) -> str:
     return "" if value is None else f"{value:.2f}"
 
 
-def comparison_table(rows: Sequence[Comparison], planners: Sequence[str]) -> Table:
-    """The comparison as a Rich table; the best value of a map in each column in bold green."""
-    table = Table(
-        title="planners compared",
-        caption=_caption(rows, planners),
-        box=box.SIMPLE_HEAD,
-        padding=(0, 1),
-    )
-    table.add_column("map", no_wrap=True)
-    table.add_column("planner", no_wrap=True)
-    for name in ("moves", "turns", "revisits", "cover", "drive s", "×best", "plan ms", "×best"):
-        table.add_column(name, justify="right", no_wrap=True)
+#: the comparison's columns; on a narrow terminal the planning-time ratio goes first
+COLUMNS = (
+    Column("map", justify="left"),
+    Column("planner", justify="left"),
+    Column("moves", keep=5),
+    Column("turns", keep=3),
+    Column("revisits", keep=2),
+    Column("cover"),
+    Column("drive s"),
+    Column("×best"),
+    Column("plan ms", keep=4),
+    Column("×best plan", keep=1),
+)
+
+
+def comparison_table(rows: Sequence[Comparison], planners: Sequence[str], width: int) -> Table:
+    """The comparison as a Rich table no wider than ``width`` (it leaves columns out, never
+    cuts a number); the best value of a map in each column in bold green."""
+    cells = []
+    sections = []
     for index, row in enumerate(rows):
         stats = row.stats
 
@@ -166,21 +168,31 @@ def comparison_table(rows: Sequence[Comparison], planners: Sequence[str]) -> Tab
             return f"[bold green]{text}[/]" if metric in row.best else text
 
         coverage = f"{stats.coverage:.1%}"
-        last_of_map = index + 1 == len(rows) or rows[index + 1].map != row.map
-        table.add_row(
-            Path(row.map).stem if index == 0 or rows[index - 1].map != row.map else "",
-            row.planner,
-            mark("moves", f"{stats.moves:,}"),
-            mark("turns", f"{stats.turns:,}"),
-            mark("revisits", f"{stats.revisits:,}"),
-            coverage if row.complete else f"[yellow]{coverage}[/]",
-            mark("drive_seconds", f"{stats.drive_seconds:,.0f}"),
-            _ratio(row.ratios.get("drive_seconds")),
-            mark("seconds", f"{stats.seconds * 1000:,.1f}"),
-            _ratio(row.ratios.get("seconds")),
-            end_section=last_of_map,
+        if index + 1 == len(rows) or rows[index + 1].map != row.map:
+            sections.append(index)
+        cells.append(
+            (
+                Path(row.map).stem if index == 0 or rows[index - 1].map != row.map else "",
+                row.planner,
+                mark("moves", f"{stats.moves:,}"),
+                mark("turns", f"{stats.turns:,}"),
+                mark("revisits", f"{stats.revisits:,}"),
+                coverage if row.complete else f"[yellow]{coverage}[/]",
+                mark("drive_seconds", f"{stats.drive_seconds:,.0f}"),
+                _ratio(row.ratios.get("drive_seconds")),
+                mark("seconds", f"{stats.seconds * 1000:,.1f}"),
+                _ratio(row.ratios.get("seconds")),
+            )
         )
-    return table
+    return fitted_table(
+        "planners compared",
+        COLUMNS,
+        cells,
+        width,
+        caption=_caption(rows, planners),
+        sections=sections,
+        every_column="--json and --csv give every column",
+    )
 
 
 def _caption(rows: Sequence[Comparison], planners: Sequence[str]) -> str:

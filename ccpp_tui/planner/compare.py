@@ -5,7 +5,8 @@ robot model, and each metric is also given as a ratio to the best value on
 that map.  The best is taken over the planners that cover every reachable
 cell: a planner that leaves cells uncovered drives less because it covers
 less, so it is shown, with its coverage, but never sets the mark the others
-are measured against.  Planning time is compared over all planners.
+are measured against.  Planning time too: a planner that gives up early
+(spiral STC covers 3.6% of a maze) plans fast because it plans little.
 """
 
 from __future__ import annotations
@@ -77,9 +78,8 @@ def rank(name: str, results: Sequence[tuple[str, PlanStats]]) -> list[Comparison
     complete = [stats for _, stats in results if stats.covered == stats.reachable]
     bests: dict[str, float] = {}
     for metric in RATIO_METRICS:
-        pool = [stats for _, stats in results] if metric == "seconds" else complete
-        if pool:
-            bests[metric] = min(float(getattr(stats, metric)) for stats in pool)
+        if complete:
+            bests[metric] = min(float(getattr(stats, metric)) for stats in complete)
     rows = []
     for planner, stats in results:
         is_complete = stats.covered == stats.reachable
@@ -88,7 +88,7 @@ def rank(name: str, results: Sequence[tuple[str, PlanStats]]) -> list[Comparison
         for metric, low in bests.items():
             value = float(getattr(stats, metric))
             ratios[metric] = value / low if low > 0 else (1.0 if value == 0 else None)
-            if value == low and (is_complete or metric == "seconds"):
+            if value == low and is_complete:
                 best.add(metric)
         rows.append(Comparison(name, planner, stats, ratios, frozenset(best)))
     return rows

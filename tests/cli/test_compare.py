@@ -33,7 +33,7 @@ def test_compare_json_has_a_row_per_map_and_planner_with_ratios_to_the_best() ->
             )
         # spiral-stc leaves cells uncovered on both maps, so it never sets the mark.
         stc = next(row for row in group if row["planner"] == "spiral-stc")
-        assert stc["coverage"] < 1 and stc["best"] in ([], ["seconds"])
+        assert stc["coverage"] < 1 and stc["best"] == []
 
 
 def test_compare_planners_subset_table_and_csv(tmp_path: Path) -> None:
@@ -96,3 +96,19 @@ def test_the_caption_names_no_geometric_mean_when_there_is_none(tmp_path: Path) 
         assert "ccost" in result.stdout
         assert "geometric mean" not in result.stdout
         assert "×best: over the best planner" in result.stdout
+
+
+def test_planning_time_is_measured_against_the_best_complete_planner() -> None:
+    from ccpp_tui.compare import rank
+    from ccpp_tui.planner.metrics import PlanStats
+
+    def stats(covered: int, seconds: float) -> PlanStats:
+        return PlanStats(10, covered, 100, 0, covered / 100, 0, 0, 0, seconds, 10.0)
+
+    # A planner that gives up after 4 cells plans fastest: it is no baseline.
+    rows = {
+        row.planner: row
+        for row in rank("maze", [("quitter", stats(4, 0.001)), ("full", stats(100, 0.01))])
+    }
+    assert rows["full"].ratios["seconds"] == 1.0 and "seconds" in rows["full"].best
+    assert rows["quitter"].ratios["seconds"] == 0.1 and not rows["quitter"].best
