@@ -1,24 +1,35 @@
-"""Open another map: a path, completed from the files as it is typed (right arrow takes it)."""
+"""Open another map: a path, completed from the files as it is typed (right arrow takes it),
+and the settings an occupancy map is imported with."""
 
 from __future__ import annotations
 
+import math
 import os
+from dataclasses import replace
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 from textual.app import ComposeResult
+from textual.containers import Horizontal
 from textual.suggester import Suggester
-from textual.widgets import Input, Label
+from textual.widgets import Input, Label, Select
 
 from ccpp_tui.errors import InputError
 from ccpp_tui.maps.document import MapDocument
-
-if TYPE_CHECKING:
-    from ccpp_tui.maps.occupancy import ImportSettings
+from ccpp_tui.maps.load import IMAGE_SUFFIXES
+from ccpp_tui.maps.occupancy import ImportSettings
+from ccpp_tui.maps.ros_yaml import YAML_SUFFIXES
 from ccpp_tui.ui.screens.form import FormDialog
 
-#: files worth offering first when completing a name
-MAP_SUFFIXES = (".txt", ".map", ".pgm", ".yaml", ".png")
+#: files worth offering first when completing a name, in this order when two share a
+#: stem (``depot.yaml`` before the ``depot.pgm`` it points to)
+MAP_SUFFIXES = (".txt", ".map", ".yaml", ".yml", ".png", ".pgm")
+
+
+def _completion_rank(base: Path, name: str) -> tuple[bool, bool, str, int]:
+    stem, dot, suffix = name.rpartition(".")
+    ending = f"{dot}{suffix}"
+    rank = MAP_SUFFIXES.index(ending) if ending in MAP_SUFFIXES else len(MAP_SUFFIXES)
+    return (ending not in MAP_SUFFIXES, not (base / name).is_dir(), stem or name, rank)
 
 
 class PathSuggester(Suggester):
@@ -41,19 +52,44 @@ class PathSuggester(Suggester):
             return None
         # Maps first, then folders, then the rest; hidden files only when asked for.
         names = [n for n in names if stem.startswith(".") or not n.startswith(".")]
-        names.sort(key=lambda n: (not n.endswith(MAP_SUFFIXES), not (base / n).is_dir(), n))
+        names.sort(key=lambda n: _completion_rank(base, n))
         if not names:
             return None
         name = names[0] + ("/" if (base / names[0]).is_dir() else "")
         return f"{folder}/{name}" if folder or value.startswith("/") else name
 
 
-class OpenMapDialog(FormDialog[MapDocument]):
-    """A map file to open; a bad one is reported here and the dialog stays.
+def map_yaml_beside(image: Path) -> Path | None:
+    """The ROS map YAML of the same name beside an image (``depot.yaml`` for ``depot.pgm``)."""
+    for suffix in YAML_SUFFIXES:
+        candidate = image.with_suffix(suffix)
+        if candidate.is_file():
+            return candidate
+    return None
 
-    An occupancy map is imported with ``settings`` (the command line's, which
-    the open document keeps); the import's warnings are kept in
-    :attr:`warnings` for the status line, as stderr is the screen's.
+
+def _metres(text: str, what: str, *, blank: bool) -> float | None:
+    """A positive number of metres typed in a field; ``None`` for a blank one if ``blank``."""
+    text = text.strip()
+    if not text and blank:
+        return None
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and value > 0):
+        raise ValueError(f"{what}: expected a number of metres above 0, got {text!r}")
+    return value
+
+
+class OpenMapDialog(FormDialog[MapDocument]):
+    """A map file to open and how to import an occupancy map; a bad one is reported here
+    and the dialog stays.
+
+    The import settings (resolution, cell size, robot radius, unknown space)
+    start as ``settings`` (the command line's, which the open document keeps)
+    and apply to ROS map YAMLs and images only; the import's warnings are
+    kept in :attr:`warnings` for the status line, as stderr is the screen's.
     """
 
     ok_label = "Open"
@@ -61,20 +97,49 @@ class OpenMapDialog(FormDialog[MapDocument]):
     def __init__(self, suggestion: str = "", settings: ImportSettings | None = None) -> None:
         super().__init__("Open a map")
         self.suggestion = suggestion
-        self.settings = settings
+        self.settings = settings or ImportSettings()
         self.warnings: list[str] = []
 
     def compose_fields(self) -> ComposeResult:
+        settings = self.settings
         yield Input(
             self.suggestion, placeholder="maps/room.txt", id="path", suggester=PathSuggester()
         )
         yield Label(
-            "text maps, MovingAI .map, ROS .yaml/.pgm, images; → takes the completion",
+            "text maps, MovingAI .map, ROS map .yaml, images (.png, .pgm: give the resolution);"
+            " → takes the completion",
             classes="dialog-note",
         )
+        yield Label("Importing a ROS map or an image:", classes="dialog-note")
+        with Horizontal(classes="dialog-row"):
+            yield Label("Resolution m/px ")
+            yield Input(_number(settings.resolution), id="resolution", placeholder="the YAML's")
+            yield Label(" Cell size m ")
+            yield Input(_number(settings.cell_size), id="cell-size")
+        with Horizontal(classes="dialog-row"):
+            yield Label("Robot radius m  ")
+            yield Input(_number(settings.robot_radius), id="radius", placeholder="cell/2")
+            yield Label(" Unknown ")
+            yield Select(
+                [("occupied", False), ("free", True)],
+                value=settings.unknown_free,
+                allow_blank=False,
+                id="unknown",
+            )
 
     def on_mount(self) -> None:
         self.query_one("#path", Input).focus()
+
+    def import_settings(self) -> ImportSettings:
+        """The settings the fields say (the thresholds stay the command line's)."""
+        field = self.query_one
+        return replace(
+            self.settings,
+            resolution=_metres(field("#resolution", Input).value, "resolution", blank=True),
+            cell_size=_metres(field("#cell-size", Input).value, "cell size", blank=False),
+            robot_radius=_metres(field("#radius", Input).value, "robot radius", blank=True),
+            unknown_free=bool(field("#unknown", Select).value),
+        )
 
     def answer(self) -> MapDocument:
         text = self.query_one("#path", Input).value.strip()
@@ -83,10 +148,23 @@ class OpenMapDialog(FormDialog[MapDocument]):
         path = Path(text).expanduser()
         if not path.is_file():
             raise ValueError(f"there is no file {path}")
+        settings = self.import_settings()
+        if path.suffix.lower() in IMAGE_SUFFIXES and settings.resolution is None:
+            yaml = map_yaml_beside(path)
+            if yaml is not None:
+                raise ValueError(
+                    f"{path.name} is the image of {yaml.name}, which holds its resolution and"
+                    f" origin: open {yaml.name}, or give the resolution"
+                )
+            raise ValueError(f"{path.name} is an image: give its resolution (metres a pixel)")
         self.warnings.clear()
         try:
-            return MapDocument.open(path, self.settings, self.warnings.append)
+            return MapDocument.open(path, settings, self.warnings.append)
         except InputError as error:
             raise ValueError(str(error)) from None
         except OSError as error:
             raise ValueError(f"{path}: {error.strerror or error}") from None
+
+
+def _number(value: float | None) -> str:
+    return "" if value is None else f"{value:g}"
