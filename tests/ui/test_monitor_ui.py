@@ -17,7 +17,8 @@ from ccpp_tui.robot.link import LinkOptions, LinkState
 from ccpp_tui.robot.recording import Recorder
 from ccpp_tui.robot.sources import ExecSpec, ReplaySpec, SerialSpec
 from ccpp_tui.ui.app import CcppApp
-from ccpp_tui.ui.modes.monitor import CONNECTED_HINT, DISCONNECTED_HINT, MonitorPanel
+from ccpp_tui.ui.modes.monitor import DISCONNECTED_HINT, MonitorPanel
+from ccpp_tui.ui.screens.confirm import ConfirmDialog
 from ccpp_tui.ui.screens.connect import ConnectDialog
 from ccpp_tui.ui.widgets.map_view import Layer
 from tests.helpers import MAPS_DIR
@@ -149,9 +150,15 @@ async def test_discarding_obstacles_leaves_the_map_alone() -> None:
     async with app.run_test(size=MONITOR_SIZE) as pilot:
         await wait_until(pilot, lambda: drawn(panel, lambda state: state.done))
         await wait_until(pilot, lambda: not panel._applying)
+        await pilot.press("x")  # destructive here (the eraser in Edit mode): it asks first
+        await wait_until(pilot, lambda: isinstance(app.screen, ConfirmDialog))
+        await pilot.press("escape")
+        await wait_until(pilot, lambda: app.screen is app.map_screen)
+        assert panel.state is not None and panel.state.obstacles == [(20, 10)]
         await pilot.press("x")
-        await pilot.pause()
-        assert panel.state is not None and panel.state.obstacles == []
+        await wait_until(pilot, lambda: isinstance(app.screen, ConfirmDialog))
+        await pilot.press("y")
+        await wait_until(pilot, lambda: panel.state is not None and not panel.state.obstacles)
         assert not panel.view.layer_cells(Layer.DISCOVERED).any()
         assert not document.grid.blocked[10, 20] and not document.dirty
 
@@ -222,7 +229,8 @@ async def test_the_status_line_says_what_the_keys_do_once_the_link_connects() ->
         await wait_until(pilot, lambda: link_is(LinkState.CONNECTED))
         await pilot.pause()
         # "c connects to the robot" was the prompt; connecting ended it.
-        assert status_text(pilot) == CONNECTED_HINT
+        connected = "Monitor mode: connected, robot waiting; p pauses, S stops, d disconnects"
+        assert status_text(pilot) == connected
         await pilot.press("d")
         await wait_until(pilot, lambda: link_is(LinkState.DISCONNECTED))
         await pilot.pause()
@@ -230,14 +238,14 @@ async def test_the_status_line_says_what_the_keys_do_once_the_link_connects() ->
         await pilot.press("r")
         await wait_until(pilot, lambda: link_is(LinkState.CONNECTED))
         await pilot.pause()
-        assert status_text(pilot) == CONNECTED_HINT
+        assert status_text(pilot) == connected
         # Back in Monitor mode from another mode, the hint is the connected one too.
         await pilot.press("f2")
         await pilot.pause()
         assert status_text(pilot).startswith("Edit mode")
         await pilot.press("f4")
         await pilot.pause()
-        assert status_text(pilot) == CONNECTED_HINT
+        assert status_text(pilot) == connected
 
 
 @pytest.mark.parametrize("keys", [["p"], ["S"]])

@@ -65,10 +65,16 @@ from ccpp_tui.ui.drawing.trail import Trail
 from ccpp_tui.ui.long_lived import freeze_long_lived
 from ccpp_tui.ui.monitor_run import PreparedRun, prepare_run
 from ccpp_tui.ui.navigation import MapNavigation
+from ccpp_tui.ui.screens.confirm import ConfirmDialog
 from ccpp_tui.ui.screens.connect import ConnectDialog
 from ccpp_tui.ui.widgets.legend import MONITOR_KEYS, Legend
 from ccpp_tui.ui.widgets.map_view import Layer, MapView
-from ccpp_tui.ui.widgets.monitor_stats import stats_rows
+from ccpp_tui.ui.widgets.monitor_stats import (
+    Activity,
+    mostly_off_plan,
+    plan_checked,
+    stats_rows,
+)
 
 #: lines the log keeps
 LOG_LINES = 1000
@@ -76,10 +82,16 @@ LOG_LINES = 1000
 STATS_INTERVAL = 0.25
 
 NOT_CONNECTED = "not connected: press c to connect"
-#: the status line's hint in Monitor mode: with no link, while connected, once disconnected
+#: the status line's hint in Monitor mode: with no link, once disconnected (while
+#: connected it says the robot's state: :meth:`MonitorPanel.hint`)
 HINT = "Monitor mode: c connects to the robot, ? lists every key"
-CONNECTED_HINT = "Monitor mode: connected; p pauses, g resumes, S stops, d disconnects"
 DISCONNECTED_HINT = "Monitor mode: disconnected; r reconnects, c connects to another port"
+#: what the status line says once a command is sent
+SENT = {
+    "PAUSE": "PAUSE sent: the robot holds where it is",
+    "RESUME": "RESUME sent: the robot goes on",
+    "STOP": "STOP sent: the robot ends its run",
+}
 
 
 class MonitorPanel(MapNavigation, Vertical, can_focus=True):
@@ -201,6 +213,10 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
         self._decoder = decoder
         self._recorder = recorder
         self.state: CoverageState | None = None
+        #: what the robot is doing, as its lines and the commands sent tell
+        self.activity = Activity.WAITING
+        #: "most reports are off plan" was said for this run
+        self._warned_off_plan = False
         #: feeds a version-2 robot its path, on the link's thread; one per run, kept across links
         self.feeder: StreamFeeder | None = None
         self.link: RobotLink | None = None
@@ -275,6 +291,8 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
         self.state = run.state
         self.drawn_lines = run.state.lines
         self.feeder = run.feeder
+        self.activity = Activity.WAITING
+        self._warned_off_plan = False
         grid, plan = run.state.grid, run.state.plan
         if self.link is not None:
             self.link.session = self.feeder  # the link carries on, feeding the new run
@@ -420,8 +438,23 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
                 # A failure of background work: on the status line and as a notification.
                 self.say(item.line, error=True)
                 self.notify(visible(item.line), severity="warning", timeout=10, markup=False)
+        activity = self.activity.after(message.lines)
+        if activity is not self.activity:
+            self.activity = activity
+            self.refresh_bindings()
+            if activity is Activity.STOPPED:
+                self.say("The robot stopped its run: n starts a new run")
         if change.done:
             self.say(f"DONE: {state.coverage:.1%} of the planned cells reached")
+        if not self._warned_off_plan and mostly_off_plan(state):
+            self._warned_off_plan = True
+            warning = (
+                f"Most reported cells are off the plan checked against ({plan_checked(state)}):"
+                " if the robot follows another planner, pick it in Plan mode (F3, then d),"
+                " then n here plans anew"
+            )
+            self.say(warning, error=True)
+            self.notify(warning, title="Off plan", severity="warning", timeout=10)
         self.post_message(self.Updated(self, change))
 
     def _draw(self, change: CoverageChange, planned: Trail | None) -> None:
@@ -465,7 +498,10 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
         """What the status line says in Monitor mode: what the keys do in the link's state."""
         state = self.status.state if self.link is not None and self.status else None
         if state is LinkState.CONNECTED:
-            return CONNECTED_HINT
+            return (
+                f"Monitor mode: connected, robot {self.activity.value};"
+                f" {self.activity.keys()}, d disconnects"
+            )
         if state is LinkState.DISCONNECTED:
             return DISCONNECTED_HINT
         return HINT
@@ -476,7 +512,7 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
             return
         link = self.link
         now = link.now() if link is not None else state.last_t or 0.0
-        rows = stats_rows(state, now, self.feeder.status if self.feeder else None)
+        rows = stats_rows(state, now, self.feeder.status if self.feeder else None, self.activity)
         if self.dropped:
             rows.append(("dropped", f"{self.dropped:,} lines"))
         text = Text()
@@ -491,6 +527,9 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
     def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
         state = self.state
         linked = self.link is not None
+        if action == "command" and linked:
+            # Only what means something now: no resume while running, nothing once stopped.
+            return self.activity.allows(str(parameters[0]))
         if action in ("reconnect", "disconnect", "command"):
             return linked or None
         if action == "export":
@@ -517,8 +556,27 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
                 self.link.reconnect()
 
     def action_disconnect(self) -> None:
-        if self.link is not None:
-            self.link.disconnect()
+        """Close the link; during a run (in Edit mode d was harmless), after asking."""
+        link = self.link
+        if link is None:
+            return
+        state = self.state
+        if state is None or state.covered == 0 or self.activity.over:
+            link.disconnect()
+            return
+
+        def answered(yes: bool | None) -> None:
+            if yes and self.link is link:
+                link.disconnect()
+
+        self.app.push_screen(
+            ConfirmDialog(
+                "Disconnect from the robot mid-run?",
+                "The robot is still on its run; the coverage so far stays, r reconnects.",
+                "Disconnect",
+            ),
+            answered,
+        )
 
     @on(Worker.StateChanged)
     def _worker_changed(self, event: Worker.StateChanged) -> None:
@@ -537,6 +595,11 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
     def action_command(self, command: str) -> None:
         if self.link is None or not self.link.send(command):
             self.say(f"{command} not sent: the robot is not connected", error=True)
+            return
+        self.activity = self.activity.sent(command)
+        self.say(f"{SENT[command]}; {self.activity.keys()}")
+        self.refresh_bindings()
+        self._show_stats()
 
     def action_follow(self) -> None:
         self.follow = not self.follow
@@ -568,9 +631,25 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
             self.post_message(self.KeepObstacles(cells))
 
     def action_discard_obstacles(self) -> None:
-        cells = self._change_obstacles("x", CoverageState.discard_obstacles)
-        if cells is not None:
-            self.say(f"{len(cells)} discovered obstacles thrown away; the map is unchanged")
+        """Forget the found obstacles, after asking (in Edit mode x was harmless)."""
+        state = self.state
+        if state is None or not state.obstacles:
+            return
+
+        def answered(yes: bool | None) -> None:
+            if yes and self.state is state:
+                cells = self._change_obstacles("x", CoverageState.discard_obstacles)
+                if cells is not None:
+                    self.say(f"{len(cells)} discovered obstacles thrown away; the map is unchanged")
+
+        self.app.push_screen(
+            ConfirmDialog(
+                f"Throw away the {len(state.obstacles)} discovered obstacles?",
+                "The run forgets them (k would have kept them in the map).",
+                "Throw away",
+            ),
+            answered,
+        )
 
     def _change_obstacles(
         self, key: str, change: Callable[[CoverageState], list[Cell]]

@@ -47,3 +47,39 @@ class UnsavedChangesDialog(ModalScreen[UnsavedChoice]):
 
     def action_choose(self, choice: UnsavedChoice) -> None:
         self.dismiss(choice)
+
+
+class ConfirmDialog(ModalScreen[bool]):
+    """Ask before a key does something that cannot be undone; ``escape`` (or n) says no."""
+
+    BINDINGS: ClassVar[list[BindingType]] = [
+        Binding("escape,n", "answer(False)", "No"),
+        Binding("y", "answer(True)", "Yes", show=False),
+    ]
+
+    def __init__(self, question: str, note: str, yes: str) -> None:
+        super().__init__()
+        self.question = question
+        self.note = note
+        self.yes = yes
+
+    def compose(self) -> ComposeResult:
+        with Vertical(classes="dialog"):
+            yield Label(self.question, classes="dialog-title")
+            yield Label(
+                f"{self.note}\ny or enter on {self.yes}: yes; escape or n: no",
+                classes="dialog-note",
+            )
+            with Horizontal(classes="dialog-buttons"):
+                yield Button(self.yes, variant="error", id="yes")
+                yield Button("Cancel", id="no")
+
+    def on_mount(self) -> None:
+        self.query_one("#no", Button).focus()
+
+    @on(Button.Pressed)
+    def pressed(self, event: Button.Pressed) -> None:
+        self.dismiss(event.button.id == "yes")
+
+    def action_answer(self, yes: bool) -> None:
+        self.dismiss(yes)

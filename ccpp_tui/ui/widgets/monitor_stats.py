@@ -1,9 +1,96 @@
-"""The Monitor panel's numbers: one short row each, so a 30-column panel never cuts one."""
+"""The Monitor panel's numbers: one short row each, so a 30-column panel never cuts one.
+
+The rows a user watches come first (the robot's state, covered, obstacles,
+replans, off plan, and the plan checked against), so that at 80x24, where
+the panel shows a dozen rows, none of them is below its fold.
+"""
 
 from __future__ import annotations
 
+import enum
+from collections.abc import Iterable
+
 from ccpp_tui.robot.coverage import CoverageState
 from ccpp_tui.robot.feeder import VERSION, StreamStatus
+from ccpp_tui.robot.protocol import Control, Done, FeedLine, Obstacle, Position, Text
+
+#: at least this many reported cells before "most are off plan" is said
+OFF_PLAN_MIN = 10
+
+
+class Activity(enum.Enum):
+    """What the robot is doing, as its lines and the commands sent to it tell."""
+
+    WAITING = "waiting"  # nothing reported yet
+    RUNNING = "running"
+    PAUSED = "paused"
+    STOPPING = "stopping"  # STOP sent, STOPPED not yet come
+    STOPPED = "stopped"
+    DONE = "done"
+
+    @property
+    def over(self) -> bool:
+        return self in (Activity.STOPPED, Activity.DONE)
+
+    def allows(self, command: str) -> bool:
+        """Whether sending ``command`` (PAUSE, RESUME, STOP) means anything now."""
+        if self.over:
+            return False
+        if command == "RESUME":
+            return self is Activity.PAUSED
+        if command == "PAUSE":
+            return self in (Activity.WAITING, Activity.RUNNING)
+        return self is not Activity.STOPPING
+
+    def keys(self) -> str:
+        """What the command keys do now, for the status line."""
+        if self.over:
+            return "n starts a new run"
+        keys = [
+            text
+            for command, text in (
+                ("PAUSE", "p pauses"),
+                ("RESUME", "g resumes"),
+                ("STOP", "S stops"),
+            )
+            if self.allows(command)
+        ]
+        return ", ".join(keys) or "waiting for the robot's STOPPED"
+
+    def sent(self, command: str) -> Activity:
+        """The state once ``command`` is sent."""
+        return {"PAUSE": Activity.PAUSED, "RESUME": Activity.RUNNING, "STOP": Activity.STOPPING}[
+            command
+        ]
+
+    def after(self, lines: Iterable[FeedLine]) -> Activity:
+        """The state once the robot's ``lines`` came (a paused robot's late POS keeps it paused)."""
+        activity = self
+        for item in lines:
+            event = item.event
+            if isinstance(event, Done):
+                activity = Activity.DONE
+            elif isinstance(event, Control) and event.kind in ("PAUSED", "RESUMED", "STOPPED"):
+                activity = {
+                    "PAUSED": Activity.PAUSED,
+                    "RESUMED": Activity.RUNNING,
+                    "STOPPED": Activity.STOPPED,
+                }[event.kind]
+            elif isinstance(event, Text) and item.line.strip().upper() == "STOPPED":
+                activity = Activity.STOPPED  # a version-1 robot's answer to STOP
+            elif isinstance(event, Position | Obstacle) and activity is Activity.WAITING:
+                activity = Activity.RUNNING
+        return activity
+
+
+def mostly_off_plan(state: CoverageState) -> bool:
+    """Most of the cells the robot reported are off the plan checked against."""
+    return state.covered >= OFF_PLAN_MIN and state.off_plan_count * 2 > state.covered
+
+
+def plan_checked(state: CoverageState) -> str:
+    """The planner, order and start the reports are checked against."""
+    return f"{state.planner} {state.order} from {state.plan.start}"
 
 
 def clock(seconds: float) -> str:
@@ -25,29 +112,41 @@ def fault_rows(malformed: int, stream: StreamStatus | None) -> list[tuple[str, s
 
 
 def stats_rows(
-    state: CoverageState, now: float, stream: StreamStatus | None
+    state: CoverageState, now: float, stream: StreamStatus | None, activity: Activity
 ) -> list[tuple[str, str]]:
     """(name, value) rows of the run's progress at time ``now`` (the link's clock)."""
     since = state.since_last(now)
     robot = "-" if state.robot is None else f"{state.robot} heading {state.heading or '-'}"
+    found = len(state.obstacles)
     # Short rows, so that a 30-column side panel never cuts a number.
     rows = [
-        ("robot", robot),
+        ("state", activity.value),
+        ("covered", f"{state.covered:,} cells"),
+        ("obstacles", f"{found:,} found"),
+    ]
+    if found:
+        rows.append(("", "k keeps, x drops"))
+    rows.append(("replans", f"{state.replans:,}"))
+    if state.remaining is not None:
+        rows += [("rest", f"{len(state.remaining.xy) - 1:,} moves"), ("", "e exports them")]
+    rows += [
+        (
+            "off plan",
+            f"{state.off_plan_count:,} cells" + (": most!" if mostly_off_plan(state) else ""),
+        ),
+        ("plan", f"{state.planner} {state.order}"),
+        ("from", f"{state.plan.start}"),
         (
             "reached",
             f"{state.reached:,} ({state.coverage:.1%})" + (" DONE" if state.done else ""),
         ),
         ("planned", f"{state.planned_count:,} cells"),
-        ("covered", f"{state.covered:,} cells"),
-        ("off plan", f"{state.off_plan_count:,} cells"),
+        ("robot", robot),
         ("elapsed", clock(state.elapsed(now))),
         ("lines", f"{state.lines:,} ({state.line_rate(now):,.0f}/s)"),
         *fault_rows(state.malformed, stream),
         ("last line", "-" if since is None else f"{since:.1f} s ago"),
-        ("obstacles", f"{len(state.obstacles)} found, {state.replans} replans"),
     ]
-    if state.remaining is not None:
-        rows.append(("rest", f"{len(state.remaining.xy) - 1:,} moves (e)"))
     if state.cut_off:
         rows.append(("cut off", f"{state.cut_off:,} cells"))
     return rows
