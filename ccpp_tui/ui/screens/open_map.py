@@ -68,11 +68,14 @@ def map_yaml_beside(image: Path) -> Path | None:
     return None
 
 
-def _metres(text: str, what: str, *, blank: bool) -> float | None:
-    """A positive number of metres typed in a field; ``None`` for a blank one if ``blank``."""
+def _optional_metres(text: str, what: str) -> float | None:
+    """A positive number of metres typed in a field; ``None`` for a blank one."""
+    return _metres(text, what) if text.strip() else None
+
+
+def _metres(text: str, what: str) -> float:
+    """A positive number of metres typed in a field."""
     text = text.strip()
-    if not text and blank:
-        return None
     try:
         value = float(text)
     except ValueError:
@@ -135,9 +138,9 @@ class OpenMapDialog(FormDialog[MapDocument]):
         field = self.query_one
         return replace(
             self.settings,
-            resolution=_metres(field("#resolution", Input).value, "resolution", blank=True),
-            cell_size=_metres(field("#cell-size", Input).value, "cell size", blank=False),
-            robot_radius=_metres(field("#radius", Input).value, "robot radius", blank=True),
+            resolution=_optional_metres(field("#resolution", Input).value, "resolution"),
+            cell_size=_metres(field("#cell-size", Input).value, "cell size"),
+            robot_radius=_optional_metres(field("#radius", Input).value, "robot radius"),
             unknown_free=bool(field("#unknown", Select).value),
         )
 
