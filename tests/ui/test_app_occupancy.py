@@ -67,10 +67,12 @@ async def test_plan_mode_exports_the_new_formats_by_name(tmp_path: Path) -> None
             await pilot.pause()
             assert f"to {tmp_path / name}" in status_text(pilot), name
         await pilot.press("ctrl+e")
-        pilot.app.screen.query_one("#path").value = str(yaml_path)
-        await pilot.press("enter", "enter")  # it exists: enter again to replace it
+        dialog = pilot.app.screen
+        dialog.query_one("#path").value = str(yaml_path)
+        await pilot.press("enter")  # refused before asking to replace it: the dialog stays
         await pilot.pause()
-        assert "the map being planned" in status_text(pilot)
+        assert pilot.app.screen is dialog
+        assert "the map being planned" in str(dialog.query_one(".dialog-error").render())
     rows = list(csv.reader((tmp_path / "lab.waypoints.csv").open()))
     assert len(rows) == moves + 1
     assert float(rows[1][0]) == 1.0 + (document.grid.effective_start[0] + 0.5) * 0.2  # type: ignore[index]

@@ -13,7 +13,7 @@ from ccpp_tui.ui.app import CcppApp
 from ccpp_tui.ui.screens.open_map import OpenMapDialog, PathSuggester
 from tests.helpers import MAPS_DIR
 from tests.occupancy_files import write_map_yaml, write_pgm
-from tests.ui.app_driver import app_on, screen_of, until
+from tests.ui.helpers import app_on, screen_of, until
 
 
 def error_of(dialog: OpenMapDialog) -> str:

@@ -13,7 +13,7 @@ from ccpp_tui.ui.app import CcppApp
 from ccpp_tui.ui.screens.confirm import ConfirmDialog
 from ccpp_tui.ui.widgets.monitor_stats import Activity
 from tests.helpers import MAPS_DIR
-from tests.ui.app_driver import drawn, panel_text, status_text, until
+from tests.ui.helpers import drawn, panel_text, status_text, until
 
 
 def simulated_room(*options: str) -> ExecSpec:

@@ -253,6 +253,14 @@ class ModeScreen(MapNavigation, Screen[None]):
 
         keep = doc.source_files()
 
+        def check(path: Path) -> None:
+            """Refuse a name in the dialog, before it asks whether to replace the file."""
+            format_for_name(path)  # ValueError: no export has the name
+            try:
+                check_target(str(path), path.name, keep)
+            except InputError as error:
+                raise ValueError(f"found {error.found}, expected {error.expected}") from None
+
         def chosen(path: Path | None) -> None:
             if path is None:
                 return
@@ -291,6 +299,7 @@ class ModeScreen(MapNavigation, Screen[None]):
                 suggestion,
                 note=f"{note}\nby the name: {NAMES_NOTE}",
                 placeholder=suggestion.name,
+                check=check,
             ),
             chosen,
         )

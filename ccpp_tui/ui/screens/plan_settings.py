@@ -35,6 +35,7 @@ class PlanSettingsDialog(FormDialog[tuple[str, Cell, str]]):
         self.planner = planner
 
     def compose_fields(self) -> ComposeResult:
+        # Two rows and two notes, so that the buttons are on screen at 80x24.
         with Horizontal(classes="dialog-row"):
             yield Label("Planner ")
             yield Select(
@@ -45,18 +46,19 @@ class PlanSettingsDialog(FormDialog[tuple[str, Cell, str]]):
             )
         yield Label(PLANNERS[self.planner].summary, classes="dialog-note", id="planner-note")
         with Horizontal(classes="dialog-row"):
-            yield Label("Direction order ")
+            yield Label("Order ")
             yield Select(
                 [(order, order) for order in ORDERS],
                 value=self.order,
                 allow_blank=False,
                 id="order",
             )
-        yield Label("ties between equal C-costs go to the first direction", classes="dialog-note")
-        with Horizontal(classes="dialog-row"):
-            yield Label("Start cell x,y ")
+            yield Label("  Start x,y ")
             yield Input(f"{self.start[0]},{self.start[1]}", id="start", placeholder="x,y")
-        yield Label("y counts up from the bottom row", classes="dialog-note")
+        yield Label(
+            "ties between equal costs go to the first direction; y counts up from the bottom row",
+            classes="dialog-note",
+        )
 
     @on(Select.Changed, "#planner")
     def _planner_changed(self, event: Select.Changed) -> None:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 from textual.app import ComposeResult
@@ -16,7 +17,9 @@ class PathDialog(FormDialog[Path]):
     """A file path in an existing folder; replacing another existing file needs a second enter.
 
     ``current`` is the file already being written (the map's own file), which
-    is replaced without asking.
+    is replaced without asking.  ``check(path)`` refuses a name with
+    ``ValueError`` (an export's name with no format): the dialog shows the
+    reason and stays open, before it would ask about replacing the file.
     """
 
     ok_label = "Save"
@@ -29,12 +32,14 @@ class PathDialog(FormDialog[Path]):
         current: Path | None = None,
         note: str = MAP_FORMATS,
         placeholder: str = "maps/my-room.txt",
+        check: Callable[[Path], object] | None = None,
     ) -> None:
         super().__init__(title)
         self.suggestion = suggestion
         self.current = current
         self.note = note
         self.placeholder = placeholder
+        self.check = check
         self._confirmed: Path | None = None
 
     def compose_fields(self) -> ComposeResult:
@@ -56,6 +61,8 @@ class PathDialog(FormDialog[Path]):
         folder = path.parent if str(path.parent) else Path(".")
         if not folder.is_dir():
             raise ValueError(f"there is no folder {folder}")
+        if self.check is not None:
+            self.check(path)
         if path.exists() and path != self.current and self._confirmed != path:
             self._confirmed = path
             raise ValueError(f"{path} exists: press enter again to replace it")
