@@ -12,7 +12,7 @@ from ccpp_tui.maps.occupancy import ImportSettings
 from ccpp_tui.ui.app import CcppApp
 from ccpp_tui.ui.screens.open_map import OpenMapDialog, PathSuggester
 from tests.helpers import MAPS_DIR
-from tests.occupancy_files import write_map_yaml, write_pgm
+from tests.maps.helpers import write_map_yaml, write_pgm
 from tests.ui.helpers import app_on, screen_of, until
 
 
