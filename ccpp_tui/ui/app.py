@@ -173,7 +173,7 @@ class MapScreen(EditMode, PlanMode):
         if action == "mode":
             return parameters[0] != self.mode or None
         if action == "cancel_job":
-            return self.job is not None
+            return self.job is not None or self.planning
         if self.mode == "edit":
             return self.edit_action_state(action)
         if self.mode == "plan":

@@ -100,7 +100,6 @@ def test_the_caption_names_no_geometric_mean_when_there_is_none(tmp_path: Path) 
 
 def test_planning_time_is_measured_against_the_best_complete_planner() -> None:
     from ccpp_tui.planner.compare import rank
-
     from ccpp_tui.planner.metrics import PlanStats
 
     def stats(covered: int, seconds: float) -> PlanStats:

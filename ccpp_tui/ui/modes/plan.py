@@ -25,7 +25,7 @@ from ccpp_tui.planner.registry import create, planner_info, planner_names
 from ccpp_tui.ui.drawing.trail import Trail
 from ccpp_tui.ui.long_lived import freeze_long_lived
 from ccpp_tui.ui.messages import PlanFailed, PlanReady
-from ccpp_tui.ui.modes.base import ModeScreen, PreferencesChanged, Result
+from ccpp_tui.ui.modes.base import JOB_TICK, ModeScreen, PreferencesChanged, Result
 from ccpp_tui.ui.planning import (
     CANCEL_CHECK_MOVES,
     PlanCancelled,
@@ -60,6 +60,8 @@ class PlanMode(ModeScreen):
         super().__init__(document, **kwargs)
         self.session: PlanSession | None = None
         self._planning: PlanKey | None = None
+        #: when Plan mode's planning began (for its line on the status bar)
+        self._planning_began = 0.0
         self.playback = Playback()
         self.playing = False
         self._play_timer: Timer | None = None
@@ -70,6 +72,7 @@ class PlanMode(ModeScreen):
         """Start the playback and panel timers (call once, when mounted)."""
         self._play_timer = self.set_interval(1 / PLAY_FPS, self._play_tick, pause=True)
         self.set_interval(PANEL_INTERVAL, self._flush_panel)
+        self.set_interval(JOB_TICK, self._show_planning)
 
     def plan_action_state(self, action: str) -> bool | None:
         """Whether a Plan mode action can run now (None: shown, but disabled)."""
@@ -111,10 +114,38 @@ class PlanMode(ModeScreen):
         self.session = None
         self.view.show_planner(None)
         self._planning = key
+        self._planning_began = time.monotonic()
         panel = self.query_one("#plan-panel", PlanPanel)
         panel.show_planning(f"Planning {self.document.grid.width}x{self.document.grid.height}…")
-        self.status("Planning…")
+        self._show_planning()
+        self.refresh_bindings()  # escape cancels it
         self._plan_in_thread(key)
+
+    @property
+    def planning(self) -> bool:
+        """Plan mode's planner is planning the map in its thread."""
+        return self._planning is not None
+
+    def _show_planning(self) -> None:
+        """The planning's line on the status bar, as a background job's: its time, escape."""
+        if self._planning is not None and self.mode == "plan":
+            seconds = time.monotonic() - self._planning_began
+            grid = self.document.grid
+            self.status(f"Planning {grid.width}x{grid.height}… {seconds:.1f} s (escape cancels)")
+
+    def action_cancel_job(self) -> None:
+        if self.job is None and self.planning:
+            self.cancel_planning()
+        else:
+            super().action_cancel_job()
+
+    def cancel_planning(self) -> None:
+        """Escape while Plan mode plans: stop the planner's thread and go back to Edit mode."""
+        self._planning = None
+        self.workers.cancel_group(self, "plan")
+        self.refresh_bindings()
+        self.mode = "edit"
+        self.status("Planning cancelled: back in Edit mode (F3 plans again)")
 
     @work(thread=True, exclusive=True, group="plan", exit_on_error=False)
     def _plan_in_thread(self, key: PlanKey) -> None:
@@ -142,6 +173,7 @@ class PlanMode(ModeScreen):
         if message.session.key != self._planning:
             return  # an older request, overtaken by an edit
         self._planning = None
+        self.refresh_bindings()
         self.session = message.session
         if self.mode == "plan":
             self._show_session()
@@ -156,6 +188,7 @@ class PlanMode(ModeScreen):
     def _plan_failed(self, message: PlanFailed) -> None:
         if message.key == self._planning:
             self._planning = None
+            self.refresh_bindings()
             self.refuse(f"Cannot plan: {message.reason}")
 
     def _show_session(self) -> None:
