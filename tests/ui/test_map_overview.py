@@ -14,8 +14,7 @@ def glyph(view: MapView, cell: tuple[int, int]) -> str:
     """The character the overview shows for the block that holds ``cell``."""
     grid = view.grid
     assert grid is not None
-    b = view.block
-    column, line = cell[0] // b, (grid.height - 1 - cell[1]) // b
+    column, line = cell[0] // view.block, (grid.height - 1 - cell[1]) // view.block_height
     return view.render_line(line - view.scroll_offset.y).text[column - view.scroll_offset.x]
 
 
@@ -32,7 +31,7 @@ async def test_the_overview_fits_a_4096_map_and_shows_an_obstacles_block() -> No
         width, height = view.scrollable_content_region.size
         assert view.virtual_size.width <= width and view.virtual_size.height <= height
         assert view.block * view.virtual_size.width >= 4096
-        assert view.block * view.virtual_size.height >= 4096
+        assert view.block_height * view.virtual_size.height >= 4096
         assert view.scroll_offset == (0, 0)
         assert glyph(view, (3000, 1000)) == " "  # the obstacle's solid block
         assert glyph(view, (2000, 2000)) == "·"  # free
@@ -44,13 +43,13 @@ async def test_the_overview_fits_a_4096_map_and_shows_an_obstacles_block() -> No
         view.cursor = (2048, 2048)
         await pilot.press("right")
         assert view.cursor == (2048 + view.block, 2048)
-        line = (4095 - 1000) // view.block
+        line = (4095 - 1000) // view.block_height
         gutter = view.styles.gutter
         offset = (gutter.left + 3000 // view.block, gutter.top + line)
         await pilot.click(MapView, offset=offset)
         await pilot.pause()
         assert view.cursor[0] // view.block == 3000 // view.block
-        assert (4095 - view.cursor[1]) // view.block == line
+        assert (4095 - view.cursor[1]) // view.block_height == line
 
 
 async def test_the_overview_follows_edits_and_the_resize() -> None:
@@ -109,3 +108,22 @@ async def test_plan_mode_runs_at_the_overview() -> None:
         assert trail is not None and trail.position is not None
         assert glyph(view, trail.position) in "●▲▼►◄"
         assert len(ZOOM_WIDTHS) == OVERVIEW_ZOOM + 1
+
+
+async def test_the_overview_keeps_the_maps_shape() -> None:
+    """A glyph is b cells across and 2b down, as a character is twice as tall as it is
+    wide: a 199x114 map (office_a_furnitures) looks wider than tall, as it is."""
+    grid = Grid.blank(199, 114)
+    async with MapApp(grid).run_test(size=(80, 24)) as pilot:
+        view = pilot.app.query_one(MapView)
+        view.zoom = OVERVIEW_ZOOM
+        await pilot.pause()
+        assert view.block_height == 2 * view.block
+        columns, lines = view.virtual_size
+        assert columns <= view.size.width and lines <= view.size.height
+        # On screen a line is about two columns tall: the drawn shape's ratio is the map's.
+        drawn = columns / (2 * lines)
+        assert abs(drawn - 199 / 114) / (199 / 114) < 0.2, (columns, lines)
+        view.cursor = (100, 100)
+        view.move_cursor(1, -1)  # a block across is b cells, a block down 2b
+        assert view.cursor == (100 + view.block, 100 - 2 * view.block)

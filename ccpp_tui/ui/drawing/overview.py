@@ -10,8 +10,11 @@ start, then the most informative layer any cell of the block is in: a shape
 preview, a discovered obstacle, off the plan, reported covered, covered by
 the planner's trail, on the planned path, an obstacle; else free.
 
-Screen line ``r`` of the overview is block row ``r``: map rows
-``height - 1 - r * b`` down to ``height - (r + 1) * b`` (y up, as the view).
+A block is ``b`` cells across and ``TALL * b`` (two blocks' width) down: a
+terminal's character is about twice as tall as it is wide, so that the
+overview keeps the map's shape (a square room stays square).  Screen line
+``r`` of the overview is block row ``r``: map rows ``height - 1 - r * 2b``
+down to ``height - (r + 1) * 2b`` (y up, as the view).
 """
 
 from __future__ import annotations
@@ -32,6 +35,9 @@ from ccpp_tui.ui.drawing.look import (
 )
 from ccpp_tui.ui.drawing.trail import Trail
 
+#: a block's rows per column: a character is about twice as tall as it is wide
+TALL = 2
+
 # Bits of a cell's state (one uint8 per cell, OR-reduced over a block).
 _OBSTACLE = 1
 _PLANNED = 2
@@ -51,24 +57,26 @@ _PRIORITY = (
 
 
 def block_size(width: int, height: int, view_width: int, view_height: int) -> int:
-    """The smallest block side with which a ``width x height`` map fits the view."""
-    return max(1, -(-width // max(1, view_width)), -(-height // max(1, view_height)))
+    """The smallest block width ``b`` (its height is ``TALL * b``) with which a
+    ``width x height`` map fits the view."""
+    rows = TALL * max(1, view_height)
+    return max(1, -(-width // max(1, view_width)), -(-height // rows))
 
 
 def blocks_of(grid: Grid, b: int) -> tuple[int, int]:
-    """How many blocks of side ``b`` cover the map: (columns, rows)."""
-    return -(-grid.width // b), -(-grid.height // b)
+    """How many blocks ``b`` wide cover the map: (columns, rows)."""
+    return -(-grid.width // b), -(-grid.height // (TALL * b))
 
 
 def block_rows(grid: Grid, b: int, r: int) -> tuple[int, int]:
     """The map rows ``y0 <= y < y1`` of block row ``r``."""
-    y1 = grid.height - r * b
-    return max(0, y1 - b), y1
+    y1 = grid.height - r * TALL * b
+    return max(0, y1 - TALL * b), y1
 
 
 def block_of(grid: Grid, b: int, cell: Cell) -> tuple[int, int]:
     """The (column, row) of the block that holds ``cell``."""
-    return cell[0] // b, (grid.height - 1 - cell[1]) // b
+    return cell[0] // b, (grid.height - 1 - cell[1]) // (TALL * b)
 
 
 def block_row_codes(

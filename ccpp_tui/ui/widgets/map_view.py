@@ -123,7 +123,7 @@ class MapView(CellMouse, can_focus=True, inherit_bindings=False):
         self._looks: dict[int, tuple[str, Style]] = {}
         self._styles: dict[tuple[str, ...], Style] = {}
         self._drag: tuple[int, Cell] | None = None
-        self._block = 1  # at the overview: the side of the block of cells a glyph shows
+        self._block = 1  # at the overview: the width of the block of cells a glyph shows
         self._pending_rows: set[int] = set()
         self._flush_scheduled = False
         if grid is not None:
@@ -146,8 +146,13 @@ class MapView(CellMouse, can_focus=True, inherit_bindings=False):
 
     @property
     def block(self) -> int:
-        """Cells per glyph side: the overview's block, else 1."""
+        """Cells per glyph across: the overview's block width, else 1."""
         return self._block if self.zoom == OVERVIEW_ZOOM else 1
+
+    @property
+    def block_height(self) -> int:
+        """Cells per glyph down: the overview's block is twice as tall as it is wide."""
+        return overview.TALL * self.block if self.zoom == OVERVIEW_ZOOM else 1
 
     @property
     def cell_width(self) -> int:
@@ -289,8 +294,7 @@ class MapView(CellMouse, can_focus=True, inherit_bindings=False):
     def move_cursor(self, dx: int, dy: int) -> None:
         """Move the cursor by (dx, dy) cells (blocks at the overview), y up; stops at the edge."""
         x, y = self.cursor
-        b = self.block
-        self.cursor = (x + dx * b, y + dy * b)
+        self.cursor = (x + dx * self.block, y + dy * self.block_height)
 
     def page(self, direction: int) -> None:
         """Move the cursor a screenful of rows up (``direction`` 1) or down (-1)."""
@@ -392,7 +396,7 @@ class MapView(CellMouse, can_focus=True, inherit_bindings=False):
         y = grid.height - 1 - (offset.y + self.scroll_offset.y)
         if self.zoom == OVERVIEW_ZOOM:
             b = self._block
-            x, y = x * b, grid.height - 1 - (grid.height - 1 - y) * b
+            x, y = x * b, grid.height - 1 - (grid.height - 1 - y) * overview.TALL * b
         if clamp:
             return self.validate_cursor((x, y))
         return (x, y) if grid.in_bounds(x, y) else None
