@@ -317,15 +317,23 @@ class MapScreen(EditMode, PlanMode):
                     entry[0].append(shown)
             return [(section, " ".join(k), text) for k, text in merged.values()]
 
+        sections: dict[Mode, list[tuple[str, list[BindingType]]]] = {
+            "edit": [("Edit mode", EDIT_KEYS), ("Edit and Plan", MAP_KEYS)],
+            "plan": [("Plan mode", PLAN_KEYS), ("Edit and Plan", MAP_KEYS)],
+            "monitor": [("Monitor mode", list(MonitorPanel.BINDINGS))],
+        }
+        # The mode's own keys first (a letter means another thing in another mode),
+        # then those of every mode, then the other modes'.
+        ordered = [(f"{title} (now)", keys) for title, keys in sections[self.mode]]
+        ordered.append(("Everywhere", GLOBAL_KEYS))
+        for mode in MODES:
+            ordered += [s for s in sections[mode] if mode != self.mode and s not in ordered]
+        palette = self.app.get_key_display(Binding("ctrl+p", ""))
         self.app.push_screen(
             HelpScreen(
                 [
-                    *rows("Everywhere", GLOBAL_KEYS),
-                    *rows("Edit and Plan", MAP_KEYS),
-                    *rows("Edit mode", EDIT_KEYS),
-                    *rows("Plan mode", PLAN_KEYS),
-                    *rows("Monitor mode", list(MonitorPanel.BINDINGS)),
-                    ("Everywhere", self.app.get_key_display(Binding("ctrl+p", "")), "commands"),
+                    *(row for title, keys in ordered for row in rows(title, keys)),
+                    ("Everywhere", palette, "command palette: every command by name, and themes"),
                 ],
                 MOUSE_HELP,
             )

@@ -31,7 +31,10 @@ class UnsavedChangesDialog(ModalScreen[UnsavedChoice]):
     def compose(self) -> ComposeResult:
         with Vertical(classes="dialog"):
             yield Label(f"{self.map_name} has unsaved changes", classes="dialog-title")
-            yield Label(f"Save them before you {self.doing}?", classes="dialog-note")
+            yield Label(
+                f"Save them before you {self.doing}?\ns: Save · d: Discard · escape: Cancel",
+                classes="dialog-note",
+            )
             with Horizontal(classes="dialog-buttons"):
                 yield Button("Save", variant="primary", id="save")
                 yield Button("Discard", variant="error", id="discard")

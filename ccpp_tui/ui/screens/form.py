@@ -39,6 +39,7 @@ class FormDialog(ModalScreen[Answer | None]):
             yield from self.compose_fields()
             yield Static("", classes="dialog-error")
             with Horizontal(classes="dialog-buttons"):
+                yield Label("escape cancels", classes="dialog-keys")
                 yield Button(self.ok_label, variant="primary", id="ok")
                 yield Button("Cancel", id="cancel")
 

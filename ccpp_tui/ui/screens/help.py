@@ -51,6 +51,6 @@ class HelpScreen(ModalScreen[None]):
                 table.add_row(keys, text)
             parts.append(table)
         with VerticalScroll(classes="dialog help"):
-            yield Label("Keys", classes="dialog-title")
+            yield Label("Keys (escape closes this)", classes="dialog-title")
             yield Static(Group(*parts), id="help-keys")
             yield Label("escape closes this", classes="dialog-note")
