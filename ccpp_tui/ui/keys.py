@@ -103,7 +103,12 @@ PLAN_KEYS: list[BindingType] = [
         show=False,
         tooltip="Every planner on this map side by side; pick one to step through",
     ),
-    Binding("ctrl+e", "export", "Export", tooltip="Write the plan as the robot's CSV"),
+    Binding(
+        "ctrl+e",
+        "export",
+        "Export",
+        tooltip="Write the plan: CSV, waypoints, Arduino header, ROS path, GeoJSON or PNG",
+    ),
     # "mode" is allowed in every mode, so escape goes back to Edit from Monitor mode too.
     Binding("escape", "mode('edit')", "Edit", show=False),
 ]

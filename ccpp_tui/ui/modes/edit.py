@@ -96,10 +96,15 @@ class EditMode(ModeScreen):
         self.view.set_preview(())
         edit = self.document.fill_shape(self.tool, corner, cell, value=not self.erase)
         # The corner's prompt is over: say what the shape did instead.
+        shape = self.tool.value
         if edit is None:
-            self.status(f"{self.tool.value}: nothing to change")
+            kind = "free" if self.erase else "obstacles"
+            self.status(f"No {shape} drawn: its cells were {kind} already")
         else:
-            self.status(f"{self.tool.value}: {edit.label}")
+            cells = len(edit.index)
+            verb = "Erased" if self.erase else "Drew"
+            plural = "" if cells == 1 else "s"
+            self.status(f"{verb} a {shape} of {cells:,} cell{plural} (ctrl+z undoes it)")
         self.document_changed(edit)
 
     def _show_preview(self, a: Cell, b: Cell) -> None:

@@ -285,6 +285,9 @@ class PlanMode(ModeScreen):
         moves = session.forward(1) if forward else session.back(1)
         if not moves:
             self.status("At the last move: coverage is complete" if forward else "At move 0")
+        else:
+            # A step replaces what an earlier jump said ("At the last move, 631").
+            self.status(f"Move {session.step:,} of {session.total:,}")
         self._draw_moves(moves, forward=forward)
 
     def action_home(self) -> None:
@@ -505,6 +508,7 @@ class PlanMode(ModeScreen):
                 start=session.key.start,
                 speed=self.playback.speed,
                 playing=self.playing,
+                uses_costs=planner_info(session.key.planner).uses_costs,
             )
         )
         self.show_cursor()

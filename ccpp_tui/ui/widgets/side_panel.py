@@ -78,6 +78,8 @@ class PlanState:
     start: Cell
     speed: int
     playing: bool
+    #: the planner plans by C-cost (the paper's does; boustrophedon, drive... do not)
+    uses_costs: bool = True
 
 
 def _duration(seconds: float) -> str:
@@ -95,8 +97,9 @@ class PlanPanel(Static):
         stats = state.stats
         table = _table()
         table.add_row("Step", f"{state.step:,} of {state.total:,}")
+        # Short, so that the 30-column panel at 80 columns keeps it on one line.
         play = Text("playing", style="bold") if state.playing else Text("paused")
-        table.add_row("Play", play + Text(f"  {state.speed} steps/s"))
+        table.add_row("Play", play + Text(f", {state.speed}/s"))
         table.add_row("", "")
         table.add_row("Coverage", f"{stats.coverage:.1%}")
         table.add_row("Covered", f"{stats.covered:,} of {stats.reachable:,}")
@@ -112,12 +115,14 @@ class PlanPanel(Static):
             kind += " (revisit)" if move.revisit else " (arrives)"
         table.add_row("Move", kind)
         table.add_row("Robot at", f"({move.cell[0]}, {move.cell[1]})")
-        table.add_row("C-cost", "∞" if state.cost is None else str(state.cost))
+        if state.uses_costs:
+            table.add_row("C-cost", "∞" if state.cost is None else str(state.cost))
         table.add_row("", "")
         table.add_row("Order", state.order)
         table.add_row("Start", f"({state.start[0]}, {state.start[1]})")
         if stats.unreachable:
-            table.add_row("Unreachable", f"{stats.unreachable:,} free cells")
+            cells = "free cell" if stats.unreachable == 1 else "free cells"
+            table.add_row("Unreachable", f"{stats.unreachable:,} {cells}")
         self.update(table)
 
     def show_planning(self, text: str) -> None:
