@@ -284,7 +284,8 @@ class MapScreen(EditMode, PlanMode):
         names = {0: "compact", 1: "normal", COST_ZOOM: "C-costs", OVERVIEW_ZOOM: "overview"}
         zoom = names.get(view.zoom, str(view.zoom))
         if view.zoom == OVERVIEW_ZOOM:
-            zoom += f" (a glyph shows {view.block} cells across, {view.block_height} down)"
+            across = "1 cell" if view.block == 1 else f"{view.block} cells"
+            zoom += f" (a glyph shows {across} across, {view.block_height} down)"
         self.status(f"Zoom: {zoom}")
         self.post_message(PreferencesChanged())
 

@@ -11,6 +11,7 @@ from ccpp_tui.robot.link import LinkOptions, LinkState
 from ccpp_tui.robot.sources import ExecSpec
 from ccpp_tui.ui.app import CcppApp
 from ccpp_tui.ui.screens.confirm import ConfirmDialog
+from ccpp_tui.ui.widgets.key_bar import KeyBar
 from ccpp_tui.ui.widgets.monitor_stats import Activity
 from tests.helpers import MAPS_DIR
 from tests.ui.helpers import drawn, panel_text, status_text, until
@@ -45,8 +46,8 @@ async def test_the_panel_names_the_plan_it_checks_and_warns_when_most_is_off_it(
         stats = stats_of(app)
         assert "drive NSEW" in stats and f"from      {state.plan.start}" in stats
         said = " ".join(str(notification.message) for notification in app._notifications)
-        assert "Most reported cells are off the plan checked against (drive NSEW" in said
-        assert "pick it in Plan mode (F3, then d)" in said
+        assert "Most cells are off the plan (drive NSEW from" in said
+        assert "Pick it in Plan mode (F3, then d), then n here plans anew" in said
 
 
 async def test_a_robot_on_the_plan_raises_no_warning() -> None:
@@ -96,6 +97,10 @@ async def test_at_80x24_the_watched_counts_and_the_obstacle_keys_are_above_the_f
             assert index < shown, (name, index, shown)
         assert any("k keeps, x drops" in row for row in rows[:shown])
         assert any("e exports them" in row for row in rows[:shown])
+        # And the key bar offers them, now that they apply.
+        keys = str(app.map_screen.query_one(KeyBar).render())
+        for entry in ("e Export rest", "k Keep found", "x Drop found", "? Help"):
+            assert entry in keys, keys
 
 
 async def test_d_asks_before_disconnecting_mid_run() -> None:

@@ -256,7 +256,7 @@ async def test_commands_need_a_link(fig11: tuple[Grid, Plan], keys: list[str]) -
         panel.focus()
         await pilot.press(*keys)
         await pilot.pause()
-        assert panel.check_action("command", ("PAUSE",)) is None  # shown, but disabled
+        assert panel.check_action("command", ("PAUSE",)) is False  # not offered without a link
 
 
 async def test_monitor_command_with_a_start_watches_that_plan() -> None:

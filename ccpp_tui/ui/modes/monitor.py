@@ -100,15 +100,17 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
     DEFAULT_CSS = Path(__file__).with_name("monitor.tcss").read_text(encoding="utf-8")
 
     BINDINGS: ClassVar[list[BindingType]] = [
-        Binding("c", "connect", "Connect", tooltip="Pick a port or type a URL, and connect"),
-        Binding("r", "reconnect", "Reconnect", tooltip="Drop the link and open it again now"),
-        Binding("d", "disconnect", "Disconnect", tooltip="Close the link; the coverage stays"),
+        # What the robot is doing first, then what to do with what it found (shown only
+        # once there is something: the key bar has room at 80 columns), then the link.
         Binding("p", "command('PAUSE')", "Pause", tooltip="Send PAUSE to the robot"),
         Binding("g", "command('RESUME')", "Resume", tooltip="Send RESUME to the robot"),
         Binding("S", "command('STOP')", "Stop", tooltip="Send STOP to the robot (shift+s)"),
         Binding("e", "export", "Export rest", tooltip="Write the replanned rest of the path (CSV)"),
-        Binding("k", "keep_obstacles", "Keep obstacles", tooltip="Add found obstacles to the map"),
-        Binding("x", "discard_obstacles", "Drop obstacles", tooltip="Forget the found obstacles"),
+        Binding("k", "keep_obstacles", "Keep found", tooltip="Add the found obstacles to the map"),
+        Binding("x", "discard_obstacles", "Drop found", tooltip="Forget the found obstacles"),
+        Binding("c", "connect", "Connect", tooltip="Pick a port or type a URL, and connect"),
+        Binding("r", "reconnect", "Reconnect", tooltip="Drop the link and open it again now"),
+        Binding("d", "disconnect", "Disconnect", tooltip="Close the link; the coverage stays"),
         Binding("f", "follow", "Follow", tooltip="Keep the robot in view, or stop following"),
         Binding("L", "toggle_log", "Log", tooltip="Hide or show the log of lines (shift+l)"),
         Binding("n", "new_run", "New run", tooltip="Forget this run's coverage; plan the map anew"),
@@ -448,10 +450,10 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
             self.say(f"DONE: {state.coverage:.1%} of the planned cells reached")
         if not self._warned_off_plan and mostly_off_plan(state):
             self._warned_off_plan = True
+            # Short enough for the status line's two lines at 80 columns.
             warning = (
-                f"Most reported cells are off the plan checked against ({plan_checked(state)}):"
-                " if the robot follows another planner, pick it in Plan mode (F3, then d),"
-                " then n here plans anew"
+                f"Most cells are off the plan ({plan_checked(state)}): another planner?"
+                " Pick it in Plan mode (F3, then d), then n here plans anew"
             )
             self.say(warning, error=True)
             self.notify(warning, title="Off plan", severity="warning", timeout=10)
@@ -527,15 +529,16 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
     def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
         state = self.state
         linked = self.link is not None
-        if action == "command" and linked:
-            # Only what means something now: no resume while running, nothing once stopped.
-            return self.activity.allows(str(parameters[0]))
-        if action in ("reconnect", "disconnect", "command"):
+        if action == "command":
+            # Only what means something now: nothing without a link (c Connect comes
+            # first then), no resume while running, nothing once stopped.
+            return linked and self.activity.allows(str(parameters[0]))
+        if action in ("reconnect", "disconnect"):
             return linked or None
         if action == "export":
-            return (state is not None and state.remaining is not None) or None
+            return state is not None and state.remaining is not None
         if action in ("keep_obstacles", "discard_obstacles"):
-            return (state is not None and bool(state.obstacles)) or None
+            return state is not None and bool(state.obstacles)
         return True
 
     def action_connect(self) -> None:

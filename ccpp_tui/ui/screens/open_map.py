@@ -116,7 +116,7 @@ class OpenMapDialog(FormDialog[MapDocument]):
         yield Label("Importing a ROS map or an image:", classes="dialog-note")
         with Horizontal(classes="dialog-row"):
             yield Label("Resolution m/px ")
-            yield Input(_number(settings.resolution), id="resolution", placeholder="the YAML's")
+            yield Input(_number(settings.resolution), id="resolution", placeholder="YAML's")
             yield Label(" Cell size m ")
             yield Input(_number(settings.cell_size), id="cell-size")
         with Horizontal(classes="dialog-row"):

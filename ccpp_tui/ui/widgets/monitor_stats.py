@@ -116,7 +116,7 @@ def stats_rows(
 ) -> list[tuple[str, str]]:
     """(name, value) rows of the run's progress at time ``now`` (the link's clock)."""
     since = state.since_last(now)
-    robot = "-" if state.robot is None else f"{state.robot} heading {state.heading or '-'}"
+    robot = "-" if state.robot is None else f"{state.robot}, {state.heading or '-'}"
     found = len(state.obstacles)
     # Short rows, so that a 30-column side panel never cuts a number.
     rows = [
