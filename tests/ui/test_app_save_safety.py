@@ -117,7 +117,7 @@ async def test_a_save_asks_before_replacing_what_another_program_wrote(tmp_path:
         assert "Not saved: m.txt changed on disk" in status_text(pilot)
         await pilot.press("ctrl+s")
         await until(pilot, lambda: isinstance(pilot.app.screen, ChangedOnDiskDialog))
-        await pilot.click("#replace")
+        await pilot.click("#yes")
         await until(pilot, lambda: not screen_of(pilot).document.dirty)
         assert load_map(target).blocked.sum() == 1
         # Its own save is no change: the next one asks nothing.
@@ -137,7 +137,7 @@ async def test_the_quit_dialogs_save_asks_too_and_quits_once_replaced(tmp_path: 
         await pilot.press("s")
         await until(pilot, lambda: isinstance(pilot.app.screen, ChangedOnDiskDialog))
         assert app.return_code is None
-        await pilot.click("#replace")
+        await pilot.click("#yes")
         await until(pilot, lambda: app.return_code == 0)
     assert load_map(target).size == (4, 2)
 

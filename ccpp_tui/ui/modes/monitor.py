@@ -65,10 +65,16 @@ from ccpp_tui.ui.drawing.trail import Trail
 from ccpp_tui.ui.long_lived import freeze_long_lived
 from ccpp_tui.ui.monitor_run import PreparedRun, prepare_run
 from ccpp_tui.ui.navigation import MapNavigation
+from ccpp_tui.ui.screens.confirm import ConfirmDialog
 from ccpp_tui.ui.screens.connect import ConnectDialog
 from ccpp_tui.ui.widgets.legend import MONITOR_KEYS, Legend
 from ccpp_tui.ui.widgets.map_view import Layer, MapView
-from ccpp_tui.ui.widgets.monitor_stats import stats_rows
+from ccpp_tui.ui.widgets.monitor_stats import (
+    Activity,
+    mostly_off_plan,
+    plan_checked,
+    stats_rows,
+)
 
 #: lines the log keeps
 LOG_LINES = 1000
@@ -76,10 +82,16 @@ LOG_LINES = 1000
 STATS_INTERVAL = 0.25
 
 NOT_CONNECTED = "not connected: press c to connect"
-#: the status line's hint in Monitor mode: with no link, while connected, once disconnected
+#: the status line's hint in Monitor mode: with no link, once disconnected (while
+#: connected it says the robot's state: :meth:`MonitorPanel.hint`)
 HINT = "Monitor mode: c connects to the robot, ? lists every key"
-CONNECTED_HINT = "Monitor mode: connected; p pauses, g resumes, S stops, d disconnects"
 DISCONNECTED_HINT = "Monitor mode: disconnected; r reconnects, c connects to another port"
+#: what the status line says once a command is sent
+SENT = {
+    "PAUSE": "PAUSE sent: the robot holds where it is",
+    "RESUME": "RESUME sent: the robot goes on",
+    "STOP": "STOP sent: the robot ends its run",
+}
 
 
 class MonitorPanel(MapNavigation, Vertical, can_focus=True):
@@ -88,15 +100,17 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
     DEFAULT_CSS = Path(__file__).with_name("monitor.tcss").read_text(encoding="utf-8")
 
     BINDINGS: ClassVar[list[BindingType]] = [
-        Binding("c", "connect", "Connect", tooltip="Pick a port or type a URL, and connect"),
-        Binding("r", "reconnect", "Reconnect", tooltip="Drop the link and open it again now"),
-        Binding("d", "disconnect", "Disconnect", tooltip="Close the link; the coverage stays"),
+        # What the robot is doing first, then what to do with what it found (shown only
+        # once there is something: the key bar has room at 80 columns), then the link.
         Binding("p", "command('PAUSE')", "Pause", tooltip="Send PAUSE to the robot"),
         Binding("g", "command('RESUME')", "Resume", tooltip="Send RESUME to the robot"),
         Binding("S", "command('STOP')", "Stop", tooltip="Send STOP to the robot (shift+s)"),
         Binding("e", "export", "Export rest", tooltip="Write the replanned rest of the path (CSV)"),
-        Binding("k", "keep_obstacles", "Keep obstacles", tooltip="Add found obstacles to the map"),
-        Binding("x", "discard_obstacles", "Drop obstacles", tooltip="Forget the found obstacles"),
+        Binding("k", "keep_obstacles", "Keep found", tooltip="Add the found obstacles to the map"),
+        Binding("x", "discard_obstacles", "Drop found", tooltip="Forget the found obstacles"),
+        Binding("c", "connect", "Connect", tooltip="Pick a port or type a URL, and connect"),
+        Binding("r", "reconnect", "Reconnect", tooltip="Drop the link and open it again now"),
+        Binding("d", "disconnect", "Disconnect", tooltip="Close the link; the coverage stays"),
         Binding("f", "follow", "Follow", tooltip="Keep the robot in view, or stop following"),
         Binding("L", "toggle_log", "Log", tooltip="Hide or show the log of lines (shift+l)"),
         Binding("n", "new_run", "New run", tooltip="Forget this run's coverage; plan the map anew"),
@@ -201,6 +215,10 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
         self._decoder = decoder
         self._recorder = recorder
         self.state: CoverageState | None = None
+        #: what the robot is doing, as its lines and the commands sent tell
+        self.activity = Activity.WAITING
+        #: "most reports are off plan" was said for this run
+        self._warned_off_plan = False
         #: feeds a version-2 robot its path, on the link's thread; one per run, kept across links
         self.feeder: StreamFeeder | None = None
         self.link: RobotLink | None = None
@@ -275,6 +293,8 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
         self.state = run.state
         self.drawn_lines = run.state.lines
         self.feeder = run.feeder
+        self.activity = Activity.WAITING
+        self._warned_off_plan = False
         grid, plan = run.state.grid, run.state.plan
         if self.link is not None:
             self.link.session = self.feeder  # the link carries on, feeding the new run
@@ -420,8 +440,23 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
                 # A failure of background work: on the status line and as a notification.
                 self.say(item.line, error=True)
                 self.notify(visible(item.line), severity="warning", timeout=10, markup=False)
+        activity = self.activity.after(message.lines)
+        if activity is not self.activity:
+            self.activity = activity
+            self.refresh_bindings()
+            if activity is Activity.STOPPED:
+                self.say("The robot stopped its run: n starts a new run")
         if change.done:
             self.say(f"DONE: {state.coverage:.1%} of the planned cells reached")
+        if not self._warned_off_plan and mostly_off_plan(state):
+            self._warned_off_plan = True
+            # Short enough for the status line's two lines at 80 columns.
+            warning = (
+                f"Most cells are off the plan ({plan_checked(state)}): another planner?"
+                " Pick it in Plan mode (F3, then d), then n here plans anew"
+            )
+            self.say(warning, error=True)
+            self.notify(warning, title="Off plan", severity="warning", timeout=10)
         self.post_message(self.Updated(self, change))
 
     def _draw(self, change: CoverageChange, planned: Trail | None) -> None:
@@ -465,7 +500,10 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
         """What the status line says in Monitor mode: what the keys do in the link's state."""
         state = self.status.state if self.link is not None and self.status else None
         if state is LinkState.CONNECTED:
-            return CONNECTED_HINT
+            return (
+                f"Monitor mode: connected, robot {self.activity.value};"
+                f" {self.activity.keys()}, d disconnects"
+            )
         if state is LinkState.DISCONNECTED:
             return DISCONNECTED_HINT
         return HINT
@@ -476,7 +514,7 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
             return
         link = self.link
         now = link.now() if link is not None else state.last_t or 0.0
-        rows = stats_rows(state, now, self.feeder.status if self.feeder else None)
+        rows = stats_rows(state, now, self.feeder.status if self.feeder else None, self.activity)
         if self.dropped:
             rows.append(("dropped", f"{self.dropped:,} lines"))
         text = Text()
@@ -491,12 +529,16 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
     def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
         state = self.state
         linked = self.link is not None
-        if action in ("reconnect", "disconnect", "command"):
+        if action == "command":
+            # Only what means something now: nothing without a link (c Connect comes
+            # first then), no resume while running, nothing once stopped.
+            return linked and self.activity.allows(str(parameters[0]))
+        if action in ("reconnect", "disconnect"):
             return linked or None
         if action == "export":
-            return (state is not None and state.remaining is not None) or None
+            return state is not None and state.remaining is not None
         if action in ("keep_obstacles", "discard_obstacles"):
-            return (state is not None and bool(state.obstacles)) or None
+            return state is not None and bool(state.obstacles)
         return True
 
     def action_connect(self) -> None:
@@ -517,8 +559,27 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
                 self.link.reconnect()
 
     def action_disconnect(self) -> None:
-        if self.link is not None:
-            self.link.disconnect()
+        """Close the link; during a run (in Edit mode d was harmless), after asking."""
+        link = self.link
+        if link is None:
+            return
+        state = self.state
+        if state is None or state.covered == 0 or self.activity.over:
+            link.disconnect()
+            return
+
+        def answered(yes: bool | None) -> None:
+            if yes and self.link is link:
+                link.disconnect()
+
+        self.app.push_screen(
+            ConfirmDialog(
+                "Disconnect from the robot mid-run?",
+                "The robot is still on its run; the coverage so far stays, r reconnects.",
+                "Disconnect",
+            ),
+            answered,
+        )
 
     @on(Worker.StateChanged)
     def _worker_changed(self, event: Worker.StateChanged) -> None:
@@ -537,6 +598,11 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
     def action_command(self, command: str) -> None:
         if self.link is None or not self.link.send(command):
             self.say(f"{command} not sent: the robot is not connected", error=True)
+            return
+        self.activity = self.activity.sent(command)
+        self.say(f"{SENT[command]}; {self.activity.keys()}")
+        self.refresh_bindings()
+        self._show_stats()
 
     def action_follow(self) -> None:
         self.follow = not self.follow
@@ -568,9 +634,25 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
             self.post_message(self.KeepObstacles(cells))
 
     def action_discard_obstacles(self) -> None:
-        cells = self._change_obstacles("x", CoverageState.discard_obstacles)
-        if cells is not None:
-            self.say(f"{len(cells)} discovered obstacles thrown away; the map is unchanged")
+        """Forget the found obstacles, after asking (in Edit mode x was harmless)."""
+        state = self.state
+        if state is None or not state.obstacles:
+            return
+
+        def answered(yes: bool | None) -> None:
+            if yes and self.state is state:
+                cells = self._change_obstacles("x", CoverageState.discard_obstacles)
+                if cells is not None:
+                    self.say(f"{len(cells)} discovered obstacles thrown away; the map is unchanged")
+
+        self.app.push_screen(
+            ConfirmDialog(
+                f"Throw away the {len(state.obstacles)} discovered obstacles?",
+                "The run forgets them (k would have kept them in the map).",
+                "Throw away",
+            ),
+            answered,
+        )
 
     def _change_obstacles(
         self, key: str, change: Callable[[CoverageState], list[Cell]]
