@@ -148,10 +148,61 @@ def add_import_arguments(parser: argparse.ArgumentParser) -> None:
         default="occupied",
         help="whether unknown pixels block the robot (default %(default)s)",
     )
+    group.add_argument(
+        "--grid-angle",
+        type=grid_angle_argument,
+        metavar="auto|DEG",
+        help="turn the grid DEG degrees from the image's rows, or auto: the angle whose cells"
+        " cover the most free floor (default 0, the grid along the rows)",
+    )
+    group.add_argument(
+        "--grid-offset",
+        type=grid_offset_argument,
+        metavar="auto|X,Y",
+        help="shift the grid's lines X, Y metres along its axes, 0 up to a cell, or auto: the"
+        " shift whose cells cover the most (default 0,0, auto with --grid-angle)",
+    )
+
+
+AUTO = "auto"
+
+
+def grid_angle_argument(text: str) -> float | str:
+    """``auto`` or degrees, -360 to 360."""
+    if text == AUTO:
+        return AUTO
+    return bounded_number(float, -360, 360)(text)
+
+
+def grid_offset_argument(text: str) -> tuple[float, float] | str:
+    """``auto`` or ``X,Y``: two numbers of metres, each from 0 (checked against the cell later)."""
+    if text == AUTO:
+        return AUTO
+    parts = text.split(",")
+    number = bounded_number(float, 0, 100)
+    if len(parts) != 2:
+        raise argparse.ArgumentTypeError(
+            f"expected auto or X,Y (two numbers of metres), got {quoted(text)}"
+        )
+    return number(parts[0]), number(parts[1])
 
 
 def import_settings_from(args: argparse.Namespace) -> ImportSettings:
-    """The :class:`ImportSettings` the options name; raises :class:`InputError` for bad values."""
+    """The :class:`ImportSettings` the options name; raises :class:`InputError` for bad values.
+
+    ``--grid-offset`` left out is ``auto`` beside a ``--grid-angle``, else ``0,0``.
+    """
+    angle: float | str | None = getattr(args, "grid_angle", None)
+    given: tuple[float, float] | str | None = getattr(args, "grid_offset", None)
+    if given is None:
+        given = (0.0, 0.0) if angle is None else AUTO
+    offset = None if isinstance(given, str) else given
+    if offset is not None and max(offset) >= args.cell_size:
+        raise InputError(
+            "--grid-offset",
+            f"{offset[0]:g},{offset[1]:g}",
+            f"offsets below the cell size, {args.cell_size:g} m",
+        )
     settings = ImportSettings(
         cell_size=args.cell_size,
         robot_radius=args.robot_radius,
@@ -159,6 +210,8 @@ def import_settings_from(args: argparse.Namespace) -> ImportSettings:
         occupied_thresh=args.occupied_thresh,
         free_thresh=args.free_thresh,
         unknown_free=args.unknown == "free",
+        grid_angle=0.0 if angle is None else (None if angle == AUTO else float(angle)),
+        grid_offset=offset,
     )
     check_settings(settings)
     return settings
@@ -455,6 +508,13 @@ def add_export_arguments(parser: argparse.ArgumentParser) -> None:
         help="the frame_id of --ros-path and --geojson (default %(default)s)",
     )
     group.add_argument(
+        "--no-edges",
+        dest="edges",
+        action="store_false",
+        help="leave the edge passes along walls and furniture out of the metric path of an"
+        " occupancy map (--waypoints, --ros-path, --geojson, --png, floor_covered)",
+    )
+    group.add_argument(
         "--px-per-cell",
         type=bounded_number(int, 1, MAX_PICTURE_SIDE),
         metavar="N",
@@ -512,8 +572,15 @@ def check_picture_size(args: argparse.Namespace, grid: Grid) -> None:
         raise InputError("--px-per-cell", str(args.px_per_cell), str(error)) from None
 
 
-def write_exports(args: argparse.Namespace, plan: Plan, grid: Grid, robot: RobotModel) -> None:
-    """Write every file the export options ask for; notes go to stderr."""
+def write_exports(
+    args: argparse.Namespace, plan: Plan, grid: Grid, robot: RobotModel
+) -> PlanExport:
+    """Write every file the export options ask for; notes go to stderr.
+
+    Returns the export, whose metric path (:attr:`PlanExport.route`, with the
+    edge passes of an occupancy map unless ``--no-edges``) is made once for
+    all the files and the report.
+    """
     export = PlanExport(
         plan,
         grid,
@@ -521,9 +588,11 @@ def write_exports(args: argparse.Namespace, plan: Plan, grid: Grid, robot: Robot
         source=Path(args.map).name,
         frame_id=getattr(args, "frame_id", "map"),
         px_per_cell=getattr(args, "px_per_cell", None),
+        edges=getattr(args, "edges", True),
     )
     for fmt, target in asked_exports(args):
         with writing(target):
             note = write_export(fmt, export, target)
         if note is not None:
             print(f"ccpp-tui: note: {note}", file=sys.stderr)
+    return export

@@ -20,6 +20,8 @@ from ccpp_tui.commands.options import (
     robot_from,
     write_exports,
 )
+from ccpp_tui.floor.route import Route
+from ccpp_tui.floor.sweep import floor_covered
 from ccpp_tui.maps.grid import Grid
 from ccpp_tui.planner import Plan
 from ccpp_tui.planner.registry import DEFAULT_PLANNER, plan_with
@@ -39,13 +41,14 @@ def run(args: argparse.Namespace) -> int:
     check_picture_size(args, grid)
     robot = robot_from(args)
     plan = plan_with(args.planner, grid, start, args.order, robot)
-    write_exports(args, plan, grid, robot)
+    export = write_exports(args, plan, grid, robot)
+    floor = floor_fields(export.route)
     if args.json:
-        sys.stdout.writelines(plan.json_text(frame_fields(grid)))
+        sys.stdout.writelines(plan.json_text(frame_fields(grid) | floor))
         sys.stdout.write("\n")
     else:
         # With an export on standard output (--csv -), the table goes to stderr, out of its way.
-        table = summary_table(plan, args.map, grid, args.planner)
+        table = summary_table(plan, args.map, grid, args.planner, floor)
         Console(stderr=exports_to_stdout(args)).print(table)
     return 0
 
@@ -60,8 +63,30 @@ def frame_fields(grid: Grid) -> dict[str, object]:
     return data
 
 
+def floor_fields(route: Route) -> dict[str, object]:
+    """What the plan's JSON adds for a map with a floor: the share of it the metric path sweeps.
+
+    ``floor_covered`` sweeps the tool (a cell wide) along the whole metric
+    path, edge passes included; ``edge_passes`` counts them and
+    ``metric_length`` is the path's length in metres.
+    """
+    floor = route.frame.floor
+    if floor is None:
+        return {}
+    points = floor.from_map(route.points())
+    return {
+        "floor_covered": floor_covered(floor, points, route.frame.cell_size),
+        "edge_passes": len(route.excursions),
+        "metric_length": route.length(),
+    }
+
+
 def summary_table(
-    plan: Plan, source: str, grid: Grid | None = None, planner: str = DEFAULT_PLANNER
+    plan: Plan,
+    source: str,
+    grid: Grid | None = None,
+    planner: str = DEFAULT_PLANNER,
+    floor: dict[str, object] | None = None,
 ) -> Table:
     stats = plan.stats
     table = Table(
@@ -88,6 +113,10 @@ def summary_table(
         rows.append(("origin", f"({frame.origin_x:g}, {frame.origin_y:g}, {frame.yaw:g})"))
         if frame.free_area_covered is not None:
             rows.append(("free area covered", f"{frame.free_area_covered:.1%}"))
+    if floor:
+        rows.append(("floor covered", f"{floor['floor_covered']:.1%}"))
+        rows.append(("edge passes", f"{floor['edge_passes']:,}"))
+        rows.append(("metric path", f"{floor['metric_length']:,.1f} m"))
     for name, value in rows:
         table.add_row(name, value)
     return table

@@ -4,7 +4,10 @@ Every pose is a cell centre of the path, one per move (straight runs are not
 thinned: controllers such as Nav2's abort on sparse paths), in the grid's
 :class:`~ccpp_tui.maps.grid.MapFrame`; a grid without one (a text map) is taken
 at the origin with the robot model's cell size.  A pose's yaw is the heading
-of the move into its cell, and the start pose faces the first move.
+of the move into its cell, and the start pose faces the first move.  The
+edge passes of an imported map (:mod:`ccpp_tui.floor.edges`), given as
+``excursions``, are spliced in where they leave the path: their poses are
+``link`` (to and from a pass) and ``edge`` (along it), at most a cell apart.
 
 The formats are documented in ``docs/occupancy.md`` ("Export formats").  Each
 is made in pieces of :data:`BLOCK` poses and written as they come, so a path
@@ -15,14 +18,17 @@ from __future__ import annotations
 
 import json
 import os
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 
 import numpy as np
 
 from ccpp_tui.files import write_atomic
+from ccpp_tui.floor.route import EXCURSION_KINDS, CellPiece, Excursion, Route, excursion_yaws
 from ccpp_tui.maps.grid import Grid, MapFrame
 from ccpp_tui.planner import Plan
+
+Excursions = Sequence[Excursion]
 
 #: The waypoint CSV's header row.
 WAYPOINT_HEADER = "x,y,yaw,kind"
@@ -34,6 +40,19 @@ DECIMALS = 6
 def frame_of(grid: Grid, cell_size: float) -> MapFrame:
     """The grid's metric frame, or one at the origin with ``cell_size`` cells for a text map."""
     return grid.frame if grid.frame is not None else MapFrame(0.0, 0.0, 0.0, cell_size)
+
+
+def route_of(plan: Plan, grid: Grid, cell_size: float, edges: bool = True) -> Route:
+    """The plan's metric path: with edge passes (unless ``edges`` is false) for a grid imported
+    from an occupancy image and not edited since; its cells alone for any other."""
+    from ccpp_tui.floor.edges import with_edge_passes
+
+    frame = frame_of(grid, cell_size)
+    floor = frame.floor
+    cells = None if floor is None else floor.cells
+    if edges and floor is not None and cells is not None and np.array_equal(cells, ~grid.blocked):
+        return with_edge_passes(plan, frame, floor)
+    return Route(plan, frame)
 
 
 #: Grid steps (dx, dy) by heading code: east, north, west, south.
@@ -70,10 +89,6 @@ def poses(plan: Plan, frame: MapFrame) -> tuple[np.ndarray, np.ndarray]:
     return frame.centres(plan.xy), frame.headings(_STEPS)[heading_codes(plan.xy)]
 
 
-def _blocks(count: int) -> range:
-    return range(0, count, BLOCK)
-
-
 def _rounded(values: np.ndarray) -> list[float]:
     """``values`` rounded to :data:`DECIMALS` places as Python floats, ``-0.0`` made ``0.0``."""
     rounded: list[float] = (np.round(values, DECIMALS) + 0.0).tolist()
@@ -85,7 +100,32 @@ _NUMBER = f"{{:.{DECIMALS}f}}"
 _KIND_NAMES = np.array(["start", "greedy", "backtrack", "backtrack"], dtype=object)
 
 
-def iter_waypoints_csv(plan: Plan, frame: MapFrame) -> Iterator[str]:
+def pose_blocks(
+    plan: Plan, frame: MapFrame, excursions: Excursions = ()
+) -> Iterator[tuple[np.ndarray, np.ndarray, list[str], np.ndarray | None]]:
+    """The route's poses in blocks of at most :data:`BLOCK`: ``(xy, yaw, kinds, codes)``.
+
+    ``xy`` map-frame metres, ``yaw`` radians, ``kinds`` the kind names;
+    ``codes`` are the heading codes into :data:`_STEPS` for a block of cells,
+    ``None`` for a block of an excursion (whose yaws are any angle).
+    """
+    yaws = frame.headings(_STEPS)
+    kinds = np.frombuffer(plan.codes, dtype=np.uint8)
+    route = Route(plan, frame, list(excursions))
+    excursion_names = np.array(EXCURSION_KINDS, dtype=object)
+    for piece in route.pieces():
+        if isinstance(piece, CellPiece):
+            for start in range(piece.start, piece.stop, BLOCK):
+                stop = min(piece.stop, start + BLOCK)
+                codes = heading_codes(plan.xy, start, stop)
+                names = _KIND_NAMES[kinds[start:stop]].tolist()
+                yield frame.centres(plan.xy[start:stop]), yaws[codes], names, codes
+        else:
+            yaw = excursion_yaws(piece, route.cell_centre(piece.after))
+            yield piece.xy, yaw, excursion_names[piece.kinds].tolist(), None
+
+
+def iter_waypoints_csv(plan: Plan, frame: MapFrame, excursions: Excursions = ()) -> Iterator[str]:
     """The waypoint CSV in pieces: one row per pose, ``x,y,yaw,kind``.
 
     Metres, radians in (-pi, pi], the move kind.  Each piece is formatted
@@ -93,21 +133,15 @@ def iter_waypoints_csv(plan: Plan, frame: MapFrame) -> Iterator[str]:
     microseconds a row.
     """
     yield WAYPOINT_HEADER + "\n"
-    yaws = frame.headings(_STEPS)
-    kinds = np.frombuffer(plan.codes, dtype=np.uint8)
     row = ",".join([_NUMBER] * 3) + ",{}"
-    for start in _blocks(len(plan.xy)):
-        stop = min(len(plan.xy), start + BLOCK)
-        xy = frame.centres(plan.xy[start:stop])
-        yaw = yaws[heading_codes(plan.xy, start, stop)]
-        names = _KIND_NAMES[kinds[start:stop]].tolist()
+    for xy, yaw, names, _codes in pose_blocks(plan, frame, excursions):
         rows = map(row.format, _rounded(xy[:, 0]), _rounded(xy[:, 1]), _rounded(yaw), names)
         yield "\n".join(rows) + "\n"
 
 
-def format_waypoints_csv(plan: Plan, frame: MapFrame) -> str:
+def format_waypoints_csv(plan: Plan, frame: MapFrame, excursions: Excursions = ()) -> str:
     """:func:`iter_waypoints_csv` as one string."""
-    return "".join(iter_waypoints_csv(plan, frame))
+    return "".join(iter_waypoints_csv(plan, frame, excursions))
 
 
 def check_frame_id(frame_id: str) -> str:
@@ -122,14 +156,20 @@ def check_frame_id(frame_id: str) -> str:
 ARGUMENT_LIMIT = 128 * 1024
 
 
-def iter_ros_path(plan: Plan, frame: MapFrame, frame_id: str = DEFAULT_FRAME_ID) -> Iterator[str]:
+def iter_ros_path(
+    plan: Plan,
+    frame: MapFrame,
+    frame_id: str = DEFAULT_FRAME_ID,
+    excursions: Excursions = (),
+) -> Iterator[str]:
     """A ``nav_msgs/msg/Path`` as YAML, in pieces, as ``ros2 topic pub`` takes it.
 
     The stamps are zero ("the latest transform" to tf); each pose's
     orientation is the quaternion of its yaw about z.  One pose a line in
-    flow style; the header and the four orientations are written once as
-    YAML anchors and repeated as aliases, which YAML readers (ros2cli's
-    PyYAML among them) expand, so the file stays about half as long.
+    flow style; the header and the four orientations of the cell moves are
+    written once as YAML anchors and repeated as aliases, which YAML readers
+    (ros2cli's PyYAML among them) expand, so the file stays about half as
+    long.  An edge pass's poses, of any heading, spell their own.
     """
     name = json.dumps(check_frame_id(frame_id))  # a JSON string is a YAML string
     yield f"header: &h {{frame_id: {name}, stamp: {{sec: 0, nanosec: 0}}}}\nposes:"
@@ -144,31 +184,41 @@ def iter_ros_path(plan: Plan, frame: MapFrame, frame_id: str = DEFAULT_FRAME_ID)
         f"- {{{{header: *h, pose: {{{{position: {{{{x: {_NUMBER}, y: {_NUMBER}, z: 0.0}}}},"
         " orientation: {}}}}}"
     )
+    quaternion = f"{{{{x: 0.0, y: 0.0, z: {_NUMBER}, w: {_NUMBER}}}}}"
     anchored: set[int] = set()
-    for start in _blocks(len(plan.xy)):
-        stop = min(len(plan.xy), start + BLOCK)
-        codes = heading_codes(plan.xy, start, stop)
-        orientation = aliases[codes]
-        for k in set(range(4)) - anchored:
-            # Each heading's quaternion is written out, as an anchor, where it first occurs.
-            first = np.flatnonzero(codes == k)[:1]
-            if len(first):
-                anchored.add(k)
-                orientation[first] = (
-                    f"&q{k} {{x: 0.0, y: 0.0, z: {_NUMBER.format(z[k])},"
-                    f" w: {_NUMBER.format(w[k])}}}"
-                )
-        xy = frame.centres(plan.xy[start:stop])
+    for xy, yaws, _names, codes in pose_blocks(plan, frame, excursions):
+        if codes is None:
+            orientation = np.array(
+                list(
+                    map(quaternion.format, _rounded(np.sin(yaws / 2)), _rounded(np.cos(yaws / 2)))
+                ),
+                dtype=object,
+            )
+        else:
+            orientation = aliases[codes]
+            for k in set(range(4)) - anchored:
+                # Each heading's quaternion is written out, as an anchor, where it first occurs.
+                first = np.flatnonzero(codes == k)[:1]
+                if len(first):
+                    anchored.add(k)
+                    orientation[first] = f"&q{k} " + quaternion.format(z[k], w[k])
         lines = map(pose.format, _rounded(xy[:, 0]), _rounded(xy[:, 1]), orientation.tolist())
         yield "\n".join(lines) + "\n"
 
 
-def format_ros_path(plan: Plan, frame: MapFrame, frame_id: str = DEFAULT_FRAME_ID) -> str:
+def format_ros_path(
+    plan: Plan, frame: MapFrame, frame_id: str = DEFAULT_FRAME_ID, excursions: Excursions = ()
+) -> str:
     """:func:`iter_ros_path` as one string."""
-    return "".join(iter_ros_path(plan, frame, frame_id))
+    return "".join(iter_ros_path(plan, frame, frame_id, excursions))
 
 
-def iter_geojson(plan: Plan, frame: MapFrame, frame_id: str = DEFAULT_FRAME_ID) -> Iterator[str]:
+def iter_geojson(
+    plan: Plan,
+    frame: MapFrame,
+    frame_id: str = DEFAULT_FRAME_ID,
+    excursions: Excursions = (),
+) -> Iterator[str]:
     """The path as a LineString and the covered cells' outline as a MultiPolygon, in pieces.
 
     Coordinates are ``[x, y]`` metres in the map frame, *not* WGS84 longitude
@@ -181,8 +231,9 @@ def iter_geojson(plan: Plan, frame: MapFrame, frame_id: str = DEFAULT_FRAME_ID) 
     polygons = [
         [_ring_coordinates(ring, frame) for ring in polygon] for polygon in outline(covered)
     ]
-    cells = plan.xy if len(plan.xy) > 1 else np.concatenate((plan.xy, plan.xy))
-    # (A LineString needs two positions: a robot that stands still gives its cell twice.)
+    # A LineString needs two positions: a robot that stands still gives its cell twice.
+    poses = Route(plan, frame, list(excursions)).poses
+    doubled = poses == 1
     collection = {
         "type": "FeatureCollection",
         "ccpp_frame": {
@@ -194,7 +245,12 @@ def iter_geojson(plan: Plan, frame: MapFrame, frame_id: str = DEFAULT_FRAME_ID) 
         "features": [
             {
                 "type": "Feature",
-                "properties": {"name": "path", "poses": len(cells), "moves": plan.stats.moves},
+                "properties": {
+                    "name": "path",
+                    "poses": 2 if doubled else poses,
+                    "moves": plan.stats.moves,
+                    "edge_passes": len(excursions),
+                },
                 "geometry": {"type": "LineString", "coordinates": _PLACEHOLDER},
             },
             {
@@ -207,16 +263,20 @@ def iter_geojson(plan: Plan, frame: MapFrame, frame_id: str = DEFAULT_FRAME_ID) 
     before, after = json.dumps(collection, separators=(",", ":")).split(json.dumps(_PLACEHOLDER), 1)
     # The path's positions are formatted block by block rather than built as lists for json.
     yield before + "["
-    for start in _blocks(len(cells)):
-        xy = frame.centres(cells[start : start + BLOCK])
-        text = ",".join(map(_POSITION.format, _rounded(xy[:, 0]), _rounded(xy[:, 1])))
-        yield ("," if start else "") + text
+    separator = ""
+    for xy, _yaw, _names, _codes in pose_blocks(plan, frame, excursions):
+        if doubled:
+            xy = np.concatenate((xy, xy))
+        yield separator + ",".join(map(_POSITION.format, _rounded(xy[:, 0]), _rounded(xy[:, 1])))
+        separator = ","
     yield "]" + after + "\n"
 
 
-def format_geojson(plan: Plan, frame: MapFrame, frame_id: str = DEFAULT_FRAME_ID) -> str:
+def format_geojson(
+    plan: Plan, frame: MapFrame, frame_id: str = DEFAULT_FRAME_ID, excursions: Excursions = ()
+) -> str:
     """:func:`iter_geojson` as one string."""
-    return "".join(iter_geojson(plan, frame, frame_id))
+    return "".join(iter_geojson(plan, frame, frame_id, excursions))
 
 
 #: Stands for the path's positions in the JSON text; a frame id cannot hold a NUL.
@@ -329,20 +389,27 @@ def _contains(ring: np.ndarray, point: tuple[float, float]) -> bool:
     return bool(np.count_nonzero(crosses & (at > px)) % 2)
 
 
-def write_waypoints_csv(plan: Plan, frame: MapFrame, path: str | os.PathLike[str]) -> None:
+def write_waypoints_csv(
+    plan: Plan, frame: MapFrame, path: str | os.PathLike[str], excursions: Excursions = ()
+) -> None:
     """Write :func:`iter_waypoints_csv` atomically, a piece at a time."""
-    write_atomic(Path(path), (piece.encode("ascii") for piece in iter_waypoints_csv(plan, frame)))
+    pieces = iter_waypoints_csv(plan, frame, excursions)
+    write_atomic(Path(path), (piece.encode("ascii") for piece in pieces))
 
 
 def write_ros_path(
-    plan: Plan, frame: MapFrame, path: str | os.PathLike[str], frame_id: str = DEFAULT_FRAME_ID
+    plan: Plan,
+    frame: MapFrame,
+    path: str | os.PathLike[str],
+    frame_id: str = DEFAULT_FRAME_ID,
+    excursions: Excursions = (),
 ) -> int:
     """Write :func:`iter_ros_path` atomically; returns the file's size in bytes."""
     size = 0
 
     def pieces() -> Iterator[bytes]:
         nonlocal size
-        for piece in iter_ros_path(plan, frame, frame_id):
+        for piece in iter_ros_path(plan, frame, frame_id, excursions):
             data = piece.encode("utf-8")
             size += len(data)
             yield data
@@ -352,9 +419,12 @@ def write_ros_path(
 
 
 def write_geojson(
-    plan: Plan, frame: MapFrame, path: str | os.PathLike[str], frame_id: str = DEFAULT_FRAME_ID
+    plan: Plan,
+    frame: MapFrame,
+    path: str | os.PathLike[str],
+    frame_id: str = DEFAULT_FRAME_ID,
+    excursions: Excursions = (),
 ) -> None:
     """Write :func:`iter_geojson` atomically, a piece at a time."""
-    write_atomic(
-        Path(path), (piece.encode("utf-8") for piece in iter_geojson(plan, frame, frame_id))
-    )
+    pieces = iter_geojson(plan, frame, frame_id, excursions)
+    write_atomic(Path(path), (piece.encode("utf-8") for piece in pieces))

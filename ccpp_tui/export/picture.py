@@ -24,6 +24,9 @@ from typing import Any
 import numpy as np
 
 from ccpp_tui.files import write_atomic
+from ccpp_tui.floor.edges import grid_units
+from ccpp_tui.floor.route import Route
+from ccpp_tui.floor.sweep import swept_pixels
 from ccpp_tui.maps.grid import Grid, MapFrame
 from ccpp_tui.planner import Plan
 from ccpp_tui.planner.plan import BACK_REVISIT
@@ -50,6 +53,13 @@ BACKTRACK: RGB = (235, 115, 15)
 START: RGB = (20, 160, 60)
 END: RGB = (205, 30, 30)
 TEXT: RGB = (20, 20, 20)
+#: The real floor under an imported map's cells: swept by the tool, missed, blocked.
+SWEPT: RGB = (198, 234, 206)
+MISSED: RGB = (255, 214, 140)
+BLOCKED_FLOOR: RGB = (96, 96, 104)
+EDGE_PASS: RGB = (150, 55, 190)
+#: The floor is painted pixel by pixel up to pictures of this many map pixels.
+_FLOOR_PIXELS = 1 << 24
 
 
 def auto_px_per_cell(width: int, height: int) -> int:
@@ -78,8 +88,14 @@ def render_plan(
     title: str = "",
     px_per_cell: int | None = None,
     frame: MapFrame | None = None,
+    route: Route | None = None,
 ) -> Any:
-    """The picture as a Pillow ``Image`` (RGB).  ``frame`` adds the metric facts to the legend."""
+    """The picture as a Pillow ``Image`` (RGB).  ``frame`` adds the metric facts to the legend.
+
+    ``route``, the metric path of a map imported from an image, adds its edge
+    passes and the real floor under the cells: swept by the tool along the
+    whole path, missed, or blocked.
+    """
     from PIL import Image, ImageDraw
 
     if grid.size != (plan.width, plan.height):
@@ -94,15 +110,24 @@ def render_plan(
     margin = max(10, font_size)
     cells = plan.xy
     backtracking = np.frombuffer(plan.codes, dtype=np.uint8) >= BACK_REVISIT
-    legend = _legend_lines(plan, title, frame)
+    floor = None if route is None else route.frame.floor
+    swept = None
+    if route is not None and floor is not None:
+        swept = swept_pixels(floor, floor.from_map(route.points()), route.frame.cell_size / 2)
+    legend = _legend_lines(plan, title, frame, None if swept is None or floor is None else (
+        np.count_nonzero(swept & floor.passable) / max(1, floor.free_pixels)
+    ))  # fmt: skip
     line_h = round(font_size * 1.35)
     probe = ImageDraw.Draw(Image.new("RGB", (1, 1)))
     content_w = max([map_w] + [_text_w(probe, line, font) for line in legend])
-    swatches = _swatch_layout(probe, font, font_size, line_h, content_w)
+    kinds = _SWATCHES + (_FLOOR_SWATCHES if swept is not None else ())
+    swatches = _swatch_layout(probe, font, font_size, line_h, content_w, kinds)
     swatch_rows = 1 + max(row for row, _, _, _ in swatches)
     legend_h = line_h * (len(legend) + swatch_rows) + margin // 2
     canvas = Image.new("RGB", (content_w + 2 * margin, map_h + legend_h + 2 * margin), WHITE)
     cell_image = _cell_raster(plan, grid, backtracking, scale)
+    if route is not None and swept is not None and map_w * map_h <= _FLOOR_PIXELS:
+        _paint_floor(cell_image, route, swept, grid.height, scale)
     canvas.paste(Image.fromarray(cell_image), (margin, margin))
     draw = ImageDraw.Draw(canvas)
     draw.rectangle(
@@ -111,6 +136,8 @@ def render_plan(
     centres = _centres(cells, grid.height, scale, margin)
     if scale >= 3:
         _draw_path(draw, centres, backtracking, max(1, round(scale / 6)), joint=scale >= 12)
+    if route is not None:
+        _draw_edge_passes(draw, route, grid.height, scale, margin, max(1, round(scale / 6)))
     marker = max(scale * 0.36, max(map_w, map_h) / 120, 4.0)
     _draw_arrows(draw, centres, backtracking, scale, marker)
     _draw_ends(draw, centres, marker)
@@ -128,9 +155,10 @@ def picture_bytes(
     title: str = "",
     px_per_cell: int | None = None,
     frame: MapFrame | None = None,
+    route: Route | None = None,
 ) -> bytes:
     """:func:`render_plan` encoded as PNG."""
-    image = render_plan(plan, grid, title=title, px_per_cell=px_per_cell, frame=frame)
+    image = render_plan(plan, grid, title=title, px_per_cell=px_per_cell, frame=frame, route=route)
     out = io.BytesIO()
     image.save(out, format="PNG", optimize=False, compress_level=6)
     return out.getvalue()
@@ -144,9 +172,10 @@ def write_plan_png(
     title: str = "",
     px_per_cell: int | None = None,
     frame: MapFrame | None = None,
+    route: Route | None = None,
 ) -> None:
     """Write :func:`render_plan` to ``path`` as PNG, atomically."""
-    data = picture_bytes(plan, grid, title=title, px_per_cell=px_per_cell, frame=frame)
+    data = picture_bytes(plan, grid, title=title, px_per_cell=px_per_cell, frame=frame, route=route)
     write_atomic(Path(path), data)
 
 
@@ -177,6 +206,47 @@ def _cell_raster(plan: Plan, grid: Grid, backtracking: np.ndarray, scale: int) -
         free = np.repeat(np.repeat(~grid.blocked[::-1], scale, axis=0), scale, axis=1)
         image[lines & free] = GRID_LINE
     return image
+
+
+def _paint_floor(
+    image: np.ndarray, route: Route, swept: np.ndarray, height: int, scale: int
+) -> None:
+    """Paint each pixel of the map's picture by the floor pixel under it: swept, missed, or
+    blocked (``image`` is the cell raster, top row first)."""
+    floor = route.frame.floor
+    assert floor is not None
+    rows, columns = image.shape[:2]
+    xs = (np.arange(columns) + 0.5) / scale
+    for top in range(0, rows, 256):
+        band = np.arange(top, min(rows, top + 256))
+        ys = height - (band + 0.5) / scale
+        grid = np.column_stack((np.tile(xs, len(band)), np.repeat(ys, columns)))
+        pixel = np.floor(floor.from_map(route.frame.points(grid)) / floor.resolution)
+        pixel = pixel.astype(np.intp)
+        floor_h, floor_w = floor.shape
+        on = (pixel[:, 0] >= 0) & (pixel[:, 0] < floor_w) & (pixel[:, 1] >= 0)
+        on &= pixel[:, 1] < floor_h
+        passable = np.zeros(len(grid), dtype=bool)
+        hit = np.zeros(len(grid), dtype=bool)
+        passable[on] = floor.passable[pixel[on, 1], pixel[on, 0]]
+        hit[on] = swept[pixel[on, 1], pixel[on, 0]]
+        colour = np.empty((len(grid), 3), dtype=np.uint8)
+        colour[:] = BLOCKED_FLOOR
+        colour[passable & hit] = SWEPT
+        colour[passable & ~hit] = MISSED
+        image[band[0] : band[-1] + 1] = colour.reshape(len(band), columns, 3)
+
+
+def _draw_edge_passes(
+    draw: Any, route: Route, height: int, scale: int, margin: int, width: int
+) -> None:
+    """Each excursion's links and pass as a line from the cell it leaves, back to it."""
+    for excursion in route.excursions:
+        points = np.concatenate((route.cell_centre(excursion.after)[None], excursion.xy))
+        grid = grid_units(route.frame, points)
+        x = margin + grid[:, 0] * scale - 0.5
+        y = margin + (height - grid[:, 1]) * scale - 0.5
+        draw.line(list(zip(x.tolist(), y.tolist(), strict=True)), fill=EDGE_PASS, width=width)
 
 
 def _centres(cells: np.ndarray, height: int, scale: int, margin: int) -> np.ndarray:
@@ -279,9 +349,16 @@ _SWATCHES: tuple[tuple[str, RGB], ...] = (
     ("unreachable", UNREACHABLE),
     ("covered", COVERED),
 )
+_FLOOR_SWATCHES: tuple[tuple[str, RGB], ...] = (
+    ("edge pass", EDGE_PASS),
+    ("swept floor", SWEPT),
+    ("missed floor", MISSED),
+)
 
 
-def _legend_lines(plan: Plan, title: str, frame: MapFrame | None) -> list[str]:
+def _legend_lines(
+    plan: Plan, title: str, frame: MapFrame | None, floor_covered: float | None = None
+) -> list[str]:
     stats = plan.stats
     lines = [
         f"{title + ': ' if title else ''}{plan.width} x {plan.height} cells, start"
@@ -295,20 +372,29 @@ def _legend_lines(plan: Plan, title: str, frame: MapFrame | None) -> list[str]:
             f"cells {frame.cell_size:g} m",
             f"origin ({frame.origin_x:g}, {frame.origin_y:g}, {frame.yaw:g} rad)",
         ]
+        if frame.angle:
+            facts.append(f"grid turned {frame.angle:g} deg")
         if frame.free_area_covered is not None:
             facts.append(f"free area covered {frame.free_area_covered:.1%}")
+        if floor_covered is not None:
+            facts.append(f"floor covered {floor_covered:.1%}")
         facts.append(f"about {stats.drive_seconds / 60:,.1f} min of driving")
         lines.append(", ".join(facts))
     return lines
 
 
 def _swatch_layout(
-    draw: Any, font: Any, font_size: int, line_h: int, width: int
+    draw: Any,
+    font: Any,
+    font_size: int,
+    line_h: int,
+    width: int,
+    kinds: tuple[tuple[str, RGB], ...] = _SWATCHES,
 ) -> list[tuple[int, int, str, RGB]]:
     """``(row, x, label, colour)`` of each legend swatch, wrapped to ``width`` pixels."""
     placed = []
     row = x = 0
-    for label, colour in _SWATCHES:
+    for label, colour in kinds:
         item_w = round(font_size * 1.2) + _text_w(draw, label, font) + font_size
         if x > 0 and x + item_w > width:
             row, x = row + 1, 0

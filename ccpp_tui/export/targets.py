@@ -26,11 +26,13 @@ from __future__ import annotations
 import os
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 
 from ccpp_tui.errors import InputError, quoted
 from ccpp_tui.export import arduino, metres, picture, plan_csv
 from ccpp_tui.files import STDOUT_NAMES, check_output, check_writable, same_file
+from ccpp_tui.floor.route import Route
 from ccpp_tui.maps.grid import Grid, MapFrame
 from ccpp_tui.planner import Plan, RobotModel
 
@@ -41,7 +43,8 @@ class PlanExport:
 
     ``source`` names the map in headers and pictures; ``frame_id`` is the frame
     of the ROS path and GeoJSON; ``px_per_cell`` the picture's scale (``None``:
-    from the map's size).
+    from the map's size); ``edges``: whether the metric path of a map imported
+    from an image takes edge passes (``--no-edges`` says no).
     """
 
     plan: Plan
@@ -50,6 +53,12 @@ class PlanExport:
     source: str
     frame_id: str = "map"
     px_per_cell: int | None = None
+    edges: bool = True
+
+    @cached_property
+    def route(self) -> Route:
+        """The metric path the formats in metres write, made once for all of them."""
+        return metres.route_of(self.plan, self.grid, self.robot.cell_size, self.edges)
 
 
 #: A writer: writes ``export`` to the target and returns a note for the user, or ``None``.
@@ -91,12 +100,14 @@ def _frame(export: PlanExport) -> MapFrame:
 
 
 def _write_waypoints(export: PlanExport, target: str) -> None:
-    metres.write_waypoints_csv(export.plan, _frame(export), target)
+    route = export.route
+    metres.write_waypoints_csv(export.plan, _frame(export), target, route.excursions)
     return None
 
 
 def _write_ros_path(export: PlanExport, target: str) -> str | None:
-    size = metres.write_ros_path(export.plan, _frame(export), target, export.frame_id)
+    excursions = export.route.excursions
+    size = metres.write_ros_path(export.plan, _frame(export), target, export.frame_id, excursions)
     if size <= metres.ARGUMENT_LIMIT:
         return None
     return (
@@ -107,7 +118,8 @@ def _write_ros_path(export: PlanExport, target: str) -> str | None:
 
 
 def _write_geojson(export: PlanExport, target: str) -> None:
-    metres.write_geojson(export.plan, _frame(export), target, export.frame_id)
+    excursions = export.route.excursions
+    metres.write_geojson(export.plan, _frame(export), target, export.frame_id, excursions)
     return None
 
 
@@ -119,6 +131,7 @@ def _write_png(export: PlanExport, target: str) -> None:
         title=export.source,
         px_per_cell=export.px_per_cell,
         frame=export.grid.frame,
+        route=export.route if export.grid.frame is not None else None,
     )
     return None
 

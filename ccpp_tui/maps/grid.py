@@ -14,6 +14,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ccpp_tui.floor.model import Floor
+
 Cell = tuple[int, int]
 
 #: The largest width or height a map may have.  4096x4096 is 16.7 M cells,
@@ -30,7 +32,11 @@ class MapFrame:
     its lower-left pixel; the grid's x axis points along ``yaw``.  Cells are
     squares of ``cell_size`` metres.  ``free_area_covered`` is the fraction
     of the source image's free area that the free cells covered when the map
-    was imported (``None`` when not measured).
+    was imported (``None`` when not measured).  ``floor`` is the image's
+    pixels under the grid, for the edge passes and ``floor_covered``
+    (``None`` for a grid that was not cut from an image).  ``angle`` is the
+    grid's turn from the image's rows in degrees (``--grid-angle``), already
+    part of ``yaw``.
     """
 
     origin_x: float
@@ -38,6 +44,8 @@ class MapFrame:
     yaw: float
     cell_size: float
     free_area_covered: float | None = None
+    floor: Floor | None = field(default=None, compare=False, repr=False)
+    angle: float = 0.0
 
     def centres(self, cells: np.ndarray) -> np.ndarray:
         """Map-frame ``(x, y)`` metres of the centres of ``(n, 2)`` grid cells ``(x, y)``."""
@@ -59,11 +67,15 @@ class MapFrame:
         return np.arctan2(np.sin(yaw), np.cos(yaw))
 
     def to_json(self) -> dict[str, object]:
-        """``{"origin": [x, y, yaw], "cell_size": m}``, as ``plan --json`` reports it."""
-        return {
+        """``{"origin": [x, y, yaw], "cell_size": m, "angle": degrees}``, as ``plan --json``
+        reports it (``angle`` only for a grid cut from an image)."""
+        data: dict[str, object] = {
             "origin": [self.origin_x, self.origin_y, self.yaw],
             "cell_size": self.cell_size,
         }
+        if self.floor is not None:
+            data["angle"] = self.angle
+        return data
 
 
 @dataclass(eq=False)

@@ -45,6 +45,7 @@ count).  Space outside the image is unknown.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import sys
 from collections.abc import Callable
@@ -55,6 +56,16 @@ from typing import BinaryIO
 import numpy as np
 
 from ccpp_tui.errors import InputError, MapError
+from ccpp_tui.floor.footprint import footprint_free
+from ccpp_tui.floor.model import Floor
+from ccpp_tui.floor.placement import (
+    Placement,
+    best_placement,
+    covered_share,
+    free_cells,
+    lay,
+    without_touching_moves,
+)
 from ccpp_tui.maps.grid import MAX_SIDE, Grid, MapFrame
 from ccpp_tui.maps.image import GreyImage, read_grey
 from ccpp_tui.maps.ros_yaml import RAW, TRINARY, MapYaml, read_map_yaml
@@ -95,6 +106,10 @@ class ImportSettings:
     ``robot_radius`` ``None`` is half the cell size.  ``resolution`` is for
     plain images only (a YAML gives its own).  ``occupied_thresh`` and
     ``free_thresh``, when given, override the YAML's or the saver's.
+    ``grid_angle`` (degrees) and ``grid_offset`` (metres along the grid's
+    axes) place the grid on the image; ``None`` is ``auto``, the placement
+    whose cells cover the most free floor.  At ``0`` and ``(0, 0)`` the
+    grid is laid from the image's corner along its rows.
     """
 
     cell_size: float = 0.25
@@ -103,6 +118,13 @@ class ImportSettings:
     occupied_thresh: float | None = None
     free_thresh: float | None = None
     unknown_free: bool = False
+    grid_angle: float | None = 0.0
+    grid_offset: tuple[float, float] | None = (0.0, 0.0)
+
+    @property
+    def placed(self) -> bool:
+        """Whether the grid is placed other than from the image's corner along its rows."""
+        return self.grid_angle != 0.0 or self.grid_offset != (0.0, 0.0)
 
     @property
     def radius(self) -> float:
@@ -121,6 +143,15 @@ class ImportSettings:
             ("--free-thresh", self.free_thresh),
         )
         given = [f"{option} {value:g}" for option, value in values if value is not None]
+        if self.grid_angle != 0.0:
+            given.append(
+                f"--grid-angle {'auto' if self.grid_angle is None else f'{self.grid_angle:g}'}"
+            )
+        if self.grid_offset != (0.0, 0.0):
+            offset = self.grid_offset
+            given.append(
+                f"--grid-offset {'auto' if offset is None else f'{offset[0]:g},{offset[1]:g}'}"
+            )
         return given + (["--unknown free"] if self.unknown_free else [])
 
 
@@ -212,87 +243,6 @@ def grid_shape(pixels: tuple[int, int], cells_per_pixel: float) -> tuple[int, in
     columns = math.floor(width * cells_per_pixel + 1e-9)
     rows = math.floor(height * cells_per_pixel + 1e-9)
     return columns, rows
-
-
-def footprint_free(
-    blocking: np.ndarray,
-    cell_px: float,
-    radius_px: float,
-    outside_blocks: bool,
-    shape: tuple[int, int],
-) -> np.ndarray:
-    """Which cells the robot fits in: ``(rows, columns)`` bools, row 0 at the bottom.
-
-    ``blocking`` is the ``(height, width)`` mask of pixels the robot must not
-    touch, row 0 at the *bottom*.  Lengths are in pixels: cells are
-    ``cell_px`` wide and laid from the lower-left corner, the robot is a disc
-    of radius ``radius_px`` on a cell's centre.  A cell is free when no
-    blocking pixel's square is closer than ``radius_px`` to its centre
-    (``outside_blocks``: nor the space around the image).
-
-    For each cell column the horizontal gap from the centre to the nearest
-    blocking pixel of a pixel row comes from running maxima and minima of
-    the blocking columns (O(pixels)); a cell then takes the least
-    ``gap ** 2 + dy ** 2`` over the rows within reach, one row offset at a
-    time across all cells at once.
-    """
-    columns, rows = shape
-    width = blocking.shape[1]
-    cx = (np.arange(columns) + 0.5) * cell_px
-    cy = (np.arange(rows) + 0.5) * cell_px
-    pixel_column = np.minimum(np.floor(cx).astype(np.intp), width - 1)
-    lowest = np.floor(cy - radius_px).astype(np.intp)
-    highest = np.floor(cy + radius_px).astype(np.intp)
-    reach = int((highest - lowest).max()) + 1
-    limit = radius_px * radius_px
-    free = np.ones((rows, columns), dtype=bool)
-    rows_per_chunk = max(1, int(_PIXELS_PER_CHUNK // (width * (cell_px + 2 * radius_px + 2))))
-    for first in range(0, rows, rows_per_chunk):
-        chunk = slice(first, min(rows, first + rows_per_chunk))
-        base = int(lowest[chunk][0])
-        stop = int(lowest[chunk][-1]) + reach
-        gaps = _row_gaps(blocking, base, stop, pixel_column, cx, outside_blocks)
-        centre_y = cy[chunk]
-        for offset in range(reach):
-            pixel_row = lowest[chunk] + offset
-            dy = np.maximum(0.0, np.maximum(pixel_row - centre_y, centre_y - (pixel_row + 1)))
-            reached = gaps[pixel_row - base] ** 2 + (dy * dy)[:, None] < limit
-            free[chunk] &= ~reached
-    return free
-
-
-def _row_gaps(
-    blocking: np.ndarray,
-    start: int,
-    stop: int,
-    pixel_column: np.ndarray,
-    cx: np.ndarray,
-    outside_blocks: bool,
-) -> np.ndarray:
-    """For pixel rows ``start..stop-1`` (any may lie outside the image) and each cell column,
-    the horizontal distance from the cell centre ``cx`` to the nearest blocking pixel square."""
-    height, width = blocking.shape
-    outside = 0.0 if outside_blocks else np.inf
-    gaps = np.full((stop - start, len(cx)), outside)
-    inside = slice(max(start, 0), min(stop, height))
-    if inside.start >= inside.stop:
-        return gaps
-    band = blocking[inside]
-    index = np.arange(width)
-    # Last blocking column at or left of each column (-1: none), first at or right of it (width).
-    left = np.maximum.accumulate(np.where(band, index, -1), axis=1)[:, pixel_column]
-    right = np.minimum.accumulate(np.where(band, index, width)[:, ::-1], axis=1)[:, ::-1]
-    right = right[:, pixel_column]
-    # Without a blocking pixel, the gap runs to the image's edge (beyond it: outside).
-    to_left = cx - (left + 1)
-    to_right = right - cx
-    if not outside_blocks:
-        to_left = np.where(left < 0, np.inf, to_left)
-        to_right = np.where(right >= width, np.inf, to_right)
-    gaps[inside.start - start : inside.stop - start] = np.maximum(
-        0.0, np.minimum(to_left, to_right)
-    )
-    return gaps
 
 
 def free_area_covered(passable: np.ndarray, free: np.ndarray, cell_px: float) -> float:
@@ -470,9 +420,21 @@ def _to_grid(
         blocking |= bottom_up == UNKNOWN
     cell_px = cell_size / resolution
     radius = settings.radius
-    free = footprint_free(
-        blocking, cell_px, radius / resolution, not settings.unknown_free, (columns, rows)
-    )
+    floor = Floor(~blocking, resolution, meta.origin, radius, not settings.unknown_free)
+    placement = _placement(floor, settings)
+    if placement is None:
+        free = footprint_free(
+            blocking, cell_px, radius / resolution, not settings.unknown_free, (columns, rows)
+        )
+        free = _moves_clear(floor, free, cell_size, blocking)
+    else:
+        if max(placement.columns, placement.rows) > MAX_SIDE:
+            raise MapError(
+                source,
+                f"a turned grid of {placement.columns}x{placement.rows} cells of {cell_size:g} m",
+                f"at most {MAX_SIDE} cells a side (the size limit): a larger --cell-size",
+            )
+        free = free_cells(floor, placement)
     if not free.any():
         # --unknown free is a way out only when unknown space was blocking.
         way_out = (
@@ -492,9 +454,18 @@ def _to_grid(
             f" are taken as unknown, although free_thresh {free_thresh:g} would make them free"
             " (as Nav2 reads them)"
         )
-    covered = free_area_covered(~blocking, free, cell_px)
+    floor = dataclasses.replace(floor, cells=free)
     x, y, yaw = meta.origin
-    frame = MapFrame(x, y, yaw, cell_size, covered)
+    if placement is None:
+        covered = free_area_covered(~blocking, free, cell_px)
+        frame = MapFrame(x, y, yaw, cell_size, covered, floor)
+    else:
+        covered = covered_share(floor, placement, free)
+        ((corner_x, corner_y),) = floor.to_map(np.array([placement.corner]))
+        frame = MapFrame(
+            float(corner_x), float(corner_y), yaw + placement.angle, cell_size, covered, floor,
+            math.degrees(placement.angle),
+        )  # fmt: skip
     negated = ", negate" if meta.negate else ""
     comments = [
         f" Imported from {Path(source).name}: {width}x{height} px at {resolution:g} m,"
@@ -526,6 +497,41 @@ def check_frame_extent(
                 f" ({corner[0]:.6g}, {corner[1]:.6g}) m",
                 f"an origin whose cells lie within {MAX_FRAME_METRES:g} m of (0, 0)",
             )
+
+
+def _placement(floor: Floor, settings: ImportSettings) -> Placement | None:
+    """The grid's placement the settings ask for; ``None`` for today's, from the image's corner."""
+    if not settings.placed:
+        return None
+    angles = None if settings.grid_angle is None else (settings.grid_angle,)
+    if angles is not None and settings.grid_offset is not None:
+        return lay(floor, settings.cell_size, math.radians(angles[0]), settings.grid_offset)
+    return best_placement(floor, settings.cell_size, angles, settings.grid_offset)
+
+
+def _moves_clear(
+    floor: Floor, free: np.ndarray, cell_size: float, blocking: np.ndarray
+) -> np.ndarray:
+    """``free`` without the cells a move out of which would come within the robot radius.
+
+    Only cells with a blocking pixel within the radius plus half a cell of
+    their centre can fail (:func:`~ccpp_tui.floor.placement.without_touching_moves`),
+    so the footprint rule at that reach picks the few to test.
+    """
+    cell_px = cell_size / floor.resolution
+    reach = (floor.robot_radius + cell_size / 2) / floor.resolution
+    rows, columns = free.shape
+    suspects = free & ~footprint_free(
+        blocking, cell_px, reach, floor.outside_blocks, (columns, rows)
+    )
+    if not suspects.any():
+        return free
+
+    def centre_of(xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
+        centres: np.ndarray = np.column_stack((xs + 0.5, ys + 0.5)) * cell_size
+        return centres
+
+    return without_touching_moves(floor, free, centre_of, suspects)
 
 
 def _pick(override: float | None, value: float) -> float:

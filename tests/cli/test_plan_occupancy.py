@@ -55,7 +55,7 @@ def test_plan_json_reports_the_frame_and_the_covered_share(tmp_path: Path) -> No
     result = ccpp("plan", str(yaml_path), "--cell-size", "0.25", "--json")
     assert result.returncode == 0, result.stderr
     data = json.loads(result.stdout)
-    assert data["frame"] == {"origin": [-1.0, 2.0, 0.5], "cell_size": 0.25}
+    assert data["frame"] == {"origin": [-1.0, 2.0, 0.5], "cell_size": 0.25, "angle": 0.0}
     assert 0 < data["free_area_covered"] < 1
     assert data["map"] == {"width": 12, "height": 8}
     text = json.loads(ccpp("plan", str(MAPS_DIR / "room.txt"), "--json").stdout)
@@ -164,3 +164,89 @@ def test_bench_takes_a_folder_of_ros_maps(tmp_path: Path) -> None:
     assert result.returncode == 0, result.stderr
     names = sorted(row["name"] for row in json.loads(result.stdout)["maps"])
     assert names == ["depot", "lab_ipa_furnitures"]  # depot.pgm goes through its YAML
+
+
+def _furnished_room(folder: Path) -> Path:
+    """A room of 3 x 2 m with a table, not on cells' edges, at 0.05 m a pixel."""
+    grey = np.full((44, 64), 254, dtype=np.uint8)
+    grey[:2] = grey[-2:] = grey[:, :2] = grey[:, -2:] = 0  # the walls
+    grey[17:25, 27:36] = 0
+    write_pgm(folder / "room.pgm", grey)
+    return write_map_yaml(folder, "room.pgm", resolution=0.05, origin=[1.0, -2.0, 0.3])
+
+
+def test_plan_json_reports_the_floor_the_metric_path_sweeps(tmp_path: Path) -> None:
+    room = _furnished_room(tmp_path)
+    with_edges = json.loads(ccpp("plan", str(room), "--cell-size", "0.3", "--json").stdout)
+    cells_only = json.loads(
+        ccpp("plan", str(room), "--cell-size", "0.3", "--json", "--no-edges").stdout
+    )
+    assert with_edges["path"] == cells_only["path"]  # the cell plan is the same
+    assert cells_only["edge_passes"] == 0 < with_edges["edge_passes"]
+    assert cells_only["floor_covered"] < 0.9 < 0.97 < with_edges["floor_covered"] <= 1
+    assert with_edges["metric_length"] > cells_only["metric_length"]
+
+
+def test_edge_passes_are_in_the_metric_exports_and_not_in_the_cell_ones(tmp_path: Path) -> None:
+    room = _furnished_room(tmp_path)
+    outputs = ("--waypoints", "w.csv", "--ros-path", "p.yaml", "--geojson", "g.geojson")
+    cells = ("--csv", "plan.csv", "--arduino-header", "path.h")
+    for folder, extra in (("edges", ()), ("cells", ("--no-edges",))):
+        (tmp_path / folder).mkdir()
+        result = ccpp(
+            "plan", str(room), "--cell-size", "0.3", *outputs, *cells, *extra,
+            cwd=tmp_path / folder,
+        )  # fmt: skip
+        assert result.returncode == 0, result.stderr
+    for name in ("plan.csv", "path.h"):
+        assert (tmp_path / "edges" / name).read_bytes() == (tmp_path / "cells" / name).read_bytes()
+    edges = list(csv.DictReader((tmp_path / "edges" / "w.csv").open()))
+    cells_rows = list(csv.DictReader((tmp_path / "cells" / "w.csv").open()))
+    kinds = {row["kind"] for row in edges}
+    assert {"edge", "link"} <= kinds and not {"edge", "link"} & {r["kind"] for r in cells_rows}
+    assert [row for row in edges if row["kind"] not in ("edge", "link")][: len(cells_rows)]
+    message = yaml.safe_load((tmp_path / "edges" / "p.yaml").read_text())
+    assert len(message["poses"]) == len(edges)
+    geojson = json.loads((tmp_path / "edges" / "g.geojson").read_text())
+    line = geojson["features"][0]
+    assert len(line["geometry"]["coordinates"]) == len(edges) == line["properties"]["poses"]
+    # Every pose's yaw is the heading of the move into it (the start faces the first move).
+    xy = np.array([[float(row["x"]), float(row["y"])] for row in edges])
+    yaw = np.array([float(row["yaw"]) for row in edges])
+    steps = np.diff(xy, axis=0)
+    length = np.hypot(*steps.T)
+    moving = length > 1e-3
+    heading = np.arctan2(steps[:, 1], steps[:, 0])
+    turn = np.angle(np.exp(1j * (heading - yaw[1:])))
+    # Within what the six decimals of the positions allow.
+    assert np.all(np.abs(turn[moving]) < 2e-6 / length[moving] + 1e-6)
+
+
+def test_a_text_map_has_no_floor_fields_and_no_edge_passes(tmp_path: Path) -> None:
+    result = ccpp(
+        "plan", str(MAPS_DIR / "room.txt"), "--json", "--waypoints", "w.csv", cwd=tmp_path
+    )
+    assert result.returncode == 0, result.stderr
+    data = json.loads(result.stdout)
+    assert not {"floor_covered", "edge_passes", "metric_length", "frame"} & data.keys()
+    kinds = {row["kind"] for row in csv.DictReader((tmp_path / "w.csv").open())}
+    assert kinds <= {"start", "greedy", "backtrack"}
+
+
+def test_the_picture_paints_the_swept_floor_and_the_edge_passes(tmp_path: Path) -> None:
+    from ccpp_tui.export.picture import EDGE_PASS, MISSED, SWEPT
+
+    room = _furnished_room(tmp_path)
+    counts = {}
+    for name, extra in (("edges.png", ()), ("cells.png", ("--no-edges",))):
+        result = ccpp("plan", str(room), "--cell-size", "0.3", "--png", name, *extra, cwd=tmp_path)
+        assert result.returncode == 0, result.stderr
+        with Image.open(tmp_path / name) as picture:
+            pixels = np.asarray(picture.convert("RGB")).reshape(-1, 3)
+        counts[name] = {
+            colour: int(np.count_nonzero((pixels == colour).all(axis=1)))
+            for colour in (EDGE_PASS, SWEPT, MISSED)
+        }
+    edges, cells = counts["edges.png"], counts["cells.png"]
+    assert edges[EDGE_PASS] > cells[EDGE_PASS] + 100  # the passes, beyond the legend's swatch
+    assert edges[SWEPT] > cells[SWEPT] and edges[MISSED] < cells[MISSED]

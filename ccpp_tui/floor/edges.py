@@ -1,0 +1,402 @@
+"""Edge passes: drive along the boundary of the centre region over the strips no cell reaches.
+
+After the cells, the floor the tool has not swept lies in strips along
+walls and round furniture.  The boundary of the region the robot's centre
+may take (:mod:`~ccpp_tui.floor.region`) is the contour a robot follows at
+its radius from them, so the passes run along it:
+
+1. Sweep the tool along the cell path (:func:`~ccpp_tui.floor.sweep.swept_pixels`);
+   the passable pixels left are the strips.
+2. Sample each boundary ring of the region the path lies in every pixel, and
+   mark the samples whose tool disc reaches a pixel of a strip.
+3. Runs of marked samples, joined across gaps shorter than :data:`JOIN_GAP`
+   cell sizes (one pass drives a short gap in less time than a second
+   link takes), and the whole ring when little of it is left unmarked.
+4. Each run is stretched along its ring to the nearest samples a straight
+   link from a covered cell reaches keeping the robot radius, and becomes an
+   :class:`~ccpp_tui.floor.route.Excursion` from that cell: the link out,
+   the pass, and back to the cell by a straight line when the region holds
+   one, else back along the pass.  Of the pass's two directions, the one of
+   less driving is taken.
+
+Every piece of an excursion keeps the robot radius from every blocked
+pixel: links are tested against the pixels
+(:func:`~ccpp_tui.floor.placement.segments_clear`), and passes run on the
+region's boundary simplified by less than the slack it was eroded with.
+The ring tests, the link tests and the sweeps are numpy, each step over
+the samples of every ring at once; the region is shapely 2.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+
+from ccpp_tui.floor.model import Floor
+from ccpp_tui.floor.placement import segments_clear
+from ccpp_tui.floor.region import centre_region
+from ccpp_tui.floor.route import EDGE, EXCURSION_KINDS, LINK, Excursion, Route
+from ccpp_tui.floor.sweep import near_marked, swept_pixels
+from ccpp_tui.maps.grid import MapFrame
+from ccpp_tui.planner import Plan
+
+#: Marked runs of a ring closer than this many cell sizes become one pass.
+JOIN_GAP = 2.0
+#: A ring whose unmarked part is shorter than this many cell sizes is driven whole.
+WHOLE_RING_GAP = 4.0
+#: Links reach cells this many cells away from a ring sample, each way.
+LINK_REACH = 2
+#: Candidate cells tried for each link, nearest first.
+LINK_TRIES = 4
+_LINK_CODE = EXCURSION_KINDS.index(LINK)
+_EDGE_CODE = EXCURSION_KINDS.index(EDGE)
+
+
+@dataclass(frozen=True)
+class EdgeSettings:
+    """The tool and how exactly the passes keep clear.
+
+    ``slack`` metres: the region is eroded this much beyond the robot radius
+    and its boundary simplified by as much (at most a tenth of a pixel, so
+    the pixels along a wall stay within the tool's reach).
+    """
+
+    tool_width: float
+    slack: float
+
+
+def settings_for(floor: Floor, tool_width: float) -> EdgeSettings:
+    return EdgeSettings(tool_width, min(0.001, floor.resolution / 50))
+
+
+def grid_units(frame: MapFrame, points: np.ndarray) -> np.ndarray:
+    """Grid coordinates in cell units (the inverse of :meth:`MapFrame.points`) of map points."""
+    cos, sin = math.cos(frame.yaw), math.sin(frame.yaw)
+    dx = points[:, 0] - frame.origin_x
+    dy = points[:, 1] - frame.origin_y
+    units: np.ndarray = (
+        np.column_stack((dx * cos + dy * sin, -dx * sin + dy * cos)) / frame.cell_size
+    )
+    return units
+
+
+def with_edge_passes(
+    plan: Plan, frame: MapFrame, floor: Floor, tool_width: float | None = None
+) -> Route:
+    """The plan's route with edge passes over the strips its cells leave unswept."""
+    settings = settings_for(floor, frame.cell_size if tool_width is None else tool_width)
+    region = centre_region(floor, slack=settings.slack)
+    if shapely.is_empty(region) or len(plan.xy) == 0:
+        return Route(plan, frame)
+    cells_floor = floor.from_map(frame.centres(plan.xy))
+    swept = swept_pixels(floor, cells_floor, settings.tool_width / 2)
+    strips = floor.passable & ~swept
+    if not strips.any():
+        return Route(plan, frame)
+    visited = np.zeros((plan.height, plan.width), dtype=bool)
+    visited[plan.xy[:, 1], plan.xy[:, 0]] = True
+    first_visit = np.full((plan.height, plan.width), -1, dtype=np.intp)
+    # Reversed, so that the first visit's position is the one written last.
+    order = np.arange(len(plan.xy))[::-1]
+    first_visit[plan.xy[order, 1], plan.xy[order, 0]] = order
+    rings = _rings_holding(shapely.simplify(region, settings.slack), cells_floor)
+    if not rings:
+        return Route(plan, frame)
+    # Every ring's samples in one array, so that each numpy step runs once over all of them.
+    dense = [densify(ring, floor.resolution) for ring in rings]
+    samples = np.concatenate([points for points, _ in dense])
+    is_vertex = np.concatenate([vertex for _, vertex in dense])
+    bounds = np.cumsum([0] + [len(points) for points, _ in dense])
+    marked = near_marked(floor, strips, samples, settings.tool_width / 2)
+    links = _links(samples, floor, frame, visited, frame.cell_size)
+    passes: list[np.ndarray] = []
+    for first, last in itertools.pairwise(bounds.tolist()):
+        ring = slice(first, last)
+        ring_links = Link(links.cell[ring], links.length[ring], links.centre[ring])
+        for order_along in _ring_runs(samples[ring], marked[ring], ring_links, frame.cell_size):
+            passes.append(first + order_along)
+    excursions = _excursions(passes, links, samples, is_vertex, floor, frame, first_visit)
+    excursions.sort(key=lambda excursion: excursion.after)
+    return Route(plan, frame, excursions)
+
+
+def _rings_holding(region: shapely.Geometry, points: np.ndarray) -> list[np.ndarray]:
+    """The boundary rings (floor metres, open: no repeated last point) of the region's
+    parts that hold at least one of ``points``."""
+    rings = []
+    for part in shapely.get_parts(region):
+        if not shapely.contains_xy(part, points[:, 0], points[:, 1]).any():
+            continue
+        for ring in (part.exterior, *part.interiors):
+            coordinates = shapely.get_coordinates(ring)[:-1]
+            if len(coordinates) >= 3:
+                rings.append(coordinates)
+    return rings
+
+
+def densify(ring: np.ndarray, spacing: float) -> tuple[np.ndarray, np.ndarray]:
+    """Points along the closed ``ring`` at most ``spacing`` apart, and which are its vertices."""
+    following = np.roll(ring, -1, axis=0)
+    lengths = np.hypot(*(following - ring).T)
+    counts = np.maximum(1, np.ceil(lengths / spacing)).astype(np.intp)
+    which = np.repeat(np.arange(len(ring)), counts)
+    part = np.arange(len(which)) - np.repeat(np.cumsum(counts) - counts, counts)
+    fraction = (part / counts[which])[:, None]
+    points = ring[which] + (following - ring)[which] * fraction
+    return points, part == 0
+
+
+@dataclass(frozen=True)
+class Link:
+    """For each ring sample: the flat index of the visited cell a straight, clear line joins
+    it to (-1: none tried or none found), that line's length, and the cell's centre (floor
+    metres)."""
+
+    cell: np.ndarray
+    length: np.ndarray
+    centre: np.ndarray
+
+
+def _ring_runs(
+    samples: np.ndarray, marked: np.ndarray, links: Link, cell: float
+) -> list[np.ndarray]:
+    """The passes of one ring: each the sample indices it drives, in order."""
+    count = len(samples)
+    if not marked.any():
+        return []
+    linkable = np.flatnonzero(links.cell >= 0)
+    if len(linkable) == 0:
+        return []
+    steps = np.hypot(*(np.roll(samples, -1, axis=0) - samples).T)
+    runs = _runs(marked, steps, JOIN_GAP * cell)
+    unmarked = sum(_length(steps, stop, start) for start, stop in _gaps(runs, count))
+    if unmarked >= WHOLE_RING_GAP * cell:
+        runs = _merge(
+            [_stretch(start, stop, linkable, count) for start, stop in runs],
+            steps,
+            JOIN_GAP * cell,
+        )
+        # An open pass is driven there and back (at worst); once round the ring comes home
+        # by itself, so it is taken when the passes would drive more than the ring.
+        there_and_back = sum(
+            2 * _length(steps, start % count, stop % count) for start, stop in runs
+        )
+        if there_and_back < float(steps.sum()):
+            return [np.arange(start, stop + 1) % count for start, stop in runs]
+    best = int(linkable[np.argmin(links.length[linkable])])
+    return [np.arange(best, best + count + 1) % count]  # once round, back to the start
+
+
+def _links(
+    samples: np.ndarray, floor: Floor, frame: MapFrame, visited: np.ndarray, cell: float
+) -> Link:
+    """The :class:`Link` of every few samples (one a cell along the ring) to the nearest of
+    the visited cells round it whose straight line to it keeps the robot radius."""
+    count = len(samples)
+    stride = max(1, round(cell / floor.resolution))
+    tried = np.arange(0, count, stride)
+    grid = grid_units(frame, floor.to_map(samples[tried]))
+    base = np.floor(grid).astype(np.intp)
+    height, width = visited.shape
+    offsets = np.arange(-LINK_REACH, LINK_REACH + 1)
+    ox, oy = (a.ravel() for a in np.meshgrid(offsets, offsets))
+    cx = base[:, 0:1] + ox[None, :]
+    cy = base[:, 1:2] + oy[None, :]
+    inside = (cx >= 0) & (cx < width) & (cy >= 0) & (cy < height)
+    ok = inside & visited[np.clip(cy, 0, height - 1), np.clip(cx, 0, width - 1)]
+    # The nearest few candidates of each sample: lines to farther cells are rarely needed.
+    gap = np.hypot(cx + 0.5 - grid[:, 0:1], cy + 0.5 - grid[:, 1:2])
+    gap = np.where(ok, gap, np.inf)
+    nearest = np.argsort(gap, axis=1)[:, :LINK_TRIES]
+    sample_of = np.repeat(np.arange(len(tried)), nearest.shape[1])
+    slot = nearest.ravel()
+    keep = np.isfinite(gap[sample_of, slot])
+    sample_of, slot = sample_of[keep], slot[keep]
+    cells = np.column_stack((cx[sample_of, slot], cy[sample_of, slot]))
+    centres = floor.from_map(frame.centres(cells))
+    ends = samples[tried[sample_of]]
+    valid = segments_clear(floor, centres, ends, floor.robot_radius)
+    lengths = np.where(valid, np.hypot(*(ends - centres).T), np.inf)
+    best = Link(np.full(count, -1, dtype=np.intp), np.full(count, np.inf), np.zeros((count, 2)))
+    # The shortest valid line of each tried sample: sort by length, keep each sample's first.
+    by_length = np.lexsort((lengths, sample_of))
+    first = np.ones(len(by_length), dtype=bool)
+    first[1:] = sample_of[by_length][1:] != sample_of[by_length][:-1]
+    chosen = by_length[first]
+    chosen = chosen[np.isfinite(lengths[chosen])]
+    target = tried[sample_of[chosen]]
+    best.cell[target] = cells[chosen, 1] * width + cells[chosen, 0]
+    best.length[target] = lengths[chosen]
+    best.centre[target] = centres[chosen]
+    return best
+
+
+def _length(steps: np.ndarray, start: int, stop: int) -> float:
+    """Metres along the ring from sample ``start`` to sample ``stop`` (forward, wrapping)."""
+    count = len(steps)
+    if stop < start:
+        stop += count
+    index = np.arange(start, stop) % count
+    return float(steps[index].sum())
+
+
+def _runs(marked: np.ndarray, steps: np.ndarray, join: float) -> list[tuple[int, int]]:
+    """Runs ``(start, stop)`` of marked samples, stop inclusive and possibly past the ring's
+    end (wrapping); runs closer than ``join`` metres along the ring are joined."""
+    count = len(marked)
+    if marked.all():
+        return [(0, count - 1)]
+    # Start the scan just after an unmarked sample so that no run wraps across the scan's start.
+    shift = int(np.flatnonzero(~marked)[0]) + 1
+    rolled = np.roll(marked, -shift)
+    edges = np.diff(np.concatenate(([0], rolled.astype(np.int8), [0])))
+    starts = np.flatnonzero(edges == 1)
+    stops = np.flatnonzero(edges == -1) - 1
+    runs = [(int(a) + shift, int(b) + shift) for a, b in zip(starts, stops, strict=True)]
+    return _merge(runs, steps, join)
+
+
+def _merge(runs: list[tuple[int, int]], steps: np.ndarray, join: float) -> list[tuple[int, int]]:
+    """Runs in ring order, overlapping or closer than ``join`` metres joined into one."""
+    count = len(steps)
+    if not runs:
+        return []
+    runs = sorted(runs)
+    merged = [runs[0]]
+    for start, stop in runs[1:]:
+        last_start, last_stop = merged[-1]
+        if start <= last_stop or _length(steps, last_stop % count, start % count) < join:
+            merged[-1] = (last_start, max(last_stop, stop))
+        else:
+            merged.append((start, stop))
+    # The last run may reach round to the first.
+    while len(merged) > 1:
+        first_start, first_stop = merged[0]
+        last_start, last_stop = merged[-1]
+        if last_stop >= first_start + count or (
+            _length(steps, last_stop % count, first_start % count) < join
+        ):
+            merged = [(last_start, max(last_stop, first_stop + count)), *merged[1:-1]]
+        else:
+            break
+    if len(merged) == 1 and merged[0][1] - merged[0][0] >= count:
+        return [(merged[0][0], merged[0][0] + count)]
+    return merged
+
+
+def _gaps(runs: list[tuple[int, int]], count: int) -> list[tuple[int, int]]:
+    """The unmarked stretches between consecutive runs, as ``(after, before)`` samples."""
+    if not runs:
+        return [(0, count)]
+    ordered = sorted(runs)
+    return [
+        (ordered[k][1] % count, ordered[(k + 1) % len(ordered)][0] % count)
+        for k in range(len(ordered))
+    ]
+
+
+def _stretch(start: int, stop: int, linkable: np.ndarray, count: int) -> tuple[int, int]:
+    """The run stretched to the nearest linkable samples before ``start`` and after ``stop``."""
+    before = linkable[linkable <= start % count]
+    new_start = int(before[-1]) if len(before) else int(linkable[-1]) - count
+    after = linkable[linkable >= stop % count]
+    new_stop = int(after[0]) if len(after) else int(linkable[0]) + count
+    shift = start - start % count
+    new_start += shift
+    new_stop += stop - stop % count
+    if new_stop < new_start:
+        new_stop += count
+    return new_start, min(new_stop, new_start + count)
+
+
+def _excursions(
+    passes: list[np.ndarray],
+    links: Link,
+    samples: np.ndarray,
+    is_vertex: np.ndarray,
+    floor: Floor,
+    frame: MapFrame,
+    first_visit: np.ndarray,
+) -> list[Excursion]:
+    """Each pass (sample indices along its ring) as an excursion, driven the cheaper way round.
+
+    A pass starts at one of its ends' links; home is that cell again, by a
+    straight line from the far end where it keeps the robot radius, else back
+    along the pass.  The straight lines of all passes are tested at once.
+    """
+    if not passes:
+        return []
+    orders = [order for forward in passes for order in (forward, forward[::-1])]
+    leave = np.array([int(order[0]) for order in orders])
+    arrive = np.array([int(order[-1]) for order in orders])
+    straight = segments_clear(floor, samples[arrive], links.centre[leave], floor.robot_radius)
+    excursions = []
+    for number in range(len(passes)):
+        options = []
+        for choice in (2 * number, 2 * number + 1):
+            order = orders[choice]
+            run = float(np.hypot(*np.diff(samples[order], axis=0).T).sum())
+            out = float(links.length[leave[choice]])
+            home = (
+                float(np.hypot(*(samples[arrive[choice]] - links.centre[leave[choice]])))
+                if straight[choice]
+                else run + out
+            )
+            options.append((out + run + home, choice))
+        _, choice = min(options)
+        home_straight = bool(straight[choice])
+        excursion = _excursion(
+            orders[choice], home_straight, samples, is_vertex, links, floor, frame, first_visit
+        )
+        excursions.append(excursion)
+    return excursions
+
+
+def _excursion(
+    order: np.ndarray,
+    straight: bool,
+    samples: np.ndarray,
+    is_vertex: np.ndarray,
+    links: Link,
+    floor: Floor,
+    frame: MapFrame,
+    first_visit: np.ndarray,
+) -> Excursion:
+    """The excursion that drives samples ``order`` from the link of its first one."""
+    cell = frame.cell_size
+    leave = int(order[0])
+    home = links.centre[leave]
+    # Poses: the pass's vertices, and samples often enough that no two are a cell apart.
+    keep = is_vertex[order].copy()
+    keep[:: max(1, int(cell / floor.resolution))] = True
+    keep[0] = keep[-1] = True
+    edge = samples[order][keep]
+    back = edge[:0] if straight else edge[::-1][1:]
+    points = np.concatenate([home.reshape(1, 2), edge, back, home.reshape(1, 2)])
+    kinds = np.full(len(points), _EDGE_CODE, dtype=np.uint8)
+    kinds[1] = kinds[-1] = _LINK_CODE  # reached by the links out and home
+    if not straight:
+        kinds[len(edge) + 1 : -1] = _LINK_CODE
+    points, kinds = _densified(points, kinds, cell)
+    width = first_visit.shape[1]
+    flat = int(links.cell[leave])
+    after = int(first_visit[flat // width, flat % width])
+    return Excursion(after, floor.to_map(points[1:]), kinds[1:])
+
+
+def _densified(
+    points: np.ndarray, kinds: np.ndarray, spacing: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Points put in along the straight stretches longer than ``spacing`` (links, mostly), each
+    of the kind of the stretch's end, so that no two poses are more than ``spacing`` apart."""
+    steps = np.diff(points, axis=0)
+    counts = np.maximum(1, np.ceil(np.hypot(*steps.T) / spacing - 1e-9)).astype(np.intp)
+    which = np.repeat(np.arange(len(steps)), counts)
+    part = np.arange(len(which)) - np.repeat(np.cumsum(counts) - counts, counts) + 1
+    fraction = (part / counts[which])[:, None]
+    inserted = points[which] + steps[which] * fraction
+    return np.concatenate((points[:1], inserted)), np.concatenate((kinds[:1], kinds[which + 1]))
