@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from ccpp_tui.files import write_atomic
-from ccpp_tui.floor.edges import grid_units
+from ccpp_tui.floor.links import grid_units
 from ccpp_tui.floor.route import Route
 from ccpp_tui.floor.sweep import swept_pixels
 from ccpp_tui.maps.grid import Grid, MapFrame

@@ -30,16 +30,17 @@ the samples of every ring at once; the region is shapely 2.
 from __future__ import annotations
 
 import itertools
-import math
 from dataclasses import dataclass
 
 import numpy as np
 import shapely
 
+from ccpp_tui.floor.links import Link, RingSamples, link_samples
 from ccpp_tui.floor.model import Floor
 from ccpp_tui.floor.placement import segments_clear
+from ccpp_tui.floor.pockets import pocket_trips
 from ccpp_tui.floor.region import centre_region
-from ccpp_tui.floor.route import EDGE, EXCURSION_KINDS, LINK, Excursion, Route
+from ccpp_tui.floor.route import EDGE, EXCURSION_KINDS, LINK, Excursion, Route, densified
 from ccpp_tui.floor.sweep import near_marked, swept_pixels
 from ccpp_tui.maps.grid import MapFrame
 from ccpp_tui.planner import Plan
@@ -48,10 +49,6 @@ from ccpp_tui.planner import Plan
 JOIN_GAP = 2.0
 #: A ring whose unmarked part is shorter than this many cell sizes is driven whole.
 WHOLE_RING_GAP = 4.0
-#: Links reach cells this many cells away from a ring sample, each way.
-LINK_REACH = 2
-#: Candidate cells tried for each link, nearest first.
-LINK_TRIES = 4
 _LINK_CODE = EXCURSION_KINDS.index(LINK)
 _EDGE_CODE = EXCURSION_KINDS.index(EDGE)
 
@@ -73,21 +70,11 @@ def settings_for(floor: Floor, tool_width: float) -> EdgeSettings:
     return EdgeSettings(tool_width, min(0.001, floor.resolution / 50))
 
 
-def grid_units(frame: MapFrame, points: np.ndarray) -> np.ndarray:
-    """Grid coordinates in cell units (the inverse of :meth:`MapFrame.points`) of map points."""
-    cos, sin = math.cos(frame.yaw), math.sin(frame.yaw)
-    dx = points[:, 0] - frame.origin_x
-    dy = points[:, 1] - frame.origin_y
-    units: np.ndarray = (
-        np.column_stack((dx * cos + dy * sin, -dx * sin + dy * cos)) / frame.cell_size
-    )
-    return units
-
-
 def with_edge_passes(
     plan: Plan, frame: MapFrame, floor: Floor, tool_width: float | None = None
 ) -> Route:
-    """The plan's route with edge passes over the strips its cells leave unswept."""
+    """The plan's route with trips into the pockets its moves do not reach
+    (:mod:`~ccpp_tui.floor.pockets`) and edge passes over the strips its cells leave."""
     settings = settings_for(floor, frame.cell_size if tool_width is None else tool_width)
     region = centre_region(floor, slack=settings.slack)
     if shapely.is_empty(region) or len(plan.xy) == 0:
@@ -108,18 +95,26 @@ def with_edge_passes(
         return Route(plan, frame)
     # Every ring's samples in one array, so that each numpy step runs once over all of them.
     dense = [densify(ring, floor.resolution) for ring in rings]
-    samples = np.concatenate([points for points, _ in dense])
-    is_vertex = np.concatenate([vertex for _, vertex in dense])
-    bounds = np.cumsum([0] + [len(points) for points, _ in dense])
-    marked = near_marked(floor, strips, samples, settings.tool_width / 2)
-    links = _links(samples, floor, frame, visited, frame.cell_size)
+    samples = RingSamples(
+        np.concatenate([points for points, _ in dense]),
+        np.concatenate([vertex for _, vertex in dense]),
+        np.cumsum([0] + [len(points) for points, _ in dense]),
+    )
+    links = link_samples(samples.samples, floor, frame, visited, frame.cell_size)
+    excursions = pocket_trips(frame, floor, visited, samples, links, first_visit)
+    for trip in excursions:
+        strips &= ~swept_pixels(floor, floor.from_map(trip.xy), settings.tool_width / 2)
+    marked = near_marked(floor, strips, samples.samples, settings.tool_width / 2)
     passes: list[np.ndarray] = []
-    for first, last in itertools.pairwise(bounds.tolist()):
+    for first, last in itertools.pairwise(samples.bounds.tolist()):
         ring = slice(first, last)
         ring_links = Link(links.cell[ring], links.length[ring], links.centre[ring])
-        for order_along in _ring_runs(samples[ring], marked[ring], ring_links, frame.cell_size):
+        along = samples.samples[ring]
+        for order_along in _ring_runs(along, marked[ring], ring_links, frame.cell_size):
             passes.append(first + order_along)
-    excursions = _excursions(passes, links, samples, is_vertex, floor, frame, first_visit)
+    excursions += _excursions(
+        passes, links, samples.samples, samples.is_vertex, floor, frame, first_visit
+    )
     excursions.sort(key=lambda excursion: excursion.after)
     return Route(plan, frame, excursions)
 
@@ -150,17 +145,6 @@ def densify(ring: np.ndarray, spacing: float) -> tuple[np.ndarray, np.ndarray]:
     return points, part == 0
 
 
-@dataclass(frozen=True)
-class Link:
-    """For each ring sample: the flat index of the visited cell a straight, clear line joins
-    it to (-1: none tried or none found), that line's length, and the cell's centre (floor
-    metres)."""
-
-    cell: np.ndarray
-    length: np.ndarray
-    centre: np.ndarray
-
-
 def _ring_runs(
     samples: np.ndarray, marked: np.ndarray, links: Link, cell: float
 ) -> list[np.ndarray]:
@@ -189,50 +173,6 @@ def _ring_runs(
             return [np.arange(start, stop + 1) % count for start, stop in runs]
     best = int(linkable[np.argmin(links.length[linkable])])
     return [np.arange(best, best + count + 1) % count]  # once round, back to the start
-
-
-def _links(
-    samples: np.ndarray, floor: Floor, frame: MapFrame, visited: np.ndarray, cell: float
-) -> Link:
-    """The :class:`Link` of every few samples (one a cell along the ring) to the nearest of
-    the visited cells round it whose straight line to it keeps the robot radius."""
-    count = len(samples)
-    stride = max(1, round(cell / floor.resolution))
-    tried = np.arange(0, count, stride)
-    grid = grid_units(frame, floor.to_map(samples[tried]))
-    base = np.floor(grid).astype(np.intp)
-    height, width = visited.shape
-    offsets = np.arange(-LINK_REACH, LINK_REACH + 1)
-    ox, oy = (a.ravel() for a in np.meshgrid(offsets, offsets))
-    cx = base[:, 0:1] + ox[None, :]
-    cy = base[:, 1:2] + oy[None, :]
-    inside = (cx >= 0) & (cx < width) & (cy >= 0) & (cy < height)
-    ok = inside & visited[np.clip(cy, 0, height - 1), np.clip(cx, 0, width - 1)]
-    # The nearest few candidates of each sample: lines to farther cells are rarely needed.
-    gap = np.hypot(cx + 0.5 - grid[:, 0:1], cy + 0.5 - grid[:, 1:2])
-    gap = np.where(ok, gap, np.inf)
-    nearest = np.argsort(gap, axis=1)[:, :LINK_TRIES]
-    sample_of = np.repeat(np.arange(len(tried)), nearest.shape[1])
-    slot = nearest.ravel()
-    keep = np.isfinite(gap[sample_of, slot])
-    sample_of, slot = sample_of[keep], slot[keep]
-    cells = np.column_stack((cx[sample_of, slot], cy[sample_of, slot]))
-    centres = floor.from_map(frame.centres(cells))
-    ends = samples[tried[sample_of]]
-    valid = segments_clear(floor, centres, ends, floor.robot_radius)
-    lengths = np.where(valid, np.hypot(*(ends - centres).T), np.inf)
-    best = Link(np.full(count, -1, dtype=np.intp), np.full(count, np.inf), np.zeros((count, 2)))
-    # The shortest valid line of each tried sample: sort by length, keep each sample's first.
-    by_length = np.lexsort((lengths, sample_of))
-    first = np.ones(len(by_length), dtype=bool)
-    first[1:] = sample_of[by_length][1:] != sample_of[by_length][:-1]
-    chosen = by_length[first]
-    chosen = chosen[np.isfinite(lengths[chosen])]
-    target = tried[sample_of[chosen]]
-    best.cell[target] = cells[chosen, 1] * width + cells[chosen, 0]
-    best.length[target] = lengths[chosen]
-    best.centre[target] = centres[chosen]
-    return best
 
 
 def _length(steps: np.ndarray, start: int, stop: int) -> float:
@@ -381,22 +321,8 @@ def _excursion(
     kinds[1] = kinds[-1] = _LINK_CODE  # reached by the links out and home
     if not straight:
         kinds[len(edge) + 1 : -1] = _LINK_CODE
-    points, kinds = _densified(points, kinds, cell)
+    points, kinds = densified(points, kinds, cell)
     width = first_visit.shape[1]
     flat = int(links.cell[leave])
     after = int(first_visit[flat // width, flat % width])
     return Excursion(after, floor.to_map(points[1:]), kinds[1:])
-
-
-def _densified(
-    points: np.ndarray, kinds: np.ndarray, spacing: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """Points put in along the straight stretches longer than ``spacing`` (links, mostly), each
-    of the kind of the stretch's end, so that no two poses are more than ``spacing`` apart."""
-    steps = np.diff(points, axis=0)
-    counts = np.maximum(1, np.ceil(np.hypot(*steps.T) / spacing - 1e-9)).astype(np.intp)
-    which = np.repeat(np.arange(len(steps)), counts)
-    part = np.arange(len(which)) - np.repeat(np.cumsum(counts) - counts, counts) + 1
-    fraction = (part / counts[which])[:, None]
-    inserted = points[which] + steps[which] * fraction
-    return np.concatenate((points[:1], inserted)), np.concatenate((kinds[:1], kinds[which + 1]))

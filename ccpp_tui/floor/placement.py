@@ -23,7 +23,7 @@ import numpy as np
 
 from ccpp_tui.floor.footprint import footprint_free
 from ccpp_tui.floor.model import Floor
-from ccpp_tui.floor.sweep import split_segments, square_distance
+from ccpp_tui.floor.sweep import split_segments, square_distance, window_pixels
 
 
 def segments_clear(floor: Floor, a: np.ndarray, b: np.ndarray, radius: float) -> np.ndarray:
@@ -52,17 +52,12 @@ def segments_clear(floor: Floor, a: np.ndarray, b: np.ndarray, radius: float) ->
             clear &= (end[:, 1] >= reach) & (end[:, 1] <= height - reach)
     low = np.floor(np.minimum(a, b) - reach - 1).astype(np.intp)
     side = math.ceil(float(np.max(np.abs(b - a), initial=0.0)) + 2 * reach) + 3
-    for dy in range(side):
-        row = low[:, 1] + dy
-        for dx in range(side):
-            column = low[:, 0] + dx
-            inside = (row >= 0) & (row < height) & (column >= 0) & (column < width)
-            index = np.where(inside, row * width + column, 0)
-            candidate = np.flatnonzero(inside & blocking[index] & clear)
-            if len(candidate) == 0:
-                continue
-            gap = square_distance(column[candidate], row[candidate], a[candidate], b[candidate])
-            clear[candidate[gap < reach]] = False
+    for column, row, inside, index in window_pixels(low[:, 0], low[:, 1], side, floor.shape):
+        candidate = np.flatnonzero(inside & blocking[index] & clear)
+        if len(candidate) == 0:
+            continue
+        gap = square_distance(column[candidate], row[candidate], a[candidate], b[candidate])
+        clear[candidate[gap < reach]] = False
     segment_clear: np.ndarray = np.ones(count, dtype=bool)
     np.logical_and.at(segment_clear, which, clear)
     return segment_clear

@@ -20,8 +20,10 @@ from ccpp_tui.planner import Plan
 #: Pose kinds of an excursion (a cell pose keeps its move's kind).
 LINK = "link"
 EDGE = "edge"
-#: The pose kinds of :attr:`Excursion.kinds`, by code.
-EXCURSION_KINDS = (LINK, EDGE)
+POCKET = "pocket"
+#: The pose kinds of :attr:`Excursion.kinds`, by code: joining, along an edge, and the cells
+#: of a pocket no cell move reaches (:mod:`ccpp_tui.floor.pockets`).
+EXCURSION_KINDS = (LINK, EDGE, POCKET)
 
 
 @dataclass(frozen=True, eq=False)
@@ -100,3 +102,17 @@ def excursion_yaws(excursion: Excursion, before: np.ndarray) -> np.ndarray:
     for index in np.flatnonzero(still):
         yaw[index] = yaw[index - 1] if index else 0.0
     return yaw
+
+
+def densified(
+    points: np.ndarray, kinds: np.ndarray, spacing: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Points put in along the straight stretches longer than ``spacing`` (links, mostly), each
+    of the kind of the stretch's end, so that no two poses are more than ``spacing`` apart."""
+    steps = np.diff(points, axis=0)
+    counts = np.maximum(1, np.ceil(np.hypot(*steps.T) / spacing - 1e-9)).astype(np.intp)
+    which = np.repeat(np.arange(len(steps)), counts)
+    part = np.arange(len(which)) - np.repeat(np.cumsum(counts) - counts, counts) + 1
+    fraction = (part / counts[which])[:, None]
+    inserted = points[which] + steps[which] * fraction
+    return np.concatenate((points[:1], inserted)), np.concatenate((kinds[:1], kinds[which + 1]))

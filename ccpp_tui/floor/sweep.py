@@ -16,6 +16,7 @@ offsets is then one numpy step over all pieces at once (O(pieces * k^2)).
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 
 import numpy as np
 
@@ -69,6 +70,21 @@ def _windows(a: np.ndarray, b: np.ndarray, reach: float) -> tuple[np.ndarray, np
     return low[:, 0], low[:, 1], side
 
 
+def window_pixels(
+    x0: np.ndarray, y0: np.ndarray, side: int, shape: tuple[int, int]
+) -> Iterator[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
+    """Each offset of the ``side`` x ``side`` windows from corners ``(x0, y0)``, one at a time:
+    ``(column, row, inside, index)``, ``inside`` where the pixel is on the image, ``index``
+    its flat index (0 where it is not)."""
+    height, width = shape
+    for dy in range(side):
+        row = y0 + dy
+        for dx in range(side):
+            column = x0 + dx
+            inside = (row >= 0) & (row < height) & (column >= 0) & (column < width)
+            yield column, row, inside, np.where(inside, row * width + column, 0)
+
+
 def swept_pixels(floor: Floor, points: np.ndarray, half_width: float) -> np.ndarray:
     """The ``(height, width)`` mask of pixels whose centre lies within ``half_width`` of the path.
 
@@ -79,14 +95,9 @@ def swept_pixels(floor: Floor, points: np.ndarray, half_width: float) -> np.ndar
     reach = half_width / floor.resolution
     a, b = pieces(np.asarray(points) / floor.resolution, max(reach, 1.0))
     x0, y0, side = _windows(a, b, reach)
-    for dy in range(side):
-        row = y0 + dy
-        for dx in range(side):
-            column = x0 + dx
-            inside = (row >= 0) & (row < height) & (column >= 0) & (column < width)
-            near = _distance_to_segments(column + 0.5, row + 0.5, a, b) <= reach
-            hit = inside & near
-            swept[row[hit] * width + column[hit]] = True
+    for column, row, inside, index in window_pixels(x0, y0, side, floor.shape):
+        near = _distance_to_segments(column + 0.5, row + 0.5, a, b) <= reach
+        swept[index[inside & near]] = True
     return swept.reshape(height, width)
 
 
@@ -117,17 +128,12 @@ def touched_pixels(floor: Floor, points: np.ndarray, radius: float) -> np.ndarra
     reach = radius / floor.resolution * (1 - 1e-9)
     a, b = pieces(np.asarray(points) / floor.resolution, max(reach, 1.0))
     x0, y0, side = _windows(a, b, reach + 1)
-    for dy in range(side):
-        row = y0 + dy
-        for dx in range(side):
-            column = x0 + dx
-            inside = (row >= 0) & (row < height) & (column >= 0) & (column < width)
-            index = np.where(inside, row * width + column, 0)
-            candidate = inside & blocking[index]
-            if not candidate.any():
-                continue
-            near = square_distance(column[candidate], row[candidate], a[candidate], b[candidate])
-            touched[index[candidate][near < reach]] = True
+    for column, row, inside, index in window_pixels(x0, y0, side, floor.shape):
+        candidate = inside & blocking[index]
+        if not candidate.any():
+            continue
+        near = square_distance(column[candidate], row[candidate], a[candidate], b[candidate])
+        touched[index[candidate][near < reach]] = True
     return touched.reshape(height, width)
 
 
@@ -177,19 +183,13 @@ def clear_of_border(floor: Floor, points: np.ndarray, radius: float) -> bool:
 
 def near_marked(floor: Floor, marked: np.ndarray, points: np.ndarray, radius: float) -> np.ndarray:
     """For each floor-metre point, whether a ``marked`` pixel's centre lies within ``radius``."""
-    height, width = floor.shape
     flat = marked.reshape(-1)
     points = np.asarray(points, dtype=np.float64).reshape(-1, 2) / floor.resolution
     reach = radius / floor.resolution
     x0, y0, side = _windows(points, points, reach)
     found = np.zeros(len(points), dtype=bool)
-    for dy in range(side):
-        row = y0 + dy
-        for dx in range(side):
-            column = x0 + dx
-            inside = (row >= 0) & (row < height) & (column >= 0) & (column < width)
-            index = np.where(inside, row * width + column, 0)
-            candidate = inside & flat[index] & ~found
-            gap = np.hypot(column + 0.5 - points[:, 0], row + 0.5 - points[:, 1])
-            found |= candidate & (gap <= reach)
+    for column, row, inside, index in window_pixels(x0, y0, side, floor.shape):
+        candidate = inside & flat[index] & ~found
+        gap = np.hypot(column + 0.5 - points[:, 0], row + 0.5 - points[:, 1])
+        found |= candidate & (gap <= reach)
     return found

@@ -250,3 +250,38 @@ def test_the_picture_paints_the_swept_floor_and_the_edge_passes(tmp_path: Path) 
     edges, cells = counts["edges.png"], counts["cells.png"]
     assert edges[EDGE_PASS] > cells[EDGE_PASS] + 100  # the passes, beyond the legend's swatch
     assert edges[SWEPT] > cells[SWEPT] and edges[MISSED] < cells[MISSED]
+
+
+@pytest.mark.parametrize(
+    ("options", "message"),
+    [
+        (("--grid-offset", "0.3,0.1"), "--grid-offset: found 0.3,0.1, expected offsets below"),
+        (("--grid-offset", "0.1"), "expected auto or X,Y"),
+        (("--grid-angle", "north"), "expected a number from -360 to 360"),
+        (("--grid-angle", "nan"), "expected a number from -360 to 360"),
+    ],
+)
+def test_bad_placement_options_are_one_line_and_exit_2(
+    tmp_path: Path, options: tuple[str, ...], message: str
+) -> None:
+    result = ccpp("plan", str(_furnished_room(tmp_path)), "--cell-size", "0.3", *options)
+    assert result.returncode == 2
+    assert message in result.stderr and len(result.stderr.strip().splitlines()) == 1
+
+
+def test_a_turned_grid_reports_its_angle_and_its_waypoints_turn_with_it(tmp_path: Path) -> None:
+    room = _furnished_room(tmp_path)
+    result = ccpp(
+        "plan", str(room), "--cell-size", "0.3", "--grid-angle", "20", "--grid-offset", "0,0",
+        "--json", "--waypoints", "w.csv", "--no-edges", cwd=tmp_path,
+    )  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    data = json.loads(result.stdout)
+    assert data["frame"]["angle"] == pytest.approx(20.0)
+    assert data["frame"]["origin"][2] == pytest.approx(0.3 + np.radians(20))  # the YAML's yaw too
+    rows = list(csv.DictReader((tmp_path / "w.csv").open()))
+    yaws = {round(float(row["yaw"]), 4) for row in rows[1:]}
+    # Every cell move runs along one of the turned grid's four headings.
+    headings = {round(float(np.angle(np.exp(1j * (0.3 + np.radians(20) + k * np.pi / 2)))), 4)
+                for k in range(4)}  # fmt: skip
+    assert yaws <= headings
