@@ -21,7 +21,7 @@ from ccpp_tui.commands.options import (
     write_exports,
 )
 from ccpp_tui.floor.route import Route
-from ccpp_tui.floor.sweep import floor_covered
+from ccpp_tui.floor.sweep import route_floor_covered
 from ccpp_tui.maps.grid import Grid
 from ccpp_tui.planner import Plan
 from ccpp_tui.planner.registry import DEFAULT_PLANNER, plan_with
@@ -70,12 +70,11 @@ def floor_fields(route: Route) -> dict[str, object]:
     path, edge passes included; ``edge_passes`` counts them and
     ``metric_length`` is the path's length in metres.
     """
-    floor = route.frame.floor
-    if floor is None:
+    covered = route_floor_covered(route)
+    if covered is None:
         return {}
-    points = floor.from_map(route.points())
     return {
-        "floor_covered": floor_covered(floor, points, route.frame.cell_size),
+        "floor_covered": covered,
         "edge_passes": len(route.excursions),
         "metric_length": route.length(),
     }

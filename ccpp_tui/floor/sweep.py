@@ -21,6 +21,7 @@ from collections.abc import Iterator
 import numpy as np
 
 from ccpp_tui.floor.model import Floor
+from ccpp_tui.floor.route import Route
 
 
 def pieces(points: np.ndarray, longest: float) -> tuple[np.ndarray, np.ndarray]:
@@ -111,6 +112,14 @@ def floor_covered(floor: Floor, points: np.ndarray, tool_width: float) -> float:
         return 1.0
     swept = swept_pixels(floor, points, tool_width / 2)
     return int(np.count_nonzero(swept & floor.passable)) / total
+
+
+def route_floor_covered(route: Route) -> float | None:
+    """:func:`floor_covered` of the whole metric path, a cell wide; ``None`` without a floor."""
+    floor = route.frame.floor
+    if floor is None:
+        return None
+    return floor_covered(floor, floor.from_map(route.points()), route.frame.cell_size)
 
 
 def touched_pixels(floor: Floor, points: np.ndarray, radius: float) -> np.ndarray:

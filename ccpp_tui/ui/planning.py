@@ -16,6 +16,8 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
+from ccpp_tui.export.metres import route_of
+from ccpp_tui.floor.sweep import route_floor_covered
 from ccpp_tui.maps.grid import Cell, Grid
 from ccpp_tui.planner import Move, Plan, PlanStats, RobotModel
 from ccpp_tui.planner.plan import PlanPrefixes
@@ -94,6 +96,9 @@ class PlanSession:
         #: the whole plan, as ``ccpp-tui plan`` makes it (for export and the monitor)
         self.plan: Plan = self.planner.plan(self.seconds, self.robot)
         self.final_stats = self.plan.stats
+        #: the share of an imported map's real floor its metric path sweeps, edge passes
+        #: and all, as ``plan --json`` reports it (``None`` for a map without a floor)
+        self.floor_covered = route_floor_covered(route_of(self.plan, grid, self.robot.cell_size))
         #: the metrics at any move, without counting the path so far move by move
         self.prefixes = PlanPrefixes(self.plan)
         #: move numbers at which a backtracking episode begins, in order

@@ -16,8 +16,9 @@ from ccpp_tui.maps.grid import Grid
 from ccpp_tui.maps.load import load_map
 from ccpp_tui.maps.occupancy import ImportSettings
 from ccpp_tui.ui.app import CcppApp
+from ccpp_tui.ui.widgets.side_panel import PlanPanel
 from tests.maps.helpers import write_map_yaml, write_pgm
-from tests.ui.helpers import SIZE, enter_plan_mode, screen_of, status_text
+from tests.ui.helpers import SIZE, enter_plan_mode, panel_text, screen_of, status_text, until
 
 
 def imported(tmp_path: Path) -> tuple[Path, MapDocument]:
@@ -64,8 +65,8 @@ async def test_plan_mode_exports_the_new_formats_by_name(tmp_path: Path) -> None
             await pilot.press("ctrl+e")
             pilot.app.screen.query_one("#path").value = str(tmp_path / name)
             await pilot.press("enter")
-            await pilot.pause()
-            assert f"to {tmp_path / name}" in status_text(pilot), name
+            # An export is a job: with the edge passes to plan, it can take a moment.
+            await until(pilot, lambda name=name: f"to {tmp_path / name}" in status_text(pilot))
         await pilot.press("ctrl+e")
         dialog = pilot.app.screen
         dialog.query_one("#path").value = str(yaml_path)
@@ -74,9 +75,11 @@ async def test_plan_mode_exports_the_new_formats_by_name(tmp_path: Path) -> None
         assert pilot.app.screen is dialog
         assert "the map being planned" in str(dialog.query_one(".dialog-error").render())
     rows = list(csv.reader((tmp_path / "lab.waypoints.csv").open()))
-    assert len(rows) == moves + 1
+    # The cell poses, and the edge passes of the imported map between them.
+    cell_rows = [row for row in rows[1:] if row[3] not in ("link", "edge", "pocket")]
+    assert len(cell_rows) == moves < len(rows) - 1
     assert float(rows[1][0]) == 1.0 + (document.grid.effective_start[0] + 0.5) * 0.2  # type: ignore[index]
-    assert len(yaml.safe_load((tmp_path / "path.yaml").read_text())["poses"]) == moves
+    assert len(yaml.safe_load((tmp_path / "path.yaml").read_text())["poses"]) == len(rows) - 1
     with Image.open(tmp_path / "lab.png") as picture:
         assert picture.width > 20 * 30
     assert yaml_path.read_text().startswith("image: lab.pgm")
@@ -90,3 +93,24 @@ def test_no_map_is_saved_or_made_under_an_import_only_name(tmp_path: Path) -> No
         with pytest.raises(MapError, match=r"new maps are \.txt or \.map files"):
             MapDocument.open(tmp_path / name)
     assert list(tmp_path.iterdir()) == []
+
+
+async def test_the_plan_panel_shows_the_floor_the_whole_metric_path_sweeps(
+    tmp_path: Path,
+) -> None:
+    _, document = imported(tmp_path)
+    async with CcppApp(document).run_test(size=SIZE) as pilot:
+        screen, session = await enter_plan_mode(pilot)
+        panel = screen.query_one("#plan-panel", PlanPanel)
+        await until(pilot, lambda: "Floor swept" in panel_text(panel))
+        assert session.floor_covered is not None and 0.9 < session.floor_covered <= 1
+        assert f"{session.floor_covered:.1%} (whole path)" in panel_text(panel)
+
+
+async def test_the_plan_panel_of_a_text_map_has_no_floor(maps_dir: Path) -> None:
+    document = MapDocument.open(maps_dir / "room.txt")
+    async with CcppApp(document).run_test(size=SIZE) as pilot:
+        screen, session = await enter_plan_mode(pilot)
+        panel = screen.query_one("#plan-panel", PlanPanel)
+        await until(pilot, lambda: "Coverage" in panel_text(panel))
+        assert session.floor_covered is None and "Floor swept" not in panel_text(panel)

@@ -509,6 +509,7 @@ class PlanMode(ModeScreen):
                 speed=self.playback.speed,
                 playing=self.playing,
                 uses_costs=planner_info(session.key.planner).uses_costs,
+                floor_covered=session.floor_covered,
             )
         )
         self.show_cursor()

@@ -80,6 +80,7 @@ class PlanState:
     playing: bool
     #: the planner plans by C-cost (the paper's does; boustrophedon, drive... do not)
     uses_costs: bool = True
+    floor_covered: float | None = None
 
 
 def _duration(seconds: float) -> str:
@@ -123,6 +124,9 @@ class PlanPanel(Static):
         if stats.unreachable:
             cells = "free cell" if stats.unreachable == 1 else "free cells"
             table.add_row("Unreachable", f"{stats.unreachable:,} {cells}")
+        if state.floor_covered is not None:
+            # The whole metric path's, edge passes included: not a figure of the step.
+            table.add_row("Floor swept", f"{state.floor_covered:.1%} (whole path)")
         self.update(table)
 
     def show_planning(self, text: str) -> None:
