@@ -155,6 +155,7 @@ def run_ui(lines: list[str], grid: Grid, rate: float) -> Run:
     from textual import on
     from textual.app import App, ComposeResult
 
+    from ccpp_tui.ui.messages import MonitorUpdated
     from ccpp_tui.ui.modes.monitor import MonitorPanel
 
     port = PtyPort()
@@ -167,8 +168,8 @@ def run_ui(lines: list[str], grid: Grid, rate: float) -> Run:
         def compose(self) -> ComposeResult:
             yield MonitorPanel(SerialSpec(port.name), grid=grid, plan=plan)
 
-        @on(MonitorPanel.Updated)
-        def drawn(self, message: MonitorPanel.Updated) -> None:
+        @on(MonitorUpdated)
+        def drawn(self, message: MonitorUpdated) -> None:
             state = message.panel.state
             now = time.monotonic()
             if state is None or state.positions == seen[0]:

@@ -52,6 +52,7 @@ from ccpp_tui.ui.keys import (
     SCREEN_KEYS,
     Mode,
 )
+from ccpp_tui.ui.messages import ExportRest, KeepObstacles, LinkChanged, MonitorNotice, RunWanted
 from ccpp_tui.ui.modes.base import PreferencesChanged
 from ccpp_tui.ui.modes.edit import EditMode
 from ccpp_tui.ui.modes.monitor import MonitorPanel
@@ -62,9 +63,7 @@ from ccpp_tui.ui.preferences import Preferences, load_preferences, save_preferen
 from ccpp_tui.ui.screens.help import HelpRow, HelpScreen
 from ccpp_tui.ui.screens.open_map import OpenMapDialog
 from ccpp_tui.ui.widgets.key_bar import KeyBar
-from ccpp_tui.ui.widgets.legend import EDIT_KEYS as EDIT_LEGEND
-from ccpp_tui.ui.widgets.legend import PLAN_KEYS as PLAN_LEGEND
-from ccpp_tui.ui.widgets.legend import Legend
+from ccpp_tui.ui.widgets.legend import EDIT_SWATCHES, PLAN_SWATCHES, Legend
 from ccpp_tui.ui.widgets.map_view import COST_ZOOM, OVERVIEW_ZOOM, ZOOM_WIDTHS, MapView
 from ccpp_tui.ui.widgets.side_panel import EditPanel, PlanPanel
 from ccpp_tui.ui.widgets.status import StatusBar
@@ -138,8 +137,8 @@ class MapScreen(EditMode, PlanMode):
                         yield EditPanel(id="edit-panel")
                         yield PlanPanel(id="plan-panel")
                     # One legend per mode, shown in turn: each is measured once.
-                    yield Legend(view, EDIT_LEGEND, id="legend-edit")
-                    yield Legend(view, PLAN_LEGEND, id="legend-plan", classes="-hidden")
+                    yield Legend(view, EDIT_SWATCHES, id="legend-edit")
+                    yield Legend(view, PLAN_SWATCHES, id="legend-plan", classes="-hidden")
             with Container(id="monitor"):
                 yield self.monitor_panel
         yield StatusBar(id="status")
@@ -342,7 +341,7 @@ class MapScreen(EditMode, PlanMode):
 
     # -- the Monitor panel's requests ---------------------------------------
 
-    @on(MonitorPanel.RunWanted)
+    @on(RunWanted)
     def _start_monitor_run(self) -> None:
         panel = self.monitor_panel
         order, planner = self.order, self.planner_name
@@ -361,8 +360,8 @@ class MapScreen(EditMode, PlanMode):
         except ValueError as error:
             panel.cannot_run(str(error))
 
-    @on(MonitorPanel.KeepObstacles)
-    def _keep_obstacles(self, message: MonitorPanel.KeepObstacles) -> None:
+    @on(KeepObstacles)
+    def _keep_obstacles(self, message: KeepObstacles) -> None:
         xs, ys = zip(*message.cells, strict=True)
         edit = self.document.fill_cells(list(xs), list(ys), True, "keep discovered obstacles")
         self.document_changed(edit)
@@ -370,8 +369,8 @@ class MapScreen(EditMode, PlanMode):
             f"{len(message.cells)} obstacles added to the map (undo in Edit mode; save with ctrl+s)"
         )
 
-    @on(MonitorPanel.ExportRest)
-    def _export_rest(self, message: MonitorPanel.ExportRest) -> None:
+    @on(ExportRest)
+    def _export_rest(self, message: ExportRest) -> None:
         self.export_plan(
             message.plan,
             message.grid,
@@ -380,8 +379,8 @@ class MapScreen(EditMode, PlanMode):
             note="from the robot's cell, around the discovered obstacles",
         )
 
-    @on(MonitorPanel.LinkChanged)
-    def _monitor_link_changed(self, message: MonitorPanel.LinkChanged) -> None:
+    @on(LinkChanged)
+    def _monitor_link_changed(self, message: LinkChanged) -> None:
         # Connecting (or disconnecting) ends the hint's action: say what the keys do now.
         if self.mode == "monitor" and message.status.state in (
             LinkState.CONNECTED,
@@ -389,8 +388,8 @@ class MapScreen(EditMode, PlanMode):
         ):
             self.status(self.monitor_panel.hint())
 
-    @on(MonitorPanel.Notice)
-    def _monitor_notice(self, message: MonitorPanel.Notice) -> None:
+    @on(MonitorNotice)
+    def _monitor_notice(self, message: MonitorNotice) -> None:
         if message.error:
             self.refuse(message.text)
         else:

@@ -11,8 +11,8 @@ Textual tries a key's bindings in order and runs the first one whose
 ``check_action`` allows it, so :data:`SCREEN_KEYS` lists the Plan table before
 the Edit table and each mode only allows its own actions.
 
-The Monitor panel binds its own keys (``ui/monitor.py``); they apply while it
-has focus, which it has in Monitor mode.
+The Monitor panel binds its own table, :data:`MONITOR_KEYS` (``ui/modes/monitor.py``);
+they apply while it has focus, which it has in Monitor mode.
 """
 
 from __future__ import annotations
@@ -111,6 +111,36 @@ PLAN_KEYS: list[BindingType] = [
     ),
     # "mode" is allowed in every mode, so escape goes back to Edit from Monitor mode too.
     Binding("escape", "mode('edit')", "Edit", show=False),
+]
+
+#: the Monitor panel's keys, which apply while it has focus (in Monitor mode)
+MONITOR_KEYS: list[BindingType] = [
+    # What the robot is doing first, then what to do with what it found (shown only
+    # once there is something: the key bar has room at 80 columns), then the link.
+    Binding("p", "command('PAUSE')", "Pause", tooltip="Send PAUSE to the robot"),
+    Binding("g", "command('RESUME')", "Resume", tooltip="Send RESUME to the robot"),
+    Binding("S", "command('STOP')", "Stop", tooltip="Send STOP to the robot (shift+s)"),
+    Binding("e", "export", "Export rest", tooltip="Write the replanned rest of the path (CSV)"),
+    Binding("k", "keep_obstacles", "Keep found", tooltip="Add the found obstacles to the map"),
+    Binding("x", "discard_obstacles", "Drop found", tooltip="Forget the found obstacles"),
+    Binding("c", "connect", "Connect", tooltip="Pick a port or type a URL, and connect"),
+    Binding("r", "reconnect", "Reconnect", tooltip="Drop the link and open it again now"),
+    Binding("d", "disconnect", "Disconnect", tooltip="Close the link; the coverage stays"),
+    Binding("f", "follow", "Follow", tooltip="Keep the robot in view, or stop following"),
+    Binding("L", "toggle_log", "Log", tooltip="Hide or show the log of lines (shift+l)"),
+    Binding("n", "new_run", "New run", tooltip="Forget this run's coverage; plan the map anew"),
+    Binding("z", "zoom(1)", "Zoom", tooltip="Next zoom level"),
+    Binding("Z", "zoom(-1)", "Zoom out", show=False),
+    Binding("up", "cursor(0, 1)", "Cursor up", show=False),
+    Binding("down", "cursor(0, -1)", "Cursor down", show=False),
+    Binding("left", "cursor(-1, 0)", "Cursor left", show=False),
+    Binding("right", "cursor(1, 0)", "Cursor right", show=False),
+    # g is RESUME here: ctrl+g goes to a cell, as it does in the other modes.
+    Binding("ctrl+g", "go_to", "Go to", tooltip="Move the cursor to a cell x,y"),
+    Binding("pageup", "page(1)", "Page up", show=False),
+    Binding("pagedown", "page(-1)", "Page down", show=False),
+    Binding("home", "row_end(-1)", "Row start", show=False),
+    Binding("end", "row_end(1)", "Row end", show=False),
 ]
 
 #: a table of keys and the modes in which the map screen runs its actions

@@ -26,12 +26,12 @@ link: a lost device, a reconnect, or a new connection all keep it.
 Data goes down, requests come up.  The panel never looks at its screen: the
 map and plan are handed to it, either when it is made (``grid=``, ``plan=``)
 or by :meth:`MonitorPanel.begin_run` (the map screen prepares the run in a job
-when the panel posts :class:`MonitorPanel.RunWanted`: no run yet, or ``n``).
-Requests for the screen: :class:`MonitorPanel.KeepObstacles` (add them to the
-edited map), :class:`MonitorPanel.ExportRest` (write the replanned rest) and
-:class:`MonitorPanel.Notice` (a message for the status line).  News:
-:class:`MonitorPanel.Updated` after each batch is drawn and
-:class:`MonitorPanel.LinkChanged` when the link's state changes.
+when the panel posts :class:`~ccpp_tui.ui.messages.RunWanted`: no run yet, or ``n``).
+Requests for the screen: :class:`~ccpp_tui.ui.messages.KeepObstacles` (add them to the
+edited map), :class:`~ccpp_tui.ui.messages.ExportRest` (write the replanned rest) and
+:class:`~ccpp_tui.ui.messages.MonitorNotice` (a message for the status line).  News:
+:class:`~ccpp_tui.ui.messages.MonitorUpdated` after each batch is drawn and
+:class:`~ccpp_tui.ui.messages.LinkChanged` when the link's state changes.
 """
 
 from __future__ import annotations
@@ -45,7 +45,7 @@ import numpy as np
 from rich.text import Text
 from textual import on, work
 from textual.app import ComposeResult
-from textual.binding import Binding, BindingType
+from textual.binding import BindingType
 from textual.containers import Horizontal, Vertical
 from textual.message import Message
 from textual.widgets import Log, Static
@@ -62,12 +62,21 @@ from ccpp_tui.robot.recording import Recorder
 from ccpp_tui.robot.run import LineInbox, MonitorRun
 from ccpp_tui.robot.sources import DEFAULT_BAUD, SerialSpec, SourceSpec
 from ccpp_tui.ui.drawing.trail import Trail
+from ccpp_tui.ui.keys import MONITOR_KEYS
 from ccpp_tui.ui.long_lived import freeze_long_lived
+from ccpp_tui.ui.messages import (
+    ExportRest,
+    KeepObstacles,
+    LinkChanged,
+    MonitorNotice,
+    MonitorUpdated,
+    RunWanted,
+)
 from ccpp_tui.ui.monitor_run import PreparedRun, prepare_run
 from ccpp_tui.ui.navigation import MapNavigation
 from ccpp_tui.ui.screens.confirm import ConfirmDialog
 from ccpp_tui.ui.screens.connect import ConnectDialog
-from ccpp_tui.ui.widgets.legend import MONITOR_KEYS, Legend
+from ccpp_tui.ui.widgets.legend import MONITOR_SWATCHES, Legend
 from ccpp_tui.ui.widgets.map_view import Layer, MapView
 from ccpp_tui.ui.widgets.monitor_stats import (
     Activity,
@@ -99,76 +108,7 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
 
     DEFAULT_CSS = Path(__file__).with_name("monitor.tcss").read_text(encoding="utf-8")
 
-    BINDINGS: ClassVar[list[BindingType]] = [
-        # What the robot is doing first, then what to do with what it found (shown only
-        # once there is something: the key bar has room at 80 columns), then the link.
-        Binding("p", "command('PAUSE')", "Pause", tooltip="Send PAUSE to the robot"),
-        Binding("g", "command('RESUME')", "Resume", tooltip="Send RESUME to the robot"),
-        Binding("S", "command('STOP')", "Stop", tooltip="Send STOP to the robot (shift+s)"),
-        Binding("e", "export", "Export rest", tooltip="Write the replanned rest of the path (CSV)"),
-        Binding("k", "keep_obstacles", "Keep found", tooltip="Add the found obstacles to the map"),
-        Binding("x", "discard_obstacles", "Drop found", tooltip="Forget the found obstacles"),
-        Binding("c", "connect", "Connect", tooltip="Pick a port or type a URL, and connect"),
-        Binding("r", "reconnect", "Reconnect", tooltip="Drop the link and open it again now"),
-        Binding("d", "disconnect", "Disconnect", tooltip="Close the link; the coverage stays"),
-        Binding("f", "follow", "Follow", tooltip="Keep the robot in view, or stop following"),
-        Binding("L", "toggle_log", "Log", tooltip="Hide or show the log of lines (shift+l)"),
-        Binding("n", "new_run", "New run", tooltip="Forget this run's coverage; plan the map anew"),
-        Binding("z", "zoom(1)", "Zoom", tooltip="Next zoom level"),
-        Binding("Z", "zoom(-1)", "Zoom out", show=False),
-        Binding("up", "cursor(0, 1)", "Cursor up", show=False),
-        Binding("down", "cursor(0, -1)", "Cursor down", show=False),
-        Binding("left", "cursor(-1, 0)", "Cursor left", show=False),
-        Binding("right", "cursor(1, 0)", "Cursor right", show=False),
-        # g is RESUME here: ctrl+g goes to a cell, as it does in the other modes.
-        Binding("ctrl+g", "go_to", "Go to", tooltip="Move the cursor to a cell x,y"),
-        Binding("pageup", "page(1)", "Page up", show=False),
-        Binding("pagedown", "page(-1)", "Page down", show=False),
-        Binding("home", "row_end(-1)", "Row start", show=False),
-        Binding("end", "row_end(1)", "Row end", show=False),
-    ]
-
-    class Updated(Message):
-        """A batch of lines was applied and drawn."""
-
-        def __init__(self, panel: MonitorPanel, change: CoverageChange) -> None:
-            super().__init__()
-            self.panel = panel
-            self.change = change
-
-    class LinkChanged(Message):
-        """The link's state changed (connected, retrying, ended, ...)."""
-
-        def __init__(self, panel: MonitorPanel, status: LinkStatus) -> None:
-            super().__init__()
-            self.panel = panel
-            self.status = status
-
-    class RunWanted(Message):
-        """The panel needs a map and plan: answer with :meth:`MonitorPanel.start_run`."""
-
-    class KeepObstacles(Message):
-        """The user kept the discovered obstacles: add ``cells`` to the edited map."""
-
-        def __init__(self, cells: list[Cell]) -> None:
-            super().__init__()
-            self.cells = cells
-
-    class ExportRest(Message):
-        """The user asked to export the replanned rest of the path, over ``grid``."""
-
-        def __init__(self, plan: Plan, grid: Grid) -> None:
-            super().__init__()
-            self.plan = plan
-            self.grid = grid
-
-    class Notice(Message):
-        """Something to tell the user on the status line (``error``: it went wrong)."""
-
-        def __init__(self, text: str, error: bool = False) -> None:
-            super().__init__()
-            self.text = text
-            self.error = error
+    BINDINGS: ClassVar[list[BindingType]] = MONITOR_KEYS
 
     class _LinesArrived(Message):
         """Batches are waiting in the inbox (posted from the link's thread)."""
@@ -245,7 +185,7 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
             with Vertical(id="monitor-side"):
                 yield Static(NOT_CONNECTED, id="monitor-link")
                 yield Static("", id="monitor-stats")
-                yield Legend(view, MONITOR_KEYS, id="monitor-legend")
+                yield Legend(view, MONITOR_SWATCHES, id="monitor-legend")
         yield Log(max_lines=LOG_LINES, id="monitor-log")
 
     @property
@@ -262,7 +202,7 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
     def on_show(self) -> None:
         # Asked for when first shown, not at start-up: Edit mode may change the map first.
         if self.state is None:
-            self.post_message(self.RunWanted())
+            self.post_message(RunWanted())
 
     async def on_unmount(self) -> None:
         await self._stop_link()
@@ -319,7 +259,7 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
         self.state = self.run = None
         self.refresh_bindings()
         if self.display and self.is_on_screen:
-            self.post_message(self.RunWanted())
+            self.post_message(RunWanted())
 
     def cannot_run(self, reason: str) -> None:
         """Say why there is no run (the map has nothing to plan, say)."""
@@ -457,7 +397,7 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
             )
             self.say(warning, error=True)
             self.notify(warning, title="Off plan", severity="warning", timeout=10)
-        self.post_message(self.Updated(self, change))
+        self.post_message(MonitorUpdated(self, change))
 
     def _draw(self, change: CoverageChange, planned: Trail | None) -> None:
         state = self.state
@@ -494,7 +434,7 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
         if status.state in (LinkState.FAILED, LinkState.ENDED):
             self.say(status.message, error=status.state is LinkState.FAILED)
         self.refresh_bindings()
-        self.post_message(self.LinkChanged(self, status))
+        self.post_message(LinkChanged(self, status))
 
     def hint(self) -> str:
         """What the status line says in Monitor mode: what the keys do in the link's state."""
@@ -593,7 +533,7 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
         A status may quote a device or a recording: its control characters
         are made visible here, and the status line shows it as plain text.
         """
-        self.post_message(self.Notice(visible(text), error))
+        self.post_message(MonitorNotice(visible(text), error))
 
     def action_command(self, command: str) -> None:
         if self.link is None or not self.link.send(command):
@@ -624,14 +564,14 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
         if self._given is not None:
             self.start_run(*self._given)
         else:
-            self.post_message(self.RunWanted())
+            self.post_message(RunWanted())
         self.say("New run: the map planned anew, nothing reported yet")
 
     def action_keep_obstacles(self) -> None:
         cells = self._change_obstacles("k", CoverageState.keep_obstacles)
         if cells is not None:
             self.view.refresh_cells(cells)
-            self.post_message(self.KeepObstacles(cells))
+            self.post_message(KeepObstacles(cells))
 
     def action_discard_obstacles(self) -> None:
         """Forget the found obstacles, after asking (in Edit mode x was harmless)."""
@@ -675,4 +615,4 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
     def action_export(self) -> None:
         state = self.state
         if state is not None and state.remaining is not None:
-            self.post_message(self.ExportRest(state.remaining, state.map_with_obstacles()))
+            self.post_message(ExportRest(state.remaining, state.map_with_obstacles()))

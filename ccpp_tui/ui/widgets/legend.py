@@ -18,9 +18,9 @@ from textual.widget import Widget
 from ccpp_tui.ui.widgets.map_view import SWATCHES, MapView
 
 #: the entries worth showing in each mode
-EDIT_KEYS = ("free", "obstacle", "start", "cursor", "preview")
-PLAN_KEYS = ("free", "obstacle", "start", "covered", "revisit", "backtrack", "robot", "cursor")
-MONITOR_KEYS = (
+EDIT_SWATCHES = ("free", "obstacle", "start", "cursor", "preview")
+PLAN_SWATCHES = ("free", "obstacle", "start", "covered", "revisit", "backtrack", "robot", "cursor")
+MONITOR_SWATCHES = (
     "free",
     "obstacle",
     "planned",
@@ -30,7 +30,7 @@ MONITOR_KEYS = (
     "robot",
     "cursor",
 )
-ALL_KEYS = tuple(swatch.key for swatch in SWATCHES)
+ALL_SWATCHES = tuple(swatch.key for swatch in SWATCHES)
 
 
 class Legend(Widget):
@@ -44,12 +44,12 @@ class Legend(Widget):
     }
     """
 
-    keys: reactive[tuple[str, ...]] = reactive(ALL_KEYS, layout=True)
+    keys: reactive[tuple[str, ...]] = reactive(ALL_SWATCHES, layout=True)
 
     def __init__(
         self,
         map_view: MapView,
-        keys: Sequence[str] = ALL_KEYS,
+        keys: Sequence[str] = ALL_SWATCHES,
         *,
         name: str | None = None,
         id: str | None = None,
@@ -57,7 +57,7 @@ class Legend(Widget):
     ) -> None:
         super().__init__(name=name, id=id, classes=classes)
         self.map_view = map_view
-        unknown = set(keys) - set(ALL_KEYS)
+        unknown = set(keys) - set(ALL_SWATCHES)
         if unknown:
             raise ValueError(f"unknown legend keys: {sorted(unknown)}")
         self.set_reactive(Legend.keys, tuple(keys))
