@@ -118,7 +118,12 @@ def blocked_shape(floor: Floor) -> shapely.Geometry:
 
 
 def path_line(points: np.ndarray) -> shapely.Geometry:
-    """The polyline through ``points`` (a point for a path of one pose)."""
+    """The polyline through ``points`` (a point for a path that stays on one spot).
+
+    A pose repeated in place is dropped: GEOS divides by a segment's length.
+    """
+    moved = np.concatenate(([True], np.any(np.diff(points, axis=0) != 0, axis=1)))
+    points = points[moved]
     return shapely.linestrings(points) if len(points) > 1 else shapely.points(points[0])
 
 
