@@ -10,9 +10,9 @@ from ccpp_tui.maps.document import MapDocument
 from ccpp_tui.robot.link import LinkOptions, LinkState
 from ccpp_tui.robot.sources import ExecSpec
 from ccpp_tui.ui.app import CcppApp
+from ccpp_tui.ui.modes.monitor_stats import Activity
 from ccpp_tui.ui.screens.confirm import ConfirmDialog
 from ccpp_tui.ui.widgets.key_bar import KeyBar
-from ccpp_tui.ui.widgets.monitor_stats import Activity
 from tests.helpers import MAPS_DIR
 from tests.ui.helpers import drawn, panel_text, status_text, until
 

@@ -17,7 +17,8 @@ from ccpp_tui.robot.link import LinkOptions, LinkState
 from ccpp_tui.robot.recording import Recorder
 from ccpp_tui.robot.sources import ExecSpec, ReplaySpec, SerialSpec
 from ccpp_tui.ui.app import CcppApp
-from ccpp_tui.ui.modes.monitor import DISCONNECTED_HINT, MonitorPanel
+from ccpp_tui.ui.modes.monitor import MonitorPanel
+from ccpp_tui.ui.modes.monitor_stats import DISCONNECTED_HINT
 from ccpp_tui.ui.screens.confirm import ConfirmDialog
 from ccpp_tui.ui.screens.connect import ConnectDialog
 from ccpp_tui.ui.widgets.map_view import Layer

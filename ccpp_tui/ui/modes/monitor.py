@@ -72,18 +72,21 @@ from ccpp_tui.ui.messages import (
     MonitorUpdated,
     RunWanted,
 )
+from ccpp_tui.ui.modes.monitor_stats import (
+    SENT,
+    Activity,
+    mode_hint,
+    mostly_off_plan,
+    plan_checked,
+    rows_text,
+    stats_rows,
+)
 from ccpp_tui.ui.monitor_run import PreparedRun, prepare_run
 from ccpp_tui.ui.navigation import MapNavigation
 from ccpp_tui.ui.screens.confirm import ConfirmDialog
 from ccpp_tui.ui.screens.connect import ConnectDialog
 from ccpp_tui.ui.widgets.legend import MONITOR_SWATCHES, Legend
 from ccpp_tui.ui.widgets.map_view import Layer, MapView
-from ccpp_tui.ui.widgets.monitor_stats import (
-    Activity,
-    mostly_off_plan,
-    plan_checked,
-    stats_rows,
-)
 
 #: lines the log keeps
 LOG_LINES = 1000
@@ -91,16 +94,6 @@ LOG_LINES = 1000
 STATS_INTERVAL = 0.25
 
 NOT_CONNECTED = "not connected: press c to connect"
-#: the status line's hint in Monitor mode: with no link, once disconnected (while
-#: connected it says the robot's state: :meth:`MonitorPanel.hint`)
-HINT = "Monitor mode: c connects to the robot, ? lists every key"
-DISCONNECTED_HINT = "Monitor mode: disconnected; r reconnects, c connects to another port"
-#: what the status line says once a command is sent
-SENT = {
-    "PAUSE": "PAUSE sent: the robot holds where it is",
-    "RESUME": "RESUME sent: the robot goes on",
-    "STOP": "STOP sent: the robot ends its run",
-}
 
 
 class MonitorPanel(MapNavigation, Vertical, can_focus=True):
@@ -439,14 +432,7 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
     def hint(self) -> str:
         """What the status line says in Monitor mode: what the keys do in the link's state."""
         state = self.status.state if self.link is not None and self.status else None
-        if state is LinkState.CONNECTED:
-            return (
-                f"Monitor mode: connected, robot {self.activity.value};"
-                f" {self.activity.keys()}, d disconnects"
-            )
-        if state is LinkState.DISCONNECTED:
-            return DISCONNECTED_HINT
-        return HINT
+        return mode_hint(state, self.activity)
 
     def _show_stats(self) -> None:
         state = self.state
@@ -457,12 +443,8 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
         rows = stats_rows(state, now, self.feeder.status if self.feeder else None, self.activity)
         if self.dropped:
             rows.append(("dropped", f"{self.dropped:,} lines"))
-        text = Text()
-        for name, value in rows:
-            text.append(f"{name:<10}", style="dim")
-            text.append(f"{value}\n")
         # A fixed height, so refreshing the numbers never relayouts the screen.
-        self.query_one("#monitor-stats", Static).update(text, layout=False)
+        self.query_one("#monitor-stats", Static).update(rows_text(rows), layout=False)
 
     # -- actions -----------------------------------------------------------
 

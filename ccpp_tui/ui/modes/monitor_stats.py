@@ -1,4 +1,6 @@
-"""The Monitor panel's numbers: one short row each, so a 30-column panel never cuts one.
+"""The Monitor panel's model: what the robot is doing, and its numbers in short rows.
+
+One short row a number, so a 30-column panel never cuts one.
 
 The rows a user watches come first (the robot's state, covered, obstacles,
 replans, off plan, and the plan checked against), so that at 80x24, where
@@ -10,9 +12,24 @@ from __future__ import annotations
 import enum
 from collections.abc import Iterable
 
+from rich.text import Text as RichText
+
 from ccpp_tui.robot.coverage import CoverageState
 from ccpp_tui.robot.feeder import VERSION, StreamStatus
+from ccpp_tui.robot.link import LinkState
 from ccpp_tui.robot.protocol import Control, Done, FeedLine, Obstacle, Position, Text
+
+#: what the status line says once a command is sent
+SENT = {
+    "PAUSE": "PAUSE sent: the robot holds where it is",
+    "RESUME": "RESUME sent: the robot goes on",
+    "STOP": "STOP sent: the robot ends its run",
+}
+
+#: the status line's hint in Monitor mode: with no link, once disconnected (while
+#: connected it says the robot's state: :meth:`MonitorPanel.hint`)
+HINT = "Monitor mode: c connects to the robot, ? lists every key"
+DISCONNECTED_HINT = "Monitor mode: disconnected; r reconnects, c connects to another port"
 
 #: at least this many reported cells before "most are off plan" is said
 OFF_PLAN_MIN = 10
@@ -150,3 +167,21 @@ def stats_rows(
     if state.cut_off:
         rows.append(("cut off", f"{state.cut_off:,} cells"))
     return rows
+
+
+def rows_text(rows: Iterable[tuple[str, str]]) -> RichText:
+    """The rows as the panel shows them: the names dim in a column, the values beside them."""
+    text = RichText()
+    for name, value in rows:
+        text.append(f"{name:<10}", style="dim")
+        text.append(f"{value}\n")
+    return text
+
+
+def mode_hint(link: LinkState | None, activity: Activity) -> str:
+    """What the status line says in Monitor mode: what the keys do in the link's state."""
+    if link is LinkState.CONNECTED:
+        return f"Monitor mode: connected, robot {activity.value}; {activity.keys()}, d disconnects"
+    if link is LinkState.DISCONNECTED:
+        return DISCONNECTED_HINT
+    return HINT
