@@ -22,10 +22,14 @@ import sys
 from collections.abc import Callable
 from pathlib import Path
 
+import numpy as np
+
 from ccpp_tui.errors import InputError, quoted
 from ccpp_tui.export import write_arduino_header, write_plan_csv
 from ccpp_tui.export.picture import MAX_PICTURE_SIDE
 from ccpp_tui.files import STDOUT_NAMES, check_output, same_file, writing
+from ccpp_tui.fleet import FleetPlan
+from ccpp_tui.fleet.planning import FLEET_PLANNER, MAX_ROBOTS
 from ccpp_tui.maps.grid import Cell, Grid
 from ccpp_tui.maps.load import check_start, load_map, parse_cell
 from ccpp_tui.maps.occupancy import ImportSettings, check_settings
@@ -69,18 +73,39 @@ def order_argument(text: str) -> str:
         raise argparse.ArgumentTypeError(str(error)) from None
 
 
-def add_map_arguments(parser: argparse.ArgumentParser) -> None:
-    """MAP, --start and --order, as every planning command takes them."""
+def add_map_arguments(parser: argparse.ArgumentParser, *, fleet: bool = False) -> None:
+    """MAP, --start and --order, as every planning command takes them.
+
+    ``fleet``: the command plans for ``--robots K`` too, so ``--start`` may be
+    given once a robot (``args.start`` is then a list or ``None``).
+    """
     parser.add_argument(
         "map",
         help="map file: text format, MovingAI .map, a ROS map YAML, or an image with --resolution",
     )
-    parser.add_argument(
-        "--start",
-        type=cell_argument,
-        metavar="X,Y",
-        help="start cell (y up); overrides the map's S",
-    )
+    if fleet:
+        parser.add_argument(
+            "--start",
+            type=cell_argument,
+            action="append",
+            metavar="X,Y",
+            help="start cell (y up); overrides the map's S; with --robots K, once a robot in"
+            " order (the starts not given are chosen and printed)",
+        )
+        parser.add_argument(
+            "--robots",
+            type=bounded_number(int, 1, MAX_ROBOTS),
+            default=1,
+            metavar="K",
+            help=f"plan K robots, 1 to {MAX_ROBOTS}, for the least makespan (default %(default)s)",
+        )
+    else:
+        parser.add_argument(
+            "--start",
+            type=cell_argument,
+            metavar="X,Y",
+            help="start cell (y up); overrides the map's S",
+        )
     parser.add_argument(
         "--order",
         type=order_argument,
@@ -163,15 +188,29 @@ def planner_argument(text: str) -> str:
         raise argparse.ArgumentTypeError(str(error)) from None
 
 
-def add_planner_argument(parser: argparse.ArgumentParser) -> None:
-    """--planner NAME, for every command that plans (the names come from the registry)."""
+def add_planner_argument(parser: argparse.ArgumentParser, *, fleet: bool = False) -> None:
+    """--planner NAME, for every command that plans (the names come from the registry).
+
+    ``fleet``: the command takes ``--robots``, and a fleet's default planner
+    is another (:func:`planner_from` settles it).
+    """
+    default = (
+        f"{DEFAULT_PLANNER}; {FLEET_PLANNER} with --robots above 1" if fleet else DEFAULT_PLANNER
+    )
     parser.add_argument(
         "--planner",
         type=planner_argument,
-        default=DEFAULT_PLANNER,
+        default=None if fleet else DEFAULT_PLANNER,
         metavar="NAME",
-        help=f"coverage planner: {', '.join(planner_names())} (default %(default)s)",
+        help=f"coverage planner: {', '.join(planner_names())} (default {default})",
     )
+
+
+def planner_from(args: argparse.Namespace) -> str:
+    """``--planner``, or the default for one robot or for ``--robots`` K."""
+    if args.planner is not None:
+        return str(args.planner)
+    return DEFAULT_PLANNER if getattr(args, "robots", 1) == 1 else FLEET_PLANNER
 
 
 # -- the robot model -----------------------------------------------------------
@@ -209,6 +248,65 @@ def load_with_start(args: argparse.Namespace) -> tuple[Grid, Cell]:
     start = grid.effective_start
     assert start is not None  # load_map refuses maps with no free cell
     return grid, start
+
+
+def load_with_starts(args: argparse.Namespace) -> tuple[Grid, list[Cell]]:
+    """Load ``args.map`` and settle ``args.robots`` starts (see docs/fleets.md); one-line errors.
+
+    The ``--start`` cells given come first, robot 1's start is the map's
+    when none is given, and the rest are chosen
+    (:func:`~ccpp_tui.fleet.choose_starts`) and printed on stderr.  A start
+    outside the map or on an obstacle, two robots on one cell, a start in
+    another part of the map than robot 1's, or more robots than cells is an
+    :class:`InputError`.
+    """
+    from ccpp_tui.fleet import choose_starts, reachable
+
+    grid = load_map(args.map, import_settings_from(args))
+    given = list(args.start or [])
+    robots = args.robots
+    if len(given) > robots:
+        raise InputError(
+            "--start", f"{len(given)} starts for {robots} robot(s)", "at most one a robot"
+        )
+    for cell in given:
+        check_start(grid, cell, args.map)
+    first = given[0] if given else grid.effective_start
+    assert first is not None  # load_map refuses maps with no free cell
+    for number, cell in enumerate(given, start=1):
+        if cell in given[: number - 1]:
+            other = given.index(cell) + 1
+            raise InputError(
+                "--start",
+                f"({cell[0]}, {cell[1]}) for robots {other} and {number}",
+                "a cell of its own for each robot",
+            )
+    component = reachable(grid, first)
+    for number, cell in enumerate(given[1:], start=2):
+        if not component[cell[1], cell[0]]:
+            raise InputError(
+                "--start",
+                f"({cell[0]}, {cell[1]}) for robot {number}, walled off from robot 1's start"
+                f" ({first[0]}, {first[1]})",
+                "a start robot 1's start can reach",
+            )
+    cells = int(np.count_nonzero(component))
+    if robots > cells:
+        raise InputError(
+            "--robots",
+            f"{robots} robots for the {cells} cells reachable from ({first[0]}, {first[1]})",
+            "at most one robot a cell",
+        )
+    if robots == len(given) or robots == 1:
+        return grid, given or [first]
+    starts = choose_starts(grid, first, robots, given)
+    chosen = ", ".join(
+        f"robot {number} at {cell[0]},{cell[1]}"
+        for number, cell in enumerate(starts, start=1)
+        if number > len(given)
+    )
+    print(f"ccpp-tui: starts chosen: {chosen}", file=sys.stderr)
+    return grid, starts
 
 
 # -- numbers -------------------------------------------------------------------
@@ -491,14 +589,44 @@ def add_path_export_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
+#: the exports written once a robot for a fleet (``-r1``, ``-r2``, ... before the extension)
+PER_ROBOT_EXPORTS = ("csv", "arduino_header", "waypoints", "ros_path")
+
+
 def export_targets(args: argparse.Namespace) -> list[tuple[str, str]]:
-    """``(option, file)`` of every export the options ask for (an empty name included)."""
+    """``(option, file)`` of every export the options ask for (an empty name included).
+
+    For ``--robots`` K above 1, each of :data:`PER_ROBOT_EXPORTS` stands for
+    its K files; standard output cannot take them.
+    """
     names = ("csv", "arduino_header", "waypoints", "ros_path", "geojson", "png")
-    return [
-        (f"--{name.replace('_', '-')}", getattr(args, name))
-        for name in names
-        if getattr(args, name, None) is not None
-    ]
+    robots = getattr(args, "robots", 1)
+    targets = []
+    for name in names:
+        target = getattr(args, name, None)
+        if target is None:
+            continue
+        option = f"--{name.replace('_', '-')}"
+        if robots == 1 or name not in PER_ROBOT_EXPORTS or not target:
+            targets.append((option, target))
+            continue
+        if target in STDOUT_NAMES:
+            raise InputError(
+                option, f"standard output for {robots} robots", "a file name (one file a robot)"
+            )
+        targets += [(option, robot_file(target, number)) for number in range(1, robots + 1)]
+    return targets
+
+
+def robot_file(name: str, number: int) -> str:
+    """Robot ``number``'s file of an export to ``name``: ``room.csv`` -> ``room-r2.csv``.
+
+    A character device (``/dev/null``) stays itself.
+    """
+    path = Path(name)
+    if path.is_char_device():
+        return name
+    return str(path.with_name(f"{path.stem}-r{number}{path.suffix}"))
 
 
 def exports_to_stdout(args: argparse.Namespace) -> bool:
@@ -604,6 +732,42 @@ def write_path_exports(args: argparse.Namespace, plan: Plan, grid: Grid, robot: 
         with writing(args.png):
             picture.write_plan_png(
                 plan,
+                grid,
+                args.png,
+                title=Path(args.map).name,
+                px_per_cell=args.px_per_cell,
+                frame=frame if grid.frame is not None else None,
+            )
+
+
+def write_fleet_exports(
+    args: argparse.Namespace, fleet: FleetPlan, grid: Grid, robot: RobotModel
+) -> None:
+    """A fleet's exports: one file a robot (``-rN``), one GeoJSON collection, one picture."""
+    from ccpp_tui.export import metres, picture
+
+    frame = metres.frame_of(grid, robot.cell_size)
+    for each in fleet.robots:
+        plan = each.plan
+        if args.csv is not None:
+            with writing(name := robot_file(args.csv, each.number)):
+                write_plan_csv(plan, grid, name, robot.cell_size)
+        if args.arduino_header is not None:
+            with writing(name := robot_file(args.arduino_header, each.number)):
+                write_arduino_header(plan, name, args.map, robot)
+        if args.waypoints:
+            with writing(name := robot_file(args.waypoints, each.number)):
+                metres.write_waypoints_csv(plan, frame, name)
+        if args.ros_path:
+            with writing(name := robot_file(args.ros_path, each.number)):
+                metres.write_ros_path(plan, frame, name, args.frame_id)
+    if args.geojson:
+        with writing(args.geojson):
+            metres.write_fleet_geojson(fleet, frame, args.geojson, args.frame_id)
+    if args.png:
+        with writing(args.png):
+            picture.write_fleet_png(
+                fleet,
                 grid,
                 args.png,
                 title=Path(args.map).name,

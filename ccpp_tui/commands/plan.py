@@ -17,19 +17,22 @@ from ccpp_tui.commands.options import (
     check_export_targets,
     check_picture_size,
     exports_to_stdout,
-    load_with_start,
+    load_with_starts,
+    planner_from,
     robot_from,
     write_exports,
+    write_fleet_exports,
     write_path_exports,
 )
-from ccpp_tui.maps.grid import Grid
-from ccpp_tui.planner import Plan
+from ccpp_tui.fleet import FleetPlan, plan_fleet
+from ccpp_tui.maps.grid import Cell, Grid
+from ccpp_tui.planner import Plan, RobotModel
 from ccpp_tui.planner.registry import DEFAULT_PLANNER, plan_with
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    add_map_arguments(parser)
-    add_planner_argument(parser)
+    add_map_arguments(parser, fleet=True)
+    add_planner_argument(parser, fleet=True)
     add_robot_arguments(parser)
     parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     add_export_arguments(parser)
@@ -38,10 +41,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     check_export_targets(args)
-    grid, start = load_with_start(args)
+    grid, starts = load_with_starts(args)
     check_picture_size(args, grid)
     robot = robot_from(args)
-    plan = plan_with(args.planner, grid, start, args.order, robot)
+    planner = planner_from(args)
+    if args.robots > 1:
+        return run_fleet(args, grid, starts, planner, robot)
+    plan = plan_with(planner, grid, starts[0], args.order, robot)
     write_exports(args, plan, grid, robot)
     write_path_exports(args, plan, grid, robot)
     if args.json:
@@ -49,9 +55,49 @@ def run(args: argparse.Namespace) -> int:
         sys.stdout.write("\n")
     else:
         # With an export on standard output (--csv -), the table goes to stderr, out of its way.
-        table = summary_table(plan, args.map, grid, args.planner)
+        table = summary_table(plan, args.map, grid, planner)
         Console(stderr=exports_to_stdout(args)).print(table)
     return 0
+
+
+def run_fleet(
+    args: argparse.Namespace, grid: Grid, starts: list[Cell], planner: str, robot: RobotModel
+) -> int:
+    fleet = plan_fleet(grid, starts, planner, args.order, robot)
+    write_fleet_exports(args, fleet, grid, robot)
+    if args.json:
+        sys.stdout.writelines(fleet.json_text(frame_fields(grid)))
+        sys.stdout.write("\n")
+    else:
+        Console().print(fleet_table(fleet, args.map))
+    return 0
+
+
+def fleet_table(fleet: FleetPlan, source: str) -> Table:
+    """One row a robot, and the fleet's makespan, lower bound and coverage in the caption."""
+    table = Table(
+        title=f"{source}  {fleet.width}x{fleet.height}  {len(fleet.robots)} robots",
+        caption=f"planner {fleet.planner}, order {fleet.order}; makespan"
+        f" {fleet.makespan_seconds:,.0f} s ({fleet.makespan_seconds / 60:.1f} min), lower bound"
+        f" {fleet.lower_bound_seconds:,.0f} s, sum {fleet.sum_seconds:,.0f} s; coverage"
+        f" {fleet.coverage:.1%} of {fleet.reachable:,} reachable cells; planning time"
+        f" {fleet.seconds * 1000:,.0f} ms",
+    )
+    for name in ("robot", "start", "cells", "moves", "turns", "revisits", "waits s", "drive s"):
+        table.add_column(name, justify="left" if name == "start" else "right")
+    for robot in fleet.robots:
+        stats = robot.plan.stats
+        table.add_row(
+            str(robot.number),
+            f"{robot.start[0]},{robot.start[1]}",
+            f"{robot.territory_cells:,}",
+            f"{stats.moves:,}",
+            f"{stats.turns:,}",
+            f"{stats.revisits:,}",
+            f"{robot.wait_seconds:,.1f}",
+            f"{robot.drive_seconds:,.0f}",
+        )
+    return table
 
 
 def frame_fields(grid: Grid) -> dict[str, object]:

@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from ccpp_tui.files import write_atomic
+from ccpp_tui.fleet.plan import FleetPlan
 from ccpp_tui.maps.grid import Grid, MapFrame
 from ccpp_tui.planner import Plan
 
@@ -178,11 +179,64 @@ def iter_geojson(plan: Plan, frame: MapFrame, frame_id: str = DEFAULT_FRAME_ID) 
     """
     covered = np.zeros((plan.height, plan.width), dtype=bool)
     covered[plan.xy[:, 1], plan.xy[:, 0]] = True
-    polygons = [
-        [_ring_coordinates(ring, frame) for ring in polygon] for polygon in outline(covered)
-    ]
-    cells = plan.xy if len(plan.xy) > 1 else np.concatenate((plan.xy, plan.xy))
-    # (A LineString needs two positions: a robot that stands still gives its cell twice.)
+    path = {"name": "path", "poses": _poses(plan.xy), "moves": plan.stats.moves}
+    area = {"name": "covered", "cells": int(np.count_nonzero(covered))}
+    yield from _iter_collection(frame, frame_id, [(path, plan.xy, area, covered)])
+
+
+def iter_fleet_geojson(
+    fleet: FleetPlan, frame: MapFrame, frame_id: str = DEFAULT_FRAME_ID
+) -> Iterator[str]:
+    """:func:`iter_geojson` for a fleet: each robot's path, then its territory's outline.
+
+    Every feature's properties name its ``robot`` (from 1); a path's also
+    give its drive time with the waits.
+    """
+    parts = []
+    for robot in fleet.robots:
+        plan = robot.plan
+        path = {
+            "name": "path",
+            "robot": robot.number,
+            "poses": _poses(plan.xy),
+            "moves": plan.stats.moves,
+            "drive_seconds": robot.drive_seconds,
+        }
+        area = {"name": "territory", "robot": robot.number, "cells": robot.territory_cells}
+        parts.append((path, plan.xy, area, fleet.territories == robot.number))
+    yield from _iter_collection(frame, frame_id, parts)
+
+
+def _poses(xy: np.ndarray) -> int:
+    # A LineString needs two positions: a robot that stands still gives its cell twice.
+    return max(len(xy), 2)
+
+
+def _iter_collection(
+    frame: MapFrame,
+    frame_id: str,
+    parts: list[tuple[dict[str, object], np.ndarray, dict[str, object], np.ndarray]],
+) -> Iterator[str]:
+    """A FeatureCollection of a LineString path and a MultiPolygon area for each part."""
+    features: list[dict[str, object]] = []
+    for number, (path, _, area, mask) in enumerate(parts):
+        polygons = [
+            [_ring_coordinates(ring, frame) for ring in polygon] for polygon in outline(mask)
+        ]
+        features.append(
+            {
+                "type": "Feature",
+                "properties": path,
+                "geometry": {"type": "LineString", "coordinates": _PLACEHOLDER % number},
+            }
+        )
+        features.append(
+            {
+                "type": "Feature",
+                "properties": area,
+                "geometry": {"type": "MultiPolygon", "coordinates": polygons},
+            }
+        )
     collection = {
         "type": "FeatureCollection",
         "ccpp_frame": {
@@ -191,27 +245,34 @@ def iter_geojson(plan: Plan, frame: MapFrame, frame_id: str = DEFAULT_FRAME_ID) 
             "note": "map-frame x, y; not WGS84 longitude, latitude",
             **frame.to_json(),
         },
-        "features": [
-            {
-                "type": "Feature",
-                "properties": {"name": "path", "poses": len(cells), "moves": plan.stats.moves},
-                "geometry": {"type": "LineString", "coordinates": _PLACEHOLDER},
-            },
-            {
-                "type": "Feature",
-                "properties": {"name": "covered", "cells": int(np.count_nonzero(covered))},
-                "geometry": {"type": "MultiPolygon", "coordinates": polygons},
-            },
-        ],
+        "features": features,
     }
-    before, after = json.dumps(collection, separators=(",", ":")).split(json.dumps(_PLACEHOLDER), 1)
-    # The path's positions are formatted block by block rather than built as lists for json.
-    yield before + "["
-    for start in _blocks(len(cells)):
-        xy = frame.centres(cells[start : start + BLOCK])
-        text = ",".join(map(_POSITION.format, _rounded(xy[:, 0]), _rounded(xy[:, 1])))
-        yield ("," if start else "") + text
-    yield "]" + after + "\n"
+    text = json.dumps(collection, separators=(",", ":"))
+    for number, (_, xy, _, _) in enumerate(parts):
+        before, text = text.split(json.dumps(_PLACEHOLDER % number), 1)
+        cells = xy if len(xy) > 1 else np.concatenate((xy, xy))
+        # The path's positions are formatted block by block rather than built as lists for json.
+        yield before + "["
+        for start in _blocks(len(cells)):
+            centres = frame.centres(cells[start : start + BLOCK])
+            positions = ",".join(
+                map(_POSITION.format, _rounded(centres[:, 0]), _rounded(centres[:, 1]))
+            )
+            yield ("," if start else "") + positions
+        yield "]"
+    yield text + "\n"
+
+
+def write_fleet_geojson(
+    fleet: FleetPlan,
+    frame: MapFrame,
+    path: str | os.PathLike[str],
+    frame_id: str = DEFAULT_FRAME_ID,
+) -> None:
+    """Write :func:`iter_fleet_geojson` atomically, a piece at a time."""
+    write_atomic(
+        Path(path), (piece.encode("utf-8") for piece in iter_fleet_geojson(fleet, frame, frame_id))
+    )
 
 
 def format_geojson(plan: Plan, frame: MapFrame, frame_id: str = DEFAULT_FRAME_ID) -> str:
@@ -219,8 +280,8 @@ def format_geojson(plan: Plan, frame: MapFrame, frame_id: str = DEFAULT_FRAME_ID
     return "".join(iter_geojson(plan, frame, frame_id))
 
 
-#: Stands for the path's positions in the JSON text; a frame id cannot hold a NUL.
-_PLACEHOLDER = "\0path\0"
+#: Stands for path number N's positions in the JSON text; a frame id cannot hold a NUL.
+_PLACEHOLDER = "\0path %d\0"
 _POSITION = f"[{_NUMBER},{_NUMBER}]"
 
 

@@ -15,15 +15,18 @@ draws the lines, arrows and text.
 
 from __future__ import annotations
 
+import colorsys
 import io
 import math
 import os
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from ccpp_tui.files import write_atomic
+from ccpp_tui.fleet.plan import FleetPlan
 from ccpp_tui.maps.grid import Grid, MapFrame
 from ccpp_tui.planner import Plan
 from ccpp_tui.planner.plan import BACK_REVISIT
@@ -150,6 +153,126 @@ def write_plan_png(
     write_atomic(Path(path), data)
 
 
+def render_fleet(
+    fleet: FleetPlan,
+    grid: Grid,
+    *,
+    title: str = "",
+    px_per_cell: int | None = None,
+    frame: MapFrame | None = None,
+) -> Any:
+    """A fleet's picture: each territory tinted in its robot's colour, each path in it.
+
+    Each robot's start is its colour's disc, its end a square; the legend
+    gives every robot's colour, cells and drive time, and the makespan.
+    """
+    from PIL import Image, ImageDraw
+
+    if grid.size != (fleet.width, fleet.height):
+        raise ValueError(
+            f"plan is for a {fleet.width}x{fleet.height} map, the grid is"
+            f" {grid.width}x{grid.height}"
+        )
+    scale = px_per_cell or auto_px_per_cell(grid.width, grid.height)
+    check_px_per_cell(grid, scale)
+    map_w, map_h = grid.width * scale, grid.height * scale
+    font_size = max(13, min(64, round(max(map_w, 480) / 42)))
+    font = _font(font_size)
+    margin = max(10, font_size)
+    colours = [robot_colour(robot.number) for robot in fleet.robots]
+    legend = _fleet_legend_lines(fleet, title, frame)
+    items = [
+        (
+            f"robot {robot.number}: {robot.territory_cells:,} cells, {robot.drive_seconds:,.0f} s",
+            colour,
+        )
+        for robot, colour in zip(fleet.robots, colours, strict=True)
+    ]
+    line_h = round(font_size * 1.35)
+    probe = ImageDraw.Draw(Image.new("RGB", (1, 1)))
+    content_w = max([map_w] + [_text_w(probe, line, font) for line in legend])
+    swatches = _swatch_layout(probe, font, font_size, line_h, content_w, items)
+    swatch_rows = 1 + max(row for row, _, _, _ in swatches)
+    legend_h = line_h * (len(legend) + swatch_rows) + margin // 2
+    canvas = Image.new("RGB", (content_w + 2 * margin, map_h + legend_h + 2 * margin), WHITE)
+    tint = np.empty((grid.height, grid.width, 3), dtype=np.uint8)
+    tint[:] = UNREACHABLE
+    for robot, colour in zip(fleet.robots, colours, strict=True):
+        tint[fleet.territories == robot.number] = _tinted(colour)
+    tint[grid.blocked] = OBSTACLE
+    canvas.paste(Image.fromarray(_scaled(tint, grid, scale)), (margin, margin))
+    draw = ImageDraw.Draw(canvas)
+    draw.rectangle(
+        (margin - 1, margin - 1, margin + map_w, margin + map_h), outline=OBSTACLE, width=1
+    )
+    marker = max(scale * 0.36, max(map_w, map_h) / 120, 4.0)
+    for robot, colour in zip(fleet.robots, colours, strict=True):
+        centres = _centres(robot.plan.xy, grid.height, scale, margin)
+        # Below 3 pixels a cell a line would fill it: the tint shows the robot's cells.
+        if scale >= 3 and len(centres) > 1:
+            _draw_polyline(draw, centres, colour, max(1, round(scale / 6)), joint=scale >= 12)
+        sx, sy = centres[0].tolist()
+        ex, ey = centres[-1].tolist()
+        draw.rectangle(
+            (ex - marker, ey - marker, ex + marker, ey + marker), fill=colour, outline=WHITE
+        )
+        draw.ellipse(
+            (sx - marker, sy - marker, sx + marker, sy + marker),
+            fill=colour,
+            outline=WHITE,
+            width=2,
+        )
+    top = margin + map_h + margin // 2
+    _draw_legend(draw, legend, swatches, font, font_size, line_h, margin, top)
+    return canvas
+
+
+def write_fleet_png(
+    fleet: FleetPlan,
+    grid: Grid,
+    path: str | os.PathLike[str],
+    *,
+    title: str = "",
+    px_per_cell: int | None = None,
+    frame: MapFrame | None = None,
+) -> None:
+    """Write :func:`render_fleet` to ``path`` as PNG, atomically."""
+    image = render_fleet(fleet, grid, title=title, px_per_cell=px_per_cell, frame=frame)
+    out = io.BytesIO()
+    image.save(out, format="PNG", optimize=False, compress_level=6)
+    write_atomic(Path(path), out.getvalue())
+
+
+def robot_colour(number: int) -> RGB:
+    """Robot ``number``'s colour: hues a golden angle apart, so neighbours in number differ."""
+    hue = ((number - 1) * 0.381966) % 1.0
+    red, green, blue = colorsys.hsv_to_rgb(hue, 0.8, 0.72)
+    return (round(red * 255), round(green * 255), round(blue * 255))
+
+
+def _tinted(colour: RGB) -> RGB:
+    """``colour`` three quarters of the way to white: a territory's background."""
+    red, green, blue = (round(channel + (255 - channel) * 0.75) for channel in colour)
+    return (red, green, blue)
+
+
+def _fleet_legend_lines(fleet: FleetPlan, title: str, frame: MapFrame | None) -> list[str]:
+    lines = [
+        f"{title + ': ' if title else ''}{fleet.width} x {fleet.height} cells,"
+        f" {len(fleet.robots)} robots, planner {fleet.planner}, direction order"
+        f" {fleet.order}, y up",
+        f"makespan {fleet.makespan_seconds:,.0f} s (lower bound"
+        f" {fleet.lower_bound_seconds:,.0f} s), {fleet.covered:,} of {fleet.reachable:,}"
+        f" reachable cells covered ({fleet.coverage:.1%})",
+    ]
+    if frame is not None:
+        lines.append(
+            f"cells {frame.cell_size:g} m, origin ({frame.origin_x:g}, {frame.origin_y:g},"
+            f" {frame.yaw:g} rad)"
+        )
+    return lines
+
+
 # -- the map -----------------------------------------------------------------
 
 
@@ -169,6 +292,11 @@ def _cell_raster(plan: Plan, grid: Grid, backtracking: np.ndarray, scale: int) -
         lost = np.asarray(plan.unreachable, dtype=np.int64).reshape(-1, 2)
         colour[lost[:, 1], lost[:, 0]] = UNREACHABLE
     colour[grid.blocked] = OBSTACLE
+    return _scaled(colour, grid, scale)
+
+
+def _scaled(colour: np.ndarray, grid: Grid, scale: int) -> np.ndarray:
+    """Cell colours (row 0 at the bottom) as pixels, top row first, with grid lines from 6 px."""
     image = np.repeat(np.repeat(colour[::-1], scale, axis=0), scale, axis=1)
     if scale >= 6:
         lines = np.zeros(image.shape[:2], dtype=bool)
@@ -205,15 +333,19 @@ def _draw_path(
 ) -> None:
     for first, last, back in _kind_runs(backtracking):
         colour = BACKTRACK if back else GREEDY
-        # Move m runs from centre m - 1 to centre m; chunks overlap by one point.
-        for begin in range(first - 1, last, _POLYLINE_POINTS - 1):
-            points = centres[begin : min(last, begin + _POLYLINE_POINTS - 1) + 1]
-            draw.line(
-                [tuple(p) for p in points.tolist()],
-                fill=colour,
-                width=width,
-                joint="curve" if joint else None,
-            )
+        _draw_polyline(draw, centres[first - 1 : last + 1], colour, width, joint)
+
+
+def _draw_polyline(draw: Any, centres: np.ndarray, colour: RGB, width: int, joint: bool) -> None:
+    """A line through ``centres`` in chunks of :data:`_POLYLINE_POINTS` that overlap by one."""
+    for begin in range(0, max(len(centres) - 1, 1), _POLYLINE_POINTS - 1):
+        points = centres[begin : begin + _POLYLINE_POINTS]
+        draw.line(
+            [tuple(p) for p in points.tolist()],
+            fill=colour,
+            width=width,
+            joint="curve" if joint else None,
+        )
 
 
 def _draw_arrows(
@@ -303,12 +435,17 @@ def _legend_lines(plan: Plan, title: str, frame: MapFrame | None) -> list[str]:
 
 
 def _swatch_layout(
-    draw: Any, font: Any, font_size: int, line_h: int, width: int
+    draw: Any,
+    font: Any,
+    font_size: int,
+    line_h: int,
+    width: int,
+    items: Sequence[tuple[str, RGB]] = _SWATCHES,
 ) -> list[tuple[int, int, str, RGB]]:
     """``(row, x, label, colour)`` of each legend swatch, wrapped to ``width`` pixels."""
     placed = []
     row = x = 0
-    for label, colour in _SWATCHES:
+    for label, colour in items:
         item_w = round(font_size * 1.2) + _text_w(draw, label, font) + font_size
         if x > 0 and x + item_w > width:
             row, x = row + 1, 0

@@ -139,22 +139,36 @@ class Plan:
         encode = _COMPACT_JSON.encode
         size = {"width": self.width, "height": self.height}
         yield encode({"map": size, "start": list(self.start), "order": self.order})[:-1]
-        yield ',"path":['
-        for first in range(0, len(self.xy), rows):
-            cells = self.xy[first : first + rows]
-            # printf-style formatting of a flat list: six times as fast as
-            # encoding a list of [x, y] lists, with the same digits.
-            text = ("[%d,%d]," * len(cells)) % tuple(cells.ravel().tolist())
-            yield ("," if first else "") + text[:-1]
-        yield '],"kinds":['
-        for first in range(0, len(self.codes), rows):
-            codes = self.codes[first : first + rows]
-            yield ("," if first else "") + ",".join(map(_KIND_JSON.__getitem__, codes))
-        yield '],"unreachable":' + encode([list(cell) for cell in self.unreachable])
+        yield ',"path":'
+        yield from path_json(self.xy, rows)
+        yield ',"kinds":'
+        yield from kinds_json(self.codes, rows)
+        yield ',"unreachable":' + encode([list(cell) for cell in self.unreachable])
         yield ',"stats":' + encode(self.stats.to_dict())
         for key, value in extra.items():
             yield "," + encode(key) + ":" + encode(value)
         yield "}"
+
+
+def path_json(xy: np.ndarray, rows: int = 1 << 16) -> Iterator[str]:
+    """The JSON list of ``[x, y]`` lists of path ``xy``, in pieces of ``rows`` positions."""
+    yield "["
+    for first in range(0, len(xy), rows):
+        cells = xy[first : first + rows]
+        # printf-style formatting of a flat list: six times as fast as
+        # encoding a list of [x, y] lists, with the same digits.
+        text = ("[%d,%d]," * len(cells)) % tuple(cells.ravel().tolist())
+        yield ("," if first else "") + text[:-1]
+    yield "]"
+
+
+def kinds_json(codes: bytes, rows: int = 1 << 16) -> Iterator[str]:
+    """The JSON list of the kind of each move code, in pieces of ``rows`` codes."""
+    yield "["
+    for first in range(0, len(codes), rows):
+        part = codes[first : first + rows]
+        yield ("," if first else "") + ",".join(map(_KIND_JSON.__getitem__, part))
+    yield "]"
 
 
 #: moves between two of :class:`PlanPrefixes`' running counts
