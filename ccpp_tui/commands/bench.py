@@ -12,6 +12,7 @@ from rich import box
 from rich.console import Console
 from rich.table import Table
 
+from ccpp_tui.bench.fleets import ROBOT_COUNTS, FleetTargets, measure_big_map, measure_fleets
 from ccpp_tui.bench.measure import BenchReport, ns_per_searched_cell, run_bench
 from ccpp_tui.bench.planners import SUBJECT, PlannerTargets, measure_planner_targets
 from ccpp_tui.bench.suite import DEFAULT_SEED, folder_maps, save_suite, standard_suite
@@ -24,6 +25,8 @@ from ccpp_tui.commands.options import (
 )
 from ccpp_tui.errors import InputError
 from ccpp_tui.files import writing
+from ccpp_tui.fleet import FLEET_PLANNER, MAX_ROBOTS
+from ccpp_tui.planner.registry import DEFAULT_PLANNER
 
 #: runs per measurement, by default and with --quick
 DEFAULT_RUNS = 5
@@ -70,6 +73,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "planner's targets (drive time, coverage, planning time against ccost)",
     )
     source.add_argument(
+        "--fleet",
+        type=folder_name,
+        nargs="+",
+        metavar="DIR",
+        help="instead: plan fleets of --fleet-robots robots on every map in each DIR, print"
+        " the fleet efficiency (makespan x K over one drive robot's time) and the makespan over"
+        " the lower bound, and time 8 robots on a 1000x1000 map (not with --quick)",
+    )
+    source.add_argument(
         "--save",
         type=folder_name,
         metavar="DIR",
@@ -93,9 +105,25 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=DEFAULT_SEED,
         help="seed of the generated maps, 0 to 4294967295 (default %(default)s)",
     )
-    add_planner_argument(parser)
+    parser.add_argument(
+        "--fleet-robots",
+        type=robot_counts,
+        default=ROBOT_COUNTS,
+        metavar="K,K,...",
+        help=f"robot counts for --fleet (default {','.join(map(str, ROBOT_COUNTS))})",
+    )
+    add_planner_argument(parser, fleet=True)
     parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     add_import_arguments(parser)
+
+
+def robot_counts(text: str) -> tuple[int, ...]:
+    """``--fleet-robots``: robot counts from 1 to the most a fleet has, separated by commas."""
+    count = bounded_number(int, 1, MAX_ROBOTS)
+    parts = [part.strip() for part in text.split(",")]
+    if not all(parts):
+        raise argparse.ArgumentTypeError(f"expected counts separated by commas, got {text!r}")
+    return tuple(int(count(part)) for part in parts)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -103,6 +131,8 @@ def run(args: argparse.Namespace) -> int:
     errors = Console(stderr=True)
     if args.planners:
         return run_planner_targets(args.planners, runs, errors, args.json)
+    if args.fleet:
+        return run_fleet_targets(args, errors)
     skipped: list[str] = []
     if args.maps is not None:
         maps, failures = folder_maps(args.maps, import_settings_from(args))
@@ -128,7 +158,7 @@ def run(args: argparse.Namespace) -> int:
             args.quick,
             extras=args.maps is None,
             progress=lambda text: status.update(text),
-            planner=args.planner,
+            planner=args.planner or DEFAULT_PLANNER,
         )
     report.skipped = skipped
     if args.json:
@@ -322,5 +352,76 @@ def show_planner_targets(targets: PlannerTargets, console: Console) -> None:
         f"time per cell over ccost, median {targets.time_ratio_median:.2f}x",
         highlight=False,
     )
+    for target, met in targets.met.items():
+        console.print(f"  {'[green]met[/]' if met else '[red]NOT met[/]'}: {target}")
+
+
+def run_fleet_targets(args: argparse.Namespace, errors: Console) -> int:
+    """``bench --fleet DIR...``: fleets on every map, and the fleet targets."""
+    maps = []
+    for folder in args.fleet:
+        found, failures = folder_maps(folder, import_settings_from(args))
+        for failure in failures:
+            say_skipped(errors, failure)
+        if not found:
+            raise InputError(str(folder), "no readable map file", "a folder of maps")
+        maps += found
+    planner = args.planner or FLEET_PLANNER
+    with errors.status("planning fleets") as status:
+        rows = measure_fleets(
+            maps, args.fleet_robots, planner, progress=lambda text: status.update(text)
+        )
+        big = None
+        if not args.quick:
+            status.update("8 robots on 1000x1000")
+            big = measure_big_map(planner)
+    targets = FleetTargets(planner, rows, big)
+    if args.json:
+        json.dump(targets.to_dict(), sys.stdout, separators=(",", ":"))
+        sys.stdout.write("\n")
+    else:
+        show_fleet_targets(targets, wide_console())
+    return 0
+
+
+def show_fleet_targets(targets: FleetTargets, console: Console) -> None:
+    machine = targets.machine
+    console.print(
+        f"{machine['cpu']}, {machine['cores']} cores, load average {machine['load_average']} "
+        f"at the start; Python {machine['python']}, numpy {machine['numpy']}",
+        highlight=False,
+    )
+    table = _table(
+        f"Fleets planned with {targets.planner}: makespan x K over one drive robot's time"
+        " (efficiency) and over the lower bound",
+        ("map", "cells", "K", "one robot s", "makespan s", "efficiency", "÷ bound", "cover",
+         "plan ms"),
+    )  # fmt: skip
+    for row in targets.rows:
+        table.add_row(
+            row.map,
+            f"{row.cells:,}",
+            str(row.robots),
+            f"{row.one_robot_seconds:,.0f}",
+            f"{row.makespan_seconds:,.0f}",
+            f"{row.efficiency:.3f}",
+            f"{row.over_bound:.2f}",
+            f"{row.coverage:.1%}",
+            f"{row.planning_seconds * 1000:,.0f}",
+        )
+    console.print(table)
+    console.print(
+        f"fleet efficiency: geometric mean {targets.geometric_mean:.3f}, worst"
+        f" {targets.worst:.3f} over {len(targets.rows)} maps and robot counts",
+        highlight=False,
+    )
+    if targets.big is not None:
+        big = targets.big
+        console.print(
+            f"{big.side}x{big.side}, 10% obstacles: one robot planned in"
+            f" {big.one_robot_seconds:.1f} s, {big.robots} robots in {big.fleet_seconds:.1f} s"
+            f" ({big.ratio:.2f}x)",
+            highlight=False,
+        )
     for target, met in targets.met.items():
         console.print(f"  {'[green]met[/]' if met else '[red]NOT met[/]'}: {target}")

@@ -26,12 +26,13 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
 from ccpp_tui.fleet.plan import FleetPlan, RobotPlan
 from ccpp_tui.fleet.schedule import Clock, Deadlock, plan_waits
-from ccpp_tui.fleet.territories import divide, reachable
+from ccpp_tui.fleet.territories import divide, movable_cells, reachable
 from ccpp_tui.maps.grid import Cell, Grid
 from ccpp_tui.planner.base import DEFAULT_ORDER
 from ccpp_tui.planner.metrics import PlanStats, RobotModel
@@ -49,6 +50,21 @@ BALANCED = 0.01
 
 #: the most robots in one fleet
 MAX_ROBOTS = 64
+
+#: the growth step costs (north-south, east-west) the first division tries: travel
+#: distance, tall territories and wide ones (lanes along a territory turn less)
+SHAPES = ((1, 1), (1, 3), (3, 1))
+
+#: on maps with more reachable cells only travel distance is tried, and no boundary
+#: moves, to keep the planning time near that of one robot's plan
+SHAPE_TRIAL_CELLS = 100_000
+
+#: boundary moves tried at most, and the cells they may plan again in all
+MAX_TRIALS = 400
+SEARCH_CELLS = 200_000
+
+#: the cells the largest territory offers each neighbour before it gives up
+OFFERS_PER_NEIGHBOUR = 3
 
 
 def check_starts(grid: Grid, starts: Sequence[Cell]) -> np.ndarray:
@@ -91,45 +107,134 @@ def plan_fleet(
             component,
             began,
         )
-    best: tuple[float, list[RobotPlan], np.ndarray] | None = None
-    targets: list[float] | None = None
-    for _ in range(max(1, rounds)):
-        territories = divide(grid, starts, targets)
-        plans = _planned(grid, territories, starts, planner, order, robot)
-        makespan = max(plan.drive_seconds for plan in plans)
-        if best is None or makespan < best[0]:
-            best = (makespan, plans, territories)
-        times = [plan.drive_seconds for plan in plans]
-        if makespan <= (1 + BALANCED) * math.fsum(times) / len(times):
+    cells = int(np.count_nonzero(component))
+    shapes = SHAPES if cells <= SHAPE_TRIAL_CELLS else SHAPES[:1]
+    tried = [_tried(grid, starts, planner, order, robot, shape, None) for shape in shapes]
+    best = min(tried, key=lambda trial: trial.makespan)
+    latest = best
+    for _ in range(max(1, rounds) - 1):
+        if latest.balanced:
             break
-        targets = _even_times(territories, plans)
-    assert best is not None
-    _, plans, territories = best
+        targets = _even_times(latest.territories, latest.paths)
+        latest = _tried(grid, starts, planner, order, robot, latest.shape, targets)
+        if latest.makespan < best.makespan:
+            best = latest
+    territories, paths = best.territories, list(best.paths)
+    if cells <= SHAPE_TRIAL_CELLS:
+        trials = min(MAX_TRIALS, SEARCH_CELLS * len(starts) // (2 * cells))
+        _lower_the_largest(grid, territories, starts, paths, planner, order, robot, trials)
+    plans = _scheduled(grid, territories, starts, paths, planner, order, robot)
     return _fleet(grid, planner, order, robot, plans, territories + 1, component, began)
 
 
-def _even_times(territories: np.ndarray, plans: Sequence[RobotPlan]) -> list[float]:
-    """Territory sizes that would even out the drive times, at each one's time per cell."""
-    cells = np.bincount(territories[territories >= 0], minlength=len(plans)).astype(np.float64)
-    per_cell = np.array([max(plan.drive_seconds, 1e-9) for plan in plans]) / np.maximum(cells, 1)
-    share = 1.0 / per_cell
-    targets: list[float] = (cells.sum() * share / share.sum()).tolist()
-    return targets
+@dataclass(frozen=True)
+class _Trial:
+    """One division, planned (drive times without waits)."""
+
+    shape: tuple[int, int]
+    territories: np.ndarray
+    paths: list[Plan]
+
+    @property
+    def makespan(self) -> float:
+        return max(path.stats.drive_seconds for path in self.paths)
+
+    @property
+    def balanced(self) -> bool:
+        times = [path.stats.drive_seconds for path in self.paths]
+        return self.makespan <= (1 + BALANCED) * math.fsum(times) / len(times)
 
 
-def _planned(
+def _tried(
     grid: Grid,
-    territories: np.ndarray,
     starts: Sequence[Cell],
     planner: str,
     order: str,
     robot: RobotModel,
-) -> list[RobotPlan]:
-    """Each territory planned, with the waits of the fleet's clock (see the module)."""
+    shape: tuple[int, int],
+    targets: list[float] | None,
+) -> _Trial:
+    territories = divide(grid, starts, targets, shape)
     paths = [
         cover_territory(grid, territories, index, start, planner, order, robot)
         for index, start in enumerate(starts)
     ]
+    return _Trial(shape, territories, paths)
+
+
+def _even_times(territories: np.ndarray, paths: Sequence[Plan]) -> list[float]:
+    """Territory sizes that would even out the drive times, at each one's time per cell.
+
+    Halfway there (the geometric mean of the sizes and those): a territory's
+    time per cell changes with its shape, so the full step overshoots.
+    """
+    cells = np.bincount(territories[territories >= 0], minlength=len(paths)).astype(np.float64)
+    seconds = np.array([max(path.stats.drive_seconds, 1e-9) for path in paths])
+    share = cells / seconds
+    even = cells.sum() * share / share.sum()
+    halfway = np.sqrt(cells * even)
+    targets: list[float] = (halfway * cells.sum() / halfway.sum()).tolist()
+    return targets
+
+
+def _lower_the_largest(
+    grid: Grid,
+    territories: np.ndarray,
+    starts: Sequence[Cell],
+    paths: list[Plan],
+    planner: str,
+    order: str,
+    robot: RobotModel,
+    trials: int,
+) -> None:
+    """Boundary moves that lower the largest planned drive time, ``trials`` tried at most.
+
+    The territory that takes longest offers a boundary cell (one it can give
+    and stay connected, :func:`~ccpp_tui.fleet.territories.movable_cells`)
+    to a neighbour, the quickest first; both are planned again, and the move
+    stays if both now take less than it took.  Changes ``territories`` and
+    ``paths`` in place; stops when no offer is taken.
+    """
+    times = [path.stats.drive_seconds for path in paths]
+    while trials > 0:
+        largest = max(range(len(times)), key=times.__getitem__)
+        offers = movable_cells(grid, territories, starts, largest)
+        taken = False
+        for receiver in sorted(offers, key=times.__getitem__):
+            for x, y in offers[receiver][:OFFERS_PER_NEIGHBOUR]:
+                trials -= 1
+                territories[y, x] = receiver
+                giver, taker = (
+                    cover_territory(
+                        grid, territories, number, starts[number], planner, order, robot
+                    )
+                    for number in (largest, receiver)
+                )
+                if max(giver.stats.drive_seconds, taker.stats.drive_seconds) < times[largest]:
+                    paths[largest], paths[receiver] = giver, taker
+                    times[largest] = giver.stats.drive_seconds
+                    times[receiver] = taker.stats.drive_seconds
+                    taken = True
+                    break
+                territories[y, x] = largest
+                if trials <= 0:
+                    return
+            if taken:
+                break
+        if not taken:
+            return
+
+
+def _scheduled(
+    grid: Grid,
+    territories: np.ndarray,
+    starts: Sequence[Cell],
+    paths: list[Plan],
+    planner: str,
+    order: str,
+    robot: RobotModel,
+) -> list[RobotPlan]:
+    """The territories' paths with the waits of the fleet's clock (see the module)."""
     confined: set[int] = set()
     while True:
         try:

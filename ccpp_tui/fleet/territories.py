@@ -133,18 +133,24 @@ def choose_starts(grid: Grid, first: Cell, robots: int, given: Sequence[Cell] = 
 
 
 def grow(
-    padded: PaddedMap, starts: Sequence[int], delays: np.ndarray | None = None
+    padded: PaddedMap,
+    starts: Sequence[int],
+    delays: np.ndarray | None = None,
+    costs: tuple[int, int] = (1, 1),
 ) -> tuple[np.ndarray, np.ndarray]:
     """Each free cell's territory (a start's number) and its distance from that start.
 
-    A multi-source breadth-first search, a level at a time, in which start
-    ``k`` begins to grow at level ``delays[k]`` (default 0 for all): a cell
-    goes to the start it is the fewest moves plus delay from, the additively
-    weighted graph Voronoi diagram.  Each start holds its own cell from the
-    beginning.  A cell two starts reach on one level goes to the first claim
-    of the level (fronts in order of the cells they hold, then the four
-    directions N S E W), so the result is the same on every run.  Cells no
-    start reaches keep :data:`NO_TERRITORY` and distance -1.
+    A multi-source Dijkstra search with whole-number step costs, a level at a
+    time (Dial's buckets), in which start ``k`` begins to grow at level
+    ``delays[k]`` (default 0 for all): a cell goes to the start it is the
+    cheapest to reach from, plus that start's delay, the additively weighted
+    graph Voronoi diagram.  A step north or south costs ``costs[0]``, east or
+    west ``costs[1]``: ``(1, 1)`` is travel distance, ``(1, 3)`` grows tall
+    territories (which lanes running north-south cover with few turns).  Each
+    start holds its own cell from the beginning.  A cell two starts reach on
+    one level goes to the first claim of the level, so the result is the same
+    on every run.  Cells no start reaches keep :data:`NO_TERRITORY` and
+    distance -1.
     """
     count = len(starts)
     late = np.zeros(count, dtype=np.int64) if delays is None else np.asarray(delays, np.int64)
@@ -153,34 +159,37 @@ def grow(
     distance = np.full(padded.free.size, -1, dtype=np.int64)
     territory[seeds] = np.arange(count, dtype=np.int32)
     distance[seeds] = 0
-    front = np.empty(0, dtype=np.intp)
-    front_owner = np.empty(0, dtype=np.int32)
-    level = int(late.min())
-    while True:
-        joining = np.flatnonzero(late == level)
-        if joining.size:
-            front = np.concatenate([front, seeds[joining]])
-            front_owner = np.concatenate([front_owner, joining.astype(np.int32)])
-        if not front.size:
-            waiting = late[late > level]
-            if not waiting.size:
-                break
-            level = int(waiting.min())
-            continue
-        level += 1
-        around = (front[:, None] + padded.steps).ravel()
-        owners = np.repeat(front_owner, len(padded.steps))
-        keep = padded.free[around] & (territory[around] == NO_TERRITORY)
-        around, owners = around[keep], owners[keep]
-        front, first = np.unique(around, return_index=True)
-        front_owner = owners[first]
-        territory[front] = front_owner
-        distance[front] = level - late[front_owner]
+    step_costs = (costs[0], costs[0], costs[1], costs[1])  # padded.steps: N S E W
+    # Claims waiting by level: (cells, their claimants); the starts join at their delays.
+    pending: dict[int, list[tuple[np.ndarray, np.ndarray]]] = {}
+    for delay in np.unique(late).tolist():
+        joining = np.flatnonzero(late == delay).astype(np.int32)
+        pending.setdefault(delay, []).append((seeds[joining], joining))
+    joined = np.zeros(territory.size, dtype=bool)
+    while pending:
+        level = min(pending)
+        parts = pending.pop(level)
+        cells = np.concatenate([part[0] for part in parts])
+        owners = np.concatenate([part[1] for part in parts])
+        # A start's own cell is held from the beginning: it is claimed, but grows only now.
+        starting = (territory[cells] == owners) & (distance[cells] == 0) & ~joined[cells]
+        joined[cells[starting]] = True
+        keep = (territory[cells] == NO_TERRITORY) | starting
+        cells, first = np.unique(cells[keep], return_index=True)
+        owners = owners[keep][first]
+        fresh = territory[cells] == NO_TERRITORY
+        territory[cells[fresh]] = owners[fresh]
+        distance[cells[fresh]] = level - late[owners[fresh]]
+        for step, cost in zip(padded.steps, step_costs, strict=True):
+            around = cells + step
+            open_ = padded.free[around] & (territory[around] == NO_TERRITORY)
+            if open_.any():
+                pending.setdefault(level + cost, []).append((around[open_], owners[open_]))
     return territory, distance
 
 
 def grow_to(
-    padded: PaddedMap, starts: Sequence[int], targets: np.ndarray
+    padded: PaddedMap, starts: Sequence[int], targets: np.ndarray, costs: tuple[int, int] = (1, 1)
 ) -> tuple[np.ndarray, np.ndarray]:
     """:func:`grow` with the delays that bring the territories nearest ``targets`` in size.
 
@@ -194,7 +203,7 @@ def grow_to(
     delays = np.zeros(count, dtype=np.int64)
     best: tuple[float, np.ndarray, np.ndarray] | None = None
     for _ in range(DELAY_ROUNDS):
-        territory, distance = grow(padded, starts, delays)
+        territory, distance = grow(padded, starts, delays, costs)
         cells = np.flatnonzero(territory >= 0)
         sizes = np.bincount(territory[cells], minlength=count).astype(np.float64)
         excess = sizes - targets
@@ -332,6 +341,28 @@ def _movable(
     return edges
 
 
+def movable_cells(
+    grid: Grid, territories: np.ndarray, starts: Sequence[Cell], donor: int
+) -> dict[int, list[Cell]]:
+    """The cells territory ``donor`` can give each neighbour and stay connected, by neighbour.
+
+    ``territories`` is the ``(height, width)`` array :func:`divide` returns.
+    The cells farthest from the starts come first (see :func:`balance`).
+    """
+    padded = PaddedMap(grid)
+    flat = np.full(padded.free.size, NO_TERRITORY, dtype=np.int32)
+    padded.unpadded(flat)[:] = territories
+    origins = [padded.index(cell) for cell in starts]
+    is_start = np.zeros(flat.size, dtype=bool)
+    is_start[origins] = True
+    own = np.flatnonzero(flat == donor)
+    edges = _movable(padded, flat, own, padded.distances(origins), is_start, len(starts))
+    return {
+        receiver: [(x, y) for x, y in padded.cells(np.array(cells)).tolist()]
+        for (_, receiver), cells in edges.items()
+    }
+
+
 def _chain_moves(
     padded: PaddedMap, edges: dict[tuple[int, int], list[int]], excess: np.ndarray
 ) -> list[tuple[int, int]]:
@@ -402,7 +433,10 @@ def _deepest_chain(
 
 
 def divide(
-    grid: Grid, starts: Sequence[Cell], targets: Sequence[float] | None = None
+    grid: Grid,
+    starts: Sequence[Cell],
+    targets: Sequence[float] | None = None,
+    costs: tuple[int, int] = (1, 1),
 ) -> np.ndarray:
     """The ``(height, width)`` territory of each cell: a robot's number from 0, or -1.
 
@@ -417,7 +451,7 @@ def divide(
         total = int(np.count_nonzero(padded.distances(origins[:1]) >= 0))
         targets = [total / len(starts)] * len(starts)
     goal = np.asarray(targets, dtype=np.float64)
-    territory, distance = grow_to(padded, origins, goal)
+    territory, distance = grow_to(padded, origins, goal, costs)
     balance(padded, territory, distance, origins, goal)
     result: np.ndarray = padded.unpadded(territory).copy()
     return result
