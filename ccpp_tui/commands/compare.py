@@ -7,9 +7,10 @@ import csv
 import io
 import json
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
+import numpy as np
 from rich import box
 from rich.console import Console
 from rich.progress import Progress
@@ -18,13 +19,19 @@ from rich.table import Table
 from ccpp_tui.commands.options import (
     add_import_arguments,
     add_robot_arguments,
+    bounded_number,
     check_export_targets,
     import_settings_from,
     robot_from,
 )
+from ccpp_tui.errors import InputError
 from ccpp_tui.files import write_atomic, writing
+from ccpp_tui.fleet import MAX_ROBOTS, reachable
+from ccpp_tui.fleet.compare import compare_fleets
+from ccpp_tui.maps.grid import Grid
 from ccpp_tui.maps.load import load_map
 from ccpp_tui.planner.compare import Comparison, compare_maps, geometric_mean_ratio
+from ccpp_tui.planner.metrics import RobotModel
 from ccpp_tui.planner.registry import planner_info, planner_names
 
 #: with this many maps or more, a progress bar runs on stderr
@@ -82,6 +89,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="A,B,C",
         help=f"planners to compare (default all: {','.join(planner_names())})",
     )
+    parser.add_argument(
+        "--robots",
+        type=bounded_number(int, 1, MAX_ROBOTS),
+        default=1,
+        metavar="K",
+        help=f"compare the planners as fleets of K robots, 1 to {MAX_ROBOTS}, by makespan:"
+        " drive s is the makespan, moves, turns and revisits the fleet's (default %(default)s)",
+    )
     add_robot_arguments(parser)
     add_import_arguments(parser)
     parser.add_argument("--json", action="store_true", help="print the rows as JSON on stdout")
@@ -93,14 +108,14 @@ def run(args: argparse.Namespace) -> int:
     robot = robot_from(args)
     settings = import_settings_from(args)
     grids = [(path, load_map(path, settings)) for path in args.maps]
+    for path, grid in grids:
+        check_room_for(args.robots, path, grid)
     if len(grids) >= PROGRESS_MAPS:
         with Progress(console=Console(stderr=True), transient=True) as progress:
             task = progress.add_task("comparing", total=len(grids))
-            rows = compare_maps(
-                grids, args.planners, robot, progress=lambda _: progress.advance(task)
-            )
+            rows = compared(args, grids, robot, lambda _: progress.advance(task))
     else:
-        rows = compare_maps(grids, args.planners, robot)
+        rows = compared(args, grids, robot)
     if args.csv is not None:
         with writing(args.csv):
             write_atomic(args.csv, csv_text(rows).encode())
@@ -114,6 +129,18 @@ def run(args: argparse.Namespace) -> int:
             console = Console(width=TABLE_WIDTH)
         console.print(comparison_table(rows, args.planners))
     return 0
+
+
+def compared(
+    args: argparse.Namespace,
+    grids: list[tuple[str, Grid]],
+    robot: RobotModel,
+    progress: Callable[[str], None] | None = None,
+) -> list[Comparison]:
+    """The rows: the planners as one robot each, or as fleets of ``--robots``."""
+    if args.robots > 1:
+        return compare_fleets(grids, args.robots, args.planners, robot, progress)
+    return compare_maps(grids, args.planners, robot, progress)
 
 
 def csv_text(rows: Sequence[Comparison]) -> str:
@@ -199,3 +226,16 @@ def _caption(rows: Sequence[Comparison], planners: Sequence[str]) -> str:
         f"{caption} Drive time over the best other complete planner, geometric mean: "
         + ", ".join(parts)
     )
+
+
+def check_room_for(robots: int, source: str, grid: Grid) -> None:
+    """A fleet needs a cell a robot in the component of the map's start: else a one-line error."""
+    start = grid.effective_start
+    assert start is not None  # a loaded map has a free cell
+    if robots == 1:
+        return
+    cells = int(np.count_nonzero(reachable(grid, start)))
+    if robots > cells:
+        raise InputError(
+            "--robots", f"{robots} robots for the {cells} cells of {source}", "a cell a robot"
+        )

@@ -138,3 +138,43 @@ def test_per_robot_exports_cannot_go_to_standard_output() -> None:
     result = ccpp("plan", ROOM, "--robots", "2", "--csv", "-")
     assert result.returncode == 2
     assert "--csv: found standard output for 2 robots" in result.stderr
+
+
+def test_firmware_writes_one_follower_sketch_a_robot(tmp_path: Path) -> None:
+    result = ccpp("firmware", ROOM, str(tmp_path), "--robots", "2", "--planner", "ccost")
+    assert result.returncode == 0, result.stderr
+    plan = json.loads(ccpp("plan", ROOM, "--robots", "2", "--planner", "ccost", "--json").stdout)
+    for number, robot in enumerate(plan["robots"], start=1):
+        header = (tmp_path / f"r{number}" / "ccpp_follower" / "path.h").read_text()
+        assert f"#define CCPP_STEPS {len(robot['path'])}UL" in header
+        assert (tmp_path / f"r{number}" / "ccpp_follower" / "ccpp_follower.ino").exists()
+        assert f"{tmp_path}/r{number}/ccpp_follower" in result.stdout
+
+
+def test_the_stream_sketch_is_one_build_for_the_fleet(tmp_path: Path) -> None:
+    result = ccpp("firmware", ROOM, str(tmp_path), "--robots", "3", "--stream")
+    assert result.returncode == 0, result.stderr
+    assert sorted(path.name for path in tmp_path.iterdir()) == ["ccpp_stream"]
+    assert "one sketch for all 3 robots" in result.stdout
+
+
+def test_compare_ranks_planners_by_makespan() -> None:
+    result = ccpp("compare", ROOM, "--robots", "2", "--planners", "ccost,boustrophedon", "--json")
+    assert result.returncode == 0, result.stderr
+    rows = {row["planner"]: row for row in json.loads(result.stdout)}
+    for planner in ("ccost", "boustrophedon"):
+        fleet = json.loads(
+            ccpp("plan", ROOM, "--robots", "2", "--planner", planner, "--json").stdout
+        )["fleet"]
+        assert rows[planner]["drive_seconds"] == fleet["makespan_seconds"]
+        assert rows[planner]["coverage"] == 1.0
+    best = min(rows.values(), key=lambda row: row["drive_seconds"])
+    assert "drive_seconds" in best["best"]
+
+
+def test_compare_with_more_robots_than_cells_is_a_one_line_error(tmp_path: Path) -> None:
+    small = tmp_path / "small.txt"
+    small.write_text("...\n")
+    result = ccpp("compare", str(small), "--robots", "4")
+    assert result.returncode == 2
+    assert "--robots: found 4 robots for the 3 cells" in result.stderr
