@@ -1,7 +1,9 @@
 """Planning K robots over one map for the least makespan: divide, plan each, even out, clock.
 
 1. The starts' component is divided into K connected territories of even
-   size (:func:`~ccpp_tui.fleet.territories.divide`).
+   size (:func:`~ccpp_tui.fleet.territories.divide`), three ways on maps up
+   to :data:`SHAPE_TRIAL_CELLS` cells (:data:`SHAPES`: by travel distance,
+   tall, wide); the division whose plans (step 2) end first is kept.
 2. Each robot's territory is covered by the chosen planner from the
    registry, from the robot's start, with the other territories handed to it
    as covered ground: it may drive over them (to reach a part of its own by
@@ -12,6 +14,9 @@
    territories are divided again with sizes that would even those times out
    (fewer cells where a cell takes longer), and planned again, for up to
    :data:`ROUNDS` rounds; the division with the least makespan is kept.
+   Then, on maps up to :data:`SHAPE_TRIAL_CELLS` cells, boundary moves lower
+   the largest territory's planned drive time a cell at a time
+   (:func:`_lower_the_largest`).
 4. The fleet's clock (:mod:`ccpp_tui.fleet.schedule`) adds the waits that
    keep the robots apart where one crosses another's ground.  Should waiting
    not do (a robot parked where another must pass), the robot that strayed

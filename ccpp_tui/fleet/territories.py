@@ -3,21 +3,25 @@
 The division has two steps, both on the map padded with a one-cell wall
 border and flattened (a cell's neighbours are ``index + offset``):
 
-* **Growth by travel distance** (:func:`grow`).  A multi-source breadth-first
-  search from the K starts: every reachable cell goes to the start it is
-  fewest moves from, the graph Voronoi diagram of Erwig ("The graph Voronoi
-  diagram with applications", Networks 36(3), 2000), grown a level at a time
-  as in Dijkstra's multi-source search.  Each cell is claimed from a
-  neighbour of the same territory one level nearer its start, so every
-  territory is a tree rooted at its start: connected, and holding its start.
+* **Growth by travel distance** (:func:`grow`, :func:`grow_to`).  A
+  multi-source Dijkstra search from the K starts: every reachable cell goes
+  to the start it is fewest moves from, the graph Voronoi diagram of Erwig
+  ("The graph Voronoi diagram with applications", Networks 36(3), 2000),
+  grown a level at a time.  Starts may begin late, by delays set so that the
+  territories come near their target sizes, and steps along one axis may
+  cost more, for tall or wide territories.  Each cell is claimed from a
+  neighbour of the same territory nearer its start, so every territory is a
+  tree rooted at its start: connected, and holding its start.
 * **Boundary moves** (:func:`balance`).  Territories are then evened out to
   target sizes by moving cells across their boundaries, from a territory above
   its target to a neighbouring one below: a cell moves only if it touches the
   receiver (which stays connected) and is a *simple point* of the donor (its
   donor neighbours within its 3x3 block are joined around it, so the donor
   stays connected without it: the local test of digital topology, Rosenfeld,
-  "Connectivity in digital pictures", JACM 17(1), 1970).  Cells at least two
-  apart move in one batch, since neither changes the other's test.
+  "Connectivity in digital pictures", JACM 17(1), 1970).  Cells go along
+  chains of neighbours, so territories in between keep their size; cells
+  at least two apart move in one batch, since neither changes the other's
+  test.
 
 The targets come from the fleet planner (:mod:`ccpp_tui.fleet.planning`):
 first the same share for every robot, then shares that even out the planned
@@ -28,8 +32,8 @@ until the counts match, repairing connectivity as it goes; here distances are
 travel distances, connectivity holds by construction at every step, and the
 balance is of drive time.
 
-Costs: growth O(cells) in numpy, a level at a time; balancing O(cells) a
-batch, a few batches per territory.
+Costs: growth O(cells) in numpy, a level at a time, for each of
+:data:`DELAY_ROUNDS` rounds at most; balancing O(cells) a batch.
 """
 
 from __future__ import annotations
@@ -196,8 +200,7 @@ def grow_to(
     A territory above its target starts later, by its excess over its
     boundary (a level more of delay gives up about one cell a boundary
     cell), halved so as not to overshoot; :data:`DELAY_ROUNDS` rounds, the
-    best kept.  A start's delay stays below its distance from the nearest
-    other start, or its territory would be that start alone.
+    best kept.
     """
     count = len(starts)
     delays = np.zeros(count, dtype=np.int64)
