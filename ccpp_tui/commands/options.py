@@ -28,7 +28,7 @@ from ccpp_tui.errors import InputError, quoted
 from ccpp_tui.export import write_arduino_header, write_plan_csv
 from ccpp_tui.export.picture import MAX_PICTURE_SIDE
 from ccpp_tui.files import STDOUT_NAMES, check_output, same_file, writing
-from ccpp_tui.fleet import FleetPlan
+from ccpp_tui.fleet import FleetPlan, choose_starts, reachable
 from ccpp_tui.fleet.planning import FLEET_PLANNER, MAX_ROBOTS
 from ccpp_tui.maps.grid import Cell, Grid
 from ccpp_tui.maps.load import check_start, load_map, parse_cell
@@ -260,8 +260,6 @@ def load_with_starts(args: argparse.Namespace) -> tuple[Grid, list[Cell]]:
     another part of the map than robot 1's, or more robots than cells is an
     :class:`InputError`.
     """
-    from ccpp_tui.fleet import choose_starts, reachable
-
     grid = load_map(args.map, import_settings_from(args))
     given = list(args.start or [])
     robots = args.robots
