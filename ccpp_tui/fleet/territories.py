@@ -207,20 +207,14 @@ def grow_to(
     best: tuple[float, np.ndarray, np.ndarray] | None = None
     for _ in range(DELAY_ROUNDS):
         territory, distance = grow(padded, starts, delays, costs)
-        cells = np.flatnonzero(territory >= 0)
-        sizes = np.bincount(territory[cells], minlength=count).astype(np.float64)
+        sizes = np.bincount(territory[territory >= 0], minlength=count).astype(np.float64)
         excess = sizes - targets
         worst = float(np.abs(excess).max())
         if best is None or worst < best[0]:
             best = (worst, territory, distance)
         if worst <= 1.0:
             break
-        owner = territory[cells]
-        edge = np.zeros(cells.size, dtype=bool)
-        for step in padded.steps:
-            other = territory[cells + step]
-            edge |= (other >= 0) & (other != owner)
-        boundary = np.bincount(owner[edge], minlength=count)
+        boundary = np.bincount(territory[boundary_cells(padded, territory)], minlength=count)
         change = np.round(0.5 * excess / np.maximum(boundary, 1)).astype(np.int64)
         if not change.any():
             break
@@ -286,19 +280,33 @@ def balance(
     robots = len(starts)
     is_start = np.zeros(territory.size, dtype=bool)
     is_start[np.asarray(starts, dtype=np.intp)] = True
-    cells = np.flatnonzero(territory >= 0)
+    sizes = np.bincount(territory[territory >= 0], minlength=robots).astype(np.float64)
     for _ in range(MAX_BATCHES):
-        sizes = np.bincount(territory[cells], minlength=robots).astype(np.float64)
         excess = sizes - targets
         if excess.max() - excess.min() <= 1.0:
             break
-        edges = _movable(padded, territory, cells, distance, is_start, robots)
+        # Only cells on a boundary can move: a batch costs O(boundary), not O(cells).
+        edge = boundary_cells(padded, territory)
+        edges = _movable(padded, territory, edge, distance, is_start, robots)
         moves = _chain_moves(padded, edges, excess)
         if not moves:
             break
         for cell, to in moves:
+            sizes[territory[cell]] -= 1
+            sizes[to] += 1
             territory[cell] = to
     return territory
+
+
+def boundary_cells(padded: PaddedMap, territory: np.ndarray) -> np.ndarray:
+    """The cells, in order, with a 4-neighbour in another territory (whole-array comparisons)."""
+    edge = np.zeros(territory.size, dtype=bool)
+    for step in (1, padded.pw):
+        before, after = territory[:-step], territory[step:]
+        differ = (before != after) & (before >= 0) & (after >= 0)
+        edge[:-step] |= differ
+        edge[step:] |= differ
+    return np.flatnonzero(edge)
 
 
 def _movable(
