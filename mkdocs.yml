@@ -44,6 +44,7 @@ nav:
       - The algorithm: algorithm.md
       - Planning from the command line: plan.md
       - Planners: planners.md
+      - Fleets: fleets.md
   - The app:
       - The app and its keys: app.md
   - Robots:
