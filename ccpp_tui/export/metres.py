@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from ccpp_tui.files import write_atomic
+from ccpp_tui.fleet.plan import FleetPlan
 from ccpp_tui.floor.route import EXCURSION_KINDS, CellPiece, Excursion, Route, excursion_yaws
 from ccpp_tui.maps.grid import Grid, MapFrame
 from ccpp_tui.planner import Plan
@@ -234,33 +235,27 @@ def iter_geojson(
     # A LineString needs two positions: a robot that stands still gives its cell twice.
     poses = Route(plan, frame, list(excursions)).poses
     doubled = poses == 1
-    collection = {
-        "type": "FeatureCollection",
-        "ccpp_frame": {
-            "frame_id": check_frame_id(frame_id),
-            "units": "metres",
-            "note": "map-frame x, y; not WGS84 longitude, latitude",
-            **frame.to_json(),
+    collection = _collection(frame, frame_id)
+    collection["features"] = [
+        {
+            "type": "Feature",
+            "properties": {
+                "name": "path",
+                "poses": 2 if doubled else poses,
+                "moves": plan.stats.moves,
+                "edge_passes": len(excursions),
+            },
+            "geometry": {"type": "LineString", "coordinates": _PLACEHOLDER % 0},
         },
-        "features": [
-            {
-                "type": "Feature",
-                "properties": {
-                    "name": "path",
-                    "poses": 2 if doubled else poses,
-                    "moves": plan.stats.moves,
-                    "edge_passes": len(excursions),
-                },
-                "geometry": {"type": "LineString", "coordinates": _PLACEHOLDER},
-            },
-            {
-                "type": "Feature",
-                "properties": {"name": "covered", "cells": int(np.count_nonzero(covered))},
-                "geometry": {"type": "MultiPolygon", "coordinates": polygons},
-            },
-        ],
-    }
-    before, after = json.dumps(collection, separators=(",", ":")).split(json.dumps(_PLACEHOLDER), 1)
+        {
+            "type": "Feature",
+            "properties": {"name": "covered", "cells": int(np.count_nonzero(covered))},
+            "geometry": {"type": "MultiPolygon", "coordinates": polygons},
+        },
+    ]
+    before, after = json.dumps(collection, separators=(",", ":")).split(
+        json.dumps(_PLACEHOLDER % 0), 1
+    )
     # The path's positions are formatted block by block rather than built as lists for json.
     yield before + "["
     separator = ""
@@ -272,6 +267,89 @@ def iter_geojson(
     yield "]" + after + "\n"
 
 
+def _collection(frame: MapFrame, frame_id: str) -> dict[str, object]:
+    """A FeatureCollection's head: the frame its coordinates are in, and no features yet."""
+    return {
+        "type": "FeatureCollection",
+        "ccpp_frame": {
+            "frame_id": check_frame_id(frame_id),
+            "units": "metres",
+            "note": "map-frame x, y; not WGS84 longitude, latitude",
+            **frame.to_json(),
+        },
+    }
+
+
+def iter_fleet_geojson(
+    fleet: FleetPlan, frame: MapFrame, frame_id: str = DEFAULT_FRAME_ID
+) -> Iterator[str]:
+    """:func:`iter_geojson` for a fleet: each robot's path (its cells), then its territory.
+
+    Every feature's properties name its ``robot`` (from 1); a path's also
+    give its drive time with the waits.  Edge passes are a single robot's:
+    a fleet's paths are its cells.
+    """
+    features: list[dict[str, object]] = []
+    for number, robot in enumerate(fleet.robots):
+        plan = robot.plan
+        mask = fleet.territories == robot.number
+        polygons = [
+            [_ring_coordinates(ring, frame) for ring in polygon] for polygon in outline(mask)
+        ]
+        path = {
+            "name": "path",
+            "robot": robot.number,
+            "poses": max(len(plan.xy), 2),
+            "moves": plan.stats.moves,
+            "drive_seconds": robot.drive_seconds,
+        }
+        area = {"name": "territory", "robot": robot.number, "cells": robot.territory_cells}
+        features.append(
+            {
+                "type": "Feature",
+                "properties": path,
+                "geometry": {"type": "LineString", "coordinates": _PLACEHOLDER % number},
+            }
+        )
+        features.append(
+            {
+                "type": "Feature",
+                "properties": area,
+                "geometry": {"type": "MultiPolygon", "coordinates": polygons},
+            }
+        )
+    collection = _collection(frame, frame_id)
+    collection["features"] = features
+    text = json.dumps(collection, separators=(",", ":"))
+    for number, robot in enumerate(fleet.robots):
+        xy = robot.plan.xy
+        before, text = text.split(json.dumps(_PLACEHOLDER % number), 1)
+        # A LineString needs two positions: a robot that stands still gives its cell twice.
+        cells = xy if len(xy) > 1 else np.concatenate((xy, xy))
+        # The path's positions are formatted block by block rather than built as lists for json.
+        yield before + "["
+        for start in range(0, len(cells), BLOCK):
+            centres = frame.centres(cells[start : start + BLOCK])
+            positions = ",".join(
+                map(_POSITION.format, _rounded(centres[:, 0]), _rounded(centres[:, 1]))
+            )
+            yield ("," if start else "") + positions
+        yield "]"
+    yield text + "\n"
+
+
+def write_fleet_geojson(
+    fleet: FleetPlan,
+    frame: MapFrame,
+    path: str | os.PathLike[str],
+    frame_id: str = DEFAULT_FRAME_ID,
+) -> None:
+    """Write :func:`iter_fleet_geojson` atomically, a piece at a time."""
+    write_atomic(
+        Path(path), (piece.encode("utf-8") for piece in iter_fleet_geojson(fleet, frame, frame_id))
+    )
+
+
 def format_geojson(
     plan: Plan, frame: MapFrame, frame_id: str = DEFAULT_FRAME_ID, excursions: Excursions = ()
 ) -> str:
@@ -279,8 +357,8 @@ def format_geojson(
     return "".join(iter_geojson(plan, frame, frame_id, excursions))
 
 
-#: Stands for the path's positions in the JSON text; a frame id cannot hold a NUL.
-_PLACEHOLDER = "\0path\0"
+#: Stands for path number N's positions in the JSON text; a frame id cannot hold a NUL.
+_PLACEHOLDER = "\0path %d\0"
 _POSITION = f"[{_NUMBER},{_NUMBER}]"
 
 

@@ -43,3 +43,15 @@ def test_a_bad_option_value_is_one_line_naming_the_option_and_its_range(
         "ccpp-tui plan: argument --cell-size: expected a number from 0.001 to 100, got '-1'"
         " (see ccpp-tui plan --help)\n"
     )
+
+
+def test_a_robots_file_keeps_its_formats_whole_ending() -> None:
+    from ccpp_tui.commands.options import robot_file
+    from ccpp_tui.export import FORMATS, format_for_name
+
+    waypoints = next(fmt for fmt in FORMATS if fmt.name == "waypoints")
+    name = robot_file("out/room.waypoints.csv", 2, waypoints)
+    assert name == "out/room-r2.waypoints.csv"
+    assert format_for_name(Path(name)) is waypoints
+    assert robot_file("room.csv", 3) == "room-r3.csv"
+    assert robot_file("/dev/null", 1) == "/dev/null"
