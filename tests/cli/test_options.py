@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from ccpp_tui.cli import build_app_parser, build_command_parser, main
