@@ -2,11 +2,11 @@
 
 The phases are timed in CPU time (``time.process_time``), which a shared,
 busy machine disturbs less than wall-clock time: construction (C-cost
-initialisation), the walk (the moves, with the backtracking searches
-reported apart), and building the :class:`~ccpp_tui.planner.Plan`.  Each phase is
+initialisation), the walk (the compiled move loop with its backtracking
+searches), and building the :class:`~ccpp_tui.planner.Plan`.  Each phase is
 the minimum over ``--runs`` runs.  Then one run under cProfile, sorted by
 own time (the profiler slows the per-move Python loops most, so read its
-listing for shares, not for speed).  Usage::
+listing for shares, not for speed; the compiled walk is one entry).  Usage::
 
     python benchmarks/profile_planner.py [MAP] [--runs 3] [--seed 2017] [--top 12]
 
@@ -26,7 +26,6 @@ from pathlib import Path
 from ccpp_tui.bench.suite import DEFAULT_SEED, scaling_suite, standard_suite
 from ccpp_tui.maps.grid import Grid
 from ccpp_tui.maps.load import load_map
-from ccpp_tui.planner import ccost
 from ccpp_tui.planner.ccost import CCostPlanner
 
 
@@ -41,24 +40,18 @@ def find_map(name: str, seed: int) -> Grid:
 
 def phases(grid: Grid) -> dict[str, float]:
     """CPU seconds of each phase of one planning run."""
-    # Search time is kept by the planner with perf_counter; count CPU time instead.
-    ccost.time.perf_counter = time.process_time  # type: ignore[misc]
-    try:
-        gc.collect()
-        began = time.process_time()
-        planner = CCostPlanner(grid)
-        built = time.process_time()
-        planner.run()  # the walk, its searches, and the finished plan
-        ran = time.process_time()
-        planner.plan()  # the plan again, to tell its share
-        planned = time.process_time()
-    finally:
-        ccost.time.perf_counter = time.perf_counter  # type: ignore[misc]
+    gc.collect()
+    began = time.process_time()
+    planner = CCostPlanner(grid)
+    built = time.process_time()
+    planner.run()  # the compiled walk with its searches, and the finished plan
+    ran = time.process_time()
+    planner.plan()  # the plan again, to tell its share
+    planned = time.process_time()
     plan = planned - ran
     return {
         "init": built - began,
-        "walk": ran - built - planner.search_seconds - plan,
-        "search": planner.search_seconds,
+        "walk": ran - built - plan,
         "plan": plan,
         "total": ran - began,
         "moves": planner.steps,
@@ -80,7 +73,7 @@ def main() -> None:
         f"{args.map}: {grid.width}x{grid.height}, {best['moves']:,} moves, "
         f"{best['searched']:,} cells searched; CPU ms, best of {args.runs}:"
     )
-    for key in ("init", "walk", "search", "plan", "total"):
+    for key in ("init", "walk", "plan", "total"):
         print(f"  {key:7} {best[key] * 1000:9.1f}")
     print(f"  {best['total'] / best['moves'] * 1e6:.2f} µs per move")
     profile = cProfile.Profile()

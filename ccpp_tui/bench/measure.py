@@ -10,6 +10,10 @@ so each row has its own peak at no cost to the timings (tracemalloc slowed
 planning thirty-fold, since it traces every int the walk allocates).  It
 includes the interpreter, numpy and Rich, about 43 MB; elsewhere it falls
 back to ``ru_maxrss``, the peak since the process started.
+
+The planners' compiled kernels are timed apart (:func:`measure_compile`): a
+first compile of all of them into an empty cache, and loading them from that
+cache, each in a new process as a first and a later run of the CLI would.
 """
 
 from __future__ import annotations
@@ -20,7 +24,9 @@ import os
 import platform
 import resource
 import statistics
+import subprocess
 import sys
+import tempfile
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
@@ -117,7 +123,6 @@ class MapResult:
     seconds: Timing
     #: the process's CPU time over the same runs
     cpu_seconds: Timing
-    search_seconds: float
     #: reading ``plan.path`` and ``plan.kinds`` the first time (Python lists, built then)
     path_lists_seconds: float
     peak_rss_bytes: int
@@ -165,7 +170,6 @@ def measure_map(bench_map: BenchMap, runs: int, planner_name: str = DEFAULT_PLAN
     reset_peak_memory()
     seconds = []
     cpu_seconds = []
-    search_seconds = []
     planner = None
     for _ in range(runs):
         # Free the previous run first, so that the peak is one run's.
@@ -173,7 +177,6 @@ def measure_map(bench_map: BenchMap, runs: int, planner_name: str = DEFAULT_PLAN
         elapsed, cpu, planner = timed_cpu(_plan, grid, planner_name)
         seconds.append(elapsed)
         cpu_seconds.append(cpu)
-        search_seconds.append(planner.search_seconds)
     assert planner is not None  # runs >= 1
     stats = planner.stats()
     peak = peak_memory_bytes()
@@ -191,7 +194,6 @@ def measure_map(bench_map: BenchMap, runs: int, planner_name: str = DEFAULT_PLAN
         searched=planner.searched,
         seconds=Timing.of(seconds),
         cpu_seconds=Timing.of(cpu_seconds),
-        search_seconds=statistics.median(search_seconds),
         path_lists_seconds=path_lists_seconds,
         peak_rss_bytes=peak,
         paper_seconds=bench_map.paper_seconds,
@@ -315,6 +317,33 @@ def _step_back_to_start(planner: Planner) -> None:
         pass
 
 
+@dataclass(frozen=True)
+class CompileTimes:
+    """What making the planners' compiled kernels ready takes, each in a new process."""
+
+    #: an empty cache: every kernel compiled (the first run on a machine)
+    cold_seconds: float
+    #: the same cache again: every kernel loaded (every later run)
+    warm_seconds: float
+
+
+#: what the processes of measure_compile() run
+_COMPILE_ALL = "from ccpp_tui.planner.kernels import compile_all; compile_all()"
+
+
+def measure_compile() -> CompileTimes:
+    """Time compiling every kernel into a fresh cache, then loading them from it.
+
+    Both include starting Python and importing the planners, as a CLI run does.
+    """
+    with tempfile.TemporaryDirectory(prefix="ccpp-tui-kernels-") as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        command = [sys.executable, "-c", _COMPILE_ALL]
+        cold, _ = timed(lambda: subprocess.run(command, env=env, check=True))
+        warm, _ = timed(lambda: subprocess.run(command, env=env, check=True))
+    return CompileTimes(cold, warm)
+
+
 @dataclass
 class BenchReport:
     """Everything one ``ccpp-tui bench`` run measured."""
@@ -327,6 +356,7 @@ class BenchReport:
     stepping: list[SteppingResult] = field(default_factory=list)
     scaling: list[MapResult] = field(default_factory=list)
     skipped: list[str] = field(default_factory=list)
+    compile: CompileTimes | None = None
     machine: dict[str, Any] = field(default_factory=lambda: machine_info())
 
     def to_dict(self) -> dict[str, Any]:
@@ -345,12 +375,11 @@ class BenchReport:
                     "reachable": row.reachable,
                     "backtracks": row.backtracks,
                     "searched": row.searched,
-                    "search_seconds": row.search_seconds,
-                    "ns_per_searched_cell": ns_per_searched_cell(row),
                 }
                 for row in self.scaling
             ],
             "skipped": self.skipped,
+            "compile": None if self.compile is None else asdict(self.compile),
         }
 
 
@@ -375,10 +404,6 @@ def machine_info() -> dict[str, Any]:
     }
 
 
-def ns_per_searched_cell(row: MapResult) -> float:
-    return row.search_seconds / max(1, row.searched) * 1e9
-
-
 def run_bench(
     maps: list[BenchMap],
     runs: int,
@@ -392,6 +417,8 @@ def run_bench(
 ) -> BenchReport:
     """Measure ``maps``; with ``extras`` also the reference ratio, stepping and search scaling.
 
+    With ``extras`` and unless ``quick``, the kernels' compile and load times come first.
+
     The extras use the maps of :func:`standard_suite` by name: the reference
     loop runs on ``table2-100x100`` (and ``scattered-300x300`` unless
     ``quick``), stepping on ``table2-100x100`` and (unless ``quick``)
@@ -399,6 +426,9 @@ def run_bench(
     it is measured (a full run takes minutes).
     """
     report = BenchReport(runs, seed, quick, [])
+    if extras and not quick:
+        progress("compiling the planner kernels into an empty cache")
+        report.compile = measure_compile()
     for bench_map in maps:
         progress(f"planning {bench_map.name} ({runs} runs)")
         report.maps.append(measure_map(bench_map, runs, planner))

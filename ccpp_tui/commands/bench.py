@@ -12,7 +12,7 @@ from pathlib import Path
 from rich.console import Console
 from rich.table import Table
 
-from ccpp_tui.bench.measure import BenchReport, MapResult, ns_per_searched_cell, run_bench
+from ccpp_tui.bench.measure import BenchReport, CompileTimes, MapResult, run_bench
 from ccpp_tui.bench.planners import SUBJECT, PlannerTargets, measure_planner_targets
 from ccpp_tui.bench.suite import DEFAULT_SEED, folder_maps, save_suite, standard_suite
 from ccpp_tui.commands.options import (
@@ -20,6 +20,7 @@ from ccpp_tui.commands.options import (
     add_import_arguments,
     add_planner_argument,
     bounded_number,
+    compile_kernels,
     import_settings_from,
 )
 from ccpp_tui.commands.tables import Column, fitted_table, table_console
@@ -123,6 +124,7 @@ def run(args: argparse.Namespace) -> int:
             with writing(args.save, expected):
                 written = save_suite(maps, args.save)
             errors.print(f"saved {len(written)} maps in {args.save}", highlight=False)
+    compile_kernels()
     console = table_console()
     with errors.status("benchmarking") as status:
         say = row_printer(console, errors, args.json)
@@ -167,9 +169,18 @@ def machine_line(machine: dict[str, object]) -> str:
     )
 
 
+def compile_line(times: CompileTimes) -> str:
+    return (
+        f"Planner kernels: first compile {times.cold_seconds:.1f} s (an empty cache), "
+        f"loaded from the cache in {times.warm_seconds:.1f} s (each a new process)"
+    )
+
+
 def show(report: BenchReport, console: Console) -> None:
     """Print the report as Rich tables no wider than the console."""
     console.print(machine_line(report.machine), highlight=False)
+    if report.compile is not None:
+        console.print(compile_line(report.compile), highlight=False)
     console.print(maps_table(report, console.width))
     console.print(search_table(report, console.width))
     if report.reference:
@@ -282,8 +293,7 @@ def search_table(report: BenchReport, width: int) -> Table:
         Column("size", keep=2),
         Column("backtracks", keep=1),
         Column("cells searched"),
-        Column("search ms"),
-        Column("ns/cell searched"),
+        Column("searched per cell"),
     )
     rows = [
         (
@@ -291,12 +301,11 @@ def search_table(report: BenchReport, width: int) -> Table:
             f"{row.width}x{row.height}",
             f"{row.backtracks:,}",
             f"{row.searched:,}",
-            _ms(row.search_seconds),
-            f"{ns_per_searched_cell(row):.0f}" if row.searched else "",
+            f"{row.searched / max(1, row.reachable):.2f}",
         )
         for row in report.maps + report.scaling
     ]
-    title = "Backtracking: breadth-first search work (cells expanded) and its time"
+    title = "Backtracking: breadth-first search work (cells expanded)"
     return fitted_table(title, columns, rows, width)
 
 
@@ -310,6 +319,7 @@ def run_planner_targets(folders: list[Path], runs: int, errors: Console, as_json
         if not found:
             raise InputError(str(folder), "no readable .txt or .map file", "a folder of maps")
         maps += found
+    compile_kernels()
     console = table_console()
     with errors.status("comparing planners") as status:
         say = row_printer(console, errors, as_json)

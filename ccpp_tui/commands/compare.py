@@ -18,6 +18,7 @@ from ccpp_tui.commands.options import (
     add_import_arguments,
     add_robot_arguments,
     check_export_targets,
+    compile_kernels,
     import_settings_from,
     robot_from,
 )
@@ -90,6 +91,7 @@ def run(args: argparse.Namespace) -> int:
     robot = robot_from(args)
     settings = import_settings_from(args)
     grids = [(path, load_map(path, settings)) for path in args.maps]
+    compile_kernels()
     if len(grids) >= PROGRESS_MAPS:
         with Progress(console=Console(stderr=True), transient=True) as progress:
             task = progress.add_task("comparing", total=len(grids))

@@ -12,6 +12,7 @@ from ccpp_tui.commands.options import (
     add_map_arguments,
     add_planner_argument,
     add_robot_arguments,
+    compile_kernels,
     load_with_start,
     robot_from,
 )
@@ -56,6 +57,7 @@ def run(args: argparse.Namespace) -> int:
             grid.size, args.outdir, args.map, robot, args.replace_sketch
         )
     else:
+        compile_kernels()
         plan = plan_with(args.planner, grid, start, args.order, robot)
         folder, report = write_sketch_folder(
             plan, args.outdir, args.map, robot, args.replace_sketch

@@ -35,6 +35,7 @@ from ccpp_tui.commands.options import (
     add_map_arguments,
     add_planner_argument,
     bounded_number,
+    compile_kernels,
     link_options_from,
     load_with_start,
 )
@@ -92,6 +93,7 @@ def run(args: argparse.Namespace) -> int:
             "ccpp-tui monitor", "no robot link", "--port URL, --exec COMMAND or --replay FILE"
         )
     grid, start = load_with_start(args)
+    compile_kernels()
     plan = plan_with(args.planner, grid, start, args.order)
     monitor = MonitorRun.prepare(grid, plan, args.order, args.planner)
     assert monitor is not None  # (nothing cancels it)

@@ -7,6 +7,7 @@
   (:func:`link_options_from`);
 * the import of occupancy maps: ``--cell-size``, ``--robot-radius``, ``--resolution``,
   ``--occupied-thresh``, ``--free-thresh``, ``--unknown`` (:func:`import_settings_from`);
+* the planners' compiled kernels, compiled once and said so (:func:`compile_kernels`);
 * the exports, one option a format of :mod:`ccpp_tui.export.targets`: ``--csv``,
   ``--arduino-header``, ``--waypoints``, ``--ros-path``, ``--geojson``, ``--png``
   (:func:`check_export_targets`, :func:`write_exports`).
@@ -38,6 +39,7 @@ from ccpp_tui.maps.load import check_start, load_map, parse_cell
 from ccpp_tui.maps.occupancy import ImportSettings, check_settings
 from ccpp_tui.maps.ros_yaml import image_named_by
 from ccpp_tui.planner import DEFAULT_ORDER, Plan, RobotModel, check_order
+from ccpp_tui.planner.kernels import compile_all
 from ccpp_tui.planner.metrics import ROBOT_LIMITS
 from ccpp_tui.planner.registry import DEFAULT_PLANNER, planner_info, planner_names
 from ccpp_tui.robot.link import LINE_DECODERS, LineDecoder, LinkOptions, load_decoder
@@ -527,3 +529,18 @@ def write_exports(args: argparse.Namespace, plan: Plan, grid: Grid, robot: Robot
             note = write_export(fmt, export, target)
         if note is not None:
             print(f"ccpp-tui: note: {note}", file=sys.stderr)
+
+
+def compile_kernels() -> None:
+    """Compile the planners' kernels, or load them from the cache; one line on stderr first.
+
+    Called by the commands that plan, after their input is read, so that a
+    bad map is refused at once even on a first run.
+    """
+    compile_all(
+        lambda seconds: print(
+            f"ccpp-tui: compiling the planner kernels once, about {seconds} s",
+            file=sys.stderr,
+            flush=True,
+        )
+    )

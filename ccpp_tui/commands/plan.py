@@ -15,6 +15,7 @@ from ccpp_tui.commands.options import (
     add_robot_arguments,
     check_export_targets,
     check_picture_size,
+    compile_kernels,
     exports_to_stdout,
     load_with_start,
     robot_from,
@@ -38,6 +39,7 @@ def run(args: argparse.Namespace) -> int:
     grid, start = load_with_start(args)
     check_picture_size(args, grid)
     robot = robot_from(args)
+    compile_kernels()
     plan = plan_with(args.planner, grid, start, args.order, robot)
     write_exports(args, plan, grid, robot)
     if args.json:

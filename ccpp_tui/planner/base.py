@@ -152,7 +152,9 @@ class Planner(Protocol):
     grid: Grid
     start: Cell
     order: str
-    searched: int
+
+    @property
+    def searched(self) -> int: ...
 
     @property
     def state(self) -> PlannerState: ...

@@ -9,51 +9,75 @@ shortest 4-connected path over covered cells to the nearest uncovered cell
 (breadth-first, the first found on the nearest level) and sweeps on from
 there.  Complete: every cell reachable from the start is covered.
 
-Time O(cells + cells searched by the backtracking).
+The walk is compiled (:func:`boustrophedon_walk`).  Time O(cells + cells
+searched by the backtracking).
 """
 
 from __future__ import annotations
 
+import numpy as np
+
+from ccpp_tui.maps.grid import Grid
+from ccpp_tui.planner import flat_kernel
 from ccpp_tui.planner.flat import COVERED, FREE, FlatMap
+from ccpp_tui.planner.flat_kernel import nearest_uncovered, push
+from ccpp_tui.planner.kernels import kernel, warm_up
 from ccpp_tui.planner.stepping import PathPlanner
 
 
 class BoustrophedonPlanner(PathPlanner):
     """First uncovered neighbour in direction order; BFS to the nearest at a dead end."""
 
-    def compute_path(self, flat: FlatMap, origin: int) -> list[int]:
+    def compute_path(self, flat: FlatMap, origin: int) -> np.ndarray:
         return boustrophedon_path(flat, origin, self.order)
 
 
-def boustrophedon_path(flat: FlatMap, origin: int, order: str) -> list[int]:
+def boustrophedon_path(flat: FlatMap, origin: int, order: str) -> np.ndarray:
     """The boustrophedon's complete path from ``origin``, neighbours tried in ``order``."""
-    state = flat.state
-    mirror = flat.mirror
-    o0, o1, o2, o3 = flat.offsets(order)
+    counters = np.zeros(flat_kernel.COUNTERS, dtype=np.int64)
+    counters[flat_kernel.BASE] = COVERED + 1
+    path = boustrophedon_walk(
+        flat.initial_states(), origin, np.array(flat.offsets(order), dtype=np.int64), flat.pw,
+        counters,
+    )  # fmt: skip
+    flat.searched += int(counters[flat_kernel.SEARCHED])
+    return path
+
+
+@kernel
+def boustrophedon_walk(
+    state: np.ndarray, origin: int, offsets: np.ndarray, pw: int, counters: np.ndarray
+) -> np.ndarray:
+    """The walk of :func:`boustrophedon_path` on a flat state array, which it covers in place."""
+    path = np.empty(max(16, state.size // 2), dtype=np.int64)
+    reached = np.empty(state.size, dtype=np.int64)
+    way = np.empty(state.size, dtype=np.int64)
+    no_values = np.empty(0, dtype=np.int64)
     state[origin] = COVERED
-    mirror[origin] = COVERED
-    path = [origin]
-    add = path.append
+    path[0] = origin
+    length = 1
     cur = origin
     while True:
-        # Unrolled: this runs once per covered cell.
-        if state[cur + o0] == FREE:
-            cur += o0
-        elif state[cur + o1] == FREE:
-            cur += o1
-        elif state[cur + o2] == FREE:
-            cur += o2
-        elif state[cur + o3] == FREE:
-            cur += o3
-        else:
-            back = flat.nearest_uncovered(cur)
-            if not back:
-                return path
-            path.extend(back)
-            cur = back[-1]
-            state[cur] = COVERED
-            mirror[cur] = COVERED
-            continue
-        state[cur] = COVERED
-        mirror[cur] = COVERED
-        add(cur)
+        nxt = -1
+        for offset in offsets:
+            if state[cur + offset] == FREE:
+                nxt = cur + offset
+                break
+        if nxt < 0:
+            back = nearest_uncovered(state, cur, pw, no_values, reached, way, counters)
+            if back == 0:
+                return path[:length]
+            for i in range(back - 1):
+                path = push(path, length, way[i])
+                length += 1
+            nxt = way[back - 1]
+        state[nxt] = COVERED
+        path = push(path, length, nxt)
+        length += 1
+        cur = nxt
+
+
+@warm_up
+def _compile() -> np.ndarray:
+    grid = Grid.from_rows([".#..", "....", "...#"])
+    return BoustrophedonPlanner(grid, (0, 0)).path_xy()

@@ -11,6 +11,8 @@ from dataclasses import asdict, dataclass, fields
 
 import numpy as np
 
+from ccpp_tui.planner.kernels import kernel
+
 #: The range of each robot model number, as ``--cell-size``, ``--speed`` and
 #: ``--turn-time`` take them: finite, so the drive time, the JSON and the
 #: sketch's millisecond constants are finite numbers too.  A cell from 1 mm
@@ -73,14 +75,22 @@ def count_turns(xy: np.ndarray) -> int:
     """
     if len(xy) < 3:
         return 0
-    step = np.diff(xy, axis=0)
-    # Headings clockwise: N=0, E=1, S=2, W=3, from the unit steps (dx, dy).
-    heading = np.where(
-        step[:, 1] == 1, 0, np.where(step[:, 0] == 1, 1, np.where(step[:, 1] == -1, 2, 3))
-    )
-    change = np.diff(heading) % 4
-    return int(
-        np.count_nonzero(change == 1)
-        + np.count_nonzero(change == 3)
-        + 2 * np.count_nonzero(change == 2)
-    )
+    # One layout and type, so that one compiled version serves every caller.
+    return int(_turns(np.ascontiguousarray(xy, dtype=np.int64)))
+
+
+@kernel
+def _turns(xy: np.ndarray) -> int:
+    """:func:`count_turns` in one pass over the path."""
+    turns = 0
+    previous = -1
+    for i in range(1, xy.shape[0]):
+        dx = xy[i, 0] - xy[i - 1, 0]
+        dy = xy[i, 1] - xy[i - 1, 1]
+        # Headings clockwise: N=0, E=1, S=2, W=3, from the unit steps (dx, dy).
+        heading = 0 if dy == 1 else 1 if dx == 1 else 2 if dy == -1 else 3
+        if previous >= 0:
+            change = (heading - previous) % 4
+            turns += 2 if change == 2 else 1 if change else 0
+        previous = heading
+    return turns

@@ -20,6 +20,7 @@ the plan lists them with the unreachable cells and its coverage is below
 When the start is in no free block of any layout, the robot first drives
 the shortest path to the nearest cell that is.
 
+The spanning tree and the walk round it are compiled (:func:`spiral_tour`).
 Time O(cells).
 """
 
@@ -27,21 +28,25 @@ from __future__ import annotations
 
 import numpy as np
 
-from ccpp_tui.maps.grid import Cell
+from ccpp_tui.maps.grid import Cell, Grid
 from ccpp_tui.planner.flat import FlatMap
+from ccpp_tui.planner.flat_kernel import distances
+from ccpp_tui.planner.kernels import kernel, warm_up
 from ccpp_tui.planner.stepping import PathPlanner
 
 # Block neighbours counterclockwise: east, north, west, south, as (dx, dy).
-_CCW = ((1, 0), (0, 1), (-1, 0), (0, -1))
+_CCW_X = (1, 0, -1, 0)
+_CCW_Y = (0, 1, 0, -1)
 
-# Corners of a block as (x, y) inside it; from each corner the counterclockwise
+# Corners of a block, numbered x + 2 y for (x, y) inside it: south-west,
+# south-east, north-west, north-east.  From each corner the counterclockwise
 # side move, and the side whose crossing tree edge sends the robot into the
 # neighbouring block instead (the index into _CCW of that neighbour).
-_SW, _SE, _NE, _NW = (0, 0), (1, 0), (1, 1), (0, 1)
+_ALONG_X = (1, 0, 0, -1)
+_ALONG_Y = (0, 1, -1, 0)
+_ACROSS = (3, 0, 2, 1)
 # The four ways to lay the blocks: shifted 0 or 1 cell in x and y.
 _SHIFTS = ((0, 0), (1, 0), (0, 1), (1, 1))
-_ALONG = {_SW: (1, 0), _SE: (0, 1), _NE: (-1, 0), _NW: (0, -1)}
-_ACROSS = {_SW: 3, _SE: 0, _NE: 1, _NW: 2}
 
 
 class SpiralSTCPlanner(PathPlanner):
@@ -49,37 +54,39 @@ class SpiralSTCPlanner(PathPlanner):
 
     complete = False
 
-    def compute_path(self, flat: FlatMap, origin: int) -> list[int]:
+    def compute_path(self, flat: FlatMap, origin: int) -> np.ndarray:
         free = ~self.grid.blocked
         layouts = [(shift, _free_blocks(free, shift)) for shift in _SHIFTS]
         tours = [
-            _tour(blocks, shift, self.start)
+            spiral_tour(blocks, shift[0], shift[1], self.start[0], self.start[1], flat.pw)
             for shift, blocks in layouts
             if _in_free_block(blocks, shift, self.start)
         ]
         if tours:
-            return [flat.index(cell) for cell in max(tours, key=len)]
+            longest: np.ndarray = max(tours, key=len)
+            return longest
         # The start is in no free block: drive to the nearest cell that is, in
         # each layout, and keep the layout whose tour then covers the most.
-        distance = flat.distances(origin)
+        distance = np.empty(flat.size, dtype=np.int64)
+        distances(flat.initial_states(), origin, flat.pw, distance, np.empty_like(distance))
         steps = (flat.pw, -flat.pw, 1, -1)
-        best: list[int] = [origin]
+        best = np.array([origin], dtype=np.int64)
         for shift, blocks in layouts:
             inside = np.flatnonzero(np.pad(_block_cells(blocks, shift, free.shape), 1).ravel())
-            reached = [index for index in inside.tolist() if distance[index] > 0]
-            if not reached:
+            reached = inside[distance[inside] > 0]
+            if not reached.size:
                 continue
-            entry = min(reached, key=distance.__getitem__)
+            entry = int(reached[np.argmin(distance[reached])])
             lead = [entry]
             while distance[lead[-1]] > 1:
                 here = lead[-1]
                 lower = distance[here] - 1
                 lead.append(next(here - step for step in steps if distance[here - step] == lower))
             lead.reverse()
-            tour = _tour(blocks, shift, flat.cell(entry))
-            path = [origin, *lead[:-1], *(flat.index(cell) for cell in tour)]
-            if len(path) > len(best):
-                best = path
+            x, y = flat.cell(entry)
+            tour = spiral_tour(blocks, shift[0], shift[1], x, y, flat.pw)
+            if len(lead) + len(tour) > len(best):  # origin, lead but its last, tour
+                best = np.concatenate([np.array([origin, *lead[:-1]], dtype=np.int64), tour])
         return best
 
 
@@ -107,43 +114,72 @@ def _block_cells(blocks: np.ndarray, shift: tuple[int, int], shape: tuple[int, i
     return result
 
 
-def _tour(blocks: np.ndarray, shift: tuple[int, int], start: Cell) -> list[Cell]:
-    """The Spiral-STC tour from ``start`` round the spanning tree of its block's component."""
-    sx, sy = start[0] + shift[0], start[1] + shift[1]
-    root = (sx // 2, sy // 2)
+@kernel
+def spiral_tour(
+    blocks: np.ndarray, shift_x: int, shift_y: int, start_x: int, start_y: int, pw: int
+) -> np.ndarray:
+    """The Spiral-STC tour from the start round the spanning tree of its block's component.
+
+    As flat indices of a map ``pw - 2`` cells wide.  The tree grows depth
+    first, each block taking its neighbours counterclockwise from its
+    parent's direction; ``edges`` keeps a block's tree edges as bits by
+    direction.
+    """
     rows, cols = blocks.shape
-    # The spanning tree as a set of (block x, block y, direction index) edges, both ways.
-    edges: set[tuple[int, int, int]] = set()
-    seen = {root}
-    # Depth first; an entry is (block, direction of its parent, scan step to try next).
-    stack: list[tuple[tuple[int, int], int, int]] = [(root, 3, 1)]
-    while stack:
-        block, parent, scan = stack[-1]
-        if scan == 4:
-            stack.pop()
+    sx, sy = start_x + shift_x, start_y + shift_y
+    root_x, root_y = sx // 2, sy // 2
+    edges = np.zeros((rows, cols), dtype=np.uint8)
+    seen = np.zeros((rows, cols), dtype=np.bool_)
+    seen[root_y, root_x] = True
+    nodes = 1
+    # Depth first; an entry is a block, the direction of its parent, the scan step to try next.
+    stack_x = np.empty(rows * cols, dtype=np.int64)
+    stack_y = np.empty(rows * cols, dtype=np.int64)
+    stack_parent = np.empty(rows * cols, dtype=np.int64)
+    stack_scan = np.empty(rows * cols, dtype=np.int64)
+    stack_x[0], stack_y[0], stack_parent[0], stack_scan[0] = root_x, root_y, 3, 1
+    top = 1
+    while top:
+        i = top - 1
+        if stack_scan[i] == 4:
+            top -= 1
             continue
-        stack[-1] = (block, parent, scan + 1)
-        direction = (parent + scan) % 4
-        dx, dy = _CCW[direction]
-        nx, ny = block[0] + dx, block[1] + dy
-        if 0 <= nx < cols and 0 <= ny < rows and blocks[ny, nx] and (nx, ny) not in seen:
-            seen.add((nx, ny))
+        direction = (stack_parent[i] + stack_scan[i]) % 4
+        stack_scan[i] += 1
+        nx, ny = stack_x[i] + _CCW_X[direction], stack_y[i] + _CCW_Y[direction]
+        if 0 <= nx < cols and 0 <= ny < rows and blocks[ny, nx] and not seen[ny, nx]:
+            seen[ny, nx] = True
+            nodes += 1
             back = (direction + 2) % 4
-            edges.add((block[0], block[1], direction))
-            edges.add((nx, ny, back))
-            stack.append(((nx, ny), back, 1))
-    corner = (sx % 2, sy % 2)
-    bx, by = root
-    tour = [(2 * bx + corner[0] - shift[0], 2 * by + corner[1] - shift[1])]
-    for _ in range(4 * len(seen) - 1):
+            edges[stack_y[i], stack_x[i]] |= 1 << direction
+            edges[ny, nx] |= 1 << back
+            stack_x[top], stack_y[top], stack_parent[top], stack_scan[top] = nx, ny, back, 1
+            top += 1
+    corner_x, corner_y = sx % 2, sy % 2
+    bx, by = root_x, root_y
+    tour = np.empty(4 * nodes, dtype=np.int64)
+    tour[0] = (2 * by + corner_y - shift_y + 1) * pw + 2 * bx + corner_x - shift_x + 1
+    for k in range(1, 4 * nodes):
+        corner = corner_x + 2 * corner_y
         across = _ACROSS[corner]
-        if (bx, by, across) in edges:
-            dx, dy = _CCW[across]
-            bx, by = bx + dx, by + dy
+        if edges[by, bx] & (1 << across):
+            dx, dy = _CCW_X[across], _CCW_Y[across]
+            bx += dx
+            by += dy
             # Stepping into the next block mirrors the corner on that axis.
-            corner = (corner[0] ^ (dx != 0), corner[1] ^ (dy != 0))
+            if dx != 0:
+                corner_x ^= 1
+            if dy != 0:
+                corner_y ^= 1
         else:
-            dx, dy = _ALONG[corner]
-            corner = (corner[0] + dx, corner[1] + dy)
-        tour.append((2 * bx + corner[0] - shift[0], 2 * by + corner[1] - shift[1]))
+            corner_x += _ALONG_X[corner]
+            corner_y += _ALONG_Y[corner]
+        tour[k] = (2 * by + corner_y - shift_y + 1) * pw + 2 * bx + corner_x - shift_x + 1
     return tour
+
+
+@warm_up
+def _compile() -> np.ndarray:
+    # From (1, 0) no 2x2 block is free: the planner drives to one first.
+    grid = Grid.from_rows(["......", "......", "#.####"])
+    return SpiralSTCPlanner(grid, (1, 0)).path_xy()

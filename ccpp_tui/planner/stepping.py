@@ -30,6 +30,8 @@ import numpy as np
 from ccpp_tui.maps.grid import Cell, Grid
 from ccpp_tui.planner.base import COVER_TAG, DEFAULT_ORDER, GridViews, check_order, initial_costs
 from ccpp_tui.planner.flat import COVERED, FlatMap
+from ccpp_tui.planner.flat_kernel import path_xy
+from ccpp_tui.planner.kernels import kernel
 from ccpp_tui.planner.metrics import PlanStats, RobotModel, count_turns
 from ccpp_tui.planner.plan import (
     _KIND_OF_CODE,
@@ -45,18 +47,32 @@ from ccpp_tui.planner.plan import (
 
 def move_codes(flat_path: np.ndarray, precovered: np.ndarray) -> bytes:
     """The move code of each step of a path of flat indices (see the module docstring)."""
-    count = len(flat_path)
-    first = np.zeros(count, dtype=bool)
-    _, first_index = np.unique(flat_path, return_index=True)
-    first[first_index] = True
-    first &= ~precovered[flat_path]
-    codes = np.where(first, GREEDY, BACK_REVISIT).astype(np.uint8)
-    # The start first: a replan starts on covered ground, which is no backtrack.
-    codes[0] = START
-    after_revisit = np.zeros(count, dtype=bool)
-    after_revisit[1:] = codes[:-1] == BACK_REVISIT
-    codes[first & after_revisit] = BACK_ARRIVE
+    path = np.ascontiguousarray(flat_path, dtype=np.int64)
+    codes: np.ndarray = _move_codes(path, np.ascontiguousarray(precovered, dtype=np.bool_))
     return codes.tobytes()
+
+
+@kernel
+def _move_codes(path: np.ndarray, precovered: np.ndarray) -> np.ndarray:
+    """:func:`move_codes` in one pass: a first visit of a cell not covered before is new ground."""
+    seen = np.zeros(precovered.size, dtype=np.bool_)
+    codes = np.empty(path.size, dtype=np.uint8)
+    revisit = False
+    for k in range(path.size):
+        cell = path[k]
+        first = not seen[cell] and not precovered[cell]
+        seen[cell] = True
+        if k == 0:
+            # The start first: a replan starts on covered ground, which is no backtrack.
+            codes[k] = START
+            revisit = False
+        elif first:
+            codes[k] = BACK_ARRIVE if revisit else GREEDY
+            revisit = False
+        else:
+            codes[k] = BACK_REVISIT
+            revisit = True
+    return codes
 
 
 class PathPlanner(GridViews, ABC):
@@ -87,15 +103,14 @@ class PathPlanner(GridViews, ABC):
         flat = FlatMap(grid, covered)
         origin = flat.index(start)
         self._pw = flat.pw
-        self._full = self.compute_path(flat, origin)
-        self._full_array = np.asarray(self._full, dtype=np.intp)
+        #: the whole path as flat indices
+        self._full = np.asarray(self.compute_path(flat, origin), dtype=np.int64)
         padded_state = flat.initial
         self._precovered = (padded_state == COVERED).ravel()
-        self._codes = move_codes(self._full_array, self._precovered)
+        self._codes = move_codes(self._full, self._precovered)
         self._run_seconds = time.perf_counter() - began
         #: cells expanded by backtracking searches while planning
         self.searched = flat.searched
-        self.search_seconds = 0.0
         self._padded_state = padded_state
         self._initial_covered = int(np.count_nonzero(self._precovered))
         self._final_covered = (
@@ -114,7 +129,7 @@ class PathPlanner(GridViews, ABC):
     complete = True
 
     @abstractmethod
-    def compute_path(self, flat: FlatMap, origin: int) -> list[int]:
+    def compute_path(self, flat: FlatMap, origin: int) -> list[int] | np.ndarray:
         """The whole path as flat indices of ``flat``, from ``origin``, 4-connected."""
 
     # -- state -------------------------------------------------------------
@@ -132,7 +147,7 @@ class PathPlanner(GridViews, ABC):
         step or a view needs them, then kept up to date move by move.
         """
         if self._cells is None:
-            visits = np.bincount(self._full_array[: self._at + 1], minlength=len(self._precovered))
+            visits = np.bincount(self._full[: self._at + 1], minlength=len(self._precovered))
             state = self._padded_state.copy()
             state.ravel()[visits > 0] = COVERED
             cost = np.zeros(state.shape, dtype=np.intp)
@@ -161,7 +176,7 @@ class PathPlanner(GridViews, ABC):
 
     @property
     def position(self) -> Cell:
-        return self._cell(self._full[self._at])
+        return self._cell(int(self._full[self._at]))
 
     @property
     def last_move(self) -> Move:
@@ -189,7 +204,7 @@ class PathPlanner(GridViews, ABC):
         """Free cells reachable from the start (a flood fill for an incomplete planner, cached)."""
         if self._reachable is None:
             flat = FlatMap(self.grid)
-            reach = np.frombuffer(flat.reachable_flags(self._origin), dtype=bool)
+            reach = flat.reachable_flags(self._origin)
             self._reachable = int(np.count_nonzero(reach | self._precovered))
         return self._reachable
 
@@ -200,7 +215,7 @@ class PathPlanner(GridViews, ABC):
             return None
         self._stepping_state()
         self._at += 1
-        self._visit(self._full[self._at])
+        self._visit(int(self._full[self._at]))
         return self._move_at(self._at)
 
     def step_back(self) -> Move | None:
@@ -208,7 +223,7 @@ class PathPlanner(GridViews, ABC):
             return None
         self._stepping_state()
         undone = self._move_at(self._at)
-        index = self._full[self._at]
+        index = int(self._full[self._at])
         self._visits[index] -= 1
         if self._visits[index] == 0 and not self._precovered[index]:
             self._set_covered(index, False)
@@ -235,8 +250,8 @@ class PathPlanner(GridViews, ABC):
         return starts
 
     def path_xy(self) -> np.ndarray:
-        y, x = np.divmod(self._full_array[: self._at + 1], self._pw)
-        return np.stack([x - 1, y - 1], axis=1)
+        xy: np.ndarray = path_xy(self._full, self._at + 1, self._pw)
+        return xy
 
     def stats(self, seconds: float | None = None, robot: RobotModel | None = None) -> PlanStats:
         return self._stats(self.path_xy(), seconds, robot)
@@ -261,7 +276,7 @@ class PathPlanner(GridViews, ABC):
     def _uncovered_cells(self) -> list[Cell]:
         """Free cells the whole path leaves uncovered (for a complete planner, the unreachable)."""
         left = (self._padded_state.ravel() == 0).copy()
-        left[self._full_array] = False
+        left[self._full] = False
         ys, xs = np.divmod(np.flatnonzero(left), self._pw)
         return list(zip((xs - 1).tolist(), (ys - 1).tolist(), strict=True))
 
@@ -271,7 +286,7 @@ class PathPlanner(GridViews, ABC):
 
     def _move_at(self, step: int) -> Move:
         code = self._codes[step]
-        y, x = divmod(self._full[step], self._pw)
+        y, x = divmod(int(self._full[step]), self._pw)
         return Move(step, (x - 1, y - 1), _KIND_OF_CODE[code], code == BACK_REVISIT)
 
     def _visit(self, index: int) -> None:

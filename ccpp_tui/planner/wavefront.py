@@ -21,6 +21,7 @@ end and stops at the goal; here it is made 4-connected and complete:
   taken last.  The farthest cell never cuts others off from the start (any
   cell behind it would be farther), so holding it back strands nothing.
 
+The walk and the distance transforms are compiled (:func:`wavefront_walk`).
 Time O(cells + cells searched by the backtracking).
 """
 
@@ -28,54 +29,88 @@ from __future__ import annotations
 
 import numpy as np
 
-from ccpp_tui.planner.flat import BLOCKED, COVERED, FREE, WALL, FlatMap
+from ccpp_tui.maps.grid import Grid
+from ccpp_tui.planner import flat_kernel
+from ccpp_tui.planner.flat import COVERED, FREE, WALL, FlatMap
+from ccpp_tui.planner.flat_kernel import distances, nearest_uncovered, push
+from ccpp_tui.planner.kernels import kernel, warm_up
 from ccpp_tui.planner.stepping import PathPlanner
 
 
 class WavefrontPlanner(PathPlanner):
     """Descend the goal's distance transform; backtrack to the nearest uncovered cell."""
 
-    def compute_path(self, flat: FlatMap, origin: int) -> list[int]:
+    def compute_path(self, flat: FlatMap, origin: int) -> np.ndarray:
         return wavefront_path(flat, origin, self.order)
 
 
-def wavefront_path(flat: FlatMap, origin: int, order: str) -> list[int]:
+def wavefront_path(flat: FlatMap, origin: int, order: str) -> np.ndarray:
     """The wavefront's complete path from ``origin``, neighbours tried in ``order`` on a tie."""
-    state = flat.state
-    mirror = flat.mirror
-    from_start = flat.distance_array(origin)
-    uncovered = np.where(np.frombuffer(mirror, dtype=np.uint8) == FREE, from_start, -1)
-    goal = int(np.argmax(uncovered))  # the first farthest in row order
-    distance = flat.distances(goal)
-    o0, o1, o2, o3 = flat.offsets(order)
+    counters = np.zeros(flat_kernel.COUNTERS, dtype=np.int64)
+    counters[flat_kernel.BASE] = COVERED + 1
+    path = wavefront_walk(
+        flat.initial_states(), origin, np.array(flat.offsets(order), dtype=np.int64), flat.pw,
+        counters,
+    )  # fmt: skip
+    flat.searched += int(counters[flat_kernel.SEARCHED])
+    return path
+
+
+@kernel
+def wavefront_walk(
+    state: np.ndarray, origin: int, offsets: np.ndarray, pw: int, counters: np.ndarray
+) -> np.ndarray:
+    """The walk of :func:`wavefront_path` on a flat state array, which it covers in place."""
+    reached = np.empty(state.size, dtype=np.int64)
+    way = np.empty(state.size, dtype=np.int64)
+    no_values = np.empty(0, dtype=np.int64)
+    distance = np.empty(state.size, dtype=np.int64)
+    # The goal: the uncovered cell farthest from the start, the first in row order.
+    distances(state, origin, pw, distance, reached)
+    goal = origin
+    for cell in range(state.size):
+        if state[cell] == FREE and distance[cell] > distance[goal]:
+            goal = cell
+    farthest = distance[goal] if state[goal] == FREE else 0
+    distances(state, goal, pw, distance, reached)
     state[origin] = COVERED
-    mirror[origin] = COVERED
-    path = [origin]
-    if uncovered[goal] <= 0:
-        return path
+    path = np.empty(max(16, state.size // 2), dtype=np.int64)
+    path[0] = origin
+    length = 1
+    if farthest <= 0:
+        return path[:length]
     # Held back as a wall until the rest is covered.
     state[goal] = WALL
-    mirror[goal] = BLOCKED
     cur = origin
-    highest = distance.__getitem__
     while True:
         nxt = -1
         best = -1
-        for c in (cur + o0, cur + o1, cur + o2, cur + o3):
+        for offset in offsets:
+            c = cur + offset
             if state[c] == FREE and distance[c] > best:
                 nxt = c
                 best = distance[c]
         if nxt < 0:
-            back = flat.nearest_uncovered(cur, lambda found: max(found, key=highest))
-            if not back:
+            back = nearest_uncovered(state, cur, pw, distance, reached, way, counters)
+            if back == 0:
                 break
-            path.extend(back[:-1])
-            nxt = back[-1]
+            for i in range(back - 1):
+                path = push(path, length, way[i])
+                length += 1
+            nxt = way[back - 1]
         state[nxt] = COVERED
-        mirror[nxt] = COVERED
-        path.append(nxt)
+        path = push(path, length, nxt)
+        length += 1
         cur = nxt
     state[goal] = FREE
-    mirror[goal] = FREE
-    path.extend(flat.nearest_uncovered(cur))
-    return path
+    back = nearest_uncovered(state, cur, pw, no_values, reached, way, counters)
+    for i in range(back):
+        path = push(path, length, way[i])
+        length += 1
+    return path[:length]
+
+
+@warm_up
+def _compile() -> np.ndarray:
+    grid = Grid.from_rows([".#..", "....", "...#"])
+    return WavefrontPlanner(grid, (0, 0)).path_xy()

@@ -40,6 +40,7 @@ from textual.widgets import ContentSwitcher, Header, Static, Tab, Tabs
 from ccpp_tui.maps.document import MapDocument
 from ccpp_tui.maps.grid import Grid
 from ccpp_tui.planner import DEFAULT_ORDER, Plan
+from ccpp_tui.planner.kernels import COMPILE_SECONDS_ESTIMATE, compile_all, needs_compiling
 from ccpp_tui.planner.registry import DEFAULT_PLANNER
 from ccpp_tui.robot.link import LinkOptions, LinkState
 from ccpp_tui.ui.keys import (
@@ -161,6 +162,17 @@ class MapScreen(EditMode, PlanMode):
             self.apply_preferences(self.remembered)
         if self._initial_mode != "edit":
             self.action_mode(self._initial_mode)
+        if needs_compiling():
+            self.status(
+                "Compiling the planner kernels once, in the background "
+                f"(about {COMPILE_SECONDS_ESTIMATE} s)"
+            )
+            self.run_worker(self.compile_kernels, thread=True, group="kernels")
+
+    def compile_kernels(self) -> None:
+        """A first run's compile of the planners' kernels (later runs load them from the cache)."""
+        compile_all()
+        self.app.call_from_thread(self.status, "Planner kernels compiled and cached")
 
     # -- modes -------------------------------------------------------------
 

@@ -19,16 +19,14 @@ from hypothesis import strategies as st
 from ccpp_tui.maps.grid import Grid
 from ccpp_tui.planner.drive import (
     SWEEPS,
-    _blocks_near,
-    _blocks_spanned,
-    _Bridges,
-    _fewest_turns,
     drive_cost,
     improve,
     lane_sweep,
     path_seconds,
     reverse_for_turns,
 )
+from ccpp_tui.planner.drive.improve import _blocks_near, _blocks_spanned, _fewest_turns
+from ccpp_tui.planner.drive.searches import Bridges
 from ccpp_tui.planner.flat import FREE, FlatMap
 from ccpp_tui.planner.metrics import RobotModel, count_turns
 from ccpp_tui.planner.registry import plan_with
@@ -114,7 +112,6 @@ def test_the_improvement_pass_keeps_every_cell_and_never_drives_longer(case, tur
     free = flat.initial == FREE
     to_cover = int(np.count_nonzero(free)) - 1
     for sweep in SWEEPS:
-        flat.restore()
         path, covered = lane_sweep(flat, origin, sweep, to_cover)
         assert covered == len(set(path)) - 1
         improved = improve(flat, path, robot)
@@ -133,7 +130,7 @@ def test_a_remembered_bridge_is_given_only_within_the_length_asked_for() -> None
             passable[y * pw + x] = 1
     for x in range(1, 6):
         passable[2 * pw + x] = 0
-    bridges = _Bridges(passable, pw)
+    bridges = Bridges(passable, pw)
     origin, goal = 1 * pw + 1, 3 * pw + 1  # the west ends of the bottom and top rows
     assert bridges.connect(origin, 11, goal) is None  # the way round is 12 moves
     assert bridges.connect(origin, 11, goal) is None

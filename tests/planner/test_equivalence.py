@@ -1,7 +1,7 @@
 """The fast planner against the plain reference loop, on the paper's figure and many maps.
 
-Every move must match: the flat-list planner with its numpy search levels is
-an optimisation of :mod:`ccpp_tui.planner.reference`, never a different planner.
+Every move must match: the compiled planner is an optimisation of
+:mod:`ccpp_tui.planner.reference`, never a different planner.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from hypothesis import given
 from ccpp_tui.bench.suite import scattered_cells, small_obstacles, sparse_rectangles
 from ccpp_tui.maps.grid import Cell, Grid
 from ccpp_tui.maps.load import load_map
-from ccpp_tui.planner import MoveKind, ccost, path_arrays
+from ccpp_tui.planner import MoveKind, path_arrays
 from ccpp_tui.planner.ccost import CCostPlanner, plan_coverage
 from ccpp_tui.planner.reference import reference_plan
 from tests.helpers import MAPS_DIR
@@ -94,36 +94,6 @@ def test_step_back_after_a_full_run_restores_move_zero() -> None:
     while planner.step() is not None:
         pass
     assert planner.path_cells() == reference_plan(grid).path
-
-
-@pytest.mark.parametrize("wide_level", [1, 2, 5])
-def test_numpy_search_levels_give_the_same_path(
-    wide_level: int, monkeypatch: pytest.MonkeyPatch
-) -> None:
-    # Backtracking searches go on in numpy once a level is wide; forcing that
-    # from the first levels on must not change a single move.
-    monkeypatch.setattr(ccost, "_WIDE_LEVEL", wide_level)
-    for grid in (
-        load_map(MAPS_DIR / "room.txt"),
-        load_map(MAPS_DIR / "arbitrary.txt"),
-        small_obstacles(70, 50, 0.08, seed=6),
-        sparse_rectangles(90, 90, 0.03, seed=7),
-    ):
-        for order in ("NSEW", "ESWN"):
-            assert_same_as_reference(grid, order=order)
-
-
-@given(grids_with_start(max_side=12))
-def test_numpy_search_levels_match_the_reference_on_random_maps(
-    case: tuple[Grid, Cell, str],
-) -> None:
-    grid, start, order = case
-    wide_level = ccost._WIDE_LEVEL
-    ccost._WIDE_LEVEL = 1
-    try:
-        assert_same_as_reference(grid, start, order)
-    finally:
-        ccost._WIDE_LEVEL = wide_level
 
 
 def test_plan_lists_are_built_once_from_the_packed_arrays() -> None:

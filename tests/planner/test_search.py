@@ -4,7 +4,8 @@ The oracle is :func:`ccpp_tui.planner.reference.reference_plan`, the plain
 breadth-first planner the fast one reproduced before it fenced its searches.
 The fence only starts after ``_NEAR_LEVELS`` levels, which small maps seldom
 reach, so the tests also start it at the first levels, with no slack (its
-first bound then often fails and the retries run), and in the numpy levels.
+first bound then often fails and the retries run), and with a small first
+square for the nearest uncovered cells (which then grows).
 """
 
 from __future__ import annotations
@@ -58,7 +59,7 @@ def assert_reference_path(grid: Grid, start: Cell, order: str) -> CCostPlanner:
     assert plan.path == oracle.path
     assert plan.kinds == oracle.kinds
     # No search left a mark or a fence behind (both lift an entry to 64 and more).
-    assert max(planner._cells) < 64 and max(planner._state) <= ccost.BLOCKED
+    assert planner._cells.max() < 64 and planner._state.max() <= ccost.BLOCKED
     return planner
 
 
@@ -73,8 +74,8 @@ def test_cluttered_maps_give_the_reference_path(case: tuple[Grid, Cell, str]) ->
         {"near_levels": 0, "bound_slack": 0},
         {"near_levels": 2, "bound_slack": 0},
         {"near_levels": 3, "bound_slack": 1},
-        {"near_levels": 0, "bound_slack": 0, "wide_level": 1},
-        {"near_levels": 4, "bound_slack": 2, "wide_level": 8},
+        {"near_levels": 4, "bound_slack": 2},
+        {"near_levels": 1, "bound_slack": 0, "frontier_radius": 1},
     ],
     ids=lambda constants: ",".join(f"{k}={v}" for k, v in constants.items()),
 )

@@ -7,9 +7,11 @@ and an action that ends replaces its own prompt.
 
 from __future__ import annotations
 
+import pytest
 from textual.widgets import ContentSwitcher, Input
 
 from ccpp_tui.maps.grid import Grid
+from ccpp_tui.ui import app as app_module
 from ccpp_tui.ui.widgets.side_panel import PlanPanel
 from tests.helpers import MAPS_DIR
 from tests.ui.helpers import (
@@ -20,6 +22,7 @@ from tests.ui.helpers import (
     screen_of,
     settle,
     status_text,
+    until,
     view_of,
 )
 
@@ -107,3 +110,25 @@ async def test_the_palette_finds_commands_by_the_words_people_type() -> None:
         await settle(pilot)
         assert "Connect" in await found("connect")
         assert "New run" in await found("run")
+
+
+async def test_a_first_run_compiles_the_kernels_in_the_background_and_says_so(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # The test process's cache is warm; what a first run sees is an empty one.
+    monkeypatch.setattr(app_module, "needs_compiling", lambda: True)
+    shown: list[str] = []
+    show = app_module.MapScreen.status
+
+    def status(screen: app_module.MapScreen, text: str, error: bool = False) -> None:
+        shown.append(text)
+        show(screen, text, error)
+
+    monkeypatch.setattr(app_module.MapScreen, "status", status)
+    async with app_on(MAPS_DIR / "room.txt").run_test(size=SIZE) as pilot:
+        x, y = view_of(pilot).cursor
+        await pilot.press("right")  # keys are answered meanwhile
+        await until(pilot, lambda: "Planner kernels compiled and cached" in shown)
+        assert view_of(pilot).cursor == (x + 1, y)
+    compiling = "Compiling the planner kernels once, in the background (about "
+    assert any(text.startswith(compiling) for text in shown)

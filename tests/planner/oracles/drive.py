@@ -1,4 +1,6 @@
-"""The project's turn-aware coverage planner: lanes, pockets first, orientation by drive time.
+"""The drive planner before it was compiled (the tests' oracle).
+
+The project's turn-aware coverage planner: lanes, pockets first, orientation by drive time.
 
 A robot that stops to turn pays for every heading change (``RobotModel``:
 ``cell_size / speed`` per move plus ``turn_seconds`` per 90 degree turn).
@@ -44,19 +46,26 @@ from itertools import pairwise
 
 import numpy as np
 
-from ccpp_tui.planner.boustrophedon import boustrophedon_path
-from ccpp_tui.planner.ccost import CCostPlanner
-from ccpp_tui.planner.flat import BLOCKED, COVERED, FREE, FlatMap
+from ccpp_tui.planner import flat as compiled_flat
 from ccpp_tui.planner.metrics import RobotModel
 from ccpp_tui.planner.plan import BACK_ARRIVE, BACK_REVISIT
 from ccpp_tui.planner.stepping import PathPlanner, move_codes
-from ccpp_tui.planner.wavefront import wavefront_path
+from tests.planner.oracles.boustrophedon import boustrophedon_path
+from tests.planner.oracles.ccost import PythonCoveragePlanner as CCostPlanner
+from tests.planner.oracles.flat import BLOCKED, COVERED, FREE, FlatMap
+from tests.planner.oracles.wavefront import wavefront_path
 
 
-class DrivePlanner(PathPlanner):
+class PythonDrivePlanner(PathPlanner):
     """Lane sweeps with pockets first, or another planner's path: the least drive time, improved."""
 
-    def compute_path(self, flat: FlatMap, origin: int) -> list[int]:
+    def compute_path(self, product: compiled_flat.FlatMap, origin: int) -> list[int]:
+        flat = FlatMap(product.grid, (product.initial == COVERED)[1:-1, 1:-1])
+        path = self._compute_path(flat, origin)
+        product.searched += flat.searched
+        return path
+
+    def _compute_path(self, flat: FlatMap, origin: int) -> list[int]:
         robot = self.robot
         # The first sweep learns how many cells there are to cover; the others
         # stop when they have, without a last search through the whole map.
