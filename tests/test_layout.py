@@ -203,8 +203,10 @@ def test_no_test_module_imports_another() -> None:
         tree = ast.parse(path.read_text())
         for node in ast.walk(tree):
             if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("tests"):
-                leaf = (node.module or "").rsplit(".", 1)[-1]
-                assert leaf in shared or leaf == "tests", f"{path.relative_to(ROOT)}: {node.module}"
+                parts = (node.module or "").split(".")
+                # The oracles package (the planners before they were compiled) is shared too.
+                shared_module = parts[-1] in shared or parts[-1] == "tests" or "oracles" in parts
+                assert shared_module, f"{path.relative_to(ROOT)}: {node.module}"
 
 
 if __name__ == "__main__":

@@ -328,7 +328,9 @@ class CompileTimes:
 
 
 #: what the processes of measure_compile() run
-_COMPILE_ALL = "from ccpp_tui.planner.kernels import compile_all; compile_all()"
+_COMPILE_ALL = (
+    "import ccpp_tui.planner; from ccpp_tui.planner.kernels import compile_all; compile_all()"
+)
 
 
 def measure_compile() -> CompileTimes:

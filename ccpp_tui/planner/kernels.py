@@ -11,7 +11,9 @@ the cache lives in the user's cache folder instead (platformdirs:
 planning) while the UI thread goes on.
 
 A kernel compiles on its first call in a process whose cache does not hold
-it yet.  :func:`compile_all` compiles every kernel up front on tiny maps
+it yet.  The functions below see the kernels of the modules imported so far:
+import the planners first (``ccpp_tui.planner``, whose registry imports every
+one).  :func:`compile_all` compiles every kernel up front on tiny maps
 when the cache lacks one, and tells its caller first, so the CLI can say so
 and the app can do it in a background worker.
 """
@@ -72,11 +74,6 @@ def warm_up(run: Callable[[], object]) -> Callable[[], object]:
     return run
 
 
-def _load_planners() -> None:
-    # The registry imports every planner, and so every kernel module.
-    import ccpp_tui.planner.registry  # noqa: F401
-
-
 def needs_compiling() -> bool:
     """Whether some kernel has no usable compiled code in the cache yet.
 
@@ -85,7 +82,6 @@ def needs_compiling() -> bool:
     or for another source reads as empty.  Every such kernel must run in a
     :func:`warm_up`, or it would be reported missing on every run.
     """
-    _load_planners()
     for compiled in _KERNELS:
         if compiled.signatures:
             continue
