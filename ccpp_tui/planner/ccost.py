@@ -24,14 +24,15 @@
   reaches once and clears the mark once.  A search that finds nothing in
   its first levels keeps to a narrow box towards the nearest uncovered cells
   from then on, fenced so that it finds the same target by the same path
-  (see ``CCostPlanner._breadth_first``); on cluttered maps that cuts the
+  (see ``ccost_kernel._breadth_first``); on cluttered maps that cuts the
   cells searched four- to five-fold.
 
 The planner is one explicit state machine: :meth:`CCostPlanner.step`
 advances one move (for the UI), :meth:`CCostPlanner.run` runs to the end
 (for the CLI and the benchmarks), and both go through the same loop,
-:meth:`CCostPlanner._advance`.  :meth:`CCostPlanner.step_back` undoes
-one move in O(1): only the 8 neighbours of a first visit change cost.
+:meth:`CCostPlanner._advance`, which calls the compiled move loop.
+:meth:`CCostPlanner.step_back` undoes one move in O(1): only the 8
+neighbours of a first visit change cost.
 
 Internally the map is one flat numpy array of small ints, padded with a
 one-cell wall border so that a neighbour is ``index + offset`` with no

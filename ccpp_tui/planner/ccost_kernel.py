@@ -1,6 +1,6 @@
 """The C-cost planner's compiled loops: the greedy move, the cost updates and the searches.
 
-These serve :class:`ccpp_tui.planner.ccpp.CCostPlanner`, which keeps the
+These serve :class:`ccpp_tui.planner.ccost.CCostPlanner`, which keeps the
 map as one flat array of entries ``cost + 16 * state`` padded with a wall
 border (so a neighbour is ``index + offset`` with no bounds checks) and a
 byte mirror of the states.  :func:`advance` is its whole move loop: section
@@ -39,7 +39,7 @@ ORIGIN_MARK = 192
 UNMARK = 31
 FENCE = 256
 
-# The search settings the planner passes in (see ccpp.py for the values chosen).
+# The search settings the planner passes in (see ccost.py for the values chosen).
 NEAR_LEVELS = 0
 BOUND_SLACK = 1
 FRONTIER_RADIUS = 2

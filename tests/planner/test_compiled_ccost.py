@@ -28,7 +28,7 @@ from ccpp_tui.maps.load import load_map
 from ccpp_tui.planner import Plan
 from ccpp_tui.planner.ccost import CCostPlanner
 from tests.helpers import MAPS_DIR
-from tests.planner.oracles.ccost import PythonCoveragePlanner
+from tests.planner.oracles.ccost import PythonCCostPlanner
 from tests.strategies import ORDERS, grids_with_start
 
 
@@ -40,7 +40,7 @@ def assert_same_plan(
     grid: Grid, start: Cell | None = None, order: str = "NSEW", covered: np.ndarray | None = None
 ) -> Plan:
     plan = CCostPlanner(grid, start, order, covered).run()
-    oracle = PythonCoveragePlanner(grid, start, order, covered).run()
+    oracle = PythonCCostPlanner(grid, start, order, covered).run()
     assert plan.codes == oracle.codes
     assert np.array_equal(plan.xy, oracle.xy)
     assert timeless(plan) == timeless(oracle)  # stats, unreachable cells, cells searched
@@ -136,4 +136,4 @@ def test_a_path_longer_than_its_first_room_grows() -> None:
     room = planner._path.size
     plan = planner.run()
     assert len(plan.codes) > room
-    assert timeless(plan) == timeless(PythonCoveragePlanner(grid, (0, 0)).run())
+    assert timeless(plan) == timeless(PythonCCostPlanner(grid, (0, 0)).run())

@@ -14,14 +14,14 @@ import numpy as np
 from ccpp_tui.maps.grid import Cell, Grid
 from ccpp_tui.planner import DEFAULT_ORDER, RobotModel
 from tests.planner.oracles.boustrophedon import PythonBoustrophedonPlanner
-from tests.planner.oracles.ccost import PythonCoveragePlanner
+from tests.planner.oracles.ccost import PythonCCostPlanner
 from tests.planner.oracles.drive import PythonDrivePlanner
 from tests.planner.oracles.spiral_stc import PythonSpiralSTCPlanner
 from tests.planner.oracles.wavefront import PythonWavefrontPlanner
 
 #: registry name -> the pure-Python planner class
 PYTHON_PLANNERS: dict[str, Any] = {
-    "ccost": PythonCoveragePlanner,
+    "ccost": PythonCCostPlanner,
     "boustrophedon": PythonBoustrophedonPlanner,
     "wavefront": PythonWavefrontPlanner,
     "spiral-stc": PythonSpiralSTCPlanner,
@@ -39,5 +39,5 @@ def python_planner(
 ) -> Any:
     """The pure-Python planner ``name``, built as the registry builds the compiled one."""
     if name == "ccost":
-        return PythonCoveragePlanner(grid, start, order, covered)
+        return PythonCCostPlanner(grid, start, order, covered)
     return PYTHON_PLANNERS[name](grid, start, order, robot or RobotModel(), covered)

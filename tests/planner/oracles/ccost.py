@@ -1,7 +1,7 @@
 """The C-cost planner as it was before its loops were compiled: the tests' oracle.
 
 The pure-Python planner of Gajjar et al. (IEEE RTEICT 2017) that
-:class:`ccpp_tui.planner.ccpp.CCostPlanner` compiles: a flat list of
+:class:`ccpp_tui.planner.ccost.CCostPlanner` compiles: a flat list of
 ``cost + 16 * state`` entries, its move loop unrolled, the two-away answer,
 the fenced breadth-first search and its numpy levels.  The compiled planner
 must plan the same path, cell for cell, with the same kinds and statistics
@@ -96,7 +96,7 @@ _STATE_OF_ENTRY = bytes(min(entry >> 4, 255) for entry in range(256))
 _new_tuple = tuple.__new__
 
 
-class PythonCoveragePlanner(GridViews):
+class PythonCCostPlanner(GridViews):
     """The paper's planner as a state machine over one map.
 
     The start cell is covered on construction (move 0).  Then :meth:`step`

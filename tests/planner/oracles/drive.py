@@ -51,7 +51,7 @@ from ccpp_tui.planner.metrics import RobotModel
 from ccpp_tui.planner.plan import BACK_ARRIVE, BACK_REVISIT
 from ccpp_tui.planner.stepping import PathPlanner, move_codes
 from tests.planner.oracles.boustrophedon import boustrophedon_path
-from tests.planner.oracles.ccost import PythonCoveragePlanner as CCostPlanner
+from tests.planner.oracles.ccost import PythonCCostPlanner as CCostPlanner
 from tests.planner.oracles.flat import BLOCKED, COVERED, FREE, FlatMap
 from tests.planner.oracles.wavefront import wavefront_path
 
