@@ -30,8 +30,9 @@ from tests.helpers import MAPS_DIR, REPO
 ROOM = MAPS_DIR / "room.txt"
 #: the address space a monitor under test may have (it needs about 360 MB of it)
 MEMORY_CAP = 1 << 30
-#: the promise: the monitor's resident memory stays under this whatever the feed
-PROMISED_RSS = 100 << 20
+#: the promise: the monitor's resident memory stays under this whatever the feed (the
+#: compiled planners' runtime, numba with LLVM, is about 140 MB of it before any line)
+PROMISED_RSS = 200 << 20
 
 
 def monitor(
