@@ -41,7 +41,7 @@ import numba  # noqa: E402  (after NUMBA_CACHE_DIR is set)
 numba.config.CACHE_DIR = str(CACHE_DIR)  # type: ignore[attr-defined]
 
 #: what a first compile of every kernel takes on a 2-core machine (see docs/benchmarks.md)
-COMPILE_SECONDS_ESTIMATE = 20
+COMPILE_SECONDS_ESTIMATE = 25
 
 Kernel = TypeVar("Kernel", bound=Callable[..., Any])
 
