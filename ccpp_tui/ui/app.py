@@ -167,7 +167,14 @@ class MapScreen(EditMode, PlanMode):
                 "Compiling the planner kernels once, in the background "
                 f"(about {COMPILE_SECONDS_ESTIMATE} s)"
             )
-            self.run_worker(self.compile_kernels, thread=True, group="kernels")
+            # A failure is reported by the screen's worker handler; the app lives on.
+            self.run_worker(
+                self.compile_kernels,
+                name="Compiling the planner kernels",
+                group="kernels",
+                thread=True,
+                exit_on_error=False,
+            )
 
     def compile_kernels(self) -> None:
         """A first run's compile of the planners' kernels (later runs load them from the cache)."""
