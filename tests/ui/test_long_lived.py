@@ -6,14 +6,13 @@ import gc
 import weakref
 from collections.abc import Iterator
 
+import numpy as np
 import pytest
 
 from ccpp_tui.bench.suite import sparse_rectangles
 from ccpp_tui.planner.registry import planner_names
-from ccpp_tui.ui import long_lived
 from ccpp_tui.ui.monitor_run import prepare_run
 from ccpp_tui.ui.planning import PlanSession
-from tests.ui.helpers import SIZE, app_on, enter_plan_mode, screen_of, until
 
 
 @pytest.fixture
@@ -41,30 +40,17 @@ def test_the_results_the_app_freezes_are_freed_by_reference_counting(
     assert [ref() for ref in refs] == [None] * len(refs)
 
 
-async def test_the_planners_lists_are_out_of_full_collections(
-    monkeypatch: pytest.MonkeyPatch,
-) -> None:
-    # A 4096x4096 planner's lists hold 16.8 million items each: a full
-    # collection that walks them stalls the app for a second or more.  (Here a
-    # small map stands for a big one.)
-    monkeypatch.setattr(long_lived, "FREEZE_FROM_CELLS", 1000)
-    async with app_on(sparse_rectangles(200, 150, 0.05, 7)).run_test(size=SIZE) as pilot:
-        await enter_plan_mode(pilot)
-        session = screen_of(pilot).session
-        assert session is not None
-
-        def big_lists_collected() -> list[str]:
-            planner = vars(session.planner)
-            big = {k: v for k, v in planner.items() if isinstance(v, list) and len(v) > 1000}
-            assert big, "the planner keeps lists (the test looks for them)"
-            collected = {id(item) for item in gc.get_objects()}  # frozen ones are not listed
-            return [name for name, item in big.items() if id(item) in collected]
-
-        assert big_lists_collected() == []
-        screen_of(pilot).action_end()
-        await until(pilot, lambda: screen_of(pilot).job is None)
-        await pilot.press("home")  # the planner makes its lists anew
-        assert session.step == 0 and big_lists_collected() == []
+def test_the_paper_planners_cells_are_never_walked_by_a_full_collection() -> None:
+    # A 4096x4096 planner's lists held 16.8 million items each, which a full
+    # collection walked (for a second or more) unless frozen.  The paper's
+    # planner now keeps its cells, states and path in numpy arrays, which the
+    # collector does not track at all.  (Here a small map stands for a big one.)
+    session = PlanSession(sparse_rectangles(200, 150, 0.05, 7), (0, 0), "NESW", 1)
+    planner = vars(session.planner)
+    arrays = [name for name, value in planner.items() if isinstance(value, np.ndarray)]
+    assert {"_cells", "_state", "_path", "_kinds", "_queue"} <= set(arrays)
+    assert not any(gc.is_tracked(planner[name]) for name in arrays)
+    assert not any(isinstance(value, list) and len(value) > 1000 for value in planner.values())
 
 
 def test_small_maps_are_never_frozen() -> None:
