@@ -21,9 +21,10 @@ REPO = Path(__file__).resolve().parent.parent
 MAPS_DIR = REPO / "maps"
 
 
-#: Address space a capped child may map: room for Python, numpy and a map of
+#: Address space a capped child may map: room for Python, numpy, the compiled
+#: planners' runtime (numba with LLVM maps about 250 MB on import) and a map of
 #: the size limit, far below what an unbounded read would take.
-MEMORY_CAP = 512 * 1024 * 1024
+MEMORY_CAP = 768 * 1024 * 1024
 #: CPU seconds a capped child may use before the kernel stops it.
 CPU_CAP = 60
 
