@@ -1,7 +1,8 @@
 """The package's layout: one folder per concern, imports that point one way, no drifting lists.
 
 * No import cycle anywhere in ``ccpp_tui``, counting imports inside functions too
-  (a lazy import hides a cycle from Python, not from a reader).
+  (a lazy import hides a cycle from Python, not from a reader) and the package faces
+  an import runs on its way (``ccpp_tui.maps.grid`` runs ``maps/__init__``).
 * Nothing loose at the top of the package but its entry points and the two shared modules.
 * The core (everything but ``ui/`` and ``commands/``) never imports Textual, and mypy
   checks all of it strictly: pyproject's strict list is compared with the package.
@@ -58,7 +59,17 @@ def imported_modules(path: Path, modules: dict[str, Path]) -> set[str]:
                 # ``from package import module`` imports the module, not the package's face.
                 submodule = f"{base}.{alias.name}"
                 found.add(submodule if submodule in modules else base)
-    return {imported for imported in found if imported in modules and imported != name}
+    found = {imported for imported in found if imported in modules}
+    # Importing ``a.b.c`` runs the faces ``a`` and ``a.b`` first: an import of
+    # ``ccpp_tui.maps.grid`` from the planner runs everything ``maps/__init__``
+    # imports.  A module's own packages are already running when it is imported.
+    own = {".".join(name.split(".")[:depth]) for depth in range(1, name.count(".") + 2)}
+    faces = {
+        ".".join(imported.split(".")[:depth])
+        for imported in found
+        for depth in range(1, imported.count(".") + 1)
+    }
+    return (found | {face for face in faces if face in modules}) - own - {name}
 
 
 def import_graph() -> dict[str, set[str]]:
@@ -203,8 +214,10 @@ def test_no_test_module_imports_another() -> None:
         tree = ast.parse(path.read_text())
         for node in ast.walk(tree):
             if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("tests"):
-                leaf = (node.module or "").rsplit(".", 1)[-1]
-                assert leaf in shared or leaf == "tests", f"{path.relative_to(ROOT)}: {node.module}"
+                parts = (node.module or "").split(".")
+                # The oracles package (the planners before they were compiled) is shared too.
+                shared_module = parts[-1] in shared or parts[-1] == "tests" or "oracles" in parts
+                assert shared_module, f"{path.relative_to(ROOT)}: {node.module}"
 
 
 if __name__ == "__main__":

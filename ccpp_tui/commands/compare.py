@@ -20,6 +20,7 @@ from ccpp_tui.commands.options import (
     add_robot_arguments,
     bounded_number,
     check_export_targets,
+    compile_kernels,
     import_settings_from,
     robot_from,
 )
@@ -107,6 +108,7 @@ def run(args: argparse.Namespace) -> int:
     grids = [(path, load_map(path, settings)) for path in args.maps]
     for path, grid in grids:
         check_room_for(args.robots, path, grid)
+    compile_kernels()
     if len(grids) >= PROGRESS_MAPS:
         with Progress(console=Console(stderr=True), transient=True) as progress:
             task = progress.add_task("comparing", total=len(grids))

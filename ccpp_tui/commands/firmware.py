@@ -15,6 +15,7 @@ from ccpp_tui.commands.options import (
     add_map_arguments,
     add_planner_argument,
     add_robot_arguments,
+    compile_kernels,
     load_with_starts,
     planner_from,
     robot_from,
@@ -80,6 +81,7 @@ def run(args: argparse.Namespace) -> int:
             report += [f"robot {each.number}: {line}" for line in lines]
             folders.append(folder)
     else:
+        compile_kernels()
         plan = plan_with(planner_from(args), grid, starts[0], args.order, robot)
         folder, report = write_sketch_folder(
             plan, args.outdir, args.map, robot, args.replace_sketch

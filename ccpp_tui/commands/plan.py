@@ -15,6 +15,7 @@ from ccpp_tui.commands.options import (
     add_robot_arguments,
     check_export_targets,
     check_picture_size,
+    compile_kernels,
     exports_to_stdout,
     load_with_starts,
     planner_from,
@@ -24,7 +25,6 @@ from ccpp_tui.commands.options import (
 )
 from ccpp_tui.fleet import FleetPlan, plan_fleet
 from ccpp_tui.floor.route import Route
-from ccpp_tui.floor.sweep import route_floor_covered
 from ccpp_tui.maps.grid import Cell, Grid
 from ccpp_tui.planner import Plan, RobotModel
 from ccpp_tui.planner.registry import DEFAULT_PLANNER, plan_with
@@ -43,6 +43,7 @@ def run(args: argparse.Namespace) -> int:
     grid, starts = load_with_starts(args)
     check_picture_size(args, grid)
     robot = robot_from(args)
+    compile_kernels()
     planner = planner_from(args)
     if args.robots > 1:
         return run_fleet(args, grid, starts, planner, robot)
@@ -116,7 +117,7 @@ def floor_fields(route: Route) -> dict[str, object]:
     path, edge passes included; ``edge_passes`` counts them and
     ``metric_length`` is the path's length in metres.
     """
-    covered = route_floor_covered(route)
+    covered = route.floor_covered()
     if covered is None:
         return {}
     return {

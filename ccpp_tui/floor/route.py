@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ccpp_tui.floor.sweep import floor_covered
 from ccpp_tui.maps.grid import MapFrame
 from ccpp_tui.planner import Plan
 
@@ -72,6 +73,13 @@ class Route:
         """Map-frame metres of the centre of the path's cell at ``position``."""
         centre: np.ndarray = self.frame.centres(self.plan.xy[position : position + 1])[0]
         return centre
+
+    def floor_covered(self) -> float | None:
+        """The share of the floor the whole path sweeps a cell wide; ``None`` without a floor."""
+        floor = self.frame.floor
+        if floor is None:
+            return None
+        return floor_covered(floor, floor.from_map(self.points()), self.frame.cell_size)
 
     def points(self) -> np.ndarray:
         """Every pose's map-frame position, ``(poses, 2)``, built whole (for checks, pictures)."""

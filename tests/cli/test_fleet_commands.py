@@ -120,7 +120,7 @@ def test_fleet_exports_one_file_a_robot(tmp_path: Path) -> None:
         rows = (tmp_path / f"room-r{number}.csv").read_text().splitlines()
         last = robot["path"][-1]
         assert rows[-1].startswith(f"{robot['stats']['moves']},{last[0]},{last[1]},")
-        assert (tmp_path / f"room.waypoints-r{number}.csv").read_text().count("\n") == len(
+        assert (tmp_path / f"room-r{number}.waypoints.csv").read_text().count("\n") == len(
             robot["path"]
         ) + 1
         assert (tmp_path / f"room-r{number}.yaml").stat().st_size > 0
