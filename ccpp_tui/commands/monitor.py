@@ -43,7 +43,15 @@ from ccpp_tui.planner.registry import plan_with
 from ccpp_tui.robot.coverage import CoverageChange, CoverageState
 from ccpp_tui.robot.feeder import VERSION, StreamStatus
 from ccpp_tui.robot.link import LinkState, LinkStatus
-from ccpp_tui.robot.protocol import Diagnostic, FeedLine, Malformed, Rerouted, log_line, visible
+from ccpp_tui.robot.protocol import (
+    Diagnostic,
+    FeedLine,
+    Malformed,
+    Rerouted,
+    SensorFault,
+    log_line,
+    visible,
+)
 from ccpp_tui.robot.run import LineInbox, MonitorRun
 
 #: exit status when the link is lost for good before DONE (with --until-done)
@@ -268,7 +276,7 @@ def _report(
         elif isinstance(event, Rerouted):
             shown.append(visible(item.line))
         rerouted = rerouted or isinstance(event, Rerouted)
-        if isinstance(event, Diagnostic) and event.warning:
+        if isinstance(event, SensorFault) or (isinstance(event, Diagnostic) and event.warning):
             # Said once, on stderr, whatever is shown of the feed.
             print(f"ccpp-tui: {visible(item.line)}", file=sys.stderr, flush=True)
     out.print_all(shown)
@@ -280,7 +288,14 @@ def _report(
             keep=True,
         )
     if change.done:
-        out.print("DONE", keep=True)
+        out.print(f"DONE{done_note(state)}", keep=True)
+
+
+def done_note(state: CoverageState) -> str:
+    """What a finished run left undone: the planned cells the obstacles found cut off."""
+    if not state.cut_off:
+        return ""
+    return f": {state.cut_off:,} planned cells cut off by the obstacles found"
 
 
 def progress_line(
@@ -292,7 +307,9 @@ def progress_line(
         f"{state.elapsed(now):7.1f}s  {link_state.value:<12} "
         f"reached {state.reached}/{state.planned_count} ({state.coverage:.1%})  "
         f"lines {state.lines} ({state.line_rate(now):.0f}/s)  malformed {state.malformed}  "
-        f"off-plan {state.off_plan_count}  obstacles {len(state.obstacles)}  last {quiet}"
+        f"off-plan {state.off_plan_count}  obstacles {len(state.obstacles)}"
+        + (f" (cut off {state.cut_off})" if state.cut_off else "")
+        + f"  last {quiet}"
     )
     if stream is None or stream.version != VERSION:
         return line
@@ -307,4 +324,6 @@ def stream_line(stream: StreamStatus) -> str:
         f"robot holds to {stream.acked_end} of {stream.route_end}, awaiting {waiting}  "
         f"corrupt {stream.corrupt}  lost {stream.lost}  resent {stream.resent}  "
         f"replans {stream.replans} (longest {stream.longest_replan:.2f} s)"
+        + (f"  duplicates {stream.duplicates}" if stream.duplicates else "")
+        + (f"  sensor faults {stream.sensor_faults}" if stream.sensor_faults else "")
     )

@@ -378,5 +378,6 @@ class CoverageState:
             "coverage": round(self.coverage, 6),
             "off_plan": self.off_plan_count,
             "obstacles": [list(cell) for cell in self.obstacles],
+            "cut_off": self.cut_off,
             "done": self.done,
         }

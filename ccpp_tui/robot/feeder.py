@@ -52,6 +52,7 @@ from ccpp_tui.robot.protocol import (
     Malformed,
     Position,
     Rerouted,
+    SensorFault,
     parse_line,
 )
 
@@ -167,12 +168,18 @@ class StreamStatus:
     route_end: int
     #: the lines sent and not acknowledged yet, as ``"MOVES #12 x2"`` (sent twice)
     in_flight: tuple[str, ...]
+    #: the furthest step the host has sent moves for: no robot step can be beyond it
+    sent_end: int
     corrupt: int
     lost: int
+    #: robot lines heard twice in a row (counted once, applied once)
+    duplicates: int
     resent: int
     replans: int
     #: seconds the longest replan took, in the link's thread
     longest_replan: float
+    #: times the robot reported obstacles on every side it could leave by, and was paused
+    sensor_faults: int
 
     def summary(self) -> dict[str, object]:
         return {
@@ -183,9 +190,11 @@ class StreamStatus:
             "route_end": self.route_end,
             "corrupt": self.corrupt,
             "lost": self.lost,
+            "duplicates": self.duplicates,
             "resent": self.resent,
             "replans": self.replans,
             "longest_replan_s": round(self.longest_replan, 3),
+            "sensor_faults": self.sensor_faults,
         }
 
 
@@ -251,17 +260,29 @@ class StreamFeeder:
         self._robot_cell = plan.start
         self._heading: str | None = None  # of the last move driven; None: as put down
         self._acked_end = 0
+        self._sent_end = 0
+        #: a replan asked for by the lines of this read, done once they are all taken:
+        #: where from, why, and the obstacle that asked for it
+        self._due: tuple[Cell, str, Cell | None] | None = None
+        #: the step and cell of the last obstacle taken as a sensor fault
+        self._fault: tuple[int, Cell] | None = None
+        #: obstacles reported in a row from one cell at one step, without a move between
+        self._bumped_at: tuple[int, Cell] | None = None
+        self._bumps = 0
         self._hseq = 0
         self._locating_since = 0.0
         self._in_flight: dict[int, _InFlight] = {}
         self._out: list[str] = []
         self._expect_seq: int | None = None
+        self._last_body: str | None = None
         self._corrupt_since = 0
         self.corrupt = 0
         self.lost = 0
+        self.duplicates = 0
         self.resent = 0
         self.replans = 0
         self.longest_replan = 0.0
+        self.sensor_faults = 0
         self.status = self._snapshot()
 
     # -- what the link calls -----------------------------------------------------
@@ -284,19 +305,56 @@ class StreamFeeder:
             return [(line, Corrupt(reason))]
         try:
             message = parse_robot(body)
-            found = self._handle(message, t)
+            if body == self._last_body:
+                # Every robot line has a number of its own: the same line again was sent twice.
+                self.duplicates += 1
+                self._changed()
+                return [(f"{line} (a duplicate, taken once)", Control(message.kind))]
+            self._last_body = body
+            # The replan this line's predecessors asked for, if this line is to be read
+            # against the new route: the robot can only speak of a route it was sent.
+            rerouted = [] if self._waits_for_replan(message) else self._replan_due(t)
         except FieldError as error:
             self._changed()
             return [(line, Malformed(str(error)))]
+        try:
+            found = self._handle(message, t)
+        except FieldError as error:
+            found = [(None, Malformed(str(error)))]
         self._changed()
         if not any(text is None for text, _event in found):
             found.insert(0, (None, Control(message.kind)))
-        return [(line if text is None else text, event) for text, event in found]
+        return [*rerouted, *((line if text is None else text, event) for text, event in found)]
 
-    def poll(self, t: float) -> None:
-        """Send again what has waited too long for an answer."""
+    def _waits_for_replan(self, message: RobotLine) -> bool:
+        """True for a line that leaves a replan due for later: one that coalesces with it.
+
+        An ``OBS`` said again and a ``HERE`` from a robot that is somewhere
+        else again change nothing the replan needs, so a burst of them costs
+        one replan (from the last place the robot said it was), not one each.
+        """
+        if message.kind == "HERE":
+            return len(message.fields) == 6
+        if message.kind == "OBS":
+            x, y = self._cell(message.fields[1], message.fields[2])
+            return bool(self._known.blocked[y, x])
+        return False
+
+    def poll(self, t: float) -> list[tuple[str, Event]]:
+        """Between reads: replan once for what the lines read asked, and send again what is due.
+
+        The lines of one read may report many obstacles; the route is
+        replanned once, for every obstacle known by then, so a burst of
+        ``OBS`` lines costs one replan and one plan held, not one each.
+        """
         if self.version != VERSION:
-            return
+            return []
+        found = self._replan_due(t)
+        self._resend(t)
+        return found
+
+    def _resend(self, t: float) -> None:
+        """Send again what has waited too long for an answer."""
         for hseq, waiting in self._in_flight.items():
             if t - waiting.sent_at >= self._resend_after:
                 waiting.sent_at = t
@@ -313,7 +371,8 @@ class StreamFeeder:
         """The link (re)opened: send at once what is waiting rather than after the timeout."""
         for waiting in self._in_flight.values():
             waiting.sent_at = t - self._resend_after
-        self.poll(t)
+        if self.version == VERSION:
+            self._resend(t)
 
     def command(self, name: str, t: float) -> bool:
         """Send ``PAUSE``, ``RESUME`` or ``STOP`` checked; False before version 2 is seen."""
@@ -347,17 +406,27 @@ class StreamFeeder:
         if kind == "WAIT":
             return self._wait(whole(fields[0]), whole(fields[1]), t)
         if kind == "DONE":
-            found = self._drove(whole(fields[0]))
+            step = whole(fields[0])
+            self._check_step(step)
+            if step != self._route_end or self._sent_end < self._route_end:
+                raise FieldError(
+                    f"DONE at step {step}; the route ends at step {self._route_end}"
+                    + ("" if self._sent_end >= self._route_end else ", not all of it sent yet")
+                )
+            found = self._drove(step)
             # The robot says DONE until it hears this back.
             self._hseq += 1
             self._out.append(frame(f"DONE,{self._hseq}"))
-            self.phase = Phase.FINISHED
-            self._in_flight.clear()
+            self._finish(Phase.FINISHED)
             return [*found, (None, Done())]
         if kind == "STOPPED":
-            self.phase = Phase.STOPPED
-            self._in_flight.clear()
+            self._finish(Phase.STOPPED)
         return []
+
+    def _finish(self, phase: Phase) -> None:
+        self.phase = phase
+        self._in_flight.clear()
+        self._due = None
 
     def _count(self, seq: int) -> None:
         """Count the lines lost before line ``seq``: the gap, less the corrupt lines in it."""
@@ -404,6 +473,7 @@ class StreamFeeder:
             # remembers of the route it drove last.
             self._tell_position(t)
             return []
+        self._check_step(step)
         on_route = self._route_cell(step) == cell
         if on_route and (route == self.route_id or self.phase is Phase.FEEDING):
             # Where the route says it is: on it, or waiting for the route's first window.
@@ -446,14 +516,18 @@ class StreamFeeder:
             self.phase = Phase.LOCATING
             found.append((f"the robot says it is on {cell}, not a free cell", Control("HERE")))
             return found
-        found.append(self._replan(cell, f"robot on {cell}, off its route", None, t))
+        self._plan_later(cell, f"robot on {cell}, off its route", None)
         return found
 
     def _ack(self, hseq: int, route: int, step: int, end: int, t: float) -> _Found:
-        answered = self._in_flight.pop(hseq, None)
+        self._check_step(step)
+        self._check_step(end)
+        answered = self._in_flight.get(hseq)
+        if answered is not None and answered.kind == "AT" and step != int(answered.fields[0]):
+            raise FieldError(f"ACK of AT at step {answered.fields[0]} says step {step}")
         found = self._drove(step) if route == self.route_id else []
+        self._in_flight.pop(hseq, None)
         if answered is not None and answered.kind == "AT":
-            self.robot_step = step
             found.extend(self._located(t))
         elif route == self.route_id and route != 0:
             # Lines arrive in order, so the newest acknowledgement is the truth: after an
@@ -476,16 +550,19 @@ class StreamFeeder:
             start = self._route[0]
             return [(f"placed on {start}", Drove((start,)))]
         if self._route_cell(self.robot_step) is None:
-            return [self._replan(self._robot_cell, "resumed after a cold boot", None, t)]
+            self._plan_later(self._robot_cell, "resumed after a cold boot", None)
+            return []
         offset = self.robot_step - self._route_base
         rest = self._route[offset:]
         return [self._new_route(rest, self._moves[offset:], "resumed after a cold boot", None, t)]
 
     def _position(self, step: int, cell: Cell, t: float) -> _Found:
+        self._check_step(step)
         if self._route_cell(step) != cell:
-            if step <= self.robot_step:
-                return []  # from before the route changed
-            return self._resume(step, cell, self._heading or "N", t)
+            raise FieldError(
+                f"step {step} of route {self.route_id} leads to "
+                f"{self._route_cell(step)}, not {cell}"
+            )
         found: _Found = []
         for _text, drove in self._drove(step):
             assert isinstance(drove, Drove)
@@ -498,15 +575,57 @@ class StreamFeeder:
         return found
 
     def _obstacle(self, step: int, cell: Cell, t: float) -> _Found:
+        self._check_step(step)
+        x, y = cell
+        if self._known.blocked[y, x] or self._fault == (step, cell):
+            # Said again while the new route is on its way.
+            return self._drove(step)
+        if step + 1 > self._sent_end or self._route_cell(step + 1) != cell:
+            raise FieldError(
+                f"after step {step} route {self.route_id} leads into "
+                f"{self._route_cell(step + 1)}, not {cell}"
+            )
         found = self._drove(step)
         here = self._route_cell(step)
-        if here is None or self._known.blocked[cell[1], cell[0]]:
-            return found  # said again while the new route is on its way, or stale
-        self._known.blocked[cell[1], cell[0]] = True
+        assert here is not None  # step + 1 is on the route, so step is
         self._robot_cell = here
         found.insert(0, (None, Control("OBS")))
-        found.append(self._replan(here, f"obstacle at {cell}", cell, t))
+        if self._bumped_at != (step, here):
+            self._bumped_at, self._bumps = (step, here), 0
+        self._bumps += 1
+        if self._bumps > 1 and self._open_sides(here) == [cell]:
+            found.extend(self._sensor_fault(step, here, cell, t))
+            return found
+        self._known.blocked[y, x] = True
+        self._plan_later(here, f"obstacle at {cell}", cell)
         return found
+
+    def _open_sides(self, cell: Cell) -> list[Cell]:
+        """The 4-neighbours of ``cell`` free on the map with the obstacles found so far."""
+        x, y = cell
+        sides = ((x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1))
+        return [side for side in sides if self._known.is_free(*side)]
+
+    def _sensor_fault(self, step: int, here: Cell, cell: Cell, t: float) -> _Found:
+        """Obstacles in a row on every side the robot could leave by: pause it, not wall it in.
+
+        A bumper stuck closed reports every cell the robot tries; taking the
+        last one too would leave the robot no way out and end the run with
+        everything beyond it cut off.  The robot is paused and given its route
+        again from where it stands, so once the sensor is seen to, ``RESUME``
+        drives it on.
+        """
+        self.sensor_faults += 1
+        self._fault = (step, cell)
+        if "PAUSE" not in self._kinds_in_flight():
+            self._send("PAUSE", (), t)
+        offset = step - self._route_base
+        said = (
+            f"sensor fault: obstacles reported on every side of {here}; robot paused, "
+            f"{cell} kept free: check the bumper, then resume"
+        )
+        rest = self._route[offset:], self._moves[offset:]
+        return [(said, SensorFault(here, cell)), self._new_route(*rest, "sensor fault", None, t)]
 
     def _wait(self, route: int, step: int, t: float) -> _Found:
         moves_in_flight = "MOVES" in self._kinds_in_flight()
@@ -515,13 +634,14 @@ class StreamFeeder:
                 # A robot with no route and none on its way: its READY and HERE were lost.
                 self._locate(t - self._resend_after)
             return []
+        self._check_step(step)
         found = self._drove(step) if route == self.route_id else []
         if route == self.route_id:
             self._acked_end = step  # it holds no moves
         for waiting in self._in_flight.values():
             if waiting.kind == "MOVES":
                 waiting.sent_at = t - self._resend_after  # it is waiting on it: send it now
-        self.poll(t)
+        self._resend(t)
         self._feed(t)
         return found
 
@@ -535,6 +655,8 @@ class StreamFeeder:
         """The robot has driven ``step`` moves: the route's cells up to there are covered."""
         if step <= self.robot_step:
             return []
+        if self._due is not None:
+            raise FieldError(f"step {step} before the new route from step {self.robot_step}")
         first = self.robot_step - self._route_base + 1
         last = min(step - self._route_base, len(self._route) - 1)
         cells = tuple(self._route[max(first, 1) : last + 1])
@@ -543,10 +665,28 @@ class StreamFeeder:
         if cells:
             self._robot_cell = cells[-1]
             self._heading = self._moves[last - 1]
+            self._fault = None
         self.robot_step = step
         # The moves it drove were in hand, whatever acknowledgement was lost.
         self._acked_end = max(self._acked_end, step)
         return [(f"drove {len(cells)} cells", Drove(cells))] if cells else []
+
+    def _plan_later(self, start: Cell, reason: str, obstacle: Cell | None) -> None:
+        """Replan from ``start`` once this read's lines are taken; the latest call wins.
+
+        Until then no window is sent: the robot waits for its new route.
+        """
+        if self._due is not None and obstacle is None:
+            obstacle = self._due[2]  # the rerouting still reports the obstacle it is for
+        self._due = (start, reason, obstacle)
+        self.phase = Phase.FEEDING
+
+    def _replan_due(self, t: float) -> list[tuple[str, Event]]:
+        if self._due is None:
+            return []
+        start, reason, obstacle = self._due
+        self._due = None
+        return [self._replan(start, reason, obstacle, t)]
 
     def _replan(
         self, start: Cell, reason: str, obstacle: Cell | None, t: float
@@ -594,19 +734,23 @@ class StreamFeeder:
 
     def _feed(self, t: float) -> None:
         """Send the next window when the robot has room for a whole one and none is on its way."""
-        if self.phase is not Phase.FEEDING or "MOVES" in self._kinds_in_flight():
+        if self.phase is not Phase.FEEDING or self._due is not None:
+            return
+        if "MOVES" in self._kinds_in_flight():
             return
         start = self._acked_end
         left = self._route_end - start
         if left <= 0 and self._route_closed:
             return
         room = self.capacity - (start - self.robot_step)
-        count = min(self._window, left)
+        # A robot with room for fewer moves than a window gets windows its size.
+        count = min(self._window, self.capacity, left)
         if count > room:
             return
         last = count == left
         offset = start - self._route_base
         letters = self._moves[offset : offset + count]
+        self._sent_end = max(self._sent_end, start + count)
         self._send("MOVES", (str(self.route_id), str(start), str(int(last)), letters), t)
 
     # -- sending -----------------------------------------------------------------
@@ -623,6 +767,11 @@ class StreamFeeder:
     def _forget(self, kind: str) -> None:
         for hseq in [h for h, w in self._in_flight.items() if w.kind == kind]:
             del self._in_flight[hseq]
+
+    def _check_step(self, step: int) -> None:
+        """A step the robot cannot have driven, the host having sent no move up to it."""
+        if step > self._sent_end:
+            raise FieldError(f"step {step} is beyond the {self._sent_end} moves sent")
 
     @staticmethod
     def _capacity(field: str) -> int:
@@ -654,9 +803,12 @@ class StreamFeeder:
                 f"{w.kind} #{h}" + (f" x{w.tries}" if w.tries > 1 else "")
                 for h, w in self._in_flight.items()
             ),
+            sent_end=self._sent_end,
             corrupt=self.corrupt,
             lost=self.lost,
+            duplicates=self.duplicates,
             resent=self.resent,
             replans=self.replans,
             longest_replan=self.longest_replan,
+            sensor_faults=self.sensor_faults,
         )

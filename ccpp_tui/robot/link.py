@@ -108,8 +108,8 @@ class LinkSession(Protocol):
         """A line from the robot, at link time ``t``: the lines to log for it and their events."""
         ...
 
-    def poll(self, t: float) -> None:
-        """Called between reads: queue what is due (a line sent again)."""
+    def poll(self, t: float) -> list[tuple[str, Event]]:
+        """Called between reads: queue what is due (a line sent again); what it found (a replan)."""
         ...
 
     def connected(self, t: float) -> None:
@@ -381,7 +381,8 @@ class RobotLink:
                     booted = self._take(framed, now, decode) or booted
                 session = self.session  # a new run may have put another in its place
                 if session is not None:
-                    session.poll(now - self._t0)
+                    t = now - self._t0
+                    self._pending += [FeedLine(t, text, found) for text, found in session.poll(t)]
                     self._write_session(source, now)
                 for note in source.diagnostics():
                     self._pending.append(FeedLine(now - self._t0, note, Diagnostic()))

@@ -103,7 +103,31 @@ class Rerouted:
     plan: Plan | None
 
 
-Event = Ready | Position | Obstacle | Done | Text | Malformed | Corrupt | Control | Drove | Rerouted
+@dataclass(frozen=True, slots=True)
+class SensorFault:
+    """The host's finding: obstacles on every side the robot on ``cell`` could leave by.
+
+    Taking ``obstacle``, the last of them, would wall the robot in; the host
+    paused the robot instead (a bumper stuck closed reports every cell).
+    """
+
+    cell: Cell
+    obstacle: Cell
+
+
+Event = (
+    Ready
+    | Position
+    | Obstacle
+    | Done
+    | Text
+    | Malformed
+    | Corrupt
+    | Control
+    | Drove
+    | Rerouted
+    | SensorFault
+)
 
 
 @dataclass(frozen=True, slots=True)
@@ -137,7 +161,7 @@ class FeedLine:
 
     @property
     def from_robot(self) -> bool:
-        return not isinstance(self.event, Sent | Diagnostic | Drove | Rerouted)
+        return not isinstance(self.event, Sent | Diagnostic | Drove | Rerouted | SensorFault)
 
 
 _READY = Ready()
@@ -304,5 +328,6 @@ def log_line(item: FeedLine) -> str:
     if isinstance(event, Corrupt):
         # repr() shows control characters as escapes, as visible() does.
         return f"{item.t:9.2f} x {item.line!r}    <- corrupt: {visible(event.reason)}"
-    mark = ">" if isinstance(event, Sent) else "!" if isinstance(event, Diagnostic) else " "
+    about_the_feed = isinstance(event, Diagnostic | SensorFault)
+    mark = ">" if isinstance(event, Sent) else "!" if about_the_feed else " "
     return f"{item.t:9.2f} {mark} {line}"

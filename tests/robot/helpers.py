@@ -21,7 +21,7 @@ from ccpp_tui.planner import Plan
 from ccpp_tui.robot.coverage import CoverageState
 from ccpp_tui.robot.feeder import StreamFeeder
 from ccpp_tui.robot.link import LinkState, LinkStatus, RobotLink
-from ccpp_tui.robot.protocol import FeedLine
+from ccpp_tui.robot.protocol import Event, FeedLine
 from ccpp_tui.robot.recording import Recorder
 from ccpp_tui.robot.sim.follower import EOL, PtyPort
 from ccpp_tui.robot.sim.streaming import BitNoise, StreamRobot
@@ -143,15 +143,9 @@ class ClosedLoop:
         self.robot.tick(self.t)
         for line in self.robot.outgoing():
             arrived = None if self.host_away else self.out_noise.carry(line)
-            if arrived is None:
-                continue
-            items = [
-                FeedLine(self.t, text, event)
-                for text, event in self.feeder.receive(arrived, self.t)
-            ]
-            self.log += items
-            self.state.apply(items)
-        self.feeder.poll(self.t)
+            if arrived is not None:
+                self.hear(arrived)
+        self.poll()
         for line in self.feeder.outgoing():
             if self.host_away:
                 continue
@@ -159,6 +153,24 @@ class ClosedLoop:
             arrived = self.in_noise.carry(line)
             if arrived is not None:
                 self.robot.receive(arrived)
+
+    def hear(self, line: str) -> list[FeedLine]:
+        """The host takes one robot line, as the link would: the log lines it made of it."""
+        return self._logged(self.feeder.receive(line, self.t))
+
+    def poll(self) -> list[FeedLine]:
+        """The host's turn between reads, as the link's: what it found (a replan)."""
+        return self._logged(self.feeder.poll(self.t))
+
+    def _logged(self, found: list[tuple[str, Event]]) -> list[FeedLine]:
+        items = [FeedLine(self.t, text, event) for text, event in found]
+        self.log += items
+        self.state.apply(items)
+        return items
+
+    def say(self, kind: str, *fields: object) -> list[FeedLine]:
+        """The robot says a checked line of its own making, numbered as its next line."""
+        return self.hear(self.robot._line(kind, *fields))
 
     def run(self, until: Callable[[], bool] | None = None, limit: float = 600.0) -> None:
         """Step until ``until()`` (default: the robot has finished), at most ``limit`` seconds."""

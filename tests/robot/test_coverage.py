@@ -49,6 +49,7 @@ def test_a_perfect_run_covers_the_plan(room: tuple[Grid, Plan]) -> None:
         "coverage": 1.0,
         "off_plan": 0,
         "obstacles": [],
+        "cut_off": 0,
         "done": True,
     }
 

@@ -47,6 +47,7 @@ def test_simulated_run_over_a_pty_covers_the_plan(
         "coverage": 1.0,
         "off_plan": 0,
         "obstacles": [],
+        "cut_off": 0,
         "done": True,
     }
     assert "done: sent" in sim.finish()  # it leaves once the monitor closed the port

@@ -396,6 +396,10 @@ def test_a_duplicate_window_is_acknowledged_and_ignored(room: tuple[Grid, Plan])
     assert len(acks) == 2
 
 
+def paused_for_a_fault(loop: ClosedLoop) -> bool:
+    return loop.feeder.status.sensor_faults > 0 and loop.robot.paused
+
+
 @given(
     case=grids_with_start(max_side=8),
     hidden_seed=st.integers(0, 2**32 - 1),
@@ -423,10 +427,20 @@ def test_any_map_any_hidden_obstacles_any_noise_ends_with_every_reachable_cell_c
         BitNoise(noise, noise, noise_seed),
         BitNoise(noise, noise, noise_seed + 1),
     )
-    loop.run(limit=3000.0)
+    loop.run(until=lambda: robot.finished or paused_for_a_fault(loop), limit=3000.0)
     found = set(robot.found)
     assert found <= hidden
-    assert loop.covered() == reachable(grid, start, found)
+    if robot.finished:
+        assert loop.covered() == reachable(grid, start, found)
+    else:
+        # Obstacles one after another on every side the robot could leave by: the host
+        # paused it, as for a bumper stuck closed, rather than wall it in.
+        assert robot.cell is not None
+        x, y = robot.cell
+        sides = {side for side in ((x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1))}
+        sides = {side for side in sides if grid.is_free(*side)}
+        assert len(sides) >= 2 and sides <= hidden
+        assert loop.covered() <= reachable(grid, start, found)
     # Three flipped bits may take both the $ and the * from a line before the first checked
     # one: it is then a version-1 line of text.
     assert loop.feeder.status.corrupt + loop.state.texts == loop.out_noise.corrupted

@@ -10,7 +10,8 @@ no moves, and ``DONE`` once a second after the route's end until the host
 answers.  ``reset_at`` reboots it after that many steps, keeping its cell
 and step as the sketch's memory does through a reset; ``moved_at`` carries
 it to another cell after a step, as the sketch's ``movedByHand()`` hook
-reports one, and it says ``HERE`` until a new route comes.
+reports one, and it says ``HERE`` until a new route comes.  ``stuck_at`` is a
+bumper stuck closed from a step on: every move bumps.
 
 :class:`BitNoise` is a noisy wire for checked lines: it drops lines and
 flips bits in them, both ways.  It flips an odd number of bits (1 or 3),
@@ -53,6 +54,7 @@ class StreamRobot:
         capacity: int = CAPACITY,
         reset_at: int | None = None,
         moved_at: tuple[int, Cell] | None = None,
+        stuck_at: int | None = None,
     ) -> None:
         for cell in hidden:
             if not grid.is_free(*cell):
@@ -63,6 +65,8 @@ class StreamRobot:
         self.reset_at = reset_at
         #: (step, cell): after that step, someone carries the robot to the cell
         self.moved_at = moved_at
+        #: from this step on the bumper is stuck closed: every move bumps (``None``: it works)
+        self.stuck_at = stuck_at
         #: obstacles bumped into, in order; reboots done
         self.found: list[Cell] = []
         self.resets = 0
@@ -246,7 +250,8 @@ class StreamRobot:
         target = (self.cell[0] + dx, self.cell[1] + dy)
         self.heading = letter
         inside = 0 <= target[0] < self.grid.width and 0 <= target[1] < self.grid.height
-        if not inside or not self.grid.is_free(*target) or target in self.hidden:
+        stuck = self.stuck_at is not None and self.step >= self.stuck_at
+        if not inside or not self.grid.is_free(*target) or target in self.hidden or stuck:
             if target in self.hidden and target not in self.found:
                 self.found.append(target)
             self._blocked = target

@@ -57,7 +57,14 @@ from ccpp_tui.planner.registry import DEFAULT_PLANNER
 from ccpp_tui.robot.coverage import CoverageChange, CoverageState
 from ccpp_tui.robot.feeder import StreamFeeder
 from ccpp_tui.robot.link import LineDecoder, LinkState, LinkStatus, RobotLink
-from ccpp_tui.robot.protocol import Diagnostic, FeedLine, Rerouted, log_line, visible
+from ccpp_tui.robot.protocol import (
+    Diagnostic,
+    FeedLine,
+    Rerouted,
+    SensorFault,
+    log_line,
+    visible,
+)
 from ccpp_tui.robot.recording import Recorder
 from ccpp_tui.robot.run import LineInbox, MonitorRun
 from ccpp_tui.robot.sources import DEFAULT_BAUD, SerialSpec, SourceSpec
@@ -369,7 +376,9 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
             )
             self.refresh_bindings()
         for item in message.lines:
-            if isinstance(item.event, Diagnostic) and item.event.warning:
+            if isinstance(item.event, SensorFault) or (
+                isinstance(item.event, Diagnostic) and item.event.warning
+            ):
                 # A failure of background work: on the status line and as a notification.
                 self.say(item.line, error=True)
                 self.notify(visible(item.line), severity="warning", timeout=10, markup=False)
@@ -380,7 +389,8 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
             if activity is Activity.STOPPED:
                 self.say("The robot stopped its run: n starts a new run")
         if change.done:
-            self.say(f"DONE: {state.coverage:.1%} of the planned cells reached")
+            cut = f"; {state.cut_off:,} cut off by the obstacles found" if state.cut_off else ""
+            self.say(f"DONE: {state.coverage:.1%} of the planned cells reached{cut}")
         if not self._warned_off_plan and mostly_off_plan(state):
             self._warned_off_plan = True
             # Short enough for the status line's two lines at 80 columns.

@@ -121,6 +121,10 @@ def fault_rows(malformed: int, stream: StreamStatus | None) -> list[tuple[str, s
     if stream is None or stream.version != VERSION:
         return [("malformed", f"{malformed:,}")]
     faults = f"{stream.corrupt:,} corrupt, {stream.lost:,} lost"
+    if stream.duplicates:
+        faults += f", {stream.duplicates:,} twice"
+    if stream.sensor_faults:
+        faults += f", {stream.sensor_faults:,} sensor"
     held = f"{stream.acked_end - stream.robot_step} moves held"
     return [
         ("faults", faults + (f", {malformed:,} malformed" if malformed else "")),
