@@ -39,8 +39,9 @@ def monitor(
     stdout: int,
     stderr: int,
     file_size: int | None = None,
+    map_path: Path = ROOM,
 ) -> subprocess.Popen[bytes]:
-    """``ccpp-tui monitor room.txt ARGS --no-ui`` in a memory-capped subprocess.
+    """``ccpp-tui monitor MAP ARGS --no-ui`` (room.txt by default) in a memory-capped subprocess.
 
     ``file_size`` caps the files it writes (RLIMIT_FSIZE, with SIGXFSZ
     ignored, so a write past it fails as on a full disk).  SIGINT is given
@@ -57,7 +58,7 @@ def monitor(
             resource.setrlimit(resource.RLIMIT_FSIZE, (file_size, file_size))
 
     return subprocess.Popen(
-        [sys.executable, "-m", "ccpp_tui", "monitor", str(ROOM), *args, "--no-ui"],
+        [sys.executable, "-m", "ccpp_tui", "monitor", str(map_path), *args, "--no-ui"],
         stdout=stdout,
         stderr=stderr,
         preexec_fn=limits,
@@ -259,6 +260,52 @@ def test_a_long_recording_replays_in_bounded_memory(tmp_path: Path) -> None:
     out, _ = finish(process)
     assert process.returncode == 0
     assert json.loads(out.splitlines()[-1])["lines"] == 400_001
+    assert peak < PROMISED_RSS, f"peak resident memory {peak >> 20} MB"
+
+
+#: A version-2 robot that, once placed, says OBS for COUNT cells of rows 100 on, in one burst.
+OBSTACLE_BURST = """
+import sys
+from ccpp_tui.robot.checked import frame
+
+def say(body):
+    sys.stdout.write(frame(body) + "\\r\\n")
+    sys.stdout.flush()
+
+count, width = int(sys.argv[1]), int(sys.argv[2])
+say("READY,0,2,256")
+say("HERE,1,256")
+hseq = sys.stdin.readline().split(",")[1]
+say(f"ACK,2,{hseq},0,0,0")
+sys.stdin.readline()
+for i in range(count):
+    say(f"OBS,{3 + i},0,{i % width},{100 + i // width}")
+"""
+
+
+def test_a_burst_of_obstacle_lines_costs_one_replan_in_bounded_memory(
+    tmp_path: Path, movingai: Path
+) -> None:
+    # The probe's case: 3,000 checked OBS lines on a 256x256 map, which once replanned each
+    # and held every plan (1.3 GB after a minute).  Only the cell the robot drives into can
+    # be an obstacle, and the lines of a read cost one replan.
+    robot = tmp_path / "burst.py"
+    robot.write_text(OBSTACLE_BURST)
+    process = monitor(
+        *("--exec", f"{sys.executable} {robot} 3000 256", "--json"),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.DEVNULL,
+        map_path=movingai / "Berlin_1_256.map",
+    )
+    peak = 0
+    deadline = time.monotonic() + 60
+    while process.poll() is None and time.monotonic() < deadline:
+        peak = max(peak, resident_peak(process.pid))
+        time.sleep(0.02)
+    out, _ = finish(process)
+    summary = json.loads(out.splitlines()[-1])
+    assert summary["lines"] == 3003 and summary["malformed"] >= 2000
+    assert summary["replans"] <= 1
     assert peak < PROMISED_RSS, f"peak resident memory {peak >> 20} MB"
 
 

@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
+import json
 import re
+import sys
 import time
 from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
 
+from ccpp_tui.cli import main
 from ccpp_tui.maps.load import load_map
 from ccpp_tui.planner.ccost import plan_coverage
 from ccpp_tui.robot.checked import unframe
@@ -171,3 +174,24 @@ def test_with_the_host_away_the_robot_drives_what_it_holds_then_waits_and_goes_o
     )
     assert watcher.state.coverage == 1.0
     assert watcher.state.covered == len(reachable(grid, plan.start, []))
+
+
+def test_obstacles_that_cut_cells_off_are_counted_in_the_summary_and_said_at_done(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    # Two rooms and a door; the door is shut.  The run ends done, every cell it could still
+    # reach covered, and it says how many it could not.
+    two_rooms = tmp_path / "two-rooms.txt"
+    two_rooms.write_text(
+        "############\n#.....#....#\n#.....#....#\n#.....#....#\n#S.........#\n############\n"
+    )
+    simulate = f"{sys.executable} -m ccpp_tui simulate {two_rooms} --stream --stdout --rate 0"
+    feed = f"{simulate} --boot 0 --obstacle 6,1"
+    status = main(["monitor", str(two_rooms), "--exec", feed, "--no-ui", "--until-done", "--json"])
+    out, err = capsys.readouterr()
+    summary = json.loads(out.splitlines()[-1])
+    assert status == 0 and summary["done"] is True and summary["coverage"] == 1.0
+    assert summary["obstacles"] == [[6, 1]]
+    assert summary["cut_off"] == 16 and summary["covered"] == 20
+    assert "DONE: 16 planned cells cut off by the obstacles found" in err
+    assert "(cut off 16)" in err

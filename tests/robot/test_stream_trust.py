@@ -217,3 +217,34 @@ def test_a_single_obstacle_that_walls_the_robot_in_ends_the_run_with_cells_cut_o
     assert loop.state.done and loop.covered() == {(0, 1)}
     assert loop.state.cut_off == 2 and loop.state.summary()["cut_off"] == 2
     assert loop.feeder.status.sensor_faults == 0
+
+
+# -- 5: bursts ------------------------------------------------------------------------
+
+
+def test_a_burst_of_lines_asking_for_replans_costs_one(room: tuple[Grid, Plan]) -> None:
+    # A robot carried from cell to cell says HERE from each: the lines of one read replan once,
+    # from the last cell, when the read is done.
+    grid = room[0]
+    loop = thirty_cells_in(room)
+    cells = [cell for cell in grid.free_cells() if cell not in loop.covered()][:300]
+    for x, y in cells:
+        loop.say("HERE", 256, 1, 30, x, y, "N")
+    assert loop.feeder.status.replans == 0
+    replans = [item.event for item in loop.poll() if isinstance(item.event, Rerouted)]
+    assert len(replans) == 1 and loop.feeder.status.replans == 1
+    assert replans[0].plan is not None and replans[0].plan.start == cells[-1]
+    loop.robot.carry(cells[-1])
+    loop.run()
+    assert loop.state.done and loop.covered() >= reachable(grid, cells[-1], ())
+
+
+def test_a_burst_of_the_same_obstacle_costs_one_replan(room: tuple[Grid, Plan]) -> None:
+    loop = thirty_cells_in(room)
+    step = loop.robot.step
+    ahead = loop.feeder._route_cell(step + 1)
+    assert ahead is not None
+    for _ in range(300):
+        loop.say("OBS", step, *ahead)
+    loop.poll()
+    assert loop.feeder.status.replans == 1 and loop.state.obstacles == [ahead]
