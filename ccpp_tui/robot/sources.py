@@ -49,6 +49,8 @@ from ccpp_tui.robot.recording import Record, RecordingError, iter_recording
 
 #: The serial read timeout, and so the longest a stop or a request waits.
 READ_TIMEOUT = 0.1
+#: Most bytes a socket read takes at once.
+READ_CHUNK = 1 << 16
 DEFAULT_BAUD = 115200
 
 
@@ -185,6 +187,21 @@ class SerialSource:
             self._port.close()
 
 
+class SocketSource(SerialSource):
+    """A ``socket://`` port, opened with no timeout: pyserial's ``in_waiting`` there says
+    only whether a byte is waiting (0 or 1), so the source waits on the socket itself and
+    then takes all that is there in one read."""
+
+    def read(self, wait: float) -> bytes:
+        port = self._port
+        try:
+            ready, _, _ = select.select([port.fileno()], [], [], wait)
+            data: bytes = port.read(READ_CHUNK) if ready else b""
+            return data
+        except (serial.SerialException, OSError) as error:
+            raise LinkError(f"the device went away ({error})") from None
+
+
 #: The pyserial URL schemes a port may be (besides a device path), as the docs list them.
 PORT_SCHEMES = ("loop", "socket", "rfc2217", "hwgrep")
 PORT_KINDS = "a device path, loop://, socket://HOST:PORT, rfc2217://HOST:PORT or hwgrep://PATTERN"
@@ -244,12 +261,18 @@ class SerialSpec:
         return f"{self.url} at {self.baudrate} baud"
 
     def open(self) -> ByteSource:
+        socket = self.url.lower().startswith("socket://")
         try:
             port = serial.serial_for_url(
-                self.url, baudrate=self.baudrate, timeout=READ_TIMEOUT, exclusive=True
+                self.url,
+                baudrate=self.baudrate,
+                timeout=0 if socket else READ_TIMEOUT,
+                exclusive=True,
             )
         except (serial.SerialException, OSError, ValueError, KeyError) as error:
             raise open_error_message(self.url, error) from None
+        if socket:
+            return SocketSource(port, resets_on_open=False)
         # Only a real device has a DTR line wired to the board's reset.
         return SerialSource(port, resets_on_open="://" not in self.url)
 

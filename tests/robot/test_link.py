@@ -24,7 +24,9 @@ from ccpp_tui.robot.link import LinkState
 from ccpp_tui.robot.protocol import Diagnostic, Malformed, Position, Text
 from ccpp_tui.robot.recording import Recorder
 from ccpp_tui.robot.sources import (
+    READ_TIMEOUT,
     ExecSpec,
+    LinkError,
     ReplaySpec,
     SerialSource,
     SerialSpec,
@@ -104,6 +106,28 @@ def test_socket_url(fig11: tuple[Grid, Plan]) -> None:
         watcher.wait_for(lambda: watcher.state.done)
     server.close()
     assert watcher.state.coverage == 1.0
+
+
+def test_a_socket_port_reads_what_is_waiting_in_one_call() -> None:
+    # pyserial's socket:// says at most one byte is waiting, which once made every read one byte.
+    server = socket.create_server(("127.0.0.1", 0))
+    host, port = server.getsockname()[:2]
+    source = SerialSpec(f"socket://{host}:{port}").open()
+    connection, _ = server.accept()
+    try:
+        lines = b"".join(b"$POS,%d,1,1,1*00\r\n" % seq for seq in range(200))
+        connection.sendall(lines)  # on loopback, in the reader's buffer once this returns
+        assert source.read(READ_TIMEOUT) == lines
+        assert source.read(0.0) == b""
+        connection.sendall(b"DONE\n")
+        assert source.read(READ_TIMEOUT) == b"DONE\n"
+        connection.close()
+        with pytest.raises(LinkError):
+            source.read(READ_TIMEOUT)
+    finally:
+        source.close()
+        connection.close()
+        server.close()
 
 
 def test_exec_reads_a_command_and_its_stderr(fig11: tuple[Grid, Plan]) -> None:
