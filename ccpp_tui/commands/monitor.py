@@ -23,6 +23,7 @@ import argparse
 import contextlib
 import json
 import queue
+import signal
 import sys
 import threading
 import time
@@ -131,48 +132,113 @@ def run(args: argparse.Namespace) -> int:
             print(f"ccpp-tui: {item.message}", file=sys.stderr, flush=True)
         return item if item.state.final else None
 
-    thread = link.start()
-    final: LinkStatus | None = None
-    interrupted = False
-    next_progress = time.monotonic() + PROGRESS_INTERVAL
-    try:
-        while final is None:
+    with StopSignals() as stops:
+        thread = link.start()
+        final: LinkStatus | None = None
+        interrupted = False
+        stopped_by = signal.SIGINT
+        next_progress = time.monotonic() + PROGRESS_INTERVAL
+        try:
+            stops.arm()
+            while final is None:
+                with contextlib.suppress(queue.Empty):
+                    final = take(inbox.get(timeout=0.2))
+                if out.broken:
+                    link.stop()  # the reader went away (`| head`): stop, as SIGPIPE would
+                if time.monotonic() >= next_progress:
+                    out.print(progress_line(state, link.now(), link.state, feeder.status))
+                    next_progress = time.monotonic() + PROGRESS_INTERVAL
+        except KeyboardInterrupt as stop:
+            interrupted = True
+            if isinstance(stop, StopSignal):
+                stopped_by = stop.signum
+            link.stop()
+            # Whoever pressed ctrl+C wants out, not the backlog: on a slow output
+            # (a pager, a slow pipe) printing it could take minutes.
+            out.drop_waiting()
+        finally:
+            stops.disarm()  # the clean-up below runs to its end
+        # Until the link's thread ends, it may be waiting to hand over a batch.
+        while thread.is_alive() or inbox.waiting:
             with contextlib.suppress(queue.Empty):
-                final = take(inbox.get(timeout=0.2))
-            if out.broken:
-                link.stop()  # the reader went away (`| head`): stop, as SIGPIPE would
-            if time.monotonic() >= next_progress:
-                out.print(progress_line(state, link.now(), link.state, feeder.status))
-                next_progress = time.monotonic() + PROGRESS_INTERVAL
-    except KeyboardInterrupt:
-        interrupted = True
-        link.stop()
-        # Whoever pressed ctrl+C wants out, not the backlog: on a slow output
-        # (a pager, a slow pipe) printing it could take minutes.
-        out.drop_waiting()
-    # Until the link's thread ends, it may be waiting to hand over a batch.
-    while thread.is_alive() or inbox.waiting:
-        with contextlib.suppress(queue.Empty):
-            # After ctrl+C the lines still count, but are not printed.
-            take(inbox.get(timeout=0.1), report=not interrupted)
-    thread.join()
-    if recorder is not None:
-        note = recorder.close()
-        if note is not None:
-            print(f"ccpp-tui: {note}", file=sys.stderr, flush=True)
-    out.print(progress_line(state, link.now(), link.state, feeder.status), keep=True)
-    out.close()
-    if out.broken:
-        raise BrokenPipeError  # cli.main ends quietly, with the status a SIGPIPE gives
-    if args.json:
-        json.dump(monitor.summary(), sys.stdout, separators=(",", ":"))
-        sys.stdout.write("\n")
-        sys.stdout.flush()
-    if interrupted:
-        return 130
-    if args.until_done:
-        return 0 if state.done else EXIT_LOST
-    return EXIT_LOST if final is not None and final.state is LinkState.FAILED else 0
+                # After ctrl+C the lines still count, but are not printed.
+                take(inbox.get(timeout=0.1), report=not interrupted)
+        thread.join()
+        if recorder is not None:
+            note = recorder.close()
+            if note is not None:
+                print(f"ccpp-tui: {note}", file=sys.stderr, flush=True)
+        out.print(progress_line(state, link.now(), link.state, feeder.status), keep=True)
+        out.close()
+        if out.broken:
+            raise BrokenPipeError  # cli.main ends quietly, with the status a SIGPIPE gives
+        if args.json:
+            json.dump(monitor.summary(), sys.stdout, separators=(",", ":"))
+            sys.stdout.write("\n")
+            sys.stdout.flush()
+        if interrupted:
+            return 128 + stopped_by
+        if args.until_done:
+            return 0 if state.done else EXIT_LOST
+        return EXIT_LOST if final is not None and final.state is LinkState.FAILED else 0
+
+
+class StopSignal(KeyboardInterrupt):
+    """SIGTERM or SIGHUP, taken as ctrl+C is: the run stops and cleans up."""
+
+    def __init__(self, signum: signal.Signals) -> None:
+        super().__init__(signum.name)
+        self.signum = signum
+
+
+class StopSignals:
+    """While armed, SIGTERM and SIGHUP raise :class:`StopSignal` in the main thread.
+
+    Their default action ends the process at once: the ``--exec`` command
+    would be left running, the recording left as ``FILE.partial`` and no
+    summary printed.  Raised as a ``KeyboardInterrupt``, they go the way
+    ctrl+C goes.  One that comes before :meth:`arm` is raised there; once
+    disarmed (after the first, or as the run ends) they are ignored, so the
+    clean-up runs to its end; it is bounded (the command is killed after
+    1 s).  The handlers before are put back on leaving.
+    """
+
+    STOPS = (signal.SIGTERM, signal.SIGHUP)
+
+    def __init__(self) -> None:
+        self._armed = False
+        self._over = False
+        self._pending: signal.Signals | None = None
+        self._before: dict[signal.Signals, object] = {}
+
+    def __enter__(self) -> StopSignals:
+        if threading.current_thread() is threading.main_thread():
+            self._before = {stop: signal.signal(stop, self._interrupt) for stop in self.STOPS}
+        return self
+
+    def __exit__(self, *_exc: object) -> None:
+        self.disarm()
+        for stop, handler in self._before.items():
+            signal.signal(stop, handler)  # type: ignore[arg-type]
+
+    def arm(self) -> None:
+        """From now on a stop signal raises; one that came already is raised now."""
+        self._armed = True
+        if self._pending is not None:
+            self._stop(self._pending)
+
+    def disarm(self) -> None:
+        self._armed, self._over = False, True
+
+    def _interrupt(self, signum: int, _frame: object) -> None:
+        if self._armed:
+            self._stop(signal.Signals(signum))
+        elif not self._over:
+            self._pending = signal.Signals(signum)
+
+    def _stop(self, signum: signal.Signals) -> None:
+        self.disarm()
+        raise StopSignal(signum)
 
 
 class OutputLines:

@@ -17,6 +17,7 @@ import subprocess
 import sys
 import threading
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -193,6 +194,77 @@ def test_a_reader_that_goes_away_stops_the_monitor_quietly() -> None:
         pytest.fail("the monitor went on after its reader went away")
     assert process.returncode == 141
     assert b"Traceback" not in err
+
+
+# -- signals: SIGTERM and SIGHUP do what ctrl+C does ---------------------------------
+
+
+def wait_until(condition: Callable[[], bool], what: str, timeout: float = 30) -> None:
+    deadline = time.monotonic() + timeout
+    while not condition():
+        assert time.monotonic() < deadline, f"timed out waiting for {what}"
+        time.sleep(0.02)
+
+
+def gone(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return True
+    return False
+
+
+@pytest.mark.parametrize(
+    ("stop", "status"),
+    [(signal.SIGINT, 130), (signal.SIGTERM, 143), (signal.SIGHUP, 129)],
+    ids=["INT", "TERM", "HUP"],
+)
+def test_a_stop_signal_ends_the_command_keeps_the_recording_and_prints_the_summary(
+    tmp_path: Path, stop: signal.Signals, status: int
+) -> None:
+    child = tmp_path / "child.pid"
+    recording = tmp_path / "run.jsonl"
+    feed = f"echo $$ > {child}; while :; do echo POS,1,1; sleep 0.02; done"
+    process = monitor(
+        *("--exec", feed, "--record", str(recording), "--json"),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    partial = recording.with_name("run.jsonl.partial")
+    wait_until(lambda: partial.exists() and partial.read_bytes().count(b"\n") > 3, "lines")
+    pid = int(child.read_text())
+    os.kill(process.pid, stop)
+    out, err = finish(process)
+    assert process.returncode == status, err[-2000:]
+    assert b"Traceback" not in err
+    assert gone(pid), "the --exec command was left running"
+    assert recording.exists() and not partial.exists()
+    records = list(iter_recording(recording))
+    summary = json.loads(out.splitlines()[-1])
+    assert summary["lines"] >= len(records) > 0
+    assert b"reached" in err  # the last progress line
+
+
+@pytest.mark.parametrize("stop", [signal.SIGTERM, signal.SIGHUP], ids=["TERM", "HUP"])
+def test_a_stop_signal_before_any_line_leaves_no_partial_recording(
+    tmp_path: Path, stop: signal.Signals
+) -> None:
+    child = tmp_path / "child.pid"
+    recording = tmp_path / "run.jsonl"
+    process = monitor(
+        *("--exec", f"echo $$ > {child}; exec sleep 600", "--record", str(recording)),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    wait_until(lambda: child.exists() and child.read_text().strip() != "", "the command")
+    wait_until(lambda: recording.with_name("run.jsonl.partial").exists(), "the recording")
+    pid = int(child.read_text())
+    os.kill(process.pid, stop)
+    out, err = finish(process)
+    assert process.returncode == 128 + stop, err[-2000:]
+    assert gone(pid), "the --exec command was left running"
+    assert list(tmp_path.iterdir()) == [child]
+    assert b"reached 0/" in out
 
 
 # -- 2: a full disk stops the recording, not the run --------------------------------
