@@ -35,6 +35,7 @@ in constant memory and ``/dev/zero`` is refused at its first line.
 from __future__ import annotations
 
 import contextlib
+import fcntl
 import json
 import math
 import os
@@ -163,14 +164,7 @@ class Recorder:
             "started": datetime.now(timezone.utc).isoformat(timespec="seconds"),
             "source": source,
         }
-        try:
-            # O_NOFOLLOW: a stray link named FILE.partial is not written through.
-            fd = os.open(
-                self._partial, os.O_WRONLY | os.O_CREAT | os.O_TRUNC | os.O_NOFOLLOW, 0o666
-            )
-        except OSError as error:
-            found = what_failed(error)
-            raise RecordingError(f"cannot write recording {self.path}: {found}", found) from None
+        fd = self._open_locked()
         self._fd: int | None = fd
         #: bytes written to the file so far
         self._written = 0
@@ -182,6 +176,39 @@ class Recorder:
         if self.error is not None:
             self._abandon()
             raise RecordingError(f"cannot write recording {self.path}: {self.error}", self.error)
+
+    def _open_locked(self) -> int:
+        """``FILE.partial``, opened empty and locked: no other run records to the same file.
+
+        It is truncated only once locked, so a second run never empties the
+        first's recording; and the lock is checked to be on the file that
+        still bears the name, not one a run that just finished renamed.
+        """
+        while True:
+            try:
+                # O_NOFOLLOW: a stray link named FILE.partial is not written through.
+                fd = os.open(self._partial, os.O_WRONLY | os.O_CREAT | os.O_NOFOLLOW, 0o666)
+            except OSError as error:
+                found = what_failed(error)
+                raise RecordingError(
+                    f"cannot write recording {self.path}: {found}", found
+                ) from None
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError:
+                os.close(fd)
+                found = f"being recorded by another run (into {self._partial.name})"
+                raise RecordingError(
+                    f"cannot write recording {self.path}: it is {found}", found
+                ) from None
+            try:
+                named = os.stat(self._partial, follow_symlinks=False).st_ino
+            except FileNotFoundError:
+                named = None  # renamed or removed by the run that held it: open the name again
+            if named == os.fstat(fd).st_ino:
+                os.ftruncate(fd, 0)
+                return fd
+            os.close(fd)
 
     def write(self, records: list[Record]) -> str | None:
         """Append ``records``; ``None``, or (once) the message saying why recording stopped.
@@ -236,21 +263,21 @@ class Recorder:
         Returns a message when the user should hear of it (nothing recorded,
         or the recording could not be saved), else ``None``.
         """
-        fd, self._fd = self._fd, None
-        if fd is None:
+        if self._fd is None:
             return None
         if self.count == 0:
-            os.close(fd)
             self._abandon()
             if self.error is not None:
                 return None  # said when the recording stopped
             return f"nothing was recorded; {self.path} is left as it was"
+        fd, self._fd = self._fd, None
         try:
             try:
                 os.fsync(fd)
+                # Renamed while locked, so no other run takes FILE.partial half way.
+                os.replace(self._partial, self._target)
             finally:
                 os.close(fd)
-            os.replace(self._partial, self._target)
         except OSError as error:
             return (
                 f"recording not saved to {self.path}: {(error.strerror or str(error)).lower()}"
@@ -259,11 +286,12 @@ class Recorder:
         return None
 
     def _abandon(self) -> None:
+        # Removed while locked: another run's FILE.partial is never the one removed.
+        with contextlib.suppress(OSError):
+            os.unlink(self._partial)
         if self._fd is not None:
             os.close(self._fd)
             self._fd = None
-        with contextlib.suppress(OSError):
-            os.unlink(self._partial)
 
 
 def _record_json(record: Record) -> str:

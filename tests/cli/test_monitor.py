@@ -267,6 +267,32 @@ def test_a_stop_signal_before_any_line_leaves_no_partial_recording(
     assert b"reached 0/" in out
 
 
+def test_a_second_monitor_recording_to_the_same_file_is_refused_in_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    recording = tmp_path / "run.jsonl"
+    feed = "while :; do echo POS,1,1; sleep 0.02; done"
+    first = monitor(
+        *("--exec", feed, "--record", str(recording)),
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+    )
+    partial = recording.with_name("run.jsonl.partial")
+    wait_until(lambda: partial.exists() and partial.read_bytes().count(b"\n") > 3, "lines")
+    second = ["--exec", "echo POS,2,2", "--record", str(recording), "--no-ui"]
+    status = main(["monitor", str(ROOM), *second])
+    err = capsys.readouterr().err
+    assert status == 2
+    assert err.count("\n") == 1 and "being recorded by another run" in err, err
+    os.kill(first.pid, signal.SIGINT)
+    _, first_err = finish(first)
+    assert first.returncode == 130, first_err[-2000:]
+    assert b"recording not saved" not in first_err
+    records = list(iter_recording(recording))
+    assert records and {record.line for record in records} == {"POS,1,1"}
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.jsonl"]
+
+
 # -- 2: a full disk stops the recording, not the run --------------------------------
 
 

@@ -137,6 +137,39 @@ def test_a_recording_with_lines_replaces_the_old_file(tmp_path: Path) -> None:
     assert list(iter_recording(target)) == [Record(0.5, "NEW"), Record(0.75, "x" * 10, True)]
 
 
+# -- one recording, one run -------------------------------------------------------------
+
+
+def test_a_second_recorder_of_the_same_file_is_refused_and_the_first_stays_whole(
+    tmp_path: Path,
+) -> None:
+    target = tmp_path / "run.jsonl"
+    first = Recorder(target, "first")
+    first.write([Record(0.5, "READY")])
+    with pytest.raises(RecordingError, match="recorded by another run") as refused:
+        Recorder(tmp_path / "." / "run.jsonl", "second")
+    assert "\n" not in str(refused.value)
+    first.write([Record(0.75, "DONE")])
+    assert first.close() is None
+    assert list(iter_recording(target)) == [Record(0.5, "READY"), Record(0.75, "DONE")]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.jsonl"]
+    # Once the first is done, the file may be recorded again.
+    again = Recorder(target, "again")
+    again.write([Record(0.1, "POS,1,1")])
+    assert again.close() is None
+    assert list(iter_recording(target)) == [Record(0.1, "POS,1,1")]
+
+
+def test_a_recorder_that_records_nothing_leaves_the_file_to_the_next(tmp_path: Path) -> None:
+    target = tmp_path / "run.jsonl"
+    first = Recorder(target, "first")
+    assert first.close() == f"nothing was recorded; {target} is left as it was"
+    second = Recorder(target, "second")
+    second.write([Record(0.5, "READY")])
+    assert second.close() is None
+    assert list(iter_recording(target)) == [Record(0.5, "READY")]
+
+
 # -- 4 and 11: reading ----------------------------------------------------------------
 
 
