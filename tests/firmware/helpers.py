@@ -156,14 +156,21 @@ def monitor_exec(map_name: str, feed: str, record: Path, timeout: float = 120) -
         str(record),
     ]
     began = time.perf_counter()
-    result = subprocess.run(command, capture_output=True, text=True, timeout=timeout)
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        out, err = process.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        # SIGTERM: the monitor ends the emulator it runs, as it does on ctrl+C.
+        process.terminate()
+        out, err = process.communicate()
+        pytest.fail(f"the monitor did not finish in {timeout} s:\n{err[-3000:]}")
     seconds = time.perf_counter() - began
     try:
-        summary = json.loads(result.stdout.strip().splitlines()[-1])
+        summary = json.loads(out.strip().splitlines()[-1])
     except (IndexError, json.JSONDecodeError):
-        pytest.fail(f"no JSON summary from the monitor:\n{result.stdout}\n{result.stderr}")
+        pytest.fail(f"no JSON summary from the monitor:\n{out}\n{err}")
     lines = [entry.line for entry in iter_recording(record)]
-    return MonitoredRun(result.returncode, summary, lines, seconds)
+    return MonitoredRun(process.returncode, summary, lines, seconds)
 
 
 HARNESS_SOURCE = Path(__file__).with_name("uart_harness.c")

@@ -92,6 +92,25 @@ def test_a_reset_mid_run_resumes_and_still_covers_everything_once(
     assert steps == list(range(1, len(steps) + 1))
 
 
+@pytest.mark.parametrize("step", [1, 40, 200])
+def test_a_reset_before_any_obstacle_leaves_the_bumper_released(
+    stream_firmware: Firmware, uart_harness: Path, tmp_path: Path, step: int
+) -> None:
+    # The harness once put back after a reset only the pins it had set; the bump pin, never
+    # pressed yet, came back low, and the sketch found obstacles on every side.
+    feed = world_feed(uart_harness, stream_firmware, "--reset-after", str(step))
+    run = monitor_exec("room.txt", feed, tmp_path / "r.jsonl", timeout=60)
+    summary = run.summary
+    assert run.status == 0, summary
+    grid = load_map(MAPS_DIR / "room.txt")
+    assert summary["done"] is True and summary["sensor_faults"] == 0
+    assert summary["obstacles"] == [list(cell) for cell in HIDDEN]
+    assert summary["covered"] == len(reachable(grid, stream_firmware.plan.start, HIDDEN))
+    assert len(robot_lines(run.lines, "READY")) == 2  # booted, then reset
+    obstacles = [(int(f[3]), int(f[4])) for f in robot_lines(run.lines, "OBS")]
+    assert set(obstacles) == set(HIDDEN)  # no cell it never bumped into
+
+
 def test_the_sketch_takes_checked_lines_ignores_corrupt_ones_and_keeps_the_commands(
     stream_firmware: Firmware, uart_harness: Path
 ) -> None:

@@ -95,9 +95,19 @@ static void set_pin(avr_irq_t *pin, int level) {
   avr_raise_irq(pin, level);
 }
 
-/* A reset clears the ports' input registers, but a switch stays as it was: put each pin's
-   level back.  simavr passes on only changes, hence the flip and back. */
-static void restore_pins(void) {
+/* After a reset, as after power-on, every pin reads as the registers say and the switches
+   this harness holds read as they are held.  A reset clears the ports' registers, but simavr
+   keeps each pin irq's last value and passes on only changes: a pin that read high before the
+   reset would stay low, since the sketch's pull-up (1 written to PORT) raises the irq to the 1
+   it already has.  So a bump pin never pressed would read pressed.  Every pin irq is first put
+   back to the 0 of the cleared registers, then each pin held here flipped and back to its level. */
+static void restore_pins(avr_t *avr) {
+  for (char port = 'A'; port <= 'L'; port++) {
+    for (int bit = 0; bit < 8; bit++) {
+      avr_irq_t *pin = avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ(port), bit);
+      if (pin && pin->value) avr_raise_irq(pin, 0);
+    }
+  }
   for (int i = 0; i < set_count; i++) {
     avr_raise_irq(set_pins[i], !set_levels[i]);
     avr_raise_irq(set_pins[i], set_levels[i]);
@@ -122,7 +132,7 @@ static int take_control(avr_t *avr) {
     if (strcmp(line, "reset") == 0) {
       avr_reset(avr);
       uart_to_stdout(avr);
-      restore_pins();
+      restore_pins(avr);
       receiver_ready = 0;
     } else if (strncmp(line, "press ", 6) == 0 || strncmp(line, "release ", 8) == 0) {
       int press = line[0] == 'p';
