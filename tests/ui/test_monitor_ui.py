@@ -304,6 +304,28 @@ async def test_monitor_mode_drives_a_version_2_robot_around_unknown_obstacles() 
         assert "$DONE," in log
 
 
+async def test_monitor_mode_says_how_many_cells_the_obstacles_found_cut_off(
+    tmp_path: Path,
+) -> None:
+    # Two rooms and a door, which is shut: the run ends done with the far room cut off.
+    two_rooms = tmp_path / "two-rooms.txt"
+    two_rooms.write_text(
+        "############\n#.....#....#\n#.....#....#\n#.....#....#\n#S.........#\n############\n"
+    )
+    robot = ExecSpec(
+        f"{sys.executable} -m ccpp_tui simulate {two_rooms} --stdout --boot 0 --stream --rate 0"
+        " --obstacle 6,1"
+    )
+    app = CcppApp(MapDocument.open(two_rooms), link=LinkOptions(robot), mode="monitor")
+    panel = app.map_screen.monitor_panel
+    async with app.run_test(size=SIZE) as pilot:
+        await wait_until(pilot, lambda: drawn(panel, lambda state: state.done))
+        await wait_until(pilot, lambda: "cut off by the obstacles found" in status_text(pilot))
+        assert status_text(pilot).endswith("; 16 cut off by the obstacles found")
+        stats = str(panel.query_one("#monitor-stats", Static).render())
+        assert "cut off   16 cells" in stats
+
+
 # -- the link against hostile input and changes under it --------------------------------
 
 
