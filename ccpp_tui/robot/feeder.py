@@ -577,7 +577,8 @@ class StreamFeeder:
     def _obstacle(self, step: int, cell: Cell, t: float) -> _Found:
         self._check_step(step)
         x, y = cell
-        if self._known.blocked[y, x] or self._fault == (step, cell):
+        repeated_fault = self._fault == (step, cell) and "MOVES" in self._kinds_in_flight()
+        if self._known.blocked[y, x] or repeated_fault:
             # Said again while the new route is on its way.
             return self._drove(step)
         if step + 1 > self._sent_end or self._route_cell(step + 1) != cell:

@@ -197,9 +197,14 @@ def test_a_bumper_stuck_closed_pauses_the_robot_rather_than_walling_it_in(
     assert loop.state.cut_off == 0 and not loop.state.done
     assert loop.feeder.status.sensor_faults == 1
     assert loop.feeder.status.summary()["sensor_faults"] == 1
-    # Paused, it stays put; once the bumper is seen to, RESUME drives it on to the end.
+    # Paused, it stays put; resumed with the bumper still stuck, it is paused again.
     loop.run(until=lambda: loop.t > 40.0)
     assert robot.step == 30 and robot.paused
+    assert loop.feeder.command("RESUME", loop.t)
+    loop.run(until=lambda: not robot.paused)
+    loop.run(until=lambda: robot.paused, limit=120.0)
+    assert loop.feeder.status.sensor_faults == 2 and robot.step == 30
+    # Once the bumper is seen to, RESUME drives it on to the end.
     robot.stuck_at = None
     assert loop.feeder.command("RESUME", loop.t)
     loop.run()
