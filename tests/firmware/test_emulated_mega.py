@@ -73,6 +73,7 @@ def test_emulated_run_covers_the_plan(
         "coverage": 1.0,
         "off_plan": 0,
         "obstacles": [],
+        "cut_off": 0,
         "done": True,
     }
     # simavr's own banner came through as free text, not as robot messages, and the
