@@ -99,6 +99,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         " does",
     )
     stream.add_argument(
+        "--stuck-at",
+        type=bounded_number(int, 1, 10**9),
+        default=None,
+        metavar="STEP",
+        help="from STEP moves on (1 to 1000000000) the bumper is stuck closed: every move bumps",
+    )
+    stream.add_argument(
         "--moved-at",
         type=_hand_move,
         default=None,
@@ -137,6 +144,7 @@ def run(args: argparse.Namespace) -> int:
     stream_only = (
         ("--corrupt", args.corrupt),
         ("--reset-at", args.reset_at),
+        ("--stuck-at", args.stuck_at),
         ("--moved-at", args.moved_at),
     )
     for flag, value in stream_only:
@@ -174,7 +182,11 @@ def _run_stream(args: argparse.Namespace) -> int:
         cell = args.moved_at[1]
         raise InputError("--moved-at", f"{cell[0]},{cell[1]}", "a free cell of the map")
     robot = StreamRobot(
-        grid, frozenset(args.obstacle), reset_at=args.reset_at, moved_at=args.moved_at
+        grid,
+        frozenset(args.obstacle),
+        reset_at=args.reset_at,
+        moved_at=args.moved_at,
+        stuck_at=args.stuck_at,
     )
     seed = args.seed
     outward = BitNoise(args.drop, args.corrupt, seed)

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 import re
+import signal
+import subprocess
 import sys
 import time
 from collections.abc import Iterator
@@ -195,3 +197,28 @@ def test_obstacles_that_cut_cells_off_are_counted_in_the_summary_and_said_at_don
     assert summary["cut_off"] == 16 and summary["covered"] == 20
     assert "DONE: 16 planned cells cut off by the obstacles found" in err
     assert "(cut off 16)" in err
+
+
+def test_a_bumper_stuck_closed_is_said_as_a_sensor_fault_and_the_robot_waits_paused() -> None:
+    simulate = f"{sys.executable} -m ccpp_tui simulate {ROOM} --stream --stdout --rate 0 --boot 0"
+    feed = ["--exec", f"{simulate} --stuck-at 30"]
+    monitor = subprocess.Popen(
+        [sys.executable, "-m", "ccpp_tui", "monitor", str(ROOM), "--no-ui", "--json", *feed],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        cwd=REPO,
+    )
+    assert monitor.stderr is not None
+    said = b""
+    deadline = time.monotonic() + 60
+    while b"sensor fault" not in said and time.monotonic() < deadline:
+        said += monitor.stderr.readline()
+    monitor.send_signal(signal.SIGTERM)  # paused, the robot waits for ever: stop the run
+    out, err = monitor.communicate(timeout=30)
+    fault = next(line for line in said.decode().splitlines() if "sensor fault" in line)
+    assert fault.startswith("ccpp-tui: sensor fault: obstacles reported on every side of")
+    assert fault.endswith("kept free: check the bumper, then resume")
+    assert monitor.returncode == 143, err[-2000:]
+    summary = json.loads(out.splitlines()[-1])
+    assert summary["sensor_faults"] == 1 and summary["step"] == 30 and summary["done"] is False
+    assert summary["cut_off"] == 0

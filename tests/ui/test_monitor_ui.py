@@ -326,6 +326,27 @@ async def test_monitor_mode_says_how_many_cells_the_obstacles_found_cut_off(
         assert "cut off   16 cells" in stats
 
 
+async def test_monitor_mode_says_a_stuck_bumper_is_a_sensor_fault() -> None:
+    robot = simulator("room.txt", "--stream --rate 0 --stuck-at 30")
+    app = CcppApp(MapDocument.open(MAPS_DIR / "room.txt"), link=LinkOptions(robot), mode="monitor")
+    panel = app.map_screen.monitor_panel
+
+    def faults() -> int:
+        return panel.feeder.status.sensor_faults if panel.feeder is not None else 0
+
+    async with app.run_test(size=SIZE) as pilot:
+        await wait_until(pilot, lambda: faults() == 1 and "sensor fault" in status_text(pilot))
+        assert status_text(pilot).startswith("sensor fault: obstacles reported on every side of")
+        assert any("sensor fault" in str(n.message) for n in pilot.app._notifications)
+        await wait_until(pilot, lambda: "1 sensor" in panel_stats(panel))
+        state = panel.state
+        assert state is not None and not state.done and state.cut_off == 0
+
+
+def panel_stats(panel: MonitorPanel) -> str:
+    return str(panel.query_one("#monitor-stats", Static).render())
+
+
 # -- the link against hostile input and changes under it --------------------------------
 
 
