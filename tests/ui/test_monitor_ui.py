@@ -318,7 +318,7 @@ async def test_monitor_mode_says_how_many_cells_the_obstacles_found_cut_off(
     )
     app = CcppApp(MapDocument.open(two_rooms), link=LinkOptions(robot), mode="monitor")
     panel = app.map_screen.monitor_panel
-    async with app.run_test(size=SIZE) as pilot:
+    async with app.run_test(size=MONITOR_SIZE) as pilot:
         await wait_until(pilot, lambda: drawn(panel, lambda state: state.done))
         await wait_until(pilot, lambda: "cut off by the obstacles found" in status_text(pilot))
         assert status_text(pilot).endswith("; 16 cut off by the obstacles found")
@@ -334,7 +334,7 @@ async def test_monitor_mode_says_a_stuck_bumper_is_a_sensor_fault() -> None:
     def faults() -> int:
         return panel.feeder.status.sensor_faults if panel.feeder is not None else 0
 
-    async with app.run_test(size=SIZE) as pilot:
+    async with app.run_test(size=MONITOR_SIZE) as pilot:
         await wait_until(pilot, lambda: faults() == 1 and "sensor fault" in status_text(pilot))
         assert status_text(pilot).startswith("sensor fault: obstacles reported on every side of")
         assert any("sensor fault" in str(n.message) for n in pilot.app._notifications)
