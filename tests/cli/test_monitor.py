@@ -17,6 +17,7 @@ import subprocess
 import sys
 import threading
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -40,8 +41,9 @@ def monitor(
     stdout: int,
     stderr: int,
     file_size: int | None = None,
+    map_path: Path = ROOM,
 ) -> subprocess.Popen[bytes]:
-    """``ccpp-tui monitor room.txt ARGS --no-ui`` in a memory-capped subprocess.
+    """``ccpp-tui monitor MAP ARGS --no-ui`` (room.txt by default) in a memory-capped subprocess.
 
     ``file_size`` caps the files it writes (RLIMIT_FSIZE, with SIGXFSZ
     ignored, so a write past it fails as on a full disk).  SIGINT is given
@@ -58,7 +60,7 @@ def monitor(
             resource.setrlimit(resource.RLIMIT_FSIZE, (file_size, file_size))
 
     return subprocess.Popen(
-        [sys.executable, "-m", "ccpp_tui", "monitor", str(ROOM), *args, "--no-ui"],
+        [sys.executable, "-m", "ccpp_tui", "monitor", str(map_path), *args, "--no-ui"],
         stdout=stdout,
         stderr=stderr,
         preexec_fn=limits,
@@ -195,6 +197,103 @@ def test_a_reader_that_goes_away_stops_the_monitor_quietly() -> None:
     assert b"Traceback" not in err
 
 
+# -- signals: SIGTERM and SIGHUP do what ctrl+C does ---------------------------------
+
+
+def wait_until(condition: Callable[[], bool], what: str, timeout: float = 30) -> None:
+    deadline = time.monotonic() + timeout
+    while not condition():
+        assert time.monotonic() < deadline, f"timed out waiting for {what}"
+        time.sleep(0.02)
+
+
+def gone(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return True
+    return False
+
+
+@pytest.mark.parametrize(
+    ("stop", "status"),
+    [(signal.SIGINT, 130), (signal.SIGTERM, 143), (signal.SIGHUP, 129)],
+    ids=["INT", "TERM", "HUP"],
+)
+def test_a_stop_signal_ends_the_command_keeps_the_recording_and_prints_the_summary(
+    tmp_path: Path, stop: signal.Signals, status: int
+) -> None:
+    child = tmp_path / "child.pid"
+    recording = tmp_path / "run.jsonl"
+    feed = f"echo $$ > {child}; while :; do echo POS,1,1; sleep 0.02; done"
+    process = monitor(
+        *("--exec", feed, "--record", str(recording), "--json"),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    partial = recording.with_name("run.jsonl.partial")
+    wait_until(lambda: partial.exists() and partial.read_bytes().count(b"\n") > 3, "lines")
+    pid = int(child.read_text())
+    os.kill(process.pid, stop)
+    out, err = finish(process)
+    assert process.returncode == status, err[-2000:]
+    assert b"Traceback" not in err
+    assert gone(pid), "the --exec command was left running"
+    assert recording.exists() and not partial.exists()
+    records = list(iter_recording(recording))
+    summary = json.loads(out.splitlines()[-1])
+    assert summary["lines"] >= len(records) > 0
+    assert b"reached" in err  # the last progress line
+
+
+@pytest.mark.parametrize("stop", [signal.SIGTERM, signal.SIGHUP], ids=["TERM", "HUP"])
+def test_a_stop_signal_before_any_line_leaves_no_partial_recording(
+    tmp_path: Path, stop: signal.Signals
+) -> None:
+    child = tmp_path / "child.pid"
+    recording = tmp_path / "run.jsonl"
+    process = monitor(
+        *("--exec", f"echo $$ > {child}; exec sleep 600", "--record", str(recording)),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    wait_until(lambda: child.exists() and child.read_text().strip() != "", "the command")
+    wait_until(lambda: recording.with_name("run.jsonl.partial").exists(), "the recording")
+    pid = int(child.read_text())
+    os.kill(process.pid, stop)
+    out, err = finish(process)
+    assert process.returncode == 128 + stop, err[-2000:]
+    assert gone(pid), "the --exec command was left running"
+    assert list(tmp_path.iterdir()) == [child]
+    assert b"reached 0/" in out
+
+
+def test_a_second_monitor_recording_to_the_same_file_is_refused_in_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    recording = tmp_path / "run.jsonl"
+    feed = "while :; do echo POS,1,1; sleep 0.02; done"
+    first = monitor(
+        *("--exec", feed, "--record", str(recording)),
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+    )
+    partial = recording.with_name("run.jsonl.partial")
+    wait_until(lambda: partial.exists() and partial.read_bytes().count(b"\n") > 3, "lines")
+    second = ["--exec", "echo POS,2,2", "--record", str(recording), "--no-ui"]
+    status = main(["monitor", str(ROOM), *second])
+    err = capsys.readouterr().err
+    assert status == 2
+    assert err.count("\n") == 1 and "being recorded by another run" in err, err
+    os.kill(first.pid, signal.SIGINT)
+    _, first_err = finish(first)
+    assert first.returncode == 130, first_err[-2000:]
+    assert b"recording not saved" not in first_err
+    records = list(iter_recording(recording))
+    assert records and {record.line for record in records} == {"POS,1,1"}
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.jsonl"]
+
+
 # -- 2: a full disk stops the recording, not the run --------------------------------
 
 
@@ -260,6 +359,52 @@ def test_a_long_recording_replays_in_bounded_memory(tmp_path: Path) -> None:
     out, _ = finish(process)
     assert process.returncode == 0
     assert json.loads(out.splitlines()[-1])["lines"] == 400_001
+    assert peak < PROMISED_RSS, f"peak resident memory {peak >> 20} MB"
+
+
+#: A version-2 robot that, once placed, says OBS for COUNT cells of rows 100 on, in one burst.
+OBSTACLE_BURST = """
+import sys
+from ccpp_tui.robot.checked import frame
+
+def say(body):
+    sys.stdout.write(frame(body) + "\\r\\n")
+    sys.stdout.flush()
+
+count, width = int(sys.argv[1]), int(sys.argv[2])
+say("READY,0,2,256")
+say("HERE,1,256")
+hseq = sys.stdin.readline().split(",")[1]
+say(f"ACK,2,{hseq},0,0,0")
+sys.stdin.readline()
+for i in range(count):
+    say(f"OBS,{3 + i},0,{i % width},{100 + i // width}")
+"""
+
+
+def test_a_burst_of_obstacle_lines_costs_one_replan_in_bounded_memory(
+    tmp_path: Path, movingai: Path
+) -> None:
+    # The probe's case: 3,000 checked OBS lines on a 256x256 map, which once replanned each
+    # and held every plan (1.3 GB after a minute).  Only the cell the robot drives into can
+    # be an obstacle, and the lines of a read cost one replan.
+    robot = tmp_path / "burst.py"
+    robot.write_text(OBSTACLE_BURST)
+    process = monitor(
+        *("--exec", f"{sys.executable} {robot} 3000 256", "--json"),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.DEVNULL,
+        map_path=movingai / "Berlin_1_256.map",
+    )
+    peak = 0
+    deadline = time.monotonic() + 60
+    while process.poll() is None and time.monotonic() < deadline:
+        peak = max(peak, resident_peak(process.pid))
+        time.sleep(0.02)
+    out, _ = finish(process)
+    summary = json.loads(out.splitlines()[-1])
+    assert summary["lines"] == 3003 and summary["malformed"] >= 2000
+    assert summary["replans"] <= 1
     assert peak < PROMISED_RSS, f"peak resident memory {peak >> 20} MB"
 
 
