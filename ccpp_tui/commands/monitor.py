@@ -29,6 +29,7 @@ import time
 from collections import deque
 from typing import TextIO
 
+from ccpp_tui.commands import monitor_fleet
 from ccpp_tui.commands.launch import run_app
 from ccpp_tui.commands.options import (
     add_link_arguments,
@@ -57,9 +58,10 @@ WRITE_LINES = 100
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    add_map_arguments(parser)
+    add_map_arguments(parser, fleet=True)
     add_planner_argument(parser)
-    add_link_arguments(parser, speed_alias=True)
+    add_link_arguments(parser, speed_alias=True, fleet=True)
+    monitor_fleet.add_fleet_arguments(parser)
     parser.add_argument(
         "--no-ui",
         action="store_true",
@@ -84,6 +86,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    if monitor_fleet.is_fleet(args):
+        return monitor_fleet.run_fleet(
+            args,
+            lambda: OutputLines(sys.stderr if args.json else sys.stdout),
+            lost_status=EXIT_LOST,
+            progress_every=PROGRESS_INTERVAL,
+        )
+    monitor_fleet.one_start(args)
     if not args.no_ui:
         return run_app(args)
     link_options = link_options_from(args)

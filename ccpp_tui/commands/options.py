@@ -369,27 +369,42 @@ RESOLUTION_LIMITS = (1e-6, 100.0)
 # -- the robot link ------------------------------------------------------------
 
 
-def add_link_arguments(parser: argparse.ArgumentParser, *, speed_alias: bool = False) -> None:
+def add_link_arguments(
+    parser: argparse.ArgumentParser, *, speed_alias: bool = False, fleet: bool = False
+) -> None:
     """The options that say where the robot's feed comes from.
 
     ``speed_alias`` keeps ``--speed`` as a deprecated name of ``--replay-speed``
     (``monitor`` took it so before ``--speed`` meant the robot's speed).
+    ``fleet``: each source option may be given once a robot, in any mix
+    (:func:`fleet_links_from` reads them).
     """
     group = parser.add_argument_group("robot link")
-    source = group.add_mutually_exclusive_group()
+    # A fleet's links may be any mix, one robot each in the order given.
+    source = group if fleet else group.add_mutually_exclusive_group()
+    each = {"action": _FleetLink, "default": None} if fleet else {}
+    fleet_note = " (repeatable: robot i on the i-th link)" if fleet else ""
     source.add_argument(
         "--port",
         metavar="URL",
         help="serial device (/dev/ttyACM0) or pyserial URL: loop://, socket://HOST:PORT, "
-        "rfc2217://HOST:PORT, hwgrep://PATTERN",
+        "rfc2217://HOST:PORT, hwgrep://PATTERN" + fleet_note,
+        **each,  # type: ignore[arg-type]
     )
     source.add_argument(
         "--exec",
         dest="exec_command",
         metavar="COMMAND",
-        help="run COMMAND (a shell command) and read the robot's lines from its output",
+        help="run COMMAND (a shell command) and read the robot's lines from its output"
+        + fleet_note,
+        **each,  # type: ignore[arg-type]
     )
-    source.add_argument("--replay", metavar="FILE", help="play back a recording made with --record")
+    source.add_argument(
+        "--replay",
+        metavar="FILE",
+        help="play back a recording made with --record" + fleet_note,
+        **each,  # type: ignore[arg-type]
+    )
     group.add_argument(
         "--baud",
         type=bounded_number(int, 1, 12_000_000),
@@ -440,6 +455,26 @@ def add_link_arguments(parser: argparse.ArgumentParser, *, speed_alias: bool = F
     )
 
 
+class _FleetLink(argparse.Action):
+    """``--port``, ``--exec`` or ``--replay`` once a robot: kept in order in ``args.links``.
+
+    The option's own attribute holds its first value, as for one robot.
+    """
+
+    def __call__(
+        self,
+        parser: argparse.ArgumentParser,
+        namespace: argparse.Namespace,
+        values: object,
+        option_string: str | None = None,
+    ) -> None:
+        links = list(getattr(namespace, "links", None) or [])
+        links.append((self.dest, values))
+        namespace.links = links
+        if getattr(namespace, self.dest, None) is None:
+            setattr(namespace, self.dest, values)
+
+
 class _DeprecatedAlias(argparse.Action):
     """Store the value as the new option does, and say once on stderr to use the new name."""
 
@@ -472,30 +507,54 @@ def link_options_from(args: argparse.Namespace) -> LinkOptions | None:
 
 def link_spec_from(args: argparse.Namespace) -> SourceSpec | None:
     """The source the link options name, or ``None`` if none was given."""
-    if args.port is not None:
+    for dest in ("port", "exec_command", "replay"):
+        value = getattr(args, dest)
+        if value is not None:
+            return _link_spec(args, dest, value)
+    return None
+
+
+def fleet_links_from(args: argparse.Namespace) -> list[LinkOptions]:
+    """One robot's link each, in the order the options came (``add_link_arguments(fleet=True)``).
+
+    With ``--record FILE``, robot N records to ``FILE`` with ``-rN`` before its
+    extension, as a fleet's exports are named.
+    """
+    links = getattr(args, "links", None) or []
+    options = []
+    for number, (dest, value) in enumerate(links, start=1):
+        spec = _link_spec(args, dest, value)
+        recorder = None
+        if args.record is not None and len(links) > 1:
+            recorder = _recorder(args, spec, robot_file(args.record, number))
+        elif args.record is not None:
+            recorder = recorder_from(args, spec)
+        options.append(LinkOptions(spec, decoder_from(args), recorder))
+    return options
+
+
+def _link_spec(args: argparse.Namespace, dest: str, value: str) -> SourceSpec:
+    """The source of one ``--port`` (``dest`` port), ``--exec`` (exec_command) or ``--replay``."""
+    if dest == "port":
         try:
-            return SerialSpec(args.port, args.baud)
+            return SerialSpec(value, args.baud)
         except PortError as error:
-            raise InputError("--port", f"{args.port!r} ({error.found})", PORT_KINDS) from None
-    if args.exec_command is not None:
-        if not args.exec_command.strip():
+            raise InputError("--port", f"{value!r} ({error.found})", PORT_KINDS) from None
+    if dest == "exec_command":
+        if not value.strip():
             # sh -c "" exits at once, which would look like a robot that said nothing.
             raise InputError("--exec", "an empty command", "a shell command that runs the robot")
-        return ExecSpec(
-            args.exec_command, stderr_is_feed=args.feed_stderr or decoder_name(args) == "simavr"
-        )
-    if args.replay is not None:
-        if not args.replay:
-            raise InputError("--replay", "an empty file name", "a recording made with --record")
-        # Read it through now (a line at a time), so a bad recording is a
-        # one-line error before anything starts.
-        try:
-            for _record in iter_recording(args.replay):
-                pass
-        except BadRecording as error:
-            raise InputError(error.source, error.found, error.expected, error.line) from None
-        return ReplaySpec(args.replay, args.replay_speed)
-    return None
+        return ExecSpec(value, stderr_is_feed=args.feed_stderr or decoder_name(args) == "simavr")
+    if not value:
+        raise InputError("--replay", "an empty file name", "a recording made with --record")
+    # Read it through now (a line at a time), so a bad recording is a
+    # one-line error before anything starts.
+    try:
+        for _record in iter_recording(value):
+            pass
+    except BadRecording as error:
+        raise InputError(error.source, error.found, error.expected, error.line) from None
+    return ReplaySpec(value, args.replay_speed)
 
 
 def decoder_name(args: argparse.Namespace) -> str:
@@ -524,13 +583,17 @@ def recorder_from(args: argparse.Namespace, spec: SourceSpec) -> Recorder | None
     """The recorder ``--record`` asks for; its target is checked before the run starts."""
     if args.record is None:
         return None
-    if not args.record:
+    return _recorder(args, spec, args.record)
+
+
+def _recorder(args: argparse.Namespace, spec: SourceSpec, target: str) -> Recorder:
+    if not target:
         raise InputError("--record", "an empty file name", "a file to record to")
-    check_target(args.record, force=args.force, keep=[args.map] if args.map else [])
+    check_target(target, force=args.force, keep=[args.map] if args.map else [])
     try:
-        return Recorder(args.record, spec.description)
+        return Recorder(target, spec.description)
     except RecordingError as error:
-        raise InputError(str(args.record), error.found, "a file that can be written") from None
+        raise InputError(str(target), error.found, "a file that can be written") from None
 
 
 # -- exports -------------------------------------------------------------------

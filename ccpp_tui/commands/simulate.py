@@ -7,7 +7,10 @@ that holds no path and drives what the monitor streams to it.
 from __future__ import annotations
 
 import argparse
+import functools
 import sys
+import threading
+from collections.abc import Callable
 
 from ccpp_tui.commands.options import (
     SEED,
@@ -18,6 +21,7 @@ from ccpp_tui.commands.options import (
     load_with_start,
 )
 from ccpp_tui.errors import InputError
+from ccpp_tui.fleet import MAX_ROBOTS
 from ccpp_tui.maps.grid import Cell, Grid
 from ccpp_tui.robot.sim.follower import LineNoise, PtyPort, SimulatedRobot, StreamPort, drive
 from ccpp_tui.robot.sim.streaming import BitNoise, StreamRobot, drive_stream
@@ -91,6 +95,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "drops lines both ways too)",
     )
     stream.add_argument(
+        "--robots",
+        type=bounded_number(int, 1, MAX_ROBOTS),
+        default=1,
+        metavar="K",
+        help=f"K robots (1 to {MAX_ROBOTS}), each on its own pty, one port printed a line, for"
+        " `monitor --port P1 --port P2 ...`; the hidden obstacles are in the world of all",
+    )
+    stream.add_argument(
         "--reset-at",
         type=bounded_number(int, 1, 10**9),
         default=None,
@@ -135,6 +147,7 @@ def run(args: argparse.Namespace) -> int:
     if args.stream:
         return _run_stream(args)
     stream_only = (
+        ("--robots", args.robots if args.robots > 1 else 0),
         ("--corrupt", args.corrupt),
         ("--reset-at", args.reset_at),
         ("--moved-at", args.moved_at),
@@ -173,31 +186,73 @@ def _run_stream(args: argparse.Namespace) -> int:
     if args.moved_at is not None and not grid.is_free(*args.moved_at[1]):
         cell = args.moved_at[1]
         raise InputError("--moved-at", f"{cell[0]},{cell[1]}", "a free cell of the map")
+    if args.robots > 1:
+        return _run_stream_fleet(args, grid)
+    _stream_robot(args, grid, _open_port(args), _say)
+    return 0
+
+
+def _run_stream_fleet(args: argparse.Namespace, grid: Grid) -> int:
+    """K streaming robots in one world, each on a pty of its own, in a thread each."""
+    if args.stdout:
+        raise InputError("--robots", str(args.robots), "one robot with --stdout")
+    ports = [PtyPort() for _ in range(args.robots)]
+    for port in ports:
+        print(f"port: {port.name}", flush=True)
+    links = " ".join(f"--port {port.name}" for port in ports)
+    _say(f"connect with: ccpp-tui monitor {args.map} --no-ui {links}")
+    threads = [
+        threading.Thread(
+            target=_stream_robot,
+            args=(args, grid, port, functools.partial(_say_for, number), number),
+            name=f"robot-{number}",
+            daemon=True,
+        )
+        for number, port in enumerate(ports, start=1)
+    ]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    return 0
+
+
+def _stream_robot(
+    args: argparse.Namespace,
+    grid: Grid,
+    port: PtyPort | StreamPort,
+    say: Callable[[str], None],
+    number: int = 1,
+) -> None:
+    """Drive one streaming robot on ``port`` until it is done, then wait for the monitor."""
     robot = StreamRobot(
         grid, frozenset(args.obstacle), reset_at=args.reset_at, moved_at=args.moved_at
     )
-    seed = args.seed
+    # Each robot's wire has noise of its own, repeatable from the seed.
+    seed = None if args.seed is None else args.seed + 2 * (number - 1)
     outward = BitNoise(args.drop, args.corrupt, seed)
     inward = BitNoise(args.drop, args.corrupt, None if seed is None else seed + 1)
-    port = _open_port(args)
     try:
-        ending = drive_stream(robot, port, args.rate, outward, inward, args.boot, _say)
-        _say(
+        ending = drive_stream(robot, port, args.rate, outward, inward, args.boot, say)
+        say(
             f"{ending} at step {robot.step}: sent {outward.passed + outward.dropped} lines "
             f"({outward.dropped} dropped, {outward.corrupted} corrupted); heard "
             f"{inward.passed} ({inward.dropped} dropped, {inward.corrupted} corrupted)"
             + (f"; obstacles found {robot.found}" if robot.found else "")
             + (f"; reset {robot.resets} time(s)" if robot.resets else "")
         )
-        _linger(port)
+        _linger(port, say)
     finally:
         if isinstance(port, PtyPort):
             port.close()
-    return 0
 
 
 def _say(text: str) -> None:
     print(f"simulate: {text}", file=sys.stderr, flush=True)
+
+
+def _say_for(number: int, text: str) -> None:
+    _say(f"robot {number}: {text}")
 
 
 def _open_port(args: argparse.Namespace) -> PtyPort | StreamPort:
@@ -209,9 +264,9 @@ def _open_port(args: argparse.Namespace) -> PtyPort | StreamPort:
     return port
 
 
-def _linger(port: PtyPort | StreamPort) -> None:
+def _linger(port: PtyPort | StreamPort, say: Callable[[str], None] = _say) -> None:
     if isinstance(port, PtyPort):
         # Closing the pty now would throw away lines the monitor has not read yet.
-        _say("waiting for the monitor to close the port (Ctrl-C quits)")
+        say("waiting for the monitor to close the port (Ctrl-C quits)")
         while not port.wait_closed(3600):
             pass

@@ -604,10 +604,22 @@ class StreamFeeder:
         count = min(self._window, left)
         if count > room:
             return
+        if count:
+            count = self._releasable(start, count)
+            if not count:
+                return
         last = count == left
         offset = start - self._route_base
         letters = self._moves[offset : offset + count]
         self._send("MOVES", (str(self.route_id), str(start), str(int(last)), letters), t)
+
+    def _releasable(self, start: int, count: int) -> int:
+        """How many of the ``count`` moves from step ``start`` may go now: all, for one robot.
+
+        A fleet's feeder (:mod:`ccpp_tui.robot.fleet_run`) holds back moves into
+        cells another robot stands on or is about to enter.
+        """
+        return count
 
     # -- sending -----------------------------------------------------------------
 

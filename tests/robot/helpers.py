@@ -16,10 +16,12 @@ import numpy as np
 import pytest
 
 from ccpp_tui.cli import main
+from ccpp_tui.fleet import FleetPlan
 from ccpp_tui.maps.grid import Grid
 from ccpp_tui.planner import Plan
 from ccpp_tui.robot.coverage import CoverageState
 from ccpp_tui.robot.feeder import StreamFeeder
+from ccpp_tui.robot.fleet_run import FleetRun
 from ccpp_tui.robot.link import LinkState, LinkStatus, RobotLink
 from ccpp_tui.robot.protocol import FeedLine
 from ccpp_tui.robot.recording import Recorder
@@ -235,3 +237,73 @@ def monitor_json(capsys: pytest.CaptureFixture[str], *args: str) -> tuple[int, d
     status = main(["monitor", *args, "--no-ui", "--until-done", "--json"])
     out = capsys.readouterr().out.strip().splitlines()
     return status, json.loads(out[-1])
+
+
+class FleetLoop:
+    """A fleet's host (:class:`FleetRun`) and K simulated robots, wired in process.
+
+    ``step(dt)`` advances a virtual clock: every robot still there drives one
+    move, its lines go to its feeder and the feeder's back, as
+    :class:`ClosedLoop` does for one robot.  After each step it records where
+    every robot stands, so a test can check that no two ever shared a cell
+    or swapped cells.  ``cut(n)`` takes robot ``n`` away (its lines no
+    longer arrive, nor the host's), as a killed simulator would be.
+    """
+
+    def __init__(self, grid: Grid, plan: FleetPlan, hidden: Iterable[tuple[int, int]] = ()) -> None:
+        self.t = 0.0
+        self.fleet = fleet = FleetRun(grid, plan, plan.order, plan.planner, clock=lambda: self.t)
+        self.robots = [StreamRobot(grid, frozenset(hidden)) for _ in plan.robots]
+        self.cut_off: set[int] = set()
+        #: every robot's cell after each step (``None`` before it is placed)
+        self.cells: list[tuple[tuple[int, int] | None, ...]] = []
+        for robot in fleet.robots:
+            fleet.link_status(robot.number, LinkStatus(LinkState.CONNECTED, "connected"))
+
+    def step(self, dt: float = 0.02) -> None:
+        self.t += dt
+        for robot, sim in zip(self.fleet.robots, self.robots, strict=True):
+            if robot.number in self.cut_off:
+                continue
+            feeder = robot.feeder
+            sim.tick(self.t)
+            for line in sim.outgoing():
+                found = feeder.receive(line, self.t)
+                items = [FeedLine(self.t, text, event) for text, event in found]
+                robot.run.apply(items)
+            feeder.poll(self.t)
+            for line in feeder.outgoing():
+                sim.receive(line)
+        self.fleet.check()
+        self.cells.append(tuple(sim.cell for sim in self.robots))
+
+    def cut(self, number: int) -> None:
+        self.cut_off.add(number)
+        self.fleet.link_status(
+            number, LinkStatus(LinkState.RETRYING, "disconnected, retrying: gone", 0.25)
+        )
+
+    def run(self, until: Callable[[], bool], limit: float = 600.0) -> None:
+        while not until():
+            assert self.t < limit, f"no end after {limit} s: {self.fleet.summary()}"
+            self.step()
+
+    def clashes(self) -> list[str]:
+        """Every step at which two robots stood on one cell, or swapped cells."""
+        found = []
+        for index, now in enumerate(self.cells):
+            placed = [cell for cell in now if cell is not None]
+            if len(set(placed)) < len(placed):
+                found.append(f"step {index}: two robots on one cell {now}")
+            if index:
+                before = self.cells[index - 1]
+                for a in range(len(now)):
+                    for b in range(a + 1, len(now)):
+                        if before[a] is not None and before[a] == now[b] and before[b] == now[a]:
+                            found.append(f"step {index}: robots {a + 1} and {b + 1} swapped")
+        return found
+
+    def restore(self, number: int) -> None:
+        """Bring robot ``number`` back: its link is up again and it drives on."""
+        self.cut_off.discard(number)
+        self.fleet.link_status(number, LinkStatus(LinkState.CONNECTED, "connected"))
