@@ -19,6 +19,7 @@ from pathlib import Path
 
 import pytest
 
+from ccpp_tui.cli import main
 from ccpp_tui.maps.load import load_map
 from tests.helpers import MAPS_DIR
 from tests.robot.helpers import Simulator, reachable
@@ -161,3 +162,25 @@ def test_a_robot_that_reconnects_is_given_cells_again(
     assert robots[1]["covered"] > before, monitor.lines[-30:]
     assert sum(robot["covered"] for robot in robots) == reach
     assert any("robot 2 is back" in line for line in monitor.lines)
+
+
+@pytest.mark.parametrize(
+    ("options", "said"),
+    [
+        (["--no-ui", "--robots", "3", "--port", "loop://"], "--robots: found 3 robots with 1 link"),
+        (["--no-ui", "--start", "1,2", "--start", "3,4"], "--start: found 2 robots with 0 link"),
+        (
+            ["--no-ui", "--robots", "2", *("--port", "loop://") * 3],
+            "--robots: found 2 with 3 links",
+        ),
+        (["--port", "loop://", "--exec", "true"], "found 2 robot links, expected --no-ui"),
+        (["--no-ui", "--port", "loop://", "--exec", " "], "--exec: found an empty command"),
+        (["--no-ui", *("--port", "loop://") * 2, *("--start", "1,2") * 2], "for robots 1 and 2"),
+    ],
+)
+def test_a_fleet_that_cannot_be_is_a_one_line_error(
+    options: list[str], said: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["monitor", str(ROOM), *options]) == 2
+    err = capsys.readouterr().err
+    assert said in err and len(err.strip().splitlines()) == 1, err

@@ -68,18 +68,25 @@ def test_three_robots_cover_the_room_round_two_hidden_obstacles_never_meeting() 
 
 def test_an_obstacle_one_robot_finds_replans_the_others_whose_route_crosses_it() -> None:
     grid, plan = room_fleet()
-    first, third = (list(robot.plan.path) for robot in (plan.robots[0], plan.robots[2]))
-    # A cell robot 1 drives onto early and robot 3 only late, both by plan.
-    cell = next(c for i, c in enumerate(third) if c in first and first.index(c) + 40 < i)
+    paths = [list(robot.plan.path) for robot in plan.robots]
+    # A cell one robot drives onto early and another only late, both by plan.
+    finder, crosser, cell = next(
+        (a, b, c)
+        for a, first in enumerate(paths)
+        for b, later in enumerate(paths)
+        if a != b
+        for i, c in enumerate(later)
+        if c in first[1:] and first.index(c) + 40 < i
+    )
     loop = FleetLoop(grid, plan, [cell])
     loop.run(lambda: finished(loop))
-    finder, crosser = loop.robots[0], loop.robots[2]
-    assert finder.found == [cell]
-    # Robot 3 never drove into it: it was told, and went round.
-    assert cell not in crosser.found and cell not in crosser.trail
-    assert loop.fleet.robot(3).feeder.status.replans >= 1
-    assert loop.fleet.summary()["obstacles"] == [{"cell": list(cell), "robot": 1}]
-    assert loop.fleet.summary()["done"]
+    assert loop.robots[finder].found == [cell]
+    # The other robot never drove into it: it was told, and went round.
+    assert cell not in loop.robots[crosser].found and cell not in loop.robots[crosser].trail
+    assert loop.fleet.robot(crosser + 1).feeder.status.replans >= 1
+    summary = loop.fleet.summary()
+    assert summary["obstacles"] == [{"cell": list(cell), "robot": finder + 1}]
+    assert summary["done"]
     assert loop.clashes() == []
 
 
