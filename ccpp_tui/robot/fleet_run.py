@@ -330,6 +330,9 @@ class FleetRun:
             robot.heard = self.began
             x, y = robot.cell
             self.covered_by[y, x] = robot.number
+        #: the reachable cells nobody has covered, counted as they are (a move's
+        #: check of done is then no pass over the map)
+        self._left_count = int(np.count_nonzero(self._left()))
 
     def robot(self, number: int) -> FleetRobot:
         return self.robots[number - 1]
@@ -394,6 +397,7 @@ class FleetRun:
             for x, y in cells:
                 if not self.covered_by[y, x]:
                     self.covered_by[y, x] = number
+                    self._left_count -= int(self._reachable[y, x])
             robot.cell = cells[-1]
             self._check_done()
 
@@ -414,6 +418,7 @@ class FleetRun:
             self.obstacles.append((cell, number))
             standing = [robot.cell for robot in self.robots]
             self._reachable = reachable_from(self.grid, standing)
+            self._left_count = int(np.count_nonzero(self._left()))
             self._check_done()
             others = [robot for robot in self.robots if robot.number != number]
         for robot in others:
@@ -560,7 +565,7 @@ class FleetRun:
 
     def _check_done(self) -> None:
         """Every cell covered: a robot still on its way has nothing left to do, and stops."""
-        if self.done_at is not None or self._left().any():
+        if self.done_at is not None or self._left_count:
             return
         self.done_at = self.clock()
         nothing = np.zeros(self.grid.blocked.shape, dtype=bool)
