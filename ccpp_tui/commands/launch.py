@@ -28,9 +28,12 @@ def app_from(args: argparse.Namespace) -> CcppApp:
     # The map is read before Textual starts, so a bad file is one line on stderr
     # (an InputError, printed by cli.main with exit status 2), never a broken screen.
     document = MapDocument.open(args.map, import_settings_from(args))
-    if args.start is not None:
+    start = args.start
+    if isinstance(start, list):  # monitor's --start, once a robot: the app watches one
+        start = start[0] if start else None
+    if start is not None:
         # The start the planner and the monitor use, as --start means for every command.
-        document.grid.start = check_start(document.grid, args.start, args.map or "--start")
+        document.grid.start = check_start(document.grid, start, args.map or "--start")
     link = link_options_from(args)
     from ccpp_tui.ui.app import CcppApp
     from ccpp_tui.ui.preferences import default_path
