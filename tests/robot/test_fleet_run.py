@@ -12,14 +12,18 @@ import dataclasses
 
 import numpy as np
 import pytest
+from hypothesis import assume, given
+from hypothesis import strategies as st
 
 from ccpp_tui.fleet import FleetPlan, RobotPlan, choose_starts, divide, plan_fleet
 from ccpp_tui.maps.grid import Cell, Grid
 from ccpp_tui.maps.load import load_map
 from ccpp_tui.planner.registry import plan_with
 from ccpp_tui.robot.fleet_run import RobotState
+from tests.fleet.helpers import component
 from tests.helpers import MAPS_DIR
 from tests.robot.helpers import FleetLoop, reachable
+from tests.strategies import grids
 
 ROOM = MAPS_DIR / "room.txt"
 HIDDEN = [(5, 3), (10, 6)]
@@ -167,4 +171,19 @@ def test_robots_sent_over_each_others_ground_are_held_apart() -> None:
     summary = loop.fleet.summary()
     assert summary["done"] and summary["covered"] == 48
     assert sum(robot["waits"] for robot in summary["robots"]) > 0
+    assert loop.clashes() == []
+
+
+@given(grids(max_side=16), st.data())
+def test_fleets_on_random_maps_cover_every_reachable_cell_never_meeting(
+    grid: Grid, data: st.DataObject
+) -> None:
+    first = data.draw(st.sampled_from(list(grid.free_cells())))
+    reach = component(grid, first)
+    assume(len(reach) >= 4)
+    count = data.draw(st.integers(2, min(4, len(reach) // 2)))
+    plan = plan_fleet(grid, choose_starts(grid, first, count))
+    loop = FleetLoop(grid, plan)
+    loop.run(lambda: finished(loop), limit=300)
+    assert covered_cells(loop) == reach
     assert loop.clashes() == []
