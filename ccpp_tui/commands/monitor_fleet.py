@@ -143,6 +143,7 @@ def run_fleet(
         while not all(ended):
             take_all()
             fleet.check()
+            out.print_all(fleet.take_notes(), keep=True)
             now = time.monotonic()
             if fleet.done and done_at is None:
                 done_at = now

@@ -313,6 +313,7 @@ class FleetRun:
         self.began = self.clock()
         self.done_at: float | None = None
         self.stopping = False
+        self._notes: list[str] = []
         self.robots: list[FleetRobot] = []
         for index, each in enumerate(fleet.robots):
             number = index + 1
@@ -481,14 +482,32 @@ class FleetRun:
         robot.failure = reason
         robot.failed_at = self.clock()
         robot.state = RobotState.FAILED
+        left = int(np.count_nonzero(self._left()))
         if self.done_at is None and self._share_again(f"robot {robot.number} failed"):
             robot.state = RobotState.HANDED_OVER
             self.hand_overs += 1
+            takers = ", ".join(str(other.number) for other in self.robots if other.taking)
+            self._note(
+                f"robot {robot.number} failed ({reason}): {left} cells left, shared"
+                f" out among robots {takers}"
+            )
+        elif self.done_at is None:
+            self._note(f"robot {robot.number} failed ({reason}); no robot can take its cells")
 
     def _come_back(self, robot: FleetRobot) -> None:
         robot.state = RobotState.RUNNING
         robot.failure = None
+        self._note(f"robot {robot.number} is back")
         self._share_again(f"robot {robot.number} is back")
+
+    def _note(self, text: str) -> None:
+        self._notes.append(text)
+
+    def take_notes(self) -> list[str]:
+        """What happened to the fleet since the last call: failures and returns, in order."""
+        with self.lock:
+            notes, self._notes = self._notes, []
+        return notes
 
     def _share_again(self, reason: str, round_robots: bool = False) -> bool:
         """Share the cells left among the robots taking cells; False if nobody got any.

@@ -77,9 +77,12 @@ class Monitor:
         return seen
 
     def finish(self) -> tuple[int, dict[str, object]]:
-        out, _ = self.process.communicate(timeout=120)
+        # Standard error is the reader thread's alone: communicate() would take lines of it.
+        assert self.process.stdout is not None
+        out = self.process.stdout.read()
+        status = self.process.wait(timeout=120)
         self._reader.join(10)
-        return self.process.returncode, json.loads(out.strip().splitlines()[-1])
+        return status, json.loads(out.strip().splitlines()[-1])
 
     def kill(self) -> None:
         if self.process.poll() is None:
@@ -128,6 +131,10 @@ def test_a_robot_killed_a_third_of_the_way_leaves_no_cell_uncovered(
     assert sum(robot["covered"] for robot in robots) == reach
     assert 0 < robots[1]["covered"] < reach // 3
     assert sorted(tuple(found["cell"]) for found in summary["obstacles"]) == HIDDEN
+    assert any(
+        line.startswith("robot 2 failed (disconnected") and "among robots 1, 3" in line
+        for line in monitor.lines
+    ), monitor.lines[-30:]
     # The two others finished the run: their simulators heard DONE answered.
     for sim in (sims[0], sims[2]):
         assert re.search(r"simulate: done at step \d+", sim.finish())
