@@ -207,6 +207,20 @@ def test_the_module_map_lists_every_module() -> None:
     assert documented_map() == module_map(), "run `python tests/test_layout.py` to write it again"
 
 
+#: Modules that may pass :data:`MODULE_LINES`: each one state machine that reads best whole.
+WHOLE_MODULES = {"ccpp_tui.planner.ccost", "ccpp_tui.robot.feeder"}
+MODULE_LINES = 600
+
+
+def test_no_module_mixes_concerns_past_600_lines() -> None:
+    long = {
+        name: lines
+        for name, path in package_modules().items()
+        if (lines := len(path.read_text().splitlines())) > MODULE_LINES
+    }
+    assert set(long) <= WHOLE_MODULES, long
+
+
 def test_no_test_module_imports_another() -> None:
     tests = ROOT / "tests"
     shared = {"helpers", "strategies", "conftest"}

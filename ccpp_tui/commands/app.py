@@ -5,9 +5,9 @@ from __future__ import annotations
 import argparse
 
 from ccpp_tui.commands.launch import run_app
+from ccpp_tui.commands.link_options import add_link_arguments
 from ccpp_tui.commands.options import (
     add_import_arguments,
-    add_link_arguments,
     add_planner_argument,
     cell_argument,
     order_argument,

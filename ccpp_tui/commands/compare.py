@@ -15,11 +15,11 @@ from rich.console import Console
 from rich.progress import Progress
 from rich.table import Table
 
+from ccpp_tui.commands.export_options import check_export_targets
 from ccpp_tui.commands.options import (
     add_import_arguments,
     add_robot_arguments,
     bounded_number,
-    check_export_targets,
     compile_kernels,
     import_settings_from,
     robot_from,

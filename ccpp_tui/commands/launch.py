@@ -8,7 +8,8 @@ from __future__ import annotations
 import argparse
 from typing import TYPE_CHECKING
 
-from ccpp_tui.commands.options import import_settings_from, link_options_from
+from ccpp_tui.commands.link_options import link_options_from
+from ccpp_tui.commands.options import import_settings_from
 from ccpp_tui.maps.document import MapDocument
 from ccpp_tui.maps.load import check_start
 

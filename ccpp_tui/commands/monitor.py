@@ -32,13 +32,12 @@ from typing import TextIO
 
 from ccpp_tui.commands import monitor_fleet
 from ccpp_tui.commands.launch import run_app
+from ccpp_tui.commands.link_options import add_link_arguments, link_options_from
 from ccpp_tui.commands.options import (
-    add_link_arguments,
     add_map_arguments,
     add_planner_argument,
     bounded_number,
     compile_kernels,
-    link_options_from,
     load_with_start,
 )
 from ccpp_tui.errors import InputError

@@ -16,7 +16,8 @@ import time
 from collections.abc import Callable
 from typing import Protocol, TextIO
 
-from ccpp_tui.commands.options import bounded_number, fleet_links_from, load_with_starts
+from ccpp_tui.commands.link_options import fleet_links_from
+from ccpp_tui.commands.options import bounded_number, load_with_starts
 from ccpp_tui.errors import InputError
 from ccpp_tui.fleet import plan_fleet
 from ccpp_tui.robot.feeder import Phase

@@ -8,20 +8,22 @@ import sys
 from rich.console import Console
 from rich.table import Table
 
-from ccpp_tui.commands.options import (
+from ccpp_tui.commands.export_options import (
     add_export_arguments,
+    check_export_targets,
+    check_picture_size,
+    exports_to_stdout,
+    write_exports,
+    write_fleet_exports,
+)
+from ccpp_tui.commands.options import (
     add_map_arguments,
     add_planner_argument,
     add_robot_arguments,
-    check_export_targets,
-    check_picture_size,
     compile_kernels,
-    exports_to_stdout,
     load_with_starts,
     planner_from,
     robot_from,
-    write_exports,
-    write_fleet_exports,
 )
 from ccpp_tui.fleet import FleetPlan, plan_fleet
 from ccpp_tui.floor.route import Route

@@ -48,7 +48,7 @@ def test_a_bad_option_value_is_one_line_naming_the_option_and_its_range(
 
 
 def test_a_robots_file_keeps_its_formats_whole_ending() -> None:
-    from ccpp_tui.commands.options import robot_file
+    from ccpp_tui.commands.export_options import robot_file
     from ccpp_tui.export import FORMATS, format_for_name
 
     waypoints = next(fmt for fmt in FORMATS if fmt.name == "waypoints")

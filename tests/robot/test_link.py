@@ -346,7 +346,7 @@ def test_exec_with_stderr_as_feed_interleaves_whole_lines(fig11: tuple[Grid, Pla
 
 def test_decoders_are_made_fresh_per_feed_and_picked_for_simavr() -> None:
     from ccpp_tui.cli import build_command_parser
-    from ccpp_tui.commands.options import decoder_name, link_spec_from
+    from ccpp_tui.commands.link_options import decoder_name, link_spec_from
     from ccpp_tui.robot.link import load_decoder
     from ccpp_tui.robot.simavr import SimavrDecoder
 

@@ -23,15 +23,10 @@ counted, and shown as ``dropped``; lines a batch holds beyond what the log
 keeps are counted in the log.  The coverage state lives in the panel, not the
 link: a lost device, a reconnect, or a new connection all keep it.
 
-Data goes down, requests come up.  The panel never looks at its screen: the
-map and plan are handed to it, either when it is made (``grid=``, ``plan=``)
-or by :meth:`MonitorPanel.begin_run` (the map screen prepares the run in a job
-when the panel posts :class:`~ccpp_tui.ui.messages.RunWanted`: no run yet, or ``n``).
-Requests for the screen: :class:`~ccpp_tui.ui.messages.KeepObstacles` (add them to the
-edited map), :class:`~ccpp_tui.ui.messages.ExportRest` (write the replanned rest) and
-:class:`~ccpp_tui.ui.messages.MonitorNotice` (a message for the status line).  News:
-:class:`~ccpp_tui.ui.messages.MonitorUpdated` after each batch is drawn and
-:class:`~ccpp_tui.ui.messages.LinkChanged` when the link's state changes.
+Data goes down, requests come up: the map and plan are handed to the panel
+(``grid=``, ``plan=``, or :meth:`MonitorPanel.begin_run` once the screen has
+prepared the run it asked for), and the panel posts its requests and news as
+the messages of :mod:`ccpp_tui.ui.messages`, never looking at its screen.
 """
 
 from __future__ import annotations
@@ -80,6 +75,7 @@ from ccpp_tui.ui.messages import (
     RunWanted,
 )
 from ccpp_tui.ui.modes.monitor_stats import (
+    NOT_CONNECTED,
     SENT,
     Activity,
     mode_hint,
@@ -95,12 +91,9 @@ from ccpp_tui.ui.screens.connect import ConnectDialog
 from ccpp_tui.ui.widgets.legend import MONITOR_SWATCHES, Legend
 from ccpp_tui.ui.widgets.map_view import Layer, MapView
 
-#: lines the log keeps
-LOG_LINES = 1000
+LOG_LINES = 1000  # lines the log keeps
 #: seconds between refreshes of the progress numbers (elapsed, rate, last line)
 STATS_INTERVAL = 0.25
-
-NOT_CONNECTED = "not connected: press c to connect"
 
 
 class MonitorPanel(MapNavigation, Vertical, can_focus=True):
@@ -175,8 +168,6 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
         self.drawn_lines = 0
         #: a thread is applying the inbox to the state (guarded by the inbox's lock)
         self._applying = False
-
-    # -- layout ------------------------------------------------------------
 
     def compose(self) -> ComposeResult:
         view = MapView(id="monitor-map")
@@ -428,8 +419,7 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
         status = message.status
         self.status = status
         label = self.query_one("#monitor-link", Static)
-        # Text, not markup: a message may quote a recording or a device ("[/b]").
-        # A fixed height: no relayout.
+        # Text, not markup: a message may quote a device ("[/b]"); a fixed height: no relayout.
         label.update(Text(visible(status.message)), layout=False)
         label.set_class(status.state is LinkState.CONNECTED, "-connected")
         label.set_class(status.state in (LinkState.RETRYING, LinkState.DISCONNECTED), "-trouble")

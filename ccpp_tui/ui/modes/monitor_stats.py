@@ -31,6 +31,8 @@ SENT = {
 HINT = "Monitor mode: c connects to the robot, ? lists every key"
 DISCONNECTED_HINT = "Monitor mode: disconnected; r reconnects, c connects to another port"
 
+#: the link label before anything is connected
+NOT_CONNECTED = "not connected: press c to connect"
 #: at least this many reported cells before "most are off plan" is said
 OFF_PLAN_MIN = 10
 

@@ -14,12 +14,10 @@ Public API::
     view.undo_move(move)                  # after move = planner.step_back()
     view.sync_planner()                   # after planner.reset(), run(), or many steps at once
     view.set_preview(cells)               # shape-tool preview; () clears
-    view.set_layer(Layer.REPORTED, cells) # replace a Monitor layer: REPORTED, OFF_PLAN,
-    view.add_to_layer(Layer.REPORTED, c)  #   DISCOVERED (or PREVIEW); cells or a bool mask
+    view.set_layer(Layer.REPORTED, cells), view.add_to_layer(...)  # a Monitor layer: cells/mask
     view.set_planned(path)                # a plan drawn as an overlay of arrows; None clears
     view.set_robot(cell, heading="N")     # the robot's reported cell; set_robot(None) clears
-    view.zoom, view.zoom_in(), view.zoom_out()   # 0: 1 char, 1: 2 chars, 2 (COST_ZOOM): C-costs,
-                                          # 3 (OVERVIEW_ZOOM): the whole map, a glyph a block
+    view.zoom, view.zoom_in(), view.zoom_out()   # 1 char, 2 chars, C-costs, the whole map
     view.cursor, view.move_cursor(dx, dy), view.cursor = (x, y)   # scrolls it into view
     view.scroll_to_cell(cell, jump=True)  # follow the robot: centre it when it leaves the view
     view.cell_at(offset)                  # a content offset -> the cell under it, or None
@@ -527,8 +525,6 @@ class MapView(CellMouse, can_focus=True, inherit_bindings=False):
                 names, self.get_component_rich_style
             )
         return style
-
-    # -- refreshing --------------------------------------------------------
 
     def _require_grid(self) -> Grid:
         if self._grid is None:
