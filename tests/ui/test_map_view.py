@@ -9,7 +9,7 @@ from textual.app import App, ComposeResult
 from ccpp_tui.maps.grid import Grid
 from ccpp_tui.maps.load import load_map
 from ccpp_tui.planner.ccost import CCostPlanner
-from ccpp_tui.ui.widgets.legend import PLAN_KEYS, Legend
+from ccpp_tui.ui.widgets.legend import PLAN_SWATCHES, Legend
 from ccpp_tui.ui.widgets.map_view import COST_ZOOM, ZOOM_WIDTHS, Layer, MapView
 from tests.helpers import MAPS_DIR
 from tests.ui.helpers import MapApp, screen_lines
@@ -78,7 +78,7 @@ class LegendApp(App[None]):
     def compose(self) -> ComposeResult:
         view = MapView(fig11())
         yield view
-        yield Legend(view, PLAN_KEYS)
+        yield Legend(view, PLAN_SWATCHES)
 
 
 async def test_legend_lists_the_mode_entries_in_the_maps_colours() -> None:
