@@ -14,6 +14,7 @@ from ccpp_tui.maps.grid import Grid
 from ccpp_tui.maps.load import load_map
 from ccpp_tui.planner import Plan
 from ccpp_tui.planner.ccost import plan_coverage
+from ccpp_tui.planner.kernels import compile_all
 from tests.helpers import MAPS_DIR, REPO
 from tests.robot.helpers import FakeArduino
 
@@ -33,6 +34,18 @@ def movingai_dir() -> Path | None:
     default = REPO.parent / "shared" / "bench-maps" / "movingai"
     candidate = Path(os.environ.get("CCPP_MOVINGAI_DIR", default))
     return candidate if candidate.is_dir() else None
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _compiled_kernels() -> None:
+    """The planner kernels compiled (or loaded) once, before any test runs a command.
+
+    A fresh checkout's first command compiles them: that costs some 25 s and,
+    while LLVM works, more memory than a run ever takes, so the tests that time
+    a command or bound its memory measure the run, not the first compile.  The
+    test of the first compile itself uses a cache of its own.
+    """
+    compile_all()
 
 
 @pytest.fixture(autouse=True)
