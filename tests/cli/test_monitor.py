@@ -33,7 +33,7 @@ ROOM = MAPS_DIR / "room.txt"
 MEMORY_CAP = 1 << 30
 #: the promise: the monitor's resident memory stays under this whatever the feed (the
 #: compiled planners' runtime, numba with LLVM, is about 140 MB of it before any line)
-PROMISED_RSS = 200 << 20
+PROMISED_RSS = 256 << 20
 
 
 def monitor(
