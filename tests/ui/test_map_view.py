@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from itertools import pairwise
 
+import numpy as np
 from textual.app import App, ComposeResult
 
 from ccpp_tui.maps.grid import Grid
@@ -328,3 +329,49 @@ async def test_monitor_overlays() -> None:
         view.zoom = 1
         assert view.cell_look((1, 0))[0] == "· "
         assert view.layer_cells(Layer.REPORTED).sum() == 2
+
+
+async def test_a_fleet_draws_each_robots_ground_cover_and_marker_in_its_colour() -> None:
+    grid = Grid.from_rows(["......", "......", "#....."])
+    async with MapApp(grid).run_test(size=(30, 8)) as pilot:
+        view = pilot.app.query_one(MapView)
+        view.zoom = 1
+        free = view.cell_look((5, 2))[1]
+        owners = np.zeros((3, 6), dtype=np.int32)
+        owners[:, :3] = 1
+        owners[:, 3:] = 2
+        owners[2, 0] = 9  # robot 9 shares robot 1's colour
+        view.set_owners(owners)
+        view.set_layer(Layer.COVERED, [(1, 1), (4, 1), (1, 0)])
+        view.set_robots([((2, 1), "N"), ((3, 1), None)])
+        ground_1, ground_2 = view.cell_look((1, 2))[1], view.cell_look((4, 2))[1]
+        covered_1, covered_2 = view.cell_look((1, 1))[1], view.cell_look((4, 1))[1]
+        assert len({free.bgcolor, ground_1.bgcolor, ground_2.bgcolor}) == 3
+        assert len({ground_1.bgcolor, covered_1.bgcolor, covered_2.bgcolor}) == 3
+        assert view.cell_look((0, 2))[1].bgcolor == ground_1.bgcolor
+        assert view.cell_look((1, 0))[1].bgcolor == covered_1.bgcolor
+        # An obstacle keeps its look on anyone's ground.
+        obstacle = view.get_component_rich_style("map-view--obstacle")
+        assert view.cell_look((0, 0))[1].bgcolor == obstacle.bgcolor
+        marker_1, marker_2 = view.cell_look((2, 1)), view.cell_look((3, 1))
+        assert (marker_1[0], marker_2[0]) == ("▲ ", "● ")
+        # Robot 2's marker on robot 1's ground is robot 2's colour.
+        owners[1, 3] = 1
+        view.set_owners(owners)
+        assert view.cell_look((3, 1))[1].bgcolor == marker_2[1].bgcolor
+        assert marker_1[1].bgcolor not in {marker_2[1].bgcolor, covered_1.bgcolor}
+        view.set_owners(None)
+        view.set_robots(())
+        assert view.cell_look((1, 2))[1] == free
+        assert view.cell_look((2, 1))[0] == "· "
+        legend = Legend(view, keys=PLAN_SWATCHES)
+        await pilot.app.mount(legend)
+        legend.robots = 10
+        await pilot.pause()
+        lines = legend.render().plain.splitlines()
+        assert "robot" not in [line[3:] for line in lines]
+        assert [line[3:] for line in lines if "robot" in line] == [
+            "robots 1, 9",
+            "robots 2, 10",
+            *(f"robot {number}" for number in range(3, 9)),
+        ]

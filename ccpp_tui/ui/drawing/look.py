@@ -21,6 +21,7 @@ class Layer(IntFlag):
     REPORTED = 2  # cells the robot reported covered
     OFF_PLAN = 4  # reported cells that are not on the plan, or out of order
     DISCOVERED = 8  # obstacles the robot found that the map did not have
+    COVERED = 16  # cells covered with no planner drawn (a fleet's robots, stepped or watched)
 
 
 HEADINGS = {"N": NORTH, "S": SOUTH, "E": EAST, "W": WEST}
@@ -33,13 +34,36 @@ EXIT_SHIFT = 3  # 3 bits: trail direction out of the cell
 REVISIT = 1 << 6
 BACKTRACK = 1 << 7
 PLANNED_SHIFT = 8  # 3 bits: planned direction, or ON_PLAN for the plan's last cell
-LAYER_SHIFT = 11  # 4 bits: Layer
-ROBOT_SHIFT = 15  # 3 bits: 0 none, else 1 + heading
-CURSOR = 1 << 18
-COST_SHIFT = 19  # 4 bits: C-cost 0-8, INFINITE, or NO_COST
+LAYER_SHIFT = 11  # 5 bits: Layer
+ROBOT_SHIFT = 16  # 3 bits: 0 none, else 1 + heading
+CURSOR = 1 << 19
+COST_SHIFT = 20  # 4 bits: C-cost 0-8, INFINITE, or NO_COST
+TEAM_SHIFT = 24  # 4 bits: 0 no robot's, else the team colour 1-TEAMS (see team_of)
 ON_PLAN = 5
 INFINITE = 9
 NO_COST = 15
+
+#: how many robot colours there are; robot k takes colour team_of(k), so they repeat after 8
+TEAMS = 8
+# Okabe and Ito's colour-blind-safe palette (with a grey for the eighth): its
+# colours stay apart for the common colour blindnesses, and each is mid-bright
+# enough to tint the surface of a dark theme and of a light one alike.
+_TEAM_COLOURS = (
+    "#E69F00",
+    "#56B4E9",
+    "#009E73",
+    "#F0E442",
+    "#0072B2",
+    "#D55E00",
+    "#CC79A7",
+    "#999999",
+)
+
+
+def team_of(robot: int) -> int:
+    """The colour (1 to TEAMS) robot number ``robot`` (1-based) is drawn in."""
+    return (robot - 1) % TEAMS + 1
+
 
 _ARROWS = {NORTH: "↑", SOUTH: "↓", EAST: "→", WEST: "←"}
 _DOUBLE_ARROWS = {NORTH: "⇑", SOUTH: "⇓", EAST: "⇒", WEST: "⇐"}
@@ -74,21 +98,41 @@ SWATCHES = (
 )
 
 
+def robot_swatches(count: int) -> tuple[Swatch, ...]:
+    """Legend entries for a fleet of ``count`` robots: each one's marker on its covered ground.
+
+    Keys are ``robot-1``, ``robot-2``, ...; past TEAMS robots the colours repeat,
+    so the legend names the robots that share one.
+    """
+    swatches = []
+    for team in range(1, min(count, TEAMS) + 1):
+        robots = ", ".join(str(robot) for robot in range(team, count + 1, TEAMS))
+        code = COVERED | (1 + EAST) << ROBOT_SHIFT | team << TEAM_SHIFT
+        label = f"robot{'s' if ',' in robots else ''} {robots}"
+        swatches.append(Swatch(f"robot-{team}", label, code))
+    return tuple(swatches)
+
+
 def look_of(code: int, width: int) -> tuple[str, tuple[str, ...]]:
     """The text (``width`` characters) of a look code, and its classes in layer order."""
     obstacle = code & OBSTACLE
-    layers = (code >> LAYER_SHIFT) & 0xF
+    layers = (code >> LAYER_SHIFT) & 0x1F
     exit_dir = (code >> EXIT_SHIFT) & 7
     planned = (code >> PLANNED_SHIFT) & 7
     robot = (code >> ROBOT_SHIFT) & 7
     cost = (code >> COST_SHIFT) & 0xF
+    team = (code >> TEAM_SHIFT) & 0xF
     names = ["map-view--obstacle" if obstacle else "map-view--free"]
     if layers & Layer.DISCOVERED:
         names.append("map-view--discovered")
-    if code & COVERED:
+    covered = code & COVERED or layers & (Layer.COVERED | Layer.REPORTED)
+    if code & COVERED or layers & Layer.COVERED:
         names.append("map-view--covered")
     if layers & Layer.REPORTED:
         names.append("map-view--reported")
+    if team and not obstacle:
+        # A robot's ground, light; what it covered, strong.
+        names.append(f"map-view--team-{team}{'-covered' if covered else ''}")
     if layers & Layer.OFF_PLAN:
         names.append("map-view--off-plan")
     if code & START:
@@ -115,7 +159,7 @@ def look_of(code: int, width: int) -> tuple[str, tuple[str, ...]]:
     if layers & Layer.PREVIEW:
         names.append("map-view--preview")
     if robot:
-        names.append("map-view--robot")
+        names.append(f"map-view--team-{team}-robot" if team else "map-view--robot")
     if code & CURSOR:
         names.append("map-view--cursor")
     start = "S" if code & START else ""
@@ -148,6 +192,11 @@ COMPONENT_CLASSES = frozenset(
         "map-view--reported",
         "map-view--off-plan",
         "map-view--discovered",
+        *(
+            f"map-view--team-{team}{look}"
+            for team in range(1, TEAMS + 1)
+            for look in ("", "-covered", "-robot")
+        ),
     }
 )
 
@@ -170,4 +219,12 @@ MapView > .map-view--planned { color: $primary-lighten-2; }
 MapView > .map-view--reported { color: $text; background: $success-darken-1; }
 MapView > .map-view--off-plan { color: $text; background: $error-muted; }
 MapView > .map-view--discovered { color: $text; background: $error; text-style: bold; }
-"""
+""" + "".join(
+    # Alpha blends each colour into the theme's surface: a tint for a robot's
+    # ground, most of the colour for what it covered, all of it for the robot.
+    f"MapView > .map-view--team-{team} {{ background: {colour} 22%; }}\n"
+    f"MapView > .map-view--team-{team}-covered {{ color: $text; background: {colour} 62%; }}\n"
+    f"MapView > .map-view--team-{team}-robot"
+    f" {{ color: $text; background: {colour}; text-style: bold; }}\n"
+    for team, colour in enumerate(_TEAM_COLOURS, start=1)
+)

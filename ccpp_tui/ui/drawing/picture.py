@@ -1,14 +1,15 @@
 """What each cell of the map view shows: a row of look codes, and the cells' styles (no widget).
 
 :func:`row_codes` combines the map, the planner's coverage, the trail, a
-planned path, the overlay layers, the C-costs, the robot and the cursor into
+planned path, the overlay layers, the C-costs, the robots (one, or a fleet's,
+each in its colour) and the cursor into
 one look code per cell (the bits in :mod:`~ccpp_tui.ui.drawing.look`);
 :func:`layered_style` turns a code's component classes into one Rich style.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable
+from collections.abc import Callable
 
 import numpy as np
 from rich.segment import Segment
@@ -31,7 +32,11 @@ from ccpp_tui.ui.drawing.look import (
     REVISIT,
     ROBOT_SHIFT,
     START,
+    TEAM_SHIFT,
+    TEAMS,
+    team_of,
 )
+from ccpp_tui.ui.drawing.overlays import Marker, Overlays
 from ccpp_tui.ui.drawing.trail import Trail
 
 
@@ -43,15 +48,15 @@ def row_codes(
     planner: Planner | None,
     trail: Trail | None,
     planned: Trail | None,
-    layers: np.ndarray,
+    overlays: Overlays,
     costs: np.ndarray | None,
-    robot: tuple[Cell, int] | None,
+    robot: Marker | None,
     cursor: Cell,
 ) -> np.ndarray:
     """The look codes of row ``y`` from ``x0`` to ``x1``, vectorised.
 
     ``costs``: the row's C-cost codes at the cost zoom (else None); ``robot``:
-    its cell and heading code.
+    the one robot's marker drawn (a fleet's are in ``overlays``).
     """
     blocked = grid.blocked[y, x0:x1]
     codes = blocked.astype(np.uint32)
@@ -69,13 +74,22 @@ def row_codes(
         exits = planned.exits[y, x0:x1].astype(np.uint32)
         on_plan = (exits == 0) & (planned.visits[y, x0:x1] > 0)
         codes |= np.where(on_plan, ON_PLAN, exits) << PLANNED_SHIFT
-    codes |= layers[y, x0:x1].astype(np.uint32) << LAYER_SHIFT
+    codes |= overlays.layers[y, x0:x1].astype(np.uint32) << LAYER_SHIFT
     if costs is not None:
         codes |= costs << COST_SHIFT
+    if overlays.owners is not None:
+        row = overlays.owners[y, x0:x1]
+        teams = np.where(row > 0, (row.astype(np.int64) - 1) % TEAMS + 1, 0)
+        codes |= teams.astype(np.uint32) << TEAM_SHIFT
     if robot is not None:
         (rx, ry), heading = robot
         if ry == y and x0 <= rx < x1:
             codes[rx - x0] |= (1 + heading) << ROBOT_SHIFT
+    for number, ((rx, ry), heading) in enumerate(overlays.robots, start=1):
+        if ry == y and x0 <= rx < x1:
+            # The marker takes its robot's colour, whoever's ground it is on.
+            kept = codes[rx - x0] & ~np.uint32(0xF << TEAM_SHIFT | 7 << ROBOT_SHIFT)
+            codes[rx - x0] = kept | (1 + heading) << ROBOT_SHIFT | team_of(number) << TEAM_SHIFT
     cx, cy = cursor
     if cy == y and x0 <= cx < x1:
         codes[cx - x0] |= CURSOR
@@ -162,19 +176,6 @@ def layered_style(names: tuple[str, ...], style_of: Callable[..., Style]) -> Sty
             strike=partial.strike,
         )
     return style
-
-
-def mask_of(grid: Grid, cells: Iterable[Cell] | np.ndarray) -> np.ndarray:
-    """A (height, width) bool mask of ``cells`` (or ``cells`` itself, if it is one)."""
-    if isinstance(cells, np.ndarray) and cells.dtype == bool:
-        if cells.shape != (grid.height, grid.width):
-            raise ValueError(f"mask shape {cells.shape} is not the map's")
-        return cells
-    mask = np.zeros((grid.height, grid.width), dtype=bool)
-    for x, y in cells:
-        if grid.in_bounds(x, y):
-            mask[y, x] = True
-    return mask
 
 
 def line_cells(source: Cell, target: Cell) -> list[Cell]:

@@ -5,6 +5,7 @@ legend always matches the map, whatever the theme or the app's ``.tcss``::
 
     legend = Legend(map_view, keys=EDIT_KEYS)   # or Legend(map_view) for all entries
     legend.keys = PLAN_KEYS                     # switch the subset with the mode
+    legend.robots = 3                           # a fleet: one entry per robot's colour
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from rich.text import Text
 from textual.reactive import reactive
 from textual.widget import Widget
 
+from ccpp_tui.ui.drawing.look import Swatch, robot_swatches
 from ccpp_tui.ui.widgets.map_view import SWATCHES, MapView
 
 #: the entries worth showing in each mode
@@ -45,6 +47,8 @@ class Legend(Widget):
     """
 
     keys: reactive[tuple[str, ...]] = reactive(ALL_SWATCHES, layout=True)
+    #: a fleet's size: above 1, the one robot's entry gives way to one per robot's colour
+    robots: reactive[int] = reactive(1, layout=True)
 
     def __init__(
         self,
@@ -65,7 +69,12 @@ class Legend(Widget):
     def render(self) -> Text:
         text = Text(no_wrap=True, end="")
         wanted = set(self.keys)
-        for swatch in SWATCHES:
+        swatches: tuple[Swatch, ...] = SWATCHES
+        if self.robots > 1 and "robot" in wanted:
+            swatches = tuple(swatch for swatch in SWATCHES if swatch.key != "robot")
+            swatches += robot_swatches(self.robots)
+            wanted |= {swatch.key for swatch in swatches}
+        for swatch in swatches:
             if swatch.key in wanted:
                 sample, style = self.map_view.swatch(swatch)
                 if text:

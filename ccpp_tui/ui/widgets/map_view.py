@@ -17,6 +17,8 @@ Public API::
     view.set_layer(Layer.REPORTED, cells), view.add_to_layer(...)  # a Monitor layer: cells/mask
     view.set_planned(path)                # a plan drawn as an overlay of arrows; None clears
     view.set_robot(cell, heading="N")     # the robot's reported cell; set_robot(None) clears
+    view.set_owners(owners)               # a fleet: each cell's robot (ints, 0 none); None clears
+    view.set_robots([(cell, "N"), ...])   # a fleet's markers, robot i + 1 at index i; () clears
     view.zoom, view.zoom_in(), view.zoom_out()   # 1 char, 2 chars, C-costs, the whole map
     view.cursor, view.move_cursor(dx, dy), view.cursor = (x, y)   # scrolls it into view
     view.scroll_to_cell(cell, jump=True)  # follow the robot: centre it when it leaves the view
@@ -59,14 +61,14 @@ from ccpp_tui.planner.base import Planner
 from ccpp_tui.ui.drawing import overview, picture
 from ccpp_tui.ui.drawing.look import (
     COMPONENT_CLASSES,
-    HEADINGS,
     MAP_VIEW_CSS,
     SWATCHES,
     Layer,
     Swatch,
     look_of,
 )
-from ccpp_tui.ui.drawing.trail import NONE, Trail
+from ccpp_tui.ui.drawing.overlays import Marker, Overlays, marker
+from ccpp_tui.ui.drawing.trail import Trail
 from ccpp_tui.ui.widgets.cell_mouse import CellMouse
 
 __all__ = ["COST_ZOOM", "OVERVIEW_ZOOM", "SWATCHES", "ZOOM_WIDTHS", "Layer", "MapView", "Swatch"]
@@ -110,8 +112,7 @@ class MapView(CellMouse, can_focus=True, inherit_bindings=False):
         self._planner_costs = True
         self._trail: Trail | None = None
         self._planned: Trail | None = None
-        self._robot: tuple[Cell, int] | None = None
-        self._layers = np.zeros((0, 0), dtype=np.uint8)
+        self._overlays = Overlays(0, 0)
         # Strips are keyed on what a row shows: its version (bumped by every
         # change to a cell of it), the columns, the scroll and the epoch
         # (bumped when the zoom or the styles change).
@@ -165,8 +166,7 @@ class MapView(CellMouse, can_focus=True, inherit_bindings=False):
         self._initial_costs = None
         if old is None or old.size != grid.size:
             self._planner = self._trail = self._planned = None
-            self._robot = None
-            self._layers = np.zeros((grid.height, grid.width), dtype=np.uint8)
+            self._overlays = Overlays(grid.width, grid.height)
             self._row_version = [0] * grid.height
             cursor = (grid.effective_start or (0, 0)) if old is None else self.cursor
             self.set_reactive(MapView.cursor, self.validate_cursor(cursor))
@@ -242,27 +242,16 @@ class MapView(CellMouse, can_focus=True, inherit_bindings=False):
 
     def set_layer(self, layer: Layer, cells: Iterable[Cell] | np.ndarray) -> None:
         """Make ``layer`` exactly ``cells`` (cells, or a (height, width) bool mask)."""
-        mask = self._mask_of(cells)
-        old = (self._layers & layer) != 0
-        rows = np.flatnonzero((old != mask).any(axis=1))
-        self._layers &= ~np.uint8(layer)
-        self._layers[mask] |= np.uint8(layer)
-        self._touch_rows(rows.tolist())
+        self._touch_rows(self._overlays.set_layer(layer, cells))
 
     def add_to_layer(self, layer: Layer, cells: Iterable[Cell] | np.ndarray) -> None:
         """Add ``cells`` (cells, or an (n, 2) array of x, y) to ``layer``; numpy throughout."""
-        grid = self._require_grid()
         xy = np.asarray(cells if isinstance(cells, np.ndarray) else list(cells), dtype=np.intp)
-        xy = xy.reshape(-1, 2)
-        xs, ys = xy[:, 0], xy[:, 1]
-        inside = (xs >= 0) & (xs < grid.width) & (ys >= 0) & (ys < grid.height)
-        xs, ys = xs[inside], ys[inside]
-        self._layers[ys, xs] |= np.uint8(layer)
-        self._touch_rows(np.unique(ys).tolist())
+        self._touch_rows(self._overlays.add_to_layer(layer, xy.reshape(-1, 2)))
 
     def layer_cells(self, layer: Layer) -> np.ndarray:
         """The (height, width) bool mask of ``layer``."""
-        mask: np.ndarray = (self._layers & layer) != 0
+        mask: np.ndarray = (self._overlays.layers & layer) != 0
         return mask
 
     def set_planned(self, path: Sequence[Cell] | np.ndarray | Trail | None) -> None:
@@ -279,13 +268,28 @@ class MapView(CellMouse, can_focus=True, inherit_bindings=False):
 
         This wins over the planner's position; ``set_robot(None)`` clears it.
         """
-        rows = set()
-        if self._robot is not None:
-            rows.add(self._robot[0][1])
-        self._robot = None if cell is None else (cell, HEADINGS.get((heading or "").upper(), NONE))
-        if cell is not None:
-            rows.add(cell[1])
-        self._touch_rows(rows)
+        self._touch_rows(self._overlays.set_robot(None if cell is None else marker(cell, heading)))
+
+    def set_owners(self, owners: np.ndarray | None) -> None:
+        """Draw each cell in the colour of its robot: ``owners`` is a (height, width)
+        int array of robot numbers (1-based; 0 for nobody's cell), ``None`` clears.
+
+        A robot's uncovered ground is tinted, what is covered there (by the
+        planner, the :attr:`Layer.COVERED` or the reported layer) is drawn
+        strong: a fleet plan's territories, or who covered what in a run.
+        """
+        self._require_grid()
+        rows = self._overlays.set_owners(owners)
+        if rows is None:
+            self._refresh_all()
+        else:
+            self._touch_rows(rows)
+
+    def set_robots(self, robots: Sequence[tuple[Cell, str | None]]) -> None:
+        """Show a fleet's robots: robot ``i + 1`` on ``robots[i]``'s cell, facing its
+        heading (N, S, E, W or None), each marker in its robot's colour; ``()`` clears."""
+        markers = [marker(cell, heading) for cell, heading in robots]
+        self._touch_rows(self._overlays.set_robots(markers))
 
     # -- cursor and zoom ---------------------------------------------------
 
@@ -444,7 +448,7 @@ class MapView(CellMouse, can_focus=True, inherit_bindings=False):
         if strip is None and y1 <= 0:
             strip = Strip.blank(width, blank)
         elif strip is None:
-            shown = (self._trail, self._planned, self._layers, self._robot_shown(), self.cursor)
+            shown = (self._trail, self._planned, self._overlays, self._robot_shown(), self.cursor)
             codes = overview.block_row_codes(grid, b, r, *shown)[scroll_x : scroll_x + width]
             strip = self._codes_strip(codes).extend_cell_length(width, blank).crop(0, width)
             self._strips[key] = strip
@@ -487,18 +491,18 @@ class MapView(CellMouse, can_focus=True, inherit_bindings=False):
             self._planner,
             self._trail,
             self._planned,
-            self._layers,
+            self._overlays,
             costs,
             robot,
             self.cursor,
         )
 
-    def _robot_shown(self) -> tuple[Cell, int] | None:
+    def _robot_shown(self) -> Marker | None:
         """The robot drawn: the reported one, else the planner's position."""
-        trail = self._trail
-        if self._robot is None and trail is not None and trail.position is not None:
+        trail, robot = self._trail, self._overlays.robot
+        if robot is None and trail is not None and trail.position is not None:
             return trail.position, trail.heading
-        return self._robot
+        return robot
 
     def _row_costs(self, y: int, x0: int, x1: int) -> np.ndarray:
         """The C-cost codes the cost zoom shows on row ``y``: initial, the planner's, or none."""
@@ -594,6 +598,3 @@ class MapView(CellMouse, can_focus=True, inherit_bindings=False):
         lines = sorted(line for line in (top - row for row in rows) if 0 <= line < height)
         for first, count in picture.line_runs(lines):
             self.refresh(Region(0, first, width, count))
-
-    def _mask_of(self, cells: Iterable[Cell] | np.ndarray) -> np.ndarray:
-        return picture.mask_of(self._require_grid(), cells)
