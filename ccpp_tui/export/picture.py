@@ -99,18 +99,7 @@ def render_plan(
     passes and the real floor under the cells: swept by the tool along the
     whole path, missed, or blocked.
     """
-    from PIL import Image, ImageDraw
-
-    if grid.size != (plan.width, plan.height):
-        raise ValueError(
-            f"plan is for a {plan.width}x{plan.height} map, the grid is {grid.width}x{grid.height}"
-        )
-    scale = px_per_cell or auto_px_per_cell(grid.width, grid.height)
-    check_px_per_cell(grid, scale)
-    map_w, map_h = grid.width * scale, grid.height * scale
-    font_size = max(13, min(64, round(max(map_w, 480) / 42)))
-    font = _font(font_size)
-    margin = max(10, font_size)
+    scale = _scale_for(grid, (plan.width, plan.height), px_per_cell)
     cells = plan.xy
     backtracking = np.frombuffer(plan.codes, dtype=np.uint8) >= BACK_REVISIT
     floor = None if route is None else route.frame.floor
@@ -120,35 +109,23 @@ def render_plan(
     legend = _legend_lines(plan, title, frame, None if swept is None or floor is None else (
         np.count_nonzero(swept & floor.passable) / max(1, floor.free_pixels)
     ))  # fmt: skip
-    line_h = round(font_size * 1.35)
-    probe = ImageDraw.Draw(Image.new("RGB", (1, 1)))
-    content_w = max([map_w] + [_text_w(probe, line, font) for line in legend])
     kinds = _SWATCHES + (_FLOOR_SWATCHES if swept is not None else ())
-    swatches = _swatch_layout(probe, font, font_size, line_h, content_w, kinds)
-    swatch_rows = 1 + max(row for row, _, _, _ in swatches)
-    legend_h = line_h * (len(legend) + swatch_rows) + margin // 2
-    canvas = Image.new("RGB", (content_w + 2 * margin, map_h + legend_h + 2 * margin), WHITE)
+    sheet = _Sheet(grid, scale, legend, kinds)
     cell_image = _cell_raster(plan, grid, backtracking, scale)
-    if route is not None and swept is not None and map_w * map_h <= _FLOOR_PIXELS:
+    if route is not None and swept is not None and sheet.map_w * sheet.map_h <= _FLOOR_PIXELS:
         _paint_floor(cell_image, route, swept, grid.height, scale)
-    canvas.paste(Image.fromarray(cell_image), (margin, margin))
-    draw = ImageDraw.Draw(canvas)
-    draw.rectangle(
-        (margin - 1, margin - 1, margin + map_w, margin + map_h), outline=OBSTACLE, width=1
-    )
+    draw = sheet.paste_map(cell_image)
+    margin = sheet.margin
     centres = _centres(cells, grid.height, scale, margin)
     if scale >= 3:
         _draw_path(draw, centres, backtracking, max(1, round(scale / 6)), joint=scale >= 12)
     if route is not None:
         _draw_edge_passes(draw, route, grid.height, scale, margin, max(1, round(scale / 6)))
-    marker = max(scale * 0.36, max(map_w, map_h) / 120, 4.0)
-    _draw_arrows(draw, centres, backtracking, scale, marker)
-    _draw_ends(draw, centres, marker)
+    _draw_arrows(draw, centres, backtracking, scale, sheet.marker)
+    _draw_ends(draw, centres, sheet.marker)
     if scale >= 24 and len(cells) <= 400:
         _number_first_visits(draw, cells, grid.height, scale, margin)
-    top = margin + map_h + margin // 2
-    _draw_legend(draw, legend, swatches, font, font_size, line_h, margin, top)
-    return canvas
+    return sheet.finish()
 
 
 def picture_bytes(
@@ -161,10 +138,9 @@ def picture_bytes(
     route: Route | None = None,
 ) -> bytes:
     """:func:`render_plan` encoded as PNG."""
-    image = render_plan(plan, grid, title=title, px_per_cell=px_per_cell, frame=frame, route=route)
-    out = io.BytesIO()
-    image.save(out, format="PNG", optimize=False, compress_level=6)
-    return out.getvalue()
+    return _png(
+        render_plan(plan, grid, title=title, px_per_cell=px_per_cell, frame=frame, route=route)
+    )
 
 
 def write_plan_png(
@@ -195,21 +171,8 @@ def render_fleet(
     Each robot's start is its colour's disc, its end a square; the legend
     gives every robot's colour, cells and drive time, and the makespan.
     """
-    from PIL import Image, ImageDraw
-
-    if grid.size != (fleet.width, fleet.height):
-        raise ValueError(
-            f"plan is for a {fleet.width}x{fleet.height} map, the grid is"
-            f" {grid.width}x{grid.height}"
-        )
-    scale = px_per_cell or auto_px_per_cell(grid.width, grid.height)
-    check_px_per_cell(grid, scale)
-    map_w, map_h = grid.width * scale, grid.height * scale
-    font_size = max(13, min(64, round(max(map_w, 480) / 42)))
-    font = _font(font_size)
-    margin = max(10, font_size)
+    scale = _scale_for(grid, (fleet.width, fleet.height), px_per_cell)
     colours = [robot_colour(robot.number) for robot in fleet.robots]
-    legend = _fleet_legend_lines(fleet, title, frame)
     items = [
         (
             f"robot {robot.number}: {robot.territory_cells:,} cells, {robot.drive_seconds:,.0f} s",
@@ -217,26 +180,16 @@ def render_fleet(
         )
         for robot, colour in zip(fleet.robots, colours, strict=True)
     ]
-    line_h = round(font_size * 1.35)
-    probe = ImageDraw.Draw(Image.new("RGB", (1, 1)))
-    content_w = max([map_w] + [_text_w(probe, line, font) for line in legend])
-    swatches = _swatch_layout(probe, font, font_size, line_h, content_w, items)
-    swatch_rows = 1 + max(row for row, _, _, _ in swatches)
-    legend_h = line_h * (len(legend) + swatch_rows) + margin // 2
-    canvas = Image.new("RGB", (content_w + 2 * margin, map_h + legend_h + 2 * margin), WHITE)
+    sheet = _Sheet(grid, scale, _fleet_legend_lines(fleet, title, frame), items)
     tint = np.empty((grid.height, grid.width, 3), dtype=np.uint8)
     tint[:] = UNREACHABLE
     for robot, colour in zip(fleet.robots, colours, strict=True):
         tint[fleet.territories == robot.number] = _tinted(colour)
     tint[grid.blocked] = OBSTACLE
-    canvas.paste(Image.fromarray(_scaled(tint, grid, scale)), (margin, margin))
-    draw = ImageDraw.Draw(canvas)
-    draw.rectangle(
-        (margin - 1, margin - 1, margin + map_w, margin + map_h), outline=OBSTACLE, width=1
-    )
-    marker = max(scale * 0.36, max(map_w, map_h) / 120, 4.0)
+    draw = sheet.paste_map(_scaled(tint, grid, scale))
+    marker = sheet.marker
     for robot, colour in zip(fleet.robots, colours, strict=True):
-        centres = _centres(robot.plan.xy, grid.height, scale, margin)
+        centres = _centres(robot.plan.xy, grid.height, scale, sheet.margin)
         # Below 3 pixels a cell a line would fill it: the tint shows the robot's cells.
         if scale >= 3 and len(centres) > 1:
             _draw_polyline(draw, centres, colour, max(1, round(scale / 6)), joint=scale >= 12)
@@ -251,9 +204,7 @@ def render_fleet(
             outline=WHITE,
             width=2,
         )
-    top = margin + map_h + margin // 2
-    _draw_legend(draw, legend, swatches, font, font_size, line_h, margin, top)
-    return canvas
+    return sheet.finish()
 
 
 def write_fleet_png(
@@ -267,9 +218,96 @@ def write_fleet_png(
 ) -> None:
     """Write :func:`render_fleet` to ``path`` as PNG, atomically."""
     image = render_fleet(fleet, grid, title=title, px_per_cell=px_per_cell, frame=frame)
+    write_atomic(Path(path), _png(image))
+
+
+def _png(image: Any) -> bytes:
     out = io.BytesIO()
     image.save(out, format="PNG", optimize=False, compress_level=6)
-    write_atomic(Path(path), out.getvalue())
+    return out.getvalue()
+
+
+def _scale_for(grid: Grid, size: tuple[int, int], px_per_cell: int | None) -> int:
+    """Pixels a cell for a plan of ``size`` cells on ``grid`` (checked; automatic if None)."""
+    if grid.size != size:
+        raise ValueError(
+            f"plan is for a {size[0]}x{size[1]} map, the grid is {grid.width}x{grid.height}"
+        )
+    scale = px_per_cell or auto_px_per_cell(grid.width, grid.height)
+    check_px_per_cell(grid, scale)
+    return scale
+
+
+class _Sheet:
+    """A picture laid out: the map, ``scale`` pixels a cell, above its legend lines and swatches.
+
+    :meth:`paste_map` puts the map's pixels in its frame and returns the
+    Pillow drawing to draw paths on; :meth:`finish` draws the legend.
+    """
+
+    def __init__(
+        self, grid: Grid, scale: int, legend: list[str], items: Sequence[tuple[str, RGB]]
+    ) -> None:
+        from PIL import Image, ImageDraw
+
+        self.map_w, self.map_h = grid.width * scale, grid.height * scale
+        self.font_size = max(13, min(64, round(max(self.map_w, 480) / 42)))
+        self.font = _font(self.font_size)
+        self.margin = max(10, self.font_size)
+        self.line_h = round(self.font_size * 1.35)
+        #: the size of the start, end and robot marks
+        self.marker = max(scale * 0.36, max(self.map_w, self.map_h) / 120, 4.0)
+        self.legend = legend
+        probe = ImageDraw.Draw(Image.new("RGB", (1, 1)))
+        content_w = max([self.map_w] + [_text_w(probe, line, self.font) for line in legend])
+        self.swatches = self._swatch_layout(probe, content_w, items)
+        swatch_rows = 1 + max(row for row, _, _, _ in self.swatches)
+        legend_h = self.line_h * (len(legend) + swatch_rows) + self.margin // 2
+        size = (content_w + 2 * self.margin, self.map_h + legend_h + 2 * self.margin)
+        self.canvas = Image.new("RGB", size, WHITE)
+        self.draw = ImageDraw.Draw(self.canvas)
+
+    def paste_map(self, pixels: np.ndarray) -> Any:
+        from PIL import Image
+
+        margin = self.margin
+        self.canvas.paste(Image.fromarray(pixels), (margin, margin))
+        frame = (margin - 1, margin - 1, margin + self.map_w, margin + self.map_h)
+        self.draw.rectangle(frame, outline=OBSTACLE, width=1)
+        return self.draw
+
+    def finish(self) -> Any:
+        """Draw the swatches, then the legend's lines, under the map; the picture."""
+        draw, font, font_size, line_h = self.draw, self.font, self.font_size, self.line_h
+        left, top = self.margin, self.margin + self.map_h + self.margin // 2
+        box = round(font_size * 0.8)
+        for row, x, label, colour in self.swatches:
+            x, y = left + x, top + row * line_h
+            square = (x, y + (line_h - box) // 2, x + box, y + (line_h - box) // 2 + box)
+            if label == "start":
+                draw.ellipse(square, fill=colour)
+            else:
+                draw.rectangle(square, fill=colour, outline=GRID_LINE if label != "end" else None)
+            draw.text((x + round(font_size * 1.2), y), label, fill=TEXT, font=font)
+        y = top + line_h * (1 + max(row for row, _, _, _ in self.swatches))
+        for line in self.legend:
+            draw.text((left, y), line, fill=TEXT, font=font)
+            y += line_h
+        return self.canvas
+
+    def _swatch_layout(
+        self, draw: Any, width: int, items: Sequence[tuple[str, RGB]]
+    ) -> list[tuple[int, int, str, RGB]]:
+        """``(row, x, label, colour)`` of each legend swatch, wrapped to ``width`` pixels."""
+        placed = []
+        row = x = 0
+        for label, colour in items:
+            item_w = round(self.font_size * 1.2) + _text_w(draw, label, self.font) + self.font_size
+            if x > 0 and x + item_w > width:
+                row, x = row + 1, 0
+            placed.append((row, x, label, colour))
+            x += item_w
+        return placed
 
 
 def robot_colour(number: int) -> RGB:
@@ -513,51 +551,6 @@ def _legend_lines(
         facts.append(f"about {stats.drive_seconds / 60:,.1f} min of driving")
         lines.append(", ".join(facts))
     return lines
-
-
-def _swatch_layout(
-    draw: Any,
-    font: Any,
-    font_size: int,
-    line_h: int,
-    width: int,
-    items: Sequence[tuple[str, RGB]] = _SWATCHES,
-) -> list[tuple[int, int, str, RGB]]:
-    """``(row, x, label, colour)`` of each legend swatch, wrapped to ``width`` pixels."""
-    placed = []
-    row = x = 0
-    for label, colour in items:
-        item_w = round(font_size * 1.2) + _text_w(draw, label, font) + font_size
-        if x > 0 and x + item_w > width:
-            row, x = row + 1, 0
-        placed.append((row, x, label, colour))
-        x += item_w
-    return placed
-
-
-def _draw_legend(
-    draw: Any,
-    lines: list[str],
-    swatches: list[tuple[int, int, str, RGB]],
-    font: Any,
-    font_size: int,
-    line_h: int,
-    left: int,
-    top: int,
-) -> None:
-    box = round(font_size * 0.8)
-    for row, x, label, colour in swatches:
-        x, y = left + x, top + row * line_h
-        square = (x, y + (line_h - box) // 2, x + box, y + (line_h - box) // 2 + box)
-        if label == "start":
-            draw.ellipse(square, fill=colour)
-        else:
-            draw.rectangle(square, fill=colour, outline=GRID_LINE if label != "end" else None)
-        draw.text((x + round(font_size * 1.2), y), label, fill=TEXT, font=font)
-    y = top + line_h * (1 + max(row for row, _, _, _ in swatches))
-    for line in lines:
-        draw.text((left, y), line, fill=TEXT, font=font)
-        y += line_h
 
 
 def _font(size: int) -> Any:
