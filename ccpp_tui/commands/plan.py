@@ -116,15 +116,16 @@ def floor_fields(route: Route) -> dict[str, object]:
     """What the plan's JSON adds for a map with a floor: the share of it the metric path sweeps.
 
     ``floor_covered`` sweeps the tool (a cell wide) along the whole metric
-    path, edge passes included; ``edge_passes`` counts them and
-    ``metric_length`` is the path's length in metres.
+    path, edge passes included; ``edge_passes`` counts the excursions that
+    come back to the cell they leave (passes, pocket trips and spurs, not a
+    backtrack's shortcuts) and ``metric_length`` is the path's length in metres.
     """
     covered = route.floor_covered()
     if covered is None:
         return {}
     return {
         "floor_covered": covered,
-        "edge_passes": len(route.excursions),
+        "edge_passes": sum(1 for excursion in route.excursions if excursion.rejoin is None),
         "metric_length": route.length(),
     }
 

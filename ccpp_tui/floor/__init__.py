@@ -14,6 +14,10 @@ reaches.  This package works in metres on the image's own pixels:
 * :mod:`~ccpp_tui.floor.placement`: where to lay the grid (offset, angle);
 * :mod:`~ccpp_tui.floor.edges`: passes along the boundary of that region
   over the strips the cells miss, joined to the cell path;
+* :mod:`~ccpp_tui.floor.shortcuts`: straight lines instead of a backtrack's
+  cell moves, where they keep the radius;
+* :mod:`~ccpp_tui.floor.slivers`: spurs from covered cells to the last
+  slivers of floor the route leaves;
 * :mod:`~ccpp_tui.floor.route`: the whole metric path, cells and passes,
   as the exports write it.
 """

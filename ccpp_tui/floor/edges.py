@@ -18,6 +18,9 @@ its radius from them, so the passes run along it:
    the pass, and back to the cell by a straight line when the region holds
    one, else back along the pass.  Of the pass's two directions, the one of
    less driving is taken.
+5. The backtracks are pulled taut into straight lines where they keep the
+   radius (:mod:`~ccpp_tui.floor.shortcuts`), and spurs reach the slivers the
+   whole route still leaves (:mod:`~ccpp_tui.floor.slivers`).
 
 Every piece of an excursion keeps the robot radius from every blocked
 pixel: links are tested against the pixels
@@ -41,7 +44,9 @@ from ccpp_tui.floor.placement import segments_clear
 from ccpp_tui.floor.pockets import pocket_trips
 from ccpp_tui.floor.region import centre_region
 from ccpp_tui.floor.route import EDGE, EXCURSION_KINDS, LINK, Excursion, Route, densified
-from ccpp_tui.floor.sweep import near_marked, swept_pixels
+from ccpp_tui.floor.shortcuts import backtrack_shortcuts
+from ccpp_tui.floor.slivers import spurs_to_slivers
+from ccpp_tui.floor.sweep import near_marked, swept_by_paths, swept_pixels
 from ccpp_tui.maps.grid import MapFrame
 from ccpp_tui.planner import Plan
 
@@ -74,7 +79,8 @@ def with_edge_passes(
     plan: Plan, frame: MapFrame, floor: Floor, tool_width: float | None = None
 ) -> Route:
     """The plan's route with trips into the pockets its moves do not reach
-    (:mod:`~ccpp_tui.floor.pockets`) and edge passes over the strips its cells leave."""
+    (:mod:`~ccpp_tui.floor.pockets`), edge passes over the strips its cells leave, its
+    backtracks' shortcuts and the spurs to the last slivers."""
     settings = settings_for(floor, frame.cell_size if tool_width is None else tool_width)
     region = centre_region(floor, slack=settings.slack)
     if shapely.is_empty(region) or len(plan.xy) == 0:
@@ -90,7 +96,8 @@ def with_edge_passes(
     # Reversed, so that the first visit's position is the one written last.
     order = np.arange(len(plan.xy))[::-1]
     first_visit[plan.xy[order, 1], plan.xy[order, 0]] = order
-    rings = _rings_holding(shapely.simplify(region, settings.slack), cells_floor)
+    held = _parts_holding(region, cells_floor)
+    rings = _rings_of(shapely.simplify(held, settings.slack))
     if not rings:
         return Route(plan, frame)
     # Every ring's samples in one array, so that each numpy step runs once over all of them.
@@ -102,8 +109,9 @@ def with_edge_passes(
     )
     links = link_samples(samples.samples, floor, frame, visited, frame.cell_size)
     excursions = pocket_trips(frame, floor, visited, samples, links, first_visit)
-    for trip in excursions:
-        strips &= ~swept_pixels(floor, floor.from_map(trip.xy), settings.tool_width / 2)
+    strips &= ~swept_by_paths(
+        floor, _driven(plan, frame, floor, excursions), settings.tool_width / 2
+    )
     marked = near_marked(floor, strips, samples.samples, settings.tool_width / 2)
     passes: list[np.ndarray] = []
     for first, last in itertools.pairwise(samples.bounds.tolist()):
@@ -112,20 +120,50 @@ def with_edge_passes(
         along = samples.samples[ring]
         for order_along in _ring_runs(along, marked[ring], ring_links, frame.cell_size):
             passes.append(first + order_along)
-    excursions += _excursions(
+    edges = _excursions(
         passes, links, samples.samples, samples.is_vertex, floor, frame, first_visit
     )
-    excursions.sort(key=lambda excursion: excursion.after)
-    return Route(plan, frame, excursions)
+    excursions += edges
+    kept = np.zeros(len(plan.xy), dtype=bool)
+    kept[[excursion.after for excursion in excursions]] = True
+    kept[first_visit[first_visit >= 0]] = True
+    excursions += backtrack_shortcuts(plan, frame, floor, kept)
+    driven = Route(plan, frame, _in_order(excursions)).points()
+    strips = floor.passable & ~swept_pixels(floor, floor.from_map(driven), settings.tool_width / 2)
+    excursions += spurs_to_slivers(
+        floor, frame, held, strips, visited, first_visit, settings.tool_width, settings.slack
+    )
+    return Route(plan, frame, _in_order(excursions))
 
 
-def _rings_holding(region: shapely.Geometry, points: np.ndarray) -> list[np.ndarray]:
-    """The boundary rings (floor metres, open: no repeated last point) of the region's
-    parts that hold at least one of ``points``."""
+def _in_order(excursions: list[Excursion]) -> list[Excursion]:
+    """By the position each leaves from; of those leaving from one, the shortcut last (the
+    others come back to the cell it leaves)."""
+    return sorted(excursions, key=lambda trip: (trip.after, trip.rejoin is not None))
+
+
+def _driven(plan: Plan, frame: MapFrame, floor: Floor, trips: list[Excursion]) -> list[np.ndarray]:
+    """Each excursion as the polyline it drives from its cell's centre, in floor metres."""
+    return [
+        floor.from_map(np.concatenate((frame.centres(plan.xy[trip.after][None]), trip.xy)))
+        for trip in trips
+    ]
+
+
+def _parts_holding(region: shapely.Geometry, points: np.ndarray) -> shapely.Geometry:
+    """The region's parts that hold at least one of ``points`` (floor metres)."""
+    parts = [
+        part
+        for part in shapely.get_parts(region)
+        if shapely.contains_xy(part, points[:, 0], points[:, 1]).any()
+    ]
+    return shapely.multipolygons(parts) if parts else shapely.MultiPolygon()
+
+
+def _rings_of(region: shapely.Geometry) -> list[np.ndarray]:
+    """The boundary rings of the region's parts (floor metres, open: no repeated last point)."""
     rings = []
     for part in shapely.get_parts(region):
-        if not shapely.contains_xy(part, points[:, 0], points[:, 1]).any():
-            continue
         for ring in (part.exterior, *part.interiors):
             coordinates = shapely.get_coordinates(ring)[:-1]
             if len(coordinates) >= 3:

@@ -52,6 +52,14 @@ def passable_polygons(floor: Floor) -> shapely.Geometry:
     return region
 
 
+def beyond_radius(radius: float, slack: float = 0.0) -> float:
+    """Metres :func:`centre_region` erodes beyond ``radius``: the chords' error, the margin and
+    the ``slack``.  Where the region's boundary is straight or a sharp corner, points this much
+    outside it still keep the radius; on a round corner only a part of it is spare."""
+    chord = radius * (1 - math.cos(math.pi / (4 * QUAD_SEGMENTS)))
+    return chord + CLEARANCE_MARGIN + slack
+
+
 def centre_region(
     floor: Floor, radius: float | None = None, slack: float = 0.0
 ) -> shapely.Geometry:
@@ -61,10 +69,9 @@ def centre_region(
     the region's boundary (the region simplified by that much) is clear too.
     """
     radius = floor.robot_radius if radius is None else radius
-    chord = radius * (1 - math.cos(math.pi / (4 * QUAD_SEGMENTS)))
     region = shapely.buffer(
         passable_polygons(floor),
-        -(radius + chord + CLEARANCE_MARGIN + slack),
+        -(radius + beyond_radius(radius, slack)),
         quad_segs=QUAD_SEGMENTS,
     )
     shapely.prepare(region)

@@ -32,12 +32,20 @@ class Excursion:
     """Poses the robot drives after cell ``after`` of the path, before it takes that cell again.
 
     ``xy`` is ``(m, 2)`` map-frame metres, ``kinds`` an ``(m,)`` index into
-    :data:`EXCURSION_KINDS`.  The last pose is the cell's centre again.
+    :data:`EXCURSION_KINDS`.  The last pose is the cell's centre again, or, for a shortcut
+    (``rejoin`` set), the centre of the cell at position ``rejoin``: the positions between
+    are not driven, and the path goes on after ``rejoin``.
     """
 
     after: int
     xy: np.ndarray
     kinds: np.ndarray
+    rejoin: int | None = None
+
+    @property
+    def resumes(self) -> int:
+        """The path position whose cell centre the excursion ends on."""
+        return self.after if self.rejoin is None else self.rejoin
 
 
 @dataclass(frozen=True)
@@ -50,7 +58,8 @@ class CellPiece:
 
 @dataclass(frozen=True, eq=False)
 class Route:
-    """The plan's path in ``frame``, with ``excursions`` ordered by the position they leave."""
+    """The plan's path in ``frame``, with ``excursions`` ordered by the position they leave
+    (none leaving from a position a shortcut skips)."""
 
     plan: Plan
     frame: MapFrame
@@ -58,7 +67,8 @@ class Route:
 
     @property
     def poses(self) -> int:
-        return len(self.plan.xy) + sum(len(excursion.xy) for excursion in self.excursions)
+        skipped = sum(excursion.resumes - excursion.after for excursion in self.excursions)
+        return len(self.plan.xy) - skipped + sum(len(excursion.xy) for excursion in self.excursions)
 
     def pieces(self) -> Iterator[CellPiece | Excursion]:
         """The route in order: runs of cells and the excursions between them."""
@@ -66,7 +76,7 @@ class Route:
         for excursion in self.excursions:
             yield CellPiece(start, excursion.after + 1)
             yield excursion
-            start = excursion.after + 1
+            start = excursion.resumes + 1
         yield CellPiece(start, len(self.plan.xy))
 
     def cell_centre(self, position: int) -> np.ndarray:

@@ -90,10 +90,19 @@ def swept_pixels(floor: Floor, points: np.ndarray, half_width: float) -> np.ndar
 
     ``points`` in floor metres, ``half_width`` in metres; row 0 at the bottom.
     """
+    return swept_by_paths(floor, [points], half_width)
+
+
+def swept_by_paths(floor: Floor, paths: list[np.ndarray], half_width: float) -> np.ndarray:
+    """The pixels :func:`swept_pixels` marks for any of the polylines ``paths``, in one sweep."""
     height, width = floor.shape
     swept = np.zeros(height * width, dtype=bool)
+    if not paths:
+        return swept.reshape(height, width)
     reach = half_width / floor.resolution
-    a, b = pieces(np.asarray(points) / floor.resolution, max(reach, 1.0))
+    parts = [pieces(np.asarray(points) / floor.resolution, max(reach, 1.0)) for points in paths]
+    a = np.concatenate([start for start, _ in parts])
+    b = np.concatenate([end for _, end in parts])
     x0, y0, side = _windows(a, b, reach)
     for column, row, inside, index in window_pixels(x0, y0, side, floor.shape):
         near = _distance_to_segments(column + 0.5, row + 0.5, a, b) <= reach

@@ -62,6 +62,10 @@ class Room:
         return grey[::-1]
 
 
+#: A room with two pieces of furniture, neither on a cell's edge.
+FURNISHED = Room(5.0, 3.6, ((1.0, 1.0, 0.8, 0.5), (3.2, 2.2, 0.6, 0.9)))
+
+
 @st.composite
 def rooms(draw: st.DrawFn, turned: bool = True) -> Room:
     """A room of 2 to 6 m a side with up to three pieces of furniture, turned any way."""
@@ -127,18 +131,32 @@ def path_line(points: np.ndarray) -> shapely.Geometry:
     return shapely.linestrings(points) if len(points) > 1 else shapely.points(points[0])
 
 
-def reachable_share(floor: Floor) -> float:
-    """The share of the passable pixels a tool as wide as twice the robot radius can reach at
-    all: those within the radius of a point where the robot's centre keeps the radius from
-    every blocking pixel (shapely's exact distances, apart from the code under test)."""
+def reachable_share(floor: Floor, start: np.ndarray | None = None, keep: float = 0.0) -> float:
+    """The share of the passable pixels :func:`reachable_pixels` marks."""
+    return int(np.count_nonzero(reachable_pixels(floor, start, keep))) / floor.free_pixels
+
+
+def reachable_pixels(
+    floor: Floor, start: np.ndarray | None = None, keep: float = 0.0
+) -> np.ndarray:
+    """The mask of the passable pixels a tool as wide as twice the robot radius can reach at
+    all: those within the radius of a point where the robot's centre keeps the radius (and
+    ``keep`` metres more) from every blocking pixel (shapely's exact distances, apart from the
+    code under test); with a ``start`` (floor metres), only such points the robot can drive to
+    from there."""
     radius = floor.robot_radius
     blocked = blocked_shape(floor)
     width, height = floor.size
     centres_area = shapely.box(0, 0, width, height).difference(
-        shapely.buffer(blocked, radius, quad_segs=32)
+        shapely.buffer(blocked, radius + keep, quad_segs=32)
     )
+    if start is not None:
+        parts = shapely.get_parts(centres_area)
+        # The start may lie on a part's boundary (a cell flush with a wall).
+        centres_area = parts[np.argmin(shapely.distance(parts, shapely.points(start)))]
     ys, xs = np.nonzero(floor.passable)
     res = floor.resolution
     points = shapely.points((xs + 0.5) * res, (ys + 0.5) * res)
-    reached = shapely.dwithin(centres_area, points, radius + 1e-9)
-    return int(np.count_nonzero(reached)) / len(points)
+    reached = np.zeros(floor.shape, dtype=bool)
+    reached[ys, xs] = shapely.dwithin(centres_area, points, radius + 1e-9)
+    return reached

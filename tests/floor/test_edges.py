@@ -16,6 +16,7 @@ from ccpp_tui.floor.route import EDGE, EXCURSION_KINDS, LINK, POCKET, Route
 from ccpp_tui.floor.sweep import floor_covered
 from tests.floor.helpers import (
     FREE_GREY,
+    FURNISHED,
     OCCUPIED_GREY,
     RESOLUTION,
     Room,
@@ -28,9 +29,6 @@ from tests.floor.helpers import (
     write_room,
 )
 from tests.maps.helpers import write_map_yaml, write_pgm
-
-#: A room with two pieces of furniture, neither on a cell's edge.
-FURNISHED = Room(5.0, 3.6, ((1.0, 1.0, 0.8, 0.5), (3.2, 2.2, 0.6, 0.9)))
 
 
 def route_through(room: Room, cell_size: float) -> tuple[Route, Floor]:
@@ -99,9 +97,12 @@ def test_edge_passes_sweep_the_strips_the_cells_leave(tmp_path: Path) -> None:
     assert route.excursions and not cells.excursions
     for excursion in route.excursions:
         kinds = {EXCURSION_KINDS[code] for code in excursion.kinds.tolist()}
-        assert kinds <= {LINK, EDGE, POCKET} and (EDGE in kinds or POCKET in kinds)
-        # Back on the cell it left: the path goes on from there as planned.
-        assert np.allclose(excursion.xy[-1], route.cell_centre(excursion.after))
+        if excursion.rejoin is None:
+            assert kinds <= {LINK, EDGE, POCKET} and (EDGE in kinds or POCKET in kinds)
+        else:  # a backtrack's straight shortcut, on to a later cell
+            assert kinds == {LINK} and excursion.rejoin > excursion.after + 1
+        # Back on the cell it left (or a shortcut's), the path goes on from there as planned.
+        assert np.allclose(excursion.xy[-1], route.cell_centre(excursion.resumes))
         steps = np.hypot(*np.diff(excursion.xy, axis=0).T)
         assert steps.max() <= 0.3 + 1e-9 or len(excursion.xy) < 3
 
