@@ -11,6 +11,12 @@ measures on the waypoint file as a robot would drive it:
 * ``touched``: blocked or unknown pixels closer than the robot radius (half
   the tool width) to the path, and whether it keeps that far from the
   image's border;
+* ``reachable``: the ceiling, the share of the free pixels within half the
+  tool of some point the robot's centre can drive to from the path's start
+  while keeping the robot radius from every blocked pixel square (and the
+  image's border): shapely's distances, the blocked squares buffered by the
+  radius (32 segments a quarter circle, whose chords make the figure a hair
+  high, never low), the part of the rest the start is in;
 * ``s``: the command's median wall time over ``--runs`` runs.
 
 The polygon planner's figures (the ``coverage-path-planner`` wheel: lanes
@@ -32,8 +38,10 @@ import time
 from pathlib import Path
 
 import numpy as np
+import shapely
 
 from ccpp_tui import cli
+from ccpp_tui.floor.model import Floor
 from ccpp_tui.floor.sweep import clear_of_border, floor_covered, touched_pixels
 from ccpp_tui.maps.load import load_map
 from ccpp_tui.maps.occupancy import ImportSettings
@@ -74,6 +82,26 @@ def run_plan(arguments: list[str]) -> float:
     return time.perf_counter() - began
 
 
+def reachable_share(floor: Floor, start: np.ndarray, half_width: float) -> float:
+    """The share of the free pixels a tool ``half_width`` round reaches from ``start``."""
+    ys, xs = np.nonzero(~floor.passable)
+    res = floor.resolution
+    width, height = floor.size
+    blocked = shapely.union_all(shapely.box(xs * res, ys * res, (xs + 1) * res, (ys + 1) * res))
+    if floor.outside_blocks:
+        frame = shapely.box(0, 0, width, height)
+        blocked = shapely.union(blocked, shapely.box(-1, -1, width + 1, height + 1) - frame)
+    area = shapely.box(0, 0, width, height) - shapely.buffer(
+        blocked, floor.robot_radius, quad_segs=32
+    )
+    parts = shapely.get_parts(area)
+    # The start may lie on its part's boundary (a cell flush with a wall).
+    part = parts[np.argmin(shapely.distance(parts, shapely.points(start)))]
+    ys, xs = np.nonzero(floor.passable)
+    points = shapely.points((xs + 0.5) * res, (ys + 0.5) * res)
+    return int(np.count_nonzero(shapely.dwithin(part, points, half_width + 1e-9))) / len(xs)
+
+
 def measure(path: Path, width: float, runs: int, options: list[str]) -> dict[str, object]:
     image = ["--resolution", "0.05"] if path.suffix == ".png" else []
     with tempfile.TemporaryDirectory() as folder:
@@ -97,6 +125,7 @@ def measure(path: Path, width: float, runs: int, options: list[str]) -> dict[str
         "touched": int(np.count_nonzero(touched_pixels(floor, points, floor.robot_radius))),
         "border": clear_of_border(floor, points, floor.robot_radius),
         "seconds": seconds,
+        "reachable": reachable_share(floor, points[0], width / 2),
     }
 
 
@@ -109,20 +138,21 @@ def main() -> None:
     parser.add_argument("options", nargs="*", help="more plan options, after --")
     args = parser.parse_args()
     print(f"plan --planner drive {' '.join(args.options)}; median of {args.runs} runs\n")
-    print("| map | tool | floor covered (polygon) | path m (x polygon) | touched | s |")
-    print("|---|---|---|---|---|---|")
+    print("| map | tool | floor covered (polygon) | reachable | path m (x polygon) | touched | s |")
+    print("|---|---|---|---|---|---|---|")
     for width in (float(text) for text in args.widths.split(",")):
         for name in args.maps.split(","):
             result = measure(args.ros / MAPS[name], width, args.runs, args.options)
             polygon_floor, polygon_length = POLYGON.get((name, width), (None, None))
-            floor = f"{result['floor']:.1%}"
+            floor = f"{result['floor']:.2%}"
             if polygon_floor is not None:
                 floor += f" ({polygon_floor:.1%})"
+            reachable = f"{result['reachable']:.2%}"
             length = f"{result['length']:,.0f}"
             if polygon_length is not None:
                 length += f" ({result['length'] / polygon_length:.2f}x)"  # type: ignore[operator]
             touched = f"{result['touched']}{'' if result['border'] else ' + border'}"
-            print(f"| {name} | {width:g} m | {floor} | {length} | {touched} |"
+            print(f"| {name} | {width:g} m | {floor} | {reachable} | {length} | {touched} |"
                   f" {result['seconds']:.2f} |")  # fmt: skip
 
 
