@@ -16,7 +16,9 @@ measures on the waypoint file as a robot would drive it:
   while keeping the robot radius from every blocked pixel square (and the
   image's border): shapely's distances, the blocked squares buffered by the
   radius (32 segments a quarter circle, whose chords make the figure a hair
-  high, never low), the part of the rest the start is in;
+  high), the part of the rest the start is in (a door exactly the robot's
+  width, which a robot touching both sides passes, splits it: there the
+  figure can be a hair low);
 * ``s``: the command's median wall time over ``--runs`` runs.
 
 The polygon planner's figures (the ``coverage-path-planner`` wheel: lanes
