@@ -61,6 +61,7 @@ async def test_plan_mode_exports_the_new_formats_by_name(tmp_path: Path) -> None
         session = screen_of(pilot).session
         assert session is not None
         moves = len(session.plan.path)
+        kinds = [kind.value for kind in session.plan.kinds]
         for name in ("lab.waypoints.csv", "path.yaml", "lab.png", "lab.geojson"):
             await pilot.press("ctrl+e")
             pilot.app.screen.query_one("#path").value = str(tmp_path / name)
@@ -75,9 +76,12 @@ async def test_plan_mode_exports_the_new_formats_by_name(tmp_path: Path) -> None
         assert pilot.app.screen is dialog
         assert "the map being planned" in str(dialog.query_one(".dialog-error").render())
     rows = list(csv.reader((tmp_path / "lab.waypoints.csv").open()))
-    # The cell poses, and the edge passes of the imported map between them.
+    # The cell poses, and the edge passes of the imported map between them; a backtrack's
+    # cells may be a straight link's instead.
     cell_rows = [row for row in rows[1:] if row[3] not in ("link", "edge", "pocket")]
-    assert len(cell_rows) == moves < len(rows) - 1
+    greedy = [row for row in cell_rows if row[3] != "backtrack"]
+    assert len(greedy) == sum(kind != "backtrack" for kind in kinds)
+    assert len(cell_rows) <= moves < len(rows) - 1
     assert float(rows[1][0]) == 1.0 + (document.grid.effective_start[0] + 0.5) * 0.2  # type: ignore[index]
     assert len(yaml.safe_load((tmp_path / "path.yaml").read_text())["poses"]) == len(rows) - 1
     with Image.open(tmp_path / "lab.png") as picture:
