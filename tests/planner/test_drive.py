@@ -1,8 +1,8 @@
 """The drive planner's parts that make it quick: each bound and shortcut holds.
 
 The improvement pass skips detours and bridges by lower bounds on their cost
-(:func:`_fewest_turns`), and looks again only at trips near the last round's
-changes (:func:`_blocks_near`); the sweeps are compared by
+(:func:`fewest_turns`), and looks again only at trips near the last round's
+changes (:func:`blocks_near`); the sweeps are compared by
 :func:`path_seconds`.  Each is checked here against a count from scratch,
 and the pass itself on random maps: every cell stays on the path, which stays
 4-connected and never takes longer to drive.
@@ -25,7 +25,7 @@ from ccpp_tui.planner.drive import (
     path_seconds,
     reverse_for_turns,
 )
-from ccpp_tui.planner.drive.improve import _blocks_near, _blocks_spanned, _fewest_turns
+from ccpp_tui.planner.drive.costs import blocks_near, blocks_spanned, fewest_turns
 from ccpp_tui.planner.drive.searches import Bridges
 from ccpp_tui.planner.flat import FREE, FlatMap
 from ccpp_tui.planner.metrics import RobotModel, count_turns
@@ -65,15 +65,15 @@ def test_fewest_turns_is_at_most_the_turns_of_any_path(steps, entry, leave) -> N
     cells = walk_cells(steps)
     goal = cells[-1]
     driven = ([ORIGIN - entry] if entry else []) + cells + ([goal + leave] if leave else [])
-    assert _fewest_turns(entry, ORIGIN, goal, leave, PW) <= turns_along(driven)
+    assert fewest_turns(entry, ORIGIN, goal, leave, PW) <= turns_along(driven)
 
 
 def test_fewest_turns_counts_the_turns_a_bridge_cannot_avoid() -> None:
     # North-east with no heading given: one turn; entered and left heading
     # east, with a row to climb: two (up and back to east).
-    assert _fewest_turns(0, ORIGIN, ORIGIN + 3 * PW + 2, 0, PW) == 1
-    assert _fewest_turns(1, ORIGIN, ORIGIN + 3 * PW + 2, 1, PW) == 2
-    assert _fewest_turns(1, ORIGIN, ORIGIN + 5, 1, PW) == 0
+    assert fewest_turns(0, ORIGIN, ORIGIN + 3 * PW + 2, 0, PW) == 1
+    assert fewest_turns(1, ORIGIN, ORIGIN + 3 * PW + 2, 1, PW) == 2
+    assert fewest_turns(1, ORIGIN, ORIGIN + 5, 1, PW) == 0
 
 
 @given(steps=walks, turn_seconds=st.sampled_from((0.0, 0.5, 1.0, 4.0)))
@@ -84,7 +84,7 @@ def test_path_seconds_counts_turns_as_the_robot_model_does(steps, turn_seconds) 
     xy = np.stack([x, y], axis=1)
     expected = robot.drive_seconds(len(cells) - 1, count_turns(xy))
     assert path_seconds(cells, robot) == expected
-    assert drive_cost(cells, robot.cell_size / robot.speed, turn_seconds) == expected
+    assert drive_cost(np.array(cells), robot.cell_size / robot.speed, turn_seconds) == expected
 
 
 @given(
@@ -96,11 +96,11 @@ def test_every_cell_within_the_margin_of_a_change_is_in_a_near_block(
     changed, offset, margin
 ) -> None:
     pw, rows = 64, 64
-    near = _blocks_near([y * pw + x for y, x in changed], pw, rows, margin)
+    near = blocks_near(np.array([y * pw + x for y, x in changed]), pw, rows, margin)
     y, x = changed[0][0] + offset[0], changed[0][1] + offset[1]
     moves = abs(offset[0]) + abs(offset[1])
     if 0 <= y < rows and 0 <= x < pw and moves <= margin:
-        assert near[y // 4, x // 4] <= _blocks_spanned(moves)
+        assert near[y // 4, x // 4] <= blocks_spanned(moves)
 
 
 @given(case=grids_with_start(max_side=14), turn_seconds=st.sampled_from((0.2, 1.0, 4.0)))

@@ -23,7 +23,7 @@ SWEEPS = (
 
 def lane_sweep(
     flat: FlatMap, origin: int, sweep: tuple[str, str, bool], to_cover: int
-) -> tuple[list[int], int]:
+) -> tuple[np.ndarray, int]:
     """One complete coverage path from ``origin`` with the lanes of ``sweep`` (see the module).
 
     ``to_cover``: the cells the path will have covered beside the origin once
@@ -45,8 +45,8 @@ def lane_sweep(
         counters,
     )
     flat.searched += int(counters[flat_kernel.SEARCHED])
-    cells: list[int] = path.tolist()
-    return cells, int(covered)
+    # A copy: the walk's array has room to spare, as much again at times.
+    return path.copy(), int(covered)
 
 
 @kernel
@@ -183,7 +183,7 @@ def _closed(state: np.ndarray, cell: int, pw: int) -> int:
 
 
 @warm_up
-def _compile() -> list[list[int]]:
+def _compile() -> list[np.ndarray]:
     grid = Grid.from_rows(["....#", ".#...", "....."])
     return [
         lane_sweep(FlatMap(grid), FlatMap(grid).index((0, 0)), sweep, 99)[0] for sweep in SWEEPS

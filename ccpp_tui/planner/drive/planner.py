@@ -6,16 +6,20 @@ path, picks by the robot model's drive time, and polishes the finalists.
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
 from functools import partial
 
 import numpy as np
 
+from ccpp_tui.maps.grid import Grid
 from ccpp_tui.planner.boustrophedon import boustrophedon_path
 from ccpp_tui.planner.ccost import CCostPlanner
 from ccpp_tui.planner.drive.improve import improve
 from ccpp_tui.planner.drive.lanes import SWEEPS, lane_sweep
-from ccpp_tui.planner.drive.reverse import REVERSE_ROUNDS, reverse_for_turns
+from ccpp_tui.planner.drive.reverse import REVERSE_ROUNDS, reversed_stretches
 from ccpp_tui.planner.flat import COVERED, FREE, FlatMap
+from ccpp_tui.planner.kernels import warm_up
 from ccpp_tui.planner.metrics import RobotModel
 from ccpp_tui.planner.stepping import PathPlanner
 from ccpp_tui.planner.wavefront import wavefront_path
@@ -24,56 +28,72 @@ from ccpp_tui.planner.wavefront import wavefront_path
 class DrivePlanner(PathPlanner):
     """Lane sweeps with pockets first, or another planner's path: the least drive time, improved."""
 
-    def compute_path(self, flat: FlatMap, origin: int) -> list[int]:
+    def compute_path(self, flat: FlatMap, origin: int) -> np.ndarray:
         robot = self.robot
+        seconds = partial(path_seconds, robot=robot)
         # The first sweep learns how many cells there are to cover; the others
         # stop when they have, without a last search through the whole map.
         # The first stops so too when every free cell is reachable (most maps).
         free = flat.initial == FREE
         to_cover = int(np.count_nonzero(free)) - int(free.flat[origin])
-        sweeps = []
+        # Only the best path of each kind so far is kept (the first on a tie,
+        # as min() takes it): a path of a large map is tens of megabytes.
+        best_sweep, best_sweep_seconds = None, math.inf
         for sweep in SWEEPS:
             path, to_cover = lane_sweep(flat, origin, sweep, to_cover)
-            sweeps.append(path)
+            if seconds(path) < best_sweep_seconds:
+                best_sweep, best_sweep_seconds = path, seconds(path)
+            del path
         # The other complete planners' paths: on a robot that turns quickly
         # (or a map where lanes do not pay) a path with fewer moves wins.
-        others = []
+        best_other, best_other_seconds = None, math.inf
         for baseline in (boustrophedon_path, wavefront_path, paper_path):
-            others.append(np.asarray(baseline(flat, origin, self.order)).tolist())
-        seconds = partial(path_seconds, robot=robot)
-        best_sweep = min(sweeps, key=seconds)
-        best_other = min(others, key=seconds)
+            # A copy, so that a walk's spare room is not kept with it.
+            path = np.array(baseline(flat, origin, self.order), dtype=np.int64)
+            if seconds(path) < best_other_seconds:
+                best_other, best_other_seconds = path, seconds(path)
+            del path
+        assert best_sweep is not None and best_other is not None
         # The improvement pass gains more on lanes than on the others: when
         # another path is ahead before it, both are improved.
         finalists = [best_sweep]
-        if seconds(best_other) < seconds(best_sweep):
+        if best_other_seconds < best_sweep_seconds:
             finalists.append(best_other)
+        del best_sweep, best_other
         return min((polish(flat, path, robot) for path in finalists), key=seconds)
 
 
-def paper_path(flat: FlatMap, origin: int, order: str) -> list[int]:
+def paper_path(flat: FlatMap, origin: int, order: str) -> np.ndarray:
     """The paper's planner's path (``ccost``) from ``origin`` in ``order``, as flat indices."""
     covered = (flat.initial == COVERED)[1:-1, 1:-1]
     planner = CCostPlanner(flat.grid, flat.cell(origin), order, covered if covered.any() else None)
     planner.run()
     xy = planner.path_xy()
-    flat_path: list[int] = ((xy[:, 1] + 1) * flat.pw + xy[:, 0] + 1).tolist()
+    flat_path: np.ndarray = (xy[:, 1] + 1) * flat.pw + xy[:, 0] + 1
     return flat_path
 
 
-def polish(flat: FlatMap, path: list[int], robot: RobotModel) -> list[int]:
+def polish(flat: FlatMap, path: np.ndarray, robot: RobotModel) -> np.ndarray:
     """``path`` through the improvement pass, then stretches reversed where that saves turns."""
     path = improve(flat, path, robot)
     for _ in range(REVERSE_ROUNDS):
-        reversed_path = reverse_for_turns(path, flat.pw, flat.size)
-        if reversed_path is path:
+        reversed_path, changed = reversed_stretches(path, flat.pw, flat.size)
+        if not changed:
             break
         path = reversed_path
     return path
 
 
-def path_seconds(path: list[int], robot: RobotModel) -> float:
+def path_seconds(path: Sequence[int] | np.ndarray, robot: RobotModel) -> float:
     """Seconds ``robot`` takes along ``path`` (flat indices), turns counted as count_turns does."""
     step = np.diff(np.asarray(path, dtype=np.intp))
     turns = np.count_nonzero(step[1:] != step[:-1]) + np.count_nonzero(step[1:] == -step[:-1])
     return robot.drive_seconds(len(path) - 1, int(turns))
+
+
+@warm_up
+def _compile() -> np.ndarray:
+    # A room with a pillar, for a robot that turns slowly: the improvement
+    # pass finds moves, and the reversal pass stretches to turn round.
+    grid = Grid.from_rows(["......", ".##...", "......", "...#..", "......"])
+    return DrivePlanner(grid, (0, 0), robot=RobotModel(turn_seconds=4.0)).path_xy()

@@ -2,97 +2,116 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
-#: the most (i, j) pairs :func:`reverse_for_turns` weighs in one set of array operations
-REVERSE_BLOCK = 1 << 20
+from ccpp_tui.planner.kernels import inner_kernel, kernel
 
 #: rounds of :func:`reverse_for_turns`; each takes the reversals that do not overlap
 REVERSE_ROUNDS = 2
 
 
-def _quarter_turns(before: np.ndarray, after: np.ndarray) -> np.ndarray:
-    """Quarter turns between steps, element by element (flat offsets; 0: no step)."""
-    turned = np.asarray((before != after) & (before != 0) & (after != 0))
-    quarters: np.ndarray = turned.astype(np.int8) + (turned & (after == -before))
-    return quarters
-
-
-def reverse_for_turns(path: list[int], pw: int, size: int) -> list[int]:
+def reverse_for_turns(
+    path: Sequence[int] | np.ndarray, pw: int, size: int
+) -> Sequence[int] | np.ndarray:
     """``path`` with stretches driven backwards where that saves turns (2-opt on the walk).
 
     Driving ``path[i+1..j]`` backwards keeps every move and every turn
     inside the stretch, and is possible when ``path[j]`` is next to
     ``path[i]`` and ``path[i+1]`` next to ``path[j+1]`` (or ``j`` ends the
     path): only the turns at the four cells round its ends change.  One
-    round, in numpy, over every ``i`` with ``j`` the first and the last pass
-    of each neighbour of ``path[i]`` (``size``: the flat map's cells); of
-    the reversals that save turns, the shortest are taken first, where they
-    do not overlap.  Returns ``path`` itself when none saves a turn.
+    round (compiled, :func:`reversed_stretches`) over every ``i`` with ``j``
+    the first and the last pass of each neighbour of ``path[i]`` (``size``:
+    the flat map's cells); of the reversals that save turns, the shortest
+    are taken first, where they do not overlap.  Returns ``path`` itself when
+    none saves a turn.
     """
-    count = len(path)
-    last = count - 1
-    if count < 5:
+    if len(path) < 5:
         return path
-    # int32 (a flat map holds under 2**31 cells): the arrays below are a few
-    # times the path's length, and half the bytes make them quicker.
-    cells = np.asarray(path, dtype=np.int32)
+    cells = np.ascontiguousarray(path, dtype=np.int64)
+    reversed_path, changed = reversed_stretches(cells, pw, size)
+    return reversed_path if changed else path
+
+
+@inner_kernel
+def _quarter_turns(before: int, after: int) -> int:
+    """Quarter turns between two steps (flat offsets; 0: no step, and no turn)."""
+    if before == after or before == 0 or after == 0:
+        return 0
+    return 2 if after == -before else 1
+
+
+@kernel
+def reversed_stretches(cells: np.ndarray, pw: int, size: int) -> tuple[np.ndarray, bool]:
+    """The round of :func:`reverse_for_turns`: the path, and whether a stretch was reversed.
+
+    The reversals weighed are taken in the order of their ``(i, j)`` cases
+    (the neighbour north, south, east, west of ``path[i]``, each with its
+    first pass then its last), ``i`` rising; the shortest first, of those the
+    one that saves most, ties in that order.
+    """
+    count = cells.size
+    last = count - 1
     # step[k]: the move onto path[k]; 0 before the start and after the end,
     # so that the turns round a stretch that ends the path count none there.
-    step = np.zeros(count + 2, dtype=np.int32)
-    step[1:count] = np.diff(cells)
+    step = np.zeros(count + 2, dtype=np.int64)
+    for k in range(1, count):
+        step[k] = cells[k] - cells[k - 1]
     # Where the path first and last passes each cell (-1: never).
     first_pass = np.full(size, -1, dtype=np.int32)
-    first_pass[cells[::-1]] = np.arange(last, -1, -1, dtype=np.int32)
     last_pass = np.full(size, -1, dtype=np.int32)
-    last_pass[cells] = np.arange(count, dtype=np.int32)
-    # Every (i, j): j the first or the last pass of a neighbour of path[i],
-    # as many of the eight (neighbour, pass) cases at once as keep the arrays
-    # within REVERSE_BLOCK entries (numpy's cost per call rules short paths).
-    cases = [(offset, passes) for offset in (pw, -pw, 1, -1) for passes in (first_pass, last_pass)]
-    everywhere = np.arange(last - 2, dtype=np.int32)
-    together = max(1, REVERSE_BLOCK // len(everywhere))
-    found: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
-    for first in range(0, len(cases), together):
-        group = cases[first : first + together]
-        j = np.concatenate([passes[cells[:-3] + offset] for offset, passes in group])
-        i = np.tile(everywhere, len(group))
-        offsets = np.array([offset for offset, _ in group], dtype=np.int32)
-        into_j = np.repeat(offsets, len(everywhere))
-        ok = j > i + 2
-        i, j, into_j = i[ok], j[ok], into_j[ok]
-        b = cells[i + 1]
-        after = cells[np.minimum(j + 1, last)]
-        ends = j == last
-        distance = np.abs(after - b)
-        ok = ends | (distance == 1) | (distance == pw)
-        i, j, into_j, b, after, ends = i[ok], j[ok], into_j[ok], b[ok], after[ok], ends[ok]
-        out_b = np.where(ends, 0, after - b)
-        old = (
-            _quarter_turns(step[i], step[i + 1])
-            + _quarter_turns(step[i + 1], step[i + 2])
-            + _quarter_turns(step[j], step[j + 1])
-            + _quarter_turns(step[j + 1], step[j + 2])
-        )
-        new = (
-            _quarter_turns(step[i], into_j)
-            + _quarter_turns(into_j, -step[j])
-            + _quarter_turns(-step[i + 2], out_b)
-            + _quarter_turns(out_b, step[j + 2])
-        )
-        keep = old > new
-        found.append((i[keep], j[keep], (old - new)[keep]))
-    starts = np.concatenate([starts for starts, _, _ in found])
-    if not starts.size:
-        return path
-    ends_at = np.concatenate([ends for _, ends, _ in found])
-    saved = np.concatenate([gains for _, _, gains in found])
-    shortest = np.lexsort((-saved, ends_at - starts))
-    locked = bytearray(count + 1)
-    reversed_path = path[:]
-    for before, end in zip(starts[shortest].tolist(), ends_at[shortest].tolist(), strict=True):
-        if locked[before : end + 2].count(1):
+    for k in range(count):
+        last_pass[cells[k]] = k
+        first_pass[cells[last - k]] = last - k
+    starts = np.empty(64, dtype=np.int64)
+    ends_at = np.empty(64, dtype=np.int64)
+    keys = np.empty(64, dtype=np.int64)
+    found = 0
+    for into_j in (pw, -pw, 1, -1):
+        for passes in (first_pass, last_pass):
+            for i in range(last - 2):
+                j = passes[cells[i] + into_j]
+                if j <= i + 2:
+                    continue
+                b = cells[i + 1]
+                ends = j == last
+                after = cells[last if ends else j + 1]
+                distance = abs(after - b)
+                if not (ends or distance == 1 or distance == pw):
+                    continue
+                out_b = 0 if ends else after - b
+                old = (
+                    _quarter_turns(step[i], step[i + 1])
+                    + _quarter_turns(step[i + 1], step[i + 2])
+                    + _quarter_turns(step[j], step[j + 1])
+                    + _quarter_turns(step[j + 1], step[j + 2])
+                )
+                new = (
+                    _quarter_turns(step[i], into_j)
+                    + _quarter_turns(into_j, -step[j])
+                    + _quarter_turns(-step[i + 2], out_b)
+                    + _quarter_turns(out_b, step[j + 2])
+                )
+                if old <= new:
+                    continue
+                if found == starts.size:
+                    starts = np.concatenate((starts, np.empty(found, dtype=np.int64)))
+                    ends_at = np.concatenate((ends_at, np.empty(found, dtype=np.int64)))
+                    keys = np.concatenate((keys, np.empty(found, dtype=np.int64)))
+                starts[found] = i
+                ends_at[found] = j
+                # Shortest first, then the most saved (8 quarter turns at most).
+                keys[found] = (j - i) * 16 + 8 - (old - new)
+                found += 1
+    if found == 0:
+        return cells, False
+    locked = np.zeros(count + 1, dtype=np.bool_)
+    reversed_path = cells.copy()
+    for taken in np.argsort(keys[:found], kind="mergesort"):
+        before, end = starts[taken], ends_at[taken]
+        if locked[before : end + 2].any():
             continue
-        locked[before : end + 2] = b"\x01" * (end + 2 - before)
-        reversed_path[before + 1 : end + 1] = path[before + 1 : end + 1][::-1]
-    return reversed_path
+        locked[before : end + 2] = True
+        reversed_path[before + 1 : end + 1] = cells[before + 1 : end + 1][::-1]
+    return reversed_path, True

@@ -1,7 +1,8 @@
 """The improvement pass's searches: distances within a radius, and A* bridges between two cells.
 
 The searches are compiled (:func:`_within`, :func:`_astar`, :func:`_route`);
-the classes keep their stamps between searches and remember the bridges.
+the improvement pass's kernel calls them, and :class:`Bridges` keeps their
+stamps between searches and remembers the bridges for a caller in Python.
 """
 
 from __future__ import annotations
@@ -9,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from ccpp_tui.planner.flat_kernel import push
-from ccpp_tui.planner.kernels import kernel, warm_up
+from ccpp_tui.planner.kernels import inner_kernel, kernel, warm_up
 
 
 class Stamps:
@@ -33,26 +34,6 @@ class Stamps:
         """A shortest path from the search's origin to ``cell``, both included, few turns."""
         path: list[int] = _route(self.stamp, base, cell, self.pw).tolist()
         return path
-
-
-class Distances(Stamps):
-    """Breadth-first distances from one origin at a time, within a radius."""
-
-    def __init__(self, passable: bytes | bytearray | np.ndarray, pw: int) -> None:
-        super().__init__(passable, pw)
-        self._cells = np.empty(len(self.passable), dtype=np.int64)
-
-    def search(self, origin: int, radius: int) -> tuple[int, list[int]]:
-        """Reach every cell within ``radius`` moves.
-
-        Returns this search's base and the cells reached, nearest first.
-        """
-        base = self.next_base
-        self.next_base = base + radius + 3
-        count = _within(self.passable, self.stamp, self._cells, origin, radius, base, self.pw)
-        self.reached += count - 1
-        reached: list[int] = self._cells[:count].tolist()
-        return base, reached
 
 
 class Bridges(Stamps):
@@ -132,7 +113,7 @@ def _route(stamp: np.ndarray, base: int, cell: int, pw: int) -> np.ndarray:
     return path
 
 
-@kernel
+@inner_kernel
 def _within(
     passable: np.ndarray,
     stamp: np.ndarray,
@@ -142,7 +123,12 @@ def _within(
     base: int,
     pw: int,
 ) -> int:
-    """The breadth-first levels of :meth:`Distances.search` into ``cells``; returns how many."""
+    """Breadth-first from ``origin``, every cell within ``radius`` moves, into ``cells``.
+
+    The cells reached are written nearest first (a level at a time, each
+    cell's neighbours in N, S, E, W order), their stamps ``base`` plus 1
+    plus their distance; returns how many.
+    """
     stamp[origin] = base + 1
     cells[0] = origin
     begin = 0
@@ -232,6 +218,5 @@ def _astar(
 def _compile() -> list[int] | None:
     passable = np.ones(25, dtype=np.uint8)
     passable[:5] = passable[-5:] = passable[::5] = passable[4::5] = 0
-    Distances(passable, 5).search(6, 2)
     bridge = Bridges(passable, 5).connect(6, 4, 18)
     return bridge
