@@ -258,3 +258,17 @@ def test_a_first_move_from_a_covered_origin_is_greedy() -> None:
     assert list(codes) == [START, GREEDY, GREEDY, BACK_REVISIT, BACK_REVISIT]
     codes = move_codes(np.array([0, 3, 1, 2]), np.array([True, False, False, True]))
     assert list(codes) == [START, BACK_REVISIT, BACK_ARRIVE, GREEDY]
+
+
+def test_a_search_past_the_stamps_range_starts_again_on_a_cleared_array() -> None:
+    # The improvement pass's stamps are int32: a base that would pass their
+    # range clears them and starts from 0, which reads as every cell unreached.
+    from ccpp_tui.planner.drive.improve_kernel import _STAMP_LIMIT, _next_base
+
+    stamp = np.full(8, 7, dtype=np.int32)
+    counters = np.array([_STAMP_LIMIT - 20, 5, 0, 0], dtype=np.int64)
+    assert _next_base(stamp, counters, 0, 13) == _STAMP_LIMIT - 20
+    assert counters[0] == _STAMP_LIMIT - 7 and stamp.tolist() == [7] * 8
+    assert _next_base(stamp, counters, 0, 13) == 0
+    assert counters[0] == 13 and stamp.tolist() == [0] * 8
+    assert _next_base(stamp, counters, 1, 3) == 5 and counters[1] == 8

@@ -62,6 +62,9 @@ _BRIDGE_BASE = 2  # ... for a bridge
 _REACHED = 3  # cells reached by all the searches so far (the pass's work)
 _COUNTERS = 4
 
+#: the highest stamp the int32 stamp arrays hold
+_STAMP_LIMIT = 2**31 - 1
+
 
 @kernel
 def improve_path(
@@ -81,8 +84,9 @@ def improve_path(
     what this one changed.
     """
     size = passable.size
-    stamps = np.zeros((3, size), dtype=np.int64)
-    first_pass = np.full(size, -1, dtype=np.int64)
+    # int32 for the arrays over every cell of the map, which rule the pass's memory.
+    stamps = np.zeros((3, size), dtype=np.int32)
+    first_pass = np.full(size, -1, dtype=np.int32)
     counters = np.zeros(_COUNTERS, dtype=np.int64)
     known = Dict.empty(key_type=types.int64, value_type=types.int64)
     pool = np.empty(1024, dtype=np.int64)
@@ -143,8 +147,11 @@ def _improve_round(
     last = count - 1
     start_stamp, end_stamp, bridge_stamp = stamps[0], stamps[1], stamps[2]
     codes = _move_codes(path, precovered)
-    trip_starts = np.empty(count, dtype=np.int64)
-    arrivals = np.empty(count, dtype=np.int64)
+    trips = 0
+    for k in range(count):
+        trips += codes[k] == BACK_REVISIT and codes[k - 1] != BACK_REVISIT
+    trip_starts = np.empty(trips, dtype=np.int64)
+    arrivals = np.empty(trips + 1, dtype=np.int64)
     trips = 0
     arrived = 0
     for k in range(count):
@@ -161,7 +168,7 @@ def _improve_round(
         first_pass[path[k]] = k
     # turned[k]: the turns made at or before cell k of the path, so that the
     # drive time of path[i..j] is (j - i) moves and turned[j - 1] - turned[i] turns.
-    turned = np.zeros(count, dtype=np.int64)
+    turned = np.zeros(count, dtype=np.int32)
     for k in range(1, last):
         before_step = path[k] - path[k - 1]
         after_step = path[k + 1] - path[k]
@@ -240,8 +247,7 @@ def _improve_round(
             continue
         if apart > blocks_spanned(radius):
             continue  # nothing it depends on changed since it was last looked at
-        start_base = counters[_START_BASE]
-        counters[_START_BASE] = start_base + radius + 3
+        start_base = _next_base(start_stamp, counters, _START_BASE, radius + 3)
         reached = _within(passable, start_stamp, within, first_cell, radius, start_base, pw)
         counters[_REACHED] += reached - 1
         latest = before - 1
@@ -264,8 +270,7 @@ def _improve_round(
             back_radius = min(radius, math.ceil(legs) - 1 - nearest)
             if back_radius <= 0:
                 continue
-            end_base = counters[_END_BASE]
-            counters[_END_BASE] = end_base + back_radius + 3
+            end_base = _next_base(end_stamp, counters, _END_BASE, back_radius + 3)
             reached = _within(passable, end_stamp, within, last_cell, back_radius, end_base, pw)
             counters[_REACHED] += reached - 1
             back_stamp = end_stamp
@@ -405,6 +410,21 @@ def _improve_round(
 
 
 @inner_kernel
+def _next_base(stamp: np.ndarray, counters: np.ndarray, slot: int, span: int) -> int:
+    """The base of the next search on ``stamp``, whose stamps reach ``span`` past it.
+
+    A search that would pass the stamps' range starts again from 0 on a
+    cleared array, which reads as the same: every stamp at or under the base.
+    """
+    base: int = counters[slot]
+    if base + span > _STAMP_LIMIT:
+        stamp[:] = 0
+        base = 0
+    counters[slot] = base + span
+    return base
+
+
+@inner_kernel
 def _connect(
     passable: np.ndarray,
     stamp: np.ndarray,
@@ -434,8 +454,7 @@ def _connect(
             return -1, pool, pool_length, buckets
         if -1 - remembered >= longest:
             return -1, pool, pool_length, buckets
-    base = counters[_BRIDGE_BASE]
-    counters[_BRIDGE_BASE] = base + longest + 4
+    base = _next_base(stamp, counters, _BRIDGE_BASE, longest + 4)
     reached, expanded, current, later = _astar(
         passable, stamp, buckets[0], buckets[1], origin, longest, goal, base, pw
     )
@@ -481,9 +500,11 @@ def _make_moves(
             changed = push(changed, changes, found[k])
             changes += 1
     locked = np.zeros(count + 2, dtype=np.bool_)
-    # The move made at each index of the path: a bridge from there, a detour after it.
-    bridge_from = np.full(count + 1, -1, dtype=np.int64)
-    detour_after = np.full(count + 1, -1, dtype=np.int64)
+    # The moves made, each at two places of the path as one sort key
+    # ``(index * 2 * moves + move) * 2 + kind``: kind 0 for a bridge from
+    # the index, 1 for a detour after it.
+    made_at = np.empty(2 * order.size, dtype=np.int64)
+    made = 0
     grown = 0
     for move in order:
         before, rejoin, when = places[move, 0], places[move, 1], places[move, 2]
@@ -494,8 +515,9 @@ def _make_moves(
             continue
         locked[span_start:span_stop] = True
         locked[when - 1 : when + 2] = True
-        detour_after[when] = move
-        bridge_from[before + 1] = move
+        made_at[made] = ((before + 1) * 2 * order.size + move) * 2
+        made_at[made + 1] = (when * 2 * order.size + move) * 2 + 1
+        made += 2
         grown += places[move, 6] + places[move, 4] - (rejoin - before - 1)
         for k in range(when - 1, when + 2):
             changed = push(changed, changes, path[k])
@@ -507,9 +529,9 @@ def _make_moves(
     improved = np.empty(count + grown, dtype=np.int64)
     length = 0
     index = 0
-    for at in range(count + 1):
-        move = bridge_from[at]
-        if move >= 0:
+    for key in np.sort(made_at[:made]):
+        at, move = divmod(key // 2, 2 * order.size)
+        if key % 2 == 0:
             for k in range(index, at):
                 improved[length] = path[k]
                 length += 1
@@ -517,9 +539,7 @@ def _make_moves(
             for k in range(places[move, 3], places[move, 3] + places[move, 4]):
                 improved[length] = found[k]
                 length += 1
-            continue
-        move = detour_after[at]
-        if move >= 0:
+        else:
             for k in range(index, at + 1):
                 improved[length] = path[k]
                 length += 1
