@@ -15,6 +15,8 @@ from itertools import pairwise
 import numpy as np
 from hypothesis import given
 from hypothesis import strategies as st
+from numba import types
+from numba.typed import Dict
 
 from ccpp_tui.maps.grid import Grid
 from ccpp_tui.planner.drive import (
@@ -26,7 +28,7 @@ from ccpp_tui.planner.drive import (
     reverse_for_turns,
 )
 from ccpp_tui.planner.drive.costs import blocks_near, blocks_spanned, fewest_turns
-from ccpp_tui.planner.drive.searches import Bridges
+from ccpp_tui.planner.drive.improve_kernel import _COUNTERS, _REACHED, _connect
 from ccpp_tui.planner.flat import FREE, FlatMap
 from ccpp_tui.planner.metrics import RobotModel, count_turns
 from ccpp_tui.planner.registry import plan_with
@@ -121,6 +123,27 @@ def test_the_improvement_pass_keeps_every_cell_and_never_drives_longer(case, tur
         assert path_seconds(improved, robot) <= path_seconds(path, robot)
 
 
+class Bridges:
+    """The improvement pass's remembered bridges (:func:`_connect`), one search at a time."""
+
+    def __init__(self, passable: bytearray, pw: int) -> None:
+        self.passable = np.frombuffer(bytes(passable), dtype=np.uint8).copy()
+        self.pw = pw
+        self.stamp = np.zeros(len(passable), dtype=np.int32)
+        self.buckets = (np.empty(2, dtype=np.int64), np.empty(2, dtype=np.int64))
+        self.known = Dict.empty(key_type=types.int64, value_type=types.int64)
+        self.pool = np.empty(2, dtype=np.int64)  # grown as bridges come
+        self.pool_length = 0
+        self.counters = np.zeros(_COUNTERS, dtype=np.int64)
+
+    def connect(self, origin: int, longest: int, goal: int) -> list[int] | None:
+        at, self.pool, self.pool_length, self.buckets = _connect(
+            self.passable, self.stamp, self.buckets, self.known, self.pool, self.pool_length,
+            origin, longest, goal, self.pw, len(self.passable), self.counters,
+        )  # fmt: skip
+        return None if at < 0 else self.pool[at : at + self.pool[at - 1]].tolist()
+
+
 def test_a_remembered_bridge_is_given_only_within_the_length_asked_for() -> None:
     # A 6x3 room (padded to 8x5) with a wall across the middle row but at its east end.
     pw = 8
@@ -133,13 +156,18 @@ def test_a_remembered_bridge_is_given_only_within_the_length_asked_for() -> None
     bridges = Bridges(passable, pw)
     origin, goal = 1 * pw + 1, 3 * pw + 1  # the west ends of the bottom and top rows
     assert bridges.connect(origin, 11, goal) is None  # the way round is 12 moves
+    searched = bridges.counters[_REACHED]
     assert bridges.connect(origin, 11, goal) is None
+    assert bridges.counters[_REACHED] == searched  # remembered: not searched again
     bridge = bridges.connect(origin, 12, goal)
     assert bridge is not None and len(bridge) == 13
     assert bridge[0] == origin and bridge[-1] == goal
     assert all(passable[cell] for cell in bridge)
+    assert all(abs(b - a) in (1, pw) for a, b in pairwise(bridge))
+    searched = bridges.counters[_REACHED]
     assert bridges.connect(origin, 20, goal) == bridge
     assert bridges.connect(origin, 11, goal) is None
+    assert bridges.counters[_REACHED] == searched
 
 
 def test_a_path_the_improvement_pass_leaves_ending_in_revisits_is_cut_short() -> None:
