@@ -3,7 +3,8 @@
 On every map, each planner of the registry plans from the map's start with
 the same robot model (:func:`ccpp_tui.planner.compare.compare_map`), and the drive
 planner and the paper's planner are timed against each other, interleaved,
-``runs`` times each.  The targets (issue "Planner choice"):
+``runs`` times each.  The targets (issue "Planner choice", the time target
+as issue "Planning at compiled speed" set it once every planner was compiled):
 
 * the drive planner covers every reachable cell;
 * its drive time is below every other complete planner's on every map, and
@@ -34,8 +35,8 @@ SUBJECT = "drive"
 #: its drive time over the best other complete planner's, geometric mean over the maps
 GEOMEAN_TARGET = 0.95
 
-#: its planning time per covered cell over the paper's planner's
-TIME_TARGET = 2.0
+#: its planning time per covered cell over the (compiled) paper's planner's
+TIME_TARGET = 3.0
 
 
 @dataclass(frozen=True)
