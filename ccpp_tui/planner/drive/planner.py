@@ -7,6 +7,7 @@ path, picks by the robot model's drive time, and polishes the finalists.
 from __future__ import annotations
 
 import math
+import sys
 from collections.abc import Sequence
 from functools import partial
 
@@ -67,7 +68,7 @@ def paper_path(flat: FlatMap, origin: int, order: str) -> np.ndarray:
     """The paper's planner's path (``ccost``) from ``origin`` in ``order``, as flat indices."""
     covered = (flat.initial == COVERED)[1:-1, 1:-1]
     planner = CCostPlanner(flat.grid, flat.cell(origin), order, covered if covered.any() else None)
-    planner.run()
+    planner.advance(sys.maxsize)  # to the end, without the plan run() would build
     xy = planner.path_xy()
     flat_path: np.ndarray = (xy[:, 1] + 1) * flat.pw + xy[:, 0] + 1
     return flat_path
