@@ -219,15 +219,13 @@ def test_driving_stretches_backwards_keeps_every_move_and_saves_turns(case, turn
     flat = FlatMap(grid)
     origin = flat.index(start)
     for baseline in ("boustrophedon", "wavefront", "ccost"):
-        path = [flat.index(cell) for cell in plan_with(baseline, grid, start).path]
+        path = np.array([flat.index(cell) for cell in plan_with(baseline, grid, start).path])
         reversed_path = reverse_for_turns(path, flat.pw, flat.size)
         assert reversed_path[0] == origin
         assert sorted(reversed_path) == sorted(path)
         assert all(abs(b - a) in (1, flat.pw) for a, b in pairwise(reversed_path))
-        if reversed_path is not path:
+        if reversed_path is not path:  # the same path when no reversal saves a turn
             assert turns_along(reversed_path) < turns_along(path)
-        else:
-            assert reversed_path == path
 
 
 def test_an_improvement_round_that_leaves_no_trip_ends_the_pass() -> None:

@@ -34,12 +34,16 @@ pockets behind that cost a backtrack each.  This planner takes from both:
   walk, :func:`reverse_for_turns`), after the improvement pass.
 
 The package: :mod:`.planner` (the planner and the choice of path),
-:mod:`.lanes` (the lane sweeps), :mod:`.searches` (the improvement pass's
-searches), :mod:`.improve` (the improvement pass) and :mod:`.reverse` (the
-reversal pass).  Time O(cells + cells searched) per path tried.
+:mod:`.lanes` (the lane sweeps), :mod:`.improve` (the improvement pass),
+compiled in :mod:`.improve_kernel` with the costs and bounds of :mod:`.costs`
+and the searches of :mod:`.searches`, and :mod:`.reverse` (the reversal
+pass).  Every hot loop is a numba kernel over flat arrays; the paths are
+those of the pure-Python planner the tests keep as their oracle.  Time
+O(cells + cells searched) per path tried.
 """
 
-from ccpp_tui.planner.drive.improve import drive_cost, improve
+from ccpp_tui.planner.drive.costs import drive_cost
+from ccpp_tui.planner.drive.improve import improve
 from ccpp_tui.planner.drive.lanes import SWEEPS, lane_sweep
 from ccpp_tui.planner.drive.planner import DrivePlanner, paper_path, path_seconds, polish
 from ccpp_tui.planner.drive.reverse import reverse_for_turns

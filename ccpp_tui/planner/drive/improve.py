@@ -6,12 +6,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ccpp_tui.planner.drive.costs import drive_cost
 from ccpp_tui.planner.drive.improve_kernel import improve_path
 from ccpp_tui.planner.flat import BLOCKED, COVERED, FlatMap
 from ccpp_tui.planner.metrics import RobotModel
-
-__all__ = ["drive_cost", "improve"]
 
 
 def improve(flat: FlatMap, path: Sequence[int] | np.ndarray, robot: RobotModel) -> np.ndarray:

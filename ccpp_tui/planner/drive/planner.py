@@ -18,7 +18,7 @@ from ccpp_tui.planner.boustrophedon import boustrophedon_path
 from ccpp_tui.planner.ccost import CCostPlanner
 from ccpp_tui.planner.drive.improve import improve
 from ccpp_tui.planner.drive.lanes import SWEEPS, lane_sweep
-from ccpp_tui.planner.drive.reverse import REVERSE_ROUNDS, reversed_stretches
+from ccpp_tui.planner.drive.reverse import REVERSE_ROUNDS, reverse_for_turns
 from ccpp_tui.planner.flat import COVERED, FREE, FlatMap
 from ccpp_tui.planner.kernels import warm_up
 from ccpp_tui.planner.metrics import RobotModel
@@ -78,8 +78,8 @@ def polish(flat: FlatMap, path: np.ndarray, robot: RobotModel) -> np.ndarray:
     """``path`` through the improvement pass, then stretches reversed where that saves turns."""
     path = improve(flat, path, robot)
     for _ in range(REVERSE_ROUNDS):
-        reversed_path, changed = reversed_stretches(path, flat.pw, flat.size)
-        if not changed:
+        reversed_path = reverse_for_turns(path, flat.pw, flat.size)
+        if reversed_path is path:
             break
         path = reversed_path
     return path

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-
 import numpy as np
 
 from ccpp_tui.planner.kernels import inner_kernel, kernel
@@ -12,9 +10,7 @@ from ccpp_tui.planner.kernels import inner_kernel, kernel
 REVERSE_ROUNDS = 2
 
 
-def reverse_for_turns(
-    path: Sequence[int] | np.ndarray, pw: int, size: int
-) -> Sequence[int] | np.ndarray:
+def reverse_for_turns(path: np.ndarray, pw: int, size: int) -> np.ndarray:
     """``path`` with stretches driven backwards where that saves turns (2-opt on the walk).
 
     Driving ``path[i+1..j]`` backwards keeps every move and every turn
@@ -25,12 +21,11 @@ def reverse_for_turns(
     the first and the last pass of each neighbour of ``path[i]`` (``size``:
     the flat map's cells); of the reversals that save turns, the shortest
     are taken first, where they do not overlap.  Returns ``path`` itself when
-    none saves a turn.
+    none saves a turn.  ``path``: flat indices, an int64 array.
     """
     if len(path) < 5:
         return path
-    cells = np.ascontiguousarray(path, dtype=np.int64)
-    reversed_path, changed = reversed_stretches(cells, pw, size)
+    reversed_path, changed = reversed_stretches(path, pw, size)
     return reversed_path if changed else path
 
 
