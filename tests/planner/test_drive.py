@@ -1,8 +1,8 @@
 """The drive planner's parts that make it quick: each bound and shortcut holds.
 
 The improvement pass skips detours and bridges by lower bounds on their cost
-(:func:`_fewest_turns`), and looks again only at trips near the last round's
-changes (:func:`_blocks_near`); the sweeps are compared by
+(:func:`fewest_turns`), and looks again only at trips near the last round's
+changes (:func:`blocks_near`); the sweeps are compared by
 :func:`path_seconds`.  Each is checked here against a count from scratch,
 and the pass itself on random maps: every cell stays on the path, which stays
 4-connected and never takes longer to drive.
@@ -15,6 +15,8 @@ from itertools import pairwise
 import numpy as np
 from hypothesis import given
 from hypothesis import strategies as st
+from numba import types
+from numba.typed import Dict
 
 from ccpp_tui.maps.grid import Grid
 from ccpp_tui.planner.drive import (
@@ -25,8 +27,8 @@ from ccpp_tui.planner.drive import (
     path_seconds,
     reverse_for_turns,
 )
-from ccpp_tui.planner.drive.improve import _blocks_near, _blocks_spanned, _fewest_turns
-from ccpp_tui.planner.drive.searches import Bridges
+from ccpp_tui.planner.drive.costs import blocks_near, blocks_spanned, fewest_turns
+from ccpp_tui.planner.drive.improve_kernel import _COUNTERS, _REACHED, _connect
 from ccpp_tui.planner.flat import FREE, FlatMap
 from ccpp_tui.planner.metrics import RobotModel, count_turns
 from ccpp_tui.planner.registry import plan_with
@@ -65,15 +67,15 @@ def test_fewest_turns_is_at_most_the_turns_of_any_path(steps, entry, leave) -> N
     cells = walk_cells(steps)
     goal = cells[-1]
     driven = ([ORIGIN - entry] if entry else []) + cells + ([goal + leave] if leave else [])
-    assert _fewest_turns(entry, ORIGIN, goal, leave, PW) <= turns_along(driven)
+    assert fewest_turns(entry, ORIGIN, goal, leave, PW) <= turns_along(driven)
 
 
 def test_fewest_turns_counts_the_turns_a_bridge_cannot_avoid() -> None:
     # North-east with no heading given: one turn; entered and left heading
     # east, with a row to climb: two (up and back to east).
-    assert _fewest_turns(0, ORIGIN, ORIGIN + 3 * PW + 2, 0, PW) == 1
-    assert _fewest_turns(1, ORIGIN, ORIGIN + 3 * PW + 2, 1, PW) == 2
-    assert _fewest_turns(1, ORIGIN, ORIGIN + 5, 1, PW) == 0
+    assert fewest_turns(0, ORIGIN, ORIGIN + 3 * PW + 2, 0, PW) == 1
+    assert fewest_turns(1, ORIGIN, ORIGIN + 3 * PW + 2, 1, PW) == 2
+    assert fewest_turns(1, ORIGIN, ORIGIN + 5, 1, PW) == 0
 
 
 @given(steps=walks, turn_seconds=st.sampled_from((0.0, 0.5, 1.0, 4.0)))
@@ -84,7 +86,7 @@ def test_path_seconds_counts_turns_as_the_robot_model_does(steps, turn_seconds) 
     xy = np.stack([x, y], axis=1)
     expected = robot.drive_seconds(len(cells) - 1, count_turns(xy))
     assert path_seconds(cells, robot) == expected
-    assert drive_cost(cells, robot.cell_size / robot.speed, turn_seconds) == expected
+    assert drive_cost(np.array(cells), robot.cell_size / robot.speed, turn_seconds) == expected
 
 
 @given(
@@ -96,11 +98,11 @@ def test_every_cell_within_the_margin_of_a_change_is_in_a_near_block(
     changed, offset, margin
 ) -> None:
     pw, rows = 64, 64
-    near = _blocks_near([y * pw + x for y, x in changed], pw, rows, margin)
+    near = blocks_near(np.array([y * pw + x for y, x in changed]), pw, rows, margin)
     y, x = changed[0][0] + offset[0], changed[0][1] + offset[1]
     moves = abs(offset[0]) + abs(offset[1])
     if 0 <= y < rows and 0 <= x < pw and moves <= margin:
-        assert near[y // 4, x // 4] <= _blocks_spanned(moves)
+        assert near[y // 4, x // 4] <= blocks_spanned(moves)
 
 
 @given(case=grids_with_start(max_side=14), turn_seconds=st.sampled_from((0.2, 1.0, 4.0)))
@@ -121,6 +123,27 @@ def test_the_improvement_pass_keeps_every_cell_and_never_drives_longer(case, tur
         assert path_seconds(improved, robot) <= path_seconds(path, robot)
 
 
+class Bridges:
+    """The improvement pass's remembered bridges (:func:`_connect`), one search at a time."""
+
+    def __init__(self, passable: bytearray, pw: int) -> None:
+        self.passable = np.frombuffer(bytes(passable), dtype=np.uint8).copy()
+        self.pw = pw
+        self.stamp = np.zeros(len(passable), dtype=np.int32)
+        self.buckets = (np.empty(2, dtype=np.int64), np.empty(2, dtype=np.int64))
+        self.known = Dict.empty(key_type=types.int64, value_type=types.int64)
+        self.pool = np.empty(2, dtype=np.int64)  # grown as bridges come
+        self.pool_length = 0
+        self.counters = np.zeros(_COUNTERS, dtype=np.int64)
+
+    def connect(self, origin: int, longest: int, goal: int) -> list[int] | None:
+        at, self.pool, self.pool_length, self.buckets = _connect(
+            self.passable, self.stamp, self.buckets, self.known, self.pool, self.pool_length,
+            origin, longest, goal, self.pw, len(self.passable), self.counters,
+        )  # fmt: skip
+        return None if at < 0 else self.pool[at : at + self.pool[at - 1]].tolist()
+
+
 def test_a_remembered_bridge_is_given_only_within_the_length_asked_for() -> None:
     # A 6x3 room (padded to 8x5) with a wall across the middle row but at its east end.
     pw = 8
@@ -133,13 +156,18 @@ def test_a_remembered_bridge_is_given_only_within_the_length_asked_for() -> None
     bridges = Bridges(passable, pw)
     origin, goal = 1 * pw + 1, 3 * pw + 1  # the west ends of the bottom and top rows
     assert bridges.connect(origin, 11, goal) is None  # the way round is 12 moves
+    searched = bridges.counters[_REACHED]
     assert bridges.connect(origin, 11, goal) is None
+    assert bridges.counters[_REACHED] == searched  # remembered: not searched again
     bridge = bridges.connect(origin, 12, goal)
     assert bridge is not None and len(bridge) == 13
     assert bridge[0] == origin and bridge[-1] == goal
     assert all(passable[cell] for cell in bridge)
+    assert all(abs(b - a) in (1, pw) for a, b in pairwise(bridge))
+    searched = bridges.counters[_REACHED]
     assert bridges.connect(origin, 20, goal) == bridge
     assert bridges.connect(origin, 11, goal) is None
+    assert bridges.counters[_REACHED] == searched
 
 
 def test_a_path_the_improvement_pass_leaves_ending_in_revisits_is_cut_short() -> None:
@@ -191,15 +219,13 @@ def test_driving_stretches_backwards_keeps_every_move_and_saves_turns(case, turn
     flat = FlatMap(grid)
     origin = flat.index(start)
     for baseline in ("boustrophedon", "wavefront", "ccost"):
-        path = [flat.index(cell) for cell in plan_with(baseline, grid, start).path]
+        path = np.array([flat.index(cell) for cell in plan_with(baseline, grid, start).path])
         reversed_path = reverse_for_turns(path, flat.pw, flat.size)
         assert reversed_path[0] == origin
         assert sorted(reversed_path) == sorted(path)
         assert all(abs(b - a) in (1, flat.pw) for a, b in pairwise(reversed_path))
-        if reversed_path is not path:
+        if reversed_path is not path:  # the same path when no reversal saves a turn
             assert turns_along(reversed_path) < turns_along(path)
-        else:
-            assert reversed_path == path
 
 
 def test_an_improvement_round_that_leaves_no_trip_ends_the_pass() -> None:
@@ -258,3 +284,17 @@ def test_a_first_move_from_a_covered_origin_is_greedy() -> None:
     assert list(codes) == [START, GREEDY, GREEDY, BACK_REVISIT, BACK_REVISIT]
     codes = move_codes(np.array([0, 3, 1, 2]), np.array([True, False, False, True]))
     assert list(codes) == [START, BACK_REVISIT, BACK_ARRIVE, GREEDY]
+
+
+def test_a_search_past_the_stamps_range_starts_again_on_a_cleared_array() -> None:
+    # The improvement pass's stamps are int32: a base that would pass their
+    # range clears them and starts from 0, which reads as every cell unreached.
+    from ccpp_tui.planner.drive.improve_kernel import _STAMP_LIMIT, _next_base
+
+    stamp = np.full(8, 7, dtype=np.int32)
+    counters = np.array([_STAMP_LIMIT - 20, 5, 0, 0], dtype=np.int64)
+    assert _next_base(stamp, counters, 0, 13) == _STAMP_LIMIT - 20
+    assert counters[0] == _STAMP_LIMIT - 7 and stamp.tolist() == [7] * 8
+    assert _next_base(stamp, counters, 0, 13) == 0
+    assert counters[0] == 13 and stamp.tolist() == [0] * 8
+    assert _next_base(stamp, counters, 1, 3) == 5 and counters[1] == 8
