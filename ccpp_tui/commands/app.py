@@ -6,6 +6,7 @@ import argparse
 
 from ccpp_tui.commands.launch import run_app
 from ccpp_tui.commands.link_options import add_link_arguments
+from ccpp_tui.commands.monitor_fleet import fleet_request_from, is_fleet
 from ccpp_tui.commands.options import (
     add_import_arguments,
     add_planner_argument,
@@ -14,6 +15,7 @@ from ccpp_tui.commands.options import (
 )
 from ccpp_tui.maps.document import DEFAULT_SIZE
 from ccpp_tui.planner import DEFAULT_ORDER
+from ccpp_tui.robot.fleet_run import ROBOT_TIMEOUT
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -43,9 +45,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     add_planner_argument(parser)
     add_import_arguments(parser)
-    # --port, --exec or --replay open Monitor mode already reading the robot.
-    add_link_arguments(parser)
+    # --port, --exec or --replay open Monitor mode already reading the robot;
+    # given once a robot, the fleet.
+    add_link_arguments(parser, fleet=True)
 
 
 def run(args: argparse.Namespace) -> int:
+    # What monitor's fleet options would be, with their defaults: several links watch a fleet.
+    args.robots, args.robot_timeout, args.retry_for = 1, ROBOT_TIMEOUT, None
+    args.start = [] if args.start is None else [args.start]
+    if is_fleet(args):
+        _grid, request = fleet_request_from(args)
+        return run_app(args, fleet=request)
+    args.start = args.start[0] if args.start else None
     return run_app(args)

@@ -3,7 +3,8 @@
 ``--port``, ``--exec``, ``--replay`` (each repeatable for a fleet), ``--record``,
 ``--decode`` and their kin (:func:`add_link_arguments`), turned into
 :class:`~ccpp_tui.robot.link.LinkOptions` (:func:`link_options_from`,
-:func:`fleet_links_from`).
+:func:`fleet_links_from`; a fleet's recording, :func:`fleet_record_from` and
+:func:`fleet_replay_from`).
 """
 
 from __future__ import annotations
@@ -13,9 +14,9 @@ import shlex
 import sys
 from pathlib import Path
 
-from ccpp_tui.commands.export_options import robot_file
 from ccpp_tui.commands.options import bounded_number
 from ccpp_tui.errors import InputError
+from ccpp_tui.robot.fleet_recording import is_fleet_recording
 from ccpp_tui.robot.link import LINE_DECODERS, LineDecoder, LinkOptions, load_decoder
 from ccpp_tui.robot.recording import (
     BadRecording,
@@ -183,20 +184,29 @@ def link_spec_from(args: argparse.Namespace) -> SourceSpec | None:
 def fleet_links_from(args: argparse.Namespace) -> list[LinkOptions]:
     """One robot's link each, in the order the options came (``add_link_arguments(fleet=True)``).
 
-    With ``--record FILE``, robot N records to ``FILE`` with ``-rN`` before its
-    extension, as a fleet's exports are named.
+    None records by itself: a fleet's ``--record`` is one recording of the
+    whole run (:func:`fleet_record_from`).
     """
     links = getattr(args, "links", None) or []
-    options = []
-    for number, (dest, value) in enumerate(links, start=1):
-        spec = _link_spec(args, dest, value)
-        recorder = None
-        if args.record is not None and len(links) > 1:
-            recorder = _recorder(args, spec, robot_file(args.record, number))
-        elif args.record is not None:
-            recorder = recorder_from(args, spec)
-        options.append(LinkOptions(spec, decoder_from(args), recorder))
-    return options
+    return [LinkOptions(_link_spec(args, dest, value), decoder_from(args)) for dest, value in links]
+
+
+def fleet_replay_from(args: argparse.Namespace) -> str | None:
+    """The one ``--replay`` file, if it is a fleet's recording (which replays the whole fleet)."""
+    links = getattr(args, "links", None) or []
+    if len(links) == 1 and links[0][0] == "replay" and is_fleet_recording(links[0][1]):
+        return str(links[0][1])
+    return None
+
+
+def fleet_record_from(args: argparse.Namespace) -> str | None:
+    """A fleet's ``--record FILE``, its target checked before the run starts."""
+    if args.record is None:
+        return None
+    if not args.record:
+        raise InputError("--record", "an empty file name", "a file to record to")
+    check_target(args.record, force=args.force, keep=[args.map] if args.map else [])
+    return str(args.record)
 
 
 def _link_spec(args: argparse.Namespace, dest: str, value: str) -> SourceSpec:

@@ -14,22 +14,28 @@ import json
 import sys
 import time
 from collections.abc import Callable
-from typing import Protocol, TextIO
+from typing import Any, Protocol, TextIO
 
-from ccpp_tui.commands.link_options import fleet_links_from
-from ccpp_tui.commands.options import bounded_number, load_with_starts
+from ccpp_tui.commands.launch import run_app
+from ccpp_tui.commands.link_options import (
+    fleet_links_from,
+    fleet_record_from,
+    fleet_replay_from,
+)
+from ccpp_tui.commands.options import (
+    bounded_number,
+    import_settings_from,
+    load_with_starts,
+)
 from ccpp_tui.errors import InputError
-from ccpp_tui.fleet import plan_fleet
-from ccpp_tui.robot.feeder import Phase
+from ccpp_tui.maps.grid import Grid
+from ccpp_tui.maps.load import load_map
+from ccpp_tui.robot.fleet_links import STEP_SECONDS, FleetLinks, FleetNews, FleetRequest
+from ccpp_tui.robot.fleet_recording import check_replay
 from ccpp_tui.robot.fleet_run import ROBOT_TIMEOUT, FleetRobot, FleetRun
 from ccpp_tui.robot.link import LinkState, LinkStatus
 from ccpp_tui.robot.protocol import FeedLine, Malformed, Rerouted, log_line
-from ccpp_tui.robot.run import LineInbox
-
-#: seconds between looks at the inboxes
-LOOK_SECONDS = 0.05
-#: seconds the done robots have, once the fleet is done, to hear their DONE answered
-FAREWELL_SECONDS = 3.0
+from ccpp_tui.robot.recording import BadRecording, RecordingError
 
 
 class Output(Protocol):
@@ -59,14 +65,63 @@ def add_fleet_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def is_fleet(args: argparse.Namespace) -> bool:
-    """Several links, or ``--robots`` above 1, or ``--start`` more than once."""
+    """Several links, ``--robots`` above 1, ``--start`` more than once, or a fleet's replay."""
     links = getattr(args, "links", None) or []
-    return len(links) > 1 or args.robots > 1 or len(args.start or []) > 1
+    return (
+        len(links) > 1
+        or args.robots > 1
+        or len(args.start or []) > 1
+        or fleet_replay_from(args) is not None
+    )
 
 
 def one_start(args: argparse.Namespace) -> None:
     """One robot: ``args.start`` is its one cell (or ``None``), as the one-robot run reads it."""
     args.start = args.start[0] if args.start else None
+
+
+def fleet_request_from(args: argparse.Namespace) -> tuple[Grid, FleetRequest]:
+    """The map and the fleet the options ask for, every option checked (one-line errors)."""
+    replay = fleet_replay_from(args)
+    if replay is not None:
+        grid = load_map(args.map, import_settings_from(args))
+        try:
+            check_replay(replay, grid)
+        except BadRecording as error:
+            raise InputError(error.source, error.found, error.expected, error.line) from None
+        if args.record is not None:
+            raise InputError("--record", "a fleet's replay", "a live fleet to record")
+        return grid, FleetRequest(replay=replay, replay_speed=args.replay_speed)
+    links = fleet_links_from(args)
+    count = len(links)
+    if count < 2:
+        raise InputError(
+            "--start" if args.robots == 1 else "--robots",
+            f"{max(args.robots, len(args.start or []))} robots with {count} link(s)",
+            "a --port, --exec or --replay for each robot",
+        )
+    if args.robots not in (1, count):
+        raise InputError("--robots", f"{args.robots} with {count} links", "one link a robot")
+    args.robots = count
+    grid, starts = load_with_starts(args)
+    request = FleetRequest(
+        tuple(links),
+        starts=tuple(starts),
+        record=fleet_record_from(args),
+        robot_timeout=args.robot_timeout,
+        retry_for=args.retry_for,
+    )
+    return grid, request
+
+
+def open_request(
+    grid: Grid, request: FleetRequest, planner: str, order: str, **options: Any
+) -> FleetLinks:
+    """``request.open(...)``, a recording that cannot be written a one-line error."""
+    try:
+        return request.open(grid, planner, order, **options)
+    except RecordingError as error:
+        raise InputError(request.record or "--record", error.found, "a file to record to") from None
 
 
 def run_fleet(
@@ -83,96 +138,48 @@ def run_fleet(
     ``lost_status`` is the status when the fleet is not done (``--until-done``)
     or a link failed.
     """
-    links = fleet_links_from(args)
-    count = len(links)
-    if count < 2:
-        raise InputError(
-            "--start" if args.robots == 1 else "--robots",
-            f"{max(args.robots, len(args.start or []))} robots with {count} link(s)",
-            "a --port, --exec or --replay for each robot",
-        )
-    if args.robots not in (1, count):
-        raise InputError("--robots", f"{args.robots} with {count} links", "one link a robot")
+    grid, request = fleet_request_from(args)
     if not args.no_ui:
-        raise InputError(
-            "ccpp-tui monitor", f"{count} robot links", "--no-ui (the app watches one robot)"
-        )
-    args.robots = count
-    grid, starts = load_with_starts(args)
-    plan = plan_fleet(grid, starts, args.planner, args.order)
-    fleet = FleetRun(
-        grid,
-        plan,
-        args.order,
-        args.planner,
-        [link.spec.description for link in links],
-        robot_timeout=args.robot_timeout,
-    )
+        return run_app(args, fleet=request)
+    links = open_request(grid, request, args.planner, args.order)
+    fleet = links.fleet
     out = output()
-    inboxes = [LineInbox() for _ in links]
-    robot_links = [
-        robot.run.link(
-            options.spec,
-            inbox.put,
-            inbox.put,
-            decoder=options.decoder,
-            recorder=options.recorder,
-            retry_for=args.retry_for,
-        )
-        for robot, options, inbox in zip(fleet.robots, links, inboxes, strict=True)
-    ]
-    threads = [link.start() for link in robot_links]
-    ended = [False] * count
+    links.start()
     interrupted = False
-    done_at: float | None = None
     next_progress = time.monotonic() + progress_every
 
-    def take_all(report: bool = True) -> None:
-        for index, inbox in enumerate(inboxes):
-            robot = fleet.robots[index]
-            for item in inbox.take_all():
-                if isinstance(item, list):
-                    robot.run.apply(item)
-                    if report:
-                        _report(robot, item, args.echo, out)
-                    continue
-                fleet.link_status(robot.number, item)
-                _status(robot, item, out)
-                ended[index] = ended[index] or item.state.final
+    def report(news: FleetNews) -> None:
+        for number, lines, _change in news.batches:
+            _report(fleet.robot(number), lines, args.echo, out)
+        for number, status in news.statuses:
+            _status(fleet.robot(number), status, out)
+        out.print_all(news.notes, keep=True)
+        if news.done:
+            out.print(f"fleet done: {fleet.summary()['covered']} cells covered", keep=True)
 
     try:
-        while not all(ended):
-            take_all()
-            fleet.check()
-            out.print_all(fleet.take_notes(), keep=True)
-            now = time.monotonic()
-            if fleet.done and done_at is None:
-                done_at = now
-                out.print(f"fleet done: {fleet.summary()['covered']} cells covered", keep=True)
-            if args.until_done and done_at is not None and _farewell_over(fleet, now - done_at):
+        while not links.over:
+            report(links.step())
+            if args.until_done and links.farewell_over():
                 break
             if out.broken:
                 break
+            now = time.monotonic()
             if now >= next_progress:
                 out.print_all(progress_lines(fleet))
                 next_progress = now + progress_every
-            time.sleep(LOOK_SECONDS)
+            time.sleep(STEP_SECONDS)
     except KeyboardInterrupt:
         interrupted = True
         out.drop_waiting()
-    fleet.stop()
-    for link in robot_links:
-        link.stop()
-    while any(thread.is_alive() for thread in threads) or any(i.waiting for i in inboxes):
-        take_all(report=not interrupted)
-        time.sleep(LOOK_SECONDS)
-    for thread in threads:
-        thread.join()
-    for options in links:
-        if options.recorder is not None:
-            note = options.recorder.close()
-            if note is not None:
-                print(f"ccpp-tui: {note}", file=sys.stderr, flush=True)
+    links.stop()
+    while links.running:
+        news = links.step(apply=not interrupted)
+        if not interrupted:
+            report(news)
+        time.sleep(STEP_SECONDS)
+    for note in links.join():
+        print(f"ccpp-tui: {note}", file=sys.stderr, flush=True)
     out.print_all(progress_lines(fleet), keep=True)
     out.close()
     if out.broken:
@@ -186,17 +193,7 @@ def run_fleet(
         return 130
     if args.until_done:
         return 0 if fleet.done else lost_status
-    failed = any(link.state is LinkState.FAILED for link in robot_links)
-    return lost_status if failed else 0
-
-
-def _farewell_over(fleet: FleetRun, since_done: float) -> bool:
-    """The fleet is done: every robot still there has heard its DONE answered, or time is up."""
-    if since_done >= FAREWELL_SECONDS:
-        return True
-    return all(
-        not robot.taking or robot.feeder.status.phase is Phase.FINISHED for robot in fleet.robots
-    )
+    return lost_status if links.failed() else 0
 
 
 def _report(robot: FleetRobot, lines: list[FeedLine], echo: bool, out: Output) -> None:

@@ -77,6 +77,11 @@ class FleetFeeder(StreamFeeder):
         with self._told_lock:
             self._told.append(work)
 
+    def to_cover(self) -> np.ndarray:
+        """The cells of its share it has not covered yet (read from any thread, for a display)."""
+        left: np.ndarray = ~self._visited & ~self._known.blocked
+        return left
+
     # -- what the link calls -----------------------------------------------------
 
     def receive(self, line: str, t: float) -> list[tuple[str, Event]]:

@@ -291,24 +291,31 @@ class FleetRun:
             if (lost or status.state.final) and robot.state not in _OUT:
                 self._fail(robot, status.message)
 
-    def check(self) -> None:
-        """Look for silent robots, robots come back, deadlocks and cells nobody is to cover."""
+    def check(self) -> bool:
+        """Look for silent robots, robots come back, deadlocks and cells nobody is to cover.
+
+        True if it changed anything (a recording keeps only those checks).
+        """
         now = self.clock()
         with self.lock:
             if self.stopping:
-                return
+                return False
+            acted = False
             for robot in self.robots:
                 silent = now - robot.heard
                 if robot.state in _OUT:
                     back = robot.failed_at is not None and robot.heard > robot.failed_at
                     if back and robot.link is LinkState.CONNECTED:
                         self._come_back(robot)
+                        acted = True
                 elif silent > self.robot_timeout:
                     self._fail(robot, f"nothing heard for {silent:.1f} s")
+                    acted = True
                 elif robot.feeder.status.phase is Phase.STOPPED:
                     self._fail(robot, "it stopped")
-            self._break_deadlock(now)
-            self._sweep()
+                    acted = True
+            acted = self._break_deadlock(now) or acted
+            return self._sweep() or acted
 
     @property
     def done(self) -> bool:
@@ -397,7 +404,7 @@ class FleetRun:
         left: np.ndarray = self._reachable & (self.covered_by == 0) & ~self.grid.blocked
         return left
 
-    def _break_deadlock(self, now: float) -> None:
+    def _break_deadlock(self, now: float) -> bool:
         """A robot held a while by one that is not moving: routes go round the robots standing.
 
         The one holding it up may be held itself (a ring of robots held by
@@ -413,19 +420,19 @@ class FleetRun:
             and self.robot(robot.held_by).state is not RobotState.RUNNING
         ]
         if not stuck:
-            return
+            return False
         for robot in stuck:
             robot.held_since = now  # once a second at most
         names = ", ".join(f"{robot.number} by {robot.held_by}" for robot in stuck)
         self._share_again(f"robots held: {names}", round_robots=True)
+        return True
 
-    def _sweep(self) -> None:
+    def _sweep(self) -> bool:
         """Every robot taking cells has driven its route, yet cells are left: share them out."""
         takers = [robot for robot in self.robots if robot.taking]
         if not takers or not all(robot.finished for robot in takers):
-            return
-        if self._left().any():
-            self._share_again("cells left over")
+            return False
+        return bool(self._left().any()) and self._share_again("cells left over")
 
     def _check_done(self) -> None:
         """Every cell covered: a robot still on its way has nothing left to do, and stops."""

@@ -50,6 +50,8 @@ from ccpp_tui.files import what_failed
 from ccpp_tui.robot.protocol import MAX_LINE_BYTES, visible
 
 FORMAT = "ccpp-tui recording"
+#: a fleet's recording (:mod:`ccpp_tui.robot.fleet_recording`)
+FLEET_FORMAT = "ccpp-tui fleet recording"
 VERSION = 1
 #: Longest line of a recording file, in bytes.  A received line holds at most
 #: MAX_LINE_BYTES bytes, which JSON writes as up to six characters each
@@ -147,22 +149,30 @@ def _is_recording(path: Path) -> bool:
         item = json.loads(first)
     except (OSError, ValueError):
         return False
-    return isinstance(item, dict) and (item.get("format") == FORMAT or {"t", "line"} <= item.keys())
+    if not isinstance(item, dict):
+        return False
+    return item.get("format") in (FORMAT, FLEET_FORMAT) or {"t", "line"} <= item.keys()
 
 
 class Recorder:
     """Write received lines to a recording as they arrive; see the module docstring."""
 
-    def __init__(self, path: str | os.PathLike[str], source: str) -> None:
+    def __init__(
+        self,
+        path: str | os.PathLike[str],
+        source: str,
+        header: dict[str, object] | None = None,
+    ) -> None:
+        """``header``: another kind of recording's header (a fleet's), in place of one robot's."""
         self.path = Path(path)
         # Through a symbolic link: the file it names is the one replaced.
         self._target = Path(os.path.realpath(path))
         self._partial = self._target.with_name(self._target.name + ".partial")
+        if header is None:
+            header = {"format": FORMAT, "version": VERSION, "source": source}
         header = {
-            "format": FORMAT,
-            "version": VERSION,
+            **header,
             "started": datetime.now(timezone.utc).isoformat(timespec="seconds"),
-            "source": source,
         }
         fd = self._open_locked()
         self._fd: int | None = fd
@@ -218,14 +228,15 @@ class Recorder:
         the records that were written whole, cuts off the one it broke, and
         stops the recording; the caller goes on without it.
         """
-        if self._fd is None or self.error is not None or not records:
+        return self.write_json([_record_json(record) for record in records])
+
+    def write_json(self, items: list[str]) -> str | None:
+        """Append ``items``, a JSON object each; what :meth:`write` returns."""
+        if self._fd is None or self.error is not None or not items:
             return None
         # backslashreplace: a lone surrogate (a replayed recording may hold one)
         # becomes the JSON escape \udXXX it came from, so the file stays UTF-8.
-        lines = [
-            (_record_json(record) + "\n").encode("utf-8", errors="backslashreplace")
-            for record in records
-        ]
+        lines = [(item + "\n").encode("utf-8", errors="backslashreplace") for item in items]
         written = self._append(b"".join(lines))
         whole = 0
         for line in lines:

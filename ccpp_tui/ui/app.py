@@ -42,6 +42,7 @@ from ccpp_tui.maps.grid import Grid
 from ccpp_tui.planner import DEFAULT_ORDER, Plan
 from ccpp_tui.planner.kernels import COMPILE_SECONDS_ESTIMATE, compile_all, needs_compiling
 from ccpp_tui.planner.registry import DEFAULT_PLANNER
+from ccpp_tui.robot.fleet_links import FleetRequest
 from ccpp_tui.robot.link import LinkOptions, LinkState
 from ccpp_tui.ui.keys import (
     ACTION_MODES,
@@ -105,6 +106,7 @@ class MapScreen(EditMode, PlanMode):
         planner: str = DEFAULT_PLANNER,
         mode: Mode = "edit",
         link: LinkOptions | None = None,
+        fleet: FleetRequest | None = None,
         remembered: Preferences | None = None,
     ) -> None:
         super().__init__(document, order=order, planner=planner)
@@ -112,7 +114,7 @@ class MapScreen(EditMode, PlanMode):
         #: the preferences of the last run, applied when mounted (None: the defaults)
         self.remembered = remembered
         self.monitor_panel = (
-            MonitorPanel()
+            MonitorPanel(fleet=fleet)
             if link is None
             else MonitorPanel(link.spec, decoder=link.decoder, recorder=link.recorder)
         )
@@ -433,6 +435,7 @@ class CcppApp(App[int]):
         planner: str = DEFAULT_PLANNER,
         mode: Mode = "edit",
         link: LinkOptions | None = None,
+        fleet: FleetRequest | None = None,
         preferences: Path | None = None,
     ) -> None:
         """``preferences``: the file the app remembers the user's settings in (None: none)."""
@@ -440,7 +443,13 @@ class CcppApp(App[int]):
         self.preferences_path = preferences
         remembered = None if preferences is None else load_preferences(preferences)
         self.map_screen = MapScreen(
-            document, order=order, planner=planner, mode=mode, link=link, remembered=remembered
+            document,
+            order=order,
+            planner=planner,
+            mode=mode,
+            link=link,
+            fleet=fleet,
+            remembered=remembered,
         )
 
     def on_mount(self) -> None:

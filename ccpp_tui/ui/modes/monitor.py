@@ -14,14 +14,13 @@ monitor's, through one :class:`~ccpp_tui.robot.link.RobotLink` run in a thread
 worker, whose callbacks only queue batches in the run's
 :class:`~ccpp_tui.robot.run.LineInbox` (which posts a message when something
 comes into an inbox nobody has looked at).  A second thread applies the queue
-to the coverage state (an ``OBS`` line replans, seconds on a big map) and posts
-what changed, which the UI thread draws with numpy.  The inbox is bounded as
-the headless monitor's is: when it is full the link waits, so a flood waits in
-the pipe or the port, not in memory, and every line is still applied.  Lines
-that no one can take (the link is closing, or there is no run) are thrown away,
-counted, and shown as ``dropped``; lines a batch holds beyond what the log
-keeps are counted in the log.  The coverage state lives in the panel, not the
-link: a lost device, a reconnect, or a new connection all keep it.
+to the coverage state (an ``OBS`` line replans) and posts what changed, which
+the UI thread draws with numpy.  The inbox is bounded as the headless
+monitor's is, so a flood waits in the pipe or the port, not in memory.  Lines
+no one can take (the link is closing, or there is no run) are thrown away and
+shown as ``dropped``.  The coverage state lives in the panel, not the link: a
+lost device, a reconnect, or a new connection all keep it.  Several robots
+are a fleet (:mod:`ccpp_tui.ui.modes.monitor_fleet`).
 
 Data goes down, requests come up: the map and plan are handed to the panel
 (``grid=``, ``plan=``, or :meth:`MonitorPanel.begin_run` once the screen has
@@ -51,6 +50,7 @@ from ccpp_tui.planner import Plan
 from ccpp_tui.planner.registry import DEFAULT_PLANNER
 from ccpp_tui.robot.coverage import CoverageChange, CoverageState
 from ccpp_tui.robot.feeder import StreamFeeder
+from ccpp_tui.robot.fleet_links import FleetRequest
 from ccpp_tui.robot.link import LineDecoder, LinkState, LinkStatus, RobotLink
 from ccpp_tui.robot.protocol import (
     Diagnostic,
@@ -70,10 +70,10 @@ from ccpp_tui.ui.messages import (
     ExportRest,
     KeepObstacles,
     LinkChanged,
-    MonitorNotice,
     MonitorUpdated,
     RunWanted,
 )
+from ccpp_tui.ui.modes.monitor_fleet import FleetMonitoring
 from ccpp_tui.ui.modes.monitor_stats import (
     NOT_CONNECTED,
     SENT,
@@ -96,7 +96,7 @@ LOG_LINES = 1000  # lines the log keeps
 STATS_INTERVAL = 0.25
 
 
-class MonitorPanel(MapNavigation, Vertical, can_focus=True):
+class MonitorPanel(FleetMonitoring, MapNavigation, Vertical, can_focus=True):
     """Monitor mode: a robot's live coverage of the map; see the module docstring."""
 
     DEFAULT_CSS = Path(__file__).with_name("monitor.tcss").read_text(encoding="utf-8")
@@ -139,10 +139,13 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
         order: str | None = None,
         decoder: LineDecoder | None = None,
         recorder: Recorder | None = None,
+        fleet: FleetRequest | None = None,
         id: str | None = "monitor-panel",
     ) -> None:
+        """``fleet``: watch these robots, once the run's map is there."""
         super().__init__(id=id)
         self.spec = spec
+        self.fleet_request = fleet
         #: the run given when made (a panel outside the app), started when mounted
         self._given = None if grid is None or plan is None else (grid, plan, order or plan.order)
         self._decoder = decoder
@@ -196,6 +199,7 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
             self.post_message(RunWanted())
 
     async def on_unmount(self) -> None:
+        self.stop_fleet()
         await self._stop_link()
         if self._recorder is not None:
             self._recorder.close()
@@ -215,8 +219,7 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
 
     @property
     def dropped(self) -> int:
-        """Lines thrown away since the panel was made: no one could take them."""
-        return self.inbox.dropped
+        return self.inbox.dropped  # lines no one could take, since the panel was made
 
     def begin_run(self, prepared: PreparedRun) -> None:
         """Start over with a run :func:`prepare_run` made (this draws it)."""
@@ -244,6 +247,7 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
         pending, self._pending = self._pending, None
         if pending is not None:
             self._start_link(pending)
+        self.fleet_run_began()
 
     def forget_run(self) -> None:
         """The map changed under the run (another map was opened): plan a new run for it."""
@@ -261,7 +265,8 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
 
         With no run yet, the link opens when :meth:`start_run` is called.
         """
-        self.spec = spec
+        self.spec, self.fleet_request = spec, None
+        self.stop_fleet()
         if self.state is None:
             self._pending = spec
             return
@@ -431,12 +436,15 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
 
     def hint(self) -> str:
         """What the status line says in Monitor mode: what the keys do in the link's state."""
+        if self.fleet_links is not None:
+            return self.fleet_hint()
         state = self.status.state if self.link is not None and self.status else None
         return mode_hint(state, self.activity)
 
     def _show_stats(self) -> None:
         state = self.state
-        if state is None:
+        if state is None or self.fleet_links is not None:
+            self.show_fleet_stats()
             return
         link = self.link
         now = link.now() if link is not None else state.last_t or 0.0
@@ -451,6 +459,8 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
     def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
         state = self.state
         linked = self.link is not None
+        if self.fleet_links is not None:  # a fleet's robots are the host's to command
+            return action not in self.SINGLE_ROBOT_ACTIONS
         if action == "command":
             # Only what means something now: nothing without a link (c Connect comes
             # first then), no resume while running, nothing once stopped.
@@ -467,14 +477,16 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
         url = self.spec.url if isinstance(self.spec, SerialSpec) else ""
         baud = self.spec.baudrate if isinstance(self.spec, SerialSpec) else DEFAULT_BAUD
 
-        def chosen(spec: SerialSpec | None) -> None:
-            if spec is not None:
-                self.connect(spec)
+        def chosen(specs: list[SourceSpec] | None) -> None:
+            if specs:
+                self.connect_links(specs)
 
-        self.app.push_screen(ConnectDialog(url, baud), chosen)
+        self.app.push_screen(ConnectDialog(url, baud, self.fleet_entries()), chosen)
 
     def action_reconnect(self) -> None:
-        if self.link is not None:
+        if self.fleet_links is not None:
+            self.reconnect_fleet()
+        elif self.link is not None:
             if self.link.state.final and self.spec is not None:
                 self.connect(self.spec)
             else:
@@ -483,7 +495,8 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
     def action_disconnect(self) -> None:
         """Close the link; during a run (in Edit mode d was harmless), after asking."""
         link = self.link
-        if link is None:
+        if link is None or self.fleet_links is not None:
+            self.disconnect_fleet()
             return
         state = self.state
         if state is None or state.covered == 0 or self.activity.over:
@@ -509,14 +522,6 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
         if event.state is WorkerState.ERROR:
             self.say(f"{event.worker.name or 'Monitor'} failed: {event.worker.error}", error=True)
 
-    def say(self, text: str, error: bool = False) -> None:
-        """Ask the screen to show ``text`` on its status line.
-
-        A status may quote a device or a recording: its control characters
-        are made visible here, and the status line shows it as plain text.
-        """
-        self.post_message(MonitorNotice(visible(text), error))
-
     def action_command(self, command: str) -> None:
         if self.link is None or not self.link.send(command):
             self.say(f"{command} not sent: the robot is not connected", error=True)
@@ -537,10 +542,7 @@ class MonitorPanel(MapNavigation, Vertical, can_focus=True):
         log.display = not log.display
 
     def action_zoom(self, direction: int) -> None:
-        if direction > 0:
-            self.view.zoom_in()
-        else:
-            self.view.zoom_out()
+        (self.view.zoom_in if direction > 0 else self.view.zoom_out)()
 
     def action_new_run(self) -> None:
         if self._given is not None:

@@ -1,4 +1,9 @@
-"""Ask where the robot is: a serial port, a device path or a pyserial URL, and a baud rate."""
+"""Ask where the robots are: a serial port, a device path or a pyserial URL each, and a baud rate.
+
+The first robot's goes in the one-line field; a fleet's other robots go
+below it, a line each: a device or URL, or ``$ COMMAND``, a shell command
+whose output is the robot's feed (as ``--exec`` runs it).
+"""
 
 from __future__ import annotations
 
@@ -7,15 +12,28 @@ from typing import ClassVar
 from textual import on
 from textual.app import ComposeResult
 from textual.binding import Binding, BindingType
-from textual.widgets import Input, Label, OptionList
+from textual.widgets import Input, Label, OptionList, TextArea
 from textual.widgets.option_list import Option
 
-from ccpp_tui.robot.sources import DEFAULT_BAUD, SerialSpec, list_ports
+from ccpp_tui.robot.sources import (
+    DEFAULT_BAUD,
+    ExecSpec,
+    PortError,
+    SerialSpec,
+    SourceSpec,
+    list_ports,
+)
 from ccpp_tui.ui.screens.form import FormDialog
 
+#: how a line of the robots' list names a shell command
+COMMAND_PREFIX = "$ "
 
-class ConnectDialog(FormDialog[SerialSpec]):
-    """The ports found (F5 looks again), the device or URL, and the baud rate."""
+
+class ConnectDialog(FormDialog[list[SourceSpec]]):
+    """The ports found (F5 looks again), the device or URL, more robots, and the baud rate.
+
+    The answer is a link a robot: one for one robot, as before fleets.
+    """
 
     BINDINGS: ClassVar[list[BindingType]] = [
         Binding("f5", "rescan", "Rescan ports"),
@@ -23,10 +41,13 @@ class ConnectDialog(FormDialog[SerialSpec]):
 
     ok_label = "Connect"
 
-    def __init__(self, url: str = "", baudrate: int = DEFAULT_BAUD) -> None:
+    def __init__(
+        self, url: str = "", baudrate: int = DEFAULT_BAUD, more: tuple[str, ...] = ()
+    ) -> None:
         super().__init__("Connect to the robot")
         self._url = url
         self._baudrate = baudrate
+        self._more = more
 
     def compose_fields(self) -> ComposeResult:
         yield Label("Serial ports (F5 rescans):")
@@ -37,6 +58,11 @@ class ConnectDialog(FormDialog[SerialSpec]):
             placeholder="/dev/ttyACM0, loop://, socket://HOST:PORT, rfc2217://HOST:PORT, hwgrep://",
             id="url",
         )
+        yield Label(
+            f"More robots, a line each (a fleet): a device, a URL or {COMMAND_PREFIX}COMMAND",
+            classes="dialog-field",
+        )
+        yield TextArea("\n".join(self._more), id="more", soft_wrap=False)
         yield Label("Baud rate:", classes="dialog-field")
         yield Input(str(self._baudrate), type="integer", id="baud")
 
@@ -62,11 +88,28 @@ class ConnectDialog(FormDialog[SerialSpec]):
         if isinstance(event, OptionList.OptionSelected):
             self.query_one("#baud", Input).focus()
 
-    def answer(self) -> SerialSpec:
+    def answer(self) -> list[SourceSpec]:
         url = self.query_one("#url", Input).value.strip()
         baud = self.query_one("#baud", Input).value.strip()
         if not url:
             raise ValueError("Enter a device path or a URL (or pick a port above)")
         if not baud.isdigit() or int(baud) <= 0:
             raise ValueError("The baud rate is a whole number above 0, such as 115200")
-        return SerialSpec(url, int(baud))
+        more = self.query_one("#more", TextArea).text.splitlines()
+        entries = [url, *(line.strip() for line in more if line.strip())]
+        return [_spec(entry, int(baud), number) for number, entry in enumerate(entries, start=1)]
+
+
+def _spec(entry: str, baudrate: int, number: int) -> SourceSpec:
+    """Robot ``number``'s link as the dialog names it; ``ValueError`` saying what is wrong."""
+    if entry.startswith(COMMAND_PREFIX.strip()):
+        command = entry[1:].strip()
+        if not command:
+            raise ValueError(f"Robot {number}: {COMMAND_PREFIX}is followed by a shell command")
+        return ExecSpec(command)
+    try:
+        return SerialSpec(entry, baudrate)
+    except PortError as error:
+        if number == 1:
+            raise  # (a ValueError) said as it was before fleets
+        raise ValueError(f"Robot {number}: {error.found}") from None
