@@ -15,6 +15,7 @@ from ccpp_tui.commands.options import (
 )
 from ccpp_tui.maps.document import DEFAULT_SIZE
 from ccpp_tui.planner import DEFAULT_ORDER
+from ccpp_tui.robot.fleet_links import FleetRequest
 from ccpp_tui.robot.fleet_run import ROBOT_TIMEOUT
 
 
@@ -51,11 +52,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    # What monitor's fleet options would be, with their defaults: several links watch a fleet.
+    return run_app(args, fleet=fleet_request(args))
+
+
+def fleet_request(args: argparse.Namespace) -> FleetRequest | None:
+    """The fleet several links name (checked, as ``monitor`` checks them), else ``None``."""
+    # monitor's fleet options, with their defaults
     args.robots, args.robot_timeout, args.retry_for = 1, ROBOT_TIMEOUT, None
     args.start = [] if args.start is None else [args.start]
-    if is_fleet(args):
-        _grid, request = fleet_request_from(args)
-        return run_app(args, fleet=request)
+    request = fleet_request_from(args)[1] if is_fleet(args) else None
     args.start = args.start[0] if args.start else None
-    return run_app(args)
+    return request

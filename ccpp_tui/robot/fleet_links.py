@@ -89,7 +89,12 @@ class FleetLinks:
         #: each robot's link has ended for good (or the replay has)
         self.ended = [False] * count
         self.links: list[RobotLink] = []
-        for robot, options, inbox in zip(fleet.robots, self.options, self.inboxes, strict=True):
+        if replay is None and len(self.options) != count:
+            raise ValueError(f"{len(self.options)} links for {count} robots")
+        placed = fleet.robots[: len(self.options)]  # (none: a replay)
+        for robot, options, inbox in zip(
+            placed, self.options, self.inboxes[: len(placed)], strict=True
+        ):
             link = robot.run.link(
                 options.spec,
                 inbox.put,
@@ -172,7 +177,10 @@ class FleetLinks:
 
     def stop(self) -> None:
         """The run is ending: links ending from now on are no failed robots."""
-        self.fleet.stop()
+        if self.journal is not None:
+            self.journal.event({"stop": True}, self.fleet.stop)
+        elif self.replay is None:
+            self.fleet.stop()  # (a replay stops the fleet where the recording did)
         for link in self.links:
             link.stop()
         if self.replay is not None:

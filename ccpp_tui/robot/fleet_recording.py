@@ -16,6 +16,7 @@ it down::
     {"t": 0.1014, "r": 2, "poll": 0.1002}
     {"t": 1.7, "r": 2, "status": "retrying", "message": "disconnected, ..."}
     {"t": 1.75, "check": true}
+    {"t": 13.4, "stop": true}
 
 ``t`` is the fleet's clock (seconds since the run began), ``lt`` the robot's
 link's.  :class:`FleetReplay` makes the same calls again, in the same order,
@@ -54,6 +55,8 @@ if TYPE_CHECKING:
     from ccpp_tui.robot.fleet_run import FleetRun
 
 EXPECTED = "a fleet recording made with --record"
+#: decimals of a second the clocks of a recorded fleet run are read to (0.1 ms)
+DIGITS = 4
 
 
 def map_digest(grid: Grid) -> str:
@@ -116,16 +119,21 @@ class FleetJournal:
     ) -> Any:
         """Make ``call`` alone, at one time read now, and record it if ``keep(result)``."""
         with self._lock:
-            self._t = max(self._t, self._now() - self._t0)
+            self._t = max(self._t, round(self._now() - self._t0, DIGITS))
             result = call()
             if keep(result):
-                note = self.recorder.write_json([json.dumps({"t": self._t, **record})])
+                item = json.dumps({"t": self._t, **record}, separators=(",", ":"))
+                note = self.recorder.write_json([item])
                 self.stopped = self.stopped or note
             return result
 
 
 class JournaledSession:
-    """A fleet robot's feeder as its link sees it, each call taken and recorded by the journal."""
+    """A fleet robot's feeder as its link sees it, each call taken and recorded by the journal.
+
+    The link's times are cut to :data:`DIGITS` decimals before the feeder
+    sees them, so that the recording holds the very times the run used.
+    """
 
     def __init__(self, feeder: FleetFeeder, journal: FleetJournal, number: int) -> None:
         self.feeder = feeder
@@ -133,21 +141,25 @@ class JournaledSession:
         self._number = number
 
     def receive(self, line: str, t: float) -> list[tuple[str, Event]]:
+        t = round(t, DIGITS)
         found: list[tuple[str, Event]] = self._journal.event(
             {"r": self._number, "line": line, "lt": t}, lambda: self.feeder.receive(line, t)
         )
         return found
 
     def poll(self, t: float) -> list[tuple[str, Event]]:
+        t = round(t, DIGITS)
         found: list[tuple[str, Event]] = self._journal.event(
             {"r": self._number, "poll": t}, lambda: self.feeder.poll(t)
         )
         return found
 
     def connected(self, t: float) -> None:
+        t = round(t, DIGITS)
         self._journal.event({"r": self._number, "connected": t}, lambda: self.feeder.connected(t))
 
     def command(self, name: str, t: float) -> bool:
+        t = round(t, DIGITS)
         sent: bool = self._journal.event(
             {"r": self._number, "command": name, "lt": t}, lambda: self.feeder.command(name, t)
         )
@@ -303,6 +315,9 @@ class FleetReplay:
         """Make one recorded call, and hand its robot what its link would have."""
         if "check" in record:
             fleet.check()
+            return
+        if "stop" in record:
+            fleet.stop()
             return
         number = record.get("r")
         if not isinstance(number, int) or not 1 <= number <= len(inboxes):

@@ -22,7 +22,7 @@ import pytest
 from ccpp_tui.cli import main
 from ccpp_tui.maps.load import load_map
 from tests.helpers import MAPS_DIR
-from tests.robot.helpers import Simulator, reachable
+from tests.robot.helpers import Simulator, monitor_json, reachable
 
 ROOM = MAPS_DIR / "room.txt"
 HIDDEN = [(5, 3), (10, 6)]
@@ -111,10 +111,12 @@ def room_reach() -> int:
 
 
 def test_a_robot_killed_a_third_of_the_way_leaves_no_cell_uncovered(
-    started: list[Simulator | Monitor],
+    started: list[Simulator | Monitor], tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     sims = simulators(3, started)
-    monitor = Monitor(*(arg for sim in sims for arg in ("--port", sim.port)))
+    recording = tmp_path / "fleet.jsonl"
+    ports = [arg for sim in sims for arg in ("--port", sim.port)]
+    monitor = Monitor(*ports, "--record", str(recording))
     started.append(monitor)
     reach = room_reach()
     monitor.wait_for(monitor.covered_at_least(reach // 3))
@@ -138,6 +140,9 @@ def test_a_robot_killed_a_third_of_the_way_leaves_no_cell_uncovered(
     # The two others finished the run: their simulators heard DONE answered.
     for sim in (sims[0], sims[2]):
         assert re.search(r"simulate: done at step \d+", sim.finish())
+    # The recording replays as the same run: every hold, hand-over and route again.
+    replayed = monitor_json(capsys, str(ROOM), "--replay", str(recording), "--replay-speed", "1e4")
+    assert replayed == (0, summary)
 
 
 def test_a_robot_that_reconnects_is_given_cells_again(
@@ -180,7 +185,7 @@ def test_a_robot_that_reconnects_is_given_cells_again(
             ["--no-ui", "--robots", "2", *("--port", "loop://") * 3],
             "--robots: found 2 with 3 links",
         ),
-        (["--port", "loop://", "--exec", "true"], "found 2 robot links, expected --no-ui"),
+        (["--port", "loop://", "--exec", "true", "--robots", "3"], "--robots: found 3 with 2"),
         (["--no-ui", "--port", "loop://", "--exec", " "], "--exec: found an empty command"),
         (["--no-ui", *("--port", "loop://") * 2, *("--start", "1,2") * 2], "for robots 1 and 2"),
     ],
@@ -191,3 +196,43 @@ def test_a_fleet_that_cannot_be_is_a_one_line_error(
     assert main(["monitor", str(ROOM), *options]) == 2
     err = capsys.readouterr().err
     assert said in err and len(err.strip().splitlines()) == 1, err
+
+
+RECORDED = Path(__file__).parents[2] / "docs" / "recordings" / "fleet-room.jsonl"
+
+
+def test_the_docs_recorded_fleet_run_replays_to_its_summary(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    expected = json.loads(RECORDED.with_suffix(".json").read_text(encoding="utf-8"))
+    status, summary = monitor_json(
+        capsys, str(ROOM), "--replay", str(RECORDED), "--replay-speed", "1e4"
+    )
+    assert (status, summary) == (0, expected)
+    robots = summary["robots"]
+    assert isinstance(robots, list)
+    assert [robot["state"] for robot in robots] == ["done", "handed over", "done"]
+    assert summary["covered"] == summary["reachable"] == room_reach()
+
+
+def test_a_fleet_replay_on_another_map_is_a_one_line_error(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    other = str(MAPS_DIR / "rectangle.txt")
+    assert main(["monitor", other, "--no-ui", "--replay", str(RECORDED)]) == 2
+    err = capsys.readouterr().err
+    assert (
+        f"{RECORDED}:1: found a run on another map, expected a fleet recording of this map" in err
+    )
+    assert len(err.strip().splitlines()) == 1, err
+
+
+def test_a_fleet_replay_is_not_recorded_again(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    again = str(tmp_path / "again.jsonl")
+    assert (
+        main(["monitor", str(ROOM), "--no-ui", "--replay", str(RECORDED), "--record", again]) == 2
+    )
+    err = capsys.readouterr().err
+    assert "--record: found a fleet's replay, expected a live fleet to record" in err, err

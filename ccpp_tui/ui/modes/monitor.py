@@ -62,7 +62,7 @@ from ccpp_tui.robot.protocol import (
 )
 from ccpp_tui.robot.recording import Recorder
 from ccpp_tui.robot.run import LineInbox, MonitorRun
-from ccpp_tui.robot.sources import DEFAULT_BAUD, SerialSpec, SourceSpec
+from ccpp_tui.robot.sources import SourceSpec
 from ccpp_tui.ui.drawing.trail import Trail
 from ccpp_tui.ui.keys import MONITOR_KEYS
 from ccpp_tui.ui.long_lived import freeze_long_lived
@@ -199,7 +199,7 @@ class MonitorPanel(FleetMonitoring, MapNavigation, Vertical, can_focus=True):
             self.post_message(RunWanted())
 
     async def on_unmount(self) -> None:
-        self.stop_fleet()
+        self.stop_fleet(restore=False)
         await self._stop_link()
         if self._recorder is not None:
             self._recorder.close()
@@ -474,14 +474,11 @@ class MonitorPanel(FleetMonitoring, MapNavigation, Vertical, can_focus=True):
         return True
 
     def action_connect(self) -> None:
-        url = self.spec.url if isinstance(self.spec, SerialSpec) else ""
-        baud = self.spec.baudrate if isinstance(self.spec, SerialSpec) else DEFAULT_BAUD
-
         def chosen(specs: list[SourceSpec] | None) -> None:
             if specs:
                 self.connect_links(specs)
 
-        self.app.push_screen(ConnectDialog(url, baud, self.fleet_entries()), chosen)
+        self.app.push_screen(ConnectDialog(*self.dialog_fields()), chosen)
 
     def action_reconnect(self) -> None:
         if self.fleet_links is not None:

@@ -15,10 +15,12 @@ and steps) in place of one robot's numbers.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from rich.style import Style
 from rich.text import Text
 from textual import on, work
 from textual.message import Message
@@ -33,11 +35,12 @@ from ccpp_tui.robot.fleet_run import FleetRun, RobotState
 from ccpp_tui.robot.link import LinkOptions, LinkState
 from ccpp_tui.robot.protocol import Rerouted, log_line, visible
 from ccpp_tui.robot.recording import RecordingError
-from ccpp_tui.robot.sources import ExecSpec, SerialSpec, SourceSpec
-from ccpp_tui.ui.drawing.look import Layer
-from ccpp_tui.ui.messages import MonitorNotice
+from ccpp_tui.robot.sources import DEFAULT_BAUD, ExecSpec, SerialSpec, SourceSpec
+from ccpp_tui.ui.drawing.look import Layer, team_of
+from ccpp_tui.ui.messages import MonitorNotice, RunWanted
 from ccpp_tui.ui.modes.monitor_stats import clock
 from ccpp_tui.ui.screens.connect import COMMAND_PREFIX
+from ccpp_tui.ui.widgets.legend import Legend
 
 if TYPE_CHECKING:
     from ccpp_tui.robot.coverage import CoverageState
@@ -88,8 +91,11 @@ def robot_state(state: RobotState, version: int) -> str:
     return str(state.value)
 
 
-def fleet_rows(shot: FleetSnapshot, now: float) -> Text:
-    """The fleet's numbers, then a row a robot (state, covered, steps): 40 columns at most."""
+def fleet_rows(shot: FleetSnapshot, now: float, colour: Callable[[int], Style]) -> Text:
+    """The fleet's numbers, then a row a robot (state, covered, steps): 40 columns at most.
+
+    ``colour(number)``: the style of robot ``number``'s marker on the map.
+    """
     summary = shot.summary
     text = Text()
     done = " DONE" if summary["done"] else ""
@@ -100,22 +106,16 @@ def fleet_rows(shot: FleetSnapshot, now: float) -> Text:
         ("hand-overs", f"{summary['hand_overs']:,}"),
         ("elapsed", clock(summary["makespan_s"] if summary["done"] else now)),
     ):
-        text.append(f"{name:<10}", style="dim")
+        text.append(f"{name:<11}", style="dim")
         text.append(f"{value}\n")
-    text.append("robot state        covered  steps\n", style="dim")
+    text.append(f"{'robot':<5}{'state':<12}{'covered':>8} {'steps':>6}\n", style="dim")
     for each, state in zip(summary["robots"], shot.states, strict=True):
-        text.append(f"{each['robot']:>5} ", style=f"bold {robot_colour(each['robot'])}")
+        text.append(f"{each['robot']:>4}", style=colour(each["robot"]))
+        text.append(" ")
         style = "bold" if state in ("failed", "handed over") else ""
         text.append(f"{state:<12}", style=style)
         text.append(f"{each['covered']:>8,} {each['steps']:>6,}\n")
     return text
-
-
-def robot_colour(number: int) -> str:
-    """Robot ``number``'s colour, as the map view draws it."""
-    from ccpp_tui.ui.widgets.map_view import robot_colour as colour
-
-    return colour(number)
 
 
 class FleetMonitoring(Widget):
@@ -131,6 +131,9 @@ class FleetMonitoring(Widget):
         def view(self) -> MapView: ...
         @property
         def state(self) -> CoverageState | None: ...
+
+        spec: SourceSpec | None
+
         def connect(self, spec: SourceSpec) -> None: ...
         async def _stop_link(self) -> None: ...
 
@@ -168,7 +171,6 @@ class FleetMonitoring(Widget):
     def connect_links(self, specs: list[SourceSpec]) -> None:
         """The connect dialog's answer: one robot as before, several a fleet."""
         if len(specs) == 1:
-            self.stop_fleet()
             self.connect(specs[0])
         else:
             self.connect_fleet(FleetRequest(tuple(LinkOptions(spec) for spec in specs)))
@@ -186,7 +188,6 @@ class FleetMonitoring(Widget):
 
     @work(thread=True, exclusive=True, group="fleet-open", exit_on_error=False)
     def _open_fleet(self, request: FleetRequest) -> None:
-        self.stop_fleet()
         state = self.state
         if state is None:
             return
@@ -205,26 +206,31 @@ class FleetMonitoring(Widget):
             self.say(f"Cannot watch the fleet: {message.error}", error=True)
             return
         await self._stop_link()
+        if self.fleet_links is not None:
+            self.fleet_links.stop()  # the fleet before (its stepping thread sees it replaced)
         self.fleet_links = links
         view = self.view
         view.show_grid(links.fleet.grid)
         view.set_planned(None)
         view.set_robot(None)
         self.query_one("#monitor-log", Log).clear()
+        self.query_one("#monitor-legend", Legend).robots = len(links.fleet.robots)
         links.start()
         self._step_fleet(links)
         self.refresh_bindings()
 
-    def fleet_entries(self) -> tuple[str, ...]:
-        """The dialog's lines for the fleet's robots after the first (to connect them again)."""
+    def dialog_fields(self) -> tuple[str, int, tuple[str, ...]]:
+        """The connect dialog's fields as they are now: the device, the baud, more robots."""
         request = self.fleet_request
-        if request is None:
-            return ()
-        return tuple(
+        specs = [options.spec for options in request.links] if request else [self.spec]
+        serial = [spec for spec in specs if isinstance(spec, SerialSpec)]
+        baud = serial[0].baudrate if serial else DEFAULT_BAUD
+        entries = [
             f"{COMMAND_PREFIX}{spec.command}" if isinstance(spec, ExecSpec) else spec.url
-            for spec in (options.spec for options in request.links[1:])
-            if isinstance(spec, ExecSpec | SerialSpec)
-        )
+            for spec in specs
+            if isinstance(spec, SerialSpec) or (request and isinstance(spec, ExecSpec))
+        ]
+        return (entries[0] if entries else ""), baud, tuple(entries[1:])
 
     def fleet_hint(self) -> str:
         robots = len(self.fleet_links.fleet.robots) if self.fleet_links else 0
@@ -244,11 +250,23 @@ class FleetMonitoring(Widget):
             for link in self.fleet_links.links:
                 link.disconnect()
 
-    def stop_fleet(self) -> None:
-        """Stop watching the fleet (its links stop; the stepping thread ends with them)."""
+    def stop_fleet(self, restore: bool = True) -> None:
+        """Stop watching the fleet (its links stop; the stepping thread ends with them).
+
+        ``restore``: the map shows one robot's run again, a new one planned for it.
+        """
         links, self.fleet_links = self.fleet_links, None
-        if links is not None:
-            links.stop()
+        if links is None:
+            return
+        links.stop()
+        self.fleet_shot = None
+        if restore:
+            view = self.view
+            view.set_owners(None)
+            view.set_robots(())
+            view.set_layer(Layer.COVERED, [])
+            self.query_one("#monitor-legend", Legend).robots = 1
+            self.post_message(RunWanted())
 
     @work(thread=True, group="fleet-step", exit_on_error=False)
     def _step_fleet(self, links: FleetLinks) -> None:
@@ -302,7 +320,7 @@ class FleetMonitoring(Widget):
     def draw_fleet(self, shot: FleetSnapshot) -> None:
         """The robots' cells and markers, each robot's in its colour, and the obstacles found."""
         view = self.view
-        view.set_layer(Layer.REPORTED, shot.covered_by > 0)
+        view.set_layer(Layer.COVERED, shot.covered_by > 0)
         view.set_layer(Layer.DISCOVERED, list(shot.obstacles))
         owners = np.where(shot.covered_by > 0, shot.covered_by, shot.shares)
         view.set_owners(owners)
@@ -328,4 +346,9 @@ class FleetMonitoring(Widget):
         if shot is None:
             return
         stats = self.query_one("#monitor-stats", Static)
-        stats.update(fleet_rows(shot, shot.summary["makespan_s"]), layout=False)
+        view = self.view
+
+        def colour(number: int) -> Style:
+            return view.get_component_rich_style(f"map-view--team-{team_of(number)}-robot")
+
+        stats.update(fleet_rows(shot, shot.summary["makespan_s"], colour), layout=False)
