@@ -91,7 +91,7 @@ async def test_three_robots_one_killed_mid_run_its_cells_handed_over_and_shown(
         # A row a robot, with its state, covered count and steps.
         rows = panel_text(app.query_one("#monitor-stats", Static))
         for each in summary["robots"]:
-            assert f"{each['state']:<12}{each['covered']:>8,} {each['steps']:>6,}" in rows, rows
+            assert f"{each['state']:<12}{each['covered']:>5,}{each['steps']:>6,}" in rows, rows
         assert "hand-overs 1\n" in rows
 
 
@@ -107,11 +107,14 @@ async def test_the_connect_dialog_takes_a_robot_a_line(simulators: list[Simulato
         dialog.query_one("#url", Input).value = simulators[0].port
         more = dialog.query_one("#more", TextArea)
         more.text = f"{simulators[1].port}\n$ \n"
-        await pilot.click("#ok")
+        url = dialog.query_one("#url", Input)
+        url.focus()
+        await pilot.press("enter")
         error = panel_text(dialog.query_one(".dialog-error", Static))
         assert "Robot 3: $ is followed by a shell command" in error
         more.text = f"{simulators[1].port}\n\n{simulators[2].port}\n"
-        await pilot.click("#ok")
+        url.focus()
+        await pilot.press("enter")
         await until(pilot, lambda: panel.fleet_links is not None)
         links = panel.fleet_links
         assert links is not None
@@ -127,7 +130,8 @@ async def test_the_connect_dialog_takes_a_robot_a_line(simulators: list[Simulato
             simulators[2].port,
         ]
         app.screen.query_one("#more", TextArea).text = ""
-        await pilot.click("#ok")
+        app.screen.query_one("#url", Input).focus()
+        await pilot.press("enter")
         await until(pilot, lambda: panel.fleet_links is None and panel.link is not None)
         assert panel.spec == SerialSpec(simulators[0].port)
 

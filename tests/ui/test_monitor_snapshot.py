@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from textual.pilot import Pilot
 
 from ccpp_tui.maps.document import MapDocument
+from ccpp_tui.robot.fleet_links import FleetRequest
 from ccpp_tui.robot.protocol import FeedLine, parse_line
 from ccpp_tui.robot.sim.follower import SimulatedRobot
 from ccpp_tui.ui.app import CcppApp
@@ -41,3 +44,26 @@ def test_monitor_mode_after_an_obstacle_on_the_room(snap_compare) -> None:  # ty
         await pilot.pause()
 
     assert snap_compare(app, terminal_size=TERMINAL, run_before=half_a_run)
+
+
+def test_monitor_mode_after_a_recorded_three_robot_run_at_80x24(snap_compare) -> None:  # type: ignore[no-untyped-def]
+    """The docs' fleet run replayed to its end: robot 2 failed, its ground finished by 1 and 3."""
+    document = MapDocument.open(MAPS_DIR / "room.txt")
+    recording = Path(__file__).parents[2] / "docs" / "recordings" / "fleet-room.jsonl"
+    request = FleetRequest(replay=str(recording), replay_speed=1000)
+    app = CcppApp(document, mode="monitor", fleet=request)
+    panel = app.map_screen.monitor_panel
+
+    async def replayed(pilot: Pilot) -> None:
+        def over() -> bool:
+            links, shot = panel.fleet_links, panel.fleet_shot
+            return links is not None and links.over and not links.running and shot is not None
+
+        await until(pilot, over)
+        stepping = [worker for worker in app.workers if worker.group == "fleet-step"]
+        await until(pilot, lambda: all(worker.is_finished for worker in stepping))
+        await pilot.press("L")  # the log's last lines come in the order the steps took them
+        panel._show_stats()
+        await pilot.pause()
+
+    assert snap_compare(app, terminal_size=(80, 24), run_before=replayed)

@@ -41,6 +41,7 @@ from ccpp_tui.ui.messages import MonitorNotice, RunWanted
 from ccpp_tui.ui.modes.monitor_stats import clock
 from ccpp_tui.ui.screens.connect import COMMAND_PREFIX
 from ccpp_tui.ui.widgets.legend import Legend
+from ccpp_tui.ui.widgets.map_view import ZOOM_WIDTHS
 
 if TYPE_CHECKING:
     from ccpp_tui.robot.coverage import CoverageState
@@ -92,29 +93,32 @@ def robot_state(state: RobotState, version: int) -> str:
 
 
 def fleet_rows(shot: FleetSnapshot, now: float, colour: Callable[[int], Style]) -> Text:
-    """The fleet's numbers, then a row a robot (state, covered, steps): 40 columns at most.
+    """The fleet's numbers, then a row a robot (state, covered, steps).
 
-    ``colour(number)``: the style of robot ``number``'s marker on the map.
+    26 columns for up to 9,999 cells a robot, so the 30-column panel at
+    80x24 cuts none.  ``colour(number)``: robot ``number``'s marker's style.
     """
     summary = shot.summary
     text = Text()
     done = " DONE" if summary["done"] else ""
     for name, value in (
         ("fleet", f"{len(shot.robots)} robots{done}"),
-        ("covered", f"{summary['covered']:,}/{summary['reachable']:,} cells"),
-        ("obstacles", f"{len(summary['obstacles']):,} found, shared"),
+        ("covered", f"{summary['covered']:,}/{summary['reachable']:,}"),
+        ("obstacles", f"{len(summary['obstacles']):,} found"),
         ("hand-overs", f"{summary['hand_overs']:,}"),
         ("elapsed", clock(summary["makespan_s"] if summary["done"] else now)),
     ):
         text.append(f"{name:<11}", style="dim")
         text.append(f"{value}\n")
-    text.append(f"{'robot':<5}{'state':<12}{'covered':>8} {'steps':>6}\n", style="dim")
-    for each, state in zip(summary["robots"], shot.states, strict=True):
-        text.append(f"{each['robot']:>4}", style=colour(each["robot"]))
+    robots = summary["robots"]
+    cells = max(5, *(len(f"{each['covered']:,}") for each in robots))
+    steps = max(5, *(len(f"{each['steps']:,}") for each in robots)) + 1
+    text.append(f"{'':3}{'state':<12}{'cells':>{cells}}{'steps':>{steps}}\n", style="dim")
+    for each, state in zip(robots, shot.states, strict=True):
+        text.append(f"{each['robot']:>2}", style=colour(each["robot"]))
         text.append(" ")
-        style = "bold" if state in ("failed", "handed over") else ""
-        text.append(f"{state:<12}", style=style)
-        text.append(f"{each['covered']:>8,} {each['steps']:>6,}\n")
+        text.append(f"{state:<12}", style="bold" if state in ("failed", "handed over") else "")
+        text.append(f"{each['covered']:>{cells},}{each['steps']:>{steps},}\n")
     return text
 
 
@@ -215,9 +219,12 @@ class FleetMonitoring(Widget):
         view.set_robot(None)
         self.query_one("#monitor-log", Log).clear()
         self.query_one("#monitor-legend", Legend).robots = len(links.fleet.robots)
+        if view.zoom == 1 and links.fleet.grid.width * ZOOM_WIDTHS[1] > view.size.width:
+            view.zoom = 0  # one character a cell: the whole fleet in view, if it fits
         links.start()
         self._step_fleet(links)
         self.refresh_bindings()
+        self.say(self.fleet_hint())
 
     def dialog_fields(self) -> tuple[str, int, tuple[str, ...]]:
         """The connect dialog's fields as they are now: the device, the baud, more robots."""
@@ -284,8 +291,8 @@ class FleetMonitoring(Widget):
             if changed or now - shot_at >= SNAPSHOT_SECONDS:
                 shot_at = now
                 self.post_message(self._FleetStepped(links, news, snapshot(links.fleet)))
-            if stopped and not links.running:
-                break
+            if (stopped or links.over) and not links.running:
+                break  # stopped, or every link ended (a replay's end)
             time.sleep(STEP_SECONDS)
         for note in links.join():
             self.say(note)
@@ -301,7 +308,7 @@ class FleetMonitoring(Widget):
         for number, lines, _change in news.batches:
             log.write_lines(f"r{number} {log_line(item)}" for item in lines[-100:])
             rerouted = [item.line for item in lines if isinstance(item.event, Rerouted)]
-            if rerouted:
+            if rerouted and not shot.summary["done"]:  # (once done, the log has them)
                 self.say(f"Robot {number}: {rerouted[-1]}")
         for number, status in news.statuses:
             log.write_line(f"r{number} [{status.state.value}] {visible(status.message)}")

@@ -58,11 +58,13 @@ class ConnectDialog(FormDialog[list[SourceSpec]]):
             placeholder="/dev/ttyACM0, loop://, socket://HOST:PORT, rfc2217://HOST:PORT, hwgrep://",
             id="url",
         )
-        yield Label(
-            f"More robots, a line each (a fleet): a device, a URL or {COMMAND_PREFIX}COMMAND",
-            classes="dialog-field",
+        yield Label("More robots, a line each (a fleet):")
+        yield TextArea(
+            "\n".join(self._more),
+            id="more",
+            soft_wrap=False,
+            placeholder=f"/dev/ttyACM1, a URL, or {COMMAND_PREFIX}COMMAND (a shell command)",
         )
-        yield TextArea("\n".join(self._more), id="more", soft_wrap=False)
         yield Label("Baud rate:", classes="dialog-field")
         yield Input(str(self._baudrate), type="integer", id="baud")
 
