@@ -208,7 +208,7 @@ def _run_stream_fleet(args: argparse.Namespace, grid: Grid) -> int:
     for port in ports:
         print(f"port: {port.name}", flush=True)
     links = " ".join(f"--port {port.name}" for port in ports)
-    _say(f"connect with: ccpp-tui monitor {args.map} --no-ui {links}")
+    _say(f"connect with: ccpp-tui {args.map} {links}  (or monitor {args.map} --no-ui ...)")
     threads = [
         threading.Thread(
             target=_stream_robot,

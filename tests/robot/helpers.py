@@ -21,8 +21,9 @@ from ccpp_tui.maps.grid import Grid
 from ccpp_tui.planner import Plan
 from ccpp_tui.robot.coverage import CoverageState
 from ccpp_tui.robot.feeder import StreamFeeder
-from ccpp_tui.robot.fleet_run import FleetRun
-from ccpp_tui.robot.link import LinkState, LinkStatus, RobotLink
+from ccpp_tui.robot.fleet_recording import FleetHeader, FleetJournal, JournaledSession, map_digest
+from ccpp_tui.robot.fleet_run import ROBOT_TIMEOUT, FleetRun
+from ccpp_tui.robot.link import LinkSession, LinkState, LinkStatus, RobotLink
 from ccpp_tui.robot.protocol import Event, FeedLine
 from ccpp_tui.robot.recording import Recorder
 from ccpp_tui.robot.sim.follower import EOL, PtyPort
@@ -260,24 +261,63 @@ class FleetLoop:
     every robot stands, so a test can check that no two ever shared a cell
     or swapped cells.  ``cut(n)`` takes robot ``n`` away (its lines no
     longer arrive, nor the host's), as a killed simulator would be.
+
+    ``record``: every call into the fleet goes through a fleet recording's
+    journal there, as a recorded monitor's do; :meth:`close` finishes it.
     """
 
-    def __init__(self, grid: Grid, plan: FleetPlan, hidden: Iterable[tuple[int, int]] = ()) -> None:
+    def __init__(
+        self,
+        grid: Grid,
+        plan: FleetPlan,
+        hidden: Iterable[tuple[int, int]] = (),
+        record: Path | None = None,
+    ) -> None:
         self.t = 0.0
-        self.fleet = fleet = FleetRun(grid, plan, plan.order, plan.planner, clock=lambda: self.t)
+        self.journal: FleetJournal | None = None
+        clock: Callable[[], float] = lambda: self.t  # noqa: E731
+        links: tuple[str, ...] = ()
+        if record is not None:
+            starts = tuple(robot.start for robot in plan.robots)
+            links = tuple(f"simulated robot {robot.number}" for robot in plan.robots)
+            header = FleetHeader(
+                starts, links, plan.planner, plan.order, ROBOT_TIMEOUT, map_digest(grid)
+            )
+            recorder = Recorder(record, "fleet", header=header.json())
+            self.journal = FleetJournal(recorder, now=lambda: self.t)
+            clock = self.journal.clock
+        self.fleet = fleet = FleetRun(grid, plan, plan.order, plan.planner, links, clock=clock)
+        self.sessions: list[LinkSession] = [
+            robot.feeder
+            if self.journal is None
+            else JournaledSession(robot.feeder, self.journal, robot.number)
+            for robot in fleet.robots
+        ]
         self.robots = [StreamRobot(grid, frozenset(hidden)) for _ in plan.robots]
         self.cut_off: set[int] = set()
         #: every robot's cell after each step (``None`` before it is placed)
         self.cells: list[tuple[tuple[int, int] | None, ...]] = []
         for robot in fleet.robots:
-            fleet.link_status(robot.number, LinkStatus(LinkState.CONNECTED, "connected"))
+            self._status(robot.number, LinkStatus(LinkState.CONNECTED, "connected"))
+
+    def _status(self, number: int, status: LinkStatus) -> None:
+        if self.journal is None:
+            self.fleet.link_status(number, status)
+            return
+        record = {"r": number, "status": status.state.value, "message": status.message}
+        self.journal.event(record, lambda: self.fleet.link_status(number, status))
+
+    def close(self) -> None:
+        """The run ends: a recording is finished."""
+        if self.journal is not None:
+            self.journal.event({"stop": True}, self.fleet.stop)
+            assert self.journal.recorder.close() is None
 
     def step(self, dt: float = 0.02) -> None:
         self.t += dt
-        for robot, sim in zip(self.fleet.robots, self.robots, strict=True):
+        for robot, feeder, sim in zip(self.fleet.robots, self.sessions, self.robots, strict=True):
             if robot.number in self.cut_off:
                 continue
-            feeder = robot.feeder
             sim.tick(self.t)
             for line in sim.outgoing():
                 found = feeder.receive(line, self.t)
@@ -286,14 +326,15 @@ class FleetLoop:
             feeder.poll(self.t)
             for line in feeder.outgoing():
                 sim.receive(line)
-        self.fleet.check()
+        if self.journal is None:
+            self.fleet.check()
+        else:
+            self.journal.event({"check": True}, self.fleet.check, keep=bool)
         self.cells.append(tuple(sim.cell for sim in self.robots))
 
     def cut(self, number: int) -> None:
         self.cut_off.add(number)
-        self.fleet.link_status(
-            number, LinkStatus(LinkState.RETRYING, "disconnected, retrying: gone", 0.25)
-        )
+        self._status(number, LinkStatus(LinkState.RETRYING, "disconnected, retrying: gone", 0.25))
 
     def run(self, until: Callable[[], bool], limit: float = 600.0) -> None:
         while not until():
@@ -318,4 +359,4 @@ class FleetLoop:
     def restore(self, number: int) -> None:
         """Bring robot ``number`` back: its link is up again and it drives on."""
         self.cut_off.discard(number)
-        self.fleet.link_status(number, LinkStatus(LinkState.CONNECTED, "connected"))
+        self._status(number, LinkStatus(LinkState.CONNECTED, "connected"))

@@ -6,7 +6,9 @@ tests wait on the app's state (the snapshot the panel drew), never on sleeps.
 
 from __future__ import annotations
 
+import json
 from collections.abc import Iterator
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -165,3 +167,27 @@ async def test_the_app_started_on_several_ports_watches_the_fleet(
         ]
         assert "3 robots: 3 connected" in panel_text(app.query_one("#monitor-link", Static))
         assert "watching 3 robots" in panel.hint()
+
+
+async def test_the_app_replays_the_docs_recorded_fleet_run_to_its_summary() -> None:
+    from ccpp_tui.cli import build_app_parser
+    from ccpp_tui.commands.app import fleet_request
+    from ccpp_tui.commands.launch import app_from
+
+    recorded = Path(__file__).parents[2] / "docs" / "recordings" / "fleet-room.jsonl"
+    expected = json.loads(recorded.with_suffix(".json").read_text(encoding="utf-8"))
+    options = ["--replay", str(recorded), "--replay-speed", "1000"]
+    args = build_app_parser().parse_args([str(ROOM), *options])
+    app = app_from(args, fleet_request(args))
+    panel = app.map_screen.monitor_panel
+    async with app.run_test(size=SIZE) as pilot:
+
+        def over() -> bool:
+            links = panel.fleet_links
+            return links is not None and links.over and not links.running
+
+        await until(pilot, over)
+        links = panel.fleet_links
+        assert links is not None
+        assert links.fleet.summary() == expected
+        assert "replay of fleet-room.jsonl" in panel_text(app.query_one("#monitor-link", Static))

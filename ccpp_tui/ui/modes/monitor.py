@@ -199,7 +199,7 @@ class MonitorPanel(FleetMonitoring, MapNavigation, Vertical, can_focus=True):
             self.post_message(RunWanted())
 
     async def on_unmount(self) -> None:
-        self.stop_fleet(restore=False)
+        await self.close_fleet()
         await self._stop_link()
         if self._recorder is not None:
             self._recorder.close()

@@ -14,6 +14,8 @@ and steps) in place of one robot's numbers.
 
 from __future__ import annotations
 
+import asyncio
+import contextlib
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -26,7 +28,7 @@ from textual import on, work
 from textual.message import Message
 from textual.widget import Widget
 from textual.widgets import Log, Static
-from textual.worker import get_current_worker
+from textual.worker import Worker, WorkerCancelled, WorkerFailed, get_current_worker
 
 from ccpp_tui.maps.grid import Cell
 from ccpp_tui.robot.feeder import VERSION
@@ -49,6 +51,8 @@ if TYPE_CHECKING:
 
 #: seconds between snapshots of the fleet drawn while nothing new comes
 SNAPSHOT_SECONDS = 0.25
+#: seconds the panel, as it goes, waits for the fleet's links to end
+CLOSE_SECONDS = 3.0
 
 
 @dataclass(frozen=True)
@@ -171,6 +175,7 @@ class FleetMonitoring(Widget):
     fleet_request: FleetRequest | None = None
     #: the last snapshot drawn
     fleet_shot: FleetSnapshot | None = None
+    _fleet_worker: Worker[None] | None = None
 
     def connect_links(self, specs: list[SourceSpec]) -> None:
         """The connect dialog's answer: one robot as before, several a fleet."""
@@ -222,7 +227,7 @@ class FleetMonitoring(Widget):
         if view.zoom == 1 and links.fleet.grid.width * ZOOM_WIDTHS[1] > view.size.width:
             view.zoom = 0  # one character a cell: the whole fleet in view, if it fits
         links.start()
-        self._step_fleet(links)
+        self._fleet_worker = self._step_fleet(links)
         self.refresh_bindings()
         self.say(self.fleet_hint())
 
@@ -257,6 +262,14 @@ class FleetMonitoring(Widget):
             for link in self.fleet_links.links:
                 link.disconnect()
 
+    async def close_fleet(self) -> None:
+        """The panel goes: stop the fleet, and let it close its recording (a second or so)."""
+        worker = self._fleet_worker
+        self.stop_fleet(restore=False)
+        if worker is not None and not worker.is_finished:
+            with contextlib.suppress(WorkerCancelled, WorkerFailed, asyncio.TimeoutError):
+                await asyncio.wait_for(worker.wait(), CLOSE_SECONDS)
+
     def stop_fleet(self, restore: bool = True) -> None:
         """Stop watching the fleet (its links stop; the stepping thread ends with them).
 
@@ -281,9 +294,11 @@ class FleetMonitoring(Widget):
         worker = get_current_worker()
         shot_at = 0.0
         stopped = False
-        while not worker.is_cancelled:
-            if self.fleet_links is not links and not stopped:
-                links.stop()  # another fleet, one robot, or the panel went
+        while True:
+            if (self.fleet_links is not links or worker.is_cancelled) and not stopped:
+                # Another fleet, one robot, or the panel went: the links stop,
+                # and the recording is closed once their threads are done.
+                links.stop()
                 stopped = True
             news = links.step()
             now = time.monotonic()
