@@ -112,6 +112,11 @@ class FleetRobot:
         return feeder
 
     @property
+    def answered(self) -> bool:
+        """Its DONE was answered (the fleet is done): it is quiet for good, and may go."""
+        return self.feeder.status.phase is Phase.FINISHED
+
+    @property
     def taking(self) -> bool:
         """It can be given cells: running (held or done with what it had) and placed."""
         return self.state not in _OUT and self.feeder.status.version == VERSION
@@ -303,6 +308,8 @@ class FleetRun:
             acted = False
             for robot in self.robots:
                 silent = now - robot.heard
+                if robot.answered:
+                    continue
                 if robot.state in _OUT:
                     back = robot.failed_at is not None and robot.heard > robot.failed_at
                     if back and robot.link is LinkState.CONNECTED:
@@ -329,7 +336,7 @@ class FleetRun:
             self.stopping = True
 
     def _fail(self, robot: FleetRobot, reason: str) -> None:
-        if self.stopping:
+        if self.stopping or robot.answered:
             return
         robot.failure = reason
         robot.failed_at = self.clock()

@@ -70,6 +70,20 @@ def test_three_robots_cover_the_room_round_two_hidden_obstacles_never_meeting() 
     assert loop.clashes() == []
 
 
+def test_robots_done_and_answered_stay_done_when_they_go_quiet_or_their_links_end() -> None:
+    grid, plan = room_fleet(2)
+    loop = FleetLoop(grid, plan)
+    loop.run(lambda: finished(loop))
+    # Answered, they say nothing more; the simulators then close their ports.
+    end = loop.t + 2 * loop.fleet.robot_timeout
+    loop.run(lambda: loop.t > end)
+    loop.cut(1)
+    loop.step()
+    summary = loop.fleet.summary()
+    assert [robot["state"] for robot in summary["robots"]] == ["done", "done"]
+    assert loop.fleet.take_notes() == []
+
+
 def test_an_obstacle_one_robot_finds_replans_the_others_whose_route_crosses_it() -> None:
     grid, plan = room_fleet()
     paths = [list(robot.plan.path) for robot in plan.robots]
