@@ -214,6 +214,9 @@ class FleetMonitoring(Widget):
         if links is None:
             self.say(f"Cannot watch the fleet: {message.error}", error=True)
             return
+        if self.fleet_request is None:  # one robot was connected meanwhile
+            links.join()  # (closes a recording begun for nothing)
+            return
         await self._stop_link()
         if self.fleet_links is not None:
             self.fleet_links.stop()  # the fleet before (its stepping thread sees it replaced)
