@@ -14,7 +14,7 @@ import json
 import sys
 import time
 from collections.abc import Callable
-from typing import Any, Protocol, TextIO
+from typing import Protocol, TextIO
 
 from ccpp_tui.commands.launch import run_app
 from ccpp_tui.commands.link_options import (
@@ -114,12 +114,10 @@ def fleet_request_from(args: argparse.Namespace) -> tuple[Grid, FleetRequest]:
     return grid, request
 
 
-def open_request(
-    grid: Grid, request: FleetRequest, planner: str, order: str, **options: Any
-) -> FleetLinks:
+def open_request(grid: Grid, request: FleetRequest, planner: str, order: str) -> FleetLinks:
     """``request.open(...)``, a recording that cannot be written a one-line error."""
     try:
-        return request.open(grid, planner, order, **options)
+        return request.open(grid, planner, order)
     except RecordingError as error:
         raise InputError(request.record or "--record", error.found, "a file to record to") from None
 

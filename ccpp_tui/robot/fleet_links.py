@@ -66,8 +66,7 @@ class FleetLinks:
 
     ``links``: one robot's link each, in the fleet's order; or ``replay``, a
     fleet recording's driver in their place.  ``journal``: record the run
-    there.  ``arrived`` is called (on a link's thread) when something comes
-    into an inbox nobody has looked at: the app posts a message there.
+    there.
     """
 
     def __init__(
@@ -78,14 +77,13 @@ class FleetLinks:
         replay: FleetReplay | None = None,
         journal: FleetJournal | None = None,
         retry_for: float | None = None,
-        arrived: Callable[[], None] | None = None,
     ) -> None:
         self.fleet = fleet
         self.journal = journal
         self.replay = replay
         self.options = list(links)
         count = len(fleet.robots)
-        self.inboxes = [LineInbox(arrived=arrived) for _ in range(count)]
+        self.inboxes = [LineInbox() for _ in range(count)]
         #: each robot's link has ended for good (or the replay has)
         self.ended = [False] * count
         self.links: list[RobotLink] = []
@@ -221,7 +219,6 @@ def open_fleet(
     record: str | None = None,
     robot_timeout: float = ROBOT_TIMEOUT,
     retry_for: float | None = None,
-    arrived: Callable[[], None] | None = None,
 ) -> FleetLinks:
     """Plan the fleet from ``starts`` and make its run and its links (none started yet).
 
@@ -251,9 +248,7 @@ def open_fleet(
     fleet = FleetRun(
         grid, plan, order, planner, header.links, robot_timeout=robot_timeout, clock=clock
     )
-    return FleetLinks(
-        fleet, links, replay=replay, journal=journal, retry_for=retry_for, arrived=arrived
-    )
+    return FleetLinks(fleet, links, replay=replay, journal=journal, retry_for=retry_for)
 
 
 @dataclass(frozen=True)
@@ -278,7 +273,6 @@ class FleetRequest:
         grid: Grid,
         planner: str,
         order: str,
-        arrived: Callable[[], None] | None = None,
     ) -> FleetLinks:
         """Plan the fleet over ``grid`` (a second or so on the room) and make its links.
 
@@ -307,5 +301,4 @@ class FleetRequest:
             record=self.record,
             robot_timeout=self.robot_timeout,
             retry_for=self.retry_for,
-            arrived=arrived,
         )
