@@ -112,6 +112,11 @@ class FleetRobot:
         return feeder
 
     @property
+    def answered(self) -> bool:
+        """Its DONE was answered (the fleet is done): it is quiet for good, and may go."""
+        return self.feeder.status.phase is Phase.FINISHED
+
+    @property
     def taking(self) -> bool:
         """It can be given cells: running (held or done with what it had) and placed."""
         return self.state not in _OUT and self.feeder.status.version == VERSION
@@ -291,24 +296,33 @@ class FleetRun:
             if (lost or status.state.final) and robot.state not in _OUT:
                 self._fail(robot, status.message)
 
-    def check(self) -> None:
-        """Look for silent robots, robots come back, deadlocks and cells nobody is to cover."""
+    def check(self) -> bool:
+        """Look for silent robots, robots come back, deadlocks and cells nobody is to cover.
+
+        True if it changed anything (a recording keeps only those checks).
+        """
         now = self.clock()
         with self.lock:
             if self.stopping:
-                return
+                return False
+            acted = False
             for robot in self.robots:
                 silent = now - robot.heard
+                if robot.answered:
+                    continue
                 if robot.state in _OUT:
                     back = robot.failed_at is not None and robot.heard > robot.failed_at
                     if back and robot.link is LinkState.CONNECTED:
                         self._come_back(robot)
+                        acted = True
                 elif silent > self.robot_timeout:
                     self._fail(robot, f"nothing heard for {silent:.1f} s")
+                    acted = True
                 elif robot.feeder.status.phase is Phase.STOPPED:
                     self._fail(robot, "it stopped")
-            self._break_deadlock(now)
-            self._sweep()
+                    acted = True
+            acted = self._break_deadlock(now) or acted
+            return self._sweep() or acted
 
     @property
     def done(self) -> bool:
@@ -322,7 +336,7 @@ class FleetRun:
             self.stopping = True
 
     def _fail(self, robot: FleetRobot, reason: str) -> None:
-        if self.stopping:
+        if self.stopping or robot.answered:
             return
         robot.failure = reason
         robot.failed_at = self.clock()
@@ -397,7 +411,7 @@ class FleetRun:
         left: np.ndarray = self._reachable & (self.covered_by == 0) & ~self.grid.blocked
         return left
 
-    def _break_deadlock(self, now: float) -> None:
+    def _break_deadlock(self, now: float) -> bool:
         """A robot held a while by one that is not moving: routes go round the robots standing.
 
         The one holding it up may be held itself (a ring of robots held by
@@ -413,19 +427,19 @@ class FleetRun:
             and self.robot(robot.held_by).state is not RobotState.RUNNING
         ]
         if not stuck:
-            return
+            return False
         for robot in stuck:
             robot.held_since = now  # once a second at most
         names = ", ".join(f"{robot.number} by {robot.held_by}" for robot in stuck)
         self._share_again(f"robots held: {names}", round_robots=True)
+        return True
 
-    def _sweep(self) -> None:
+    def _sweep(self) -> bool:
         """Every robot taking cells has driven its route, yet cells are left: share them out."""
         takers = [robot for robot in self.robots if robot.taking]
         if not takers or not all(robot.finished for robot in takers):
-            return
-        if self._left().any():
-            self._share_again("cells left over")
+            return False
+        return bool(self._left().any()) and self._share_again("cells left over")
 
     def _check_done(self) -> None:
         """Every cell covered: a robot still on its way has nothing left to do, and stops."""
