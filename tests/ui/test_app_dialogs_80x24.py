@@ -7,7 +7,10 @@ from pathlib import Path
 from textual.geometry import Region
 from textual.widgets import Input, Label, Select
 
+from ccpp_tui.maps.document import MapDocument
 from ccpp_tui.maps.grid import Grid
+from ccpp_tui.ui.app import CcppApp
+from ccpp_tui.ui.screens.connect import ConnectDialog
 from ccpp_tui.ui.screens.plan_settings import PlanSettingsDialog
 from ccpp_tui.ui.screens.save_as import PathDialog
 from ccpp_tui.ui.widgets.status import StatusBar
@@ -80,6 +83,23 @@ async def test_the_planner_dialog_fits_80x24() -> None:
         await until(pilot, lambda: overlay.display and overlay.size.height > 0)
         # One line per planner: "boustrophedon" does not wrap.
         assert overlay.virtual_size.height == overlay.option_count
+
+
+async def test_the_connect_dialog_fits_80x24_with_a_fleets_list() -> None:
+    app = CcppApp(MapDocument.open(MAPS_DIR / "room.txt"), mode="monitor")
+    panel = app.map_screen.monitor_panel
+    async with app.run_test(size=(80, 24)) as pilot:
+        await until(pilot, lambda: panel.state is not None)
+        panel.focus()
+        await pilot.press("c")
+        await until(pilot, lambda: isinstance(app.screen, ConnectDialog))
+        dialog = app.screen
+        form = dialog.query_one(".dialog")
+        await until(pilot, lambda: form.size.height > 0)
+        assert form.max_scroll_y == 0  # all of it on screen, the buttons too
+        for field in ("#ports", "#url", "#baud", "#more", "#ok", "#cancel"):
+            region = dialog.query_one(field).region
+            assert region.height > 0 and region.bottom <= form.region.bottom, (field, region)
 
 
 async def test_a_long_status_message_is_shown_whole_below_the_cursor() -> None:

@@ -12,6 +12,7 @@ from typing import ClassVar
 from textual import on
 from textual.app import ComposeResult
 from textual.binding import Binding, BindingType
+from textual.containers import Horizontal
 from textual.widgets import Input, Label, OptionList, TextArea
 from textual.widgets.option_list import Option
 
@@ -52,12 +53,15 @@ class ConnectDialog(FormDialog[list[SourceSpec]]):
     def compose_fields(self) -> ComposeResult:
         yield Label("Serial ports (F5 rescans):")
         yield OptionList(id="ports")
-        yield Label("Device or URL:", classes="dialog-field")
-        yield Input(
-            self._url,
-            placeholder="/dev/ttyACM0, loop://, socket://HOST:PORT, rfc2217://HOST:PORT, hwgrep://",
-            id="url",
-        )
+        yield Label("Device or URL, and the baud rate:", classes="dialog-field")
+        # One row for both, so that the form fits a 24-line terminal with its buttons.
+        with Horizontal(classes="dialog-row"):
+            yield Input(
+                self._url,
+                placeholder="/dev/ttyACM0, loop://, socket://HOST:PORT, rfc2217://HOST:PORT",
+                id="url",
+            )
+            yield Input(str(self._baudrate), type="integer", id="baud")
         yield Label("More robots, a line each (a fleet):")
         yield TextArea(
             "\n".join(self._more),
@@ -65,8 +69,6 @@ class ConnectDialog(FormDialog[list[SourceSpec]]):
             soft_wrap=False,
             placeholder=f"/dev/ttyACM1, a URL, or {COMMAND_PREFIX}COMMAND (a shell command)",
         )
-        yield Label("Baud rate:", classes="dialog-field")
-        yield Input(str(self._baudrate), type="integer", id="baud")
 
     def on_mount(self) -> None:
         self.action_rescan()
