@@ -20,7 +20,9 @@ from ccpp_tui.export.targets import (
     ExportFormat,
     PlanExport,
     check_targets,
+    fleet_files,
     write_export,
+    write_fleet_export,
 )
 from ccpp_tui.files import STDOUT_NAMES, writing
 from ccpp_tui.fleet import FleetPlan
@@ -69,11 +71,6 @@ def asked_exports(args: argparse.Namespace) -> list[tuple[ExportFormat, str]]:
     ]
 
 
-#: the exports written once a robot for a fleet (``-r1``, ``-r2``, ... before the extension);
-#: a fleet's GeoJSON is one collection and its picture one picture
-PER_ROBOT_EXPORTS = ("csv", "arduino_header", "waypoints", "ros_path")
-
-
 def export_targets(args: argparse.Namespace) -> list[tuple[str, str]]:
     """``(option, file)`` of every file the export options ask for (an empty name included).
 
@@ -83,33 +80,13 @@ def export_targets(args: argparse.Namespace) -> list[tuple[str, str]]:
     robots = getattr(args, "robots", 1)
     targets = []
     for fmt, target in asked_exports(args):
-        if robots == 1 or fmt.name not in PER_ROBOT_EXPORTS or not target:
-            targets.append((fmt.option, target))
-            continue
-        if target in STDOUT_NAMES:
+        files = fleet_files(fmt, target, robots) if target else [target]
+        if len(files) > 1 and target in STDOUT_NAMES:
             raise InputError(
                 fmt.option, f"standard output for {robots} robots", "a file name (one file a robot)"
             )
-        targets += [
-            (fmt.option, robot_file(target, number, fmt)) for number in range(1, robots + 1)
-        ]
+        targets += [(fmt.option, name) for name in files]
     return targets
-
-
-def robot_file(name: str, number: int, fmt: ExportFormat | None = None) -> str:
-    """Robot ``number``'s file of an export to ``name``: ``room.csv`` -> ``room-r2.csv``.
-
-    The number goes before the format's whole ending (``room-r2.waypoints.csv``),
-    so the file is still named as its format.  A character device
-    (``/dev/null``) stays itself.
-    """
-    path = Path(name)
-    if path.is_char_device():
-        return name
-    endings = [] if fmt is None else [e for e in fmt.endings if path.name.lower().endswith(e)]
-    ending = endings[0] if endings else path.suffix
-    stem = path.name[: len(path.name) - len(ending)] if ending else path.name
-    return str(path.with_name(f"{stem}-r{number}{path.name[len(stem) :]}"))
 
 
 def exports_to_stdout(args: argparse.Namespace) -> bool:
@@ -178,39 +155,16 @@ def write_exports(
     return export
 
 
-def write_fleet_exports(
-    args: argparse.Namespace, fleet: FleetPlan, grid: Grid, robot: RobotModel
-) -> None:
-    """A fleet's exports: one file a robot (``-rN``), one GeoJSON collection, one picture.
-
-    A robot's files are its cell path (a fleet's metric paths have no edge passes).
-    """
-    from ccpp_tui.export import metres, picture
-
-    for each in fleet.robots:
-        export = PlanExport(
-            each.plan,
+def write_fleet_exports(args: argparse.Namespace, fleet: FleetPlan, grid: Grid) -> None:
+    """A fleet's exports (:func:`~ccpp_tui.export.targets.write_fleet_export`): one file a
+    robot (``-rN``), one GeoJSON collection, one picture."""
+    for fmt, target in asked_exports(args):
+        write_fleet_export(
+            fmt,
+            fleet,
             grid,
-            robot,
+            target,
             source=Path(args.map).name,
             frame_id=args.frame_id,
-            edges=False,
+            px_per_cell=args.px_per_cell,
         )
-        for fmt, target in asked_exports(args):
-            if fmt.name in PER_ROBOT_EXPORTS:
-                with writing(name := robot_file(target, each.number, fmt)):
-                    write_export(fmt, export, name)
-    frame = metres.frame_of(grid, robot.cell_size)
-    if args.geojson:
-        with writing(args.geojson):
-            metres.write_fleet_geojson(fleet, frame, args.geojson, args.frame_id)
-    if args.png:
-        with writing(args.png):
-            picture.write_fleet_png(
-                fleet,
-                grid,
-                args.png,
-                title=Path(args.map).name,
-                px_per_cell=args.px_per_cell,
-                frame=frame if grid.frame is not None else None,
-            )

@@ -13,9 +13,9 @@ import shlex
 import sys
 from pathlib import Path
 
-from ccpp_tui.commands.export_options import robot_file
 from ccpp_tui.commands.options import bounded_number
 from ccpp_tui.errors import InputError
+from ccpp_tui.export.targets import robot_file
 from ccpp_tui.robot.link import LINE_DECODERS, LineDecoder, LinkOptions, load_decoder
 from ccpp_tui.robot.recording import (
     BadRecording,

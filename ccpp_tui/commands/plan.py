@@ -66,7 +66,7 @@ def run_fleet(
     args: argparse.Namespace, grid: Grid, starts: list[Cell], planner: str, robot: RobotModel
 ) -> int:
     fleet = plan_fleet(grid, starts, planner, args.order, robot)
-    write_fleet_exports(args, fleet, grid, robot)
+    write_fleet_exports(args, fleet, grid)
     if args.json:
         sys.stdout.writelines(fleet.json_text(frame_fields(grid)))
         sys.stdout.write("\n")

@@ -19,6 +19,10 @@ option             name ends with       writes
 =================  ===================  =========================================
 
 Every file is written atomically (:func:`ccpp_tui.files.write_atomic`).
+
+A fleet's exports (:func:`write_fleet_export`) are one file a robot for
+:data:`PER_ROBOT_EXPORTS` (``room-r1.csv``, ..., :func:`robot_file`), one
+GeoJSON collection and one picture.
 """
 
 from __future__ import annotations
@@ -31,7 +35,8 @@ from pathlib import Path
 
 from ccpp_tui.errors import InputError, quoted
 from ccpp_tui.export import arduino, metres, picture, plan_csv
-from ccpp_tui.files import STDOUT_NAMES, check_output, check_writable, same_file
+from ccpp_tui.files import STDOUT_NAMES, check_output, check_writable, same_file, writing
+from ccpp_tui.fleet.plan import FleetPlan
 from ccpp_tui.floor.route import Route
 from ccpp_tui.maps.grid import Grid, MapFrame
 from ccpp_tui.planner import Plan, RobotModel
@@ -262,3 +267,71 @@ def write_export(
     for the Mega's flash) and ``OSError`` when the file cannot be written.
     """
     return fmt.write(export, os.fspath(target))
+
+
+#: the exports written once a robot for a fleet (``-r1``, ``-r2``, ... before the extension);
+#: a fleet's GeoJSON is one collection and its picture one picture
+PER_ROBOT_EXPORTS = ("csv", "arduino_header", "waypoints", "ros_path")
+
+
+def robot_file(name: str, number: int, fmt: ExportFormat | None = None) -> str:
+    """Robot ``number``'s file of an export to ``name``: ``room.csv`` -> ``room-r2.csv``.
+
+    The number goes before the format's whole ending (``room-r2.waypoints.csv``),
+    so the file is still named as its format.  A character device
+    (``/dev/null``) stays itself.
+    """
+    path = Path(name)
+    if path.is_char_device():
+        return name
+    endings = [] if fmt is None else [e for e in fmt.endings if path.name.lower().endswith(e)]
+    ending = endings[0] if endings else path.suffix
+    stem = path.name[: len(path.name) - len(ending)] if ending else path.name
+    return str(path.with_name(f"{stem}-r{number}{path.name[len(stem) :]}"))
+
+
+def fleet_files(fmt: ExportFormat, target: str, robots: int) -> list[str]:
+    """The files an export to ``target`` writes for a fleet of ``robots``: one, or one a robot."""
+    if robots == 1 or fmt.name not in PER_ROBOT_EXPORTS:
+        return [target]
+    return [robot_file(target, number, fmt) for number in range(1, robots + 1)]
+
+
+def write_fleet_export(
+    fmt: ExportFormat,
+    fleet: FleetPlan,
+    grid: Grid,
+    target: str,
+    *,
+    source: str,
+    frame_id: str = "map",
+    px_per_cell: int | None = None,
+) -> list[str]:
+    """Write a fleet's export to ``target`` as ``fmt``; the files written (:func:`fleet_files`).
+
+    A robot's files are its cell path (a fleet's metric paths have no edge
+    passes).  Each file's ``OSError`` is an :class:`InputError` naming it.
+    """
+    files = fleet_files(fmt, target, len(fleet.robots))
+    frame = metres.frame_of(grid, fleet.robot.cell_size)
+    if fmt.name == "geojson":
+        with writing(target):
+            metres.write_fleet_geojson(fleet, frame, target, frame_id)
+    elif fmt.name == "png":
+        with writing(target):
+            picture.write_fleet_png(
+                fleet,
+                grid,
+                target,
+                title=source,
+                px_per_cell=px_per_cell,
+                frame=frame if grid.frame is not None else None,
+            )
+    else:
+        for each, name in zip(fleet.robots, files, strict=True):
+            export = PlanExport(
+                each.plan, grid, fleet.robot, source=source, frame_id=frame_id, edges=False
+            )
+            with writing(name):
+                write_export(fmt, export, name)
+    return files

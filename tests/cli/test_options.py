@@ -48,8 +48,8 @@ def test_a_bad_option_value_is_one_line_naming_the_option_and_its_range(
 
 
 def test_a_robots_file_keeps_its_formats_whole_ending() -> None:
-    from ccpp_tui.commands.export_options import robot_file
     from ccpp_tui.export import FORMATS, format_for_name
+    from ccpp_tui.export.targets import robot_file
 
     waypoints = next(fmt for fmt in FORMATS if fmt.name == "waypoints")
     name = robot_file("out/room.waypoints.csv", 2, waypoints)
