@@ -44,8 +44,13 @@ def compare_fleets(
     planners: Sequence[str] | None = None,
     robot: RobotModel | None = None,
     progress: Callable[[str], None] | None = None,
+    cancelled: Callable[[], bool] | None = None,
 ) -> list[Comparison]:
-    """Each map planned for ``robots`` robots by each planner, ranked by makespan."""
+    """Each map planned for ``robots`` robots by each planner, ranked by makespan.
+
+    ``cancelled()`` is asked before each planner's fleet, and True ends the
+    comparison with the rows so far.
+    """
     chosen = list(planners or planner_names())
     for planner in chosen:
         planner_info(planner)
@@ -54,10 +59,11 @@ def compare_fleets(
         first = grid.effective_start
         assert first is not None  # a loaded map has a free cell
         starts = choose_starts(grid, first, robots)
-        results = [
-            (planner, fleet_stats(plan_fleet(grid, starts, planner, robot=robot)))
-            for planner in chosen
-        ]
+        results = []
+        for planner in chosen:
+            if cancelled is not None and cancelled():
+                return rows
+            results.append((planner, fleet_stats(plan_fleet(grid, starts, planner, robot=robot))))
         rows += rank(name, results)
         if progress is not None:
             progress(name)

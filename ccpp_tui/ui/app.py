@@ -223,6 +223,7 @@ class MapScreen(EditMode, PlanMode):
             self.query_one("#side-panels", ContentSwitcher).current = panel
         if new == "edit":
             self.view.show_planner(None)
+            self.hide_fleet()
             self.show_edit_panel()
         elif new == "plan":
             self.ensure_plan()
@@ -274,6 +275,7 @@ class MapScreen(EditMode, PlanMode):
         # Every mode's state was about the old map: the plan and the monitor's run go.
         self.pause()
         self.session = None
+        self.fleet = None
         super().replace_document(document)
         self.update_header()
         self.monitor_panel.forget_run()

@@ -14,6 +14,7 @@ from ccpp_tui.maps.grid import Cell, Grid
 from ccpp_tui.planner import Plan
 from ccpp_tui.robot.coverage import CoverageChange
 from ccpp_tui.robot.link import LinkStatus
+from ccpp_tui.ui.fleet_session import FleetSession
 from ccpp_tui.ui.planning import PlanKey, PlanSession
 
 
@@ -22,6 +23,13 @@ class PlanReady(Message):
     """A plan finished computing in the planning thread."""
 
     session: PlanSession
+
+
+@dataclass
+class FleetReady(Message):
+    """A fleet's plan finished computing in the planning thread."""
+
+    session: FleetSession
 
 
 @dataclass

@@ -58,6 +58,8 @@ class PlanKey:
     start: Cell
     order: str
     planner: str = DEFAULT_PLANNER
+    #: robots in the fleet (1: one robot, stepped move by move)
+    robots: int = 1
 
 
 class PlanSession:

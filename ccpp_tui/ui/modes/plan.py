@@ -4,8 +4,9 @@ A :class:`~ccpp_tui.ui.planning.PlanSession` owns the core planner (the
 paper's by default; ``d`` picks another, and ``c`` compares them all on the
 map); it remembers the document revision, start, order and planner it was
 made for, so any edit makes it stale and entering Plan mode again plans anew,
-in a thread, so a big map never freezes the screen.  The keys are
-``PLAN_KEYS`` in ``ui/keys.py``.
+in a thread, so a big map never freezes the screen.  With a robots count
+above 1 (``d`` too) it plans and steps a fleet instead (:mod:`.fleet`).
+The keys are ``PLAN_KEYS`` in ``ui/keys.py``.
 """
 
 from __future__ import annotations
@@ -18,14 +19,16 @@ from textual.timer import Timer
 from textual.worker import get_current_worker
 
 from ccpp_tui.maps.document import EditRefused, MapDocument
-from ccpp_tui.maps.grid import Cell, Grid
+from ccpp_tui.maps.grid import Grid
 from ccpp_tui.planner import Move, Plan
 from ccpp_tui.planner.compare import Comparison, compare_map
 from ccpp_tui.planner.registry import create, planner_info, planner_names
 from ccpp_tui.ui.drawing.trail import Trail
+from ccpp_tui.ui.fleet_session import FleetSession
 from ccpp_tui.ui.long_lived import freeze_long_lived
-from ccpp_tui.ui.messages import PlanFailed, PlanReady
-from ccpp_tui.ui.modes.base import JOB_TICK, ModeScreen, PreferencesChanged, Result
+from ccpp_tui.ui.messages import FleetReady, PlanFailed, PlanReady
+from ccpp_tui.ui.modes.base import JOB_TICK, PreferencesChanged, Result
+from ccpp_tui.ui.modes.fleet import FleetMode
 from ccpp_tui.ui.planning import (
     CANCEL_CHECK_MOVES,
     PlanCancelled,
@@ -36,7 +39,7 @@ from ccpp_tui.ui.planning import (
     slower,
 )
 from ccpp_tui.ui.screens.compare import CompareScreen
-from ccpp_tui.ui.screens.plan_settings import PlanSettingsDialog
+from ccpp_tui.ui.screens.plan_settings import PlanSettings, PlanSettingsDialog
 from ccpp_tui.ui.widgets.side_panel import PlanPanel, PlanState
 
 #: playback ticks a second; each tick makes as many planner steps as the speed owes
@@ -50,7 +53,7 @@ MOVES_DRAWN_SINGLY = 2000
 MOVES_THE_PLANNER = frozenset({"step", "play", "home", "end", "next_backtrack"})
 
 
-class PlanMode(ModeScreen):
+class PlanMode(FleetMode):
     """Plan mode's actions, playback and planning thread, mixed into the map screen."""
 
     #: the clock playback and the panel's pacing follow (tests put in their own)
@@ -59,6 +62,8 @@ class PlanMode(ModeScreen):
     def __init__(self, document: MapDocument, **kwargs: str) -> None:
         super().__init__(document, **kwargs)
         self.session: PlanSession | None = None
+        #: robots to plan for; above 1, :attr:`fleet` holds their plan, not :attr:`session`
+        self.robots = 1
         self._planning: PlanKey | None = None
         #: when Plan mode's planning began (for its line on the status bar)
         self._planning_began = 0.0
@@ -76,13 +81,18 @@ class PlanMode(ModeScreen):
 
     def plan_action_state(self, action: str) -> bool | None:
         """Whether a Plan mode action can run now (None: shown, but disabled)."""
-        if action in MOVES_THE_PLANNER and (self.job is not None or self.session is None):
+        planned = self.session is not None or self.fleet is not None
+        if action in MOVES_THE_PLANNER and (self.job is not None or not planned):
             return None  # a jump is moving the planner in the background, or it is planning
+        if action == "next_backtrack" and self.fleet is not None:
+            return None  # a fleet steps on its clock, not by one planner's episodes
         if action == "export":
-            return self.session is not None or None
+            return planned or None
         return True
 
     def cursor_details(self, x: int, y: int) -> list[str]:
+        if self.mode == "plan" and self.fleet is not None:
+            return self.fleet_cursor_details(x, y)
         if self.mode != "plan" or self.session is None:
             return []
         planner = self.session.planner
@@ -100,7 +110,7 @@ class PlanMode(ModeScreen):
         start = self.document.grid.effective_start
         if start is None:
             return None
-        return PlanKey(self.document.revision, start, self.order, self.planner_name)
+        return PlanKey(self.document.revision, start, self.order, self.planner_name, self.robots)
 
     def ensure_plan(self) -> None:
         key = self.plan_key()
@@ -110,8 +120,13 @@ class PlanMode(ModeScreen):
         if self.session is not None and self.session.key == key:
             self._show_session()
             return
+        if self.fleet is not None and self.fleet.key == key:
+            self.show_fleet()
+            return
         self.pause()
         self.session = None
+        self.fleet = None
+        self.hide_fleet()
         self.view.show_planner(None)
         self._planning = key
         self._planning_began = time.monotonic()
@@ -152,6 +167,15 @@ class PlanMode(ModeScreen):
         # A snapshot of the map: the planner must not see later edits.
         grid = self.document.grid.copy()
         worker = get_current_worker()
+        if key.robots > 1:
+            try:
+                fleet = FleetSession(grid, key)
+            except (ValueError, MemoryError) as error:
+                self.post_message(PlanFailed(key, str(error)))
+                return
+            if not worker.is_cancelled:
+                self.post_message(FleetReady(fleet))
+            return
         try:
             session = PlanSession(
                 grid,
@@ -181,6 +205,21 @@ class PlanMode(ModeScreen):
             self.status(
                 f"Planned {session.total:,} moves with {session.key.planner}:"
                 " → steps, space plays, c compares, ? lists keys"
+            )
+        self.refresh_bindings()
+
+    @on(FleetReady)
+    def _fleet_ready(self, message: FleetReady) -> None:
+        if message.session.key != self._planning:
+            return  # an older request, overtaken by an edit
+        self._planning = None
+        self.fleet = fleet = message.session
+        if self.mode == "plan":
+            self.show_fleet()
+            plan = fleet.fleet
+            self.status(
+                f"Planned {len(plan.robots)} robots with {plan.planner}: makespan"
+                f" {plan.makespan_seconds:,.1f} s in {fleet.total:,} steps; → steps them all"
             )
         self.refresh_bindings()
 
@@ -276,7 +315,10 @@ class PlanMode(ModeScreen):
         self._request_panel()
 
     def action_step(self, direction: int) -> None:
-        """One move forward (``direction`` 1) or back (-1), exactly."""
+        """One move forward (``direction`` 1) or back (-1), exactly (a fleet: one step)."""
+        if self.fleet is not None:
+            self.step_fleet(direction)
+            return
         session = self.session
         if session is None:
             return
@@ -291,6 +333,9 @@ class PlanMode(ModeScreen):
         self._draw_moves(moves, forward=forward)
 
     def action_home(self) -> None:
+        if self.fleet is not None:
+            self.fleet_to(0, "Back at step 0")
+            return
         if self.session is None:
             return
         self.pause()
@@ -300,6 +345,10 @@ class PlanMode(ModeScreen):
         self.status("Back at move 0")
 
     def action_end(self) -> None:
+        if self.fleet is not None:
+            total = self.fleet.total
+            self.fleet_to(total, f"At the last step, {total:,}: every robot is done")
+            return
         session = self.session
         if session is not None:
             self.pause()
@@ -360,15 +409,17 @@ class PlanMode(ModeScreen):
         self.run_job(f"Jumping to move {target:,}", jump, landed)
 
     def action_play(self) -> None:
-        session = self.session
+        session = self.session or self.fleet
         if session is None:
             return
         if self.playing:
             self.pause()
             self.status("Paused")
             return
-        if session.at_end:
-            session.home()
+        if self.fleet is not None and self.fleet.at_end:
+            self.fleet_to(0)
+        elif self.session is not None and self.session.at_end:
+            self.session.home()
             self._sync_view()
         self.playing = True
         self.playback.start(self.clock())
@@ -386,6 +437,9 @@ class PlanMode(ModeScreen):
             self._request_panel()
 
     def _play_tick(self) -> None:
+        if self.playing and self.fleet is not None:
+            self.play_fleet(self.playback.due(self.clock()))
+            return
         session = self.session
         if not self.playing or session is None:
             return
@@ -411,15 +465,15 @@ class PlanMode(ModeScreen):
         if key is None:
             return
 
-        def chosen(answer: tuple[str, Cell, str] | None) -> None:
+        def chosen(answer: PlanSettings | None) -> None:
             if answer is None:
                 return
-            order, start, planner = answer
-            self.order = order
-            self.planner_name = planner
-            if start != key.start:
+            self.order = answer.order
+            self.planner_name = answer.planner
+            self.robots = answer.robots
+            if answer.start != key.start:
                 try:
-                    edit = self.document.set_start(start)
+                    edit = self.document.set_start(answer.start)
                 except EditRefused as refused:
                     self.refuse(str(refused))
                     return
@@ -428,7 +482,10 @@ class PlanMode(ModeScreen):
                 self.ensure_plan()
 
         self.app.push_screen(
-            PlanSettingsDialog(self.document.grid, self.order, key.start, self.planner_name),
+            PlanSettingsDialog(
+                self.document.grid,
+                PlanSettings(self.order, key.start, self.planner_name, self.robots),
+            ),
             chosen,
         )
 
@@ -443,6 +500,15 @@ class PlanMode(ModeScreen):
             self.refuse("The map has no free cell to start from")
             return
         self.pause()
+
+        def picked(planner: str | None) -> None:
+            if planner is not None and planner != self.planner_name:
+                self.planner_name = planner
+                self.ensure_plan()
+
+        if key.robots > 1:
+            self.compare_fleet(key, picked)
+            return
         grid = self.document.grid.copy()
         name = self.document.name
         planners = planner_names()
@@ -453,12 +519,6 @@ class PlanMode(ModeScreen):
         def compared(rows: list[Comparison] | None, cancelled: bool) -> None:
             if cancelled or not rows or key != self.plan_key() or self.mode != "plan":
                 return  # cancelled, or the map, start or order changed: the table would be stale
-
-            def picked(planner: str | None) -> None:
-                if planner is not None and planner != self.planner_name:
-                    self.planner_name = planner
-                    self.ensure_plan()
-
             self.status("Compared: pick a planner and press enter")
             title = f"Planners on {rows[0].map} from {key.start}"
             self.app.push_screen(CompareScreen(title, rows, self.planner_name), picked)
@@ -466,6 +526,9 @@ class PlanMode(ModeScreen):
         self.run_job("Comparing the planners", compare, compared, detached=True)
 
     def action_export(self) -> None:
+        if self.fleet is not None:
+            self.export_fleet()
+            return
         session = self.session
         if session is not None:
             self.export_plan(
@@ -491,6 +554,9 @@ class PlanMode(ModeScreen):
 
     def show_plan_panel(self) -> None:
         self._panel_due = False
+        if self.fleet is not None:
+            self.show_fleet_panel()
+            return
         session = self.session
         if session is None or self.mode != "plan" or self.job is not None:
             return  # (a job may be moving the planner: its numbers come when it ends)

@@ -1,9 +1,12 @@
-"""The side panels: what the editor is doing (Edit mode) and the plan's numbers (Plan mode)."""
+"""The side panels: what the editor is doing (Edit mode) and the plan's numbers (Plan mode:
+one robot's, or a fleet's)."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
+from rich.style import Style
 from rich.table import Table
 from rich.text import Text
 from textual.widgets import Static
@@ -11,6 +14,7 @@ from textual.widgets import Static
 from ccpp_tui.maps.grid import Cell
 from ccpp_tui.maps.shapes import Tool
 from ccpp_tui.planner import Move, MoveKind, PlanStats
+from ccpp_tui.ui.fleet_session import RobotNow
 
 
 def _table() -> Table:
@@ -129,5 +133,62 @@ class PlanPanel(Static):
             table.add_row("Floor swept", f"{state.floor_covered:.1%} (whole path)")
         self.update(table)
 
+    def show_fleet(self, state: FleetState) -> None:
+        """A fleet's step, clock and makespan, then a row a robot: moves so far, drive time."""
+        table = _table()
+        table.add_row("Step", f"{state.step:,} of {state.total:,}")
+        # Seconds to the tenth, as the fleet's clock steps in moves' times (1.25 s).
+        table.add_row("Clock", f"{state.seconds:,.1f} of {state.makespan:,.1f} s")
+        play = Text("playing", style="bold") if state.playing else Text("paused")
+        table.add_row("Play", play + Text(f", {state.speed}/s"))
+        table.add_row("Covered", f"{state.covered / state.reachable:.1%} of {state.reachable:,}")
+        slowest = max(state.robots, key=lambda robot: robot.drive_seconds)
+        table.add_row("Makespan", f"{_duration(state.makespan)}, robot {slowest.number}")
+        table.add_row("Bound", _duration(state.lower_bound))
+        robots = Table.grid(padding=(0, 1))
+        robots.add_column(justify="right", style="bold", no_wrap=True)
+        robots.add_column(justify="right", no_wrap=True)
+        robots.add_column(justify="right", no_wrap=True)
+        robots.add_row("#", "moves", "drive", style="dim")
+        shown = state.robots
+        if len(shown) > state.rows:
+            shown = shown[: max(1, state.rows - 1)]
+        for robot, colour in zip(shown, state.styles, strict=False):
+            moves = f"{robot.moves:,}/{robot.total_moves:,}"
+            style = "dim" if robot.done else ""
+            number = Text(str(robot.number), style=colour)
+            robots.add_row(number, Text(moves, style=style), _duration(robot.drive_seconds))
+        if len(shown) < len(state.robots):
+            robots.add_row("…", f"{len(state.robots) - len(shown)} more", "")
+        outer = Table.grid()
+        outer.add_column()
+        outer.add_row(table)
+        outer.add_row("")
+        outer.add_row(f"{len(state.robots)} robots, {state.planner}")
+        outer.add_row(robots)
+        self.update(outer)
+
     def show_planning(self, text: str) -> None:
         self.update(Text(text, style="italic"))
+
+
+@dataclass(frozen=True)
+class FleetState:
+    """What the Plan panel shows for a fleet."""
+
+    step: int
+    total: int
+    #: the fleet's clock now, and when the last robot is done
+    seconds: float
+    makespan: float
+    lower_bound: float
+    covered: int
+    reachable: int
+    robots: Sequence[RobotNow]
+    #: each robot's colour, as the map draws its marker
+    styles: Sequence[Style]
+    planner: str
+    speed: int
+    playing: bool
+    #: the most rows of robots shown (the rest are one "… N more" row)
+    rows: int
