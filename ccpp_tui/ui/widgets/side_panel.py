@@ -143,7 +143,7 @@ class PlanPanel(Static):
         table.add_row("Play", play + Text(f", {state.speed}/s"))
         table.add_row("Covered", f"{state.covered / state.reachable:.1%} of {state.reachable:,}")
         slowest = max(state.robots, key=lambda robot: robot.drive_seconds)
-        table.add_row("Makespan", f"{_duration(state.makespan)}, robot {slowest.number}")
+        table.add_row("Makespan", f"{_duration(state.makespan)}, #{slowest.number}")
         table.add_row("Bound", _duration(state.lower_bound))
         robots = Table.grid(padding=(0, 1))
         robots.add_column(justify="right", style="bold", no_wrap=True)
