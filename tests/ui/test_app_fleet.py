@@ -109,7 +109,7 @@ async def test_four_robots_from_the_settings_are_planned_stepped_and_drawn() -> 
         assert np.array_equal(view.layer_cells(Layer.COVERED), reachable(grid, start))
         await until(pilot, lambda: "206 of 206" in panel_text(panel_of(pilot)))
         text = panel_text(panel_of(pilot))
-        assert "Makespan 4 min 16 s, #3" in text
+        assert "Makespan 256.5 s, #3" in text
         for robot in expected.robots:
             moves = len(robot.plan.xy) - 1
             assert re.search(rf"^ *{robot.number} +{moves}/{moves} ", text, re.MULTILINE)

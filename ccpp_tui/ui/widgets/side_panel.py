@@ -137,14 +137,15 @@ class PlanPanel(Static):
         """A fleet's step, clock and makespan, then a row a robot: moves so far, drive time."""
         table = _table()
         table.add_row("Step", f"{state.step:,} of {state.total:,}")
-        # Seconds to the tenth, as the fleet's clock steps in moves' times (1.25 s).
+        # Seconds to the tenth, as the fleet's clock steps in moves' times (1.25 s),
+        # and as the robots' times differ by turns and waits (1 s, 0.5 s).
         table.add_row("Clock", f"{state.seconds:,.1f} of {state.makespan:,.1f} s")
         play = Text("playing", style="bold") if state.playing else Text("paused")
         table.add_row("Play", play + Text(f", {state.speed}/s"))
         table.add_row("Covered", f"{state.covered / state.reachable:.1%} of {state.reachable:,}")
         slowest = max(state.robots, key=lambda robot: robot.drive_seconds)
-        table.add_row("Makespan", f"{_duration(state.makespan)}, #{slowest.number}")
-        table.add_row("Bound", _duration(state.lower_bound))
+        table.add_row("Makespan", f"{state.makespan:,.1f} s, #{slowest.number}")
+        table.add_row("Bound", f"{state.lower_bound:,.1f} s")
         robots = Table.grid(padding=(0, 1))
         robots.add_column(justify="right", style="bold", no_wrap=True)
         robots.add_column(justify="right", no_wrap=True)
@@ -157,7 +158,7 @@ class PlanPanel(Static):
             moves = f"{robot.moves:,}/{robot.total_moves:,}"
             style = "dim" if robot.done else ""
             number = Text(str(robot.number), style=colour)
-            robots.add_row(number, Text(moves, style=style), _duration(robot.drive_seconds))
+            robots.add_row(number, Text(moves, style=style), f"{robot.drive_seconds:,.1f} s")
         if len(shown) < len(state.robots):
             robots.add_row("…", f"{len(state.robots) - len(shown)} more", "")
         outer = Table.grid()
