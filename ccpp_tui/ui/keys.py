@@ -95,7 +95,9 @@ PLAN_KEYS: list[BindingType] = [
     Binding("home", "home", "Reset", tooltip="Back to move 0"),
     Binding("end", "end", "End", tooltip="Jump to the last move"),
     Binding("t", "next_backtrack", "Backtrack", tooltip="Jump to the next backtrack"),
-    Binding("d", "plan_settings", "Planner", tooltip="Planner, direction order and start cell"),
+    Binding(
+        "d", "plan_settings", "Planner", tooltip="Planner, robots, direction order and start cell"
+    ),
     Binding(
         "c",
         "compare",
