@@ -254,3 +254,22 @@ async def test_exporting_a_fleet_writes_the_files_plan_robots_writes(tmp_path: P
         assert written == (cli / f"room-r{number}.csv").read_text()
     assert (tmp_path / "room.geojson").read_text() == (cli / "room.geojson").read_text()
     assert not (tmp_path / "room.csv").exists()
+
+
+async def test_exporting_a_fleet_over_its_robots_files_asks_first(tmp_path: Path) -> None:
+    old = tmp_path / "room-r2.csv"
+    old.write_text("keep me")
+    async with app_on(ROOM).run_test(size=SIZE) as pilot:
+        await enter_plan_mode(pilot)
+        await plan_robots(pilot, "4")
+        await pilot.press("ctrl+e")
+        await until(pilot, lambda: isinstance(pilot.app.screen, PathDialog))
+        dialog = pilot.app.screen
+        dialog.query_one(Input).value = str(tmp_path / "room.csv")
+        await pilot.press("enter")
+        error = dialog.query_one(".dialog-error")
+        await until(pilot, lambda: f"{old} exists: press enter again" in str(error.render()))
+        assert old.read_text() == "keep me" and not (tmp_path / "room-r1.csv").exists()
+        await pilot.press("enter")
+        await until(pilot, lambda: status_text(pilot).startswith("Exported 4 robots"))
+    assert "step,x,y,kind" in old.read_text()

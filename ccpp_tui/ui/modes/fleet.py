@@ -203,13 +203,13 @@ class FleetMode(ModeScreen):
             suggestion = base.with_name(suggestion.name)
         keep = doc.source_files()
 
-        def files(path: Path) -> list[str]:
-            return fleet_files(format_for_name(path), str(path), count)
+        def files(path: Path) -> list[Path]:
+            return [Path(name) for name in fleet_files(format_for_name(path), str(path), count)]
 
         def check(path: Path) -> None:
             for name in files(path):  # ValueError: no export has the name
                 try:
-                    check_target(name, Path(name).name, keep)
+                    check_target(str(name), name.name, keep)
                 except InputError as error:
                     raise ValueError(f"found {error.found}, expected {error.expected}") from None
 
@@ -249,6 +249,7 @@ class FleetMode(ModeScreen):
                 f"by the name: {NAMES_NOTE}",
                 placeholder=suggestion.name,
                 check=check,
+                writes=files,
             ),
             chosen,
         )

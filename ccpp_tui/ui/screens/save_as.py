@@ -20,6 +20,8 @@ class PathDialog(FormDialog[Path]):
     is replaced without asking.  ``check(path)`` refuses a name with
     ``ValueError`` (an export's name with no format): the dialog shows the
     reason and stays open, before it would ask about replacing the file.
+    ``writes(path)`` names the files an answer writes, if not ``path`` alone
+    (a fleet's export writes one a robot): replacing any of them asks.
     """
 
     ok_label = "Save"
@@ -33,6 +35,7 @@ class PathDialog(FormDialog[Path]):
         note: str = MAP_FORMATS,
         placeholder: str = "maps/my-room.txt",
         check: Callable[[Path], object] | None = None,
+        writes: Callable[[Path], list[Path]] | None = None,
     ) -> None:
         super().__init__(title)
         self.suggestion = suggestion
@@ -40,6 +43,7 @@ class PathDialog(FormDialog[Path]):
         self.note = note
         self.placeholder = placeholder
         self.check = check
+        self.writes = writes
         self._confirmed: Path | None = None
 
     def compose_fields(self) -> ComposeResult:
@@ -63,7 +67,14 @@ class PathDialog(FormDialog[Path]):
             raise ValueError(f"there is no folder {folder}")
         if self.check is not None:
             self.check(path)
-        if path.exists() and path != self.current and self._confirmed != path:
+        written = [path] if self.writes is None else self.writes(path)
+        existing = [file for file in written if file.exists() and file != self.current]
+        if existing and self._confirmed != path:
             self._confirmed = path
-            raise ValueError(f"{path} exists: press enter again to replace it")
+            if len(existing) == 1:
+                raise ValueError(f"{existing[0]} exists: press enter again to replace it")
+            raise ValueError(
+                f"{existing[0]} and {len(existing) - 1} more exist:"
+                " press enter again to replace them"
+            )
         return path
