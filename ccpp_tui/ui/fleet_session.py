@@ -10,8 +10,7 @@ for a step or more; no robot moves more than one cell a step, since a move
 takes a whole step.  Step ``total`` is the first at or after the makespan.
 
 The session keeps how many times each cell has been reached so far, so the
-view draws the covered cells, and returns the cells a step changed, so it
-redraws only their rows.
+view draws the covered cells.
 """
 
 from __future__ import annotations
@@ -89,7 +88,8 @@ class FleetSession:
         self.positions = [0] * len(self.fleet.robots)
         #: how often each cell has been reached so far (a start counts once)
         self.visits = np.zeros((grid.height, grid.width), dtype=np.int32)
-        self._count_to(0)
+        for x, y in self.starts:
+            self.visits[y, x] = 1
 
     @property
     def robots(self) -> tuple[RobotPlan, ...]:
@@ -153,51 +153,29 @@ class FleetSession:
             int(np.searchsorted(arrivals, ticks, side="right")) - 1 for arrivals in self.arrivals
         ]
 
-    def forward(self, count: int = 1) -> np.ndarray:
-        """Up to ``count`` steps on (fewer at the end); the cells whose look changed."""
-        return self.go_to(min(self.total, self.step + count))
+    def forward(self, count: int = 1) -> None:
+        """Up to ``count`` steps on (fewer at the end)."""
+        self.go_to(min(self.total, self.step + count))
 
-    def back(self, count: int = 1) -> np.ndarray:
-        """Up to ``count`` steps back, exactly; the cells whose look changed."""
-        return self.go_to(max(0, self.step - count))
+    def back(self, count: int = 1) -> None:
+        """Up to ``count`` steps back, exactly."""
+        self.go_to(max(0, self.step - count))
 
-    def home(self) -> np.ndarray:
-        return self.go_to(0)
+    def home(self) -> None:
+        self.go_to(0)
 
-    def to_end(self) -> np.ndarray:
-        return self.go_to(self.total)
+    def to_end(self) -> None:
+        self.go_to(self.total)
 
-    def go_to(self, step: int) -> np.ndarray:
-        """Move every robot to where it is at ``step``; the ``(n, 2)`` x, y of the cells
-        whose look changed.
-
-        Those are the cells a robot reached or left between the two steps,
-        each robot's path between its two positions (a long jump counts the
-        visits over again instead, in O(cells reached)).
-        """
+    def go_to(self, step: int) -> None:
+        """Move every robot to where it is at ``step``: each robot's visits between its
+        two positions are counted on or off, in O(moves between them)."""
         step = max(0, min(self.total, step))
-        before = self.positions
-        self.step = step
         after = self._positions_at(step)
-        changed: list[np.ndarray] = []
-        for each, old, new in zip(self.robots, before, after, strict=True):
+        for each, old, new in zip(self.robots, self.positions, after, strict=True):
             low, high = min(old, new), max(old, new)
-            xy = each.plan.xy
             if high > low:
-                changed.append(xy[low : high + 1])
-                sign = 1 if new > old else -1
-                np.add.at(self.visits, (xy[low + 1 : high + 1, 1], xy[low + 1 : high + 1, 0]), sign)
-        self.positions = after
-        if not changed:
-            return np.zeros((0, 2), dtype=np.int64)
-        cells: np.ndarray = np.unique(np.concatenate(changed), axis=0)
-        return cells
-
-    def _count_to(self, step: int) -> None:
-        """Count the visits of every robot's path up to ``step`` from nothing."""
-        self.visits[:] = 0
+                xy = each.plan.xy[low + 1 : high + 1]
+                np.add.at(self.visits, (xy[:, 1], xy[:, 0]), 1 if new > old else -1)
         self.step = step
-        self.positions = self._positions_at(step)
-        for each, position in zip(self.robots, self.positions, strict=True):
-            xy = each.plan.xy[: position + 1]
-            np.add.at(self.visits, (xy[:, 1], xy[:, 0]), 1)
+        self.positions = after

@@ -102,14 +102,13 @@ def test_steps_forward_back_and_jumps_keep_the_covered_cells_exact(
 ) -> None:
     session = session_of(case, RobotModel())
     for count in moves:
-        step, before = session.step, session.cells()
-        changed = session.forward(count) if count >= 0 else session.back(-count)
+        step = session.step
+        if count >= 0:
+            session.forward(count)
+        else:
+            session.back(-count)
         assert session.step == max(0, min(session.total, step + count))
         assert np.array_equal(session.visits, visits_counted(session))
-        # The cells said to have changed hold every moved robot's old and new cell.
-        said = {tuple(cell) for cell in changed.tolist()}
-        for old, new in zip(before, session.cells(), strict=True):
-            assert old == new or {old, new} <= said
     session.home()
     assert session.step == 0 and session.covered_count == len(session.robots)
     assert session.cells() == session.starts
