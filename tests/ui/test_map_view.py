@@ -375,3 +375,5 @@ async def test_a_fleet_draws_each_robots_ground_cover_and_marker_in_its_colour()
             "robots 2, 10",
             *(f"robot {number}" for number in range(3, 9)),
         ]
+        # The mode's other entries stay as they were, and no other mode's come in.
+        assert len(lines) == len(PLAN_SWATCHES) - 1 + 8

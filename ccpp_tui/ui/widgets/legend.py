@@ -71,9 +71,9 @@ class Legend(Widget):
         wanted = set(self.keys)
         swatches: tuple[Swatch, ...] = SWATCHES
         if self.robots > 1 and "robot" in wanted:
-            swatches = tuple(swatch for swatch in SWATCHES if swatch.key != "robot")
-            swatches += robot_swatches(self.robots)
-            wanted |= {swatch.key for swatch in swatches}
+            robots = robot_swatches(self.robots)
+            swatches = tuple(swatch for swatch in SWATCHES if swatch.key != "robot") + robots
+            wanted |= {swatch.key for swatch in robots}
         for swatch in swatches:
             if swatch.key in wanted:
                 sample, style = self.map_view.swatch(swatch)
