@@ -21,7 +21,7 @@ def lines_of(widget: Static) -> list[str]:
     ("key", "first", "meaning"),
     [
         ("f2", "Edit mode (now)", "Eraser"),
-        ("f3", "Plan mode (now)", "Planner: planner, direction order"),
+        ("f3", "Plan mode (now)", "Planner: planner, robots, direction order"),
         ("f4", "Monitor mode (now)", "Resume"),
     ],
 )
