@@ -7,7 +7,13 @@
 """
 
 from ccpp_tui.fleet.plan import FleetPlan, RobotPlan
-from ccpp_tui.fleet.planning import FLEET_PLANNER, MAX_ROBOTS, check_starts, plan_fleet
+from ccpp_tui.fleet.planning import (
+    FLEET_PLANNER,
+    MAX_ROBOTS,
+    FleetCancelled,
+    check_starts,
+    plan_fleet,
+)
 from ccpp_tui.fleet.schedule import Clock, Deadlock, plan_waits
 from ccpp_tui.fleet.territories import choose_starts, divide, reachable
 
@@ -16,6 +22,7 @@ __all__ = [
     "MAX_ROBOTS",
     "Clock",
     "Deadlock",
+    "FleetCancelled",
     "FleetPlan",
     "RobotPlan",
     "check_starts",

@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -71,6 +71,17 @@ SEARCH_CELLS = 200_000
 #: the cells the largest territory offers each neighbour before it gives up
 OFFERS_PER_NEIGHBOUR = 3
 
+#: planner moves between two looks at whether planning was cancelled
+CANCEL_CHECK_MOVES = 20_000
+
+
+class FleetCancelled(Exception):
+    """Planning the fleet stopped because its ``cancelled()`` said so."""
+
+
+def _never() -> bool:
+    return False
+
 
 def check_starts(grid: Grid, starts: Sequence[Cell]) -> np.ndarray:
     """The starts' component as a mask; raises ValueError for starts that cannot be a fleet's."""
@@ -95,8 +106,14 @@ def plan_fleet(
     order: str = DEFAULT_ORDER,
     robot: RobotModel | None = None,
     rounds: int = ROUNDS,
+    cancelled: Callable[[], bool] = _never,
 ) -> FleetPlan:
-    """Plan one robot from each of ``starts`` (see the module); ``stats.seconds`` is all of it."""
+    """Plan one robot from each of ``starts`` (see the module); ``stats.seconds`` is all of it.
+
+    ``cancelled()`` is asked every :data:`CANCEL_CHECK_MOVES` moves of each
+    territory's planning, and True stops it with :class:`FleetCancelled` (so
+    quitting while a big map's fleet is planned in the background is quick).
+    """
     began = time.perf_counter()
     robot = robot or RobotModel()
     component = check_starts(grid, starts)
@@ -114,21 +131,25 @@ def plan_fleet(
         )
     cells = int(np.count_nonzero(component))
     shapes = SHAPES if cells <= SHAPE_TRIAL_CELLS else SHAPES[:1]
-    tried = [_tried(grid, starts, planner, order, robot, shape, None) for shape in shapes]
+    tried = [
+        _tried(grid, starts, planner, order, robot, shape, None, cancelled) for shape in shapes
+    ]
     best = min(tried, key=lambda trial: trial.makespan)
     latest = best
     for _ in range(max(1, rounds) - 1):
         if latest.balanced:
             break
         targets = _even_times(latest.territories, latest.paths)
-        latest = _tried(grid, starts, planner, order, robot, latest.shape, targets)
+        latest = _tried(grid, starts, planner, order, robot, latest.shape, targets, cancelled)
         if latest.makespan < best.makespan:
             best = latest
     territories, paths = best.territories, list(best.paths)
     if cells <= SHAPE_TRIAL_CELLS:
         trials = min(MAX_TRIALS, SEARCH_CELLS * len(starts) // (2 * cells))
-        _lower_the_largest(grid, territories, starts, paths, planner, order, robot, trials)
-    plans = _scheduled(grid, territories, starts, paths, planner, order, robot)
+        _lower_the_largest(
+            grid, territories, starts, paths, planner, order, robot, trials, cancelled
+        )
+    plans = _scheduled(grid, territories, starts, paths, planner, order, robot, cancelled)
     return _fleet(grid, planner, order, robot, plans, territories + 1, component, began)
 
 
@@ -158,10 +179,11 @@ def _tried(
     robot: RobotModel,
     shape: tuple[int, int],
     targets: list[float] | None,
+    cancelled: Callable[[], bool],
 ) -> _Trial:
     territories = divide(grid, starts, targets, shape)
     paths = [
-        cover_territory(grid, territories, index, start, planner, order, robot)
+        cover_territory(grid, territories, index, start, planner, order, robot, cancelled=cancelled)
         for index, start in enumerate(starts)
     ]
     return _Trial(shape, territories, paths)
@@ -191,6 +213,7 @@ def _lower_the_largest(
     order: str,
     robot: RobotModel,
     trials: int,
+    cancelled: Callable[[], bool],
 ) -> None:
     """Boundary moves that lower the largest planned drive time, ``trials`` tried at most.
 
@@ -211,7 +234,14 @@ def _lower_the_largest(
                 territories[y, x] = receiver
                 giver, taker = (
                     cover_territory(
-                        grid, territories, number, starts[number], planner, order, robot
+                        grid,
+                        territories,
+                        number,
+                        starts[number],
+                        planner,
+                        order,
+                        robot,
+                        cancelled=cancelled,
                     )
                     for number in (largest, receiver)
                 )
@@ -238,6 +268,7 @@ def _scheduled(
     planner: str,
     order: str,
     robot: RobotModel,
+    cancelled: Callable[[], bool],
 ) -> list[RobotPlan]:
     """The territories' paths with the waits of the fleet's clock (see the module)."""
     confined: set[int] = set()
@@ -253,7 +284,15 @@ def _scheduled(
                 raise
             confined.add(stray)
             paths[stray] = cover_territory(
-                grid, territories, stray, starts[stray], planner, order, robot, confined=True
+                grid,
+                territories,
+                stray,
+                starts[stray],
+                planner,
+                order,
+                robot,
+                confined=True,
+                cancelled=cancelled,
             )
     clock = Clock.of(robot)
     sizes = np.bincount(territories[territories >= 0], minlength=len(starts))
@@ -277,11 +316,13 @@ def cover_territory(
     order: str,
     robot: RobotModel,
     confined: bool = False,
+    cancelled: Callable[[], bool] = _never,
 ) -> Plan:
     """Robot ``index``'s plan of its territory, in the map's coordinates.
 
     The planner plans the territory's bounding box with the other cells in
-    it as covered ground, or, ``confined``, as walls.
+    it as covered ground, or, ``confined``, as walls.  Raises
+    :class:`FleetCancelled` when ``cancelled()`` says so.
     """
     own = territories == index
     ys, xs = np.nonzero(own)
@@ -294,7 +335,10 @@ def cover_territory(
     stepper = create(
         planner, box, (start[0] - x0, start[1] - y0), order, robot, others if others.any() else None
     )
-    stepper.run()
+    # In slices rather than run(), to look at cancelled() between them.
+    while stepper.advance(CANCEL_CHECK_MOVES):
+        if cancelled():
+            raise FleetCancelled
     part = stepper.plan(robot=robot)
     xy = part.xy + np.array([x0, y0], dtype=part.xy.dtype)
     visited = np.zeros_like(mine)

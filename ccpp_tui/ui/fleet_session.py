@@ -16,6 +16,7 @@ view draws the covered cells.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -68,14 +69,18 @@ class FleetSession:
         grid: Grid,
         key: PlanKey,
         robot: RobotModel | None = None,
+        cancelled: Callable[[], bool] = lambda: False,
     ) -> None:
-        """Plan ``grid`` for ``key.robots`` robots (``ValueError`` if the map cannot take them)."""
+        """Plan ``grid`` for ``key.robots`` robots (``ValueError`` if the map cannot take them);
+        ``cancelled()`` is asked now and then, and True stops it with ``FleetCancelled``."""
         self.grid = grid
         self.key = key
         self.robot = robot or RobotModel()
         began = time.perf_counter()
         self.starts = choose_starts(grid, key.start, key.robots)
-        self.fleet: FleetPlan = plan_fleet(grid, self.starts, key.planner, key.order, self.robot)
+        self.fleet: FleetPlan = plan_fleet(
+            grid, self.starts, key.planner, key.order, self.robot, cancelled=cancelled
+        )
         self.seconds = time.perf_counter() - began
         self.clock = Clock.of(self.robot)
         self.arrivals = [arrival_ticks(each, self.clock) for each in self.fleet.robots]

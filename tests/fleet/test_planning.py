@@ -104,3 +104,22 @@ def test_starts_the_map_cannot_hold_are_refused() -> None:
         plan_fleet(grid, [(0, 0), (0, 0)], "ccost")
     with pytest.raises(ValueError, match="not a free cell"):
         plan_fleet(grid, [(0, 0), (2, 0)], "ccost")
+
+
+def test_a_cancelled_fleet_stops_at_the_next_look_and_an_uncancelled_one_plans_as_ever() -> None:
+    from ccpp_tui.bench.suite import random_obstacles
+    from ccpp_tui.fleet import FleetCancelled
+
+    grid = random_obstacles(120, 120, 0.1, 3)
+    starts = choose_starts(grid, (0, 0), 4)
+    looks: list[int] = []
+
+    def cancelled() -> bool:
+        looks.append(1)
+        return len(looks) >= 3
+
+    with pytest.raises(FleetCancelled):
+        plan_fleet(grid, starts, "ccost", cancelled=cancelled)
+    assert len(looks) == 3  # it stopped at the look that said so
+    planned = plan_fleet(grid, starts, "ccost", cancelled=lambda: False)
+    assert planned.to_json()["robots"] == plan_fleet(grid, starts, "ccost").to_json()["robots"]

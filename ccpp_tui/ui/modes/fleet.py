@@ -180,7 +180,9 @@ class FleetMode(ModeScreen):
             title = f"Planners on {rows[0].map} as {key.robots} robots (drive s: the makespan)"
             self.app.push_screen(CompareScreen(title, rows, key.planner), picked)
 
-        self.run_job(f"Comparing the planners as {key.robots} robots", compare, compared)
+        self.run_job(
+            f"Comparing the planners as {key.robots} robots", compare, compared, detached=True
+        )
 
     def export_fleet(self) -> None:
         """Ask for a file and write the fleet's export there: one file a robot where the

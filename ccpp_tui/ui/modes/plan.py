@@ -18,6 +18,7 @@ from textual import on, work
 from textual.timer import Timer
 from textual.worker import get_current_worker
 
+from ccpp_tui.fleet import FleetCancelled
 from ccpp_tui.maps.document import EditRefused, MapDocument
 from ccpp_tui.maps.grid import Grid
 from ccpp_tui.planner import Move, Plan
@@ -169,12 +170,13 @@ class PlanMode(FleetMode):
         worker = get_current_worker()
         if key.robots > 1:
             try:
-                fleet = FleetSession(grid, key)
+                fleet = FleetSession(grid, key, cancelled=lambda: worker.is_cancelled)
+            except FleetCancelled:
+                return
             except (ValueError, MemoryError) as error:
                 self.post_message(PlanFailed(key, str(error)))
                 return
-            if not worker.is_cancelled:
-                self.post_message(FleetReady(fleet))
+            self.post_message(FleetReady(fleet))
             return
         try:
             session = PlanSession(
