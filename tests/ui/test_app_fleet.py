@@ -236,6 +236,8 @@ async def test_exporting_a_fleet_writes_the_files_plan_robots_writes(tmp_path: P
                 str(cli / "room.csv"),
                 "--geojson",
                 str(cli / "room.geojson"),
+                "--png",
+                str(cli / "room.png"),
             ]
         )
         == 0
@@ -243,7 +245,7 @@ async def test_exporting_a_fleet_writes_the_files_plan_robots_writes(tmp_path: P
     async with app_on(ROOM).run_test(size=SIZE) as pilot:
         await enter_plan_mode(pilot)
         await plan_robots(pilot, "4")
-        for name in ("room.csv", "room.geojson"):
+        for name in ("room.csv", "room.geojson", "room.png"):
             await pilot.press("ctrl+e")
             await until(pilot, lambda: isinstance(pilot.app.screen, PathDialog))
             pilot.app.screen.query_one(Input).value = str(tmp_path / name)
@@ -253,6 +255,7 @@ async def test_exporting_a_fleet_writes_the_files_plan_robots_writes(tmp_path: P
         written = (tmp_path / f"room-r{number}.csv").read_text()
         assert written == (cli / f"room-r{number}.csv").read_text()
     assert (tmp_path / "room.geojson").read_text() == (cli / "room.geojson").read_text()
+    assert (tmp_path / "room.png").read_bytes() == (cli / "room.png").read_bytes()
     assert not (tmp_path / "room.csv").exists()
 
 
