@@ -265,13 +265,33 @@ class ModeScreen(MapNavigation, Screen[None]):
         ``.waypoints.csv``, ``.yaml``, ``.geojson``, ``.png`` and ``.h`` names
         write the other exports (:mod:`ccpp_tui.export.targets`).
         """
-        from ccpp_tui.export.targets import (
-            NAMES_NOTE,
-            PlanExport,
-            check_target,
-            format_for_name,
-            write_export,
-        )
+        from ccpp_tui.export.targets import PlanExport, format_for_name, write_export
+
+        source = self.document.name
+
+        def write(path: Path) -> str:
+            fmt = format_for_name(path)
+            said = write_export(fmt, PlanExport(plan, grid, RobotModel(), source=source), path)
+            done = f"Exported {len(plan.xy) - 1:,} moves to {path} ({fmt.kind})"
+            return done if said is None else f"{done}; {said}"
+
+        self.export_to(title, name, note, write)
+
+    def export_to(
+        self,
+        title: str,
+        name: str,
+        note: str,
+        write: Callable[[Path], str],
+        files: Callable[[Path], list[Path]] | None = None,
+    ) -> None:
+        """Ask for an export's file (suggested: the map's name and ``name``), then
+        ``write(path)`` in a job, which says what it wrote on the status line.
+
+        ``files(path)`` names the files the export writes, if not ``path``
+        alone: each is checked, and replacing any of them asks first.
+        """
+        from ccpp_tui.export.targets import NAMES_NOTE, check_target, format_for_name
 
         doc = self.document
         base = doc.save_suggestion
@@ -284,30 +304,28 @@ class ModeScreen(MapNavigation, Screen[None]):
         def check(path: Path) -> None:
             """Refuse a name in the dialog, before it asks whether to replace the file."""
             format_for_name(path)  # ValueError: no export has the name
-            try:
-                check_target(str(path), path.name, keep)
-            except InputError as error:
-                raise ValueError(f"found {error.found}, expected {error.expected}") from None
+            for file in [path] if files is None else files(path):
+                try:
+                    check_target(str(file), file.name, keep)
+                except InputError as error:
+                    raise ValueError(f"found {error.found}, expected {error.expected}") from None
 
         def chosen(path: Path | None) -> None:
             if path is None:
                 return
 
-            def write(cancelled: Callable[[], bool]) -> str | Exception:
+            def work(cancelled: Callable[[], bool]) -> str | Exception:
                 # An atomic write: cancelling it only stops waiting for it.
                 try:
-                    fmt = format_for_name(path)
-                    check_target(str(path), path.name, keep)
-                    export = PlanExport(plan, grid, RobotModel(), source=doc.name)
-                    note = write_export(fmt, export, path)
+                    check(path)
+                    return write(path)
                 except Exception as error:  # a refused target (a FIFO...): a message
                     return error
-                done = f"Exported {len(plan.xy) - 1:,} moves to {path} ({fmt.kind})"
-                return done if note is None else f"{done}; {note}"
 
             def written(outcome: str | Exception, cancelled: bool) -> None:
                 if isinstance(outcome, InputError):
-                    self.refuse(f"Not exported: found {outcome.found}, expected {outcome.expected}")
+                    found = f"found {outcome.found}, expected {outcome.expected}"
+                    self.refuse(f"Not exported: {outcome.source}: {found}")
                 elif isinstance(outcome, ValueError):
                     self.refuse(f"Not exported: {outcome}")
                 elif isinstance(outcome, OSError):
@@ -317,9 +335,9 @@ class ModeScreen(MapNavigation, Screen[None]):
                     reason = str(outcome) or type(outcome).__name__
                     self.fail(f"Not exported: {reason}", "Not exported")
                 else:
-                    self.status(str(outcome))
+                    self.status(outcome)
 
-            self.run_job(f"Exporting to {path.name}", write, written)
+            self.run_job(f"Exporting to {path.name}", work, written)
 
         self.app.push_screen(
             PathDialog(
@@ -328,6 +346,7 @@ class ModeScreen(MapNavigation, Screen[None]):
                 note=f"{note}\nby the name: {NAMES_NOTE}",
                 placeholder=suggestion.name,
                 check=check,
+                writes=files,
             ),
             chosen,
         )

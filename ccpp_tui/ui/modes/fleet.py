@@ -16,7 +16,6 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
-from ccpp_tui.errors import InputError
 from ccpp_tui.fleet.compare import compare_fleets
 from ccpp_tui.planner.compare import Comparison
 from ccpp_tui.planner.registry import planner_names
@@ -25,7 +24,6 @@ from ccpp_tui.ui.fleet_session import FleetSession
 from ccpp_tui.ui.modes.base import ModeScreen
 from ccpp_tui.ui.planning import PlanKey, Playback
 from ccpp_tui.ui.screens.compare import CompareScreen
-from ccpp_tui.ui.screens.save_as import PathDialog
 from ccpp_tui.ui.widgets.legend import Legend
 from ccpp_tui.ui.widgets.side_panel import FleetState, PlanPanel
 
@@ -187,71 +185,26 @@ class FleetMode(ModeScreen):
     def export_fleet(self) -> None:
         """Ask for a file and write the fleet's export there: one file a robot where the
         command line writes one (``room-r1.csv``, ...), one GeoJSON collection, one picture."""
-        from ccpp_tui.export.targets import (
-            NAMES_NOTE,
-            check_target,
-            fleet_files,
-            format_for_name,
-            write_fleet_export,
-        )
+        from ccpp_tui.export.targets import fleet_files, format_for_name, write_fleet_export
 
         fleet = self.fleet
         assert fleet is not None
-        doc = self.document
         count = len(fleet.robots)
-        base = doc.save_suggestion
-        suggestion = Path(f"{base.stem if base is not None else 'plan'}.csv")
-        if base is not None:
-            suggestion = base.with_name(suggestion.name)
-        keep = doc.source_files()
+        source = self.document.name
 
         def files(path: Path) -> list[Path]:
             return [Path(name) for name in fleet_files(format_for_name(path), str(path), count)]
 
-        def check(path: Path) -> None:
-            for name in files(path):  # ValueError: no export has the name
-                try:
-                    check_target(str(name), name.name, keep)
-                except InputError as error:
-                    raise ValueError(f"found {error.found}, expected {error.expected}") from None
+        def write(path: Path) -> str:
+            fmt = format_for_name(path)
+            names = write_fleet_export(fmt, fleet.fleet, fleet.grid, str(path), source=source)
+            shown = names[0] if len(names) == 1 else f"{names[0]} … {names[-1]}"
+            return f"Exported {count} robots' plans to {shown} ({fmt.kind})"
 
-        def chosen(path: Path | None) -> None:
-            if path is None:
-                return
-
-            def write(cancelled: Callable[[], bool]) -> list[str] | Exception:
-                try:
-                    check(path)
-                    return write_fleet_export(
-                        format_for_name(path), fleet.fleet, fleet.grid, str(path), source=doc.name
-                    )
-                except Exception as error:  # a refused target, a full disk: a message
-                    return error
-
-            def written(outcome: list[str] | Exception, cancelled: bool) -> None:
-                if isinstance(outcome, InputError):
-                    found = f"found {outcome.found}, expected {outcome.expected}"
-                    self.refuse(f"Not exported: {outcome.source}: {found}")
-                elif isinstance(outcome, ValueError):
-                    self.refuse(f"Not exported: {outcome}")
-                elif isinstance(outcome, Exception):
-                    self.fail(f"Not exported: {outcome}", "Not exported")
-                elif len(outcome) == 1:
-                    self.status(f"Exported {count} robots' plans to {outcome[0]}")
-                else:
-                    self.status(f"Exported {count} robots' plans to {outcome[0]} … {outcome[-1]}")
-
-            self.run_job(f"Exporting to {path.name}", write, written)
-
-        self.app.push_screen(
-            PathDialog(
-                f"Export the plans of {count} robots",
-                suggestion,
-                note=f"one file a robot (-r1, -r2, ...) but .geojson and .png\n"
-                f"by the name: {NAMES_NOTE}",
-                placeholder=suggestion.name,
-                check=check,
-                writes=files,
-            ),
-            chosen,
+        self.export_to(
+            f"Export the plans of {count} robots",
+            ".csv",
+            "one file a robot (-r1, -r2, ...), but one .geojson and one .png",
+            write,
+            files,
         )
