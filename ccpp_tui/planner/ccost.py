@@ -47,6 +47,7 @@ clears the marks before it returns.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 
 import numpy as np
 
@@ -64,13 +65,12 @@ from ccpp_tui.planner.base import (
 )
 from ccpp_tui.planner.ccost_kernel import FREE_LIMIT
 from ccpp_tui.planner.flat_kernel import fill, path_xy
-from ccpp_tui.planner.kernels import warm_up
+from ccpp_tui.planner.kernels import entry_point, warm_up
 from ccpp_tui.planner.metrics import PlanStats, RobotModel, count_turns
 from ccpp_tui.planner.plan import (
     _KIND_OF_CODE,
     BACK_ARRIVE,
     BACK_REVISIT,
-    GREEDY,
     START,
     Move,
     Plan,
@@ -97,6 +97,13 @@ _PATH_ROOM = 1.25
 
 # Builds a Move without the keyword handling of Move.__new__.
 _new_tuple = tuple.__new__
+
+_PATH_FULL = compiled.PATH_FULL
+
+#: the compiled step and its arguments, then the compiled step back and its arguments
+_Stepping = tuple[
+    Callable[..., int], tuple[np.ndarray, ...], Callable[..., int], tuple[np.ndarray, ...]
+]
 
 
 class CCostPlanner(GridViews):
@@ -127,10 +134,17 @@ class CCostPlanner(GridViews):
         self.order = check_order(order)
         width, height = grid.size
         self._pw = pw = width + 2
+        #: what the kernels read and write besides the map (see ccost_kernel)
+        self._control = control = np.zeros(compiled.CONTROL_SIZE, dtype=np.intp)
         step_of = {"N": pw, "S": -pw, "E": 1, "W": -1}
-        self._offsets = np.array([step_of[d] for d in self.order], dtype=np.intp)
+        control[compiled.OFFSETS : compiled.OFFSETS + 4] = [step_of[d] for d in self.order]
         #: the 8 neighbours: SW, S, SE, W, E, NW, N, NE
-        self._ring = np.array([-pw - 1, -pw, -pw + 1, -1, 1, pw - 1, pw, pw + 1], dtype=np.intp)
+        self._ring = control[compiled.RING : compiled.RING + 8]
+        self._ring[:] = [-pw - 1, -pw, -pw + 1, -1, 1, pw - 1, pw, pw + 1]
+        #: the search settings, a view of ``_control``
+        self._settings = control[compiled.SETTINGS : compiled.SETTINGS + 3]
+        self._settings[:] = (_NEAR_LEVELS, _BOUND_SLACK, _FRONTIER_RADIUS)
+        control[compiled.PADDED_WIDTH] = pw
 
         padded = np.ones((height + 2, pw), dtype=bool)
         padded[1:-1, 1:-1] = grid.blocked
@@ -140,9 +154,8 @@ class CCostPlanner(GridViews):
         self._initial_state = state.ravel()
         self._initial_cells = compiled.initial_entries(self._initial_state, pw)
         self._initial_covered = int(np.count_nonzero(state == COVERED))
-        self._free_count = grid.free_count
+        self._free_count = control[compiled.FREE_COUNT] = grid.free_count
         size = self._initial_cells.size
-        self._settings = np.array([_NEAR_LEVELS, _BOUND_SLACK, _FRONTIER_RADIUS], dtype=np.intp)
         # The searches' scratch, allocated once: the backtrack queue (a path
         # is never longer than the map), the levels, the last level's
         # uncovered cells, and a fence's ring.
@@ -162,7 +175,8 @@ class CCostPlanner(GridViews):
         self._cells = self._initial_cells.copy()
         self._state = self._initial_state.copy()
         #: path length, queued backtrack cells, covered cells, cells searched, done
-        self._counters = np.zeros(compiled.COUNTERS, dtype=np.intp)
+        self._counters = self._control[: compiled.COUNTERS]
+        self._counters[:] = 0
         self._counters[compiled.COVERED_CELLS] = self._initial_covered
         start = self._index(self.start)
         self._path = np.empty(self._room, dtype=np.int64)
@@ -170,6 +184,8 @@ class CCostPlanner(GridViews):
         self._path[0] = start
         self._kinds[0] = START
         self._counters[compiled.LENGTH] = 1
+        # The stepping kernels' entry points and arguments, bound on the first step.
+        self._stepping: _Stepping | None = None
         if self._cells[start] < FREE_LIMIT:
             self._cover(start)
         # Covered cells that the moves did not cover; revisits count against it.
@@ -266,35 +282,29 @@ class CCostPlanner(GridViews):
     # -- moving ------------------------------------------------------------
 
     def step(self) -> Move | None:
-        """Make one move and return it, or ``None`` when coverage is done."""
-        if self._advance(1) == 0:
+        """Make one move and return it, or ``None`` when coverage is done.
+
+        One call of the compiled step, through its entry point: the app
+        steps one move a call, where numba's dispatch would cost more than
+        the move.
+        """
+        stepping = self._stepping or self._bind_stepping()
+        packed = stepping[0](*stepping[1])
+        if packed < 0:
+            if packed == _PATH_FULL:
+                self._grow_path()
+                return self.step()
             return None
-        return self._move_at(self._length - 1)
+        return self._unpack(packed)
 
     def step_back(self) -> Move | None:
         """Undo the last move and return it, or ``None`` at move 0.
 
         Exact: afterwards every C-cost equals its value before that move.
         """
-        length = self._length
-        if length == 1:
-            return None
-        undone = self._move_at(length - 1)
-        cell = int(self._path[length - 1])
-        code = self._kinds[length - 1]
-        counters = self._counters
-        counters[compiled.LENGTH] = length - 1
-        if code != GREEDY and self._kinds[length - 2] == BACK_REVISIT:
-            # Still inside the same backtrack path: put the cell back in front.
-            self._queue[counters[compiled.QUEUED]] = cell
-            counters[compiled.QUEUED] += 1
-        else:
-            # Back to where the path was chosen: it is chosen again when needed.
-            counters[compiled.QUEUED] = 0
-        if code != BACK_REVISIT:
-            self._uncover(cell)
-        counters[compiled.DONE] = 0
-        return undone
+        stepping = self._stepping or self._bind_stepping()
+        packed = stepping[2](*stepping[3])
+        return None if packed < 0 else self._unpack(packed)
 
     def advance(self, moves: int) -> int:
         """Make up to ``moves`` moves at batch speed; return how many were made.
@@ -362,6 +372,31 @@ class CCostPlanner(GridViews):
         y, x = divmod(int(self._path[step]), self._pw)
         return _new_tuple(Move, (step, (x - 1, y - 1), _KIND_OF_CODE[code], code == BACK_REVISIT))
 
+    def _unpack(self, packed: int) -> Move:
+        """The move the stepping kernels packed (``ccost_kernel.packed_move``)."""
+        step, cell = divmod(packed >> 2, self._cells.size)
+        y, x = divmod(cell, self._pw)
+        code = packed & 3
+        return _new_tuple(Move, (step, (x - 1, y - 1), _KIND_OF_CODE[code], code == BACK_REVISIT))
+
+    def _bind_stepping(self) -> _Stepping:
+        """The stepping kernels' entry points for this planner's arrays, with their arguments."""
+        back = (self._cells, self._state, self._path, self._kinds, self._queue, self._control)
+        forth = (*back[:5], self._reached, self._found, self._fence, self._control)
+        self._stepping = (
+            entry_point(compiled.step, *forth),
+            forth,
+            entry_point(compiled.step_back, *back),
+            back,
+        )
+        return self._stepping
+
+    def _grow_path(self) -> None:
+        """Double the path arrays (they are full)."""
+        self._path = np.concatenate([self._path, np.empty_like(self._path)])
+        self._kinds = np.concatenate([self._kinds, np.empty_like(self._kinds)])
+        self._stepping = None
+
     def _stats(self, xy: np.ndarray, seconds: float | None, robot: RobotModel | None) -> PlanStats:
         robot = robot or RobotModel()
         moves = self._length - 1
@@ -398,12 +433,6 @@ class CCostPlanner(GridViews):
         self._state[index] = COVERED
         self._counters[compiled.COVERED_CELLS] += 1
 
-    def _uncover(self, index: int) -> None:
-        self._cells[index] -= COVER_TAG
-        self._cells[index + self._ring] -= 1
-        self._state[index] = FREE
-        self._counters[compiled.COVERED_CELLS] -= 1
-
     def _advance(self, limit: int) -> int:
         """Make up to ``limit`` moves (all, if negative); return how many were made.
 
@@ -413,8 +442,7 @@ class CCostPlanner(GridViews):
         made = 0
         while not self._done and made != limit:
             if self._length == self._path.size:
-                self._path = np.concatenate([self._path, np.empty_like(self._path)])
-                self._kinds = np.concatenate([self._kinds, np.empty_like(self._kinds)])
+                self._grow_path()
             made += compiled.advance(
                 self._cells,
                 self._state,
@@ -424,13 +452,8 @@ class CCostPlanner(GridViews):
                 self._reached,
                 self._found,
                 self._fence,
-                self._offsets,
-                self._ring,
-                self._settings,
-                self._counters,
+                self._control,
                 limit - made if limit >= 0 else -1,
-                self._free_count,
-                self._pw,
             )
         return made
 
@@ -442,6 +465,8 @@ def _compile() -> Plan:
     planner = CCostPlanner(grid, (0, 0))
     planner._settings[:] = (0, 0, 1)
     planner.reachable_count()
+    planner.step()
+    planner.step_back()
     return planner.run()
 
 

@@ -25,7 +25,7 @@ from ccpp_tui.planner.flat_kernel import BLOCKED, COVERED, FREE
 from ccpp_tui.planner.kernels import inner_kernel, kernel
 from ccpp_tui.planner.plan import BACK_ARRIVE, BACK_REVISIT, GREEDY
 
-__all__ = ["BLOCKED", "COVERED", "FREE", "advance", "initial_entries"]
+__all__ = ["BLOCKED", "COVERED", "FREE", "advance", "initial_entries", "step", "step_back"]
 
 COST_MASK = 15
 COVER_TAG = 16
@@ -39,18 +39,31 @@ ORIGIN_MARK = 192
 UNMARK = 31
 FENCE = 256
 
-# The search settings the planner passes in (see ccost.py for the values chosen).
-NEAR_LEVELS = 0
-BOUND_SLACK = 1
-FRONTIER_RADIUS = 2
-
-# What advance() reads and writes in its ``counters`` array.
+# The planner's ``control`` array: what the kernels read and write besides the
+# map, in one array so that a call from Python unboxes few arguments (each
+# costs about 75 ns, a tenth of a step).  First the counters they update:
 LENGTH = 0  # cells in the path
 QUEUED = 1  # cells left in the backtrack queue
 COVERED_CELLS = 2
 SEARCHED = 3  # cells expanded by the searches
 DONE = 4
 COUNTERS = 5
+# then what they only read: the free cells, the padded width,
+FREE_COUNT = 5
+PADDED_WIDTH = 6
+# the search settings (see ccost.py for the values chosen), in this order,
+SETTINGS = 7
+NEAR_LEVELS = 0
+BOUND_SLACK = 1
+FRONTIER_RADIUS = 2
+# the 4 move offsets in direction order and the 8 neighbours' offsets.
+OFFSETS = 10
+RING = 14
+CONTROL_SIZE = 22
+
+#: what :func:`step` returns when coverage is done, and when the path arrays are full
+NO_MOVE = -1
+PATH_FULL = -2
 
 
 def scratch_size(cells: int, near_levels: int) -> int:
@@ -73,19 +86,20 @@ def advance(
     reached: np.ndarray,
     found: np.ndarray,
     fence: np.ndarray,
-    offsets: np.ndarray,
-    ring: np.ndarray,
-    settings: np.ndarray,
-    counters: np.ndarray,
+    control: np.ndarray,
     limit: int,
-    free_count: int,
-    pw: int,
 ) -> int:
     """Make up to ``limit`` moves (all, if negative); return how many were made.
 
     Stops early when ``path`` (and ``kinds``) are full, for the caller to
-    grow them, or when coverage is done (``counters[DONE]`` set).
+    grow them, or when coverage is done (``control[DONE]`` set).
     """
+    counters = control
+    offsets = control[OFFSETS : OFFSETS + 4]
+    ring = control[RING : RING + 8]
+    settings = control[SETTINGS : SETTINGS + 3]
+    free_count = control[FREE_COUNT]
+    pw = control[PADDED_WIDTH]
     length = counters[LENGTH]
     queued = counters[QUEUED]
     covered = counters[COVERED_CELLS]
@@ -141,6 +155,78 @@ def advance(
     counters[QUEUED] = queued
     counters[COVERED_CELLS] = covered
     return made
+
+
+@kernel
+def step(
+    cells: np.ndarray,
+    state: np.ndarray,
+    path: np.ndarray,
+    kinds: np.ndarray,
+    queue: np.ndarray,
+    reached: np.ndarray,
+    found: np.ndarray,
+    fence: np.ndarray,
+    control: np.ndarray,
+) -> int:
+    """One move of :func:`advance`, for the app's stepping, :func:`packed_move` of it.
+
+    :data:`NO_MOVE` when coverage is done, :data:`PATH_FULL` when the path
+    arrays must grow first.
+    """
+    if advance(cells, state, path, kinds, queue, reached, found, fence, control, 1) == 0:
+        return NO_MOVE if control[DONE] else PATH_FULL
+    return packed_move(path, kinds, cells.size, control[LENGTH] - 1)
+
+
+@kernel
+def step_back(
+    cells: np.ndarray,
+    state: np.ndarray,
+    path: np.ndarray,
+    kinds: np.ndarray,
+    queue: np.ndarray,
+    control: np.ndarray,
+) -> int:
+    """Undo the last move exactly: :func:`packed_move` of it, or :data:`NO_MOVE` at move 0.
+
+    A first visit is uncovered again (its 8 neighbours' costs fall back); a
+    move inside a backtrack path goes back in front of the queue, and the
+    first move of a path (or a greedy one) empties the queue, so the path
+    is chosen again when needed, as it was.
+    """
+    length = control[LENGTH]
+    if length == 1:
+        return NO_MOVE
+    cell = path[length - 1]
+    code = kinds[length - 1]
+    control[LENGTH] = length - 1
+    if code != GREEDY and kinds[length - 2] == BACK_REVISIT:
+        queue[control[QUEUED]] = cell
+        control[QUEUED] += 1
+    else:
+        control[QUEUED] = 0
+    if code != BACK_REVISIT:
+        cells[cell] -= COVER_TAG
+        for k in range(8):
+            cells[cell + control[RING + k]] -= 1
+        state[cell] = FREE
+        control[COVERED_CELLS] -= 1
+    control[DONE] = 0
+    return packed_move(path, kinds, cells.size, length - 1)
+
+
+@inner_kernel
+def packed_move(path: np.ndarray, kinds: np.ndarray, cells: int, step: int) -> int:
+    """Move number ``step`` as one int, ``4 * (step * cells + cell) + kind``.
+
+    One int for the stepping kernels to return, as boxing a tuple for Python
+    would cost more than the move itself; ``cells`` is the padded map's
+    size, so a path as long as the map's square still fits in 63 bits on
+    any map that fits in memory.
+    """
+    packed: int = 4 * (step * cells + path[step]) + kinds[step]
+    return packed
 
 
 @inner_kernel

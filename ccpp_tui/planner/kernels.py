@@ -108,6 +108,19 @@ def compile_all(announce: Callable[[int], None] | None = None) -> bool:
     return True
 
 
+def entry_point(compiled: Kernel, *args: object) -> Kernel:
+    """The machine code of kernel ``compiled`` for the types of ``args``, loaded or compiled.
+
+    Calling it skips numba's dispatch, which works out the types of every
+    argument on each call (about 1.8 µs for ten arrays against 0.8 µs):
+    for kernels called once a move, such as the app's stepping.  It still
+    checks each argument as it unboxes it, and rejects an array of another
+    type; the caller must pass arguments of the same types as ``args``.
+    """
+    signature = tuple(numba.typeof(arg) for arg in args)  # type: ignore[no-untyped-call]
+    return cast(Kernel, compiled.compile(signature))  # type: ignore[attr-defined]
+
+
 def compile_stats() -> dict[str, tuple[int, int]]:
     """Per kernel, the cache hits and misses numba counted in this process."""
     return {

@@ -137,3 +137,21 @@ def test_a_path_longer_than_its_first_room_grows() -> None:
     plan = planner.run()
     assert len(plan.codes) > room
     assert timeless(plan) == timeless(PythonCCostPlanner(grid, (0, 0)).run())
+
+
+def test_stepping_past_the_first_room_grows_the_path_and_undoes_each_move() -> None:
+    rows = ["." * 41] + [".#" * 20 + "."] * 30
+    grid = Grid.from_rows(rows)
+    planner = CCostPlanner(grid, (0, 0))
+    room = planner._path.size
+    moves = []
+    while (move := planner.step()) is not None:
+        moves.append(move)
+    assert len(moves) + 1 > room
+    assert moves == [planner.move_at(step) for step in range(1, len(moves) + 1)]
+    assert planner.path_codes() == CCostPlanner(grid, (0, 0)).run().codes
+    undone = []
+    while (move := planner.step_back()) is not None:
+        undone.append(move)
+    assert undone == moves[::-1]
+    assert planner.steps == 0 and planner.covered_count == 1
