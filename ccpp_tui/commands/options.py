@@ -310,6 +310,9 @@ def load_with_starts(args: argparse.Namespace) -> tuple[Grid, list[Cell]]:
                 f"({cell[0]}, {cell[1]}) for robots {other} and {number}",
                 "a cell of its own for each robot",
             )
+    if robots == 1:
+        # One robot from a free cell: nothing to check against the others' starts.
+        return grid, given or [first]
     component = reachable(grid, first)
     for number, cell in enumerate(given[1:], start=2):
         if not component[cell[1], cell[0]]:
@@ -326,8 +329,8 @@ def load_with_starts(args: argparse.Namespace) -> tuple[Grid, list[Cell]]:
             f"{robots} robots for the {cells} cells reachable from ({first[0]}, {first[1]})",
             "at most one robot a cell",
         )
-    if robots == len(given) or robots == 1:
-        return grid, given or [first]
+    if robots == len(given):
+        return grid, given
     starts = choose_starts(grid, first, robots, given)
     chosen = ", ".join(
         f"robot {number} at {cell[0]},{cell[1]}"

@@ -45,6 +45,7 @@ MOVINGAI_EXPECTED = "one of '.', 'G', 'S', '@', 'O', 'T', 'W'"
 _HEADER_NUMBER = re.compile(r"[0-9]{1,9}")
 #: What may pad a line besides its content: spaces and tabs, nothing else.
 _PADDING = " \t"
+_ROW_CELLS = TEXT_FREE + TEXT_OBSTACLE
 
 #: Names of the characters people meet in text files by accident.
 _CHARACTER_NAMES = {
@@ -139,19 +140,22 @@ def parse_text(text: str, source: str = "<map>") -> Grid:
                 number,
                 MAX_SIDE + 1,
             )
-        for column, ch in enumerate(line, start=1):
-            if ch == TEXT_START:
-                if start is not None:
-                    raise MapError(
-                        source,
-                        "a second 'S'",
-                        f"one start at most (first: line {start[2]}, column {start[1] + 1})",
-                        number,
-                        column,
-                    )
-                start = (len(rows), column - 1, number)
-            elif ch not in (TEXT_FREE, TEXT_OBSTACLE):
-                raise MapError(source, _show(ch), TEXT_EXPECTED, number, column)
+        # A row of free cells and obstacles only is checked in one C loop;
+        # any other row cell by cell, for the start and a bad cell's column.
+        if line.strip(_ROW_CELLS):
+            for column, ch in enumerate(line, start=1):
+                if ch == TEXT_START:
+                    if start is not None:
+                        raise MapError(
+                            source,
+                            "a second 'S'",
+                            f"one start at most (first: line {start[2]}, column {start[1] + 1})",
+                            number,
+                            column,
+                        )
+                    start = (len(rows), column - 1, number)
+                elif ch not in (TEXT_FREE, TEXT_OBSTACLE):
+                    raise MapError(source, _show(ch), TEXT_EXPECTED, number, column)
         if rows and len(line) != len(rows[0]):
             raise MapError(
                 source,

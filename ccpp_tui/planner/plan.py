@@ -45,6 +45,9 @@ _KIND_OF_CODE = (MoveKind.START, MoveKind.GREEDY, MoveKind.BACKTRACK, MoveKind.B
 _KIND_ARRAY = np.array(_KIND_OF_CODE, dtype=object)
 #: The JSON text of each move code's kind.
 _KIND_JSON = tuple(json.dumps(kind.value) for kind in _KIND_OF_CODE)
+#: positions (or move codes) :meth:`Plan.json_text` formats at once, 16 bytes of
+#: scratch each, so the scratch stays a few megabytes on any map
+JSON_ROWS = 1 << 18
 #: ``json.dumps(..., separators=(",", ":"))``'s encoder.
 _COMPACT_JSON = json.JSONEncoder(separators=(",", ":"))
 _NO_FIELDS: Mapping[str, object] = {}
@@ -127,14 +130,15 @@ class Plan:
         }
 
     def json_text(
-        self, extra: Mapping[str, object] = _NO_FIELDS, rows: int = 1 << 16
+        self, extra: Mapping[str, object] = _NO_FIELDS, rows: int = JSON_ROWS
     ) -> Iterator[str]:
         """``json.dumps(self.to_json() | extra, separators=(",", ":"))``, in pieces to write.
 
         The path and its kinds go from the packed arrays, ``rows`` positions
-        at a time, into text built by C loops (a list of every position, as
-        ``to_json`` builds, costs ten times the packed arrays, and
-        ``json.dump`` encodes in Python).  Same text, key order included.
+        at a time, into text built by whole-array numpy operations (a list
+        of every position, as ``to_json`` builds, costs ten times the packed
+        arrays, and ``json.dump`` encodes in Python).  Same text, key order
+        included.
         """
         encode = _COMPACT_JSON.encode
         size = {"width": self.width, "height": self.height}
@@ -150,25 +154,55 @@ class Plan:
         yield "}"
 
 
-def path_json(xy: np.ndarray, rows: int = 1 << 16) -> Iterator[str]:
-    """The JSON list of ``[x, y]`` lists of path ``xy``, in pieces of ``rows`` positions."""
+def path_json(xy: np.ndarray, rows: int = JSON_ROWS) -> Iterator[str]:
+    """The JSON list of ``[x, y]`` lists of path ``xy``, in pieces of ``rows`` positions.
+
+    The text of each position is looked up in two tables, ``[x,`` by ``x``
+    and ``y],`` by ``y`` (each entry NUL-padded words, so that a lookup is a
+    gather of machine words), and the padding is deleted from a piece's
+    bytes in one C loop: some twenty times as fast as printf-style
+    formatting of each position, and the same digits as ``json.dumps``.
+    """
     yield "["
-    for first in range(0, len(xy), rows):
-        cells = xy[first : first + rows]
-        # printf-style formatting of a flat list: six times as fast as
-        # encoding a list of [x, y] lists, with the same digits.
-        text = ("[%d,%d]," * len(cells)) % tuple(cells.ravel().tolist())
-        yield ("," if first else "") + text[:-1]
+    if len(xy):
+        numbers = range(int(xy.min()), int(xy.max()) + 1)
+        left = _word_rows([f"[{number}," for number in numbers])
+        right = _word_rows([f"{number}]," for number in numbers])
+        words = left.shape[1]
+        for first in range(0, len(xy), rows):
+            part = xy[first : first + rows] - numbers.start
+            text = np.empty((len(part), 2 * words), dtype=np.uint64)
+            text[:, :words] = left[part[:, 0]]
+            text[:, words:] = right[part[:, 1]]
+            yield _unpadded(text, first)
     yield "]"
 
 
-def kinds_json(codes: bytes, rows: int = 1 << 16) -> Iterator[str]:
+def kinds_json(codes: bytes, rows: int = JSON_ROWS) -> Iterator[str]:
     """The JSON list of the kind of each move code, in pieces of ``rows`` codes."""
     yield "["
-    for first in range(0, len(codes), rows):
-        part = codes[first : first + rows]
-        yield ("," if first else "") + ",".join(map(_KIND_JSON.__getitem__, part))
+    table = _word_rows([kind + "," for kind in _KIND_JSON])
+    packed = np.frombuffer(codes, dtype=np.uint8)
+    for first in range(0, len(packed), rows):
+        yield _unpadded(table[packed[first : first + rows]], first)
     yield "]"
+
+
+def _word_rows(texts: list[str]) -> np.ndarray:
+    """ASCII ``texts`` as rows of 8-byte words, each text NUL-padded to the longest's words."""
+    width = -(-max(map(len, texts)) // 8) * 8
+    table: np.ndarray = np.array(texts, dtype=f"S{width}").view(np.uint64)
+    return table.reshape(len(texts), width // 8)
+
+
+def _unpadded(text: np.ndarray, first: int) -> str:
+    """A piece of a JSON list from rows of ``text`` that each end in a comma; NULs dropped.
+
+    The list's last comma goes, and a piece after the first (its first row
+    ``first`` > 0) begins with one.
+    """
+    piece = text.tobytes().translate(None, b"\0")[:-1].decode("ascii")
+    return "," + piece if first else piece
 
 
 #: moves between two of :class:`PlanPrefixes`' running counts

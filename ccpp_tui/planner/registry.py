@@ -8,9 +8,10 @@ lists planners by hand.  Every planner has the stepping interface of
 
 from __future__ import annotations
 
+import sys
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -129,8 +130,14 @@ def plan_with(
     order: str = DEFAULT_ORDER,
     robot: RobotModel | None = None,
 ) -> Plan:
-    """Plan ``grid`` to the end with the planner ``name``; ``stats.seconds`` is all of it."""
+    """Plan ``grid`` to the end with the planner ``name``; ``stats.seconds`` is all of it.
+
+    The plan is built once (``run()`` would build one without ``robot``):
+    at 4096x4096 its coordinates and turn count take a second.
+    """
     began = time.perf_counter()
     planner = create(name, grid, start, order, robot)
-    planner.run()
-    return planner.plan(seconds=time.perf_counter() - began, robot=robot)
+    planner.advance(sys.maxsize)
+    plan = planner.plan(robot=robot)
+    seconds = time.perf_counter() - began
+    return replace(plan, stats=replace(plan.stats, seconds=seconds))

@@ -4,14 +4,17 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 from hypothesis import given
 from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
 
 from ccpp_tui.bench.suite import random_obstacles
 from ccpp_tui.maps.grid import Cell, Grid
 from ccpp_tui.planner import MoveKind, Plan, path_arrays
 from ccpp_tui.planner.ccost import CCostPlanner
 from ccpp_tui.planner.metrics import PlanStats
+from ccpp_tui.planner.plan import kinds_json, path_json
 from tests.strategies import grids_with_start
 
 
@@ -49,3 +52,20 @@ def test_streamed_text_ends_with_the_extra_fields_in_order() -> None:
     extra = {"frame": {"origin": [-1.5, 2.0, 0.25], "cell_size": 0.05}, "free_area_covered": 0.93}
     expected = json.dumps(plan.to_json() | extra, separators=(",", ":"))
     assert "".join(plan.json_text(extra, rows=64)) == expected
+
+
+@given(
+    arrays(np.intp, st.tuples(st.integers(0, 40), st.just(2)), elements=st.integers(-12, 123456)),
+    st.integers(1, 9),
+)
+def test_path_text_is_json_dumps_for_numbers_of_any_width(xy: np.ndarray, rows: int) -> None:
+    # Digits of different widths side by side, in pieces of any size.
+    expected = json.dumps(xy.tolist(), separators=(",", ":"))
+    assert "".join(path_json(xy, rows)) == expected
+
+
+@given(st.binary(max_size=40).map(lambda data: bytes(byte % 4 for byte in data)), st.integers(1, 9))
+def test_kinds_text_is_json_dumps_of_the_kinds(codes: bytes, rows: int) -> None:
+    kinds = [MoveKind.START, MoveKind.GREEDY, MoveKind.BACKTRACK, MoveKind.BACKTRACK]
+    expected = json.dumps([kinds[code].value for code in codes], separators=(",", ":"))
+    assert "".join(kinds_json(codes, rows)) == expected
