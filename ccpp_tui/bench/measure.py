@@ -325,6 +325,9 @@ class CompileTimes:
     cold_seconds: float
     #: the same cache again: every kernel loaded (every later run)
     warm_seconds: float
+    #: the CPU time (user and system) of each, which a busy machine inflates less
+    cold_cpu_seconds: float
+    warm_cpu_seconds: float
 
 
 #: what the processes of measure_compile() run
@@ -341,9 +344,18 @@ def measure_compile() -> CompileTimes:
     with tempfile.TemporaryDirectory(prefix="ccpp-tui-kernels-") as cache:
         env = dict(os.environ, NUMBA_CACHE_DIR=cache)
         command = [sys.executable, "-c", _COMPILE_ALL]
+        cold_cpu = _children_cpu_seconds()
         cold, _ = timed(lambda: subprocess.run(command, env=env, check=True))
+        warm_cpu = _children_cpu_seconds()
         warm, _ = timed(lambda: subprocess.run(command, env=env, check=True))
-    return CompileTimes(cold, warm)
+        done_cpu = _children_cpu_seconds()
+    return CompileTimes(cold, warm, warm_cpu - cold_cpu, done_cpu - warm_cpu)
+
+
+def _children_cpu_seconds() -> float:
+    """User and system time of the finished child processes so far."""
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
 
 
 @dataclass

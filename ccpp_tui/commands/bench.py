@@ -204,18 +204,22 @@ def machine_line(machine: dict[str, object]) -> str:
     )
 
 
-def compile_line(times: CompileTimes) -> str:
-    return (
-        f"Planner kernels: first compile {times.cold_seconds:.1f} s (an empty cache), "
-        f"loaded from the cache in {times.warm_seconds:.1f} s (each a new process)"
-    )
+def compile_lines(times: CompileTimes) -> list[str]:
+    """The first compile of every kernel and the later loads, a line each."""
+    return [
+        f"Planner kernels, first compile (an empty cache): {times.cold_seconds:.1f} s, "
+        f"{times.cold_cpu_seconds:.1f} s of CPU (a new process)",
+        f"Planner kernels, loaded from the cache: {times.warm_seconds:.1f} s, "
+        f"{times.warm_cpu_seconds:.1f} s of CPU (a new process)",
+    ]
 
 
 def show(report: BenchReport, console: Console) -> None:
     """Print the report as Rich tables no wider than the console."""
     console.print(machine_line(report.machine), highlight=False)
     if report.compile is not None:
-        console.print(compile_line(report.compile), highlight=False)
+        for line in compile_lines(report.compile):
+            console.print(line, highlight=False)
     console.print(maps_table(report, console.width))
     console.print(search_table(report, console.width))
     if report.reference:
