@@ -10,6 +10,8 @@ Medians of:
 * JSON s: writing the JSON, the ``--json`` run's wall time less its planning
   time, less the same for the table run (start-up and loading the map are
   common to both);
+* wall s and CPU s: the ``--json`` run's, start to exit (CPU: user and
+  system time from ``os.wait4``, which a busy machine inflates less);
 * peak MB and bytes per cell: the ``--json`` process's peak resident set
   size (``ru_maxrss`` from ``os.wait4``), interpreter and numpy included.
 
@@ -41,8 +43,8 @@ from ccpp_tui.maps.load import save_map
 TABLE_PLANNING = re.compile(r"planning time\D*([\d,.]+) ms")
 
 
-def run_command(args: list[str], code: Path | None, output: Path) -> tuple[float, int]:
-    """Run ``ccpp-tui ARGS`` with stdout to ``output``; its wall seconds and peak RSS bytes."""
+def run_command(args: list[str], code: Path | None, output: Path) -> tuple[float, int, float]:
+    """Run ``ccpp-tui ARGS`` with stdout to ``output``; its wall seconds, peak RSS, CPU seconds."""
     env = dict(os.environ)
     if code is not None:
         env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(code), env.get("PYTHONPATH")]))
@@ -58,7 +60,7 @@ def run_command(args: list[str], code: Path | None, output: Path) -> tuple[float
     if process.returncode:
         sys.exit(f"plan_json_bench: ccpp-tui {' '.join(args)} exited {process.returncode}")
     kib = 1 if sys.platform == "darwin" else 1024  # macOS reports bytes, Linux KiB
-    return wall, usage.ru_maxrss * kib
+    return wall, usage.ru_maxrss * kib, usage.ru_utime + usage.ru_stime
 
 
 def json_planning_seconds(output: Path) -> float:
@@ -81,21 +83,23 @@ def table_planning_seconds(output: Path) -> float:
 def measure(side: int, runs: int, code: Path | None, folder: Path) -> dict[str, float]:
     map_path = folder / f"cluttered-{side}x{side}.txt"
     save_map(random_obstacles(side, side, 0.1, DEFAULT_SEED), map_path)
-    planning, writing, walls, peaks = [], [], [], []
+    planning, writing, walls, peaks, cpus = [], [], [], [], []
     for _ in range(runs):
         json_output, table_output = folder / "plan.json", folder / "plan.txt"
-        json_wall, peak = run_command(["plan", str(map_path), "--json"], code, json_output)
-        table_wall, _ = run_command(["plan", str(map_path)], code, table_output)
+        json_wall, peak, cpu = run_command(["plan", str(map_path), "--json"], code, json_output)
+        table_wall, _, _ = run_command(["plan", str(map_path)], code, table_output)
         json_planning = json_planning_seconds(json_output)
         table_planning = table_planning_seconds(table_output)
         planning.append(json_planning)
         writing.append((json_wall - json_planning) - (table_wall - table_planning))
         walls.append(json_wall)
         peaks.append(peak)
+        cpus.append(cpu)
     return {
         "planning": statistics.median(planning),
         "json": statistics.median(writing),
         "wall": statistics.median(walls),
+        "cpu": statistics.median(cpus),
         "peak": statistics.median(peaks),
         "bytes_per_cell": statistics.median(peaks) / side**2,
     }
@@ -115,14 +119,14 @@ def main() -> None:
     )
     print(
         f"{'map':>10} {'planning s':>11} {'JSON s':>7} {'JSON/plan':>9} {'wall s':>7} "
-        f"{'peak MB':>8} {'B/cell':>7}"
+        f"{'CPU s':>6} {'peak MB':>8} {'B/cell':>7}"
     )
     with tempfile.TemporaryDirectory() as folder:
         for side in sides:
             row = measure(side, args.runs, args.code, Path(folder))
             print(
                 f"{side:>4}x{side:<5} {row['planning']:>11.2f} {row['json']:>7.2f} "
-                f"{row['json'] / row['planning']:>9.2f} {row['wall']:>7.2f} "
+                f"{row['json'] / row['planning']:>9.2f} {row['wall']:>7.2f} {row['cpu']:>6.2f} "
                 f"{row['peak'] / 1e6:>8.0f} {row['bytes_per_cell']:>7.0f}",
                 flush=True,
             )
