@@ -15,7 +15,8 @@ latency: from the key event to the first frame the app composes after the
 key's effect (the cursor moved, the status line changed).  Target: median
 <= 100 ms, p95 <= 250 ms.  The maximum shows single stalls; beside it, the
 longest pass of the cyclic garbage collector while the action ran (it holds
-the interpreter, whichever thread it runs on).
+the interpreter, whichever thread it runs on), and the seconds from the
+action's start until it was done.
 
 Then ``escape`` during End, ``--escapes`` times (Home, End, escape once the
 planner is 20 % to 80 % of the way): from the key to the first frame that
@@ -167,14 +168,15 @@ async def escapes_during_end(
 
 async def measure(
     size: int, seed: int, folder: Path, escapes: int, escape_only: bool
-) -> tuple[dict[str, list[float]], dict[str, float], list[tuple[int, float]]]:
-    """Each action's key latencies, the longest collector pass while it ran, and the escapes."""
+) -> tuple[dict[str, list[float]], dict[str, float], dict[str, float], list[tuple[int, float]]]:
+    """Each action's key latencies, the longest collector pass and its seconds, the escapes."""
     grid = sparse_rectangles(size, size, 0.05, seed)
     app = CcppApp(MapDocument(grid, folder / "bench.txt"))
     screen = app.map_screen
     results: dict[str, list[float]] = {}
     passes = CollectorPasses()
     collector: dict[str, float] = {}
+    took: dict[str, float] = {}
     async with app.run_test(size=WINDOW) as pilot:
         frames = Frames(app)
         began = time.perf_counter()
@@ -187,7 +189,7 @@ async def measure(
         stops = await escapes_during_end(pilot, frames, screen, escapes)
         if escape_only:
             passes.close()
-            return results, collector, stops
+            return results, collector, took, stops
         screen.action_home()  # End from move 0, as without the escapes
         await pilot.pause()
         view = screen.view
@@ -195,9 +197,11 @@ async def measure(
         def job_running() -> bool:
             return screen.job is not None
 
+        action_began = time.perf_counter()
         screen.action_end()
         count = len(passes.seconds)
         results["end"] = await presses_while(pilot, frames, job_running, cursor_key(view))
+        took["end"] = time.perf_counter() - action_began
         collector["end"] = passes.longest_since(count)
         await settle(pilot, screen)
 
@@ -206,18 +210,22 @@ async def measure(
         far = next((k for k in session.backtrack_starts if k > 2000), None)
         if far is not None:
             session.backtrack_starts = [far]  # so that t jumps this far from move 0
+            action_began = time.perf_counter()
             screen.action_next_backtrack()
             count = len(passes.seconds)
             results["t"] = await presses_while(pilot, frames, job_running, cursor_key(view))
+            took["t"] = time.perf_counter() - action_began
             collector["t"] = passes.longest_since(count)
             await settle(pilot, screen)
 
         await pilot.press("ctrl+e")
         await pilot.pause()
         app.screen.query_one("#path", Input).value = str(folder / "plan.csv")
+        action_began = time.perf_counter()
         await pilot.press("enter")
         count = len(passes.seconds)
         results["export"] = await presses_while(pilot, frames, job_running, cursor_key(view))
+        took["export"] = time.perf_counter() - action_began
         collector["export"] = passes.longest_since(count)
         await settle(pilot, screen)
 
@@ -225,9 +233,11 @@ async def measure(
         await pilot.press("f2")
         view.cursor = (size - 1, size - 1)
         await pilot.press("space")
+        action_began = time.perf_counter()
         await pilot.press("f4")
         count = len(passes.seconds)
         results["monitor"] = await presses_while(pilot, frames, job_running, status_key(screen))
+        took["monitor"] = time.perf_counter() - action_began
         collector["monitor"] = passes.longest_since(count)
         await settle(pilot, screen)
 
@@ -245,11 +255,13 @@ async def measure(
         def replanning() -> bool:
             return panel.state is not None and not panel.state.replans
 
+        action_began = time.perf_counter()
         count = len(passes.seconds)
         results["obs"] = await presses_while(pilot, frames, replanning, cursor_key(panel.view))
+        took["obs"] = time.perf_counter() - action_began
         collector["obs"] = passes.longest_since(count)
     passes.close()
-    return results, collector, stops
+    return results, collector, took, stops
 
 
 def percentile(values: list[float], fraction: float) -> float:
@@ -268,7 +280,7 @@ def main() -> None:
     print("load average at the start: {:.2f} {:.2f} {:.2f}".format(*os.getloadavg()))
     for size in args.sizes:
         with tempfile.TemporaryDirectory() as folder:
-            results, collector, stops = asyncio.run(
+            results, collector, took, stops = asyncio.run(
                 measure(size, args.seed, Path(folder), args.escapes, args.escape_only)
             )
         if stops:
@@ -282,7 +294,10 @@ def main() -> None:
             )
         for action, latencies in results.items():
             if not latencies:
-                print(f"  {size}x{size} {action:>8}: done before a key could be pressed")
+                print(
+                    f"  {size}x{size} {action:>8}: done before a key could be pressed,"
+                    f" in {took[action]:.2f} s"
+                )
                 continue
             median = statistics.median(latencies) * 1000
             p95 = percentile(latencies, 0.95) * 1000
@@ -290,7 +305,8 @@ def main() -> None:
             print(
                 f"  {size}x{size} {action:>8}: {len(latencies):4} keys, median {median:6.1f} ms, "
                 f"p95 {p95:6.1f} ms, max {max(latencies) * 1000:7.1f} ms, "
-                f"longest gc pass {collector[action] * 1000:6.1f} ms  {verdict}"
+                f"longest gc pass {collector[action] * 1000:6.1f} ms, done in {took[action]:.1f} s"
+                f"  {verdict}"
             )
     print("load average at the end: {:.2f} {:.2f} {:.2f}".format(*os.getloadavg()))
 
