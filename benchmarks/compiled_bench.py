@@ -5,8 +5,9 @@ planners as they were before their loops were compiled.  On random maps with
 10% obstacles (``ccpp_tui.bench.random_obstacles``, start (0, 0)), for each
 planner and size: the median wall time of the Python planner and of the
 compiled one, their ratio, the compiled time over the compiled ``ccost``'s
-on the same map (the targets of issue "Planning at compiled speed": ``drive``
-within 3x), its time per free cell, and whether both planned the same path.
+on the same map, by the wall clock and in CPU time (the targets of issue
+"Planning at compiled speed": ``drive`` within 3x), its time per free cell,
+and whether both planned the same path.
 The runs alternate (each planner in Python, then compiled, then the next
 planner, round after round), so load on a shared machine falls on all alike;
 the load average is printed at the start and the end.
@@ -61,11 +62,13 @@ print(peak_memory_bytes())
 """
 
 
-def planned(make: Callable[[str, Grid], Any], name: str, grid: Grid) -> tuple[float, np.ndarray]:
-    """Seconds to build and run a planner, and its path."""
-    began = time.perf_counter()
+def planned(
+    make: Callable[[str, Grid], Any], name: str, grid: Grid
+) -> tuple[float, float, np.ndarray]:
+    """Seconds to build and run a planner, by the wall clock and in CPU time, and its path."""
+    began, cpu = time.perf_counter(), time.process_time()
     plan = make(name, grid).run()
-    return time.perf_counter() - began, plan.xy
+    return time.perf_counter() - began, time.process_time() - cpu, plan.xy
 
 
 def peak_bytes(side: int, seed: int, name: str) -> int:
@@ -95,33 +98,39 @@ def main() -> None:
     print(f"load average at the start: {os.getloadavg()[0]:.2f}")
     print(
         "| planner | size | Python s | compiled s | faster | compiled s / `ccost`'s "
-        "| compiled µs/cell | peak B/cell | same path |"
+        "| CPU s / `ccost`'s | compiled µs/cell | peak B/cell | same path |"
     )
-    print("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | --- |")
+    print("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- |")
     for side in args.sizes:
         grid: Grid = random_obstacles(side, side, 0.1, seed=args.seed)
         python_runs: dict[str, list[float]] = {name: [] for name in args.planners}
         compiled_runs: dict[str, list[float]] = {name: [] for name in args.planners}
+        cpu_runs: dict[str, list[float]] = {name: [] for name in args.planners}
         same = dict.fromkeys(args.planners, True)
         for _ in range(args.runs):
             for name in args.planners:
-                seconds, new = planned(create, name, grid)
+                seconds, cpu, new = planned(create, name, grid)
                 compiled_runs[name].append(seconds)
+                cpu_runs[name].append(cpu)
                 if not args.compiled_only:
-                    seconds, old = planned(python_planner, name, grid)
+                    seconds, _, old = planned(python_planner, name, grid)
                     python_runs[name].append(seconds)
                     same[name] &= bool(np.array_equal(old, new))
                     del old
                 del new
         paper = statistics.median(compiled_runs["ccost"]) if "ccost" in compiled_runs else None
+        # CPU time: steadier than the wall clock's on a busy machine.
+        paper_cpu = statistics.median(cpu_runs["ccost"]) if "ccost" in cpu_runs else None
         for name in args.planners:
             fast = statistics.median(compiled_runs[name])
+            cpu_share = statistics.median(cpu_runs[name]) / paper_cpu if paper_cpu else None
             slow = statistics.median(python_runs[name]) if python_runs[name] else None
             peak = peak_bytes(side, args.seed, name) / side**2 if args.memory else None
             print(
                 f"| {name} | {side}x{side} | {'-' if slow is None else f'{slow:.2f}'} "
                 f"| {fast:.3f} | {'-' if slow is None else f'{slow / fast:.1f}x'} "
                 f"| {'-' if paper is None else f'{fast / paper:.2f}'} "
+                f"| {'-' if cpu_share is None else f'{cpu_share:.2f}'} "
                 f"| {fast / grid.free_count * 1e6:.3f} "
                 f"| {'-' if peak is None else f'{peak:.0f}'} "
                 f"| {'-' if slow is None else 'yes' if same[name] else 'NO'} |",
