@@ -20,7 +20,7 @@ import numpy as np
 from ccpp_tui.maps.grid import Grid
 from ccpp_tui.planner import flat_kernel
 from ccpp_tui.planner.flat import COVERED, FREE, FlatMap
-from ccpp_tui.planner.flat_kernel import nearest_uncovered, push
+from ccpp_tui.planner.flat_kernel import nearest_uncovered, new_path, push
 from ccpp_tui.planner.kernels import kernel, warm_up
 from ccpp_tui.planner.stepping import PathPlanner
 
@@ -49,7 +49,7 @@ def boustrophedon_walk(
     state: np.ndarray, origin: int, offsets: np.ndarray, pw: int, counters: np.ndarray
 ) -> np.ndarray:
     """The walk of :func:`boustrophedon_path` on a flat state array, which it covers in place."""
-    path = np.empty(max(16, state.size // 2), dtype=np.int64)
+    path = new_path(state.size)
     reached = np.empty(state.size, dtype=np.int64)
     way = np.empty(state.size, dtype=np.int64)
     no_values = np.empty(0, dtype=np.int64)

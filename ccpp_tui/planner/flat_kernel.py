@@ -13,7 +13,8 @@ not yet covered, and 1 or more for a covered one (planners write
 * :func:`fill`: the flood fill that counts the cells reachable from one;
 * :func:`path_xy`: a path of flat indices as ``(x, y)`` rows.
 
-Paths grow in arrays of their own (:func:`push`), doubled when full.
+Paths grow in arrays of their own (:func:`new_path`, :func:`push`), doubled
+when full.
 """
 
 from __future__ import annotations
@@ -48,6 +49,16 @@ def push(path: np.ndarray, length: int, cell: int) -> np.ndarray:
         path = grown
     path[length] = cell
     return path
+
+
+@inner_kernel
+def new_path(size: int) -> np.ndarray:
+    """Room for a complete path over a state array of ``size`` entries, for :func:`push`.
+
+    A quarter more than the entries: a complete plan revisits some cells,
+    and a path that outgrows its room costs a copy twice its size.
+    """
+    return np.empty(max(16, size + size // 4), dtype=np.int64)
 
 
 @inner_kernel

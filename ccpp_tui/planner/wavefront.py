@@ -32,7 +32,7 @@ import numpy as np
 from ccpp_tui.maps.grid import Grid
 from ccpp_tui.planner import flat_kernel
 from ccpp_tui.planner.flat import COVERED, FREE, WALL, FlatMap
-from ccpp_tui.planner.flat_kernel import distances, nearest_uncovered, push
+from ccpp_tui.planner.flat_kernel import distances, nearest_uncovered, new_path, push
 from ccpp_tui.planner.kernels import kernel, warm_up
 from ccpp_tui.planner.stepping import PathPlanner
 
@@ -74,7 +74,7 @@ def wavefront_walk(
     farthest = distance[goal] if state[goal] == FREE else 0
     distances(state, goal, pw, distance, reached)
     state[origin] = COVERED
-    path = np.empty(max(16, state.size // 2), dtype=np.int64)
+    path = new_path(state.size)
     path[0] = origin
     length = 1
     if farthest <= 0:

@@ -7,7 +7,7 @@ import numpy as np
 from ccpp_tui.maps.grid import Grid
 from ccpp_tui.planner import flat_kernel
 from ccpp_tui.planner.flat import COVERED, FREE, FlatMap
-from ccpp_tui.planner.flat_kernel import nearest_uncovered, push
+from ccpp_tui.planner.flat_kernel import nearest_uncovered, new_path, push
 from ccpp_tui.planner.kernels import inner_kernel, kernel, warm_up
 
 #: the sweeps tried, as (lane directions, crossing directions, lanes per
@@ -45,7 +45,7 @@ def lane_sweep(
         counters,
     )
     flat.searched += int(counters[flat_kernel.SEARCHED])
-    # A copy: the walk's array has room to spare, as much again at times.
+    # A copy: the walk's array has room to spare.
     return path.copy(), int(covered)
 
 
@@ -72,7 +72,7 @@ def lane_walk(
     way = np.empty(state.size, dtype=np.int64)
     no_values = np.empty(0, dtype=np.int64)
     state[origin] = COVERED
-    path = np.empty(max(16, state.size // 2), dtype=np.int64)
+    path = new_path(state.size)
     path[0] = origin
     length = 1
     cur = origin
