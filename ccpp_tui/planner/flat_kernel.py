@@ -86,7 +86,8 @@ def nearest_uncovered(
     lower at each step, straight on where it can be, else the first of N, S,
     E, W: a shortest path with few turns.  ``reached`` (one entry per cell)
     holds the levels.  Costs O(cells reached), which are added to
-    ``counters[SEARCHED]``.
+    ``counters[SEARCHED]``.  A level in index order gives the next one in
+    order by a merge (:func:`_expand_in_order`), the one before it by a sort.
     """
     whole_level = values.size > 0
     base = counters[BASE]
@@ -101,11 +102,20 @@ def nearest_uncovered(
     wide = False
     searched = 0
     while end > begin and target < 0:
+        in_order = wide  # the level was put in index order
         if end - begin >= WIDE_LEVEL:
             wide = True
         level += 1
         searched += end - begin
         mark = base + level
+        if in_order and 4 * (end - begin + 1) <= way.size:
+            target, following = _expand_in_order(
+                state, reached, way, begin, end, pw, base, mark, values, best
+            )
+            if target >= 0:
+                break
+            begin, end = end, following
+            continue
         following = end
         for i in range(begin, end):
             cell = reached[i]
@@ -150,6 +160,92 @@ def nearest_uncovered(
                     break
         way[index] = cell
     return length
+
+
+@inner_kernel
+def _expand_in_order(
+    state: np.ndarray,
+    reached: np.ndarray,
+    way: np.ndarray,
+    begin: int,
+    end: int,
+    pw: int,
+    base: int,
+    mark: int,
+    values: np.ndarray,
+    best: int,
+) -> tuple[int, int]:
+    """One level of :func:`nearest_uncovered` from a level in index order, the next in order too.
+
+    The level's cells, ascending, reach ascending cells in each direction: the
+    four runs are gathered in ``way`` (free until the walk back), each in a
+    quarter of it, and merged after ``end``, which costs less than sorting.
+    Returns the target (-1 for none: then the next level is complete) and the
+    next level's end; a target found stops the level where the search would.
+    """
+    room = (end - begin) + 1
+    heads = np.empty(4, dtype=np.int64)
+    for d in range(4):
+        heads[d] = d * room
+    whole_level = values.size > 0
+    target = -1
+    for i in range(begin, end):
+        cell = reached[i]
+        for d in range(4):
+            c = cell + (pw, -pw, 1, -1)[d]
+            v = state[c]
+            if v > 0:
+                if v <= base:
+                    state[c] = mark
+                    way[heads[d]] = c
+                    heads[d] += 1
+            elif v == FREE:
+                if not whole_level:
+                    return c, end
+                if target < 0 or values[c] > best:
+                    best = values[c]
+                    target = c
+    if target >= 0:
+        return target, end
+    # Merge the four runs, each closed by an entry above every cell.
+    n, s, e, w = 0, room, 2 * room, 3 * room
+    following = end
+    for d in range(4):
+        following += heads[d] - d * room
+        way[heads[d]] = state.size
+    for out in range(end, following):
+        a = way[n]
+        b = way[s]
+        x = way[e]
+        y = way[w]
+        if a < b:
+            if x < y:
+                if a < x:
+                    reached[out] = a
+                    n += 1
+                else:
+                    reached[out] = x
+                    e += 1
+            elif a < y:
+                reached[out] = a
+                n += 1
+            else:
+                reached[out] = y
+                w += 1
+        elif x < y:
+            if b < x:
+                reached[out] = b
+                s += 1
+            else:
+                reached[out] = x
+                e += 1
+        elif b < y:
+            reached[out] = b
+            s += 1
+        else:
+            reached[out] = y
+            w += 1
+    return -1, following
 
 
 @kernel
