@@ -42,8 +42,9 @@ class DrivePlanner(PathPlanner):
         best_sweep, best_sweep_seconds = None, math.inf
         for sweep in SWEEPS:
             path, to_cover = lane_sweep(flat, origin, sweep, to_cover)
-            if seconds(path) < best_sweep_seconds:
-                best_sweep, best_sweep_seconds = path, seconds(path)
+            path_time = seconds(path)  # a pass over the path: once
+            if path_time < best_sweep_seconds:
+                best_sweep, best_sweep_seconds = path, path_time
             del path
         # The other complete planners' paths: on a robot that turns quickly
         # (or a map where lanes do not pay) a path with fewer moves wins.
@@ -51,8 +52,9 @@ class DrivePlanner(PathPlanner):
         for baseline in (boustrophedon_path, wavefront_path, paper_path):
             # A copy, so that a walk's spare room is not kept with it.
             path = np.array(baseline(flat, origin, self.order), dtype=np.int64)
-            if seconds(path) < best_other_seconds:
-                best_other, best_other_seconds = path, seconds(path)
+            path_time = seconds(path)
+            if path_time < best_other_seconds:
+                best_other, best_other_seconds = path, path_time
             del path
         assert best_sweep is not None and best_other is not None
         # The improvement pass gains more on lanes than on the others: when
