@@ -1,15 +1,17 @@
 """What stretches of a path cost to drive, and the bounds the improvement pass skips moves by.
 
-All compiled, for the kernel of :mod:`.improve_kernel`: turns between two
-steps, the drive time of a stretch or of a leg, the fewest turns any path
-between two cells makes, and the blocks near the cells a round changed.
+All compiled, for the kernel of :mod:`.improve_kernel` (and
+:func:`path_turns` for the planner's choice of path): turns between two
+steps, the turns along a path, the drive time of a stretch or of a leg, the
+fewest turns any path between two cells makes, and the blocks near the cells
+a round changed.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ccpp_tui.planner.kernels import inner_kernel
+from ccpp_tui.planner.kernels import inner_kernel, kernel
 
 #: the side of the blocks in which the pass remembers where a round changed the path
 CHANGE_BLOCK = 4
@@ -33,6 +35,23 @@ def drive_cost(cells: np.ndarray, move_seconds: float, turn_seconds: float) -> f
         turns += quarter_turns(heading, step)
         heading = step
     return (cells.size - 1) * move_seconds + turns * turn_seconds
+
+
+@kernel
+def path_turns(cells: np.ndarray) -> int:
+    """The turns along ``cells`` as count_turns counts them: 1 a changed step, 2 a reversed one.
+
+    One pass, for the drive planner's choice among paths of millions of moves.
+    """
+    turns = 0
+    for k in range(2, cells.size):
+        before = cells[k - 1] - cells[k - 2]
+        after = cells[k] - cells[k - 1]
+        if after != before:
+            turns += 1
+        if after == -before:
+            turns += 1
+    return turns
 
 
 @inner_kernel

@@ -16,6 +16,7 @@ import numpy as np
 from ccpp_tui.maps.grid import Grid
 from ccpp_tui.planner.boustrophedon import boustrophedon_path
 from ccpp_tui.planner.ccost import CCostPlanner
+from ccpp_tui.planner.drive.costs import path_turns
 from ccpp_tui.planner.drive.improve import improve
 from ccpp_tui.planner.drive.lanes import SWEEPS, lane_sweep
 from ccpp_tui.planner.drive.reverse import REVERSE_ROUNDS, reverse_for_turns
@@ -89,8 +90,7 @@ def polish(flat: FlatMap, path: np.ndarray, robot: RobotModel) -> np.ndarray:
 
 def path_seconds(path: Sequence[int] | np.ndarray, robot: RobotModel) -> float:
     """Seconds ``robot`` takes along ``path`` (flat indices), turns counted as count_turns does."""
-    step = np.diff(np.asarray(path, dtype=np.intp))
-    turns = np.count_nonzero(step[1:] != step[:-1]) + np.count_nonzero(step[1:] == -step[:-1])
+    turns = path_turns(np.ascontiguousarray(path, dtype=np.int64))
     return robot.drive_seconds(len(path) - 1, int(turns))
 
 
