@@ -16,6 +16,7 @@ import numpy as np
 from ccpp_tui.maps.grid import Grid
 from ccpp_tui.planner.boustrophedon import boustrophedon_path
 from ccpp_tui.planner.ccost import CCostPlanner
+from ccpp_tui.planner.drive.costs import path_turns
 from ccpp_tui.planner.drive.improve import improve
 from ccpp_tui.planner.drive.lanes import SWEEPS, lane_sweep
 from ccpp_tui.planner.drive.reverse import REVERSE_ROUNDS, reverse_for_turns
@@ -42,8 +43,9 @@ class DrivePlanner(PathPlanner):
         best_sweep, best_sweep_seconds = None, math.inf
         for sweep in SWEEPS:
             path, to_cover = lane_sweep(flat, origin, sweep, to_cover)
-            if seconds(path) < best_sweep_seconds:
-                best_sweep, best_sweep_seconds = path, seconds(path)
+            path_time = seconds(path)  # a pass over the path: once
+            if path_time < best_sweep_seconds:
+                best_sweep, best_sweep_seconds = path, path_time
             del path
         # The other complete planners' paths: on a robot that turns quickly
         # (or a map where lanes do not pay) a path with fewer moves wins.
@@ -51,8 +53,9 @@ class DrivePlanner(PathPlanner):
         for baseline in (boustrophedon_path, wavefront_path, paper_path):
             # A copy, so that a walk's spare room is not kept with it.
             path = np.array(baseline(flat, origin, self.order), dtype=np.int64)
-            if seconds(path) < best_other_seconds:
-                best_other, best_other_seconds = path, seconds(path)
+            path_time = seconds(path)
+            if path_time < best_other_seconds:
+                best_other, best_other_seconds = path, path_time
             del path
         assert best_sweep is not None and best_other is not None
         # The improvement pass gains more on lanes than on the others: when
@@ -87,8 +90,7 @@ def polish(flat: FlatMap, path: np.ndarray, robot: RobotModel) -> np.ndarray:
 
 def path_seconds(path: Sequence[int] | np.ndarray, robot: RobotModel) -> float:
     """Seconds ``robot`` takes along ``path`` (flat indices), turns counted as count_turns does."""
-    step = np.diff(np.asarray(path, dtype=np.intp))
-    turns = np.count_nonzero(step[1:] != step[:-1]) + np.count_nonzero(step[1:] == -step[:-1])
+    turns = path_turns(np.ascontiguousarray(path, dtype=np.int64))
     return robot.drive_seconds(len(path) - 1, int(turns))
 
 
