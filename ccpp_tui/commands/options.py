@@ -185,7 +185,8 @@ def grid_offset_argument(text: str) -> tuple[float, float] | str:
 def import_settings_from(args: argparse.Namespace) -> ImportSettings:
     """The :class:`ImportSettings` the options name; raises :class:`InputError` for bad values.
 
-    ``--grid-offset`` left out is ``auto`` beside a ``--grid-angle``, else ``0,0``.
+    ``--grid-offset`` left out is ``auto`` beside a ``--grid-angle``, else ``0,0``; either
+    given keeps the import from shifting a grid whose cells are cut off.
     """
     angle: float | str | None = getattr(args, "grid_angle", None)
     given: tuple[float, float] | str | None = getattr(args, "grid_offset", None)
@@ -207,6 +208,7 @@ def import_settings_from(args: argparse.Namespace) -> ImportSettings:
         unknown_free=args.unknown == "free",
         grid_angle=0.0 if angle is None else (None if angle == AUTO else float(angle)),
         grid_offset=offset,
+        shift_cut_off=angle is None and getattr(args, "grid_offset", None) is None,
     )
     check_settings(settings)
     return settings

@@ -109,7 +109,9 @@ class ImportSettings:
     ``grid_angle`` (degrees) and ``grid_offset`` (metres along the grid's
     axes) place the grid on the image; ``None`` is ``auto``, the placement
     whose cells cover the most free floor.  At ``0`` and ``(0, 0)`` the
-    grid is laid from the image's corner along its rows.
+    grid is laid from the image's corner along its rows, shifted only when
+    ``shift_cut_off`` and most of its cells are cut off from the start's
+    (:data:`CUT_OFF_SHARE`).
     """
 
     cell_size: float = 0.25
@@ -120,6 +122,7 @@ class ImportSettings:
     unknown_free: bool = False
     grid_angle: float | None = 0.0
     grid_offset: tuple[float, float] | None = (0.0, 0.0)
+    shift_cut_off: bool = True
 
     @property
     def placed(self) -> bool:
@@ -269,7 +272,14 @@ def free_area_covered(passable: np.ndarray, free: np.ndarray, cell_px: float) ->
 
 
 def largest_region_start(free: np.ndarray) -> tuple[int, int]:
-    """The lowest, then leftmost cell ``(x, y)`` of the largest 4-connected region of ``free``.
+    """The lowest, then leftmost cell ``(x, y)`` of the largest 4-connected region of ``free``
+    (:func:`largest_region`)."""
+    return largest_region(free)[0]
+
+
+def largest_region(free: np.ndarray) -> tuple[tuple[int, int], int]:
+    """The lowest, then leftmost cell ``(x, y)`` of the largest 4-connected region of ``free``,
+    and the region's cells.
 
     ``free`` is ``(rows, columns)``, row 0 at the bottom, with at least one
     free cell.  Ties go to the region whose lowest cell comes first.  The
@@ -309,7 +319,7 @@ def largest_region_start(free: np.ndarray) -> tuple[int, int]:
             break
     size = np.bincount(parent, weights=run_end - run_start)
     root = int(np.argmax(size))  # a region's root is its first run: the lowest, leftmost
-    return int(run_start[root]), int(run_row[root])
+    return (int(run_start[root]), int(run_row[root])), int(size[root])
 
 
 # -- the import --------------------------------------------------------------
@@ -427,7 +437,8 @@ def _to_grid(
             blocking, cell_px, radius / resolution, not settings.unknown_free, (columns, rows)
         )
         free = _moves_clear(floor, free, cell_size, blocking)
-    else:
+        placement, free = _unless_cut_off(floor, settings, free)
+    if placement is not None:
         if max(placement.columns, placement.rows) > MAX_SIDE:
             raise MapError(
                 source,
@@ -507,6 +518,30 @@ def _placement(floor: Floor, settings: ImportSettings) -> Placement | None:
     if angles is not None and settings.grid_offset is not None:
         return lay(floor, settings.cell_size, math.radians(angles[0]), settings.grid_offset)
     return best_placement(floor, settings.cell_size, angles, settings.grid_offset)
+
+
+#: The default grid is shifted when the start's region holds less than this share of its free
+#: cells: the rest is cut off by passages the robot fits through but the grid's moves miss.
+CUT_OFF_SHARE = 0.5
+
+
+def _unless_cut_off(
+    floor: Floor, settings: ImportSettings, free: np.ndarray
+) -> tuple[Placement | None, np.ndarray]:
+    """Today's placement and its ``free`` cells, or, when the start's region holds less than
+    :data:`CUT_OFF_SHARE` of them, the shift of the grid's lines (``--grid-offset auto``)
+    whose cells cover the most floor, if its start's region holds more cells."""
+    total = int(np.count_nonzero(free))
+    if total == 0 or settings.placed or not settings.shift_cut_off:
+        return None, free
+    _, held = largest_region(free)
+    if held >= CUT_OFF_SHARE * total:
+        return None, free
+    shifted = best_placement(floor, settings.cell_size, (0.0,), None)
+    shifted_free = free_cells(floor, shifted)
+    if not shifted_free.any() or largest_region(shifted_free)[1] <= held:
+        return None, free
+    return shifted, shifted_free
 
 
 def _moves_clear(

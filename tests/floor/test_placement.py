@@ -14,6 +14,8 @@ from hypothesis import strategies as st
 
 from ccpp_tui.floor.placement import lay
 from ccpp_tui.floor.sweep import touched_pixels
+from ccpp_tui.maps.grid import Grid
+from ccpp_tui.maps.occupancy import CUT_OFF_SHARE, largest_region
 from tests.floor.helpers import (
     Room,
     blocked_shape,
@@ -23,6 +25,7 @@ from tests.floor.helpers import (
     rooms,
     write_room,
 )
+from tests.maps.helpers import ros_maps_dir
 
 FURNISHED = Room(5.0, 3.6, ((1.0, 1.0, 0.8, 0.5), (3.2, 2.2, 0.6, 0.9)))
 
@@ -75,3 +78,44 @@ def test_lay_covers_the_whole_image_at_any_angle(tmp_path: Path) -> None:
         cells = placement.cells_of(corners)
         assert cells.min() >= 0
         assert (cells[:, 0] < placement.columns).all() and (cells[:, 1] < placement.rows).all()
+
+
+#: Three compartments joined by 0.6 m gaps along the top wall: a 0.5 m robot fits through, but
+#: the default grid's rows of cell centres miss the 0.1 m band of each gap its moves need, so
+#: its cells fall apart into three regions; shifted a third of a cell, a row runs through.
+COMPARTMENTS = Room(4.6, 1.92, ((1.5, 0.0, 0.1, 1.32), (3.0, 0.0, 0.1, 1.32)))
+
+
+def _largest_region_share(grid: Grid) -> float:
+    free = ~grid.blocked
+    return largest_region(free)[1] / int(np.count_nonzero(free))
+
+
+def test_a_grid_cut_off_by_narrow_passages_is_shifted_by_default(tmp_path: Path) -> None:
+    path = write_room(tmp_path, COMPARTMENTS)
+    corner = load_room(path, 0.5, shift_cut_off=False)
+    assert _largest_region_share(corner) < CUT_OFF_SHARE
+    default = load_room(path, 0.5)
+    assert default.frame is not None and corner.frame is not None
+    assert (default.frame.origin_x, default.frame.origin_y) != (
+        corner.frame.origin_x,
+        corner.frame.origin_y,
+    )
+    assert _largest_region_share(default) == 1.0
+    swept = planned_route(default, 0.5).floor_covered()
+    assert swept is not None and swept >= (planned_route(corner, 0.5).floor_covered() or 0)
+
+
+def test_the_sandbox_at_half_a_metre_is_swept_to_its_ceiling_by_default() -> None:
+    """Its default grid falls apart at the pillars; shifted, the route sweeps 98.4%."""
+    path = ros_maps_dir() / "tb3_sandbox.yaml"
+    default = load_room(path, 0.5)
+    assert _largest_region_share(default) > 0.9
+    swept = planned_route(default, 0.5).floor_covered()
+    assert swept is not None and swept >= 0.98
+
+
+def test_a_grid_whose_start_region_holds_most_cells_keeps_its_corner(tmp_path: Path) -> None:
+    path = write_room(tmp_path, FURNISHED)
+    assert load_room(path, 0.5) == load_room(path, 0.5, shift_cut_off=False)
+    assert load_room(path, 0.5).frame == load_room(path, 0.5, shift_cut_off=False).frame
