@@ -18,8 +18,12 @@ its radius from them, so the passes run along it:
    the pass, and back to the cell by a straight line when the region holds
    one, else back along the pass.  Of the pass's two directions, the one of
    less driving is taken.
-5. The backtracks are pulled taut into straight lines where they keep the
-   radius (:mod:`~ccpp_tui.floor.shortcuts`), and spurs reach the slivers the
+5. Each pass is cut to the stretch that sweeps floor no other piece sweeps
+   (:mod:`~ccpp_tui.floor.trim`), and driven on the way between two cells
+   the plan moves between where that drives less (:mod:`~ccpp_tui.floor.joins`).
+6. The backtracks are pulled taut into straight lines where they keep the
+   radius (:mod:`~ccpp_tui.floor.shortcuts`), passes still out and back ride
+   on those lines where that drives less, and spurs reach the slivers the
    whole route still leaves (:mod:`~ccpp_tui.floor.slivers`).
 
 Every piece of an excursion keeps the robot radius from every blocked
@@ -38,6 +42,7 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
+from ccpp_tui.floor.joins import joined_on_shortcuts, joined_passes
 from ccpp_tui.floor.links import Link, RingSamples, link_samples
 from ccpp_tui.floor.model import Floor
 from ccpp_tui.floor.placement import segments_clear
@@ -47,13 +52,16 @@ from ccpp_tui.floor.route import EDGE, EXCURSION_KINDS, LINK, Excursion, Route, 
 from ccpp_tui.floor.shortcuts import backtrack_shortcuts
 from ccpp_tui.floor.slivers import spurs_to_slivers
 from ccpp_tui.floor.sweep import near_marked, swept_by_paths, swept_pixels
+from ccpp_tui.floor.trim import trimmed_passes
 from ccpp_tui.maps.grid import MapFrame
 from ccpp_tui.planner import Plan
 
 #: Marked runs of a ring closer than this many cell sizes become one pass.
 JOIN_GAP = 2.0
-#: A ring whose unmarked part is shorter than this many cell sizes is driven whole.
-WHOLE_RING_GAP = 4.0
+#: A ring whose unmarked part is shorter than this many cell sizes is driven whole: once
+#: round starts anywhere, so it rides on the cell move that passes it closest
+#: (:mod:`~ccpp_tui.floor.joins`), where open passes each need their own.
+WHOLE_RING_GAP = 8.0
 _LINK_CODE = EXCURSION_KINDS.index(LINK)
 _EDGE_CODE = EXCURSION_KINDS.index(EDGE)
 
@@ -123,11 +131,19 @@ def with_edge_passes(
     edges = _excursions(
         passes, links, samples.samples, samples.is_vertex, floor, frame, first_visit
     )
-    excursions += edges
+    homes = floor.from_map(frame.centres(plan.xy[[trip.after for trip in edges]]))
+    others = swept | swept_by_paths(
+        floor, _driven(plan, frame, floor, excursions), settings.tool_width / 2
+    )
+    edges = trimmed_passes(edges, homes, others, floor, settings.tool_width, frame.cell_size)
     kept = np.zeros(len(plan.xy), dtype=bool)
-    kept[[excursion.after for excursion in excursions]] = True
+    kept[[excursion.after for excursion in excursions + edges]] = True
     kept[first_visit[first_visit >= 0]] = True
-    excursions += backtrack_shortcuts(plan, frame, floor, kept)
+    edges, kept = joined_passes(edges, plan, frame, floor, kept)
+    edges, shortcuts = joined_on_shortcuts(
+        edges, backtrack_shortcuts(plan, frame, floor, kept), plan, frame, floor
+    )
+    excursions += edges + shortcuts
     driven = Route(plan, frame, _in_order(excursions)).points()
     strips = floor.passable & ~swept_pixels(floor, floor.from_map(driven), settings.tool_width / 2)
     excursions += spurs_to_slivers(

@@ -99,6 +99,8 @@ def test_edge_passes_sweep_the_strips_the_cells_leave(tmp_path: Path) -> None:
         kinds = {EXCURSION_KINDS[code] for code in excursion.kinds.tolist()}
         if excursion.rejoin is None:
             assert kinds <= {LINK, EDGE, POCKET} and (EDGE in kinds or POCKET in kinds)
+        elif EDGE in kinds:  # a pass driven on the way to the next cell
+            assert kinds == {LINK, EDGE} and excursion.rejoin > excursion.after
         else:  # a backtrack's straight shortcut, on to a later cell
             assert kinds == {LINK} and excursion.rejoin > excursion.after + 1
         # Back on the cell it left (or a shortcut's), the path goes on from there as planned.

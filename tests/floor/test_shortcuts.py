@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ccpp_tui.floor.route import Route
+from ccpp_tui.floor.route import EDGE, EXCURSION_KINDS, Route
 from ccpp_tui.floor.sweep import floor_covered
 from tests.floor.helpers import FURNISHED, load_room, planned_route, write_room
 
@@ -20,7 +20,11 @@ def test_a_backtrack_is_driven_straight_where_a_line_keeps_the_radius(
     route = planned_route(grid, 0.3)
     floor = route.frame.floor
     assert floor is not None
-    shortcuts = [trip for trip in route.excursions if trip.rejoin is not None]
+    edge = EXCURSION_KINDS.index(EDGE)
+    # A pass driven on the way between two cells rejoins too, but sweeps along the edge.
+    shortcuts = [
+        trip for trip in route.excursions if trip.rejoin is not None and edge not in trip.kinds
+    ]
     assert shortcuts
     codes = np.frombuffer(route.plan.codes, dtype=np.uint8)
     for trip in shortcuts:
@@ -28,7 +32,7 @@ def test_a_backtrack_is_driven_straight_where_a_line_keeps_the_radius(
         assert np.all(codes[trip.after + 1 : trip.resumes + 1] >= 2)
     # The same route driving every backtrack cell by cell is longer, and sweeps no more.
     stepwise = Route(
-        route.plan, route.frame, [trip for trip in route.excursions if trip.rejoin is None]
+        route.plan, route.frame, [trip for trip in route.excursions if trip not in shortcuts]
     )
     assert route.length() < stepwise.length()
     covered = floor_covered(floor, floor.from_map(route.points()), 0.3)
