@@ -18,9 +18,8 @@ its radius from them, so the passes run along it:
    the pass, and back to the cell by a straight line when the region holds
    one, else back along the pass.  Of the pass's two directions, the one of
    less driving is taken.
-5. Each pass is cut to the stretch that sweeps floor no other piece sweeps
-   (:mod:`~ccpp_tui.floor.trim`), and driven on the way between two cells
-   the plan moves between where that drives less (:mod:`~ccpp_tui.floor.joins`).
+5. Each pass is driven on the way between two cells the plan moves between
+   where that drives less (:mod:`~ccpp_tui.floor.joins`).
 6. The backtracks are pulled taut into straight lines where they keep the
    radius (:mod:`~ccpp_tui.floor.shortcuts`), passes still out and back ride
    on those lines where that drives less, and spurs reach the slivers the
@@ -52,7 +51,6 @@ from ccpp_tui.floor.route import EDGE, EXCURSION_KINDS, LINK, Excursion, Route, 
 from ccpp_tui.floor.shortcuts import backtrack_shortcuts
 from ccpp_tui.floor.slivers import spurs_to_slivers
 from ccpp_tui.floor.sweep import near_marked, swept_by_paths, swept_pixels
-from ccpp_tui.floor.trim import trimmed_passes
 from ccpp_tui.maps.grid import MapFrame
 from ccpp_tui.planner import Plan
 
@@ -131,11 +129,6 @@ def with_edge_passes(
     edges = _excursions(
         passes, links, samples.samples, samples.is_vertex, floor, frame, first_visit
     )
-    homes = floor.from_map(frame.centres(plan.xy[[trip.after for trip in edges]]))
-    others = swept | swept_by_paths(
-        floor, _driven(plan, frame, floor, excursions), settings.tool_width / 2
-    )
-    edges = trimmed_passes(edges, homes, others, floor, settings.tool_width, frame.cell_size)
     kept = np.zeros(len(plan.xy), dtype=bool)
     kept[[excursion.after for excursion in excursions + edges]] = True
     kept[first_visit[first_visit >= 0]] = True

@@ -20,8 +20,10 @@ pass left out and back may then ride on a backtrack's shortcut the same way
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
+import shapely
 
 from ccpp_tui.floor.model import Floor
 from ccpp_tui.floor.placement import segments_clear
@@ -37,8 +39,6 @@ _BACKTRACK = 2
 NEAR = 2.0
 #: The cheapest detours tried, in order, until both lines of one keep the radius.
 TRIES = 24
-#: Leg-by-way distances computed at a time.
-_BLOCK = 1 << 18
 
 
 def joined_passes(
@@ -51,18 +51,13 @@ def joined_passes(
     if len(codes) < 2:
         return passes, kept
     centres = floor.from_map(frame.centres(plan.xy))
-    # Move ``p`` runs from position p to p + 1.
-    free = codes[1:] < _BACKTRACK
+    # Move ``p`` runs from position p to p + 1; a move next to a carrying one carries none.
+    moves = np.flatnonzero(codes[1:] < _BACKTRACK)
+    carried = _carried(passes, moves, moves + 1, centres, floor, frame.cell_size, 1)
     joined = list(passes)
-    for number, trip in enumerate(passes):
-        moves = np.flatnonzero(free)
-        found = _join(trip, centres[moves], centres[moves + 1], centres, floor, frame.cell_size)
-        if found is None:
-            continue
-        which, excursion = found
-        move = int(moves[which])
+    for number, (leg, excursion) in carried.items():
+        move = int(moves[leg])
         joined[number] = Excursion(move, excursion.xy, excursion.kinds, rejoin=move + 1)
-        free[max(0, move - 1) : move + 2] = False
         kept[move : move + 2] = True
     return joined, kept
 
@@ -77,104 +72,123 @@ def joined_on_shortcuts(
     """The ``passes`` still driven out and back, each driven instead on the way along one of
     the ``shortcuts`` where that drives less (the shortcut then dropped)."""
     centres = floor.from_map(frame.centres(plan.xy))
-    free = [which for which, shortcut in enumerate(shortcuts) if shortcut.rejoin is not None]
+    hops = [which for which, shortcut in enumerate(shortcuts) if shortcut.rejoin is not None]
+    starts = np.array([shortcuts[which].after for which in hops], dtype=np.intp)
+    stops = np.array([shortcuts[which].resumes for which in hops], dtype=np.intp)
+    carried = _carried(passes, starts, stops, centres, floor, frame.cell_size, 0)
     joined = list(passes)
     dropped = set()
-    for number, trip in enumerate(passes):
-        if not free:
-            break
-        starts = np.array([shortcuts[which].after for which in free])
-        stops = np.array([shortcuts[which].resumes for which in free])
-        found = _join(trip, centres[starts], centres[stops], centres, floor, frame.cell_size)
-        if found is None:
-            continue
-        index, excursion = found
-        which = free.pop(index)
-        hop = shortcuts[which]
+    for number, (leg, excursion) in carried.items():
+        hop = shortcuts[hops[leg]]
         joined[number] = Excursion(hop.after, excursion.xy, excursion.kinds, rejoin=hop.rejoin)
-        dropped.add(which)
+        dropped.add(hops[leg])
     left = [hop for which, hop in enumerate(shortcuts) if which not in dropped]
     return joined, left
 
 
-def _join(
-    trip: Excursion,
-    here: np.ndarray,
-    there: np.ndarray,
+def _carried(
+    passes: list[Excursion],
+    starts: np.ndarray,
+    stops: np.ndarray,
     centres: np.ndarray,
     floor: Floor,
     cell: float,
-) -> tuple[int, Excursion] | None:
-    """The leg (of those from ``here[k]`` to ``there[k]``, floor metres) that carries the pass
-    ``trip`` for the least detour, and the pass driven along it (from ``here[k]``, its poses
-    ending on ``there[k]``); ``None`` when none clear drives less than the pass out and back."""
-    if trip.rejoin is not None or len(here) == 0:
-        return None
-    edges = np.flatnonzero(trip.kinds == _EDGE_CODE)
-    if len(edges) < 2:
-        return None
-    # From the link's end (the pass's first pose, reached by the link) to its last pose.
-    edge = floor.from_map(trip.xy[max(0, edges[0] - 1) : edges[-1] + 1])
-    old = _length(np.concatenate((centres[[trip.after]], floor.from_map(trip.xy))))
-    found = _best_join(edge, here, there, floor, cell, old)
-    if found is None:
-        return None
-    leg, drive = found
-    kinds = np.full(len(drive) + 2, _EDGE_CODE, dtype=np.uint8)
-    kinds[0] = kinds[1] = kinds[-1] = _LINK_CODE  # reached by the lines from and to the cells
-    points, kinds = densified(np.concatenate((here[[leg]], drive, there[[leg]])), kinds, cell)
-    return leg, Excursion(trip.after, floor.to_map(points[1:]), kinds[1:])
+    spread: int,
+) -> dict[int, tuple[int, Excursion]]:
+    """Which leg (from position ``starts[k]`` to ``stops[k]``) carries which pass still driven
+    out and back, and the pass driven along it: each pass, in order, on its cheapest clear
+    leg not taken (a leg taken takes the ``spread`` legs on either side too).  The lines of
+    every pass's candidates are tested for the robot radius at once."""
+    if len(starts) == 0:
+        return {}
+    here, there = centres[starts], centres[stops]
+    tree = shapely.STRtree(np.asarray(shapely.points(here)))
+    options = [
+        _options(trip, here, there, tree, centres, floor, cell) if trip.rejoin is None else None
+        for trip in passes
+    ]
+    found = [option for option in options if option is not None]
+    if not found:
+        return {}
+    legs = np.concatenate([option.legs for option in found])
+    entries = np.concatenate([option.entries for option in found])
+    exits = np.concatenate([option.exits for option in found])
+    clear = segments_clear(floor, here[legs], entries, floor.robot_radius)
+    clear &= segments_clear(floor, exits, there[legs], floor.robot_radius)
+    taken = np.zeros(len(starts), dtype=bool)
+    carried = {}
+    offset = 0
+    for number, option in enumerate(options):
+        if option is None:
+            continue
+        count = len(option.legs)
+        for slot in np.flatnonzero(clear[offset : offset + count]).tolist():
+            leg = int(option.legs[slot])
+            if taken[leg]:
+                continue
+            taken[max(0, leg - spread) : leg + spread + 1] = True
+            drive = option.drive_of(int(option.ways[slot]))
+            kinds = np.full(len(drive) + 2, _EDGE_CODE, dtype=np.uint8)
+            kinds[0] = kinds[1] = kinds[-1] = _LINK_CODE  # reached by the lines to and from
+            points, kinds = densified(
+                np.concatenate((here[[leg]], drive, there[[leg]])), kinds, cell
+            )
+            trip = passes[number]
+            carried[number] = (leg, Excursion(trip.after, floor.to_map(points[1:]), kinds[1:]))
+            break
+        offset += count
+    return carried
+
+
+@dataclass(frozen=True)
+class _Options:
+    """A pass's cheapest legs and ways, cheapest first: the leg, the way, where the way
+    enters and leaves the pass, and the poses of a way."""
+
+    legs: np.ndarray
+    ways: np.ndarray
+    entries: np.ndarray
+    exits: np.ndarray
+    drive_of: Callable[[int], np.ndarray]
 
 
 def _length(points: np.ndarray) -> float:
     return float(np.hypot(*np.diff(points, axis=0).T).sum()) if len(points) > 1 else 0.0
 
 
-def _best_join(
-    edge: np.ndarray,
+def _options(
+    trip: Excursion,
     here: np.ndarray,
     there: np.ndarray,
+    tree: shapely.STRtree,
+    centres: np.ndarray,
     floor: Floor,
     cell: float,
-    old: float,
-) -> tuple[int, np.ndarray] | None:
-    """The leg and the pass's poses (rotated, or reversed) of the least drive, if any clear
-    one drives less than ``old`` metres; ``None`` else."""
-    low, high = edge.min(axis=0) - NEAR * cell, edge.max(axis=0) + NEAR * cell
-    near = np.all((here >= low) & (here <= high), axis=1)
-    near &= np.all((there >= low) & (there <= high), axis=1)
-    legs = np.flatnonzero(near)
-    if len(legs) == 0:
+) -> _Options | None:
+    """The :data:`TRIES` cheapest ways to drive the pass on a leg from ``here[k]`` to
+    ``there[k]`` that enter it near the leg's start and leave it near its end and drive less
+    than the pass out and back and the leg (``tree`` holds the legs' starts); ``None`` when
+    there are none."""
+    edges = np.flatnonzero(trip.kinds == _EDGE_CODE)
+    if len(edges) < 2:
         return None
-    start, stop = here[legs], there[legs]
-    step = np.hypot(*(stop - start).T)
+    # From the link's end (the pass's first pose, reached by the link) to its last pose.
+    edge = floor.from_map(trip.xy[max(0, edges[0] - 1) : edges[-1] + 1])
+    old = _length(np.concatenate((centres[[trip.after]], floor.from_map(trip.xy))))
     entries, exits, runs, drive_of = _ways_through(edge)
-    # The drive beyond the move's, leg by way, in blocks of legs (a long ring has many ways).
-    block = max(1, _BLOCK // len(runs))
-    found_rows, found_columns, found_extra = [], [], []
-    for first in range(0, len(legs), block):
-        part = slice(first, first + block)
-        out = np.hypot(*(start[part, None] - entries[None]).transpose(2, 0, 1))
-        on = np.hypot(*(stop[part, None] - exits[None]).transpose(2, 0, 1))
-        extra = out + on + runs[None] - step[part, None]
-        order = np.argsort(extra, axis=None, kind="stable")[:TRIES]
-        rows, columns = np.unravel_index(order, extra.shape)
-        found_rows.append(rows + first)
-        found_columns.append(columns)
-        found_extra.append(extra[rows, columns])
-    costs = np.concatenate(found_extra)
+    reach = NEAR * cell
+    way_of, leg_of = tree.query(np.asarray(shapely.points(entries)), "dwithin", distance=reach)
+    out = np.hypot(*(here[leg_of] - entries[way_of]).T)
+    on = np.hypot(*(there[leg_of] - exits[way_of]).T)
+    step = np.hypot(*(there[leg_of] - here[leg_of]).T)
+    costs = out + on + runs[way_of] - step
+    near = (on <= reach) & (costs < old - 1e-9)
+    leg_of, way_of, costs = leg_of[near], way_of[near], costs[near]
+    if len(costs) == 0:
+        return None
     order = np.argsort(costs, kind="stable")[:TRIES]
-    rows, columns = np.concatenate(found_rows)[order], np.concatenate(found_columns)[order]
-    cheaper = costs[order] < old - 1e-9
-    rows, columns = rows[cheaper], columns[cheaper]
-    if len(rows) == 0:
-        return None
-    clear = segments_clear(floor, start[rows], entries[columns], floor.robot_radius)
-    clear &= segments_clear(floor, exits[columns], stop[rows], floor.robot_radius)
-    if not clear.any():
-        return None
-    pick = int(np.flatnonzero(clear)[0])
-    return int(legs[rows[pick]]), drive_of(int(columns[pick]))
+    legs, ways = leg_of[order], way_of[order]
+    return _Options(legs, ways, entries[ways], exits[ways], drive_of)
 
 
 def _ways_through(
