@@ -54,6 +54,29 @@ def grid_units(frame: MapFrame, points: np.ndarray) -> np.ndarray:
     return units
 
 
+def nearest_visited(
+    floor: Floor, frame: MapFrame, visited: np.ndarray, points: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """For each floor-metre point, the ``LINK_TRIES`` nearest of the cells of ``visited`` at
+    most ``LINK_REACH`` cells each way round its cell, nearest first: their ``(n, k)``
+    columns and rows, and the distance in cells from the point to each one's centre
+    (``inf`` where fewer are visited)."""
+    height, width = visited.shape
+    grid = grid_units(frame, floor.to_map(points))
+    base = np.floor(grid).astype(np.intp)
+    offsets = np.arange(-LINK_REACH, LINK_REACH + 1)
+    ox, oy = (a.ravel() for a in np.meshgrid(offsets, offsets))
+    cx = base[:, 0:1] + ox[None, :]
+    cy = base[:, 1:2] + oy[None, :]
+    inside = (cx >= 0) & (cx < width) & (cy >= 0) & (cy < height)
+    ok = inside & visited[np.clip(cy, 0, height - 1), np.clip(cx, 0, width - 1)]
+    gap = np.where(ok, np.hypot(cx + 0.5 - grid[:, 0:1], cy + 0.5 - grid[:, 1:2]), np.inf)
+    # The nearest few: lines to farther cells are rarely needed.
+    nearest = np.argsort(gap, axis=1)[:, :LINK_TRIES]
+    rows = np.arange(len(points))[:, None]
+    return cx[rows, nearest], cy[rows, nearest], gap[rows, nearest]
+
+
 def link_samples(
     samples: np.ndarray, floor: Floor, frame: MapFrame, visited: np.ndarray, cell: float
 ) -> Link:
@@ -62,21 +85,10 @@ def link_samples(
     count = len(samples)
     stride = max(1, round(cell / floor.resolution))
     tried = np.arange(0, count, stride)
-    grid = grid_units(frame, floor.to_map(samples[tried]))
-    base = np.floor(grid).astype(np.intp)
-    height, width = visited.shape
-    offsets = np.arange(-LINK_REACH, LINK_REACH + 1)
-    ox, oy = (a.ravel() for a in np.meshgrid(offsets, offsets))
-    cx = base[:, 0:1] + ox[None, :]
-    cy = base[:, 1:2] + oy[None, :]
-    inside = (cx >= 0) & (cx < width) & (cy >= 0) & (cy < height)
-    ok = inside & visited[np.clip(cy, 0, height - 1), np.clip(cx, 0, width - 1)]
-    # The nearest few candidates of each sample: lines to farther cells are rarely needed.
-    gap = np.hypot(cx + 0.5 - grid[:, 0:1], cy + 0.5 - grid[:, 1:2])
-    gap = np.where(ok, gap, np.inf)
-    nearest = np.argsort(gap, axis=1)[:, :LINK_TRIES]
-    sample_of = np.repeat(np.arange(len(tried)), nearest.shape[1])
-    slot = nearest.ravel()
+    width = visited.shape[1]
+    cx, cy, gap = nearest_visited(floor, frame, visited, samples[tried])
+    sample_of = np.repeat(np.arange(len(tried)), gap.shape[1])
+    slot = np.tile(np.arange(gap.shape[1]), len(tried))
     keep = np.isfinite(gap[sample_of, slot])
     sample_of, slot = sample_of[keep], slot[keep]
     cells = np.column_stack((cx[sample_of, slot], cy[sample_of, slot]))

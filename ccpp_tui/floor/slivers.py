@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
-from ccpp_tui.floor.links import LINK_REACH, LINK_TRIES, grid_units
+from ccpp_tui.floor.links import LINK_REACH, grid_units, nearest_visited
 from ccpp_tui.floor.model import Floor
 from ccpp_tui.floor.placement import segments_clear
 from ccpp_tui.floor.region import beyond_radius
@@ -142,20 +142,9 @@ def _candidates(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """For each pixel, the spurs from the visited cells round it whose line is clear: the
     ``(n, k, 2)`` cell centres, ``(n, k)`` flat cell indices (-1: none) and ``(n, k, 2)`` tips."""
-    height, width = visited.shape
-    grid = grid_units(frame, floor.to_map(nearest))
-    base = np.floor(grid).astype(np.intp)
-    offsets = np.arange(-LINK_REACH, LINK_REACH + 1)
-    ox, oy = (a.ravel() for a in np.meshgrid(offsets, offsets))
-    cx = base[:, 0:1] + ox[None, :]
-    cy = base[:, 1:2] + oy[None, :]
-    inside = (cx >= 0) & (cx < width) & (cy >= 0) & (cy < height)
-    ok = inside & visited[np.clip(cy, 0, height - 1), np.clip(cx, 0, width - 1)]
-    distance = np.where(ok, np.hypot(cx + 0.5 - grid[:, 0:1], cy + 0.5 - grid[:, 1:2]), np.inf)
-    nearest_slots = np.argsort(distance, axis=1)[:, :LINK_TRIES]
-    rows = np.arange(len(pixels))[:, None]
-    cx, cy = cx[rows, nearest_slots], cy[rows, nearest_slots]
-    found = np.isfinite(distance[rows, nearest_slots])
+    width = visited.shape[1]
+    cx, cy, distance = nearest_visited(floor, frame, visited, nearest)
+    found = np.isfinite(distance)
     flat = np.where(found, cy * width + cx, -1)
     centres = floor.from_map(frame.centres(np.column_stack((cx.ravel(), cy.ravel()))))
     homes = centres.reshape(len(pixels), -1, 2)
