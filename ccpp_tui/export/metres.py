@@ -123,7 +123,13 @@ def pose_blocks(
                 yield frame.centres(plan.xy[start:stop]), yaws[codes], names, codes
         else:
             yaw = excursion_yaws(piece, route.cell_centre(piece.after))
-            yield piece.xy, yaw, excursion_names[piece.kinds].tolist(), None
+            names = excursion_names[piece.kinds].tolist()
+            if piece.rejoin is not None:
+                # Its last pose is the centre of the cell it rejoins the path on: that cell's
+                # pose, named by the plan's move onto it (a pass driven between two cells
+                # ends on a new, greedy cell).
+                names[-1] = _KIND_NAMES[kinds[piece.rejoin]]
+            yield piece.xy, yaw, names, None
 
 
 def iter_waypoints_csv(plan: Plan, frame: MapFrame, excursions: Excursions = ()) -> Iterator[str]:

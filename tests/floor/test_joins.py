@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ccpp_tui.export.metres import format_waypoints_csv
 from ccpp_tui.floor.route import EDGE, EXCURSION_KINDS, LINK
 from ccpp_tui.floor.sweep import touched_pixels
 from tests.floor.helpers import Room, load_room, planned_route, write_room
@@ -43,3 +44,16 @@ def test_the_sandbox_path_at_0_3_m_is_at_most_0_85_times_the_polygon_planners() 
     floor = route.frame.floor
     assert floor is not None
     assert not touched_pixels(floor, floor.from_map(route.points()), floor.robot_radius).any()
+
+
+def test_the_waypoints_name_each_cell_a_pass_rejoins_on_by_its_move(tmp_path: Path) -> None:
+    """A pass driven between two cells ends on the next cell's centre: that pose is the
+    cell's (``greedy``), not the pass's link, so every cell pose the plan has is written."""
+    grid = load_room(write_room(tmp_path, PILLARS), 0.3)
+    route = planned_route(grid, 0.3)
+    assert route.frame.floor is not None
+    rows = format_waypoints_csv(route.plan, route.frame, route.excursions).splitlines()[1:]
+    names = [row.rsplit(",", 1)[1] for row in rows]
+    kinds = [kind.value for kind in route.plan.kinds]
+    assert names.count("greedy") == kinds.count("greedy")
+    assert names.count("start") == 1
