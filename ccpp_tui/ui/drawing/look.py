@@ -65,6 +65,12 @@ def team_of(robot: int) -> int:
     return (robot - 1) % TEAMS + 1
 
 
+def robot_marker_class(robot: int) -> str:
+    """The map view's component class of robot number ``robot``'s marker (its full colour),
+    for widgets that show the robot beside the map in the same colour."""
+    return f"map-view--team-{team_of(robot)}-robot"
+
+
 _ARROWS = {NORTH: "↑", SOUTH: "↓", EAST: "→", WEST: "←"}
 _DOUBLE_ARROWS = {NORTH: "⇑", SOUTH: "⇓", EAST: "⇒", WEST: "⇐"}
 # ► and ◄ rather than ▶ and ◀, which some terminals draw as wide emoji.

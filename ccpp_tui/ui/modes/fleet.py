@@ -19,7 +19,7 @@ from pathlib import Path
 from ccpp_tui.fleet.compare import compare_fleets
 from ccpp_tui.planner.compare import Comparison
 from ccpp_tui.planner.registry import planner_names
-from ccpp_tui.ui.drawing.look import Layer, team_of
+from ccpp_tui.ui.drawing.look import Layer, robot_marker_class
 from ccpp_tui.ui.fleet_session import FleetSession
 from ccpp_tui.ui.modes.base import ModeScreen
 from ccpp_tui.ui.planning import PlanKey, Playback
@@ -124,7 +124,7 @@ class FleetMode(ModeScreen):
         assert fleet is not None
         plan = fleet.fleet
         styles = [
-            self.view.get_component_rich_style(f"map-view--team-{team_of(robot.number)}-robot")
+            self.view.get_component_rich_style(robot_marker_class(robot.number))
             for robot in plan.robots
         ]
         return FleetState(

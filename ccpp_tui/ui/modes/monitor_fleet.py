@@ -38,7 +38,7 @@ from ccpp_tui.robot.link import LinkOptions, LinkState
 from ccpp_tui.robot.protocol import Rerouted, log_line, visible
 from ccpp_tui.robot.recording import RecordingError
 from ccpp_tui.robot.sources import DEFAULT_BAUD, ExecSpec, SerialSpec, SourceSpec
-from ccpp_tui.ui.drawing.look import Layer, team_of
+from ccpp_tui.ui.drawing.look import Layer, robot_marker_class
 from ccpp_tui.ui.messages import MonitorNotice, RunWanted
 from ccpp_tui.ui.modes.monitor_stats import clock
 from ccpp_tui.ui.screens.connect import COMMAND_PREFIX
@@ -374,6 +374,6 @@ class FleetMonitoring(Widget):
         view = self.view
 
         def colour(number: int) -> Style:
-            return view.get_component_rich_style(f"map-view--team-{team_of(number)}-robot")
+            return view.get_component_rich_style(robot_marker_class(number))
 
         stats.update(fleet_rows(shot, shot.summary["makespan_s"], colour), layout=False)
