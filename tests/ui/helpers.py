@@ -5,12 +5,14 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from rich.console import Console
 from textual import on
 from textual.app import App, ComposeResult
 from textual.message import Message
+from textual.notifications import Notification, SeverityLevel
 from textual.pilot import Pilot
 from textual.widgets import Static
 
@@ -74,6 +76,30 @@ def panel_text(panel: Static) -> str:
     console = Console(width=80, record=True, file=open("/dev/null", "w"))  # noqa: SIM115
     console.print(panel.content)
     return console.export_text()
+
+
+def told(app: App[Any]) -> list[Notification]:
+    """Every notification ``app`` shows from now on, kept past its timeout.
+
+    The app's own list drops a notification once its timeout has run out,
+    which on a loaded machine can happen before a test gets to look.
+    """
+    shown: list[Notification] = []
+    show = app.notify
+
+    def recording(
+        message: str,
+        *,
+        title: str = "",
+        severity: SeverityLevel = "information",
+        timeout: float | None = None,
+        markup: bool = True,
+    ) -> None:
+        shown.append(Notification(message, title, severity, timeout or 0.0, markup=markup))
+        show(message, title=title, severity=severity, timeout=timeout, markup=markup)
+
+    app.notify = recording  # type: ignore[method-assign]
+    return shown
 
 
 async def settle(pilot: Pilot) -> None:

@@ -24,6 +24,7 @@ from tests.ui.helpers import (
     screen_of,
     settle,
     status_text,
+    told,
     until,
     view_of,
 )
@@ -152,7 +153,9 @@ async def test_escape_during_end_leaves_one_slice_of_work_and_shows_exactly_that
 
 
 async def test_a_failing_job_is_a_notification_and_the_app_lives_on() -> None:
-    async with app_on(Grid.blank(5, 5)).run_test(size=SIZE) as pilot:
+    app = app_on(Grid.blank(5, 5))
+    shown = told(app)
+    async with app.run_test(size=SIZE) as pilot:
         screen = screen_of(pilot)
 
         def broken(cancelled: object) -> int:
@@ -161,7 +164,7 @@ async def test_a_failing_job_is_a_notification_and_the_app_lives_on() -> None:
         screen.run_job("Checking the disk", broken, lambda result, cancelled: None)
         await settle(pilot)
         assert pilot.app.is_running and screen.job is None
-        messages = [n.message for n in pilot.app._notifications]
+        messages = [n.message for n in shown]
         assert any("Checking the disk failed: disk on fire" in m for m in messages)
 
 

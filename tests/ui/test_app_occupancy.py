@@ -18,7 +18,15 @@ from ccpp_tui.maps.occupancy import ImportSettings
 from ccpp_tui.ui.app import CcppApp
 from ccpp_tui.ui.widgets.side_panel import PlanPanel
 from tests.maps.helpers import write_map_yaml, write_pgm
-from tests.ui.helpers import SIZE, enter_plan_mode, panel_text, screen_of, status_text, until
+from tests.ui.helpers import (
+    SIZE,
+    enter_plan_mode,
+    panel_text,
+    screen_of,
+    status_text,
+    told,
+    until,
+)
 
 
 def imported(tmp_path: Path) -> tuple[Path, MapDocument]:
@@ -34,6 +42,7 @@ async def test_an_imported_map_saves_as_text_and_never_over_the_yaml(tmp_path: P
     before = yaml_path.read_bytes(), (tmp_path / "lab.pgm").read_bytes()
     assert document.path is None and document.name == "lab.yaml (imported)"
     app = CcppApp(document)
+    shown = told(app)
     async with app.run_test(size=SIZE) as pilot:
         assert "lab.yaml (imported)" in app.title
         await pilot.press("ctrl+s")  # no file of its own yet: asks, suggesting lab.txt
@@ -49,7 +58,7 @@ async def test_an_imported_map_saves_as_text_and_never_over_the_yaml(tmp_path: P
         await pilot.press("enter")
         await pilot.pause()
         assert "Saved" in status_text(pilot)
-        assert any("keep no metric frame" in str(n.message) for n in pilot.app._notifications)
+        assert any("keep no metric frame" in str(n.message) for n in shown)
     saved = load_map(tmp_path / "lab.txt")
     assert saved == document.grid and saved.frame is None
 

@@ -22,6 +22,7 @@ from tests.ui.helpers import (
     screen_of,
     settle,
     status_text,
+    told,
     until,
     view_of,
 )
@@ -83,13 +84,15 @@ async def test_switching_modes_shows_the_new_modes_hint() -> None:
 
 
 async def test_monitor_mode_writes_on_the_status_line_too() -> None:
-    async with app_on(MAPS_DIR / "paper-fig11.txt").run_test(size=SIZE) as pilot:
+    app = app_on(MAPS_DIR / "paper-fig11.txt")
+    shown = told(app)
+    async with app.run_test(size=SIZE) as pilot:
         await pilot.press("f4")
         await settle(pilot)
         await pilot.press("f")  # follow the robot, or not
         await pilot.pause()
         assert status_text(pilot) == "Not following the robot"
-        assert not pilot.app._notifications  # no toast for it
+        assert not shown  # no toast for it
 
 
 async def test_the_palette_finds_commands_by_the_words_people_type() -> None:

@@ -14,7 +14,7 @@ from ccpp_tui.ui.modes.monitor_stats import Activity
 from ccpp_tui.ui.screens.confirm import ConfirmDialog
 from ccpp_tui.ui.widgets.key_bar import KeyBar
 from tests.helpers import MAPS_DIR
-from tests.ui.helpers import drawn, panel_text, status_text, until
+from tests.ui.helpers import drawn, panel_text, status_text, told, until
 
 
 def simulated_room(*options: str) -> ExecSpec:
@@ -37,6 +37,7 @@ def stats_of(app: CcppApp) -> str:
 async def test_the_panel_names_the_plan_it_checks_and_warns_when_most_is_off_it() -> None:
     # The last planner chosen was drive; the robot follows ccost's plan.
     app = app_watching(simulated_room("--rate 0"), planner="drive")
+    shown = told(app)
     panel = app.map_screen.monitor_panel
     async with app.run_test(size=(80, 24)) as pilot:
         await until(pilot, lambda: drawn(panel, lambda state: state.done))
@@ -45,18 +46,19 @@ async def test_the_panel_names_the_plan_it_checks_and_warns_when_most_is_off_it(
         await until(pilot, lambda: "most!" in stats_of(app))
         stats = stats_of(app)
         assert "drive NSEW" in stats and f"from      {state.plan.start}" in stats
-        said = " ".join(str(notification.message) for notification in app._notifications)
+        said = " ".join(str(notification.message) for notification in shown)
         assert "Most cells are off the plan (drive NSEW from" in said
         assert "Pick it in Plan mode (F3, then d), then n here plans anew" in said
 
 
 async def test_a_robot_on_the_plan_raises_no_warning() -> None:
     app = app_watching(simulated_room("--rate 0"))
+    shown = told(app)
     panel = app.map_screen.monitor_panel
     async with app.run_test(size=(80, 24)) as pilot:
         await until(pilot, lambda: drawn(panel, lambda state: state.done))
         await until(pilot, lambda: "done" in stats_of(app))
-        assert "most!" not in stats_of(app) and not app._notifications
+        assert "most!" not in stats_of(app) and not shown
         assert "ccost NSEW" in stats_of(app)
 
 

@@ -24,7 +24,7 @@ from ccpp_tui.ui.screens.connect import ConnectDialog
 from ccpp_tui.ui.widgets.map_view import Layer
 from tests.helpers import MAPS_DIR
 from tests.robot.helpers import FakeArduino, fill_the_disk_under, plan_lines
-from tests.ui.helpers import MONITOR_SIZE, Host, drawn, status_text, until
+from tests.ui.helpers import MONITOR_SIZE, Host, drawn, status_text, told, until
 
 
 def simulator(map_name: str = "room.txt", *options: str) -> ExecSpec:
@@ -329,6 +329,7 @@ async def test_monitor_mode_says_how_many_cells_the_obstacles_found_cut_off(
 async def test_monitor_mode_says_a_stuck_bumper_is_a_sensor_fault() -> None:
     robot = simulator("room.txt", "--stream --rate 0 --stuck-at 30")
     app = CcppApp(MapDocument.open(MAPS_DIR / "room.txt"), link=LinkOptions(robot), mode="monitor")
+    shown = told(app)
     panel = app.map_screen.monitor_panel
 
     def faults() -> int:
@@ -337,7 +338,7 @@ async def test_monitor_mode_says_a_stuck_bumper_is_a_sensor_fault() -> None:
     async with app.run_test(size=MONITOR_SIZE) as pilot:
         await wait_until(pilot, lambda: faults() == 1 and "sensor fault" in status_text(pilot))
         assert status_text(pilot).startswith("sensor fault: obstacles reported on every side of")
-        assert any("sensor fault" in str(n.message) for n in pilot.app._notifications)
+        assert any("sensor fault" in str(n.message) for n in shown)
         await wait_until(pilot, lambda: "1 sensor" in panel_stats(panel))
         state = panel.state
         assert state is not None and not state.done and state.cut_off == 0
@@ -456,6 +457,7 @@ async def test_a_full_disk_stops_the_recording_not_the_app(
     fill_the_disk_under(recorder)
     panel = MonitorPanel(SerialSpec(str(arduino.path)), grid=grid, plan=plan, recorder=recorder)
     app = Host(panel)
+    shown = told(app)
     async with app.run_test(size=MONITOR_SIZE) as pilot:
         arduino.send(lines[:half])
         await wait_until(pilot, lambda: drawn(panel, lambda state: state.lines == half))
@@ -465,7 +467,7 @@ async def test_a_full_disk_stops_the_recording_not_the_app(
         await pilot.pause()
         assert panel.state is not None and panel.state.coverage == 1.0
         assert panel.status is not None and panel.status.state is LinkState.CONNECTED
-        warnings = [n.message for n in app._notifications if n.severity == "warning"]
+        warnings = [n.message for n in shown if n.severity == "warning"]
         assert len(warnings) == 1 and "no space left on device; the run goes on" in warnings[0]
     assert app.return_code is None
     arduino.unplug()
