@@ -40,7 +40,7 @@ def movingai_dir() -> Path | None:
 def _compiled_kernels() -> None:
     """The planner kernels compiled (or loaded) once, before any test runs a command.
 
-    A fresh checkout's first command compiles them: that costs some 25 s and,
+    A fresh checkout's first command compiles them: that costs some 20 s and,
     while LLVM works, more memory than a run ever takes, so the tests that time
     a command or bound its memory measure the run, not the first compile.  The
     test of the first compile itself uses a cache of its own.

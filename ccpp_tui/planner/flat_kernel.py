@@ -45,10 +45,22 @@ def push(path: np.ndarray, length: int, cell: int) -> np.ndarray:
     """``path`` with ``cell`` at ``length``: the same array, or one twice as long when full."""
     if length == path.size:
         grown = np.empty(2 * path.size, dtype=path.dtype)
-        grown[:length] = path[:length]
+        copy_run(grown, 0, path, 0, length)
         path = grown
     path[length] = cell
     return path
+
+
+@inner_kernel
+def copy_run(target: np.ndarray, at: int, source: np.ndarray, start: int, count: int) -> None:
+    """``target[at : at + count] = source[start : start + count]``, written as a loop.
+
+    A slice assignment between arrays makes numba compile the message of its
+    shape check (number formatting and string joins): some 2.6 s of each
+    process's first compile, for a check the callers' arithmetic makes moot.
+    """
+    for i in range(count):
+        target[at + i] = source[start + i]
 
 
 @inner_kernel

@@ -15,12 +15,17 @@ it yet.  The functions below see the kernels of the modules imported so far:
 import the planners first (``ccpp_tui.planner``, whose registry imports every
 one).  :func:`compile_all` compiles every kernel up front on tiny maps
 when the cache lacks one, and tells its caller first, so the CLI can say so
-and the app can do it in a background worker.
+and the app can do it in a background worker.  numba compiles on one core:
+the kernels that take longest and share least with the rest (the drive
+planner's passes, :func:`warm_up_apart`) compile in a second process at the
+same time, which on two cores takes the first compile from some 50 s to 30 s.
 """
 
 from __future__ import annotations
 
 import os
+import subprocess
+import sys
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any, TypeVar, cast
@@ -35,18 +40,21 @@ if "NUMBA_CACHE_DIR" not in os.environ:
     os.environ["NUMBA_CACHE_DIR"] = str(CACHE_DIR)
 
 import numba  # noqa: E402  (after NUMBA_CACHE_DIR is set)
+from numba.core import types  # noqa: E402
+from numba.core.registry import CPUDispatcher  # noqa: E402
 
 # Another library may have imported numba first; its caches are made per
 # kernel, at decoration, from this setting.
 numba.config.CACHE_DIR = str(CACHE_DIR)  # type: ignore[attr-defined]
 
 #: what a first compile of every kernel takes on a 2-core machine (see docs/benchmarks.md)
-COMPILE_SECONDS_ESTIMATE = 25
+COMPILE_SECONDS_ESTIMATE = 20
 
 Kernel = TypeVar("Kernel", bound=Callable[..., Any])
 
 _KERNELS: list[Any] = []
 _WARM_UPS: list[Callable[[], object]] = []
+_APART_WARM_UPS: list[Callable[[], object]] = []
 
 
 def kernel(function: Kernel) -> Kernel:
@@ -65,7 +73,31 @@ def inner_kernel(function: Kernel) -> Kernel:
     Its machine code is part of theirs (numba caches it inside each caller),
     so its own cache is not needed to load them.
     """
-    return cast(Kernel, numba.njit(cache=True, nogil=True)(function))
+    compiled = _TypedByType(
+        py_func=function, locals={}, targetoptions={"nopython": True, "nogil": True}
+    )
+    compiled.enable_caching()
+    return cast(Kernel, compiled)
+
+
+class _TypedByType(CPUDispatcher):
+    """numba's dispatcher (what ``njit`` makes), but a call from another kernel is typed by its
+    arguments' types alone.
+
+    numba types a constant argument in a call between kernels by its value
+    (``push(path, 1, cell)`` passes ``Literal[int](1)``) and compiles the
+    callee, and every kernel it calls, once more for each such value: 11
+    kernels, the improvement pass's largest among them, compiled two or three
+    times, some 6 s of a 56 s first compile.  Typed as plain ``int64`` or
+    ``bool``, every call site shares one compile.
+    """
+
+    def get_call_template(self, args: Any, kws: Any) -> Any:
+        plain = types.unliteral
+        return super().get_call_template(
+            tuple(plain(arg) for arg in args),  # type: ignore[no-untyped-call]
+            {name: plain(arg) for name, arg in kws.items()},  # type: ignore[no-untyped-call]
+        )
 
 
 def warm_up(run: Callable[[], object]) -> Callable[[], object]:
@@ -92,6 +124,17 @@ def needs_compiling() -> bool:
     return False
 
 
+def warm_up_apart(run: Callable[[], object]) -> Callable[[], object]:
+    """:func:`warm_up` for a plan whose kernels compile in a process of their own.
+
+    For kernels that take long to compile and call few of the others'
+    kernels: :func:`compile_all` runs ``run`` in a second process while this
+    one compiles the rest, then here, where it loads what that process cached.
+    """
+    _APART_WARM_UPS.append(run)
+    return run
+
+
 def compile_all(announce: Callable[[int], None] | None = None) -> bool:
     """Compile every kernel that the cache cannot serve; returns whether that was needed.
 
@@ -103,9 +146,44 @@ def compile_all(announce: Callable[[int], None] | None = None) -> bool:
         return False
     if announce is not None:
         announce(COMPILE_SECONDS_ESTIMATE)
+    apart = _start_apart_warm_ups()
     for run in _WARM_UPS:
         run()
+    if apart is not None:
+        apart.wait()
+    # Loads what the other process cached; compiles here if it failed.
+    run_apart_warm_ups()
     return True
+
+
+def run_apart_warm_ups() -> None:
+    """Run every :func:`warm_up_apart` plan (in the second process of :func:`compile_all`)."""
+    for run in _APART_WARM_UPS:
+        run()
+
+
+#: what the second process of compile_all() runs
+_APART_SCRIPT = (
+    "import ccpp_tui.planner; from ccpp_tui.planner.kernels import run_apart_warm_ups; "
+    "run_apart_warm_ups()"
+)
+
+
+def _start_apart_warm_ups() -> subprocess.Popen[bytes] | None:
+    """The second process of :func:`compile_all`, when there is a second core for it."""
+    if not _APART_WARM_UPS or (os.cpu_count() or 1) < 2:
+        return None
+    try:
+        # Silent: in the app its output would land on the screen.  It shares
+        # this process's cache folder through NUMBA_CACHE_DIR (set above).
+        return subprocess.Popen(
+            [sys.executable, "-c", _APART_SCRIPT],
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
+    except OSError:
+        return None
 
 
 def entry_point(compiled: Kernel, *args: object) -> Kernel:

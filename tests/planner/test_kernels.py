@@ -55,3 +55,29 @@ def test_a_first_run_compiles_once_and_later_processes_load_from_the_cache(
 
     again = run_python(tmp_path, "-m", "ccpp_tui", "plan", room)
     assert COMPILING not in again.stderr
+
+
+# Compiles every kernel in this one process and lists each compiled version.
+SIGNATURES_REPORT = """
+import gc, json
+import ccpp_tui.planner
+from ccpp_tui.planner import kernels
+from numba.core.dispatcher import Dispatcher
+for run in kernels._WARM_UPS + kernels._APART_WARM_UPS:
+    run()
+ours = [d for d in gc.get_objects() if isinstance(d, Dispatcher)
+        and d.py_func.__module__.startswith("ccpp_tui.")]
+print(json.dumps({d.py_func.__module__ + "." + d.__name__: [str(s) for s in d.signatures]
+                  for d in ours}))
+"""
+
+
+def test_each_kernel_compiles_once_whatever_constants_its_callers_pass(tmp_path: Path) -> None:
+    # numba's own dispatcher compiled push(path, 1, cell) apart from
+    # push(path, length, cell), and so for ten more kernels.
+    report = json.loads(run_python(tmp_path, "-c", SIGNATURES_REPORT).stdout)
+    assert "ccpp_tui.planner.flat_kernel.push" in report
+    assert "ccpp_tui.planner.drive.improve_kernel._improve_round" in report
+    twice = {name: signatures for name, signatures in report.items() if len(signatures) > 1}
+    assert not twice
+    assert not [name for name, signatures in report.items() if "Literal" in str(signatures)]

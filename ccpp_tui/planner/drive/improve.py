@@ -6,8 +6,11 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from ccpp_tui.maps.grid import Grid
+from ccpp_tui.planner.drive.costs import path_turns
 from ccpp_tui.planner.drive.improve_kernel import improve_path
 from ccpp_tui.planner.flat import BLOCKED, COVERED, FlatMap
+from ccpp_tui.planner.kernels import warm_up_apart
 from ccpp_tui.planner.metrics import RobotModel
 
 
@@ -38,3 +41,14 @@ def improve(flat: FlatMap, path: Sequence[int] | np.ndarray, robot: RobotModel) 
         robot.turn_seconds,
     )
     return improved
+
+
+@warm_up_apart
+def _compile() -> int:
+    # The pass compiles longest of all and calls no planner's kernels, so a
+    # path made by hand warms it up: a trip and a revisit round a pillar.
+    flat = FlatMap(Grid.from_rows(["....", ".#..", "...."]))
+    cells = [(0, 0), (1, 0), (2, 0), (3, 0), (3, 1), (3, 2)]
+    cells += [(2, 2), (2, 1), (2, 2), (1, 2), (0, 2), (0, 1)]
+    path = np.array([flat.index(cell) for cell in cells], dtype=np.int64)
+    return path_turns(improve(flat, path, RobotModel(turn_seconds=4.0)))

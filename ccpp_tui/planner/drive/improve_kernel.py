@@ -35,7 +35,7 @@ from ccpp_tui.planner.drive.costs import (
     stretch,
 )
 from ccpp_tui.planner.drive.searches import _astar, _route, _within
-from ccpp_tui.planner.flat_kernel import push
+from ccpp_tui.planner.flat_kernel import copy_run, push
 from ccpp_tui.planner.kernels import inner_kernel, kernel
 from ccpp_tui.planner.plan import BACK_ARRIVE, BACK_REVISIT
 from ccpp_tui.planner.stepping import _move_codes
@@ -356,11 +356,9 @@ def _improve_round(
             bridge_length = pool[bridge_at - 1]
         # What the stretch round the trips costs after the move.
         after = np.empty(before - outer + bridge_length + has_tail, dtype=np.int64)
-        after[: before - outer] = path[outer:before]
+        copy_run(after, 0, path, outer, before - outer)
         if has_next:
-            after[before - outer : before - outer + bridge_length] = pool[
-                bridge_at : bridge_at + bridge_length
-            ]
+            copy_run(after, before - outer, pool, bridge_at, bridge_length)
         else:
             after[before - outer] = path[before]
         if has_tail:

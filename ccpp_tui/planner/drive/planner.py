@@ -13,7 +13,6 @@ from functools import partial
 
 import numpy as np
 
-from ccpp_tui.maps.grid import Grid
 from ccpp_tui.planner.boustrophedon import boustrophedon_path
 from ccpp_tui.planner.ccost import CCostPlanner
 from ccpp_tui.planner.drive.costs import path_turns
@@ -21,7 +20,6 @@ from ccpp_tui.planner.drive.improve import improve
 from ccpp_tui.planner.drive.lanes import SWEEPS, lane_sweep
 from ccpp_tui.planner.drive.reverse import REVERSE_ROUNDS, reverse_for_turns
 from ccpp_tui.planner.flat import COVERED, FREE, FlatMap
-from ccpp_tui.planner.kernels import warm_up
 from ccpp_tui.planner.metrics import RobotModel
 from ccpp_tui.planner.stepping import PathPlanner
 from ccpp_tui.planner.wavefront import wavefront_path
@@ -92,11 +90,3 @@ def path_seconds(path: Sequence[int] | np.ndarray, robot: RobotModel) -> float:
     """Seconds ``robot`` takes along ``path`` (flat indices), turns counted as count_turns does."""
     turns = path_turns(np.ascontiguousarray(path, dtype=np.int64))
     return robot.drive_seconds(len(path) - 1, int(turns))
-
-
-@warm_up
-def _compile() -> np.ndarray:
-    # A room with a pillar, for a robot that turns slowly: the improvement
-    # pass finds moves, and the reversal pass stretches to turn round.
-    grid = Grid.from_rows(["......", ".##...", "......", "...#..", "......"])
-    return DrivePlanner(grid, (0, 0), robot=RobotModel(turn_seconds=4.0)).path_xy()

@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ccpp_tui.planner.kernels import inner_kernel, kernel
+from ccpp_tui.maps.grid import Grid
+from ccpp_tui.planner.flat import FlatMap
+from ccpp_tui.planner.kernels import inner_kernel, kernel, warm_up
 
 #: rounds of :func:`reverse_for_turns`; each takes the reversals that do not overlap
 REVERSE_ROUNDS = 2
@@ -108,5 +110,13 @@ def reversed_stretches(cells: np.ndarray, pw: int, size: int) -> tuple[np.ndarra
         if locked[before : end + 2].any():
             continue
         locked[before : end + 2] = True
-        reversed_path[before + 1 : end + 1] = cells[before + 1 : end + 1][::-1]
+        for i in range(before + 1, end + 1):
+            reversed_path[i] = cells[before + 1 + end - i]
     return reversed_path, True
+
+
+@warm_up
+def _compile() -> np.ndarray:
+    flat = FlatMap(Grid.from_rows(["....."]))
+    path = np.array([flat.index((x, 0)) for x in range(5)], dtype=np.int64)
+    return reverse_for_turns(path, flat.pw, flat.size)
