@@ -99,8 +99,10 @@ class CoverageState:
         #: the registry name of the planner that replans after an obstacle
         self.planner = planner
         self.plan = plan
-        #: the path being followed: the plan's, then each replan's remainder
-        self.path: list[Cell] = list(plan.path)
+        self._width = grid.width
+        #: the path being followed, the plan's, then each replan's remainder, as cell
+        #: numbers y * width + x (an array: no Python object per cell of a large map)
+        self.path_numbers = self._numbers(plan.xy)
         #: the latest replanned remainder, from the robot's cell
         self.remaining: Plan | None = None
         shape = grid.blocked.shape
@@ -215,7 +217,7 @@ class CoverageState:
     def _follow(self, cell: Cell) -> bool:
         """Move the plan cursor to ``cell`` if it is next on the path (within the window)."""
         cursor = self._cursor
-        if cursor >= 0 and self.path[cursor] == cell:
+        if cursor >= 0 and self.path_numbers[cursor] == cell[1] * self._width + cell[0]:
             return True  # reported twice
         self.passed[cell[1], cell[0]] = True
         index = self._ahead(cell)
@@ -226,17 +228,23 @@ class CoverageState:
 
     def _ahead(self, cell: Cell) -> int | None:
         """Where ``cell`` is next on the path, within the window; ``None`` if it is not."""
-        path = self.path
-        for index in range(self._cursor + 1, min(len(path), self._cursor + 1 + MATCH_WINDOW)):
-            if path[index] == cell:
-                return index
-        return None
+        number = cell[1] * self._width + cell[0]
+        begin = self._cursor + 1
+        window = self.path_numbers[begin : begin + MATCH_WINDOW]
+        if len(window) and window[0] == number:
+            return begin  # the next cell, as a robot on the plan reports
+        found = np.flatnonzero(window == number)
+        return begin + int(found[0]) if len(found) else None
 
     def _advance(self, index: int) -> None:
         """Move the cursor to ``index``; the cells skipped were driven over unreported."""
-        for x, y in self.path[self._cursor + 1 : index + 1]:
-            self.passed[y, x] = True
+        self.passed.flat[self.path_numbers[self._cursor + 1 : index + 1]] = True
         self._cursor = index
+
+    def _numbers(self, xy: np.ndarray) -> np.ndarray:
+        """Cell numbers y * width + x of the ``(x, y)`` rows of ``xy``."""
+        numbers: np.ndarray = xy[:, 1].astype(np.int64) * self._width + xy[:, 0]
+        return numbers
 
     def _obstacle(self, cell: Cell, change: CoverageChange) -> None:
         x, y = cell
@@ -249,7 +257,8 @@ class CoverageState:
         if index is not None and index > 0:
             # The robot stands on the cell before the obstacle, reported or not.
             self._advance(index - 1)
-            here = self.path[index - 1]
+            y, x = divmod(int(self.path_numbers[index - 1]), self._width)
+            here = (x, y)
             if here != self.robot:
                 if self.robot is not None:
                     change.cells.add(self.robot)
@@ -314,7 +323,7 @@ class CoverageState:
         self.cut_off += int(np.count_nonzero(before & ~self.planned & ~grid.blocked))
         self.planned_count = int(np.count_nonzero(self.planned))
         self.reached = int(np.count_nonzero(self.planned & self.reported))
-        self.path = list(plan.path)
+        self.path_numbers = self._numbers(plan.xy)
         self._cursor = 0
         self.remaining = plan
         self.replans += 1

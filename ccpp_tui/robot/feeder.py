@@ -249,9 +249,10 @@ class StreamFeeder:
         self.version = 1
         self.phase = Phase.LISTENING
         self.capacity = 0
-        # The route being fed: its cells, route[0] being where the robot was at step route_base.
+        # The route being fed: its cells as (x, y) rows (no Python object per cell of a
+        # large map), route[0] being where the robot was at step route_base.
         self.route_id = 0
-        self._route: list[Cell] = list(plan.path)
+        self._route: np.ndarray = plan.xy
         self._moves = headings(plan.xy)
         self._route_base = 0
         self._route_closed = False  # the robot has the route's last window
@@ -547,7 +548,7 @@ class StreamFeeder:
         if not self._started:
             self._started = True
             self._start_route(self._route, self._moves, 0, t)
-            start = self._route[0]
+            start = self._robot_cell
             return [(f"placed on {start}", Drove((start,)))]
         if self._route_cell(self.robot_step) is None:
             self._plan_later(self._robot_cell, "resumed after a cold boot", None)
@@ -650,7 +651,15 @@ class StreamFeeder:
 
     def _route_cell(self, step: int) -> Cell | None:
         offset = step - self._route_base
-        return self._route[offset] if 0 <= offset < len(self._route) else None
+        return self._route_at(offset) if 0 <= offset < len(self._route) else None
+
+    def _route_at(self, offset: int) -> Cell:
+        x, y = self._route[offset].tolist()
+        return (x, y)
+
+    def _route_cells(self, start: int, stop: int | None = None) -> tuple[Cell, ...]:
+        """The route's cells ``start`` to ``stop`` (a slice's bounds), as tuples."""
+        return tuple((x, y) for x, y in self._route[start:stop].tolist())
 
     def _drove(self, step: int) -> _Found:
         """The robot has driven ``step`` moves: the route's cells up to there are covered."""
@@ -660,7 +669,7 @@ class StreamFeeder:
             raise FieldError(f"step {step} before the new route from step {self.robot_step}")
         first = self.robot_step - self._route_base + 1
         last = min(step - self._route_base, len(self._route) - 1)
-        cells = tuple(self._route[max(first, 1) : last + 1])
+        cells = self._route_cells(max(first, 1), last + 1)
         for x, y in cells:
             self._visited[y, x] = True
         if cells:
@@ -697,11 +706,11 @@ class StreamFeeder:
         plan = replan_rest(self._known, start, self._order, self._visited, self._planner)
         self.longest_replan = max(self.longest_replan, time.perf_counter() - began)
         self.replans += 1
-        return self._new_route(plan.path, headings(plan.xy), reason, obstacle, t, plan)
+        return self._new_route(plan.xy, headings(plan.xy), reason, obstacle, t, plan)
 
     def _new_route(
         self,
-        cells: list[Cell],
+        cells: np.ndarray,
         moves: str,
         reason: str,
         obstacle: Cell | None,
@@ -710,17 +719,19 @@ class StreamFeeder:
     ) -> tuple[str, Event]:
         base = self.robot_step
         self._start_route(cells, moves, base, t)
-        text = f"route {self.route_id}: {len(cells) - 1} moves from {cells[0]} at step {base}"
+        text = (
+            f"route {self.route_id}: {len(cells) - 1} moves from {self._robot_cell} at step {base}"
+        )
         return (f"{text} ({reason})", Rerouted(self.route_id, base, reason, obstacle, plan))
 
-    def _start_route(self, cells: list[Cell], moves: str, base: int, t: float) -> None:
-        """Feed the route ``cells`` (``moves``, their headings) from step ``base``."""
+    def _start_route(self, cells: np.ndarray, moves: str, base: int, t: float) -> None:
+        """Feed the route ``cells`` (``(x, y)`` rows; ``moves``, their headings) from ``base``."""
         self.route_id += 1
-        self._route = list(cells)
+        self._route = cells
         self._moves = moves
         self._route_base = base
         self.robot_step = base
-        self._robot_cell = self._route[0]
+        self._robot_cell = self._route_at(0)
         self._visited[self._robot_cell[1], self._robot_cell[0]] = True
         self._acked_end = base
         self._route_closed = False

@@ -134,7 +134,7 @@ class FleetFeeder(StreamFeeder):
             finally:
                 self._known = saved
             return found
-        rest = set(self._route[self.robot_step - self._route_base :])
+        rest = set(self._route_cells(self.robot_step - self._route_base))
         hit = [cell for cell in crossed if cell in rest]
         if hit:
             reason = f"obstacle at {hit[0]} found by another robot"
@@ -149,13 +149,13 @@ class FleetFeeder(StreamFeeder):
             return (self._robot_cell,)
         first = max(0, self.robot_step - self._route_base)
         last = max(first, self._released_end - self._route_base)
-        return tuple(self._route[first : last + 1]) or (self._robot_cell,)
+        return self._route_cells(first, last + 1) or (self._robot_cell,)
 
     def _releasable(self, start: int, count: int) -> int:
         if self._share is not None or self._obstacles:
             return 0  # a new route is coming: let the robot stop where it is
         offset = start - self._route_base
-        ahead = self._route[offset + 1 : offset + 1 + count]
+        ahead = self._route_cells(offset + 1, offset + 1 + count)
         return self._fleet.release(self.number, self.claim(), ahead)
 
     def _send(self, kind: str, fields: tuple[str, ...], t: float) -> None:
@@ -163,7 +163,7 @@ class FleetFeeder(StreamFeeder):
             self._released_end = int(fields[1]) + len(fields[3])
         super()._send(kind, fields, t)
 
-    def _start_route(self, cells: list[Cell], moves: str, base: int, t: float) -> None:
+    def _start_route(self, cells: np.ndarray, moves: str, base: int, t: float) -> None:
         self._released_end = base
         super()._start_route(cells, moves, base, t)
         self._fleet.rerouted(self.number)

@@ -64,6 +64,19 @@ def test_dropped_reports_skip_ahead_without_going_off_plan(room: tuple[Grid, Pla
     assert 0.5 < state.coverage < 1.0
 
 
+def test_following_a_plan_makes_no_python_object_per_cell(room: tuple[Grid, Plan]) -> None:
+    # The cells as a list of tuples took 10 of the 17 s that Monitor mode
+    # spent preparing a run of a 4096x4096 map.
+    grid, planned = room
+    lines = plan_lines(planned)
+    plan = Plan(grid.width, grid.height, planned.start, planned.order, planned.xy, planned.codes,
+                [], planned.stats)  # fmt: skip
+    state = CoverageState(grid, plan)
+    feed(state, [line for i, line in enumerate(lines) if i % 3 or not line.startswith("POS")])
+    assert "path" not in vars(plan)  # the cached list of tuples, never built
+    assert state.off_plan_count == 0 and 0.5 < state.coverage < 1.0
+
+
 def test_off_plan_and_out_of_order_cells_are_marked(room: tuple[Grid, Plan]) -> None:
     grid, plan = room
     state = CoverageState(grid, plan)
