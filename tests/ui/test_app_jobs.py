@@ -89,7 +89,7 @@ async def test_escape_during_end_leaves_one_slice_of_work_and_shows_exactly_that
     # built the trail of the whole path so far, and the panel counted the turns of
     # the whole path on the UI thread.  What is left after escape must be one
     # slice of moves and one chunk of counts, however far the jump got; here, the
-    # moves the trail's directions and the turn counts are worked out for.
+    # moves the trail is extended by and the turn counts are worked out for.
     monkeypatch.setattr(plan_mode, "CANCEL_CHECK_MOVES", SLICE)
     monkeypatch.setattr(plan, "PREFIX_CHUNK", CHUNK)
     worked = [0]
@@ -101,7 +101,7 @@ async def test_escape_during_end_leaves_one_slice_of_work_and_shows_exactly_that
 
         return counted
 
-    monkeypatch.setattr(trail_module, "_directions_along", counting(trail_module._directions_along))
+    monkeypatch.setattr(trail_module, "push_moves", counting(trail_module.push_moves))
     for module in (ccost, stepping, plan):  # every caller of count_turns
         monkeypatch.setattr(module, "count_turns", counting(module.count_turns))
     async with app_on(random_obstacles(150, 120, 0.1, 3)).run_test(size=SIZE) as pilot:

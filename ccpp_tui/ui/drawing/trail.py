@@ -27,31 +27,22 @@ import numpy as np
 from ccpp_tui.maps.grid import Cell
 from ccpp_tui.planner import MoveKind
 from ccpp_tui.planner.base import Planner
-from ccpp_tui.planner.plan import BACK_ARRIVE, BACK_REVISIT, step_indices, step_table
+from ccpp_tui.planner.kernels import warm_up
+from ccpp_tui.planner.plan import BACK_ARRIVE
+from ccpp_tui.ui.drawing.trail_kernel import (
+    EAST,
+    NONE,
+    NORTH,
+    SOUTH,
+    UNDO_BACKTRACK,
+    WEST,
+    push_moves,
+)
 
-NONE = 0
-NORTH = 1
-SOUTH = 2
-EAST = 3
-WEST = 4
+__all__ = ["EAST", "NONE", "NORTH", "SOUTH", "WEST", "Trail", "direction"]
 
 #: (dx, dy) -> direction code; north is y + 1 as everywhere
 _DIRECTION_OF_STEP = {(0, 1): NORTH, (0, -1): SOUTH, (1, 0): EAST, (-1, 0): WEST}
-
-
-_DIRECTION_BY_STEP = step_table(_DIRECTION_OF_STEP, NONE)
-#: moves whose directions are worked out at a time: a few MB of temporaries, reused,
-#: where whole-path ones are gigabytes of fresh memory on a 4096x4096 map (seconds)
-_DIRECTIONS_AT_ONCE = 1 << 18
-
-
-def _directions_along(xy: np.ndarray) -> np.ndarray:
-    """The direction code of each move of path ``xy`` (:data:`NONE` unless one cell)."""
-    dirs = np.empty(len(xy) - 1, dtype=np.uint8)
-    for begin in range(0, len(dirs), _DIRECTIONS_AT_ONCE):
-        index, _ = step_indices(xy[begin : begin + _DIRECTIONS_AT_ONCE + 1])
-        dirs[begin : begin + len(index)] = _DIRECTION_BY_STEP[index]
-    return dirs
 
 
 def _with_room(array: np.ndarray, needed: int) -> np.ndarray:
@@ -68,8 +59,6 @@ def direction(source: Cell, target: Cell) -> int:
     return _DIRECTION_OF_STEP.get((target[0] - source[0], target[1] - source[1]), NONE)
 
 
-#: an undo record's backtrack flag, beside the exit code (0 to 4) in the low bits
-_UNDO_BACKTRACK = 8
 #: moves a new trail has room for before its arrays grow (doubling)
 _FIRST_ROOM = 1024
 
@@ -144,7 +133,7 @@ class Trail:
     def extend(
         self, path: Sequence[Cell] | np.ndarray, kinds: Sequence[MoveKind] | bytes | None = None
     ) -> None:
-        """Push the cells of ``path`` in order, as :meth:`push` one by one would, in numpy.
+        """Push the cells of ``path`` in order, as :meth:`push` one by one would (compiled).
 
         ``kinds[i]`` says how ``path[i]`` was reached (move codes as bytes, as
         in ``Plan.codes``, or kinds); on an empty trail ``path[0]`` is the
@@ -152,86 +141,20 @@ class Trail:
         can be followed a slice at a time (a jump that may be stopped between
         two slices has its trail ready at every one).
         """
-        xy = np.asarray(path, dtype=np.int64).reshape(-1, 2)
+        xy = np.ascontiguousarray(np.asarray(path, dtype=np.int64).reshape(-1, 2))
         if len(xy) == 0:
             return
-        n, width = self._length, self.width
-        flat = xy[:, 1] * width + xy[:, 0]
-        self._cells = _with_room(self._cells, n + len(flat))
-        self._cells[n : n + len(flat)] = flat
-        self._length = n + len(flat)
-        visits = self.visits.ravel()
-        # A whole path over much of its map (a finished plan) is counted and grouped by
-        # cell with whole-map arrays; a shorter one (a slice of a jump, move 0 of a
-        # 4096x4096 plan) by sorting its own cells, where a whole map's worth of
-        # int64 would cost more than the path.
-        whole = n == 0 and len(flat) * 8 >= visits.size
-        if whole:
-            visits[:] = np.bincount(flat, minlength=visits.size)
-        if n == 0:
-            moved, left, arrivals = xy, flat[:-1], 1  # path[0] is the start: no move onto it
-        else:
-            last = int(self._cells[n - 1])
-            moved = np.concatenate([[(last % width, last // width)], xy])
-            left, arrivals = np.concatenate([[last], flat[:-1]]), 0
-        if len(left) == 0:  # the start alone
-            visits[flat[0]] = 1
-            return
-        dirs = _directions_along(moved)
-        back = np.zeros(len(dirs), dtype=bool)
-        if isinstance(kinds, bytes):
-            codes = np.frombuffer(kinds, dtype=np.uint8)[arrivals:]
-            back = (codes == BACK_REVISIT) | (codes == BACK_ARRIVE)
-        elif kinds is not None:
-            back = np.array([kind is MoveKind.BACKTRACK for kind in kinds[arrivals:]], dtype=bool)
-        exits, backtrack = self.exits.ravel(), self.backtrack.ravel()
-        # The undo records of these moves (move k's is undo[k - first]).
-        first = n - 1 if n else 0
-        self._undo = _with_room(self._undo, first + len(left))
-        undo = self._undo[first : first + len(left)]
-
-        def state(moves: np.ndarray) -> np.ndarray | int:
-            """The exit and mark of the cells these moves leave, as they were before the path."""
-            if n == 0:
-                return 0  # an empty trail has none
-            cells = left[moves]
-            marks: np.ndarray = exits[cells] | (backtrack[cells] * np.uint8(_UNDO_BACKTRACK))
-            return marks
-
-        if whole:
-            # Every arrival is on this path: a cell's visits, less one for the
-            # path's last cell, count the moves out of it.  Most cells are left
-            # once: their exit is that move's and their undo record the older state.
-            left_once = (visits[left] - (left == flat[-1])) == 1
-            once, again = np.flatnonzero(left_once), np.flatnonzero(~left_once)
-        else:
-            once, again = np.zeros(0, dtype=np.intp), np.arange(len(left))
-        undo[once] = state(once)
-        # Only the moves out of cells left more than once need grouping by cell (a sort).
-        order = again[np.argsort(left[again], kind="stable")]
-        grouped = left[order]
-        same = grouped[1:] == grouped[:-1]
-        # The first move out of a cell here finds the state the cell had before the path;
-        # each later one the exit of the move before it out of the same cell.
-        first_of_group = np.ones(len(order), dtype=bool)
-        first_of_group[1:] = ~same
-        undo[order[first_of_group]] = state(order[first_of_group])
-        if not whole:
-            # Each move out of a cell arrived on it first, on this path, but the move out of
-            # the trail's last cell; and the path's last cell is arrived on with no move out.
-            starts = np.flatnonzero(first_of_group)
-            visits[grouped[starts]] += np.diff(starts, append=len(order)).astype(visits.dtype)
-            visits[flat[-1]] += 1
-            if n:
-                visits[left[0]] -= 1
-        later, earlier = order[1:][same], order[:-1][same]
-        undo[later] = dirs[earlier] | (back[earlier] * np.uint8(_UNDO_BACKTRACK))
-        # Each cell shows its latest exit: the last move of its group.
-        last_of_group = np.ones(len(order), dtype=bool)
-        last_of_group[:-1] = ~same
-        for moves in (once, order[last_of_group]):
-            exits[left[moves]] = dirs[moves]
-            backtrack[left[moves]] = back[moves]
+        n = self._length
+        self._cells = _with_room(self._cells, n + len(xy))
+        self._undo = _with_room(self._undo, n + len(xy) - 1)
+        if kinds is not None and not isinstance(kinds, bytes):
+            kinds = bytes(BACK_ARRIVE if kind is MoveKind.BACKTRACK else 0 for kind in kinds)
+        codes = np.frombuffer(kinds or b"", dtype=np.uint8)
+        push_moves(
+            xy, codes, self.width, n, self.exits.reshape(-1), self.visits.reshape(-1),
+            self.backtrack.reshape(-1), self._cells, self._undo,
+        )  # fmt: skip
+        self._length = n + len(xy)
 
     def __len__(self) -> int:
         """Cells on the path so far (moves + 1, or 0 when empty)."""
@@ -269,7 +192,7 @@ class Trail:
         if n - 1 == len(self._undo):
             self._undo = np.concatenate([self._undo, np.zeros_like(self._undo)])
         backtrack = bool(self.backtrack[ly, lx])
-        self._undo[n - 1] = int(self.exits[ly, lx]) | (_UNDO_BACKTRACK if backtrack else 0)
+        self._undo[n - 1] = int(self.exits[ly, lx]) | (UNDO_BACKTRACK if backtrack else 0)
         self.exits[ly, lx] = direction(left, cell)
         self.backtrack[ly, lx] = kind is MoveKind.BACKTRACK
         return (left, cell)
@@ -288,6 +211,13 @@ class Trail:
         left = self._cell(n - 2)
         lx, ly = left
         undo = int(self._undo[n - 2])
-        self.exits[ly, lx] = undo & (_UNDO_BACKTRACK - 1)
-        self.backtrack[ly, lx] = bool(undo & _UNDO_BACKTRACK)
+        self.exits[ly, lx] = undo & (UNDO_BACKTRACK - 1)
+        self.backtrack[ly, lx] = bool(undo & UNDO_BACKTRACK)
         return (left, cell)
+
+
+@warm_up
+def _compile() -> Trail:
+    trail = Trail.from_path(2, 2, [(0, 0), (1, 0), (1, 1)], bytes(3))
+    trail.extend([(0, 1)], bytes(1))
+    return trail
