@@ -360,7 +360,7 @@ def _report(
     if change.replanned is not None and not rerouted:
         plan = change.replanned
         out.print(
-            f"obstacle at {state.obstacles[-1]}: replanned {len(plan.path) - 1} moves from "
+            f"obstacle at {state.obstacles[-1]}: replanned {len(plan.xy) - 1} moves from "
             f"{plan.start}, {state.cut_off} planned cells cut off",
             keep=True,
         )

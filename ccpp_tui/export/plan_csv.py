@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import csv
 import io
-import itertools
 import os
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
@@ -19,9 +18,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from ccpp_tui.errors import InputError
+from ccpp_tui.export.csv_kernel import csv_rows, row_room
 from ccpp_tui.files import write_atomic
 from ccpp_tui.maps.grid import Cell, Grid
 from ccpp_tui.planner import MoveKind, Plan
+from ccpp_tui.planner.kernels import warm_up
+from ccpp_tui.planner.plan import BACK_ARRIVE, BACK_REVISIT, GREEDY, START, kinds_of
 
 #: The header rows of the three sections, in file order.  Sections are
 #: separated by one empty row, which :mod:`csv` reads as ``[]``.
@@ -53,12 +55,21 @@ class ExportedPlan:
 #: enough that a 16-million-step path never sits in memory as one text.
 CHUNK_ROWS = 50_000
 
+#: each move code's kind as the path section names it, NUL-padded ASCII
+_KIND_NAMES = np.array(
+    [kind.value for kind in kinds_of(bytes((START, GREEDY, BACK_REVISIT, BACK_ARRIVE)))], dtype="S"
+)
+_KIND_NAMES = _KIND_NAMES.view(np.uint8).reshape(len(_KIND_NAMES), -1)
+_NO_CODES = np.frombuffer(b"", dtype=np.uint8)
+
 
 def plan_csv_chunks(plan: Plan, grid: Grid, cell_size: float = 0.25) -> Iterator[bytes]:
     """The plan as the paper's CSV, in ASCII chunks of at most :data:`CHUNK_ROWS` rows.
 
     Boundary, obstacles (bottom row first), path; :func:`format_plan_csv`
     joins them.  A writer streams them, so ``plan --csv - | head`` starts at once.
+    The rows come from the plan's arrays by a compiled loop (:func:`csv_rows`),
+    the same bytes as :mod:`csv`'s writer.
     """
     if grid.size != (plan.width, plan.height):
         raise ValueError(
@@ -66,32 +77,28 @@ def plan_csv_chunks(plan: Plan, grid: Grid, cell_size: float = 0.25) -> Iterator
         )
     out = io.StringIO()
     writer = csv.writer(out)
-
-    def taken() -> bytes:
-        text = out.getvalue()
-        out.seek(0)
-        out.truncate()
-        return text.encode("ascii")
-
     writer.writerow(BOUNDARY_HEADER)
     writer.writerow((plan.width, plan.height, repr(float(cell_size))))
     writer.writerow(())
     writer.writerow(OBSTACLE_HEADER)
+    yield out.getvalue().encode("ascii")
     ys, xs = np.nonzero(grid.blocked)
     for start in range(0, len(xs), CHUNK_ROWS):
         stop = start + CHUNK_ROWS
-        writer.writerows(zip(xs[start:stop].tolist(), ys[start:stop].tolist(), strict=True))
-        yield taken()
-    writer.writerow(())
-    writer.writerow(PATH_HEADER)
-    steps = zip(plan.path, plan.kinds, strict=True)
-    for start in range(0, len(plan.path), CHUNK_ROWS):
-        writer.writerows(
-            (step, x, y, kind.value)
-            for step, ((x, y), kind) in enumerate(itertools.islice(steps, CHUNK_ROWS), start=start)
-        )
-        yield taken()
-    yield taken()
+        yield _rows(np.column_stack((xs[start:stop], ys[start:stop])), _NO_CODES)
+    yield b"\r\n" + ",".join(PATH_HEADER).encode("ascii") + b"\r\n"
+    codes = np.frombuffer(plan.codes, dtype=np.uint8)
+    for start in range(0, len(plan.xy), CHUNK_ROWS):
+        stop = min(start + CHUNK_ROWS, len(plan.xy))
+        steps = np.arange(start, stop, dtype=np.int64)
+        yield _rows(np.column_stack((steps, plan.xy[start:stop])), codes[start:stop])
+
+
+def _rows(numbers: np.ndarray, codes: np.ndarray) -> bytes:
+    """The CSV rows of ``numbers`` (and the kind of each of ``codes``, if any)."""
+    numbers = np.ascontiguousarray(numbers, dtype=np.int64)
+    out = np.empty(len(numbers) * row_room(numbers.shape[1], _KIND_NAMES), dtype=np.uint8)
+    return out[: csv_rows(numbers, codes, _KIND_NAMES, out)].tobytes()
 
 
 def format_plan_csv(plan: Plan, grid: Grid, cell_size: float = 0.25) -> str:
@@ -215,3 +222,8 @@ def _cell_in(width: int, height: int, line: int, fields: Sequence[str], source: 
     if not (0 <= x < width and 0 <= y < height):
         raise InputError(source, f"cell ({x}, {y})", f"a cell of the {width}x{height} map", line)
     return x, y
+
+
+@warm_up
+def _compile() -> bytes:
+    return _rows(np.zeros((1, 3), dtype=np.int64), np.frombuffer(bytes(1), dtype=np.uint8))

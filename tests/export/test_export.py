@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import io
 import re
 from pathlib import Path
 
@@ -27,10 +28,18 @@ from ccpp_tui.export.arduino import (
     shipped_sketch,
     write_stream_sketch_folder,
 )
-from ccpp_tui.export.plan_csv import format_plan_csv, parse_plan_csv, read_plan_csv, write_plan_csv
+from ccpp_tui.export.plan_csv import (
+    BOUNDARY_HEADER,
+    OBSTACLE_HEADER,
+    PATH_HEADER,
+    format_plan_csv,
+    parse_plan_csv,
+    read_plan_csv,
+    write_plan_csv,
+)
 from ccpp_tui.maps.grid import Grid
 from ccpp_tui.maps.load import load_map
-from ccpp_tui.planner import MoveKind, RobotModel, path_arrays
+from ccpp_tui.planner import MoveKind, Plan, RobotModel, path_arrays
 from ccpp_tui.planner.ccost import plan_coverage
 from tests.helpers import MAPS_DIR
 
@@ -88,6 +97,39 @@ def small_grids(draw: st.DrawFn) -> Grid:
     start_index = draw(st.integers(0, width * height - 1))
     blocked.flat[start_index] = False
     return Grid(blocked, start=(start_index % width, start_index // width))
+
+
+def csv_by_the_writer(plan: Plan, grid: Grid, cell_size: float) -> str:
+    """The plan CSV as Python's csv writer writes it from the plan's lists: the oracle."""
+    out = io.StringIO()
+    writer = csv.writer(out)
+    writer.writerows([BOUNDARY_HEADER, (plan.width, plan.height, repr(cell_size)), ()])
+    writer.writerow(OBSTACLE_HEADER)
+    ys, xs = np.nonzero(grid.blocked)
+    writer.writerows(zip(xs.tolist(), ys.tolist(), strict=True))
+    writer.writerows([(), PATH_HEADER])
+    rows = zip(plan.path, plan.kinds, strict=True)
+    writer.writerows((step, x, y, kind.value) for step, ((x, y), kind) in enumerate(rows))
+    return out.getvalue()
+
+
+@given(grid=small_grids(), cell_size=st.floats(0.01, 10.0, allow_nan=False))
+def test_the_csv_is_the_csv_writers_byte_for_byte(grid: Grid, cell_size: float) -> None:
+    plan = plan_coverage(grid)
+    assert format_plan_csv(plan, grid, cell_size) == csv_by_the_writer(plan, grid, cell_size)
+
+
+def test_a_csv_of_many_chunks_is_the_csv_writers_byte_for_byte() -> None:
+    blocked = np.zeros((200, 300), dtype=bool)
+    blocked[3::7, 5::11] = True  # pillars: more than one chunk of rows, obstacles among them
+    grid = Grid(blocked, start=(0, 0))
+    plan = plan_coverage(grid)
+    assert len(plan.xy) > 50_000
+    written = format_plan_csv(plan, grid, 0.25)
+    # From the plan's arrays: not its lists of tuples and kinds (50 s and a gigabyte
+    # of Python objects for a 4096x4096 plan).
+    assert "path" not in vars(plan) and "kinds" not in vars(plan)
+    assert written == csv_by_the_writer(plan, grid, 0.25)
 
 
 @given(grid=small_grids(), cell_size=st.floats(0.01, 10.0, allow_nan=False))
