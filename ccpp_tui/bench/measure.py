@@ -330,9 +330,10 @@ class CompileTimes:
     warm_cpu_seconds: float
 
 
-#: what the processes of measure_compile() run
+#: what the processes of measure_compile() run: every module with kernels imported first
 _COMPILE_ALL = (
-    "import ccpp_tui.planner; from ccpp_tui.planner.kernels import compile_all; compile_all()"
+    "import ccpp_tui.planner, ccpp_tui.export.plan_csv, ccpp_tui.ui.drawing.trail; "
+    "from ccpp_tui.planner.kernels import compile_all; compile_all()"
 )
 
 
