@@ -13,12 +13,13 @@ planning) while the UI thread goes on.
 A kernel compiles on its first call in a process whose cache does not hold
 it yet.  The functions below see the kernels of the modules imported so far:
 import the planners first (``ccpp_tui.planner``, whose registry imports every
-one), and the plan CSV's and the app trail's modules where they are used.  :func:`compile_all` compiles every kernel up front on tiny maps
-when the cache lacks one, and tells its caller first, so the CLI can say so
-and the app can do it in a background worker.  numba compiles on one core:
-the kernels that take longest and share least with the rest (the drive
-planner's passes, :func:`warm_up_apart`) compile in a second process at the
-same time, which on two cores takes the first compile from some 50 s to 30 s.
+one), and the plan CSV's and the app trail's modules where they are used.
+:func:`compile_all` compiles every kernel up front on tiny maps when the
+cache lacks one, and tells its caller first, so the CLI can say so and the
+app can do it in a background worker.  numba compiles on one core: the
+kernels that take longest and share least with the rest (the drive planner's
+improvement pass, :func:`warm_up_apart`) compile in a second process at the
+same time, which on two cores takes the first compile from some 50 s to 22 s.
 """
 
 from __future__ import annotations

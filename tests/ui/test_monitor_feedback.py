@@ -105,6 +105,24 @@ async def test_at_80x24_the_watched_counts_and_the_obstacle_keys_are_above_the_f
             assert entry in keys, keys
 
 
+async def test_the_numbers_never_show_half_an_applied_batch() -> None:
+    # The numbers were refreshed on a timer from the live state while the applying
+    # thread changed it: on a loaded machine they showed an obstacle found ("k keeps")
+    # before its replan ("rest"), and kept showing it until the next tick.
+    app = app_watching(simulated_room("--rate 0"))
+    panel = app.map_screen.monitor_panel
+    async with app.run_test(size=(80, 24)) as pilot:
+        await until(pilot, lambda: drawn(panel, lambda state: state.done))
+        run, state = panel.run, panel.state
+        assert run is not None and state is not None
+        with run.lock:  # as the applying thread holds it while it changes the state
+            state.obstacles.append((0, 0))  # an obstacle found, its replan still to come
+            panel._show_stats()  # the timer's refresh
+            assert "k keeps" not in stats_of(app)
+        panel._show_stats()
+        assert "k keeps, x drops" in stats_of(app)
+
+
 async def test_d_asks_before_disconnecting_mid_run() -> None:
     app = app_watching(simulated_room("--rate 20"))
     panel = app.map_screen.monitor_panel

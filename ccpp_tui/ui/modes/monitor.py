@@ -396,6 +396,7 @@ class MonitorPanel(FleetMonitoring, MapNavigation, Vertical, can_focus=True):
             )
             self.say(warning, error=True)
             self.notify(warning, title="Off plan", severity="warning", timeout=10)
+        self._show_stats()  # the numbers of the batch just drawn, not a tick later
         self.post_message(MonitorUpdated(self, change))
 
     def _draw(self, change: CoverageChange, planned: Trail | None) -> None:
@@ -446,9 +447,19 @@ class MonitorPanel(FleetMonitoring, MapNavigation, Vertical, can_focus=True):
         if state is None or self.fleet_links is not None:
             self.show_fleet_stats()
             return
-        link = self.link
-        now = link.now() if link is not None else state.last_t or 0.0
-        rows = stats_rows(state, now, self.feeder.status if self.feeder else None, self.activity)
+        run = self.run
+        # The applying thread changes the state under the run's lock: numbers read
+        # meanwhile could show half a batch (an obstacle found, its replan not yet).
+        if run is not None and not run.lock.acquire(blocking=False):
+            return  # the batch's own drawing shows them once it is whole
+        try:
+            link = self.link
+            now = link.now() if link is not None else state.last_t or 0.0
+            stream = self.feeder.status if self.feeder else None
+            rows = stats_rows(state, now, stream, self.activity)
+        finally:
+            if run is not None:
+                run.lock.release()
         if self.dropped:
             rows.append(("dropped", f"{self.dropped:,} lines"))
         # A fixed height, so refreshing the numbers never relayouts the screen.
