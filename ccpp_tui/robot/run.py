@@ -17,10 +17,11 @@ thrown away and counted in :attr:`LineInbox.dropped` instead of waiting.
 
 from __future__ import annotations
 
+import contextlib
 import queue
 import threading
 from collections import deque
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 
 from ccpp_tui.maps.grid import Grid
 from ccpp_tui.planner import DEFAULT_PLANNER, Plan
@@ -181,6 +182,20 @@ class MonitorRun:
             retry_for=retry_for,
             session=self.feeder,
         )
+
+    @contextlib.contextmanager
+    def unless_applying(self) -> Iterator[bool]:
+        """Whether no batch is being applied; if none, none starts until the block ends.
+
+        For another thread that reads or changes the state: one that waited
+        would hold up, say, the UI thread for a replan's seconds.
+        """
+        free = self.lock.acquire(blocking=False)
+        try:
+            yield free
+        finally:
+            if free:
+                self.lock.release()
 
     def apply(self, lines: list[FeedLine]) -> CoverageChange:
         """Apply ``lines`` to the state (an ``OBS`` line replans: seconds on a big map)."""

@@ -118,10 +118,7 @@ class MonitorPanel(FleetMonitoring, MapNavigation, Vertical, can_focus=True):
             counted: int,
         ) -> None:
             super().__init__()
-            self.state = state
-            self.lines = lines
-            self.change = change
-            self.planned = planned
+            self.state, self.lines, self.change, self.planned = state, lines, change, planned
             #: the state's count of robot lines once this batch was applied
             self.counted = counted
 
@@ -443,23 +440,17 @@ class MonitorPanel(FleetMonitoring, MapNavigation, Vertical, can_focus=True):
         return mode_hint(state, self.activity)
 
     def _show_stats(self) -> None:
-        state = self.state
-        if state is None or self.fleet_links is not None:
+        state, run = self.state, self.run
+        if state is None or run is None or self.fleet_links is not None:
             self.show_fleet_stats()
             return
-        run = self.run
-        # The applying thread changes the state under the run's lock: numbers read
-        # meanwhile could show half a batch (an obstacle found, its replan not yet).
-        if run is not None and not run.lock.acquire(blocking=False):
-            return  # the batch's own drawing shows them once it is whole
-        try:
-            link = self.link
-            now = link.now() if link is not None else state.last_t or 0.0
-            stream = self.feeder.status if self.feeder else None
-            rows = stats_rows(state, now, stream, self.activity)
-        finally:
-            if run is not None:
-                run.lock.release()
+        # Numbers read while the applying thread changes the state could show half
+        # a batch (an obstacle found, its replan not yet): the batch's drawing shows them.
+        with run.unless_applying() as free:
+            if not free:
+                return
+            now = self.link.now() if self.link is not None else state.last_t or 0.0
+            rows = stats_rows(state, now, run.feeder.status, self.activity)
         if self.dropped:
             rows.append(("dropped", f"{self.dropped:,} lines"))
         # A fixed height, so refreshing the numbers never relayouts the screen.
@@ -593,13 +584,11 @@ class MonitorPanel(FleetMonitoring, MapNavigation, Vertical, can_focus=True):
         state, run = self.state, self.run
         if state is None or run is None or not state.obstacles:
             return None
-        if not run.lock.acquire(blocking=False):
-            self.say(f"Still applying the robot's lines: press {key} again in a moment", error=True)
-            return None
-        try:
+        with run.unless_applying() as free:
+            if not free:
+                self.say(f"Still applying the robot's lines: press {key} again soon", error=True)
+                return None
             cells = change(state)
-        finally:
-            run.lock.release()
         self.view.set_layer(Layer.DISCOVERED, state.discovered)
         self.refresh_bindings()
         return cells
