@@ -217,7 +217,7 @@ class CoverageState:
     def _follow(self, cell: Cell) -> bool:
         """Move the plan cursor to ``cell`` if it is next on the path (within the window)."""
         cursor = self._cursor
-        if cursor >= 0 and self.path_numbers[cursor] == cell[1] * self._width + cell[0]:
+        if cursor >= 0 and self.path_numbers.item(cursor) == cell[1] * self._width + cell[0]:
             return True  # reported twice
         self.passed[cell[1], cell[0]] = True
         index = self._ahead(cell)
@@ -230,15 +230,19 @@ class CoverageState:
         """Where ``cell`` is next on the path, within the window; ``None`` if it is not."""
         number = cell[1] * self._width + cell[0]
         begin = self._cursor + 1
-        window = self.path_numbers[begin : begin + MATCH_WINDOW]
-        if len(window) and window[0] == number:
-            return begin  # the next cell, as a robot on the plan reports
-        found = np.flatnonzero(window == number)
+        path = self.path_numbers
+        if begin < len(path) and path.item(begin) == number:
+            return begin  # the next cell, as a robot on the plan reports: no slice
+        found = np.flatnonzero(path[begin : begin + MATCH_WINDOW] == number)
         return begin + int(found[0]) if len(found) else None
 
     def _advance(self, index: int) -> None:
         """Move the cursor to ``index``; the cells skipped were driven over unreported."""
-        self.passed.flat[self.path_numbers[self._cursor + 1 : index + 1]] = True
+        if index == self._cursor + 1:  # one cell, as a robot on the plan reports
+            y, x = divmod(self.path_numbers.item(index), self._width)
+            self.passed[y, x] = True
+        else:
+            self.passed.flat[self.path_numbers[self._cursor + 1 : index + 1]] = True
         self._cursor = index
 
     def _numbers(self, xy: np.ndarray) -> np.ndarray:
